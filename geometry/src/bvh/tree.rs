@@ -1,0 +1,167 @@
+//! The candidate hierarchy: an `obvhs` BVH2 over outward-rounded `f32` boxes, traversed in `f64`.
+
+use crate::mesh::Point3;
+use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, BvhBuildParams};
+
+/// Largest `f32` not above `x`.
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) <= x {
+        f
+    } else {
+        prev(f)
+    }
+}
+
+/// Smallest `f32` not below `x`.
+fn up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) >= x {
+        f
+    } else {
+        -prev(-f)
+    }
+}
+
+fn prev(f: f32) -> f32 {
+    if f.is_nan() || f == f32::NEG_INFINITY {
+        return f;
+    }
+    if f == 0.0 {
+        return -f32::from_bits(1);
+    }
+    let b = f.to_bits();
+    f32::from_bits(if f > 0.0 { b - 1 } else { b + 1 })
+}
+
+/// A bounding-volume hierarchy over primitives given by their `f64` boxes.
+pub(crate) struct Tree {
+    bvh: Option<obvhs::bvh2::Bvh2>,
+}
+
+/// A node box read back in `f64`.
+#[derive(Clone, Copy)]
+pub(crate) struct Box3 {
+    pub lo: Point3,
+    pub hi: Point3,
+}
+
+impl Box3 {
+    pub(crate) fn of(points: &[Point3]) -> Box3 {
+        let mut b = Box3 { lo: points[0], hi: points[0] };
+        for p in points {
+            for k in 0..3 {
+                b.lo[k] = b.lo[k].min(p[k]);
+                b.hi[k] = b.hi[k].max(p[k]);
+            }
+        }
+        b
+    }
+
+    /// Squared distance from `p` to the box (0 inside).
+    pub(crate) fn dist2(&self, p: Point3) -> f64 {
+        let mut d = 0.0;
+        for k in 0..3 {
+            let e = if p[k] < self.lo[k] {
+                self.lo[k] - p[k]
+            } else if p[k] > self.hi[k] {
+                p[k] - self.hi[k]
+            } else {
+                0.0
+            };
+            d += e * e;
+        }
+        d
+    }
+
+    pub(crate) fn contains(&self, p: Point3) -> bool {
+        (0..3).all(|k| self.lo[k] <= p[k] && p[k] <= self.hi[k])
+    }
+}
+
+impl Tree {
+    /// Builds the hierarchy; `boxes[i]` bounds primitive `i`.
+    pub(crate) fn new(boxes: &[Box3]) -> Tree {
+        if boxes.is_empty() {
+            return Tree { bvh: None };
+        }
+        let aabbs: Vec<Aabb> = boxes
+            .iter()
+            .map(|b| {
+                Aabb::new(
+                    glam::Vec3A::new(down(b.lo[0]), down(b.lo[1]), down(b.lo[2])),
+                    glam::Vec3A::new(up(b.hi[0]), up(b.hi[1]), up(b.hi[2])),
+                )
+            })
+            .collect();
+        let bvh = build_bvh2(&aabbs, BvhBuildParams::medium_build(), &mut std::time::Duration::default());
+        Tree { bvh: Some(bvh) }
+    }
+
+    fn node_box(bvh: &obvhs::bvh2::Bvh2, i: usize) -> Box3 {
+        let a = bvh.nodes[i].aabb();
+        Box3 {
+            lo: [a.min.x as f64, a.min.y as f64, a.min.z as f64],
+            hi: [a.max.x as f64, a.max.y as f64, a.max.z as f64],
+        }
+    }
+
+    /// Depth-first traversal: `score(box)` returns `None` to prune a node, or a key (smaller first);
+    /// `leaf(prim)` sees every primitive of an unpruned leaf. `score` is re-evaluated when a node is popped,
+    /// so it may tighten as results come in.
+    pub(crate) fn traverse(&self, mut score: impl FnMut(&Box3) -> Option<f64>, mut leaf: impl FnMut(u32)) {
+        let Some(bvh) = &self.bvh else { return };
+        if bvh.nodes.is_empty() {
+            return;
+        }
+        let mut stack: Vec<usize> = vec![0];
+        while let Some(i) = stack.pop() {
+            let b = Self::node_box(bvh, i);
+            if score(&b).is_none() {
+                continue;
+            }
+            let node = &bvh.nodes[i];
+            if node.is_leaf() {
+                let s = node.first_index as usize;
+                for k in s..s + node.prim_count as usize {
+                    if let Some(&p) = bvh.primitive_indices.get(k) {
+                        leaf(p);
+                    }
+                }
+            } else {
+                let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
+                let sl = score(&Self::node_box(bvh, l));
+                let sr = score(&Self::node_box(bvh, r));
+                // Push the farther child first so the nearer one is visited first.
+                match (sl, sr) {
+                    (Some(a), Some(b)) if a <= b => {
+                        stack.push(r);
+                        stack.push(l);
+                    }
+                    (Some(_), Some(_)) => {
+                        stack.push(l);
+                        stack.push(r);
+                    }
+                    (Some(_), None) => stack.push(l),
+                    (None, Some(_)) => stack.push(r),
+                    (None, None) => {}
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_is_outward() {
+        for &x in &[0.1f64, -0.1, 1e-40, -1e-40, 0.0, 3.0, 1e30, -7.25, std::f64::consts::PI] {
+            assert!((down(x) as f64) <= x, "{x}");
+            assert!((up(x) as f64) >= x, "{x}");
+        }
+        assert!((down(0.1) as f64) < 0.1 && (up(0.1) as f64) > 0.1);
+        assert_eq!(down(3.0), 3.0);
+    }
+}

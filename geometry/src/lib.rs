@@ -1,0 +1,17 @@
+//! # monge-geometry
+//!
+//! The geometry layer of monge (see `ARCHITECTURE.md`): meshes and their I/O, tet-mesh adjacency, BVH queries,
+//! 3D regular triangulations and power diagrams, and restricted Laguerre cells on simplex soups. Every
+//! combinatorial decision taken here is delegated to [`monge_predicates`]; nothing in this crate compares a
+//! floating-point value against an epsilon to decide topology.
+//!
+//! - [`mesh`]: triangle and tet meshes, adjacency, topology, orientation repair.
+//! - [`io`]: readers and writers (OBJ, OFF, PLY, MEDIT, TetGen, Gmsh, VTK) with typed errors.
+//! - [`bvh`]: closest point, point location and ray casts (obvhs for candidates, f64/exact to finish);
+//!   nearest neighbours among points (rstar).
+
+pub use monge_predicates as predicates;
+
+pub mod bvh;
+pub mod io;
+pub mod mesh;

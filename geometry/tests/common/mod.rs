@@ -1,0 +1,86 @@
+//! Shared helpers of the geometry integration tests: the shared data folder and generated meshes.
+#![allow(dead_code)]
+
+use monge_geometry::mesh::{TetMesh, TriMesh};
+use std::path::PathBuf;
+
+/// `../shared/data` relative to the workspace (as laid out for sessions and CI).
+pub fn data_dir() -> PathBuf {
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.join("../../shared/data")
+}
+
+/// All shared tet meshes, named by their `.ele` files, sorted.
+pub fn tet_files() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(data_dir().join("tets"))
+        .expect("shared/data/tets")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ele"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// All shared surface meshes, sorted.
+pub fn surface_files() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(data_dir().join("surfaces"))
+        .expect("shared/data/surfaces")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// The cube `[0, n]^3` cut into `n^3` unit cubes, each into 6 Freudenthal (Kuhn) tets, with the vertex
+/// order of each tet following its path from the cube's low corner to its high corner (so half of them are
+/// inverted before repair).
+pub fn grid_cube(n: u32) -> TetMesh {
+    let id = |i: u32, j: u32, k: u32| (i * (n + 1) + j) * (n + 1) + k;
+    let mut v = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            for k in 0..=n {
+                v.push([i as f64, j as f64, k as f64]);
+            }
+        }
+    }
+    let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+    let mut tets = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                for p in perms {
+                    let mut c = [i, j, k];
+                    let mut tet = [id(c[0], c[1], c[2]); 4];
+                    for (s, &axis) in p.iter().enumerate() {
+                        c[axis] += 1;
+                        tet[s + 1] = id(c[0], c[1], c[2]);
+                    }
+                    tets.push(tet);
+                }
+            }
+        }
+    }
+    TetMesh::new(v, tets).unwrap()
+}
+
+/// A torus surface sampled on an `nu x nv` grid (genus 1).
+pub fn torus(nu: u32, nv: u32) -> TriMesh {
+    let mut v = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let (a, b) = (i as f64 / nu as f64 * std::f64::consts::TAU, j as f64 / nv as f64 * std::f64::consts::TAU);
+            v.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
+        }
+    }
+    let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
+    let mut t = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriMesh::new(v, t).unwrap()
+}
