@@ -4,8 +4,14 @@ use std::time::Instant;
 
 fn main() {
     let mut rng = SplitMix64::new(3);
-    let ins: Vec<Vec<f64>> = (0..20000).map(|_| tuple(&mut rng, Family::NearDegenerate, 5, 3, false)).collect();
-    let pow: Vec<Vec<f64>> = (0..20000).map(|_| tuple(&mut rng, Family::NearDegenerate, 5, 3, true)).collect();
+    let family = match std::env::args().nth(1).as_deref() {
+        Some("exact") => Family::ExactlyDegenerate,
+        Some("nudge") => Family::OneUlpNudge,
+        Some("extreme") => Family::ExtremeScale,
+        _ => Family::NearDegenerate,
+    };
+    let ins: Vec<Vec<f64>> = (0..20000).map(|_| tuple(&mut rng, family, 5, 3, false)).collect();
+    let pow: Vec<Vec<f64>> = (0..20000).map(|_| tuple(&mut rng, family, 5, 3, true)).collect();
     let p3 = |t: &[f64], i: usize| [t[3 * i], t[3 * i + 1], t[3 * i + 2]];
     let p4 = |t: &[f64], i: usize| [t[4 * i], t[4 * i + 1], t[4 * i + 2], t[4 * i + 3]];
     for _ in 0..5 {

@@ -67,14 +67,27 @@ impl<const K: usize> Call<'_, K> {
             Width(p.width_over(s).max(q.width_over(s)) + 1)
         });
         let bound = V::value(&widths).0 as usize;
-        if bound + 128 <= 64 * N {
-            let value = V::value(&std::array::from_fn::<StackInt<N>, K, _>(|k| {
+        // Native 128-bit integers when they suffice (lattices and other exact input with short mantissas), then
+        // small stack integers: their copies and clears scale with the capacity, not with the value.
+        if bound <= 126 {
+            use crate::ring::Ring;
+            let to_int = |d: Dyadic, s: i32| {
+                let m = (d.mantissa as i128) << (d.exponent - s);
+                if d.negative {
+                    -m
+                } else {
+                    m
+                }
+            };
+            let entries: [i128; K] = std::array::from_fn(|k| {
                 let (p, q, s) = entry_sources(k);
-                let to_int = |d: Dyadic| StackInt::<N>::from_shifted(d.mantissa, (d.exponent - s) as u32, d.negative);
-                use crate::ring::Ring;
-                to_int(p).sub(&to_int(q))
-            }));
-            value.sign()
+                to_int(p, s).sub(&to_int(q, s))
+            });
+            Sign::of_i32(V::value(&entries).signum() as i32)
+        } else if bound + 128 <= 64 * SMALL_LIMBS {
+            stack_sign::<V, K, SMALL_LIMBS>(entry_sources)
+        } else if bound + 128 <= 64 * N {
+            stack_sign::<V, K, N>(entry_sources)
         } else {
             let value = V::value(&std::array::from_fn::<BigInt, K, _>(|k| {
                 let (p, q, s) = entry_sources(k);
@@ -83,6 +96,21 @@ impl<const K: usize> Call<'_, K> {
             bigint_sign(&value)
         }
     }
+}
+
+/// Capacity of the first-choice stack integers: enough for entries of a few tens of bits (lattices, small spreads).
+const SMALL_LIMBS: usize = 5;
+
+/// The sign of `V` evaluated in `N`-limb stack integers; the caller has checked the width bound.
+#[inline(always)]
+fn stack_sign<V: Value<K>, const K: usize, const N: usize>(entry_sources: impl Fn(usize) -> (Dyadic, Dyadic, i32)) -> Sign {
+    use crate::ring::Ring;
+    let to_int = |d: Dyadic, s: i32| StackInt::<N>::from_shifted(d.mantissa, (d.exponent - s) as u32, d.negative);
+    let entries: [StackInt<N>; K] = std::array::from_fn(|k| {
+        let (p, q, s) = entry_sources(k);
+        to_int(p, s).sub(&to_int(q, s))
+    });
+    V::value(&entries).sign()
 }
 
 /// The sign of a big integer.
