@@ -66,7 +66,7 @@ fn point_location_matches_brute_force_and_is_exact_on_shared_faces() {
     for v in m.vertices.iter().step_by(211) {
         let a = bvh.locate(*v).unwrap();
         assert_eq!(Some(a), bvh.locate_brute(*v));
-        assert!(a.barycentric.iter().any(|&l| l == 1.0));
+        assert!(a.barycentric.contains(&1.0));
     }
     // On a grid cube with integer coordinates, a point on a shared face is in both tets, exactly.
     let mut g = grid_cube(2);
@@ -84,22 +84,31 @@ fn point_location_matches_brute_force_and_is_exact_on_shared_faces() {
 
 #[test]
 fn ray_casts_match_brute_force() {
-    let m = surface();
+    let t = tets();
+    let m = t.boundary().mesh;
     let bvh = TriangleBvh::new(&m);
+    let inside = TetBvh::new(&t);
+    let (lo, hi) = m.bounding_box().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let mut hits = 0;
+    let (mut hits, mut origins_inside) = (0, 0);
     for _ in 0..300 {
-        let o = [rng.gen_range(-0.2..0.2), rng.gen_range(-0.2..0.2), rng.gen_range(-0.2..0.2)];
+        let o = random_point(&mut rng, lo, hi, 0.0);
         let d = [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)];
         let a = bvh.ray_cast(o, d, f64::INFINITY);
         assert_eq!(a, bvh.ray_cast_brute(o, d, f64::INFINITY), "ray {o:?} {d:?}");
         hits += a.is_some() as usize;
+        // Independent oracle: a ray from inside a closed surface must leave through it.
+        if inside.locate(o).is_some() {
+            origins_inside += 1;
+            assert!(a.is_some(), "ray from inside {o:?} missed");
+        }
     }
-    // Spot is closed and the origins are inside it: every ray leaves through the surface.
-    assert_eq!(hits, 300);
+    assert!(origins_inside > 30 && hits >= origins_inside, "{origins_inside} {hits}");
     // Axis-aligned rays (zero direction components) too.
     for d in [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]] {
-        assert_eq!(bvh.ray_cast([0.0; 3], d, f64::INFINITY), bvh.ray_cast_brute([0.0; 3], d, f64::INFINITY));
+        let a = bvh.ray_cast([0.0; 3], d, f64::INFINITY);
+        assert!(a.is_some());
+        assert_eq!(a, bvh.ray_cast_brute([0.0; 3], d, f64::INFINITY));
     }
     assert!(bvh.ray_cast([0.0; 3], [1.0, 0.0, 0.0], 1e-6).is_none());
 }

@@ -49,7 +49,7 @@ pub fn closest_point_on_triangle(p: Point3, a: Point3, b: Point3, c: Point3) -> 
         return (lerp(b, sub(c, b), w), [0.0, 1.0 - w, w]);
     }
     let denom = va + vb + vc;
-    if !(denom > 0.0) || !denom.is_finite() {
+    if denom.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || !denom.is_finite() {
         // Degenerate (collinear) triangle: the closest of its three edges.
         let mut best = (a, [1.0, 0.0, 0.0]);
         let mut bd = f64::INFINITY;

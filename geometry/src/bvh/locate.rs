@@ -73,7 +73,7 @@ impl TetBvh {
         self.tree.traverse(
             |b| b.contains(p).then_some(0.0),
             |t| {
-                if best.map_or(true, |b| t < b) && self.contains(t, p) {
+                if best.is_none_or(|b| t < b) && self.contains(t, p) {
                     best = Some(t);
                 }
             },

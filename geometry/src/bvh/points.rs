@@ -8,7 +8,7 @@ use rstar::{primitives::GeomWithData, RTree};
 /// ```
 /// use monge_geometry::bvh::PointIndex;
 /// let idx = PointIndex::new(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [5.0, 5.0, 5.0]]);
-/// assert_eq!(idx.nearest([0.9, 0.1, 0.0]), Some((1, 0.02000000000000001)));
+/// assert_eq!(idx.nearest([0.75, 0.5, 0.0]), Some((1, 0.3125)));
 /// assert_eq!(idx.k_nearest([0.0, 0.0, 0.0], 2).iter().map(|x| x.0).collect::<Vec<_>>(), vec![0, 1]);
 /// ```
 pub struct PointIndex {

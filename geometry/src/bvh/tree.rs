@@ -50,9 +50,9 @@ impl Box3 {
     pub(crate) fn of(points: &[Point3]) -> Box3 {
         let mut b = Box3 { lo: points[0], hi: points[0] };
         for p in points {
-            for k in 0..3 {
-                b.lo[k] = b.lo[k].min(p[k]);
-                b.hi[k] = b.hi[k].max(p[k]);
+            for (k, &x) in p.iter().enumerate() {
+                b.lo[k] = b.lo[k].min(x);
+                b.hi[k] = b.hi[k].max(x);
             }
         }
         b
@@ -61,11 +61,11 @@ impl Box3 {
     /// Squared distance from `p` to the box (0 inside).
     pub(crate) fn dist2(&self, p: Point3) -> f64 {
         let mut d = 0.0;
-        for k in 0..3 {
-            let e = if p[k] < self.lo[k] {
-                self.lo[k] - p[k]
-            } else if p[k] > self.hi[k] {
-                p[k] - self.hi[k]
+        for (k, &x) in p.iter().enumerate() {
+            let e = if x < self.lo[k] {
+                self.lo[k] - x
+            } else if x > self.hi[k] {
+                x - self.hi[k]
             } else {
                 0.0
             };

@@ -19,8 +19,7 @@ pub fn read_off(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
     }
     let first = c.maybe_line_token().unwrap_or("");
     let counts_from_header;
-    if first.ends_with("OFF") {
-        let prefix = &first[..first.len() - 3];
+    if let Some(prefix) = first.strip_suffix("OFF") {
         if prefix.contains('4') || prefix.contains('n') {
             return Err(c.err(ErrorKind::Unsupported(format!("`{first}`: only 3D OFF is read"))));
         }

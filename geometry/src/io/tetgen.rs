@@ -108,8 +108,8 @@ pub(crate) fn read_ele(bytes: &[u8], file: &str, n: u64, base: u8) -> Result<(Ve
         for k in 0..npt as usize {
             let t = c.line_token("a point index")?;
             let v = c.parse_index(t, base, n)?;
-            if k < 4 {
-                tet[k] = v;
+            if let Some(slot) = tet.get_mut(k) {
+                *slot = v;
             }
         }
         for f in &mut fields {
@@ -152,13 +152,16 @@ pub(crate) fn read_face(bytes: &[u8], file: &str, n: u64, base: u8) -> Result<Ve
     Ok(faces)
 }
 
+/// A tet mesh with the triangles of its `.face` file, if one was read.
+pub type TetGenMesh = (TetMesh, Option<Vec<[u32; 3]>>);
+
 /// Parses a TetGen mesh from the contents of its `.node` and `.ele` files (and optionally `.face`, whose
 /// indices are checked; its triangles are returned as the second value).
 pub fn read_tetgen(
     node: (&[u8], &str),
     ele: (&[u8], &str),
     face: Option<(&[u8], &str)>,
-) -> Result<(TetMesh, Option<Vec<[u32; 3]>>), ParseError> {
+) -> Result<TetGenMesh, ParseError> {
     let nodes = read_node(node.0, node.1)?;
     let n = nodes.vertices.len() as u64;
     let (tets, cell_data) = read_ele(ele.0, ele.1, n, nodes.base)?;

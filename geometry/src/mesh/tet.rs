@@ -215,9 +215,9 @@ impl TetMesh {
         }
         let mut vertex_map = Vec::new();
         let mut vertices = Vec::new();
-        for v in 0..self.vertices.len() {
-            if map[v] != NONE {
-                map[v] = vertex_map.len() as u32;
+        for (v, slot) in map.iter_mut().enumerate() {
+            if *slot != NONE {
+                *slot = vertex_map.len() as u32;
                 vertex_map.push(v as u32);
                 vertices.push(self.vertices[v]);
             }
