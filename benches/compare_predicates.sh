@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # monge's exact predicates against robust, geometry-predicates and CGAL (Epick) on the same inputs.
 #
-#   benches/compare_predicates.sh [--n N] [--reps R] [--dir DIR]
+#   benches/compare_predicates.sh [--n N] [--reps R] [--dir DIR] [--only orient3d,insphere,...]
 #
 # Builds CGAL's side (benches/cgal/build.sh, which installs libcgal-dev if missing) and the Rust
 # side (bench target predicates_compare), then runs the Rust side, which writes the input files
@@ -34,7 +34,7 @@ args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --dir) dir="$2"; shift 2 ;;
-    --n|--reps) args+=("$1" "$2"); shift 2 ;;
+    --n|--reps|--only) args+=("$1" "$2"); shift 2 ;;
     *) echo "compare_predicates.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done

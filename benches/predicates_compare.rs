@@ -2,7 +2,7 @@
 //! CGAL (benches/cgal/predicates_bench), on the same input files. Run through
 //! benches/compare_predicates.sh, which builds both sides; it can also run alone:
 //!
-//!   predicates_compare [--dir DIR] [--n N] [--reps R] [--cgal PATH]
+//!   predicates_compare [--dir DIR] [--n N] [--reps R] [--cgal PATH] [--only PRED,PRED...]
 //!
 //! For every (predicate, input family) it writes DIR/<pred>-<family>.f64 (little-endian f64
 //! tuples), has CGAL time it and write its signs, times the Rust implementations on it, and
@@ -25,6 +25,7 @@ struct Args {
     n: usize,
     reps: usize,
     cgal: Option<PathBuf>,
+    only: Option<Vec<String>>,
 }
 
 fn parse_args() -> Args {
@@ -33,6 +34,7 @@ fn parse_args() -> Args {
         n: 100_000,
         reps: 15,
         cgal: None,
+        only: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -53,6 +55,7 @@ fn parse_args() -> Args {
                     .unwrap_or_else(|_| die("--reps: not a number"))
             }
             "--cgal" => a.cgal = Some(PathBuf::from(val("--cgal"))),
+            "--only" => a.only = Some(val("--only").split(',').map(str::to_string).collect()),
             // `cargo bench` appends this to the arguments of every bench target.
             "--bench" => {}
             other => die(&format!("unknown argument {other}")),
@@ -173,13 +176,20 @@ fn main() {
     );
 
     let mut rows = Vec::new();
-    for pred in Pred::ALL {
+    let selected = |p: Pred| {
+        args.only
+            .as_ref()
+            .map_or(true, |o| o.iter().any(|n| n == p.name()))
+    };
+    for pred in Pred::ALL.into_iter().filter(|&p| selected(p)) {
         for &family in pred.families() {
             let fam = family.name(pred);
             let flat = generate(pred, family, args.n);
-            let input = args
-                .dir
-                .join(format!("{}-{}.f64", pred.name(), fam.replace(',', "_")));
+            let input = args.dir.join(format!(
+                "{}-{}.f64",
+                pred.name(),
+                fam.replace(",w=0", "-w0")
+            ));
             write_f64s(&input, &flat).unwrap_or_else(|e| die(&format!("{}: {e}", input.display())));
             eprintln!("{} / {fam} ...", pred.name());
 

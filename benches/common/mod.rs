@@ -332,8 +332,9 @@ fn c3(p: [f64; 3]) -> robust::Coord3D<f64> {
 // One loop per (predicate, implementation), the dispatch outside it, so that each timed loop
 // is a plain sequence of calls and stores.
 #[inline(always)]
-fn fill<T: Copy>(out: &mut [i8], inputs: &[T], f: impl Fn(T) -> i8) {
-    for (o, &t) in out.iter_mut().zip(inputs) {
+fn fill<T>(out: &mut [i8], inputs: &[T], f: impl Fn(&T) -> i8) {
+    // By reference: copying a whole tuple (up to 160 bytes) per call compiles to a memcpy call.
+    for (o, t) in out.iter_mut().zip(inputs) {
         *o = f(t);
     }
 }
@@ -345,45 +346,45 @@ pub fn eval(pred: Pred, imp: Impl, t: &Tuples, out: &mut [i8]) {
     assert_eq!(out.len(), t.len());
     match (pred, imp, t) {
         (Pred::Orient2d, Impl::Monge, Tuples::P2x3(v)) => {
-            fill(out, v, |[a, b, c]| sgn(mp::orient2d(a, b, c)))
+            fill(out, v, |&[a, b, c]| sgn(mp::orient2d(a, b, c)))
         }
-        (Pred::Orient2d, Impl::Robust, Tuples::P2x3(v)) => fill(out, v, |[a, b, c]| {
+        (Pred::Orient2d, Impl::Robust, Tuples::P2x3(v)) => fill(out, v, |&[a, b, c]| {
             fsgn(robust::orient2d(c2(a), c2(b), c2(c)))
         }),
         (Pred::Orient2d, Impl::GeometryPredicates, Tuples::P2x3(v)) => {
-            fill(out, v, |[a, b, c]| fsgn(gp::orient2d(a, b, c)))
+            fill(out, v, |&[a, b, c]| fsgn(gp::orient2d(a, b, c)))
         }
         (Pred::Orient3d, Impl::Monge, Tuples::P3x4(v)) => {
-            fill(out, v, |[a, b, c, d]| sgn(mp::orient3d(a, b, c, d)))
+            fill(out, v, |&[a, b, c, d]| sgn(mp::orient3d(a, b, c, d)))
         }
-        (Pred::Orient3d, Impl::Robust, Tuples::P3x4(v)) => fill(out, v, |[a, b, c, d]| {
+        (Pred::Orient3d, Impl::Robust, Tuples::P3x4(v)) => fill(out, v, |&[a, b, c, d]| {
             fsgn(robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
         }),
         (Pred::Orient3d, Impl::GeometryPredicates, Tuples::P3x4(v)) => {
-            fill(out, v, |[a, b, c, d]| fsgn(gp::orient3d(a, b, c, d)))
+            fill(out, v, |&[a, b, c, d]| fsgn(gp::orient3d(a, b, c, d)))
         }
         (Pred::Incircle, Impl::Monge, Tuples::P2x4(v)) => {
-            fill(out, v, |[a, b, c, d]| sgn(mp::incircle(a, b, c, d)))
+            fill(out, v, |&[a, b, c, d]| sgn(mp::incircle(a, b, c, d)))
         }
-        (Pred::Incircle, Impl::Robust, Tuples::P2x4(v)) => fill(out, v, |[a, b, c, d]| {
+        (Pred::Incircle, Impl::Robust, Tuples::P2x4(v)) => fill(out, v, |&[a, b, c, d]| {
             fsgn(robust::incircle(c2(a), c2(b), c2(c), c2(d)))
         }),
         (Pred::Incircle, Impl::GeometryPredicates, Tuples::P2x4(v)) => {
-            fill(out, v, |[a, b, c, d]| fsgn(gp::incircle(a, b, c, d)))
+            fill(out, v, |&[a, b, c, d]| fsgn(gp::incircle(a, b, c, d)))
         }
         (Pred::Insphere, Impl::Monge, Tuples::P3x5(v)) => {
-            fill(out, v, |[a, b, c, d, e]| sgn(mp::insphere(a, b, c, d, e)))
+            fill(out, v, |&[a, b, c, d, e]| sgn(mp::insphere(a, b, c, d, e)))
         }
-        (Pred::Insphere, Impl::Robust, Tuples::P3x5(v)) => fill(out, v, |[a, b, c, d, e]| {
+        (Pred::Insphere, Impl::Robust, Tuples::P3x5(v)) => fill(out, v, |&[a, b, c, d, e]| {
             fsgn(robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
         }),
         (Pred::Insphere, Impl::GeometryPredicates, Tuples::P3x5(v)) => {
-            fill(out, v, |[a, b, c, d, e]| fsgn(gp::insphere(a, b, c, d, e)))
+            fill(out, v, |&[a, b, c, d, e]| fsgn(gp::insphere(a, b, c, d, e)))
         }
         (Pred::PowerIncircle, Impl::Monge, Tuples::P3x4(v)) => {
-            fill(out, v, |[a, b, c, d]| sgn(mp::power_incircle(a, b, c, d)))
+            fill(out, v, |&[a, b, c, d]| sgn(mp::power_incircle(a, b, c, d)))
         }
-        (Pred::PowerInsphere, Impl::Monge, Tuples::P4x5(v)) => fill(out, v, |[a, b, c, d, e]| {
+        (Pred::PowerInsphere, Impl::Monge, Tuples::P4x5(v)) => fill(out, v, |&[a, b, c, d, e]| {
             sgn(mp::power_insphere(a, b, c, d, e))
         }),
         _ => panic!("{} has no {} for these tuples", imp.name(), pred.name()),
