@@ -5,17 +5,19 @@
 //!   predicates_compare [--dir DIR] [--n N] [--reps R] [--cgal PATH] [--only PRED,PRED...]
 //!
 //! For every (predicate, input family) it writes DIR/<pred>-<family>.f64 (little-endian f64
-//! tuples), has CGAL time it and write its signs, times the Rust implementations on it, and
-//! prints one table: median ns per call over R full passes of N tuples, ratios, the number of
-//! exact zeros, and sign disagreements of monge with CGAL (after mapping CGAL's convention, see
+//! tuples), has CGAL read it and write its signs, times CGAL's and the Rust implementations'
+//! full passes over it in alternation, and prints one table: median ns per call over R full
+//! passes of N tuples, ratios, the share left to monge's exact stage, the number of exact zeros,
+//! and sign disagreements of monge with CGAL (after mapping CGAL's convention, see
 //! `Pred::cgal_to_monge`), `robust` and `geometry-predicates`.
 //! It prints figures only; nothing here asserts on time.
 
 mod common;
 
 use std::hint::black_box;
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::time::Instant;
 
 use common::{eval, filter_undecided, generate, write_f64s, Impl, Pred, Tuples};
@@ -77,40 +79,71 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-struct CgalRun {
-    median_ns: f64,
+/// CGAL's program in its serving mode: it has loaded the input and written its signs, and times
+/// one full pass per request, so that its passes alternate with the Rust ones.
+struct Cgal {
+    child: Child,
+    stdin: ChildStdin,
+    stdout: BufReader<ChildStdout>,
     signs: Vec<i8>,
 }
 
-fn run_cgal(bin: &Path, pred: Pred, input: &Path, reps: usize) -> CgalRun {
-    let signs_path = input.with_extension("cgal.i8");
-    let out = Command::new(bin)
-        .arg(pred.name())
-        .arg(input)
-        .arg(reps.to_string())
-        .arg(&signs_path)
-        .output()
-        .unwrap_or_else(|e| die(&format!("cannot run {}: {e}", bin.display())));
-    if !out.status.success() {
-        die(&format!(
-            "{} {} failed: {}",
-            bin.display(),
-            pred.name(),
-            String::from_utf8_lossy(&out.stderr)
-        ));
+impl Cgal {
+    fn start(bin: &Path, pred: Pred, input: &Path) -> Cgal {
+        let signs_path = input.with_extension("cgal.i8");
+        let mut child = Command::new(bin)
+            .arg(pred.name())
+            .arg(input)
+            .arg("0")
+            .arg(&signs_path)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| die(&format!("cannot run {}: {e}", bin.display())));
+        let stdin = child.stdin.take().unwrap();
+        let stdout = BufReader::new(child.stdout.take().unwrap());
+        let mut cgal = Cgal {
+            child,
+            stdin,
+            stdout,
+            signs: Vec::new(),
+        };
+        if cgal.line() != "ready" {
+            die(&format!("{} {} did not start", bin.display(), pred.name()));
+        }
+        cgal.signs = std::fs::read(&signs_path)
+            .unwrap_or_else(|e| die(&format!("{}: {e}", signs_path.display())))
+            .into_iter()
+            .map(|b| b as i8)
+            .collect();
+        cgal
     }
-    let text = String::from_utf8_lossy(&out.stdout);
-    let median_ns = text
-        .split_whitespace()
-        .next()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| die(&format!("unexpected CGAL output {text:?}")));
-    let signs = std::fs::read(&signs_path)
-        .unwrap_or_else(|e| die(&format!("{}: {e}", signs_path.display())))
-        .into_iter()
-        .map(|b| b as i8)
-        .collect();
-    CgalRun { median_ns, signs }
+
+    fn line(&mut self) -> String {
+        let mut l = String::new();
+        self.stdout
+            .read_line(&mut l)
+            .unwrap_or_else(|e| die(&format!("reading from CGAL: {e}")));
+        l.trim().to_string()
+    }
+
+    /// ns per call of one timed pass.
+    fn pass(&mut self) -> f64 {
+        writeln!(self.stdin, "t")
+            .and_then(|_| self.stdin.flush())
+            .unwrap_or_else(|e| die(&format!("CGAL: {e}")));
+        let l = self.line();
+        l.parse()
+            .unwrap_or_else(|_| die(&format!("unexpected CGAL output {l:?}")))
+    }
+
+    fn finish(self) {
+        let Cgal {
+            mut child, stdin, ..
+        } = self;
+        drop(stdin);
+        let _ = child.wait();
+    }
 }
 
 fn disagreements(a: &[i8], b: &[i8], factor: i8) -> usize {
@@ -193,10 +226,11 @@ fn main() {
             write_f64s(&input, &flat).unwrap_or_else(|e| die(&format!("{}: {e}", input.display())));
             eprintln!("{} / {fam} ...", pred.name());
 
-            let cgal = args
+            let mut cgal = args
                 .cgal
                 .as_deref()
-                .map(|bin| run_cgal(bin, pred, &input, args.reps));
+                .map(|bin| Cgal::start(bin, pred, &input));
+            let mut cgal_times = Vec::new();
 
             let tuples = Tuples::new(pred, &flat);
             let imps: Vec<Impl> = Impl::ALL.into_iter().filter(|i| i.has(pred)).collect();
@@ -205,9 +239,12 @@ fn main() {
             for (k, &imp) in imps.iter().enumerate() {
                 eval(pred, imp, &tuples, &mut signs[k]);
             }
-            // Implementations alternate within each repetition, so that a change of machine
-            // load during the run affects them alike.
+            // Implementations (CGAL's process included) alternate within each repetition, so
+            // that a change of machine load during the run affects them alike.
             for _ in 0..args.reps {
+                if let Some(c) = cgal.as_mut() {
+                    cgal_times.push(c.pass());
+                }
                 for (k, &imp) in imps.iter().enumerate() {
                     let start = Instant::now();
                     eval(pred, imp, black_box(&tuples), &mut signs[k]);
@@ -220,7 +257,7 @@ fn main() {
                 pred,
                 family: fam.to_string(),
                 ns: [None; 3],
-                cgal_ns: cgal.as_ref().map(|c| c.median_ns),
+                cgal_ns: cgal.as_ref().map(|_| median(cgal_times.clone())),
                 undecided: filter_undecided(pred, &tuples),
                 zeros: signs[0].iter().filter(|&&s| s == 0).count(),
                 vs_cgal: cgal
@@ -232,6 +269,9 @@ fn main() {
                 let slot = Impl::ALL.iter().position(|&i| i == imp).unwrap();
                 row.ns[slot] = Some(median(times[k].clone()));
                 row.vs[slot] = Some(disagreements(&signs[0], &signs[k], 1));
+            }
+            if let Some(c) = cgal {
+                c.finish();
             }
             rows.push(row);
         }

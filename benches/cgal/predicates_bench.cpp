@@ -6,7 +6,11 @@
 //   predicate: orient2d | orient3d | incircle | insphere | power_incircle | power_insphere
 //   input.bin: little-endian f64, one tuple of points after another, each point [x, y(, z)(, w)]
 //   signs.out: one int8 per tuple, CGAL's own sign (no convention mapping here)
-// prints one line: "<median ns per call> <min ns per call>"
+// After one untimed pass (which writes the signs):
+//   reps > 0: times reps full passes, prints one line "<median ns per call> <min ns per call>";
+//   reps = 0: prints "ready", then times one full pass per line read on stdin and prints its
+//             ns per call, until end of input. The Rust side uses this to alternate CGAL's passes
+//             with its own, so that a change of machine load hits all implementations alike.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -96,6 +100,19 @@ static void run(const T& t, F f, int reps, const char* signs_path) {
     std::ofstream s(signs_path, std::ios::binary);
     s.write(reinterpret_cast<const char*>(out.data()), out.size());
   }
+  if (reps == 0) {
+    std::printf("ready\n");
+    std::fflush(stdout);
+    std::string line;
+    while (std::getline(std::cin, line)) {
+      auto t0 = std::chrono::steady_clock::now();
+      pass();
+      auto t1 = std::chrono::steady_clock::now();
+      std::printf("%.3f\n", std::chrono::duration<double, std::nano>(t1 - t0).count() / double(t.n));
+      std::fflush(stdout);
+    }
+    return;
+  }
   std::vector<double> ns;
   for (int r = 0; r < reps; ++r) {
     auto t0 = std::chrono::steady_clock::now();
@@ -114,7 +131,7 @@ int main(int argc, char** argv) {
   }
   const std::string pred = argv[1];
   const std::vector<double> v = read_doubles(argv[2]);
-  const int reps = std::max(1, std::atoi(argv[3]));
+  const int reps = std::max(0, std::atoi(argv[3]));
   const char* signs = argv[4];
   K k;
 
