@@ -209,10 +209,9 @@ fn main() {
     );
 
     let mut rows = Vec::new();
-    let selected = |p: Pred| {
-        args.only
-            .as_ref()
-            .map_or(true, |o| o.iter().any(|n| n == p.name()))
+    let selected = |p: Pred| match &args.only {
+        None => true,
+        Some(o) => o.iter().any(|n| n == p.name()),
     };
     for pred in Pred::ALL.into_iter().filter(|&p| selected(p)) {
         for &family in pred.families() {

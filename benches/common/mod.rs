@@ -181,13 +181,13 @@ pub fn generate(pred: Pred, family: Family, n: usize) -> Vec<f64> {
                     }
                 }
                 let s: Vec<f64> = (1..np - 1).map(|_| rng.gen::<f64>()).collect();
-                for c in 0..sd {
-                    let mut v = pts[0][c];
+                let mut last = pts[0];
+                for (c, v) in last.iter_mut().enumerate().take(sd) {
                     for (k, sk) in s.iter().enumerate() {
-                        v += sk * (pts[k + 1][c] - pts[0][c]);
+                        *v += sk * (pts[k + 1][c] - pts[0][c]);
                     }
-                    pts[np - 1][c] = v;
                 }
+                pts[np - 1] = last;
             }
             Family::Degenerate if pred.weighted() => {
                 // Weights w = |p - c|^2 - R^2 make every point orthogonal to the sphere (c, R),
