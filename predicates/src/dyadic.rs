@@ -50,6 +50,9 @@ impl Dyadic {
 
     /// The integer `self / 2^scale` as a big integer.
     pub(crate) fn to_bigint_over(self, scale: i32) -> BigInt {
+        if self.is_zero() {
+            return BigInt::from(0);
+        }
         let magnitude = BigInt::from(self.mantissa) << (self.exponent - scale) as usize;
         if self.negative {
             -magnitude

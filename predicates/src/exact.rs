@@ -72,6 +72,9 @@ impl<const K: usize> Call<'_, K> {
         if bound <= 126 {
             use crate::ring::Ring;
             let to_int = |d: Dyadic, s: i32| {
+                if d.is_zero() {
+                    return 0;
+                }
                 let m = (d.mantissa as i128) << (d.exponent - s);
                 if d.negative {
                     -m

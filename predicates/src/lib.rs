@@ -48,6 +48,8 @@ mod dyadic;
 pub mod exact;
 #[cfg(feature = "oracle")]
 pub mod families;
+#[cfg(feature = "oracle")]
+pub mod fuzzing;
 pub mod filter;
 #[cfg(test)]
 mod filter_bound;
