@@ -9,7 +9,8 @@ use std::path::PathBuf;
 fn main() -> std::io::Result<()> {
     let root = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "fuzz/corpus".into()));
     // (target, tuple shapes it decodes: points, dim, weighted)
-    let targets: [(&str, &[(usize, usize, bool)]); 4] = [
+    type Shapes = &'static [(usize, usize, bool)];
+    let targets: [(&str, Shapes); 4] = [
         ("predicates_orient", &[(3, 2, false), (4, 3, false)]),
         ("predicates_sphere", &[(4, 2, false), (5, 3, false)]),
         ("predicates_power", &[(4, 2, true), (5, 3, true)]),

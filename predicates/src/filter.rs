@@ -28,7 +28,7 @@ pub(crate) const BOUNDS: [f64; 6] =
     [ORIENT2D_BOUND, ORIENT3D_BOUND, INCIRCLE_BOUND, POWER_INCIRCLE_BOUND, INSPHERE_BOUND, POWER_INSPHERE_BOUND];
 
 /// The range every column maximum must lie in for the error model to hold (no harmful underflow or overflow).
-const RANGE: (f64, f64) = (5.527_147_875_260_444e-76, 1.809_251_394_333_066e75); // 2^-250, 2^250
+pub(crate) const RANGE: (f64, f64) = (5.527_147_875_260_445e-76, 1.809_251_394_333_065_6e75); // 2^-250, 2^250
 
 /// The sign of `value` if it clears `constant * prod(maxima)`; `Zero` when one of the first `exact_columns`
 /// maxima (those of computed differences, not of derived lifted columns, which can underflow) is zero.

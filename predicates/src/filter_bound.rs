@@ -181,3 +181,12 @@ mod tests {
         assert!(unweighted.mag >= 1.0 && unweighted.mag < 1.0 + 1e-14);
     }
 }
+
+#[cfg(test)]
+mod range_tests {
+    #[test]
+    fn range_guards_are_the_documented_powers_of_two() {
+        assert_eq!(crate::filter::RANGE, (2f64.powi(-250), 2f64.powi(250)));
+        assert_eq!(crate::refined::RANGE, (2f64.powi(-180), 2f64.powi(180)));
+    }
+}

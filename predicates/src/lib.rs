@@ -43,6 +43,10 @@
 //! The `oracle` feature adds `oracle` (exact rationals, independent code) and `families` (degenerate input
 //! generators) for tests, fuzzing and benchmarks.
 
+#![warn(missing_docs)]
+// `is_multiple_of` is newer than the minimum supported Rust version.
+#![allow(unknown_lints, clippy::manual_is_multiple_of)]
+
 mod double_double;
 mod dyadic;
 pub mod exact;

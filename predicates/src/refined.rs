@@ -17,7 +17,7 @@ use crate::sign::Sign;
 
 /// Error-bound constants, in units of the product of the column maxima (derived in `filter_bound.rs`; a test
 /// checks each against its derivation).
-const ORIENT2D_BOUND: f64 = 5.916_456_789_157_600e-31;
+const ORIENT2D_BOUND: f64 = 5.916_456_789_157_6e-31;
 const ORIENT3D_BOUND: f64 = 3.944_304_526_105_067e-30;
 const INCIRCLE_BOUND: f64 = 5.719_241_562_852_356e-30;
 const POWER_INCIRCLE_BOUND: f64 = 6.310_887_241_768_117e-30;
@@ -30,7 +30,7 @@ pub(crate) const BOUNDS: [f64; 6] =
     [ORIENT2D_BOUND, ORIENT3D_BOUND, INCIRCLE_BOUND, POWER_INCIRCLE_BOUND, INSPHERE_BOUND, POWER_INSPHERE_BOUND];
 
 /// Column maxima must lie in `[2^-180, 2^180]`: low words of every intermediate stay normal, splits cannot overflow.
-const RANGE: (f64, f64) = (6.533_186_235_000_71e-55, 1.532_495_540_865_888_9e54);
+pub(crate) const RANGE: (f64, f64) = (6.525_304_467_998_525e-55, 1.532_495_540_865_889e54);
 
 /// Rows `p_i - q` as exact double-words, flattened row-major.
 #[inline(always)]
