@@ -5,7 +5,7 @@
 
 use super::CliError;
 use monge_predicates::families::{tuple, Family, SplitMix64};
-use monge_predicates::{exact, filter, oracle, Sign};
+use monge_predicates::{exact, filter, oracle, refined, Sign};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -13,7 +13,7 @@ use std::time::Instant;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Number of tuples per predicate and input family.
-    #[arg(long, default_value_t = 2000)]
+    #[arg(long, default_value_t = 1000)]
     pub per_family: usize,
     /// Seed of the input generator.
     #[arg(long, default_value_t = 1)]
@@ -71,8 +71,8 @@ impl Predicate {
     }
 }
 
-/// One evaluation: (filter answer, filtered+exact answer, exact-stage answer, perturbed answer, oracle answer).
-type Answers = (Option<Sign>, Sign, Sign, Sign, Option<Sign>);
+/// One evaluation: (stage-one filter, double-double stage, full predicate, exact stage alone, perturbed, oracle).
+type Answers = (Option<Sign>, Option<Sign>, Sign, Sign, Sign, Option<Sign>);
 
 fn p<const D: usize>(t: &[f64], i: usize) -> [f64; D] {
     std::array::from_fn(|c| t[i * D + c])
@@ -84,39 +84,39 @@ fn evaluate(pred: Predicate, t: &[f64], verify: bool) -> Answers {
         Predicate::Orient2d => {
             let (a, b, c) = (p::<2>(t, 0), p(t, 1), p(t, 2));
             let o = verify.then(|| oracle::orient2d(a, b, c));
-            (filter::orient2d(a, b, c), mp::orient2d(a, b, c), exact::orient2d(a, b, c), mp::orient2d_sos(a, b, c, [0, 1, 2]), o)
+            (filter::orient2d(a, b, c), refined::orient2d(a, b, c), mp::orient2d(a, b, c), exact::orient2d(a, b, c), mp::orient2d_sos(a, b, c, [0, 1, 2]), o)
         }
         Predicate::Orient3d => {
             let (a, b, c, d) = (p::<3>(t, 0), p(t, 1), p(t, 2), p(t, 3));
             let o = verify.then(|| oracle::orient3d(a, b, c, d));
             let sos = mp::orient3d_sos(a, b, c, d, [0, 1, 2, 3]);
-            (filter::orient3d(a, b, c, d), mp::orient3d(a, b, c, d), exact::orient3d(a, b, c, d), sos, o)
+            (filter::orient3d(a, b, c, d), refined::orient3d(a, b, c, d), mp::orient3d(a, b, c, d), exact::orient3d(a, b, c, d), sos, o)
         }
         Predicate::Incircle => {
             let (a, b, c, d) = (p::<2>(t, 0), p(t, 1), p(t, 2), p(t, 3));
             let o = verify.then(|| oracle::incircle(a, b, c, d));
             let sos = mp::incircle_sos(a, b, c, d, [0, 1, 2, 3]);
-            (filter::incircle(a, b, c, d), mp::incircle(a, b, c, d), exact::incircle(a, b, c, d), sos, o)
+            (filter::incircle(a, b, c, d), refined::incircle(a, b, c, d), mp::incircle(a, b, c, d), exact::incircle(a, b, c, d), sos, o)
         }
         Predicate::Insphere => {
             let (a, b, c, d, e) = (p::<3>(t, 0), p(t, 1), p(t, 2), p(t, 3), p(t, 4));
             let o = verify.then(|| oracle::insphere(a, b, c, d, e));
             let sos = mp::insphere_sos(a, b, c, d, e, [0, 1, 2, 3, 4]);
-            (filter::insphere(a, b, c, d, e), mp::insphere(a, b, c, d, e), exact::insphere(a, b, c, d, e), sos, o)
+            (filter::insphere(a, b, c, d, e), refined::insphere(a, b, c, d, e), mp::insphere(a, b, c, d, e), exact::insphere(a, b, c, d, e), sos, o)
         }
         Predicate::PowerIncircle => {
             let (a, b, c, d) = (p::<3>(t, 0), p(t, 1), p(t, 2), p(t, 3));
             let o = verify.then(|| oracle::power_incircle(a, b, c, d));
             let sos = mp::power_incircle_sos(a, b, c, d, [0, 1, 2, 3]);
             let f = filter::power_incircle(a, b, c, d);
-            (f, mp::power_incircle(a, b, c, d), exact::power_incircle(a, b, c, d), sos, o)
+            (f, refined::power_incircle(a, b, c, d), mp::power_incircle(a, b, c, d), exact::power_incircle(a, b, c, d), sos, o)
         }
         Predicate::PowerInsphere => {
             let (a, b, c, d, e) = (p::<4>(t, 0), p(t, 1), p(t, 2), p(t, 3), p(t, 4));
             let o = verify.then(|| oracle::power_insphere(a, b, c, d, e));
             let sos = mp::power_insphere_sos(a, b, c, d, e, [0, 1, 2, 3, 4]);
             let f = filter::power_insphere(a, b, c, d, e);
-            (f, mp::power_insphere(a, b, c, d, e), exact::power_insphere(a, b, c, d, e), sos, o)
+            (f, refined::power_insphere(a, b, c, d, e), mp::power_insphere(a, b, c, d, e), exact::power_insphere(a, b, c, d, e), sos, o)
         }
     }
 }
@@ -148,6 +148,7 @@ struct Row {
     family: &'static str,
     calls: usize,
     filter_decided: usize,
+    double_double_decided: usize,
     exact_stage: usize,
     zero: usize,
     sos_resolved: usize,
@@ -184,6 +185,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 family: family.name(),
                 calls: tuples.len(),
                 filter_decided: 0,
+                double_double_decided: 0,
                 exact_stage: 0,
                 zero: 0,
                 sos_resolved: 0,
@@ -191,10 +193,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 ns_per_call: time_predicate(pred, &tuples),
             };
             for t in &tuples {
-                let (filtered, full, exact, sos, truth) = evaluate(pred, t, verify);
-                match filtered {
-                    Some(_) => row.filter_decided += 1,
-                    None => row.exact_stage += 1,
+                let (filtered, refined, full, exact, sos, truth) = evaluate(pred, t, verify);
+                match (filtered, refined) {
+                    (Some(_), _) => row.filter_decided += 1,
+                    (None, Some(_)) => row.double_double_decided += 1,
+                    (None, None) => row.exact_stage += 1,
                 }
                 if full == Sign::Zero {
                     row.zero += 1;
@@ -202,7 +205,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
                         row.sos_resolved += 1;
                     }
                 }
-                let consistent = filtered.is_none_or(|f| f == full) && exact == full && (full == Sign::Zero || sos == full);
+                let consistent = filtered.is_none_or(|f| f == full) && refined.is_none_or(|r| r == full) && exact == full && (full == Sign::Zero || sos == full);
                 if let (Some(count), Some(truth)) = (row.oracle_mismatches.as_mut(), truth) {
                     if truth != full || !consistent {
                         *count += 1;
@@ -226,14 +229,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         eprintln!(
-            "{:<15} {:<19} {:>7} {:>8} {:>7} {:>6} {:>6} {:>9} {:>9}",
-            "predicate", "family", "calls", "filter", "exact", "zero", "sos", "mismatch", "ns/call"
+            "{:<15} {:<19} {:>7} {:>8} {:>7} {:>7} {:>6} {:>6} {:>9} {:>9}",
+            "predicate", "family", "calls", "filter", "dd", "exact", "zero", "sos", "mismatch", "ns/call"
         );
         for r in &report.rows {
             let mismatch = r.oracle_mismatches.map_or("-".to_string(), |m| m.to_string());
             eprintln!(
-                "{:<15} {:<19} {:>7} {:>8} {:>7} {:>6} {:>6} {:>9} {:>9.1}",
-                r.predicate, r.family, r.calls, r.filter_decided, r.exact_stage, r.zero, r.sos_resolved, mismatch, r.ns_per_call
+                "{:<15} {:<19} {:>7} {:>8} {:>7} {:>7} {:>6} {:>6} {:>9} {:>9.1}",
+                r.predicate,
+                r.family,
+                r.calls,
+                r.filter_decided,
+                r.double_double_decided,
+                r.exact_stage,
+                r.zero,
+                r.sos_resolved,
+                mismatch,
+                r.ns_per_call
             );
         }
         match total_mismatches {
