@@ -13,6 +13,7 @@
 //! coordinates survive every format bit for bit.
 
 mod error;
+pub mod fuzzing;
 pub mod gmsh;
 pub mod medit;
 pub mod obj;

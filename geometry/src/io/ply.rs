@@ -498,7 +498,7 @@ fn attributes(names: Vec<String>, fields: Vec<Vec<f64>>, colors: Option<Vec<[u8;
 }
 
 fn prop_name(n: &str) -> String {
-    let s: String = n.chars().map(|c| if c.is_ascii_whitespace() || !c.is_ascii() { '_' } else { c }).collect();
+    let s: String = n.chars().map(|c| if c.is_ascii_whitespace() { '_' } else { c }).collect();
     if s.is_empty() {
         "field".into()
     } else {
