@@ -10,6 +10,8 @@
 //! - [`bvh`]: closest point, point location and ray casts (obvhs for candidates, f64/exact to finish);
 //!   nearest neighbours among points (rstar).
 
+#![warn(missing_docs)]
+
 pub use monge_predicates as predicates;
 
 pub mod bvh;

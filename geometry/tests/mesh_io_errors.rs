@@ -119,6 +119,9 @@ fn obj_errors() {
     check(&e, Location::Line(1), Some(("vertex", 0)), |k| matches!(k, ErrorKind::Truncated(_)));
     let e = err(Format::Obj, b"v 0 0 0\n\xc3\x28\n");
     check(&e, Location::Line(2), None, |k| *k == ErrorKind::NotUtf8);
+    // Found by fuzzing: a relative texture index before the start made tobj overflow; now refused first.
+    let e = err(Format::Obj, b"v 1 0 0\nv 0 2 0\nvt 0 0\nf 1/1 2 1 2/-11\n");
+    check(&e, Location::Line(4), Some(("face", 0)), |k| matches!(k, ErrorKind::IndexOutOfRange { index: -11, n: 1, base: 1 }));
     // Relative indices are fine.
     assert!(read_bytes(Format::Obj, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n", "rel").is_ok());
 }

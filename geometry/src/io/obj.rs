@@ -48,16 +48,18 @@ pub fn read_obj(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
     Ok(mesh)
 }
 
-/// Checks `v` and `f` lines, naming the line of the first problem.
+/// Checks `v`, `vt`, `vn` and `f`/`l`/`p` lines, naming the line of the first problem: tobj resolves
+/// indices with unchecked arithmetic, so every index (position, texture, normal) is range-checked here first.
 fn prescan(text: &str, file: &str) -> Result<(), ParseError> {
     let mut c = Cursor::new(text, file, Some('#'));
-    let mut nv: u64 = 0;
+    // Counts of positions, texture coordinates and normals so far (relative indices count back from them).
+    let mut n = [0u64; 3];
     let mut nf: u64 = 0;
     while c.next_line() {
         let kw = c.maybe_line_token().unwrap_or("");
         match kw {
             "v" => {
-                c.element("vertex", nv);
+                c.element("vertex", n[0]);
                 for _ in 0..3 {
                     let t = c.line_token("a coordinate")?;
                     c.parse_f64(t)?;
@@ -65,37 +67,54 @@ fn prescan(text: &str, file: &str) -> Result<(), ParseError> {
                 while let Some(t) = c.maybe_line_token() {
                     c.parse_f64(t)?;
                 }
-                nv += 1;
+                n[0] += 1;
             }
-            "f" => {
-                c.element("face", nf);
-                let mut k = 0;
-                while let Some(t) = c.maybe_line_token() {
-                    let first = t.split('/').next().unwrap_or("");
-                    let i = c.parse_int(first)?;
-                    let ok = if i > 0 { (i as u64) <= nv } else { i < 0 && i.unsigned_abs() <= nv };
-                    if !ok {
-                        return Err(c.err(ErrorKind::IndexOutOfRange { index: i, n: nv, base: 1 }));
-                    }
-                    for part in t.split('/').skip(1) {
-                        if !part.is_empty() {
-                            c.parse_int(part)?;
-                        }
-                    }
-                    k += 1;
-                }
-                if k < 3 {
-                    return Err(c.err(ErrorKind::Invalid(format!("face with {k} vertices"))));
-                }
-                nf += 1;
-            }
-            "vt" | "vn" | "vp" => {
-                c.element(if kw == "vt" { "texture coordinate" } else { "normal" }, 0);
+            "vt" | "vn" => {
+                let k = if kw == "vt" { 1 } else { 2 };
+                c.element(if k == 1 { "texture coordinate" } else { "normal" }, n[k]);
+                let mut m = 0;
                 while let Some(t) = c.maybe_line_token() {
                     c.parse_f64(t)?;
+                    m += 1;
+                }
+                if m < k + 1 {
+                    return Err(c.err(ErrorKind::Truncated(format!("{} values on this line", k + 1))));
+                }
+                n[k] += 1;
+            }
+            "f" | "l" | "p" => {
+                c.element(if kw == "f" { "face" } else { "element" }, nf);
+                let mut count = 0;
+                while let Some(t) = c.maybe_line_token() {
+                    let parts: Vec<&str> = t.split('/').collect();
+                    if parts.len() > 3 || parts[0].is_empty() {
+                        return Err(c.err(ErrorKind::BadToken { token: clip(t), expected: "v, v/vt, v//vn or v/vt/vn" }));
+                    }
+                    for (k, part) in parts.iter().enumerate() {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        let i = c.parse_int(part)?;
+                        let ok = if i > 0 { (i as u64) <= n[k] } else { i < 0 && i.unsigned_abs() <= n[k] };
+                        if !ok {
+                            return Err(c.err(ErrorKind::IndexOutOfRange { index: i, n: n[k], base: 1 }));
+                        }
+                    }
+                    count += 1;
+                }
+                let min = match kw {
+                    "f" => 3,
+                    "l" => 2,
+                    _ => 1,
+                };
+                if count < min {
+                    return Err(c.err(ErrorKind::Invalid(format!("`{kw}` with {count} vertices"))));
+                }
+                if kw == "f" {
+                    nf += 1;
                 }
             }
-            "o" | "g" | "s" | "usemtl" | "mtllib" | "l" | "p" => {}
+            "o" | "g" | "s" | "usemtl" | "mtllib" => {}
             _ => {
                 c.no_element();
                 return Err(c.err(ErrorKind::Unsupported(format!("OBJ statement `{}`", clip(kw)))));

@@ -18,6 +18,13 @@ pub(crate) struct Nodes {
     pub attrs: Attributes,
 }
 
+/// TetGen attributes as fields `attr0, attr1, ...`.
+fn attributes(fields: Vec<Vec<f64>>) -> Attributes {
+    let scalars =
+        fields.into_iter().enumerate().map(|(k, values)| ScalarField { name: format!("attr{k}"), values }).collect();
+    Attributes { scalars, colors: None }
+}
+
 /// Parses a `.node` file.
 pub(crate) fn read_node(bytes: &[u8], file: &str) -> Result<Nodes, ParseError> {
     let text = as_text(bytes, file)?;
@@ -68,12 +75,7 @@ pub(crate) fn read_node(bytes: &[u8], file: &str) -> Result<Nodes, ParseError> {
         }
         vertices.push(p);
     }
-    let scalars = fields
-        .into_iter()
-        .enumerate()
-        .map(|(k, values)| ScalarField { name: format!("attr{k}"), values })
-        .collect();
-    Ok(Nodes { vertices, base, attrs: Attributes { scalars, colors: None } })
+    Ok(Nodes { vertices, base, attrs: attributes(fields) })
 }
 
 /// Parses an `.ele` file against `n` points numbered from `base`; returns tets and their attributes.
@@ -118,12 +120,7 @@ pub(crate) fn read_ele(bytes: &[u8], file: &str, n: u64, base: u8) -> Result<(Ve
         }
         tets.push(tet);
     }
-    let scalars = fields
-        .into_iter()
-        .enumerate()
-        .map(|(k, values)| ScalarField { name: format!("attr{k}"), values })
-        .collect();
-    Ok((tets, Attributes { scalars, colors: None }))
+    Ok((tets, attributes(fields)))
 }
 
 /// Parses a `.face` file against `n` points numbered from `base`.

@@ -94,6 +94,29 @@ impl Sum {
     }
 }
 
+/// Connected components of elements sharing a vertex: `(count, label of every element)`, labels numbered in
+/// order of first element.
+pub(crate) fn element_components<const K: usize>(n_vertices: usize, elems: &[[u32; K]]) -> (usize, Vec<u32>) {
+    let mut uf = UnionFind::new(n_vertices);
+    for e in elems {
+        for &v in &e[1..] {
+            uf.union(e[0], v);
+        }
+    }
+    let mut label_of_root = vec![u32::MAX; n_vertices];
+    let mut labels = Vec::with_capacity(elems.len());
+    let mut count = 0u32;
+    for e in elems {
+        let r = uf.find(e[0]) as usize;
+        if label_of_root[r] == u32::MAX {
+            label_of_root[r] = count;
+            count += 1;
+        }
+        labels.push(label_of_root[r]);
+    }
+    (count as usize, labels)
+}
+
 /// Union-find over `n` items (path halving, union by size).
 pub(crate) struct UnionFind {
     parent: Vec<u32>,

@@ -1,7 +1,7 @@
 //! Tetrahedral meshes: storage, volumes, exact orientation check and repair, face adjacency and boundary.
 
 use super::tri::{bounding_box, check_elements, check_vertices};
-use super::{sub, cross, dot, Attributes, Csr, MeshError, Point3, Sum, TriMesh, UnionFind, NONE};
+use super::{cross, dot, sub, Attributes, Csr, MeshError, Point3, Sum, TriMesh, NONE};
 use monge_predicates::{orient3d, Sign};
 
 /// The four faces of a tet `[v0, v1, v2, v3]`: face `i` is opposite vertex `i`, and is counter-clockwise
@@ -232,24 +232,7 @@ impl TetMesh {
 
     /// Connected components (tets sharing a vertex are connected): `(count, label of every tet)`.
     pub fn components(&self) -> (usize, Vec<u32>) {
-        let mut uf = UnionFind::new(self.vertices.len());
-        for t in &self.tets {
-            uf.union(t[0], t[1]);
-            uf.union(t[0], t[2]);
-            uf.union(t[0], t[3]);
-        }
-        let mut label_of_root = vec![u32::MAX; self.vertices.len()];
-        let mut labels = Vec::with_capacity(self.tets.len());
-        let mut count = 0u32;
-        for t in &self.tets {
-            let r = uf.find(t[0]) as usize;
-            if label_of_root[r] == u32::MAX {
-                label_of_root[r] = count;
-                count += 1;
-            }
-            labels.push(label_of_root[r]);
-        }
-        (count as usize, labels)
+        super::element_components(self.vertices.len(), &self.tets)
     }
 
     /// Tets whose four vertices all lie on the boundary surface.

@@ -1,6 +1,6 @@
 //! Indexed triangle meshes: storage, validation, measures, edges and orientation repair.
 
-use super::{cross, dot, sub, Attributes, Csr, MeshError, Point3, Sum, UnionFind};
+use super::{cross, dot, sub, Attributes, Csr, MeshError, Point3, Sum};
 use monge_predicates::{orient2d, Sign};
 
 /// An indexed triangle mesh (a surface or a soup): `f64` vertices and `u32` triangles.
@@ -114,23 +114,7 @@ impl TriMesh {
     /// Connected components of triangles (two triangles are connected when they share a vertex):
     /// `(count, label of every triangle)`, labels numbered by first triangle.
     pub fn components(&self) -> (usize, Vec<u32>) {
-        let mut uf = UnionFind::new(self.vertices.len());
-        for t in &self.triangles {
-            uf.union(t[0], t[1]);
-            uf.union(t[0], t[2]);
-        }
-        let mut label_of_root = vec![u32::MAX; self.vertices.len()];
-        let mut labels = Vec::with_capacity(self.triangles.len());
-        let mut count = 0u32;
-        for t in &self.triangles {
-            let r = uf.find(t[0]) as usize;
-            if label_of_root[r] == u32::MAX {
-                label_of_root[r] = count;
-                count += 1;
-            }
-            labels.push(label_of_root[r]);
-        }
-        (count as usize, labels)
+        super::element_components(self.vertices.len(), &self.triangles)
     }
 
     /// Flips triangles so that neighbours across every manifold edge agree, and so that every closed

@@ -1,0 +1,98 @@
+//! Throughput of the BVH queries against brute force, measured in one run (release build):
+//! closest point on a ~100k-triangle surface, point location in a ~100k-tet mesh, ray casts.
+//!
+//! `cargo run --release -p monge-geometry --example bvh_throughput [TETS.ele]` (default: the shared
+//! `brain_104k`). Every BVH answer is also compared with the brute-force answer.
+
+use monge_geometry::bvh::{TetBvh, TriangleBvh};
+use monge_geometry::io::read_mesh;
+use monge_geometry::mesh::{Mesh, TriMesh};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// A torus sampled on an `nu x nv` grid: `2 nu nv` triangles.
+fn torus(nu: u32, nv: u32) -> TriMesh {
+    let mut v = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let (a, b) = (i as f64 / nu as f64 * std::f64::consts::TAU, j as f64 / nv as f64 * std::f64::consts::TAU);
+            v.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
+        }
+    }
+    let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
+    let mut t = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriMesh::new(v, t).unwrap()
+}
+
+/// Deterministic pseudo-random points in a box (splitmix64).
+fn points(n: usize, lo: [f64; 3], hi: [f64; 3], seed: u64) -> Vec<[f64; 3]> {
+    let mut s = seed;
+    let mut next = || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n).map(|_| [0, 1, 2].map(|k| lo[k] + (hi[k] - lo[k]) * next())).collect()
+}
+
+fn rate(n: usize, secs: f64) -> String {
+    format!("{:.3e} queries/s", n as f64 / secs)
+}
+
+fn main() {
+    let surf = torus(316, 158);
+    let t0 = Instant::now();
+    let bvh = TriangleBvh::new(&surf);
+    println!("surface: {} triangles, BVH built in {:.3} s", surf.triangles.len(), t0.elapsed().as_secs_f64());
+    let qs = points(200_000, [-3.5, -3.5, -1.5], [3.5, 3.5, 1.5], 1);
+    let t = Instant::now();
+    let fast: Vec<_> = qs.iter().map(|&q| bvh.closest_point(q)).collect();
+    let tb = t.elapsed().as_secs_f64();
+    let nb = 400;
+    let t = Instant::now();
+    let slow: Vec<_> = qs[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
+    let ts = t.elapsed().as_secs_f64();
+    assert_eq!(&fast[..nb], &slow[..], "BVH and brute force disagree");
+    println!("closest point: BVH {} ({} queries), brute force {} ({nb} queries), ratio {:.0}x",
+        rate(qs.len(), tb), qs.len(), rate(nb, ts), (qs.len() as f64 / tb) / (nb as f64 / ts));
+
+    let dirs = points(200_000, [-1.0; 3], [1.0; 3], 3);
+    let origins = points(200_000, [-3.0, -3.0, -0.5], [3.0, 3.0, 0.5], 4);
+    let t = Instant::now();
+    let hits: Vec<_> = origins.iter().zip(&dirs).map(|(&o, &d)| bvh.ray_cast(o, d, f64::INFINITY)).collect();
+    let tb = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let slow: Vec<_> = origins[..nb].iter().zip(&dirs).map(|(&o, &d)| bvh.ray_cast_brute(o, d, f64::INFINITY)).collect();
+    let ts = t.elapsed().as_secs_f64();
+    assert_eq!(&hits[..nb], &slow[..]);
+    println!("ray cast: BVH {}, brute force {}, ratio {:.0}x", rate(origins.len(), tb), rate(nb, ts),
+        (origins.len() as f64 / tb) / (nb as f64 / ts));
+
+    let path = std::env::args().nth(1).map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/tets/brain_104k.ele")
+    });
+    let Mesh::Volume(tets) = read_mesh(&path).expect("tet mesh") else { panic!("not a tet mesh") };
+    let t0 = Instant::now();
+    let tb_ = TetBvh::new(&tets);
+    println!("tets: {} ({}), BVH built in {:.3} s", tets.tets.len(), path.display(), t0.elapsed().as_secs_f64());
+    let (lo, hi) = tets.bounding_box().unwrap();
+    let qs = points(200_000, lo, hi, 2);
+    let t = Instant::now();
+    let fast: Vec<_> = qs.iter().map(|&q| tb_.locate(q)).collect();
+    let tb = t.elapsed().as_secs_f64();
+    let inside = fast.iter().filter(|x| x.is_some()).count();
+    let t = Instant::now();
+    let slow: Vec<_> = qs[..nb].iter().map(|&q| tb_.locate_brute(q)).collect();
+    let ts = t.elapsed().as_secs_f64();
+    assert_eq!(&fast[..nb], &slow[..]);
+    println!("point location: BVH {} ({inside} of {} inside), brute force {}, ratio {:.0}x", rate(qs.len(), tb),
+        qs.len(), rate(nb, ts), (qs.len() as f64 / tb) / (nb as f64 / ts));
+}

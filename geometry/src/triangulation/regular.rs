@@ -1,0 +1,491 @@
+//! Incremental construction of the 3D regular triangulation (Bowyer–Watson with a visibility walk).
+//!
+//! Insertion of a weighted point p: locate the cell containing p by a stochastic visibility walk (exact
+//! orientations), grow the conflict cavity from it, and star the cavity's boundary from p. Conflict is decided
+//! only by exact predicates: for a finite cell by [`power_insphere_sos`] (Simulation of Simplicity keyed by input
+//! index, so no answer is ever a tie); for an infinite cell by the exact orientation of p against its hull facet,
+//! and when p is exactly coplanar with that facet, by the finite cell across it (any sphere orthogonal to the facet's
+//! three weighted points cuts its plane in their power circle, so that is CGAL's coplanar rule, and it never creates
+//! a flat tetrahedron on the hull). A cavity that swallows every cell of a vertex removes that vertex: it becomes
+//! hidden, as does a point in conflict with no cell.
+
+use super::error::TriangulationError;
+use super::order::brio_order;
+use super::tds::{face_key, Tds, INFINITE, NO_CELL};
+use monge_predicates::{orient3d, power_insphere_sos, Sign};
+
+/// What became of an input point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointStatus {
+    /// A vertex of the triangulation.
+    Vertex,
+    /// Hidden (redundant): its power cell is empty.
+    Hidden,
+    /// Hidden because another input point has the same coordinates and a larger weight (or the same weight and a
+    /// smaller index): that point's index.
+    Duplicate(u32),
+}
+
+/// Sign of `det[b - a, c - a, d - a]`: `Positive` for a positively oriented tetrahedron (CGAL's orientation;
+/// Shewchuk's `orient3d` has the opposite sign).
+#[inline]
+pub(crate) fn orientation(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
+    -orient3d(a, b, c, d)
+}
+
+/// A 3D regular (weighted Delaunay) triangulation of weighted points, with an infinite vertex closing the hull.
+#[derive(Clone, Debug)]
+pub struct RegularTriangulation {
+    pub(crate) points: Vec<[f64; 3]>,
+    pub(crate) weights: Vec<f64>,
+    pub(crate) tds: Tds,
+    /// Per input point: a live cell incident to it while it is a vertex.
+    pub(crate) vertex_cell: Vec<u32>,
+    pub(crate) status: Vec<PointStatus>,
+    /// The insertion order (reused when only the weights change).
+    pub(crate) order: Vec<u32>,
+    scratch: Scratch,
+}
+
+/// Per-insertion work space, reused across insertions.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    /// `2 * generation` for cells in the cavity, `2 * generation + 1` for cells known not in conflict.
+    stamp: Vec<u32>,
+    generation: u32,
+    cavity: Vec<u32>,
+    boundary: Vec<(u32, usize)>,
+    stack: Vec<u32>,
+    edges: Vec<(u32, u32, u32, usize)>,
+    /// Per point, with the same generation scheme: in a cavity cell / on a new cell.
+    vertex_stamp: Vec<u32>,
+    rng: u64,
+}
+
+/// Where a point was found by the walk.
+enum Location {
+    /// In the closure of this finite cell.
+    Inside(u32),
+    /// Strictly outside the hull, beyond the finite facet of this infinite cell.
+    Outside(u32),
+}
+
+impl RegularTriangulation {
+    /// The regular triangulation of `points` with `weights` (power distance `|x - p|^2 - w`; `None` for all zero,
+    /// which gives the Delaunay triangulation).
+    ///
+    /// ```
+    /// use monge_geometry::triangulation::RegularTriangulation;
+    /// let points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.2, 0.2, 0.2]];
+    /// let t = RegularTriangulation::new(&points, None).unwrap();
+    /// assert_eq!(t.finite_tets().len(), 4);
+    /// t.check().unwrap();
+    /// // A heavy weight on the centre point does not hide it; a very negative one does.
+    /// let t = RegularTriangulation::new(&points, Some(&[0.0, 0.0, 0.0, 0.0, -1.0])).unwrap();
+    /// assert_eq!(t.hidden(), vec![4]);
+    /// ```
+    pub fn new(points: &[[f64; 3]], weights: Option<&[f64]>) -> Result<Self, TriangulationError> {
+        Self::build(points, weights, None)
+    }
+
+    /// The same points with new weights, reusing this triangulation's insertion order (the semi-discrete OT loop
+    /// changes weights, never points, so the spatial sort is done once).
+    pub fn with_weights(&self, weights: &[f64]) -> Result<Self, TriangulationError> {
+        Self::build(&self.points, Some(weights), Some(&self.order))
+    }
+
+    fn build(points: &[[f64; 3]], weights: Option<&[f64]>, order: Option<&[u32]>) -> Result<Self, TriangulationError> {
+        let n = points.len();
+        if n >= INFINITE as usize {
+            return Err(TriangulationError::TooManyPoints(n));
+        }
+        let weights: Vec<f64> = match weights {
+            Some(w) if w.len() != n => return Err(TriangulationError::WeightCount { points: n, weights: w.len() }),
+            Some(w) => w.to_vec(),
+            None => vec![0.0; n],
+        };
+        for (i, (p, w)) in points.iter().zip(&weights).enumerate() {
+            if !(p.iter().all(|x| x.is_finite()) && w.is_finite()) {
+                return Err(TriangulationError::NonFinite { index: i });
+            }
+        }
+        let mut t = RegularTriangulation {
+            points: points.to_vec(),
+            weights,
+            tds: Tds::default(),
+            vertex_cell: vec![NO_CELL; n],
+            status: vec![PointStatus::Hidden; n],
+            order: Vec::new(),
+            scratch: Scratch { rng: 0x2545_f491_4f6c_dd1d, ..Scratch::default() },
+        };
+        let distinct = t.resolve_duplicates();
+        t.order = match order {
+            Some(o) => o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect(),
+            None => brio_order(points, distinct, 0x6d6f_6e67_65),
+        };
+        let first = t.initial_simplex()?;
+        let mut hint = t.vertex_cell[first[0] as usize];
+        for k in 0..t.order.len() {
+            let p = t.order[k];
+            if first.contains(&p) {
+                continue;
+            }
+            if let Some(c) = t.insert(p, hint) {
+                hint = c;
+            }
+        }
+        Ok(t)
+    }
+
+    /// Mark every point whose coordinates repeat an earlier-winning point's as [`PointStatus::Duplicate`]: the
+    /// heavier weight wins, ties go to the smaller index. Returns the remaining indices.
+    fn resolve_duplicates(&mut self) -> Vec<u32> {
+        let key = |p: [f64; 3]| p.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() }); // +0 and -0 are one point
+        let mut by_position: Vec<u32> = (0..self.points.len() as u32).collect();
+        by_position.sort_unstable_by(|&a, &b| {
+            let (pa, pb) = (self.points[a as usize], self.points[b as usize]);
+            key(pa).cmp(&key(pb)).then(self.weights[b as usize].total_cmp(&self.weights[a as usize])).then(a.cmp(&b))
+        });
+        let mut distinct = Vec::with_capacity(by_position.len());
+        let mut i = 0;
+        while i < by_position.len() {
+            let winner = by_position[i];
+            distinct.push(winner);
+            let mut j = i + 1;
+            while j < by_position.len() && key(self.points[by_position[j] as usize]) == key(self.points[winner as usize]) {
+                self.status[by_position[j] as usize] = PointStatus::Duplicate(winner);
+                j += 1;
+            }
+            i = j;
+        }
+        distinct.sort_unstable();
+        distinct
+    }
+
+    #[inline]
+    fn p(&self, v: u32) -> [f64; 3] {
+        self.points[v as usize]
+    }
+
+    #[inline]
+    fn wp(&self, v: u32) -> [f64; 4] {
+        let p = self.points[v as usize];
+        [p[0], p[1], p[2], self.weights[v as usize]]
+    }
+
+    /// The first four affinely independent points in insertion order, made into one positive tetrahedron and
+    /// the four infinite cells around it.
+    fn initial_simplex(&mut self) -> Result<[u32; 4], TriangulationError> {
+        let order = &self.order;
+        let distinct = order.len();
+        let degenerate = |dimension| TriangulationError::Degenerate { dimension, distinct };
+        let a = *order.first().ok_or(degenerate(0))?;
+        let pa = self.p(a);
+        let b = *order.get(1).ok_or(degenerate(0))?;
+        let pb = self.p(b);
+        let collinear = |q: [f64; 3]| {
+            // a, b, q collinear iff every coordinate projection is.
+            use monge_predicates::orient2d;
+            let proj = |p: [f64; 3], i: usize, j: usize| [p[i], p[j]];
+            [(0, 1), (1, 2), (0, 2)].iter().all(|&(i, j)| orient2d(proj(pa, i, j), proj(pb, i, j), proj(q, i, j)) == Sign::Zero)
+        };
+        let c = *order.iter().find(|&&c| !collinear(self.p(c))).ok_or(degenerate(1))?;
+        let pc = self.p(c);
+        let d = *order.iter().find(|&&d| orientation(pa, pb, pc, self.p(d)) != Sign::Zero).ok_or(degenerate(2))?;
+        let (b, c) = if orientation(pa, pb, pc, self.p(d)) == Sign::Positive { (b, c) } else { (c, b) };
+        let finite = [a, b, c, d];
+        let cell = self.tds.create(finite);
+        let mut cells = vec![cell];
+        for i in 0..4 {
+            // Replacing vertex i by the infinite vertex, with two others swapped: a point beyond face i then makes
+            // a positive tetrahedron with the facet, which is the orientation convention of infinite cells.
+            let mut v = finite;
+            v[i] = INFINITE;
+            let (j, k) = match i {
+                0 => (1, 2),
+                _ => (0, if i == 1 { 2 } else { 1 }),
+            };
+            v.swap(j, k);
+            cells.push(self.tds.create(v));
+        }
+        self.link_by_faces(&cells);
+        for v in finite {
+            self.vertex_cell[v as usize] = cell;
+            self.status[v as usize] = PointStatus::Vertex;
+        }
+        Ok(finite)
+    }
+
+    /// Link a small set of cells by matching their faces (for the initial simplex).
+    fn link_by_faces(&mut self, cells: &[u32]) {
+        for (x, &a) in cells.iter().enumerate() {
+            for &b in &cells[x + 1..] {
+                for i in 0..4 {
+                    for j in 0..4 {
+                        if face_key(self.tds.vertices[a as usize], i) == face_key(self.tds.vertices[b as usize], j) {
+                            self.tds.link(a, i, b, j);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn next_random(&mut self) -> u64 {
+        let r = &mut self.scratch.rng;
+        *r ^= *r << 13;
+        *r ^= *r >> 7;
+        *r ^= *r << 17;
+        *r
+    }
+
+    /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite).
+    #[inline]
+    fn orientation_replacing(&self, c: u32, i: usize, p: [f64; 3]) -> Sign {
+        let v = self.tds.vertices[c as usize];
+        let q = |k: usize| if k == i { p } else { self.p(v[k]) };
+        orientation(q(0), q(1), q(2), q(3))
+    }
+
+    /// Stochastic visibility walk from `start` to the cell containing `p`.
+    fn locate(&mut self, p: [f64; 3], start: u32) -> Location {
+        let mut c = start;
+        if self.tds.is_infinite(c) {
+            let k = self.tds.vertices[c as usize].iter().position(|&v| v == INFINITE).expect("infinite cell");
+            c = self.tds.neighbors[c as usize][k];
+        }
+        let mut previous = NO_CELL;
+        let limit = 4 * self.tds.capacity() + 16;
+        for _ in 0..limit {
+            let first = (self.next_random() % 4) as usize;
+            let mut moved = false;
+            for s in 0..4 {
+                let i = (first + s) % 4;
+                let n = self.tds.neighbors[c as usize][i];
+                if n == previous {
+                    continue;
+                }
+                if self.orientation_replacing(c, i, p) == Sign::Negative {
+                    if self.tds.is_infinite(n) {
+                        return Location::Outside(n);
+                    }
+                    previous = c;
+                    c = n;
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                // The face back to `previous` was skipped: p may still be beyond it (a cycle of the walk). Check it.
+                if previous != NO_CELL {
+                    let i = self.tds.index_of_neighbor(c, previous).expect("neighbour");
+                    if self.orientation_replacing(c, i, p) == Sign::Negative {
+                        previous = NO_CELL;
+                        continue;
+                    }
+                }
+                return Location::Inside(c);
+            }
+        }
+        // The walk cycled (possible in regular triangulations only with astronomically unlucky choices): scan.
+        self.locate_by_scan(p)
+    }
+
+    fn locate_by_scan(&self, p: [f64; 3]) -> Location {
+        for c in self.tds.cells() {
+            if self.tds.is_infinite(c) {
+                continue;
+            }
+            if (0..4).all(|i| self.orientation_replacing(c, i, p) != Sign::Negative) {
+                return Location::Inside(c);
+            }
+        }
+        for c in self.tds.cells() {
+            let v = self.tds.vertices[c as usize];
+            if let Some(k) = v.iter().position(|&x| x == INFINITE) {
+                if self.orientation_replacing(c, k, p) == Sign::Positive {
+                    return Location::Outside(c);
+                }
+            }
+        }
+        unreachable!("every point is inside the hull or beyond one of its facets")
+    }
+
+    /// Whether the power sphere of cell `c` is in conflict with point `p` (see the module documentation).
+    pub(crate) fn in_conflict(&self, c: u32, p: u32) -> bool {
+        let v = self.tds.vertices[c as usize];
+        if let Some(k) = v.iter().position(|&x| x == INFINITE) {
+            match self.orientation_replacing(c, k, self.p(p)) {
+                Sign::Positive => true,
+                Sign::Negative => false,
+                Sign::Zero => self.in_conflict(self.tds.neighbors[c as usize][k], p),
+            }
+        } else {
+            // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
+            power_insphere_sos(self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p), [v[0], v[1], v[2], v[3], p])
+                == Sign::Negative
+        }
+    }
+
+    /// Insert point `p`, walking from `hint`. Returns a cell incident to the new vertex, or `None` if p is hidden.
+    fn insert(&mut self, p: u32, hint: u32) -> Option<u32> {
+        let start = if self.tds.alive[hint as usize] { hint } else { self.any_cell() };
+        let seed = match self.locate(self.p(p), start) {
+            Location::Outside(c) => Some(c),
+            Location::Inside(c) => self.conflict_seed(c, p),
+        };
+        let Some(seed) = seed else {
+            self.status[p as usize] = PointStatus::Hidden;
+            return None;
+        };
+        Some(self.star_cavity(seed, p))
+    }
+
+    fn any_cell(&self) -> u32 {
+        self.tds.cells().next().expect("a triangulation has cells")
+    }
+
+    /// A cell in conflict with `p` among those whose closure contains it (p may lie on a face, edge or vertex of
+    /// the located cell `c`); `None` if there is none, and then p is hidden.
+    fn conflict_seed(&mut self, c: u32, p: u32) -> Option<u32> {
+        if self.in_conflict(c, p) {
+            return Some(c);
+        }
+        let pp = self.p(p);
+        let mut seen = vec![c];
+        let mut stack = vec![c];
+        while let Some(x) = stack.pop() {
+            for i in 0..4 {
+                if self.orientation_replacing(x, i, pp) != Sign::Zero {
+                    continue;
+                }
+                let n = self.tds.neighbors[x as usize][i];
+                if seen.contains(&n) {
+                    continue;
+                }
+                seen.push(n);
+                if self.in_conflict(n, p) {
+                    return Some(n);
+                }
+                if !self.tds.is_infinite(n) {
+                    stack.push(n);
+                }
+            }
+        }
+        None
+    }
+
+    /// Grow the cavity of cells in conflict with `p` from `seed`, replace it by the star of `p`, and return one
+    /// of the new cells.
+    fn star_cavity(&mut self, seed: u32, p: u32) -> u32 {
+        let mut sc = std::mem::take(&mut self.scratch);
+        sc.generation = sc.generation.wrapping_add(1);
+        if sc.generation == u32::MAX / 2 || sc.generation == 0 {
+            sc.stamp.iter_mut().for_each(|s| *s = 0);
+            sc.generation = 1;
+        }
+        let (in_cavity, outside) = (2 * sc.generation, 2 * sc.generation + 1);
+        sc.stamp.resize(self.tds.capacity(), 0);
+        sc.cavity.clear();
+        sc.boundary.clear();
+        sc.stack.clear();
+        sc.stamp[seed as usize] = in_cavity;
+        sc.stack.push(seed);
+        sc.cavity.push(seed);
+        while let Some(c) = sc.stack.pop() {
+            for i in 0..4 {
+                let n = self.tds.neighbors[c as usize][i];
+                let s = sc.stamp[n as usize];
+                if s == in_cavity {
+                    continue;
+                }
+                if s != outside && self.in_conflict(n, p) {
+                    sc.stamp[n as usize] = in_cavity;
+                    sc.stack.push(n);
+                    sc.cavity.push(n);
+                } else {
+                    sc.stamp[n as usize] = outside;
+                    sc.boundary.push((c, i));
+                }
+            }
+        }
+
+        // Star the boundary: each boundary facet (c, i) gives cell c with vertex i replaced by p, which keeps its
+        // orientation because p sees the facet from the same side as the vertex it replaces.
+        sc.edges.clear();
+        let mut first_new = NO_CELL;
+        for &(c, i) in &sc.boundary {
+            let mut v = self.tds.vertices[c as usize];
+            v[i] = p;
+            let outer = self.tds.neighbors[c as usize][i];
+            let nc = self.tds.create(v);
+            if first_new == NO_CELL {
+                first_new = nc;
+            }
+            let j = self.tds.index_of_neighbor(outer, c).expect("mutual neighbours");
+            self.tds.link(nc, i, outer, j);
+            for k in 0..4 {
+                if k != i {
+                    // Face k of the new cell holds p and the two old vertices other than v[k]: key by that edge.
+                    let (x, y) = other_two(v, i, k);
+                    sc.edges.push((x.min(y), x.max(y), nc, k));
+                }
+            }
+        }
+        sc.edges.sort_unstable_by_key(|e| (e.0, e.1));
+        for pair in sc.edges.chunks_exact(2) {
+            debug_assert_eq!((pair[0].0, pair[0].1), (pair[1].0, pair[1].1), "cavity boundary is a closed surface");
+            self.tds.link(pair[0].2, pair[0].3, pair[1].2, pair[1].3);
+        }
+
+        // Vertices of the cavity that are on no new cell disappear: they become hidden.
+        sc.vertex_stamp.resize(self.points.len(), 0);
+        for &c in &sc.cavity {
+            for &v in &self.tds.vertices[c as usize] {
+                if v != INFINITE {
+                    sc.vertex_stamp[v as usize] = in_cavity;
+                }
+            }
+        }
+        for e in &sc.edges {
+            for &v in &self.tds.vertices[e.2 as usize] {
+                if v != INFINITE && v != p {
+                    sc.vertex_stamp[v as usize] = outside;
+                    self.vertex_cell[v as usize] = e.2;
+                }
+            }
+        }
+        for &c in &sc.cavity {
+            for &v in &self.tds.vertices[c as usize] {
+                if v != INFINITE && sc.vertex_stamp[v as usize] == in_cavity {
+                    self.status[v as usize] = PointStatus::Hidden;
+                    self.vertex_cell[v as usize] = NO_CELL;
+                }
+            }
+            self.tds.delete(c);
+        }
+        self.vertex_cell[p as usize] = first_new;
+        self.status[p as usize] = PointStatus::Vertex;
+        self.scratch = sc;
+        first_new
+    }
+
+    /// Number of live cells, infinite ones included.
+    pub fn cell_count(&self) -> usize {
+        self.tds.live_cells()
+    }
+}
+
+/// The two vertices of `v` at positions other than `i` and `k`.
+#[inline]
+fn other_two(v: [u32; 4], i: usize, k: usize) -> (u32, u32) {
+    let mut out = [0u32; 2];
+    let mut n = 0;
+    for (j, &x) in v.iter().enumerate() {
+        if j != i && j != k {
+            out[n] = x;
+            n += 1;
+        }
+    }
+    (out[0], out[1])
+}

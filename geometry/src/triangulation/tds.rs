@@ -1,0 +1,95 @@
+//! The triangulation data structure: topology only (spade's and CGAL's split of topology from geometry).
+//!
+//! Cells are flat arrays of four vertex handles and four neighbour handles, neighbour `i` being across the face
+//! opposite vertex `i`. Handles are `u32` indices; [`INFINITE`] is the vertex at infinity that closes the hull, so
+//! every face has exactly two cells. Deleted cells go to a free list and are reused.
+
+/// The infinite vertex.
+pub const INFINITE: u32 = u32::MAX;
+/// No cell.
+pub(crate) const NO_CELL: u32 = u32::MAX;
+
+/// Cells, their neighbours and the free list.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Tds {
+    pub vertices: Vec<[u32; 4]>,
+    pub neighbors: Vec<[u32; 4]>,
+    pub alive: Vec<bool>,
+    free: Vec<u32>,
+    live: usize,
+}
+
+impl Tds {
+    /// A new cell with the given vertices and no neighbours yet.
+    pub fn create(&mut self, vertices: [u32; 4]) -> u32 {
+        self.live += 1;
+        if let Some(c) = self.free.pop() {
+            self.vertices[c as usize] = vertices;
+            self.neighbors[c as usize] = [NO_CELL; 4];
+            self.alive[c as usize] = true;
+            c
+        } else {
+            self.vertices.push(vertices);
+            self.neighbors.push([NO_CELL; 4]);
+            self.alive.push(true);
+            (self.vertices.len() - 1) as u32
+        }
+    }
+
+    /// Delete a cell (its slot is reused by a later [`Tds::create`]).
+    pub fn delete(&mut self, c: u32) {
+        debug_assert!(self.alive[c as usize]);
+        self.alive[c as usize] = false;
+        self.free.push(c);
+        self.live -= 1;
+    }
+
+    /// Number of live cells.
+    pub fn live_cells(&self) -> usize {
+        self.live
+    }
+
+    /// The slot count (live and free), for per-cell scratch arrays.
+    pub fn capacity(&self) -> usize {
+        self.vertices.len()
+    }
+
+    /// Whether the cell has the infinite vertex.
+    #[inline]
+    pub fn is_infinite(&self, c: u32) -> bool {
+        self.vertices[c as usize].contains(&INFINITE)
+    }
+
+    /// The index of `n` among the neighbours of `c`.
+    #[inline]
+    pub fn index_of_neighbor(&self, c: u32, n: u32) -> Option<usize> {
+        self.neighbors[c as usize].iter().position(|&x| x == n)
+    }
+
+    /// Iterator over live cell handles.
+    pub fn cells(&self) -> impl Iterator<Item = u32> + '_ {
+        (0..self.vertices.len() as u32).filter(move |&c| self.alive[c as usize])
+    }
+
+    /// Link `a` and `b` as neighbours across face `ia` of `a` and face `ib` of `b`.
+    #[inline]
+    pub fn link(&mut self, a: u32, ia: usize, b: u32, ib: usize) {
+        self.neighbors[a as usize][ia] = b;
+        self.neighbors[b as usize][ib] = a;
+    }
+}
+
+/// The sorted vertex triple of face `i` of a cell (the three vertices other than vertex `i`).
+#[inline]
+pub(crate) fn face_key(v: [u32; 4], i: usize) -> [u32; 3] {
+    let mut f = [0u32; 3];
+    let mut k = 0;
+    for (j, &x) in v.iter().enumerate() {
+        if j != i {
+            f[k] = x;
+            k += 1;
+        }
+    }
+    f.sort_unstable();
+    f
+}
