@@ -236,7 +236,7 @@ fn main() {
             let mut signs: Vec<Vec<i8>> = imps.iter().map(|_| vec![0i8; args.n]).collect();
             let mut times: Vec<Vec<f64>> = imps.iter().map(|_| Vec::new()).collect();
             for (k, &imp) in imps.iter().enumerate() {
-                eval(pred, imp, &tuples, &mut signs[k]);
+                eval(pred, imp, &tuples, 0, &mut signs[k]);
             }
             // Implementations (CGAL's process included) alternate within each repetition, so
             // that a change of machine load during the run affects them alike.
@@ -246,7 +246,7 @@ fn main() {
                 }
                 for (k, &imp) in imps.iter().enumerate() {
                     let start = Instant::now();
-                    eval(pred, imp, black_box(&tuples), &mut signs[k]);
+                    eval(pred, imp, black_box(&tuples), 0, &mut signs[k]);
                     black_box(&mut signs[k]);
                     times[k].push(start.elapsed().as_nanos() as f64 / args.n as f64);
                 }

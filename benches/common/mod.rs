@@ -339,54 +339,70 @@ fn fill<T>(out: &mut [i8], inputs: &[T], f: impl Fn(&T) -> i8) {
     }
 }
 
-/// Evaluates `pred` with `imp` on every tuple, writing signs (-1, 0, 1) into `out`.
-/// Panics if `imp` has no such predicate or the tuples are of another predicate.
-pub fn eval(pred: Pred, imp: Impl, t: &Tuples, out: &mut [i8]) {
+/// Evaluates `pred` with `imp` on the tuples `start..start + out.len()`, writing their signs
+/// (-1, 0, 1) into `out`.
+/// Panics if `imp` has no such predicate, the tuples are of another predicate, or out of range.
+pub fn eval(pred: Pred, imp: Impl, t: &Tuples, start: usize, out: &mut [i8]) {
     use geometry_predicates as gp;
-    assert_eq!(out.len(), t.len());
+    let range = start..start + out.len();
+    assert!(range.end <= t.len());
     match (pred, imp, t) {
         (Pred::Orient2d, Impl::Monge, Tuples::P2x3(v)) => {
-            fill(out, v, |&[a, b, c]| sgn(mp::orient2d(a, b, c)))
+            fill(out, &v[range], |&[a, b, c]| sgn(mp::orient2d(a, b, c)))
         }
-        (Pred::Orient2d, Impl::Robust, Tuples::P2x3(v)) => fill(out, v, |&[a, b, c]| {
+        (Pred::Orient2d, Impl::Robust, Tuples::P2x3(v)) => fill(out, &v[range], |&[a, b, c]| {
             fsgn(robust::orient2d(c2(a), c2(b), c2(c)))
         }),
         (Pred::Orient2d, Impl::GeometryPredicates, Tuples::P2x3(v)) => {
-            fill(out, v, |&[a, b, c]| fsgn(gp::orient2d(a, b, c)))
+            fill(out, &v[range], |&[a, b, c]| fsgn(gp::orient2d(a, b, c)))
         }
-        (Pred::Orient3d, Impl::Monge, Tuples::P3x4(v)) => {
-            fill(out, v, |&[a, b, c, d]| sgn(mp::orient3d(a, b, c, d)))
-        }
-        (Pred::Orient3d, Impl::Robust, Tuples::P3x4(v)) => fill(out, v, |&[a, b, c, d]| {
+        (Pred::Orient3d, Impl::Monge, Tuples::P3x4(v)) => fill(out, &v[range], |&[a, b, c, d]| {
+            sgn(mp::orient3d(a, b, c, d))
+        }),
+        (Pred::Orient3d, Impl::Robust, Tuples::P3x4(v)) => fill(out, &v[range], |&[a, b, c, d]| {
             fsgn(robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
         }),
         (Pred::Orient3d, Impl::GeometryPredicates, Tuples::P3x4(v)) => {
-            fill(out, v, |&[a, b, c, d]| fsgn(gp::orient3d(a, b, c, d)))
+            fill(out, &v[range], |&[a, b, c, d]| {
+                fsgn(gp::orient3d(a, b, c, d))
+            })
         }
-        (Pred::Incircle, Impl::Monge, Tuples::P2x4(v)) => {
-            fill(out, v, |&[a, b, c, d]| sgn(mp::incircle(a, b, c, d)))
-        }
-        (Pred::Incircle, Impl::Robust, Tuples::P2x4(v)) => fill(out, v, |&[a, b, c, d]| {
+        (Pred::Incircle, Impl::Monge, Tuples::P2x4(v)) => fill(out, &v[range], |&[a, b, c, d]| {
+            sgn(mp::incircle(a, b, c, d))
+        }),
+        (Pred::Incircle, Impl::Robust, Tuples::P2x4(v)) => fill(out, &v[range], |&[a, b, c, d]| {
             fsgn(robust::incircle(c2(a), c2(b), c2(c), c2(d)))
         }),
         (Pred::Incircle, Impl::GeometryPredicates, Tuples::P2x4(v)) => {
-            fill(out, v, |&[a, b, c, d]| fsgn(gp::incircle(a, b, c, d)))
+            fill(out, &v[range], |&[a, b, c, d]| {
+                fsgn(gp::incircle(a, b, c, d))
+            })
         }
         (Pred::Insphere, Impl::Monge, Tuples::P3x5(v)) => {
-            fill(out, v, |&[a, b, c, d, e]| sgn(mp::insphere(a, b, c, d, e)))
+            fill(out, &v[range], |&[a, b, c, d, e]| {
+                sgn(mp::insphere(a, b, c, d, e))
+            })
         }
-        (Pred::Insphere, Impl::Robust, Tuples::P3x5(v)) => fill(out, v, |&[a, b, c, d, e]| {
-            fsgn(robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
-        }),
+        (Pred::Insphere, Impl::Robust, Tuples::P3x5(v)) => {
+            fill(out, &v[range], |&[a, b, c, d, e]| {
+                fsgn(robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
+            })
+        }
         (Pred::Insphere, Impl::GeometryPredicates, Tuples::P3x5(v)) => {
-            fill(out, v, |&[a, b, c, d, e]| fsgn(gp::insphere(a, b, c, d, e)))
+            fill(out, &v[range], |&[a, b, c, d, e]| {
+                fsgn(gp::insphere(a, b, c, d, e))
+            })
         }
         (Pred::PowerIncircle, Impl::Monge, Tuples::P3x4(v)) => {
-            fill(out, v, |&[a, b, c, d]| sgn(mp::power_incircle(a, b, c, d)))
+            fill(out, &v[range], |&[a, b, c, d]| {
+                sgn(mp::power_incircle(a, b, c, d))
+            })
         }
-        (Pred::PowerInsphere, Impl::Monge, Tuples::P4x5(v)) => fill(out, v, |&[a, b, c, d, e]| {
-            sgn(mp::power_insphere(a, b, c, d, e))
-        }),
+        (Pred::PowerInsphere, Impl::Monge, Tuples::P4x5(v)) => {
+            fill(out, &v[range], |&[a, b, c, d, e]| {
+                sgn(mp::power_insphere(a, b, c, d, e))
+            })
+        }
         _ => panic!("{} has no {} for these tuples", imp.name(), pred.name()),
     }
 }
