@@ -63,7 +63,7 @@ struct Scratch {
 }
 
 /// Where a point was found by the walk.
-enum Location {
+pub(crate) enum Location {
     /// In the closure of this finite cell.
     Inside(u32),
     /// Strictly outside the hull, beyond the finite facet of this infinite cell.
@@ -163,12 +163,12 @@ impl RegularTriangulation {
     }
 
     #[inline]
-    fn p(&self, v: u32) -> [f64; 3] {
+    pub(crate) fn p(&self, v: u32) -> [f64; 3] {
         self.points[v as usize]
     }
 
     #[inline]
-    fn wp(&self, v: u32) -> [f64; 4] {
+    pub(crate) fn wp(&self, v: u32) -> [f64; 4] {
         let p = self.points[v as usize];
         [p[0], p[1], p[2], self.weights[v as usize]]
     }
@@ -231,24 +231,17 @@ impl RegularTriangulation {
         }
     }
 
-    fn next_random(&mut self) -> u64 {
-        let r = &mut self.scratch.rng;
-        *r ^= *r << 13;
-        *r ^= *r >> 7;
-        *r ^= *r << 17;
-        *r
-    }
 
     /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite).
     #[inline]
-    fn orientation_replacing(&self, c: u32, i: usize, p: [f64; 3]) -> Sign {
+    pub(crate) fn orientation_replacing(&self, c: u32, i: usize, p: [f64; 3]) -> Sign {
         let v = self.tds.vertices[c as usize];
         let q = |k: usize| if k == i { p } else { self.p(v[k]) };
         orientation(q(0), q(1), q(2), q(3))
     }
 
-    /// Stochastic visibility walk from `start` to the cell containing `p`.
-    fn locate(&mut self, p: [f64; 3], start: u32) -> Location {
+    /// Stochastic visibility walk from `start` to the cell containing `p`; `rng` is the walk's xorshift state.
+    pub(crate) fn locate(&self, p: [f64; 3], start: u32, rng: &mut u64) -> Location {
         let mut c = start;
         if self.tds.is_infinite(c) {
             let k = self.tds.vertices[c as usize].iter().position(|&v| v == INFINITE).expect("infinite cell");
@@ -257,7 +250,10 @@ impl RegularTriangulation {
         let mut previous = NO_CELL;
         let limit = 4 * self.tds.capacity() + 16;
         for _ in 0..limit {
-            let first = (self.next_random() % 4) as usize;
+            *rng ^= *rng << 13;
+            *rng ^= *rng >> 7;
+            *rng ^= *rng << 17;
+            let first = (*rng % 4) as usize;
             let mut moved = false;
             for s in 0..4 {
                 let i = (first + s) % 4;
@@ -330,7 +326,10 @@ impl RegularTriangulation {
     /// Insert point `p`, walking from `hint`. Returns a cell incident to the new vertex, or `None` if p is hidden.
     fn insert(&mut self, p: u32, hint: u32) -> Option<u32> {
         let start = if self.tds.alive[hint as usize] { hint } else { self.any_cell() };
-        let seed = match self.locate(self.p(p), start) {
+        let mut rng = self.scratch.rng;
+        let location = self.locate(self.p(p), start, &mut rng);
+        self.scratch.rng = rng;
+        let seed = match location {
             Location::Outside(c) => Some(c),
             Location::Inside(c) => self.conflict_seed(c, p),
         };
@@ -341,13 +340,13 @@ impl RegularTriangulation {
         Some(self.star_cavity(seed, p))
     }
 
-    fn any_cell(&self) -> u32 {
+    pub(crate) fn any_cell(&self) -> u32 {
         self.tds.cells().next().expect("a triangulation has cells")
     }
 
     /// A cell in conflict with `p` among those whose closure contains it (p may lie on a face, edge or vertex of
     /// the located cell `c`); `None` if there is none, and then p is hidden.
-    fn conflict_seed(&mut self, c: u32, p: u32) -> Option<u32> {
+    fn conflict_seed(&self, c: u32, p: u32) -> Option<u32> {
         if self.in_conflict(c, p) {
             return Some(c);
         }
@@ -382,6 +381,7 @@ impl RegularTriangulation {
         sc.generation = sc.generation.wrapping_add(1);
         if sc.generation == u32::MAX / 2 || sc.generation == 0 {
             sc.stamp.iter_mut().for_each(|s| *s = 0);
+            sc.vertex_stamp.iter_mut().for_each(|s| *s = 0);
             sc.generation = 1;
         }
         let (in_cavity, outside) = (2 * sc.generation, 2 * sc.generation + 1);

@@ -1,0 +1,130 @@
+//! The exact validity checker: every invariant of a regular triangulation, decided by exact predicates.
+//!
+//! Checked: mutual adjacency across identical faces; every finite tetrahedron positively oriented; every facet
+//! between finite cells locally regular (the opposite vertex not in conflict with the power sphere, exactly and
+//! under the perturbation); the hull locally convex at every hull edge (with a closed hull, that is convexity);
+//! every hidden point not in conflict with the cell that contains it; every point a vertex or hidden, and every
+//! duplicate hidden by a point at least as heavy. Together these characterise the regular triangulation (for
+//! generic input it is unique), so a passing check is an oracle independent of how the triangulation was built.
+
+use super::error::ValidityError;
+use super::regular::{Location, PointStatus, RegularTriangulation};
+use super::tds::{face_key, INFINITE};
+use monge_predicates::{power_insphere, power_insphere_sos, Sign};
+
+impl RegularTriangulation {
+    /// Check every invariant exactly; the first violation found is returned.
+    ///
+    /// ```
+    /// use monge_geometry::triangulation::RegularTriangulation;
+    /// let cube: Vec<[f64; 3]> = (0..8).map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64]).collect();
+    /// // Eight cospherical points: degenerate, resolved by symbolic perturbation into a valid triangulation.
+    /// let t = RegularTriangulation::new(&cube, None).unwrap();
+    /// t.check().unwrap();
+    /// assert!(t.hidden().is_empty());
+    /// ```
+    pub fn check(&self) -> Result<(), ValidityError> {
+        let tds = &self.tds;
+        for c in tds.cells() {
+            let v = tds.vertices[c as usize];
+            for i in 0..4 {
+                let n = tds.neighbors[c as usize][i];
+                let adjacency = ValidityError::Adjacency { cell: c, neighbour: n };
+                if n as usize >= tds.capacity() || !tds.alive[n as usize] {
+                    return Err(adjacency);
+                }
+                let j = tds.index_of_neighbor(n, c).ok_or(adjacency.clone())?;
+                if face_key(v, i) != face_key(tds.vertices[n as usize], j) {
+                    return Err(adjacency);
+                }
+            }
+            for &x in &v {
+                if x != INFINITE && self.status[x as usize] != PointStatus::Vertex {
+                    return Err(ValidityError::Missing { point: x });
+                }
+            }
+            match v.iter().position(|&x| x == INFINITE) {
+                None => self.check_finite_cell(c)?,
+                Some(k) => self.check_hull_cell(c, k)?,
+            }
+        }
+        self.check_points()
+    }
+
+    fn check_finite_cell(&self, c: u32) -> Result<(), ValidityError> {
+        let tds = &self.tds;
+        let v = tds.vertices[c as usize];
+        if super::regular::orientation(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(v[3])) != Sign::Positive {
+            return Err(ValidityError::Orientation { tet: v });
+        }
+        for i in 0..4 {
+            let n = tds.neighbors[c as usize][i];
+            if tds.is_infinite(n) {
+                continue;
+            }
+            let j = tds.index_of_neighbor(n, c).expect("checked adjacency");
+            let o = tds.vertices[n as usize][j];
+            let w = |k: usize| self.wp(v[k]);
+            let exact = power_insphere(w(0), w(1), w(2), w(3), self.wp(o));
+            let perturbed = power_insphere_sos(w(0), w(1), w(2), w(3), self.wp(o), [v[0], v[1], v[2], v[3], o]);
+            if exact == Sign::Negative || perturbed == Sign::Negative {
+                return Err(ValidityError::NotLocallyRegular { tet: v, opposite: o });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_hull_cell(&self, c: u32, k: usize) -> Result<(), ValidityError> {
+        let tds = &self.tds;
+        let v = tds.vertices[c as usize];
+        let facet = face_key(v, k);
+        // The finite neighbour's opposite vertex lies inside; every neighbouring hull facet's far vertex must not
+        // be strictly outside this facet.
+        for j in 0..4 {
+            let n = tds.neighbors[c as usize][j];
+            let far = tds.vertices[n as usize][tds.index_of_neighbor(n, c).expect("checked adjacency")];
+            if far == INFINITE {
+                continue;
+            }
+            let side = self.orientation_replacing(c, k, self.p(far));
+            let bad = if j == k { side != Sign::Negative } else { side == Sign::Positive };
+            if bad {
+                return Err(ValidityError::NotConvex { facet, vertex: far });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_points(&self) -> Result<(), ValidityError> {
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let start = self.any_cell();
+        for (i, status) in self.status.iter().enumerate() {
+            let point = i as u32;
+            match *status {
+                PointStatus::Vertex => {
+                    let c = self.vertex_cell[i];
+                    if c as usize >= self.tds.capacity() || !self.tds.alive[c as usize] || !self.tds.vertices[c as usize].contains(&point) {
+                        return Err(ValidityError::Missing { point });
+                    }
+                }
+                PointStatus::Duplicate(winner) => {
+                    let ok = self.points[winner as usize] == self.points[i] && self.weights[winner as usize] >= self.weights[i];
+                    if !ok {
+                        return Err(ValidityError::NotHidden { point, tet: [winner, INFINITE, INFINITE, INFINITE] });
+                    }
+                }
+                PointStatus::Hidden => match self.locate(self.points[i], start, &mut rng) {
+                    Location::Outside(c) => return Err(ValidityError::NotHidden { point, tet: self.tds.vertices[c as usize] }),
+                    Location::Inside(c) => {
+                        let v = self.tds.vertices[c as usize];
+                        let w = |k: usize| self.wp(v[k]);
+                        if power_insphere(w(0), w(1), w(2), w(3), self.wp(point)) == Sign::Negative {
+                            return Err(ValidityError::NotHidden { point, tet: v });
+                        }
+                    }
+                },
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,86 @@
+//! 3D regular (weighted Delaunay) triangulations and the power diagrams dual to them.
+//!
+//! The regular triangulation of weighted points `(p_i, w_i)` (power distance `|x - p_i|^2 - w_i`) is the
+//! projection of the lower convex hull of the lifted points `(p_i, |p_i|^2 - w_i)`; points whose lift lies above
+//! that hull are *hidden*: their power cell is empty. With zero weights it is the Delaunay triangulation. It is
+//! what semi-discrete optimal transport recomputes at every Newton step (Mérigot, Meyron and Thibert, Section 6.1:
+//! the Laguerre cells are the power cells for weights `-psi`).
+//!
+//! - [`RegularTriangulation`]: construction (BRIO + Hilbert order, stochastic visibility walk, Bowyer–Watson
+//!   cavities decided by exact predicates with symbolic perturbation), duplicates, hidden points, rebuild with new
+//!   weights, and [`RegularTriangulation::check`], the exact validity checker.
+//! - Topology lives in `tds.rs` (flat arrays of `u32` handles, an infinite vertex); all geometry goes through
+//!   `monge_predicates`.
+
+mod check;
+mod error;
+mod order;
+mod regular;
+mod tds;
+
+pub use error::{TriangulationError, ValidityError};
+pub use regular::{PointStatus, RegularTriangulation};
+pub use tds::INFINITE;
+
+impl RegularTriangulation {
+    /// The finite tetrahedra as four input indices each, positively oriented (`det[b - a, c - a, d - a] > 0`), in
+    /// a canonical order: each rotated so that its smallest index comes first (keeping the orientation), and the
+    /// list sorted.
+    pub fn finite_tets(&self) -> Vec<[u32; 4]> {
+        let mut tets: Vec<[u32; 4]> = self
+            .tds
+            .cells()
+            .filter(|&c| !self.tds.is_infinite(c))
+            .map(|c| canonical(self.tds.vertices[c as usize]))
+            .collect();
+        tets.sort_unstable();
+        tets
+    }
+
+    /// Input indices of the points that are not vertices (hidden by weights, or duplicates), sorted.
+    pub fn hidden(&self) -> Vec<u32> {
+        (0..self.status.len() as u32).filter(|&i| self.status[i as usize] != PointStatus::Vertex).collect()
+    }
+
+    /// What became of input point `i`.
+    pub fn status(&self, i: u32) -> PointStatus {
+        self.status[i as usize]
+    }
+
+    /// Number of vertices (input points that are not hidden).
+    pub fn vertex_count(&self) -> usize {
+        self.status.iter().filter(|s| **s == PointStatus::Vertex).count()
+    }
+
+    /// The input points.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.points
+    }
+
+    /// The input weights (zeros if none were given).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// The insertion order used (BRIO rounds in Hilbert order, duplicates left out).
+    pub fn insertion_order(&self) -> &[u32] {
+        &self.order
+    }
+}
+
+/// Rotate a positively oriented tetrahedron so that its smallest index comes first, keeping the orientation (an
+/// even permutation).
+fn canonical(v: [u32; 4]) -> [u32; 4] {
+    let m = (0..4).min_by_key(|&i| v[i]).expect("four vertices");
+    // Even permutations taking position m to the front.
+    let t = match m {
+        0 => v,
+        1 => [v[1], v[0], v[3], v[2]],
+        2 => [v[2], v[3], v[0], v[1]],
+        _ => [v[3], v[2], v[1], v[0]],
+    };
+    // Among the three even rotations of the last three, put the smallest second.
+    let r = [t[1], t[2], t[3]];
+    let k = (0..3).min_by_key(|&i| r[i]).expect("three");
+    [t[0], r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
+}
