@@ -24,6 +24,8 @@ enum Command {
     MeshInfo(cmd::mesh_info::Args),
     /// Convert a mesh between formats (chosen by extension); never overwrites without --force.
     Convert(cmd::convert::Args),
+    /// The 3D regular (weighted Delaunay) triangulation of a POINTS file.
+    Triangulate(cmd::triangulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Predicates(args) => cmd::predicates::run(args),
         Command::MeshInfo(args) => cmd::mesh_info::run(args),
         Command::Convert(args) => cmd::convert::run(args),
+        Command::Triangulate(args) => cmd::triangulate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

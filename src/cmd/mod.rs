@@ -4,5 +4,6 @@ pub mod convert;
 pub mod error;
 pub mod mesh_info;
 pub mod predicates;
+pub mod triangulate;
 
 pub use error::CliError;

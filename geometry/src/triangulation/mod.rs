@@ -15,10 +15,12 @@
 mod check;
 mod error;
 mod order;
+mod points_file;
 mod regular;
 mod tds;
 
 pub use error::{TriangulationError, ValidityError};
+pub use points_file::{parse_points, read_points_file, PointsFileError, WeightedPoints};
 pub use regular::{PointStatus, RegularTriangulation};
 pub use tds::INFINITE;
 

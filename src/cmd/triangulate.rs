@@ -1,0 +1,101 @@
+//! `monge triangulate POINTS [-o TETS] [--check] [--json]`: the 3D regular triangulation of a POINTS file.
+
+use super::CliError;
+use monge_geometry::triangulation::{read_points_file, RegularTriangulation};
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `monge triangulate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Text file with one point per line: `x y z` or `x y z w` (w: weight, power distance |x - p|^2 - w).
+    pub points: PathBuf,
+    /// Write the finite tetrahedra here, one per line as four 0-based input indices, positively oriented.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Run the exact validity checker on the result.
+    #[arg(long)]
+    pub check: bool,
+    /// Print one JSON object on stdout instead of the summary on stderr.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    n_points: usize,
+    vertices: usize,
+    hidden: usize,
+    tets: usize,
+    seconds: f64,
+    check_seconds: Option<f64>,
+    valid: Option<bool>,
+}
+
+/// Run `monge triangulate`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let input = read_points_file(&args.points).map_err(|e| CliError::InvalidArgument(e.to_string()))?;
+    if let Some(out) = &args.output {
+        if out.exists() && !args.force {
+            return Err(CliError::InvalidArgument(format!("{} exists (use --force to overwrite)", out.display())));
+        }
+    }
+    let start = Instant::now();
+    let t = RegularTriangulation::new(&input.points, input.weights.as_deref())
+        .map_err(|e| CliError::InvalidArgument(format!("{}: {e}", args.points.display())))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let tets = t.finite_tets();
+    let (valid, check_seconds) = if args.check {
+        let s = Instant::now();
+        let result = t.check();
+        if let Err(e) = &result {
+            eprintln!("monge: triangulation check failed: {e}");
+        }
+        (Some(result.is_ok()), Some(s.elapsed().as_secs_f64()))
+    } else {
+        (None, None)
+    };
+    if let Some(out) = &args.output {
+        let io = |source| CliError::Io { path: out.display().to_string(), source };
+        let file = std::fs::File::create(out).map_err(io)?;
+        let mut w = std::io::BufWriter::new(file);
+        for tet in &tets {
+            writeln!(w, "{} {} {} {}", tet[0], tet[1], tet[2], tet[3]).map_err(io)?;
+        }
+        w.flush().map_err(io)?;
+    }
+    let report = Report {
+        n_points: input.points.len(),
+        vertices: t.vertex_count(),
+        hidden: t.hidden().len(),
+        tets: tets.len(),
+        seconds,
+        check_seconds,
+        valid,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        eprintln!(
+            "{} points: {} vertices, {} hidden, {} tetrahedra in {:.3} s{}",
+            report.n_points,
+            report.vertices,
+            report.hidden,
+            report.tets,
+            seconds,
+            match (valid, check_seconds) {
+                (Some(v), Some(s)) => format!("; exact check {} ({s:.3} s)", if v { "passed" } else { "FAILED" }),
+                _ => String::new(),
+            }
+        );
+    }
+    if valid == Some(false) {
+        return Err(CliError::InvalidArgument("the triangulation failed its validity check".into()));
+    }
+    Ok(())
+}
