@@ -57,6 +57,8 @@ struct Scratch {
     boundary: Vec<(u32, usize)>,
     stack: Vec<u32>,
     edges: Vec<(u32, u32, u32, usize)>,
+    /// Open-addressing table pairing `edges` by their vertex pair: (key, index into `edges`).
+    table: Vec<(u64, u32)>,
     /// Per point, with the same generation scheme: in a cavity cell / on a new cell.
     vertex_stamp: Vec<u32>,
     rng: u64,
@@ -432,10 +434,26 @@ impl RegularTriangulation {
                 }
             }
         }
-        sc.edges.sort_unstable_by_key(|e| (e.0, e.1));
-        for pair in sc.edges.chunks_exact(2) {
-            debug_assert_eq!((pair[0].0, pair[0].1), (pair[1].0, pair[1].1), "cavity boundary is a closed surface");
-            self.tds.link(pair[0].2, pair[0].3, pair[1].2, pair[1].3);
+        // Each edge of the cavity boundary is on exactly two new cells: pair them through a small hash table.
+        let bits = (2 * sc.edges.len()).next_power_of_two().max(16).trailing_zeros();
+        sc.table.clear();
+        sc.table.resize(1 << bits, (u64::MAX, 0));
+        for (e, &(x, y, _, _)) in sc.edges.iter().enumerate() {
+            let key = (u64::from(x) << 32) | u64::from(y);
+            let mut slot = (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - bits)) as usize;
+            loop {
+                let (k, other) = sc.table[slot];
+                if k == u64::MAX {
+                    sc.table[slot] = (key, e as u32);
+                    break;
+                }
+                if k == key {
+                    let (a, b) = (sc.edges[other as usize], sc.edges[e]);
+                    self.tds.link(a.2, a.3, b.2, b.3);
+                    break;
+                }
+                slot = (slot + 1) & ((1 << bits) - 1);
+            }
         }
 
         // Vertices of the cavity that are on no new cell disappear: they become hidden.
