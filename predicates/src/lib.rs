@@ -40,6 +40,9 @@
 //! assert_eq!(insphere_sos(b, a, c, d, e, [1, 0, 2, 3, 4]), -s);
 //! ```
 //!
+//! [`power_insphere_weight_sos`] perturbs the weights only (Devillers–Teillaud), which keeps orientations exact:
+//! regular triangulations use it, so that no flat tetrahedron appears on a planar hull face.
+//!
 //! The `oracle` feature adds `oracle` (exact rationals, independent code) and `families` (degenerate input
 //! generators) for tests, fuzzing and benchmarks.
 
@@ -66,10 +69,12 @@ mod ring;
 mod sign;
 mod sos;
 mod stack_int;
+mod weight_perturbation;
 mod width;
 
 pub use sign::Sign;
 pub use sos::{incircle_sos, insphere_sos, orient2d_sos, orient3d_sos, power_incircle_sos, power_insphere_sos};
+pub use weight_perturbation::power_insphere_weight_sos;
 
 macro_rules! debug_assert_finite {
     ($($p:expr),*) => {

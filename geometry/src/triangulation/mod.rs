@@ -14,6 +14,7 @@
 
 mod check;
 mod error;
+pub mod fuzzing;
 mod order;
 mod points_file;
 mod regular;

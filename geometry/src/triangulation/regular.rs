@@ -2,8 +2,9 @@
 //!
 //! Insertion of a weighted point p: locate the cell containing p by a stochastic visibility walk (exact
 //! orientations), grow the conflict cavity from it, and star the cavity's boundary from p. Conflict is decided
-//! only by exact predicates: for a finite cell by [`power_insphere_sos`] (Simulation of Simplicity keyed by input
-//! index, so no answer is ever a tie); for an infinite cell by the exact orientation of p against its hull facet,
+//! only by exact predicates: for a finite cell by [`power_insphere_weight_sos`] (ties broken by perturbing the
+//! weights by input index, Devillers–Teillaud, so no answer is ever a tie and no orientation is perturbed); for an
+//! infinite cell by the exact orientation of p against its hull facet,
 //! and when p is exactly coplanar with that facet, by the finite cell across it (any sphere orthogonal to the facet's
 //! three weighted points cuts its plane in their power circle, so that is CGAL's coplanar rule, and it never creates
 //! a flat tetrahedron on the hull). A cavity that swallows every cell of a vertex removes that vertex: it becomes
@@ -12,7 +13,7 @@
 use super::error::TriangulationError;
 use super::order::brio_order;
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
-use monge_predicates::{orient3d, power_insphere_sos, Sign};
+use monge_predicates::{orient3d, power_insphere_weight_sos, Sign};
 
 /// What became of an input point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -320,7 +321,7 @@ impl RegularTriangulation {
             }
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
-            power_insphere_sos(self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p), [v[0], v[1], v[2], v[3], p])
+            power_insphere_weight_sos(self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p), [v[0], v[1], v[2], v[3], p])
                 == Sign::Negative
         }
     }
