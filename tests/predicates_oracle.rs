@@ -22,7 +22,7 @@ fn agree(name: &str, truth: Sign, full: Sign, filtered: Option<Sign>, refined: O
 }
 
 /// Tuples per family and predicate; enough to hit every stage many times.
-const PER_FAMILY: usize = 300;
+const PER_FAMILY: usize = 2000;
 
 /// Counts of (zero answers, answers that needed the exact stage) per family, to check the families do what they say.
 fn run_families(name: &str, n: usize, dim: usize, weighted: bool, eval: impl Fn(&[f64]) -> (Sign, Sign, Option<Sign>, Option<Sign>, Sign)) -> Vec<(Family, usize, usize)> {

@@ -144,7 +144,13 @@ fn check_perturbed<const D: usize, const P: usize>(
     if unperturbed != Sign::Zero {
         assert_eq!(base, unperturbed, "perturbation changed a non-zero sign on {pts:?}");
     }
-    for (perm, odd) in permutations(P) {
+    // Every transposition, and every permutation for up to four points (5! = 120 would slow the fuzzer down
+    // without testing more: transpositions generate the group and the predicate is a function of its arguments).
+    let perms: Vec<(Vec<usize>, bool)> = permutations(P)
+        .into_iter()
+        .filter(|(p, _)| P <= 4 || (0..P).filter(|&i| p[i] != i).count() == 2)
+        .collect();
+    for (perm, odd) in perms {
         let q: [[f64; D]; P] = std::array::from_fn(|i| pts[perm[i]]);
         let qi: [u32; P] = std::array::from_fn(|i| ids[perm[i]]);
         let expected = if odd { -base } else { base };
