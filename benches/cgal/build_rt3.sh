@@ -9,6 +9,8 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 pkgs="libcgal-dev libgmp-dev libmpfr-dev"
+# A Rust-only machine has cc but not necessarily the C++ compiler.
+if ! command -v g++ >/dev/null 2>&1; then pkgs="g++ $pkgs"; fi
 
 install=1
 case "${1:-}" in
@@ -25,7 +27,7 @@ headers_ok() {
 
 if ! headers_ok; then
   if [ "$install" -eq 0 ]; then
-    echo "build_rt3.sh: CGAL/GMP/MPFR headers missing; run benches/cgal/build_rt3.sh once (it runs" \
+    echo "build_rt3.sh: g++ or the CGAL/GMP/MPFR headers missing; run benches/cgal/build_rt3.sh once (it runs" \
          "apt-get install -y $pkgs) or install those packages yourself" >&2
     exit 3
   fi
