@@ -9,6 +9,7 @@
 //! - [`io`]: readers and writers (OBJ, OFF, PLY, MEDIT, TetGen, Gmsh, VTK) with typed errors.
 //! - [`bvh`]: closest point, point location and ray casts (obvhs for candidates, f64/exact to finish);
 //!   nearest neighbours among points (rstar).
+//! - [`power`]: power diagrams as duals of regular triangulations, cells clipped to a box.
 //! - [`triangulation`]: 3D regular (weighted Delaunay) triangulations with exact, perturbed predicates.
 
 #![warn(missing_docs)]
@@ -18,4 +19,5 @@ pub use monge_predicates as predicates;
 pub mod bvh;
 pub mod io;
 pub mod mesh;
+pub mod power;
 pub mod triangulation;

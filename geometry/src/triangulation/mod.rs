@@ -65,6 +65,12 @@ impl RegularTriangulation {
         &self.weights
     }
 
+    /// Every live cell as four vertex handles (input indices, [`INFINITE`] for the vertex at infinity); finite
+    /// cells are positively oriented.
+    pub fn cells(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
+        self.tds.cells().map(move |c| self.tds.vertices[c as usize])
+    }
+
     /// The insertion order used (BRIO rounds in Hilbert order, duplicates left out).
     pub fn insertion_order(&self) -> &[u32] {
         &self.order
