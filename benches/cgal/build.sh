@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Builds the CGAL side of benches/compare_predicates.sh against Debian's libcgal-dev (header-only).
-# Installs the packages when the headers are missing. Output: benches/cgal/build/predicates_bench
+# Installs the packages (and g++) when missing. Output: benches/cgal/build/predicates_bench
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 
-pkgs="libcgal-dev libgmp-dev libmpfr-dev"
+pkgs="libcgal-dev libgmp-dev libmpfr-dev g++"
 installed="$(dpkg-query -W -f='${Status}\n' $pkgs 2>/dev/null | grep -c 'install ok installed' || true)"
-if [ "$installed" -ne 3 ]; then
+if [ "$installed" -ne 4 ]; then
   sudo=""
   if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
   $sudo apt-get update >&2
