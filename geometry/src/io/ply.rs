@@ -310,6 +310,8 @@ pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
                 }
                 read_faces(&mut body, el, &mut mesh)?;
             }
+            // An element without properties holds no bytes: nothing to read, however large its count.
+            _ if el.props.is_empty() => {}
             _ => {
                 for i in 0..el.count {
                     body.element("element", i);

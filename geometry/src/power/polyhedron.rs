@@ -135,8 +135,8 @@ impl ConvexPolyhedron {
         }
         let mut o = [0.0; 3];
         for &v in &used {
-            for c in 0..3 {
-                o[c] += self.vertices[v as usize][c] / used.len() as f64;
+            for (oc, x) in o.iter_mut().zip(self.vertices[v as usize]) {
+                *oc += x / used.len() as f64;
             }
         }
         let (mut volume, mut moment) = (0.0, [0.0; 3]);

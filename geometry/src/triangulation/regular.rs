@@ -124,7 +124,7 @@ impl RegularTriangulation {
         let distinct = t.resolve_duplicates();
         t.order = match order {
             Some(o) => o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect(),
-            None => brio_order(points, distinct, 0x6d6f_6e67_65),
+            None => brio_order(points, distinct, 0x006d_6f6e_6765),
         };
         let first = t.initial_simplex()?;
         let mut hint = t.vertex_cell[first[0] as usize];
