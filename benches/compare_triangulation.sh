@@ -152,7 +152,7 @@ for name in only:
             runs.append(r)
             print(f"   {who:5} run {rep + 1}: {r['seconds']:.3f} s, {r['rss_kb'] / 1024:.0f} MB", file=sys.stderr)
     m_tets, c_tets = os.path.join(dir_, name + ".monge.tets"), os.path.join(dir_, name + ".cgal.tets")
-    m_out = run([monge, "triangulate", path, "-o", m_tets, "--check", "--json"])
+    m_out = run([monge, "triangulate", path, "-o", m_tets, "--force", "--check", "--json"])
     c_out = run([cgal, path, "-o", c_tets, "--json"])
     if c_out["rc"] != 0:
         fail(f"cgal on {name}", c_out)
@@ -177,14 +177,16 @@ for name in only:
                  f"{'?' if m_hidden is None else m_hidden}/{c_out['summary']['hidden']}",
                  f"{m_count}/{c_out['summary']['finite_tets']}",
                  f"{ms:.3f}{'' if m_runs[0]['reported'] else '*'}", f"{cs:.3f}", f"{ms / cs:.2f}",
+                 f"{min(r['seconds'] for r in m_runs):.3f}/{min(r['seconds'] for r in c_runs):.3f}",
                  f"{mm:.0f}/{cm:.0f}", f"{mm / cm:.2f}", check, same])
 
-head = ["input", "points", "hidden m/c", "tets m/c", "monge s", "CGAL s", "ratio", "RSS MB m/c", "RSS ratio",
-        "monge --check", "tet sets"]
+head = ["input", "points", "hidden m/c", "tets m/c", "monge s", "CGAL s", "ratio", "min s m/c", "RSS MB m/c",
+        "RSS ratio", "monge --check", "tet sets"]
 w = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
-print("  ".join(h.ljust(w[i]) for i, h in enumerate(head)))
+print("  ".join(h.ljust(w[i]) for i, h in enumerate(head)).rstrip())
 for r in rows:
-    print("  ".join(c.ljust(w[i]) for i, c in enumerate(r)))
+    print("  ".join(c.ljust(w[i]) for i, c in enumerate(r)).rstrip())
 print(f"medians over {reps} runs; seconds: the build as each program reports it (* = monge reported none: whole "
-      f"process wall time); RSS: peak of the whole process; ratio = monge / CGAL")
+      f"process wall time); min: fastest run, the steadier figure on a loaded machine; RSS: peak of the whole "
+      f"process; ratio = monge / CGAL; load average at the end: {os.getloadavg()[0]:.1f}")
 PY
