@@ -61,8 +61,28 @@ fn main() {
     let slow: Vec<_> = qs[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&fast[..nb], &slow[..], "BVH and brute force disagree");
-    println!("closest point: BVH {} ({} queries), brute force {} ({nb} queries), ratio {:.0}x",
+    println!("closest point, queries in the bounding box: BVH {} ({} queries), brute force {} ({nb} queries), ratio {:.0}x",
         rate(qs.len(), tb), qs.len(), rate(nb, ts), (qs.len() as f64 / tb) / (nb as f64 / ts));
+
+    // Queries near the surface (vertices moved by up to 0.05), the usual case for OT initial weights.
+    let noise = points(200_000, [-0.05; 3], [0.05; 3], 5);
+    let near: Vec<[f64; 3]> = noise
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let v = surf.vertices[(i * 7919) % surf.vertices.len()];
+            [v[0] + d[0], v[1] + d[1], v[2] + d[2]]
+        })
+        .collect();
+    let t = Instant::now();
+    let fast: Vec<_> = near.iter().map(|&q| bvh.closest_point(q)).collect();
+    let tb = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let slow: Vec<_> = near[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
+    let ts = t.elapsed().as_secs_f64();
+    assert_eq!(&fast[..nb], &slow[..]);
+    println!("closest point, near-surface queries: BVH {}, brute force {}, ratio {:.0}x", rate(near.len(), tb),
+        rate(nb, ts), (near.len() as f64 / tb) / (nb as f64 / ts));
 
     let dirs = points(200_000, [-1.0; 3], [1.0; 3], 3);
     let origins = points(200_000, [-3.0, -3.0, -0.5], [3.0, 3.0, 0.5], 4);

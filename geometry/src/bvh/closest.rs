@@ -135,16 +135,10 @@ impl TriangleBvh {
         }
         let mut best: Option<ClosestPoint> = None;
         let best_cell = std::cell::Cell::new(f64::INFINITY);
-        self.tree.traverse(
-            |b| {
-                let lb = b.dist2(p);
-                // Conservative: the factor only makes pruning rarer, never changes an answer.
-                if lb * (1.0 - 1e-12) > best_cell.get() {
-                    None
-                } else {
-                    Some(lb)
-                }
-            },
+        self.tree.best_first(
+            |b| b.dist2(p),
+            // Conservative: the factor only makes pruning rarer, never changes an answer.
+            |lb| lb * (1.0 - 1e-12) <= best_cell.get(),
             |t| {
                 self.candidate(p, t, &mut best);
                 if let Some(b) = &best {

@@ -106,6 +106,44 @@ impl Tree {
         }
     }
 
+    /// Best-first traversal for nearest queries: nodes are opened in increasing order of `lower_bound(box)`,
+    /// and the search stops once that bound exceeds `keep(bound)` is false for the smallest one left.
+    /// `leaf(prim)` sees every primitive of every opened leaf.
+    pub(crate) fn best_first(
+        &self,
+        lower_bound: impl Fn(&Box3) -> f64,
+        keep: impl Fn(f64) -> bool,
+        mut leaf: impl FnMut(u32),
+    ) {
+        let Some(bvh) = &self.bvh else { return };
+        if bvh.nodes.is_empty() {
+            return;
+        }
+        let mut heap = std::collections::BinaryHeap::new();
+        heap.push(Open(lower_bound(&Self::node_box(bvh, 0)), 0));
+        while let Some(Open(lb, i)) = heap.pop() {
+            if !keep(lb) {
+                break;
+            }
+            let node = &bvh.nodes[i];
+            if node.is_leaf() {
+                let s = node.first_index as usize;
+                for k in s..s + node.prim_count as usize {
+                    if let Some(&p) = bvh.primitive_indices.get(k) {
+                        leaf(p);
+                    }
+                }
+            } else {
+                for c in [node.first_index as usize, node.first_index as usize + 1] {
+                    let b = lower_bound(&Self::node_box(bvh, c));
+                    if keep(b) {
+                        heap.push(Open(b, c));
+                    }
+                }
+            }
+        }
+    }
+
     /// Depth-first traversal: `score(box)` returns `None` to prune a node, or a key (smaller first);
     /// `leaf(prim)` sees every primitive of an unpruned leaf. `score` is re-evaluated when a node is popped,
     /// so it may tighten as results come in.
@@ -148,6 +186,27 @@ impl Tree {
                 }
             }
         }
+    }
+}
+
+/// A heap entry: a node and its lower bound, smallest bound first (bounds are never NaN: the queries are
+/// finite and the boxes are finite or infinite, never NaN).
+struct Open(f64, usize);
+
+impl PartialEq for Open {
+    fn eq(&self, o: &Self) -> bool {
+        self.0.total_cmp(&o.0).is_eq() && self.1 == o.1
+    }
+}
+impl Eq for Open {}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
     }
 }
 
