@@ -47,27 +47,28 @@ pub(crate) fn decide_in_range<const C: usize>(
     exact_columns: usize,
     range: (f64, f64),
 ) -> Option<Sign> {
+    // Plain comparisons, not f64::min/max: inputs are finite, and the NaN-aware forms cost several instructions.
     let (mut lo, mut hi, mut bound) = (maxima[0], maxima[0], constant);
-    for (i, m) in maxima.into_iter().enumerate() {
-        if i < exact_columns && m == 0.0 {
-            // A computed difference is zero only if the exact one is: the column is zero, so is the determinant.
-            return Some(Sign::Zero);
-        }
-        lo = lo.min(m);
-        hi = hi.max(m);
+    for m in maxima {
+        lo = if m < lo { m } else { lo };
+        hi = if m > hi { m } else { hi };
         bound *= m;
     }
-    if !(lo >= range.0 && hi <= range.1) {
-        return None;
+    if lo >= range.0 && hi <= range.1 {
+        let bound = bound + tail_bound;
+        if value > bound {
+            return Some(Sign::Positive);
+        }
+        if value < -bound {
+            return Some(Sign::Negative);
+        }
     }
-    let bound = bound + tail_bound;
-    if value > bound {
-        Some(Sign::Positive)
-    } else if value < -bound {
-        Some(Sign::Negative)
-    } else {
-        None
+    // Undecided (a zero column always lands here: its determinant is computed as exactly zero). A computed
+    // difference is zero only if the exact one is, so a zero column makes the determinant exactly zero.
+    if maxima[..exact_columns].iter().any(|&m| m == 0.0) {
+        return Some(Sign::Zero);
     }
+    None
 }
 
 /// The largest absolute value of column `c` of a row-major matrix with rows of `width` entries.
@@ -82,7 +83,8 @@ pub(crate) fn column_max_by<T, const K: usize>(t: &[T; K], width: usize, c: usiz
     let mut m = 0.0f64;
     let mut k = c;
     while k < K {
-        m = m.max(f(&t[k]).abs());
+        let x = f(&t[k]).abs();
+        m = if x > m { x } else { m };
         k += width;
     }
     m
