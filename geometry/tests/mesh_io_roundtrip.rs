@@ -226,3 +226,19 @@ fn vtk_and_vtu_writers_hold_the_exact_mesh() {
     assert!(e.to_string().contains("cannot hold tets"), "{e}");
     let _ = TriMesh::default();
 }
+
+#[test]
+fn invalid_meshes_are_refused_before_any_file_is_created() {
+    let dir = tmp("invalid");
+    let bad = Mesh::Surface(TriMesh { vertices: vec![[0.0; 3]], triangles: vec![[0, 1, 2]], ..Default::default() });
+    for ext in ["obj", "ply", "vtk"] {
+        let p = dir.join(format!("bad.{ext}"));
+        let e = write_mesh(&p, &bad, WriteOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("refers to vertex 1"), "{e}");
+        assert!(!p.exists());
+    }
+    let mut short = TriMesh::default();
+    short.vertex_data.scalars.push(ScalarField { name: "f".into(), values: vec![1.0] });
+    assert!(write_to(Format::Ply, &Mesh::Surface(short), PlyEncoding::Ascii, &mut Vec::new()).is_err());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -189,6 +189,11 @@ fn create(path: &Path, overwrite: bool) -> Result<BufWriter<fs::File>, MeshIoErr
 /// Writes `mesh` in the format `format` to `w` (TetGen: use [`tetgen::write_node`]/[`tetgen::write_ele`]).
 pub fn write_to<W: Write>(format: Format, mesh: &Mesh, ply: PlyEncoding, w: &mut W) -> Result<(), MeshIoError> {
     let unsupported = |what: &str| MeshIoError::Unsupported { path: String::new(), reason: what.to_string() };
+    let valid = match mesh {
+        Mesh::Surface(m) => m.validate(),
+        Mesh::Volume(m) => m.validate(),
+    };
+    valid.map_err(|source| MeshIoError::Mesh { path: String::new(), source })?;
     let r = match (format, mesh) {
         (Format::Obj, Mesh::Surface(m)) => obj::write_obj(m, w),
         (Format::Off, Mesh::Surface(m)) => off::write_off(m, w),
@@ -230,6 +235,12 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, opts: WriteOptions) -> Result<(), Me
         let what = if matches!(mesh, Mesh::Volume(_)) { "tets" } else { "a triangle mesh" };
         return Err(MeshIoError::Unsupported { path: p, reason: format!("{format:?} cannot hold {what}") });
     }
+    // Validate before creating any file, so that a bad mesh leaves nothing behind.
+    let valid = match mesh {
+        Mesh::Surface(m) => m.validate(),
+        Mesh::Volume(m) => m.validate(),
+    };
+    valid.map_err(|source| MeshIoError::Mesh { path: p.clone(), source })?;
     if let (Format::TetGen, Mesh::Volume(m)) = (format, mesh) {
         let (n, e, _) = tetgen_paths(path);
         if !opts.overwrite {
@@ -249,6 +260,7 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, opts: WriteOptions) -> Result<(), Me
     write_to(format, mesh, opts.ply_encoding, &mut w).map_err(|e| match e {
         MeshIoError::Io { source, .. } => io_err(path, source),
         MeshIoError::Unsupported { reason, .. } => MeshIoError::Unsupported { path: p.clone(), reason },
+        MeshIoError::Mesh { source, .. } => MeshIoError::Mesh { path: p.clone(), source },
         other => other,
     })?;
     w.flush().map_err(|s| io_err(path, s))

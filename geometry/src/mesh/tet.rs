@@ -10,6 +10,9 @@ pub const TET_FACES: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 
 
 /// A tetrahedral mesh: `f64` vertices and `u32` tets.
 ///
+/// The fields are public; the methods assume the mesh passes [`TetMesh::validate`] (as every mesh built by
+/// [`TetMesh::new`] or read from a file does) and may panic on out-of-range indices otherwise.
+///
 /// A tet `[a, b, c, d]` is *positively oriented* when `det[b - a, c - a, d - a] > 0` (equivalently
 /// `orient3d(a, b, c, d)` is `Negative` in Shewchuk's convention), decided exactly.
 ///

@@ -5,6 +5,9 @@ use monge_predicates::{orient2d, Sign};
 
 /// An indexed triangle mesh (a surface or a soup): `f64` vertices and `u32` triangles.
 ///
+/// The fields are public; the methods assume the mesh passes [`TriMesh::validate`] (as every mesh built by
+/// [`TriMesh::new`] or read from a file does) and may panic on out-of-range indices otherwise.
+///
 /// ```
 /// use monge_geometry::mesh::TriMesh;
 /// // The boundary of the unit tetrahedron, outward oriented.
