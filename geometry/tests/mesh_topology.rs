@@ -222,3 +222,17 @@ fn degenerate_elements_are_found_exactly() {
     let t = TetMesh::new(v, vec![[0, 1, 2, 4], [0, 1, 3, 4]]).unwrap();
     assert_eq!(t.orientation_report().degenerate, vec![0]);
 }
+
+#[test]
+fn summary_of_open_and_inverted_meshes() {
+    // A single triangle: a disk (genus 0, one boundary loop), no enclosed volume.
+    let tri = TriMesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], vec![[0, 1, 2]]).unwrap();
+    let s = Mesh::Surface(tri).summary();
+    assert_eq!((s.volume, s.boundary_closed, s.genus, s.inverted, s.area), (None, false, Some(0), Some(0), 0.5));
+    // The grid cube before repair: half the tets inverted, volume counted with signs, boundary still fine.
+    let g = grid_cube(2);
+    let s = Mesh::Volume(g.clone()).summary();
+    assert_eq!(s.inverted, Some(g.tets.len() / 2));
+    assert_eq!(s.volume, Some(0.0));
+    assert_eq!((s.boundary_closed, s.manifold, s.genus, s.n_triangles, s.area), (true, true, Some(0), 48, 24.0));
+}
