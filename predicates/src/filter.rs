@@ -137,7 +137,7 @@ pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Opt
 }
 
 /// [`crate::power_insphere`] if the filter can decide it.
-#[inline]
+#[inline(always)]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Option<Sign> {
     let t: [f64; 16] = translate([a, b, c, d, e]);
     let (mx, my, mz) = (column_max(&t, 4, 0), column_max(&t, 4, 1), column_max(&t, 4, 2));
