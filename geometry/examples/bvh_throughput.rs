@@ -1,11 +1,13 @@
 //! Throughput of the BVH queries against brute force, measured in one run (release build):
 //! closest point on a ~100k-triangle surface, point location in a ~100k-tet mesh, ray casts.
 //!
-//! `cargo run --release -p monge-geometry --example bvh_throughput [TETS.ele]` (default: the shared
-//! `brain_104k`). Every BVH answer is also compared with the brute-force answer.
+//! `cargo run --release -p monge-geometry --example bvh_throughput -- [--dump DIR] [TETS.ele]` (default: the
+//! shared `brain_104k`). Every BVH answer is also compared with the brute-force answer. `--dump DIR` also
+//! writes the surface (`torus.off`) and the two query sets (`queries_box.txt`, `queries_near.txt`) for
+//! CGAL's AABB tree (`geometry/benches/compare_aabb.sh`), and prints the sums of squared distances to compare.
 
 use monge_geometry::bvh::{TetBvh, TriangleBvh};
-use monge_geometry::io::read_mesh;
+use monge_geometry::io::{read_mesh, write_mesh, WriteOptions};
 use monge_geometry::mesh::{Mesh, TriMesh};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -47,7 +49,19 @@ fn rate(n: usize, secs: f64) -> String {
     format!("{:.3e} queries/s", n as f64 / secs)
 }
 
+fn dump(dir: &std::path::Path, name: &str, qs: &[[f64; 3]]) {
+    let text: String = qs.iter().map(|q| format!("{:?} {:?} {:?}\n", q[0], q[1], q[2])).collect();
+    std::fs::write(dir.join(name), text).expect("write queries");
+}
+
 fn main() {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let dump_dir = args.iter().position(|a| a == "--dump").map(|i| {
+        let d = PathBuf::from(args.get(i + 1).expect("--dump DIR"));
+        args.drain(i..i + 2);
+        std::fs::create_dir_all(&d).expect("dump dir");
+        d
+    });
     let surf = torus(316, 158);
     let t0 = Instant::now();
     let bvh = TriangleBvh::new(&surf);
@@ -61,6 +75,8 @@ fn main() {
     let slow: Vec<_> = qs[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&fast[..nb], &slow[..], "BVH and brute force disagree");
+    let sum: f64 = fast.iter().map(|c| c.unwrap().dist2).sum();
+    println!("closest point, queries in the bounding box: sum of squared distances {sum:.17e}");
     println!("closest point, queries in the bounding box: BVH {} ({} queries), brute force {} ({nb} queries), ratio {:.0}x",
         rate(qs.len(), tb), qs.len(), rate(nb, ts), (qs.len() as f64 / tb) / (nb as f64 / ts));
 
@@ -81,6 +97,14 @@ fn main() {
     let slow: Vec<_> = near[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&fast[..nb], &slow[..]);
+    let sum: f64 = fast.iter().map(|c| c.unwrap().dist2).sum();
+    println!("closest point, near-surface queries: sum of squared distances {sum:.17e}");
+    if let Some(d) = &dump_dir {
+        let opts = WriteOptions { overwrite: true, ..Default::default() };
+        write_mesh(&d.join("torus.off"), &Mesh::Surface(surf.clone()), opts).expect("write torus.off");
+        dump(d, "queries_box.txt", &qs);
+        dump(d, "queries_near.txt", &near);
+    }
     println!("closest point, near-surface queries: BVH {}, brute force {}, ratio {:.0}x", rate(near.len(), tb),
         rate(nb, ts), (near.len() as f64 / tb) / (nb as f64 / ts));
 
@@ -96,7 +120,7 @@ fn main() {
     println!("ray cast: BVH {}, brute force {}, ratio {:.0}x", rate(origins.len(), tb), rate(nb, ts),
         (origins.len() as f64 / tb) / (nb as f64 / ts));
 
-    let path = std::env::args().nth(1).map(PathBuf::from).unwrap_or_else(|| {
+    let path = args.first().map(PathBuf::from).unwrap_or_else(|| {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/tets/brain_104k.ele")
     });
     let Mesh::Volume(tets) = read_mesh(&path).expect("tet mesh") else { panic!("not a tet mesh") };
