@@ -26,15 +26,15 @@ impl RegularTriangulation {
     pub fn check(&self) -> Result<(), ValidityError> {
         let tds = &self.tds;
         for c in tds.cells() {
-            let v = tds.vertices[c as usize];
+            let v = tds.cells[c as usize].v;
             for i in 0..4 {
-                let n = tds.neighbors[c as usize][i];
+                let n = tds.cells[c as usize].n[i];
                 let adjacency = ValidityError::Adjacency { cell: c, neighbour: n };
                 if n as usize >= tds.capacity() || !tds.alive[n as usize] {
                     return Err(adjacency);
                 }
                 let j = tds.index_of_neighbor(n, c).ok_or(adjacency.clone())?;
-                if face_key(v, i) != face_key(tds.vertices[n as usize], j) {
+                if face_key(v, i) != face_key(tds.cells[n as usize].v, j) {
                     return Err(adjacency);
                 }
             }
@@ -53,17 +53,17 @@ impl RegularTriangulation {
 
     fn check_finite_cell(&self, c: u32) -> Result<(), ValidityError> {
         let tds = &self.tds;
-        let v = tds.vertices[c as usize];
+        let v = tds.cells[c as usize].v;
         if super::regular::orientation(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(v[3])) != Sign::Positive {
             return Err(ValidityError::Orientation { tet: v });
         }
         for i in 0..4 {
-            let n = tds.neighbors[c as usize][i];
+            let n = tds.cells[c as usize].n[i];
             if tds.is_infinite(n) {
                 continue;
             }
             let j = tds.index_of_neighbor(n, c).expect("checked adjacency");
-            let o = tds.vertices[n as usize][j];
+            let o = tds.cells[n as usize].v[j];
             let w = |k: usize| self.wp(v[k]);
             let exact = power_insphere(w(0), w(1), w(2), w(3), self.wp(o));
             let perturbed = power_insphere_weight_sos(w(0), w(1), w(2), w(3), self.wp(o), [v[0], v[1], v[2], v[3], o]);
@@ -76,13 +76,13 @@ impl RegularTriangulation {
 
     fn check_hull_cell(&self, c: u32, k: usize) -> Result<(), ValidityError> {
         let tds = &self.tds;
-        let v = tds.vertices[c as usize];
+        let v = tds.cells[c as usize].v;
         let facet = face_key(v, k);
         // The finite neighbour's opposite vertex lies inside; every neighbouring hull facet's far vertex must not
         // be strictly outside this facet.
         for j in 0..4 {
-            let n = tds.neighbors[c as usize][j];
-            let far = tds.vertices[n as usize][tds.index_of_neighbor(n, c).expect("checked adjacency")];
+            let n = tds.cells[c as usize].n[j];
+            let far = tds.cells[n as usize].v[tds.index_of_neighbor(n, c).expect("checked adjacency")];
             if far == INFINITE {
                 continue;
             }
@@ -103,7 +103,7 @@ impl RegularTriangulation {
             match *status {
                 PointStatus::Vertex => {
                     let c = self.vertex_cell[i];
-                    if c as usize >= self.tds.capacity() || !self.tds.alive[c as usize] || !self.tds.vertices[c as usize].contains(&point) {
+                    if c as usize >= self.tds.capacity() || !self.tds.alive[c as usize] || !self.tds.cells[c as usize].v.contains(&point) {
                         return Err(ValidityError::Missing { point });
                     }
                 }
@@ -114,9 +114,9 @@ impl RegularTriangulation {
                     }
                 }
                 PointStatus::Hidden => match self.locate(self.points[i], start, &mut rng) {
-                    Location::Outside(c) => return Err(ValidityError::NotHidden { point, tet: self.tds.vertices[c as usize] }),
+                    Location::Outside(c) => return Err(ValidityError::NotHidden { point, tet: self.tds.cells[c as usize].v }),
                     Location::Inside(c) => {
-                        let v = self.tds.vertices[c as usize];
+                        let v = self.tds.cells[c as usize].v;
                         let w = |k: usize| self.wp(v[k]);
                         if power_insphere(w(0), w(1), w(2), w(3), self.wp(point)) == Sign::Negative {
                             return Err(ValidityError::NotHidden { point, tet: v });

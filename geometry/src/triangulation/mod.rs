@@ -34,7 +34,7 @@ impl RegularTriangulation {
             .tds
             .cells()
             .filter(|&c| !self.tds.is_infinite(c))
-            .map(|c| canonical(self.tds.vertices[c as usize]))
+            .map(|c| canonical(self.tds.cells[c as usize].v))
             .collect();
         tets.sort_unstable();
         tets
@@ -68,7 +68,7 @@ impl RegularTriangulation {
     /// Every live cell as four vertex handles (input indices, [`INFINITE`] for the vertex at infinity); finite
     /// cells are positively oriented.
     pub fn cells(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
-        self.tds.cells().map(move |c| self.tds.vertices[c as usize])
+        self.tds.cells().map(move |c| self.tds.cells[c as usize].v)
     }
 
     /// The insertion order used (BRIO rounds in Hilbert order, duplicates left out).

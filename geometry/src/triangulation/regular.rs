@@ -39,6 +39,8 @@ pub(crate) fn orientation(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) ->
 pub struct RegularTriangulation {
     pub(crate) points: Vec<[f64; 3]>,
     pub(crate) weights: Vec<f64>,
+    /// `[x, y, z, w]` side by side: what the predicates read, one cache line per vertex.
+    weighted: Vec<[f64; 4]>,
     pub(crate) tds: Tds,
     /// Per input point: a live cell incident to it while it is a vertex.
     pub(crate) vertex_cell: Vec<u32>,
@@ -112,9 +114,11 @@ impl RegularTriangulation {
                 return Err(TriangulationError::NonFinite { index: i });
             }
         }
+        let weighted = points.iter().zip(&weights).map(|(p, &w)| [p[0], p[1], p[2], w]).collect();
         let mut t = RegularTriangulation {
             points: points.to_vec(),
             weights,
+            weighted,
             tds: Tds::default(),
             vertex_cell: vec![NO_CELL; n],
             status: vec![PointStatus::Hidden; n],
@@ -167,13 +171,13 @@ impl RegularTriangulation {
 
     #[inline]
     pub(crate) fn p(&self, v: u32) -> [f64; 3] {
-        self.points[v as usize]
+        let q = self.weighted[v as usize];
+        [q[0], q[1], q[2]]
     }
 
     #[inline]
     pub(crate) fn wp(&self, v: u32) -> [f64; 4] {
-        let p = self.points[v as usize];
-        [p[0], p[1], p[2], self.weights[v as usize]]
+        self.weighted[v as usize]
     }
 
     /// The first four affinely independent points in insertion order, made into one positive tetrahedron and
@@ -225,7 +229,7 @@ impl RegularTriangulation {
             for &b in &cells[x + 1..] {
                 for i in 0..4 {
                     for j in 0..4 {
-                        if face_key(self.tds.vertices[a as usize], i) == face_key(self.tds.vertices[b as usize], j) {
+                        if face_key(self.tds.cells[a as usize].v, i) == face_key(self.tds.cells[b as usize].v, j) {
                             self.tds.link(a, i, b, j);
                         }
                     }
@@ -238,7 +242,7 @@ impl RegularTriangulation {
     /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite).
     #[inline]
     pub(crate) fn orientation_replacing(&self, c: u32, i: usize, p: [f64; 3]) -> Sign {
-        let v = self.tds.vertices[c as usize];
+        let v = self.tds.cells[c as usize].v;
         let q = |k: usize| if k == i { p } else { self.p(v[k]) };
         orientation(q(0), q(1), q(2), q(3))
     }
@@ -247,8 +251,8 @@ impl RegularTriangulation {
     pub(crate) fn locate(&self, p: [f64; 3], start: u32, rng: &mut u64) -> Location {
         let mut c = start;
         if self.tds.is_infinite(c) {
-            let k = self.tds.vertices[c as usize].iter().position(|&v| v == INFINITE).expect("infinite cell");
-            c = self.tds.neighbors[c as usize][k];
+            let k = self.tds.cells[c as usize].v.iter().position(|&v| v == INFINITE).expect("infinite cell");
+            c = self.tds.cells[c as usize].n[k];
         }
         let mut previous = NO_CELL;
         let limit = 4 * self.tds.capacity() + 16;
@@ -260,7 +264,7 @@ impl RegularTriangulation {
             let mut moved = false;
             for s in 0..4 {
                 let i = (first + s) % 4;
-                let n = self.tds.neighbors[c as usize][i];
+                let n = self.tds.cells[c as usize].n[i];
                 if n == previous {
                     continue;
                 }
@@ -300,7 +304,7 @@ impl RegularTriangulation {
             }
         }
         for c in self.tds.cells() {
-            let v = self.tds.vertices[c as usize];
+            let v = self.tds.cells[c as usize].v;
             if let Some(k) = v.iter().position(|&x| x == INFINITE) {
                 if self.orientation_replacing(c, k, p) == Sign::Positive {
                     return Location::Outside(c);
@@ -312,12 +316,12 @@ impl RegularTriangulation {
 
     /// Whether the power sphere of cell `c` is in conflict with point `p` (see the module documentation).
     pub(crate) fn in_conflict(&self, c: u32, p: u32) -> bool {
-        let v = self.tds.vertices[c as usize];
+        let v = self.tds.cells[c as usize].v;
         if let Some(k) = v.iter().position(|&x| x == INFINITE) {
             match self.orientation_replacing(c, k, self.p(p)) {
                 Sign::Positive => true,
                 Sign::Negative => false,
-                Sign::Zero => self.in_conflict(self.tds.neighbors[c as usize][k], p),
+                Sign::Zero => self.in_conflict(self.tds.cells[c as usize].n[k], p),
             }
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
@@ -361,7 +365,7 @@ impl RegularTriangulation {
                 if self.orientation_replacing(x, i, pp) != Sign::Zero {
                     continue;
                 }
-                let n = self.tds.neighbors[x as usize][i];
+                let n = self.tds.cells[x as usize].n[i];
                 if seen.contains(&n) {
                     continue;
                 }
@@ -397,7 +401,7 @@ impl RegularTriangulation {
         sc.cavity.push(seed);
         while let Some(c) = sc.stack.pop() {
             for i in 0..4 {
-                let n = self.tds.neighbors[c as usize][i];
+                let n = self.tds.cells[c as usize].n[i];
                 let s = sc.stamp[n as usize];
                 if s == in_cavity {
                     continue;
@@ -418,9 +422,9 @@ impl RegularTriangulation {
         sc.edges.clear();
         let mut first_new = NO_CELL;
         for &(c, i) in &sc.boundary {
-            let mut v = self.tds.vertices[c as usize];
+            let mut v = self.tds.cells[c as usize].v;
             v[i] = p;
-            let outer = self.tds.neighbors[c as usize][i];
+            let outer = self.tds.cells[c as usize].n[i];
             let nc = self.tds.create(v);
             if first_new == NO_CELL {
                 first_new = nc;
@@ -460,14 +464,14 @@ impl RegularTriangulation {
         // Vertices of the cavity that are on no new cell disappear: they become hidden.
         sc.vertex_stamp.resize(self.points.len(), 0);
         for &c in &sc.cavity {
-            for &v in &self.tds.vertices[c as usize] {
+            for &v in &self.tds.cells[c as usize].v {
                 if v != INFINITE {
                     sc.vertex_stamp[v as usize] = in_cavity;
                 }
             }
         }
         for e in &sc.edges {
-            for &v in &self.tds.vertices[e.2 as usize] {
+            for &v in &self.tds.cells[e.2 as usize].v {
                 if v != INFINITE && v != p {
                     sc.vertex_stamp[v as usize] = outside;
                     self.vertex_cell[v as usize] = e.2;
@@ -475,7 +479,7 @@ impl RegularTriangulation {
             }
         }
         for &c in &sc.cavity {
-            for &v in &self.tds.vertices[c as usize] {
+            for &v in &self.tds.cells[c as usize].v {
                 if v != INFINITE && sc.vertex_stamp[v as usize] == in_cavity {
                     self.status[v as usize] = PointStatus::Hidden;
                     self.vertex_cell[v as usize] = NO_CELL;

@@ -9,11 +9,19 @@ pub const INFINITE: u32 = u32::MAX;
 /// No cell.
 pub(crate) const NO_CELL: u32 = u32::MAX;
 
+/// One cell: its vertices and its neighbours (neighbour `i` across the face opposite vertex `i`), side by side so
+/// that a visit costs one cache line.
+#[derive(Clone, Copy, Debug)]
+#[repr(align(32))]
+pub(crate) struct Cell {
+    pub v: [u32; 4],
+    pub n: [u32; 4],
+}
+
 /// Cells, their neighbours and the free list.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Tds {
-    pub vertices: Vec<[u32; 4]>,
-    pub neighbors: Vec<[u32; 4]>,
+    pub cells: Vec<Cell>,
     pub alive: Vec<bool>,
     free: Vec<u32>,
     live: usize,
@@ -23,16 +31,15 @@ impl Tds {
     /// A new cell with the given vertices and no neighbours yet.
     pub fn create(&mut self, vertices: [u32; 4]) -> u32 {
         self.live += 1;
+        let cell = Cell { v: vertices, n: [NO_CELL; 4] };
         if let Some(c) = self.free.pop() {
-            self.vertices[c as usize] = vertices;
-            self.neighbors[c as usize] = [NO_CELL; 4];
+            self.cells[c as usize] = cell;
             self.alive[c as usize] = true;
             c
         } else {
-            self.vertices.push(vertices);
-            self.neighbors.push([NO_CELL; 4]);
+            self.cells.push(cell);
             self.alive.push(true);
-            (self.vertices.len() - 1) as u32
+            (self.cells.len() - 1) as u32
         }
     }
 
@@ -51,31 +58,31 @@ impl Tds {
 
     /// The slot count (live and free), for per-cell scratch arrays.
     pub fn capacity(&self) -> usize {
-        self.vertices.len()
+        self.cells.len()
     }
 
     /// Whether the cell has the infinite vertex.
     #[inline]
     pub fn is_infinite(&self, c: u32) -> bool {
-        self.vertices[c as usize].contains(&INFINITE)
+        self.cells[c as usize].v.contains(&INFINITE)
     }
 
     /// The index of `n` among the neighbours of `c`.
     #[inline]
     pub fn index_of_neighbor(&self, c: u32, n: u32) -> Option<usize> {
-        self.neighbors[c as usize].iter().position(|&x| x == n)
+        self.cells[c as usize].n.iter().position(|&x| x == n)
     }
 
     /// Iterator over live cell handles.
     pub fn cells(&self) -> impl Iterator<Item = u32> + '_ {
-        (0..self.vertices.len() as u32).filter(move |&c| self.alive[c as usize])
+        (0..self.cells.len() as u32).filter(move |&c| self.alive[c as usize])
     }
 
     /// Link `a` and `b` as neighbours across face `ia` of `a` and face `ib` of `b`.
     #[inline]
     pub fn link(&mut self, a: u32, ia: usize, b: u32, ib: usize) {
-        self.neighbors[a as usize][ia] = b;
-        self.neighbors[b as usize][ib] = a;
+        self.cells[a as usize].n[ia] = b;
+        self.cells[b as usize].n[ib] = a;
     }
 }
 
