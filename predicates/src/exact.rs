@@ -30,11 +30,6 @@ struct Call<'a, const K: usize> {
 }
 
 impl<const K: usize> Call<'_, K> {
-    /// Number of translated entries per row: the coordinates, then the weight difference if weighted.
-    fn row_width(&self) -> usize {
-        self.dim + usize::from(!self.weights.is_empty())
-    }
-
     /// The exact sign of `V` on this call, using stack integers of `N` limbs when they are wide enough.
     fn sign<V: Value<K>, const N: usize>(&self) -> Sign {
         let mut coords = [Dyadic::of(0.0); 15];
@@ -50,17 +45,22 @@ impl<const K: usize> Call<'_, K> {
         let weights = &weights[..self.weights.len()];
         let scale = common_scale(coords, weights);
 
-        // The entry (row r, column c) of the translated matrix, as a function of the scaled inputs.
+        // The sources of entry (row r, column c) of the translated matrix, listed once, row-major, without the
+        // divisions an index map would need: (point value, last point's value, scale of its column).
         let last = n - 1;
-        let rw = self.row_width();
-        let entry_sources = |k: usize| -> (Dyadic, Dyadic, i32) {
-            let (r, c) = (k / rw, k % rw);
-            if c < self.dim {
-                (coords[r * self.dim + c], coords[last * self.dim + c], scale)
-            } else {
-                (weights[r], weights[last], 2 * scale)
+        let mut sources = [(Dyadic::of(0.0), Dyadic::of(0.0), 0i32); K];
+        let mut k = 0;
+        for r in 0..last {
+            for c in 0..self.dim {
+                sources[k] = (coords[r * self.dim + c], coords[last * self.dim + c], scale);
+                k += 1;
             }
-        };
+            if !weights.is_empty() {
+                sources[k] = (weights[r], weights[last], 2 * scale);
+                k += 1;
+            }
+        }
+        let entry_sources = |k: usize| sources[k];
 
         let widths: [Width; K] = std::array::from_fn(|k| {
             let (p, q, s) = entry_sources(k);

@@ -82,6 +82,20 @@ macro_rules! debug_assert_finite {
     };
 }
 
+/// Stage one, then (unless its value was exactly zero) the double-double stage, then the exact stage.
+macro_rules! staged {
+    ($name:ident, $staged:ident; $($arg:ident),+) => {
+        match filter::$staged($($arg),+) {
+            Ok(sign) => sign,
+            Err(false) => match refined::$name($($arg),+) {
+                Some(sign) => sign,
+                None => exact::$name($($arg),+),
+            },
+            Err(true) => exact::$name($($arg),+),
+        }
+    };
+}
+
 /// Orientation of three points in the plane: `Positive` when a, b, c are counter-clockwise.
 ///
 /// ```
@@ -92,7 +106,7 @@ macro_rules! debug_assert_finite {
 #[inline]
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
     debug_assert_finite!(a, b, c);
-    filter::orient2d(a, b, c).unwrap_or_else(|| refined::orient2d(a, b, c).unwrap_or_else(|| exact::orient2d(a, b, c)))
+    staged!(orient2d, orient2d_staged; a, b, c)
 }
 
 /// Orientation of four points in space: `Positive` when d lies below the plane of a, b, c, "below" meaning that
@@ -108,7 +122,7 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
 #[inline]
 pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    filter::orient3d(a, b, c, d).unwrap_or_else(|| refined::orient3d(a, b, c, d).unwrap_or_else(|| exact::orient3d(a, b, c, d)))
+    staged!(orient3d, orient3d_staged; a, b, c, d)
 }
 
 /// In-circle test: `Positive` when d lies inside the circle through counter-clockwise a, b, c.
@@ -122,7 +136,7 @@ pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
 #[inline]
 pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    filter::incircle(a, b, c, d).unwrap_or_else(|| refined::incircle(a, b, c, d).unwrap_or_else(|| exact::incircle(a, b, c, d)))
+    staged!(incircle, incircle_staged; a, b, c, d)
 }
 
 /// In-sphere test: `Positive` when e lies inside the sphere through a, b, c, d, for `orient3d(a, b, c, d)`
@@ -138,7 +152,7 @@ pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
 #[inline]
 pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    filter::insphere(a, b, c, d, e).unwrap_or_else(|| refined::insphere(a, b, c, d, e).unwrap_or_else(|| exact::insphere(a, b, c, d, e)))
+    staged!(insphere, insphere_staged; a, b, c, d, e)
 }
 
 /// Power test in the plane for weighted points `[x, y, w]`: `Positive` when d is in conflict with the power
@@ -156,7 +170,7 @@ pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3])
 #[inline]
 pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    filter::power_incircle(a, b, c, d).unwrap_or_else(|| refined::power_incircle(a, b, c, d).unwrap_or_else(|| exact::power_incircle(a, b, c, d)))
+    staged!(power_incircle, power_incircle_staged; a, b, c, d)
 }
 
 /// Power test in space for weighted points `[x, y, z, w]`: `Positive` when e is in conflict with the power
@@ -173,5 +187,5 @@ pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sig
 #[inline]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    filter::power_insphere(a, b, c, d, e).unwrap_or_else(|| refined::power_insphere(a, b, c, d, e).unwrap_or_else(|| exact::power_insphere(a, b, c, d, e)))
+    staged!(power_insphere, power_insphere_staged; a, b, c, d, e)
 }
