@@ -12,7 +12,8 @@ use std::time::Instant;
 pub struct Args {
     /// Text file with one point per line: `x y z` or `x y z w` (w: weight, power distance |x - p|^2 - w).
     pub points: PathBuf,
-    /// Write the finite tetrahedra here, one per line as four 0-based input indices, positively oriented.
+    /// Write the finite tetrahedra here, one per line as four 0-based input indices, positively oriented
+    /// (in storage order; each rotated so its smallest index comes first).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
     /// Overwrite the output file if it exists.
@@ -49,7 +50,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let t = RegularTriangulation::new(&input.points, input.weights.as_deref())
         .map_err(|e| CliError::InvalidArgument(format!("{}: {e}", args.points.display())))?;
     let seconds = start.elapsed().as_secs_f64();
-    let tets = t.finite_tets();
+    drop(input.weights);
+    let n_points = input.points.len();
+    drop(input.points);
     let (valid, check_seconds) = if args.check {
         let s = Instant::now();
         let result = t.check();
@@ -64,16 +67,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
         let io = |source| CliError::Io { path: out.display().to_string(), source };
         let file = std::fs::File::create(out).map_err(io)?;
         let mut w = std::io::BufWriter::new(file);
-        for tet in &tets {
+        for tet in t.finite_tets_unordered() {
             writeln!(w, "{} {} {} {}", tet[0], tet[1], tet[2], tet[3]).map_err(io)?;
         }
         w.flush().map_err(io)?;
     }
     let report = Report {
-        n_points: input.points.len(),
+        n_points,
         vertices: t.vertex_count(),
         hidden: t.hidden().len(),
-        tets: tets.len(),
+        tets: t.finite_tets_unordered().count(),
         seconds,
         check_seconds,
         valid,

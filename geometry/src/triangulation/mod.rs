@@ -30,14 +30,15 @@ impl RegularTriangulation {
     /// a canonical order: each rotated so that its smallest index comes first (keeping the orientation), and the
     /// list sorted.
     pub fn finite_tets(&self) -> Vec<[u32; 4]> {
-        let mut tets: Vec<[u32; 4]> = self
-            .tds
-            .cells()
-            .filter(|&c| !self.tds.is_infinite(c))
-            .map(|c| canonical(self.tds.cells[c as usize].v))
-            .collect();
+        let mut tets: Vec<[u32; 4]> = self.finite_tets_unordered().collect();
         tets.sort_unstable();
         tets
+    }
+
+    /// The finite tetrahedra as [`finite_tets`](Self::finite_tets) gives them, but in storage order and without
+    /// collecting them (for writing millions of them out).
+    pub fn finite_tets_unordered(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
+        self.tds.cells().filter(|&c| !self.tds.is_infinite(c)).map(|c| canonical(self.tds.cells[c as usize].v))
     }
 
     /// Input indices of the points that are not vertices (hidden by weights, or duplicates), sorted.

@@ -130,6 +130,9 @@ impl RegularTriangulation {
             Some(o) => o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect(),
             None => brio_order(points, distinct, 0x006d_6f6e_6765),
         };
+        // About 6.7 finite cells per point for uniform input (and fewer with hidden points): reserving it up front
+        // avoids copying hundreds of megabytes as the cell array grows; untouched capacity costs no memory.
+        t.tds.reserve(t.order.len() * 27 / 4 + 64);
         let first = t.initial_simplex()?;
         let mut hint = t.vertex_cell[first[0] as usize];
         for k in 0..t.order.len() {

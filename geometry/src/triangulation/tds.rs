@@ -43,6 +43,12 @@ impl Tds {
         }
     }
 
+    /// Reserve room for `additional` more cells.
+    pub fn reserve(&mut self, additional: usize) {
+        self.cells.reserve(additional);
+        self.alive.reserve(additional);
+    }
+
     /// Delete a cell (its slot is reused by a later [`Tds::create`]).
     pub fn delete(&mut self, c: u32) {
         debug_assert!(self.alive[c as usize]);
