@@ -1,7 +1,7 @@
 //! Writes the seed corpora of the predicate fuzz targets: every degenerate input family of
 //! `monge_predicates::families` under every decoding mode of `monge_predicates::fuzzing`.
 //!
-//! `cargo run -p monge-predicates --features oracle --example gen_fuzz_corpus -- fuzz/corpus`
+//! `cargo run -p monge-predicates --features oracle --example gen_predicate_corpus -- fuzz/corpus`
 use monge_predicates::families::{tuple, Family, SplitMix64};
 use monge_predicates::fuzzing::encode;
 use std::path::PathBuf;
