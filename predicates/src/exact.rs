@@ -2,9 +2,10 @@
 //!
 //! Inputs are decomposed into dyadic rationals ([`crate::dyadic`]), put over one scale, translated to the last
 //! point exactly, and the predicate's polynomial is evaluated once in the [`Width`] ring to bound the size of every
-//! intermediate. When that bound fits, the evaluation runs on [`StackInt`] (no heap: this is the path near-degenerate
-//! input takes); only inputs whose exponents span more than a few hundred binary orders of magnitude go to
-//! [`BigInt`]. Either way the answer is the sign of the exact real determinant of the given floats.
+//! intermediate. By that bound the evaluation runs in native `i128` (short mantissas: lattices and other exactly
+//! degenerate input), in [`StackInt`] (no heap: mantissas spread over up to about 70 binary orders of magnitude), or,
+//! only for wider spreads, in [`BigInt`]. Either way the answer is the sign of the exact real determinant of the
+//! given floats.
 //!
 //! Public entry points skip the filter: they are the reference the filtered predicates fall back to, and what the
 //! benchmarks time as "exact stage".
