@@ -33,13 +33,11 @@ pub(crate) const RANGE: (f64, f64) = (5.527_147_875_260_445e-76, 1.809_251_394_3
 /// The sign of `value` if it clears `constant * prod(maxima)`; `Zero` when one of the first `exact_columns`
 /// maxima (those of computed differences, not of derived lifted columns, which can underflow) is zero.
 #[inline(always)]
-fn decide<const C: usize>(value: f64, constant: f64, maxima: [f64; C], exact_columns: usize) -> Result<Sign, bool> {
+fn decide<const C: usize>(value: f64, constant: f64, maxima: [f64; C], exact_columns: usize) -> Option<Sign> {
     decide_in_range(value, 0.0, constant, maxima, exact_columns, RANGE)
 }
 
-/// [`decide`] for a value `value + tail` with `|tail| <= tail_bound`, under a given range guard. Undecided is
-/// `Err(value == 0.0)`: a computed value of exactly zero usually means exactly degenerate input (lattices), for which
-/// a more precise filter cannot help and the caller goes straight to the exact stage.
+/// [`decide`] for a value `value + tail` with `|tail| <= tail_bound`, under a given range guard.
 #[inline(always)]
 pub(crate) fn decide_in_range<const C: usize>(
     value: f64,
@@ -48,7 +46,7 @@ pub(crate) fn decide_in_range<const C: usize>(
     maxima: [f64; C],
     exact_columns: usize,
     range: (f64, f64),
-) -> Result<Sign, bool> {
+) -> Option<Sign> {
     // Plain comparisons, not f64::min/max: inputs are finite, and the NaN-aware forms cost several instructions.
     let (mut lo, mut hi, mut bound) = (maxima[0], maxima[0], constant);
     for m in maxima {
@@ -59,18 +57,18 @@ pub(crate) fn decide_in_range<const C: usize>(
     if lo >= range.0 && hi <= range.1 {
         let bound = bound + tail_bound;
         if value > bound {
-            return Ok(Sign::Positive);
+            return Some(Sign::Positive);
         }
         if value < -bound {
-            return Ok(Sign::Negative);
+            return Some(Sign::Negative);
         }
     }
     // Undecided (a zero column always lands here: its determinant is computed as exactly zero). A computed
     // difference is zero only if the exact one is, so a zero column makes the determinant exactly zero.
     if maxima[..exact_columns].contains(&0.0) {
-        return Ok(Sign::Zero);
+        return Some(Sign::Zero);
     }
-    Err(value == 0.0)
+    None
 }
 
 /// The largest absolute value of column `c` of a row-major matrix with rows of `width` entries.
@@ -102,12 +100,6 @@ fn translate<const D: usize, const P: usize, const K: usize>(points: [[f64; D]; 
 /// [`crate::orient2d`] if the filter can decide it.
 #[inline]
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<Sign> {
-    orient2d_staged(a, b, c).ok()
-}
-
-/// [`orient2d`], saying when undecided whether the computed value was exactly zero.
-#[inline(always)]
-pub(crate) fn orient2d_staged(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Result<Sign, bool> {
     let t: [f64; 4] = translate([a, b, c]);
     decide(Orient2d::value(&t), ORIENT2D_BOUND, [column_max(&t, 2, 0), column_max(&t, 2, 1)], 2)
 }
@@ -115,12 +107,6 @@ pub(crate) fn orient2d_staged(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Result<S
 /// [`crate::orient3d`] if the filter can decide it.
 #[inline]
 pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Option<Sign> {
-    orient3d_staged(a, b, c, d).ok()
-}
-
-/// [`orient3d`], saying when undecided whether the computed value was exactly zero.
-#[inline(always)]
-pub(crate) fn orient3d_staged(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Result<Sign, bool> {
     let t: [f64; 9] = translate([a, b, c, d]);
     let m = [column_max(&t, 3, 0), column_max(&t, 3, 1), column_max(&t, 3, 2)];
     decide(Orient3d::value(&t), ORIENT3D_BOUND, m, 3)
@@ -129,12 +115,6 @@ pub(crate) fn orient3d_staged(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]
 /// [`crate::incircle`] if the filter can decide it.
 #[inline]
 pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Option<Sign> {
-    incircle_staged(a, b, c, d).ok()
-}
-
-/// [`incircle`], saying when undecided whether the computed value was exactly zero.
-#[inline(always)]
-pub(crate) fn incircle_staged(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Result<Sign, bool> {
     let t: [f64; 6] = translate([a, b, c, d]);
     let (mx, my) = (column_max(&t, 2, 0), column_max(&t, 2, 1));
     decide(Incircle::value(&t), INCIRCLE_BOUND, [mx, my, mx * mx + my * my], 2)
@@ -143,12 +123,6 @@ pub(crate) fn incircle_staged(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]
 /// [`crate::insphere`] if the filter can decide it.
 #[inline]
 pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> Option<Sign> {
-    insphere_staged(a, b, c, d, e).ok()
-}
-
-/// [`insphere`], saying when undecided whether the computed value was exactly zero.
-#[inline(always)]
-pub(crate) fn insphere_staged(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> Result<Sign, bool> {
     let t: [f64; 12] = translate([a, b, c, d, e]);
     let (mx, my, mz) = (column_max(&t, 3, 0), column_max(&t, 3, 1), column_max(&t, 3, 2));
     decide(Insphere::value(&t), INSPHERE_BOUND, [mx, my, mz, mx * mx + my * my + mz * mz], 3)
@@ -157,12 +131,6 @@ pub(crate) fn insphere_staged(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]
 /// [`crate::power_incircle`] if the filter can decide it.
 #[inline]
 pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Option<Sign> {
-    power_incircle_staged(a, b, c, d).ok()
-}
-
-/// [`power_incircle`], saying when undecided whether the computed value was exactly zero.
-#[inline(always)]
-pub(crate) fn power_incircle_staged(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Result<Sign, bool> {
     let t: [f64; 9] = translate([a, b, c, d]);
     let (mx, my, mw) = (column_max(&t, 3, 0), column_max(&t, 3, 1), column_max(&t, 3, 2));
     decide(PowerIncircle::value(&t), POWER_INCIRCLE_BOUND, [mx, my, mx * mx + my * my + mw], 2)
@@ -171,12 +139,6 @@ pub(crate) fn power_incircle_staged(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f
 /// [`crate::power_insphere`] if the filter can decide it.
 #[inline(always)]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Option<Sign> {
-    power_insphere_staged(a, b, c, d, e).ok()
-}
-
-/// [`power_insphere`], saying when undecided whether the computed value was exactly zero.
-#[inline(always)]
-pub(crate) fn power_insphere_staged(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Result<Sign, bool> {
     let t: [f64; 16] = translate([a, b, c, d, e]);
     let (mx, my, mz) = (column_max(&t, 4, 0), column_max(&t, 4, 1), column_max(&t, 4, 2));
     let mw = column_max(&t, 4, 3);

@@ -82,18 +82,27 @@ macro_rules! debug_assert_finite {
     };
 }
 
-/// Stage one, then (unless its value was exactly zero) the double-double stage, then the exact stage.
+/// Stage one, then the double-double stage, then the exact stage; but input whose every value has a short mantissa
+/// (at most 26 significant bits: lattices, grids, small integers scaled by powers of two) goes from stage one straight
+/// to the exact stage, whose native-integer path is cheap on it, since the double-double stage can only fail there:
+/// the `f64` filter is nearly exact on such input, so what it leaves undecided is (nearly) exactly degenerate.
 macro_rules! staged {
-    ($name:ident, $staged:ident; $($arg:ident),+) => {
-        match filter::$staged($($arg),+) {
-            Ok(sign) => sign,
-            Err(false) => match refined::$name($($arg),+) {
+    ($name:ident; $($arg:ident),+) => {
+        match filter::$name($($arg),+) {
+            Some(sign) => sign,
+            None if short_mantissas(&[$(&$arg[..]),+]) => exact::$name($($arg),+),
+            None => match refined::$name($($arg),+) {
                 Some(sign) => sign,
                 None => exact::$name($($arg),+),
             },
-            Err(true) => exact::$name($($arg),+),
         }
     };
+}
+
+/// Whether every value has its 27 lowest mantissa bits clear.
+#[inline]
+fn short_mantissas(points: &[&[f64]]) -> bool {
+    points.iter().all(|p| p.iter().all(|x| x.to_bits() & ((1 << 27) - 1) == 0))
 }
 
 /// Orientation of three points in the plane: `Positive` when a, b, c are counter-clockwise.
@@ -106,7 +115,7 @@ macro_rules! staged {
 #[inline]
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
     debug_assert_finite!(a, b, c);
-    staged!(orient2d, orient2d_staged; a, b, c)
+    staged!(orient2d; a, b, c)
 }
 
 /// Orientation of four points in space: `Positive` when d lies below the plane of a, b, c, "below" meaning that
@@ -122,7 +131,7 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
 #[inline]
 pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(orient3d, orient3d_staged; a, b, c, d)
+    staged!(orient3d; a, b, c, d)
 }
 
 /// In-circle test: `Positive` when d lies inside the circle through counter-clockwise a, b, c.
@@ -136,7 +145,7 @@ pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
 #[inline]
 pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(incircle, incircle_staged; a, b, c, d)
+    staged!(incircle; a, b, c, d)
 }
 
 /// In-sphere test: `Positive` when e lies inside the sphere through a, b, c, d, for `orient3d(a, b, c, d)`
@@ -152,7 +161,7 @@ pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
 #[inline]
 pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    staged!(insphere, insphere_staged; a, b, c, d, e)
+    staged!(insphere; a, b, c, d, e)
 }
 
 /// Power test in the plane for weighted points `[x, y, w]`: `Positive` when d is in conflict with the power
@@ -170,7 +179,7 @@ pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3])
 #[inline]
 pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(power_incircle, power_incircle_staged; a, b, c, d)
+    staged!(power_incircle; a, b, c, d)
 }
 
 /// Power test in space for weighted points `[x, y, z, w]`: `Positive` when e is in conflict with the power
@@ -187,5 +196,5 @@ pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sig
 #[inline]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    staged!(power_insphere, power_insphere_staged; a, b, c, d, e)
+    staged!(power_insphere; a, b, c, d, e)
 }

@@ -46,7 +46,7 @@ fn max<const K: usize>(t: &[DoubleDouble; K], width: usize, c: usize) -> f64 {
 
 #[inline(always)]
 fn decide<const C: usize>(value: DoubleDouble, constant: f64, maxima: [f64; C], exact_columns: usize) -> Option<Sign> {
-    decide_in_range(value.hi, value.lo.abs(), constant, maxima, exact_columns, RANGE).ok()
+    decide_in_range(value.hi, value.lo.abs(), constant, maxima, exact_columns, RANGE)
 }
 
 /// [`crate::orient2d`] if the double-double filter can decide it.
