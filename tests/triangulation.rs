@@ -2,7 +2,7 @@
 //! inputs, the exact validity checker on everything (random, weighted, lattices, cospherical, coplanar hulls,
 //! duplicates), and invariants such as Euler's relation and volume conservation.
 
-use monge_geometry::triangulation::{PointStatus, RegularTriangulation, TriangulationError};
+use monge_geometry::triangulation::{canonical, PointStatus, RegularTriangulation, TriangulationError};
 use monge_predicates::families::SplitMix64;
 use monge_predicates::{orient3d, power_insphere, Sign};
 
@@ -42,20 +42,6 @@ fn brute_force(points: &[[f64; 3]], weights: &[f64]) -> Vec<[u32; 4]> {
     let mut canon: Vec<[u32; 4]> = out.into_iter().map(canonical).collect();
     canon.sort_unstable();
     canon
-}
-
-fn canonical(v: [u32; 4]) -> [u32; 4] {
-    // Same canonical form as the library: smallest first, even permutations only.
-    let m = (0..4).min_by_key(|&i| v[i]).unwrap();
-    let t = match m {
-        0 => v,
-        1 => [v[1], v[0], v[3], v[2]],
-        2 => [v[2], v[3], v[0], v[1]],
-        _ => [v[3], v[2], v[1], v[0]],
-    };
-    let r = [t[1], t[2], t[3]];
-    let k = (0..3).min_by_key(|&i| r[i]).unwrap();
-    [t[0], r[k], r[(k + 1) % 3], r[(k + 2) % 3]]
 }
 
 fn signed_volume(p: &[[f64; 3]], t: [u32; 4]) -> f64 {

@@ -78,9 +78,15 @@ impl RegularTriangulation {
     }
 }
 
-/// Rotate a positively oriented tetrahedron so that its smallest index comes first, keeping the orientation (an
-/// even permutation).
-fn canonical(v: [u32; 4]) -> [u32; 4] {
+/// The canonical form [`RegularTriangulation::finite_tets`] lists tetrahedra in: rotated by an even permutation
+/// (so the orientation is kept) to put the smallest index first and the smallest of the other three second.
+///
+/// ```
+/// use monge_geometry::triangulation::canonical;
+/// assert_eq!(canonical([7, 3, 5, 1]), [1, 3, 7, 5]);
+/// assert_eq!(canonical([1, 3, 7, 5]), [1, 3, 7, 5]);
+/// ```
+pub fn canonical(v: [u32; 4]) -> [u32; 4] {
     let m = (0..4).min_by_key(|&i| v[i]).expect("four vertices");
     // Even permutations taking position m to the front.
     let t = match m {
