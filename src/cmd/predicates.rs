@@ -13,7 +13,7 @@ use std::time::Instant;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Number of tuples per predicate and input family.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 10000)]
     pub per_family: usize,
     /// Seed of the input generator.
     #[arg(long, default_value_t = 1)]

@@ -47,8 +47,20 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     let start = Instant::now();
-    let t = RegularTriangulation::new(&input.points, input.weights.as_deref())
-        .map_err(|e| CliError::InvalidArgument(format!("{}: {e}", args.points.display())))?;
+    // A progress bar on stderr for inputs large enough to take seconds (hidden when stderr is not a terminal).
+    let bar = indicatif::ProgressBar::new(input.points.len() as u64);
+    if input.points.len() < 200_000 {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("inserting {bar:40} {pos}/{len} points ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let t = RegularTriangulation::new_with_progress(&input.points, input.weights.as_deref(), &mut |k| {
+        bar.set_position(k as u64)
+    })
+    .map_err(|e| CliError::InvalidArgument(format!("{}: {e}", args.points.display())))?;
+    bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     drop(input.weights);
     let n_points = input.points.len();

@@ -90,16 +90,30 @@ impl RegularTriangulation {
     /// assert_eq!(t.hidden(), vec![4]);
     /// ```
     pub fn new(points: &[[f64; 3]], weights: Option<&[f64]>) -> Result<Self, TriangulationError> {
-        Self::build(points, weights, None)
+        Self::build(points, weights, None, &mut |_| {})
+    }
+
+    /// [`new`](Self::new), calling `progress(inserted)` every 65536 insertions (for progress bars).
+    pub fn new_with_progress(
+        points: &[[f64; 3]],
+        weights: Option<&[f64]>,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Self, TriangulationError> {
+        Self::build(points, weights, None, progress)
     }
 
     /// The same points with new weights, reusing this triangulation's insertion order (the semi-discrete OT loop
     /// changes weights, never points, so the spatial sort is done once).
     pub fn with_weights(&self, weights: &[f64]) -> Result<Self, TriangulationError> {
-        Self::build(&self.points, Some(weights), Some(&self.order))
+        Self::build(&self.points, Some(weights), Some(&self.order), &mut |_| {})
     }
 
-    fn build(points: &[[f64; 3]], weights: Option<&[f64]>, order: Option<&[u32]>) -> Result<Self, TriangulationError> {
+    fn build(
+        points: &[[f64; 3]],
+        weights: Option<&[f64]>,
+        order: Option<&[u32]>,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Self, TriangulationError> {
         let n = points.len();
         if n >= INFINITE as usize {
             return Err(TriangulationError::TooManyPoints(n));
@@ -136,6 +150,9 @@ impl RegularTriangulation {
         let first = t.initial_simplex()?;
         let mut hint = t.vertex_cell[first[0] as usize];
         for k in 0..t.order.len() {
+            if k % 65536 == 0 {
+                progress(k);
+            }
             let p = t.order[k];
             if first.contains(&p) {
                 continue;
@@ -144,6 +161,7 @@ impl RegularTriangulation {
                 hint = c;
             }
         }
+        progress(t.order.len());
         Ok(t)
     }
 
