@@ -16,6 +16,12 @@ pub enum CliError {
     /// The arguments are inconsistent or out of range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// An input file cannot be used: the message names the file, line and problem.
+    #[error("{0}")]
+    Input(String),
+    /// The computation ran but its result failed a check.
+    #[error("{0}")]
+    Failed(String),
     /// Reading or writing a mesh file failed.
     #[error(transparent)]
     Mesh(#[from] monge_geometry::io::MeshIoError),

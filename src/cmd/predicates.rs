@@ -257,7 +257,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     match total_mismatches {
-        Some(m) if m > 0 => Err(CliError::InvalidArgument(format!("{m} predicate answers disagree with the oracle"))),
+        Some(m) if m > 0 => Err(CliError::Failed(format!("{m} predicate answers disagree with the oracle"))),
         _ => Ok(()),
     }
 }

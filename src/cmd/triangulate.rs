@@ -40,7 +40,7 @@ struct Report {
 
 /// Run `monge triangulate`.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let input = read_points_file(&args.points).map_err(|e| CliError::InvalidArgument(e.to_string()))?;
+    let input = read_points_file(&args.points).map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(out) = &args.output {
         if out.exists() && !args.force {
             return Err(CliError::InvalidArgument(format!("{} exists (use --force to overwrite)", out.display())));
@@ -59,7 +59,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let t = RegularTriangulation::new_with_progress(&input.points, input.weights.as_deref(), &mut |k| {
         bar.set_position(k as u64)
     })
-    .map_err(|e| CliError::InvalidArgument(format!("{}: {e}", args.points.display())))?;
+    .map_err(|e| CliError::Input(format!("{}: {e}", args.points.display())))?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     drop(input.weights);
@@ -110,7 +110,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         );
     }
     if valid == Some(false) {
-        return Err(CliError::InvalidArgument("the triangulation failed its validity check".into()));
+        return Err(CliError::Failed("the triangulation failed its validity check".into()));
     }
     Ok(())
 }
