@@ -60,6 +60,8 @@ struct Scratch {
     boundary: Vec<(u32, usize)>,
     stack: Vec<u32>,
     edges: Vec<(u32, u32, u32, usize)>,
+    /// The cells of the star.
+    new_cells: Vec<u32>,
     /// Open-addressing table pairing `edges` by their vertex pair: (key, index into `edges`).
     table: Vec<(u64, u32)>,
     /// Per point, with the same generation scheme: in a cavity cell / on a new cell.
@@ -441,6 +443,7 @@ impl RegularTriangulation {
         // Star the boundary: each boundary facet (c, i) gives cell c with vertex i replaced by p, which keeps its
         // orientation because p sees the facet from the same side as the vertex it replaces.
         sc.edges.clear();
+        sc.new_cells.clear();
         let mut first_new = NO_CELL;
         for &(c, i) in &sc.boundary {
             let mut v = self.tds.cells[c as usize].v;
@@ -450,6 +453,7 @@ impl RegularTriangulation {
             if first_new == NO_CELL {
                 first_new = nc;
             }
+            sc.new_cells.push(nc);
             let j = self.tds.index_of_neighbor(outer, c).expect("mutual neighbours");
             self.tds.link(nc, i, outer, j);
             for k in 0..4 {
@@ -491,11 +495,11 @@ impl RegularTriangulation {
                 }
             }
         }
-        for e in &sc.edges {
-            for &v in &self.tds.cells[e.2 as usize].v {
+        for &nc in &sc.new_cells {
+            for &v in &self.tds.cells[nc as usize].v {
                 if v != INFINITE && v != p {
                     sc.vertex_stamp[v as usize] = outside;
-                    self.vertex_cell[v as usize] = e.2;
+                    self.vertex_cell[v as usize] = nc;
                 }
             }
         }
