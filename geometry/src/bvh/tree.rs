@@ -127,12 +127,7 @@ impl Tree {
             }
             let node = &bvh.nodes[i];
             if node.is_leaf() {
-                let s = node.first_index as usize;
-                for k in s..s + node.prim_count as usize {
-                    if let Some(&p) = bvh.primitive_indices.get(k) {
-                        leaf(p);
-                    }
-                }
+                Self::visit_leaf(bvh, i, &mut leaf);
             } else {
                 for c in [node.first_index as usize, node.first_index as usize + 1] {
                     let b = lower_bound(&Self::node_box(bvh, c));
@@ -140,6 +135,17 @@ impl Tree {
                         heap.push(Open(b, c));
                     }
                 }
+            }
+        }
+    }
+
+    /// Hand every primitive of leaf node `i` to `leaf`.
+    fn visit_leaf(bvh: &obvhs::bvh2::Bvh2, i: usize, leaf: &mut impl FnMut(u32)) {
+        let node = &bvh.nodes[i];
+        let s = node.first_index as usize;
+        for k in s..s + node.prim_count as usize {
+            if let Some(&p) = bvh.primitive_indices.get(k) {
+                leaf(p);
             }
         }
     }
@@ -160,12 +166,7 @@ impl Tree {
             }
             let node = &bvh.nodes[i];
             if node.is_leaf() {
-                let s = node.first_index as usize;
-                for k in s..s + node.prim_count as usize {
-                    if let Some(&p) = bvh.primitive_indices.get(k) {
-                        leaf(p);
-                    }
-                }
+                Self::visit_leaf(bvh, i, &mut leaf);
             } else {
                 let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
                 let sl = score(&Self::node_box(bvh, l));
