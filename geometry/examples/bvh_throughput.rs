@@ -12,25 +12,6 @@ use monge_geometry::mesh::{Mesh, TriMesh};
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// A torus sampled on an `nu x nv` grid: `2 nu nv` triangles.
-fn torus(nu: u32, nv: u32) -> TriMesh {
-    let mut v = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            let (a, b) = (i as f64 / nu as f64 * std::f64::consts::TAU, j as f64 / nv as f64 * std::f64::consts::TAU);
-            v.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
-        }
-    }
-    let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
-    let mut t = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriMesh::new(v, t).unwrap()
-}
 
 /// Deterministic pseudo-random points in a box (splitmix64).
 fn points(n: usize, lo: [f64; 3], hi: [f64; 3], seed: u64) -> Vec<[f64; 3]> {
@@ -62,7 +43,7 @@ fn main() {
         std::fs::create_dir_all(&d).expect("dump dir");
         d
     });
-    let surf = torus(316, 158);
+    let surf = TriMesh::torus(316, 158);
     let t0 = Instant::now();
     let bvh = TriangleBvh::new(&surf);
     println!("surface: {} triangles, BVH built in {:.3} s", surf.triangles.len(), t0.elapsed().as_secs_f64());

@@ -32,6 +32,36 @@ pub struct TriMesh {
 }
 
 impl TriMesh {
+    /// A torus (radii 2 and 1 about the z axis) sampled on an `nu x nv` grid: `nu nv` vertices, `2 nu nv`
+    /// outward triangles, genus 1: a closed surface of any size for tests and benchmarks (`nu`, `nv` below 3 are raised
+    /// to 3).
+    ///
+    /// ```
+    /// use monge_geometry::mesh::TriMesh;
+    /// let t = TriMesh::torus(12, 8);
+    /// assert_eq!((t.vertices.len(), t.triangles.len()), (96, 192));
+    /// ```
+    pub fn torus(nu: u32, nv: u32) -> TriMesh {
+        let (nu, nv) = (nu.max(3), nv.max(3));
+        let mut vertices = Vec::with_capacity((nu * nv) as usize);
+        for i in 0..nu {
+            for j in 0..nv {
+                let a = f64::from(i) / f64::from(nu) * std::f64::consts::TAU;
+                let b = f64::from(j) / f64::from(nv) * std::f64::consts::TAU;
+                vertices.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
+            }
+        }
+        let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
+        let mut triangles = Vec::with_capacity(2 * (nu * nv) as usize);
+        for i in 0..nu {
+            for j in 0..nv {
+                triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        TriMesh::new(vertices, triangles).expect("a torus grid is a valid mesh")
+    }
+
     /// Builds a mesh after checking indices and coordinates (see [`TriMesh::validate`]).
     pub fn new(vertices: Vec<Point3>, triangles: Vec<[u32; 3]>) -> Result<TriMesh, MeshError> {
         let m = TriMesh { vertices, triangles, ..Default::default() };

@@ -67,20 +67,5 @@ pub fn grid_cube(n: u32) -> TetMesh {
 
 /// A torus surface sampled on an `nu x nv` grid (genus 1).
 pub fn torus(nu: u32, nv: u32) -> TriMesh {
-    let mut v = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            let (a, b) = (i as f64 / nu as f64 * std::f64::consts::TAU, j as f64 / nv as f64 * std::f64::consts::TAU);
-            v.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
-        }
-    }
-    let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
-    let mut t = Vec::new();
-    for i in 0..nu {
-        for j in 0..nv {
-            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriMesh::new(v, t).unwrap()
+    TriMesh::torus(nu, nv)
 }
