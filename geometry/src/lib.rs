@@ -10,6 +10,7 @@
 //! - [`bvh`]: closest point, point location and ray casts (obvhs for candidates, f64/exact to finish);
 //!   nearest neighbours among points (rstar).
 //! - [`power`]: power diagrams as duals of regular triangulations, cells clipped to a box.
+//! - [`restricted`]: restricted Laguerre cells on simplex soups: per-site mass, moments, cost and Hessian.
 //! - [`triangulation`]: 3D regular (weighted Delaunay) triangulations with exact, perturbed predicates.
 
 #![warn(missing_docs)]
@@ -20,4 +21,5 @@ pub mod bvh;
 pub mod io;
 pub mod mesh;
 pub mod power;
+pub mod restricted;
 pub mod triangulation;
