@@ -1,0 +1,518 @@
+//! Side tests of restricted Laguerre cells: where a symbolic vertex lies with respect to another bisector.
+//!
+//! Restricted Laguerre cells (simplex-soup paper, Section 6.1) clip a simplex by the bisectors of one site's
+//! neighbours. Every vertex met on the way is *symbolic*: it is the point of a face `F = [c_0 .. c_r]` of the
+//! simplex (a corner, an edge, a triangle or a tetrahedron) where the owning site `i` is at equal power distance
+//! from `r` other sites `J = {j_1 .. j_r}`, with `pi_k(x) = |x - y_k|^2 + psi_k`. The predicate asks the sign of
+//! `pi_i(v) - pi_m(v)` for a further site `m`.
+//!
+//! ## The formula
+//! `s_k(x) = pi_i(x) - pi_k(x)` is affine in `x`; write `S_k` for its values at the corners of `F`. In barycentric
+//! coordinates `v = sum lambda_t c_t` with `sum lambda_t = 1` and `s_j(v) = 0` for `j in J`, so by Cramer's rule
+//! `s_m(v) = det[S_J; S_m] / det[S_J; 1]`, where `1` is the all-ones row. The entries are exact polynomials of
+//! degree 2 in the input (coordinates, and `psi` counted as a squared length), the determinants at most 4x4.
+//!
+//! ## Symbolic perturbation
+//! Every weight is perturbed as `psi_k + eps^(k + 1)` (site index `k`, `eps` infinitesimal), one perturbation for
+//! every call, so all answers are consistent with a single generic power diagram. Then `S_k` becomes
+//! `S_k - (eps_k - eps_i) 1`, which leaves the denominator unchanged (a multiple of the ones row) and makes the
+//! numerator *linear* in the perturbations: `N(eps) = N - sum_k eps_k D_k + eps_i sum_k D_k` over `k in J ∪ {m}`,
+//! with `D_k` the numerator with row `k` replaced by ones. `D_m` is the denominator, non-zero for any vertex that
+//! exists, so the perturbed sign is never zero: it is the sign of the first non-zero coefficient taken in
+//! increasing site index.
+//!
+//! ## Stages
+//! A dynamic floating-point filter (every operation carries a rigorous absolute error bound, underflow included),
+//! then exact integers over a common power of two ([`crate::dyadic`]) with big integers; the perturbation terms are
+//! evaluated exactly, and only when the exact numerator is zero.
+
+use crate::dyadic::{common_scale, Dyadic};
+use crate::poly::{det2, det3, det4};
+use crate::ring::Ring;
+use crate::sign::Sign;
+use num_bigint::BigInt;
+use num_traits::Signed;
+
+/// A weighted site of a Laguerre diagram: power distance `|x - point|^2 + psi`, and its index, which orders the
+/// symbolic perturbation (`psi + eps^(index + 1)`). Indices of the sites in one call must be distinct.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaguerreSite {
+    /// The site's position.
+    pub point: [f64; 3],
+    /// Its weight `psi` (the Laguerre convention: a larger `psi` gives a smaller cell).
+    pub psi: f64,
+    /// Its index, for the symbolic perturbation.
+    pub index: u32,
+}
+
+/// Where the symbolic vertex lies with respect to the bisector of `owner` and `test`, under the symbolic
+/// perturbation: `Negative` when the vertex is strictly closer (in power distance) to `owner`, `Positive` when it
+/// is closer to `test`. Never `Zero` for a vertex that exists and distinct indices.
+///
+/// The vertex is the point of the face spanned by `corners` (1 to 4 points) at equal power distance from `owner`
+/// and each of `bisectors` (`corners.len() - 1` sites). If it does not exist (the face is parallel to a bisector,
+/// or its corners are affinely dependent: the denominator of the formula is exactly zero), the answer is `Zero`.
+///
+/// ```
+/// use monge_predicates::{laguerre_side, LaguerreSite, Sign};
+/// let site = |x: f64, index| LaguerreSite { point: [x, 0.0, 0.0], psi: 0.0, index };
+/// let (a, b) = (site(0.0, 0), site(1.0, 1));
+/// // A corner: the origin is closer to a.
+/// assert_eq!(laguerre_side(&[[0.0, 0.0, 0.0]], a, &[], b), Sign::Negative);
+/// // The point of the segment [(0,0,0), (2,0,0)] equidistant from a and b is (0.5, 0, 0): closer to a than to c.
+/// let c = site(1.5, 2);
+/// assert_eq!(laguerre_side(&[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]], a, &[b], c), Sign::Negative);
+/// // Exactly on the bisector of a and d = (1, 0, 0) with index 3 > 0: the perturbation of a's weight wins, so the
+/// // vertex is closer to d.
+/// let d = LaguerreSite { point: [1.0, 0.0, 0.0], psi: 0.0, index: 3 };
+/// assert_eq!(laguerre_side(&[[0.5, 0.0, 0.0]], a, &[], d), Sign::Positive);
+/// ```
+pub fn laguerre_side(
+    corners: &[[f64; 3]],
+    owner: LaguerreSite,
+    bisectors: &[LaguerreSite],
+    test: LaguerreSite,
+) -> Sign {
+    let r = bisectors.len();
+    assert!(
+        corners.len() == r + 1 && r <= 3,
+        "laguerre_side: corners.len() must be bisectors.len() + 1 <= 4"
+    );
+    debug_assert!(
+        corners
+            .iter()
+            .flatten()
+            .chain(
+                bisectors
+                    .iter()
+                    .chain([&owner, &test])
+                    .flat_map(|s| s.point.iter().chain([&s.psi]))
+            )
+            .all(|x| x.is_finite()),
+        "predicate input must be finite"
+    );
+    if let Some(sign) = filtered(corners, owner, bisectors, test) {
+        return sign;
+    }
+    exact(corners, owner, bisectors, test)
+}
+
+/// The sign of `s_m(v)` as numerator sign times denominator sign, or `None` if either is within its error bound.
+fn filtered(
+    corners: &[[f64; 3]],
+    owner: LaguerreSite,
+    bisectors: &[LaguerreSite],
+    test: LaguerreSite,
+) -> Option<Sign> {
+    let row = |k: &LaguerreSite| -> [Bounded; 4] {
+        std::array::from_fn(|t| {
+            if t < corners.len() {
+                difference(corners[t], &owner, k)
+            } else {
+                Bounded::ZERO
+            }
+        })
+    };
+    let mut rows = [[Bounded::ZERO; 4]; 4];
+    for (t, k) in bisectors.iter().enumerate() {
+        rows[t] = row(k);
+    }
+    let r = bisectors.len();
+    rows[r] = row(&test);
+    let numerator = determinant(&rows, r + 1).sign()?;
+    if numerator == Sign::Zero {
+        return None;
+    }
+    if r == 0 {
+        return Some(numerator);
+    }
+    rows[r] = [Bounded::ONE; 4];
+    let denominator = determinant(&rows, r + 1).sign()?;
+    if denominator == Sign::Zero {
+        return None;
+    }
+    Some(numerator * denominator)
+}
+
+/// `s_k(c) = (|c - y_i|^2 + psi_i) - (|c - y_k|^2 + psi_k)` with its error bound.
+#[inline(always)]
+fn difference(c: [f64; 3], i: &LaguerreSite, k: &LaguerreSite) -> Bounded {
+    let power = |s: &LaguerreSite| {
+        let d: [Bounded; 3] =
+            std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
+        d[0].mul(&d[0])
+            .add(&d[1].mul(&d[1]))
+            .add(&d[2].mul(&d[2]))
+            .add(&Bounded::exact(s.psi))
+    };
+    power(i).sub(&power(k))
+}
+
+/// The determinant of the leading `n x n` block of `rows` (`n <= 4`), in any ring.
+fn determinant<R: Ring + Clone>(rows: &[[R; 4]; 4], n: usize) -> R {
+    let e = |a: usize, b: usize| &rows[a][b];
+    match n {
+        1 => rows[0][0].clone(),
+        2 => det2([[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]),
+        3 => det3([
+            [e(0, 0), e(0, 1), e(0, 2)],
+            [e(1, 0), e(1, 1), e(1, 2)],
+            [e(2, 0), e(2, 1), e(2, 2)],
+        ]),
+        _ => det4(std::array::from_fn(|a| {
+            [e(a, 0), e(a, 1), e(a, 2), e(a, 3)]
+        })),
+    }
+}
+
+/// The exact sign, with the symbolic perturbation when the numerator is exactly zero.
+fn exact(
+    corners: &[[f64; 3]],
+    owner: LaguerreSite,
+    bisectors: &[LaguerreSite],
+    test: LaguerreSite,
+) -> Sign {
+    let r = bisectors.len();
+    let n = r + 1;
+    let mut sites = [owner; 5];
+    sites[1..=r].copy_from_slice(bisectors);
+    sites[r + 1] = test;
+    let sites = &sites[..r + 2];
+
+    let coordinates: Vec<Dyadic> = corners
+        .iter()
+        .flatten()
+        .chain(sites.iter().flat_map(|s| s.point.iter()))
+        .map(|&x| Dyadic::of(x))
+        .collect();
+    let weights: Vec<Dyadic> = sites.iter().map(|s| Dyadic::of(s.psi)).collect();
+    let scale = common_scale(&coordinates, &weights);
+    let int = |x: f64| Dyadic::of(x).to_bigint_over(scale);
+    let weight = |x: f64| Dyadic::of(x).to_bigint_over(2 * scale);
+    let power = |c: &[f64; 3], s: &LaguerreSite| -> BigInt {
+        let mut p = weight(s.psi);
+        for a in 0..3 {
+            let d = int(c[a]) - int(s.point[a]);
+            p += &d * &d;
+        }
+        p
+    };
+    let zero = || BigInt::from(0);
+    let one = || BigInt::from(1);
+    // rows[t] = S_k over the corners for k = sites[t + 1]: bisectors first, then the test site.
+    let mut s = vec![[zero(), zero(), zero(), zero()]; n];
+    for (t, k) in sites[1..].iter().enumerate() {
+        for (col, c) in corners.iter().enumerate() {
+            s[t][col] = power(c, &owner) - power(c, k);
+        }
+    }
+    let block = |replace: Option<usize>| -> BigInt {
+        let mut rows: [[BigInt; 4]; 4] = std::array::from_fn(|_| [zero(), zero(), zero(), zero()]);
+        for t in 0..n {
+            rows[t] = if replace == Some(t) {
+                [one(), one(), one(), one()]
+            } else {
+                s[t].clone()
+            };
+        }
+        determinant(&rows, n)
+    };
+    let denominator = block(Some(r));
+    if denominator == zero() {
+        return Sign::Zero;
+    }
+    let denominator_sign = sign_of(&denominator);
+    let numerator = block(None);
+    if numerator != zero() {
+        return sign_of(&numerator) * denominator_sign;
+    }
+    // N(eps) = N - sum_k eps_k D_k + eps_i sum_k D_k: the coefficient of the lowest-index site that is non-zero.
+    let d: Vec<BigInt> = (0..n)
+        .map(|t| {
+            if t == r {
+                denominator.clone()
+            } else {
+                block(Some(t))
+            }
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..sites.len()).collect();
+    order.sort_by_key(|&t| sites[t].index);
+    for t in order {
+        let coefficient = if t == 0 {
+            d.iter().sum::<BigInt>()
+        } else {
+            -d[t - 1].clone()
+        };
+        if coefficient != zero() {
+            return sign_of(&coefficient) * denominator_sign;
+        }
+    }
+    unreachable!("the test site's coefficient is minus the non-zero denominator")
+}
+
+fn sign_of(x: &BigInt) -> Sign {
+    if x.is_positive() {
+        Sign::Positive
+    } else if x.is_negative() {
+        Sign::Negative
+    } else {
+        Sign::Zero
+    }
+}
+
+/// A floating-point value with a rigorous bound on its absolute distance to the exact value it stands for.
+///
+/// Each operation adds `2^-52 |result|` (twice the unit roundoff, which also covers the error of computing the
+/// bound itself to first order) and `2^-1074` (an underflowed product); an overflow gives an infinite or NaN bound,
+/// which never decides.
+#[derive(Clone, Copy, Debug)]
+struct Bounded {
+    value: f64,
+    error: f64,
+}
+
+const ROUNDOFF: f64 = 2.220_446_049_250_313e-16; // 2^-52
+const UNDERFLOW: f64 = 4.940_656_458_412_465e-324; // 2^-1074
+
+impl Bounded {
+    const ZERO: Bounded = Bounded {
+        value: 0.0,
+        error: 0.0,
+    };
+    const ONE: Bounded = Bounded {
+        value: 1.0,
+        error: 0.0,
+    };
+
+    #[inline(always)]
+    fn exact(value: f64) -> Bounded {
+        Bounded { value, error: 0.0 }
+    }
+
+    /// The sign of the exact value if the bound decides it (an exactly known zero counts as decided).
+    #[inline(always)]
+    fn sign(&self) -> Option<Sign> {
+        // The bound is computed in floating point: a relative slack far above its own rounding error.
+        let bound = self.error * (1.0 + 1e-10);
+        if self.value > bound {
+            Some(Sign::Positive)
+        } else if self.value < -bound {
+            Some(Sign::Negative)
+        } else if self.value == 0.0 && self.error == 0.0 {
+            Some(Sign::Zero)
+        } else {
+            None
+        }
+    }
+}
+
+impl Ring for Bounded {
+    #[inline(always)]
+    fn add(&self, rhs: &Self) -> Self {
+        let value = self.value + rhs.value;
+        Bounded {
+            value,
+            error: self.error + rhs.error + ROUNDOFF * value.abs(),
+        }
+    }
+    #[inline(always)]
+    fn sub(&self, rhs: &Self) -> Self {
+        let value = self.value - rhs.value;
+        Bounded {
+            value,
+            error: self.error + rhs.error + ROUNDOFF * value.abs(),
+        }
+    }
+    #[inline(always)]
+    fn mul(&self, rhs: &Self) -> Self {
+        let value = self.value * rhs.value;
+        let error = self.value.abs() * rhs.error
+            + rhs.value.abs() * self.error
+            + self.error * rhs.error
+            + (ROUNDOFF * value.abs() + UNDERFLOW);
+        Bounded { value, error }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_rational::BigRational;
+    use rand::{Rng, SeedableRng};
+
+    fn site(point: [f64; 3], psi: f64, index: u32) -> LaguerreSite {
+        LaguerreSite { point, psi, index }
+    }
+
+    /// Independent oracle: construct the vertex in exact rationals by solving the barycentric system, evaluate
+    /// `pi_i(v) - pi_m(v)` (no perturbation; only for non-degenerate cases).
+    fn oracle(
+        corners: &[[f64; 3]],
+        owner: LaguerreSite,
+        bisectors: &[LaguerreSite],
+        test: LaguerreSite,
+    ) -> Sign {
+        oracle_nudged(corners, owner, bisectors, test, &|_| {
+            BigRational::from_integer(0.into())
+        })
+    }
+
+    /// [`oracle`] with each site's weight increased by the rational `nudge(index)`.
+    fn oracle_nudged(
+        corners: &[[f64; 3]],
+        owner: LaguerreSite,
+        bisectors: &[LaguerreSite],
+        test: LaguerreSite,
+        nudge: &dyn Fn(u32) -> BigRational,
+    ) -> Sign {
+        let q = |x: f64| BigRational::from_float(x).unwrap();
+        let power = |x: &[BigRational; 3], s: &LaguerreSite| {
+            let mut p = q(s.psi) + nudge(s.index);
+            for a in 0..3 {
+                let d = &x[a] - q(s.point[a]);
+                p += &d * &d;
+            }
+            p
+        };
+        let n = corners.len();
+        let cs: Vec<[BigRational; 3]> = corners
+            .iter()
+            .map(|c| [q(c[0]), q(c[1]), q(c[2])])
+            .collect();
+        // Solve for lambda: rows s_j(c_t) lambda_t = 0 (j in J), sum lambda = 1, by Gaussian elimination.
+        let mut m: Vec<Vec<BigRational>> = Vec::new();
+        for j in bisectors {
+            let mut row: Vec<BigRational> =
+                cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
+            row.push(q(0.0));
+            m.push(row);
+        }
+        let mut ones = vec![q(1.0); n];
+        ones.push(q(1.0));
+        m.push(ones);
+        for col in 0..n {
+            let p = (col..n).find(|&r| m[r][col] != q(0.0)).expect("singular");
+            m.swap(col, p);
+            for r in 0..n {
+                if r != col && m[r][col] != q(0.0) {
+                    let f = &m[r][col] / &m[col][col];
+                    for c in col..=n {
+                        let v = &m[col][c] * &f;
+                        m[r][c] -= v;
+                    }
+                }
+            }
+        }
+        let lambda: Vec<BigRational> = (0..n).map(|r| &m[r][n] / &m[r][r]).collect();
+        let mut v = [q(0.0), q(0.0), q(0.0)];
+        for (t, c) in cs.iter().enumerate() {
+            for a in 0..3 {
+                v[a] += &lambda[t] * &c[a];
+            }
+        }
+        let value = power(&v, &owner) - power(&v, &test);
+        if value > q(0.0) {
+            Sign::Positive
+        } else if value < q(0.0) {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    }
+
+    fn random_case(
+        rng: &mut impl Rng,
+        r: usize,
+        lattice: bool,
+    ) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
+        let mut x = |rng: &mut dyn rand::RngCore| {
+            if lattice {
+                (rng.gen_range(0..5) as f64) * 0.25
+            } else {
+                rng.gen::<f64>()
+            }
+        };
+        let corners = (0..=r).map(|_| [x(rng), x(rng), x(rng)]).collect();
+        let mut idx: Vec<u32> = (0..r as u32 + 2).collect();
+        for t in (1..idx.len()).rev() {
+            idx.swap(t, rng.gen_range(0..=t));
+        }
+        let sites = idx
+            .iter()
+            .map(|&k| site([x(rng), x(rng), x(rng)], x(rng) * 0.0625, k))
+            .collect();
+        (corners, sites)
+    }
+
+    #[test]
+    fn agrees_with_the_rational_oracle_on_random_input() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for r in 0..=3 {
+            for _ in 0..300 {
+                let (corners, s) = random_case(&mut rng, r, false);
+                let got = laguerre_side(&corners, s[0], &s[1..=r], s[r + 1]);
+                assert_eq!(got, oracle(&corners, s[0], &s[1..=r], s[r + 1]), "r = {r}");
+                assert_eq!(exact(&corners, s[0], &s[1..=r], s[r + 1]), got);
+            }
+        }
+    }
+
+    #[test]
+    fn never_zero_and_consistent_on_lattice_input() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut degenerate = 0;
+        for r in 0..=3 {
+            for _ in 0..2000 {
+                let (corners, s) = random_case(&mut rng, r, true);
+                let got = laguerre_side(&corners, s[0], &s[1..=r], s[r + 1]);
+                let denominator_zero = got == Sign::Zero;
+                if denominator_zero {
+                    continue; // the vertex does not exist
+                }
+                let truth = oracle(&corners, s[0], &s[1..=r], s[r + 1]);
+                if truth == Sign::Zero {
+                    degenerate += 1;
+                } else {
+                    assert_eq!(got, truth);
+                }
+                // Swapping owner and test flips the answer when there are no bisectors (corners are symmetric).
+                if r == 0 {
+                    assert_eq!(laguerre_side(&corners, s[1], &[], s[0]), -got);
+                }
+            }
+        }
+        assert!(
+            degenerate > 30,
+            "the lattice must produce exact ties ({degenerate})"
+        );
+    }
+
+    /// On an exact tie, the perturbed answer is the limit of the answers for weights psi_k + t^(k+1), t -> 0+.
+    #[test]
+    fn perturbation_is_the_limit_of_small_weight_changes() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut checked = 0;
+        for r in 0..=3 {
+            for _ in 0..4000 {
+                let (corners, s) = random_case(&mut rng, r, true);
+                let got = laguerre_side(&corners, s[0], &s[1..=r], s[r + 1]);
+                if got == Sign::Zero || oracle(&corners, s[0], &s[1..=r], s[r + 1]) != Sign::Zero {
+                    continue;
+                }
+                // The perturbed value is exactly linear in the nudges; its coefficients are multiples of 2^-24 below
+                // 2^10 here, so nudges t^(k+1) with t = 2^-64 are separated enough for the lowest index to decide.
+                let nudge = |k: u32| {
+                    BigRational::new(
+                        1.into(),
+                        num_bigint::BigInt::from(1) << (64 * (k as usize + 1)),
+                    )
+                };
+                let limit = oracle_nudged(&corners, s[0], &s[1..=r], s[r + 1], &nudge);
+                assert_eq!(got, limit, "r = {r}, {corners:?} {s:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 50, "{checked}");
+    }
+}
