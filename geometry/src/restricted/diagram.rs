@@ -1,0 +1,511 @@
+//! The restricted Laguerre diagram `Lag_i(psi) = Pow_i(psi) ∩ K` of sites on a simplex soup, and its integrals.
+//!
+//! One generic loop over simplices (simplex-soup paper, Section 6.1; Geogram's restricted Voronoi diagram): for
+//! each simplex, find the site owning its first corner by a greedy walk on the regular triangulation, clip the
+//! simplex by that site's bisectors, and walk to the sites across the bisector edges of the piece until every
+//! piece of the simplex is known. Decisions are exact ([`monge_predicates::laguerre_side`], one symbolic
+//! perturbation `psi_k + eps^(k+1)` for all of them); integration uses constructed `f64` points.
+//!
+//! Eight far-away auxiliary sites (zero weight) surround everything, so the triangulation is never flat (planar
+//! soups have coplanar sites) and no real site is on its hull. They are placed so far that their cells cannot reach
+//! the soup; they take part in the exact clipping anyway, so their placement never affects correctness.
+//!
+//! Work is split into fixed chunks of simplices processed in parallel and summed in chunk order, so the result is
+//! the same for any number of threads.
+
+use super::error::RestrictedError;
+use super::integrals::{CellIntegrals, Interface};
+use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
+use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
+use crate::bvh::PointIndex;
+use crate::mesh::Point3;
+use crate::power::PowerDiagram;
+use crate::triangulation::{PointStatus, RegularTriangulation};
+use monge_predicates::{laguerre_side, Sign};
+use rayon::prelude::*;
+
+/// Simplices per parallel work unit (fixed, so that sums do not depend on the thread count).
+const CHUNK: usize = 256;
+/// Number of auxiliary far-away sites.
+const AUXILIARY: usize = 8;
+
+/// One piece `Lag_owner ∩ sigma` as geometry, for pictures and remeshing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    /// The simplex it lies in.
+    pub simplex: u32,
+    /// The site whose cell it is.
+    pub owner: u32,
+    /// Its polygon (a triangle piece), counter-clockwise as the simplex's corners.
+    pub polygon: Vec<Point3>,
+}
+
+/// The geometry of the restricted diagram.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Pieces {
+    /// Every non-empty piece, simplex by simplex.
+    pub pieces: Vec<Piece>,
+    /// The dual triangles: sites `[i, j, k]` whose cells meet at a point inside a triangle of the soup, once per
+    /// such point, ordered counter-clockwise as seen from the side the triangle's normal points to.
+    pub dual_triangles: Vec<[u32; 3]>,
+}
+
+/// The restricted Laguerre diagram of weighted sites on a simplex soup.
+///
+/// ```
+/// use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
+/// // Four sites at the centres of the quarters of the unit square, equal weights: four square cells.
+/// let soup = SimplexSoup::unit_square();
+/// let sites = [[0.25, 0.25, 0.0], [0.75, 0.25, 0.0], [0.25, 0.75, 0.0], [0.75, 0.75, 0.0]];
+/// let diagram = LaguerreDiagram::new(&soup, &sites, &[0.0; 4]).unwrap();
+/// let cells = diagram.integrate();
+/// for i in 0..4 {
+///     assert!((cells.mass[i] - 0.25).abs() < 1e-15);
+/// }
+/// // Neighbours across a side of length 1/2 at distance 1/2: coefficient (1/2) / (2 * 1/2).
+/// assert!((cells.hessian[0].coefficient - 0.5).abs() < 1e-15);
+/// ```
+pub struct LaguerreDiagram<'s> {
+    soup: &'s SimplexSoup,
+    /// The real sites, then the auxiliary ones.
+    points: Vec<Point3>,
+    psi: Vec<f64>,
+    real: usize,
+    triangulation: RegularTriangulation,
+    offsets: Vec<u32>,
+    neighbours: Vec<u32>,
+    /// Non-hidden real sites, to start walks from.
+    index: PointIndex,
+    index_ids: Vec<u32>,
+}
+
+impl<'s> LaguerreDiagram<'s> {
+    /// The diagram of `sites` with weights `psi` (cell `i`: `|x - y_i|^2 + psi_i <= |x - y_j|^2 + psi_j`) on `soup`.
+    pub fn new(
+        soup: &'s SimplexSoup,
+        sites: &[Point3],
+        psi: &[f64],
+    ) -> Result<LaguerreDiagram<'s>, RestrictedError> {
+        validate(soup, sites, psi)?;
+        let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
+        let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
+        let triangulation = RegularTriangulation::new(&points, Some(&weights))?;
+        Ok(Self::assemble(
+            soup,
+            points,
+            all_psi,
+            sites.len(),
+            triangulation,
+        ))
+    }
+
+    /// The same sites with new weights, reusing the triangulation's insertion order (the OT loop changes only
+    /// weights).
+    pub fn with_weights(&self, psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
+        let sites = &self.points[..self.real];
+        validate(self.soup, sites, psi)?;
+        let (points, all_psi) = with_auxiliary_sites(self.soup, sites, psi);
+        if points[self.real..] != self.points[self.real..] {
+            // The auxiliary sites moved (weights changed a lot): start afresh.
+            return LaguerreDiagram::new(self.soup, sites, psi);
+        }
+        let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
+        let triangulation = self.triangulation.with_weights(&weights)?;
+        Ok(Self::assemble(
+            self.soup,
+            points,
+            all_psi,
+            self.real,
+            triangulation,
+        ))
+    }
+
+    fn assemble(
+        soup: &'s SimplexSoup,
+        points: Vec<Point3>,
+        psi: Vec<f64>,
+        real: usize,
+        triangulation: RegularTriangulation,
+    ) -> LaguerreDiagram<'s> {
+        let power = PowerDiagram::new(&triangulation);
+        let mut offsets = Vec::with_capacity(points.len() + 1);
+        let mut neighbours = Vec::new();
+        offsets.push(0u32);
+        for i in 0..points.len() as u32 {
+            neighbours.extend_from_slice(power.neighbours(i));
+            offsets.push(neighbours.len() as u32);
+        }
+        let index_ids: Vec<u32> = (0..real as u32)
+            .filter(|&i| triangulation.status(i) == PointStatus::Vertex)
+            .collect();
+        let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
+        let index = PointIndex::new(&index_points);
+        LaguerreDiagram {
+            soup,
+            points,
+            psi,
+            real,
+            triangulation,
+            offsets,
+            neighbours,
+            index,
+            index_ids,
+        }
+    }
+
+    /// The number of (real) sites.
+    pub fn site_count(&self) -> usize {
+        self.real
+    }
+
+    /// The sites hidden in the regular triangulation (their cells are empty).
+    pub fn hidden_sites(&self) -> Vec<u32> {
+        self.triangulation
+            .hidden()
+            .into_iter()
+            .filter(|&i| (i as usize) < self.real)
+            .collect()
+    }
+
+    fn neighbours_of(&self, i: u32) -> &[u32] {
+        &self.neighbours[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    }
+
+    fn sites(&self) -> Sites<'_> {
+        Sites {
+            points: &self.points,
+            psi: &self.psi,
+        }
+    }
+
+    /// The site owning point `x` (a soup vertex), by a greedy walk from `start` on the triangulation: a site that
+    /// does not own `x` has a neighbour closer to it in power distance, since its cell is bounded by its
+    /// neighbours' bisectors.
+    fn owner_of(&self, x: Point3, start: u32, sites: &Sites<'_>) -> u32 {
+        let mut current = start;
+        'walk: loop {
+            let here = sites.site(current);
+            for &m in self.neighbours_of(current) {
+                if laguerre_side(&[x], here, &[], sites.site(m)) == Sign::Positive {
+                    current = m;
+                    continue 'walk;
+                }
+            }
+            return current;
+        }
+    }
+
+    fn start_for(&self, x: Point3) -> u32 {
+        self.index
+            .nearest(x)
+            .map(|(k, _)| self.index_ids[k as usize])
+            .unwrap_or(0)
+    }
+
+    /// Visits every piece of every simplex: `visit(simplex, polygon)` on the clipped polygon of each owner, in a
+    /// fixed order. Runs the chunks in parallel and returns their outputs in chunk order.
+    fn for_each_piece<T: Send>(
+        &self,
+        make: impl Fn() -> T + Sync,
+        visit: impl Fn(&mut T, usize, &Polygon<'_>) + Sync,
+    ) -> Vec<T> {
+        let n = self.soup.len();
+        let chunks: Vec<usize> = (0..n.div_ceil(CHUNK)).collect();
+        chunks
+            .par_iter()
+            .map(|&c| {
+                let sites = self.sites();
+                let mut out = make();
+                let mut queue: Vec<u32> = Vec::new();
+                let mut seen: Vec<u32> = Vec::new();
+                let mut start = None;
+                for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    if self.soup.measure(s) == 0.0 {
+                        continue; // zero-area (zero-volume) simplices carry no mass
+                    }
+                    let corners = self.soup.corners(s);
+                    let first = start.unwrap_or_else(|| self.start_for(corners[0]));
+                    let seed = self.owner_of(corners[0], first, &sites);
+                    start = Some(seed);
+                    let mut polygon =
+                        Polygon::new([corners[0], corners[1], corners[2]], &sites, seed);
+                    queue.clear();
+                    seen.clear();
+                    queue.push(seed);
+                    seen.push(seed);
+                    while let Some(i) = queue.pop() {
+                        polygon.reset(i);
+                        let mut empty = false;
+                        let mut cut = false;
+                        for &m in self.neighbours_of(i) {
+                            if cut && polygon.triangle_inside(m) {
+                                continue;
+                            }
+                            match polygon.clip(m) {
+                                Clip::Empty => {
+                                    empty = true;
+                                    break;
+                                }
+                                Clip::Cut => cut = true,
+                                Clip::Untouched => {}
+                            }
+                        }
+                        if empty {
+                            continue;
+                        }
+                        visit(&mut out, s, &polygon);
+                        for v in &polygon.vertices {
+                            if let Label::Bisector(m) = v.out {
+                                if !seen.contains(&m) {
+                                    seen.push(m);
+                                    queue.push(m);
+                                }
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect()
+    }
+
+    /// Per-site mass, first moment and transport cost, and the Hessian's off-diagonal coefficients (formula (3.4)).
+    pub fn integrate(&self) -> CellIntegrals {
+        struct Partial {
+            cells: Vec<(u32, f64, Point3, f64)>,
+            interfaces: Vec<(u32, u32, f64)>,
+        }
+        let soup = self.soup;
+        let parts = self.for_each_piece(
+            || Partial {
+                cells: Vec::new(),
+                interfaces: Vec::new(),
+            },
+            |out, s, polygon| {
+                let corners = soup.corners(s);
+                let t = [corners[0], corners[1], corners[2]];
+                let d = soup.corner_densities(s);
+                let rho = AffineDensity::on_triangle(&t, [d[0], d[1], d[2]]);
+                let i = polygon.owner();
+                let y = self.points[i as usize];
+                let v = &polygon.vertices;
+                let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+                for k in 1..v.len().saturating_sub(1) {
+                    let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
+                    mass += m;
+                    cost += q;
+                    for a in 0..3 {
+                        moment[a] += c[a];
+                    }
+                }
+                out.cells.push((i, mass, moment, cost));
+                let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+                let nn = dot(normal, normal);
+                for k in 0..v.len() {
+                    if let Label::Bisector(m) = v[k].out {
+                        if i < m {
+                            let (p, q) = (v[k].pos, v[(k + 1) % v.len()].pos);
+                            let length = norm(sub(q, p));
+                            let mid = [
+                                (p[0] + q[0]) / 2.0,
+                                (p[1] + q[1]) / 2.0,
+                                (p[2] + q[2]) / 2.0,
+                            ];
+                            // |Pi_sigma(y_i - y_m)|: the component of y_i - y_m in the triangle's plane.
+                            let d = sub(y, self.points[m as usize]);
+                            let along = dot(d, normal);
+                            let projected = (dot(d, d) - along * along / nn).max(0.0).sqrt();
+                            if projected > 0.0 && length > 0.0 {
+                                out.interfaces.push((
+                                    i,
+                                    m,
+                                    length * rho.at(mid) / (2.0 * projected),
+                                ));
+                            }
+                        }
+                    }
+                }
+            },
+        );
+        let mut result = CellIntegrals::zeros(self.real);
+        let mut interfaces = Vec::new();
+        for part in parts {
+            for (i, m, c, q) in part.cells {
+                let i = i as usize;
+                debug_assert!(i < self.real, "an auxiliary site's cell reached the soup");
+                if i >= self.real {
+                    continue;
+                }
+                result.mass[i] += m;
+                result.cost[i] += q;
+                for a in 0..3 {
+                    result.moment[i][a] += c[a];
+                }
+            }
+            interfaces.extend(
+                part.interfaces
+                    .into_iter()
+                    .filter(|&(_, m, _)| (m as usize) < self.real),
+            );
+        }
+        interfaces.sort_by_key(|&(i, j, _)| (i, j));
+        for (i, j, c) in interfaces {
+            match result.hessian.last_mut() {
+                Some(last) if last.i == i && last.j == j => last.coefficient += c,
+                _ => result.hessian.push(Interface {
+                    i,
+                    j,
+                    coefficient: c,
+                }),
+            }
+        }
+        result
+    }
+
+    /// The pieces as polygons with their owners, and the dual triangles (for pictures and remeshing).
+    pub fn pieces(&self) -> Pieces {
+        let parts = self.for_each_piece(
+            || (Vec::new(), Vec::new()),
+            |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon| {
+                let i = polygon.owner();
+                let v = &polygon.vertices;
+                out.0.push(Piece {
+                    simplex: s as u32,
+                    owner: i,
+                    polygon: v.iter().map(|x| x.pos).collect(),
+                });
+                for k in 0..v.len() {
+                    let incoming = v[(k + v.len() - 1) % v.len()].out;
+                    if let (Label::Bisector(a), Label::Bisector(b)) = (incoming, v[k].out) {
+                        let mut t = [i, a, b];
+                        t.sort_unstable();
+                        // The point is shared by the three pieces; keep it once, from its smallest owner.
+                        if t[0] == i {
+                            out.1.push((t, s as u32));
+                        }
+                    }
+                }
+            },
+        );
+        let mut result = Pieces::default();
+        for (pieces, duals) in parts {
+            result.pieces.extend(pieces);
+            for (t, s) in duals {
+                if t.iter().any(|&k| k as usize >= self.real) {
+                    continue;
+                }
+                let c = self.soup.corners(s as usize);
+                let normal = cross(sub(c[1], c[0]), sub(c[2], c[0]));
+                let y = |k: u32| self.points[k as usize];
+                let facing = dot(cross(sub(y(t[1]), y(t[0])), sub(y(t[2]), y(t[0]))), normal);
+                result
+                    .dual_triangles
+                    .push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
+            }
+        }
+        result
+    }
+}
+
+/// Restricted-cell integrals of `sites` with weights `psi` on `soup` (see [`LaguerreDiagram::integrate`]).
+pub fn integrate(
+    soup: &SimplexSoup,
+    sites: &[Point3],
+    psi: &[f64],
+) -> Result<CellIntegrals, RestrictedError> {
+    Ok(LaguerreDiagram::new(soup, sites, psi)?.integrate())
+}
+
+/// The pieces of the restricted diagram (see [`LaguerreDiagram::pieces`]).
+pub fn pieces(
+    soup: &SimplexSoup,
+    sites: &[Point3],
+    psi: &[f64],
+) -> Result<Pieces, RestrictedError> {
+    Ok(LaguerreDiagram::new(soup, sites, psi)?.pieces())
+}
+
+fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), RestrictedError> {
+    if sites.is_empty() {
+        return Err(RestrictedError::NoSites);
+    }
+    if psi.len() != sites.len() {
+        return Err(RestrictedError::WeightCount {
+            sites: sites.len(),
+            weights: psi.len(),
+        });
+    }
+    if let Some(k) =
+        (0..sites.len()).find(|&k| sites[k].iter().chain([&psi[k]]).any(|x| !x.is_finite()))
+    {
+        return Err(RestrictedError::NonFiniteSite { site: k });
+    }
+    if soup.kind() == SoupKind::Planar {
+        if let Some(k) = sites.iter().position(|p| p[2] != 0.0) {
+            return Err(RestrictedError::SiteOffPlane {
+                site: k,
+                z: sites[k][2],
+            });
+        }
+    }
+    let mut order: Vec<u32> = (0..sites.len() as u32).collect();
+    order.sort_by(|&a, &b| {
+        sites[a as usize]
+            .partial_cmp(&sites[b as usize])
+            .expect("finite")
+            .then(a.cmp(&b))
+    });
+    for w in order.windows(2) {
+        if sites[w[0] as usize] == sites[w[1] as usize] {
+            let (first, second) = (w[0].min(w[1]) as usize, w[0].max(w[1]) as usize);
+            return Err(RestrictedError::DuplicateSite {
+                first,
+                second,
+                position: sites[first],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The sites followed by eight auxiliary ones at the corners of a cube far enough that their cells miss the soup.
+///
+/// For `x` within distance `r` of the centre `c`, some real site `k` has `pi_k(x) <= B = min_k (|y_k - c| + r)^2 +
+/// psi_k`, and an auxiliary site at distance at least `h` from `c` has power at least `(h - r)^2`; `h = 2 (r +
+/// sqrt(B+)) + r + 1` exceeds that with room to spare. The half-size is rounded up to a power of two so that the
+/// corners are exact and stay put when the weights change a little.
+fn with_auxiliary_sites(
+    soup: &SimplexSoup,
+    sites: &[Point3],
+    psi: &[f64],
+) -> (Vec<Point3>, Vec<f64>) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in soup.vertices().iter().chain(sites) {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let centre: Point3 = std::array::from_fn(|a| ((lo[a] + hi[a]) / 2.0).round());
+    let r = soup
+        .vertices()
+        .iter()
+        .map(|p| norm(sub(*p, centre)))
+        .fold(0.0, f64::max);
+    let bound = sites
+        .iter()
+        .zip(psi)
+        .map(|(y, p)| (norm(sub(*y, centre)) + r).powi(2) + p)
+        .fold(f64::INFINITY, f64::min);
+    let h = 2.0 * (r + bound.max(0.0).sqrt()) + r + 1.0;
+    let h = 2f64.powi(h.log2().ceil() as i32);
+    let mut points = sites.to_vec();
+    let mut all_psi = psi.to_vec();
+    for k in 0..AUXILIARY {
+        points.push(std::array::from_fn(|a| {
+            centre[a] + if (k >> a) & 1 == 1 { h } else { -h }
+        }));
+        all_psi.push(0.0);
+    }
+    (points, all_psi)
+}
