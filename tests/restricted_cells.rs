@@ -3,6 +3,7 @@
 //! masses for the Hessian, closed forms on grids, and degenerate configurations.
 
 use monge_geometry::mesh::TriMesh;
+use monge_geometry::power::ConvexPolyhedron;
 use monge_geometry::restricted::{
     integrate, pieces, LaguerreDiagram, RestrictedError, SimplexSoup,
 };
@@ -134,7 +135,7 @@ fn every_simplex_is_partitioned_by_its_pieces() {
     let p = pieces(&soup, &sites, &psi).unwrap();
     let mut per_simplex = vec![0.0; soup.len()];
     for piece in &p.pieces {
-        let v = &piece.polygon;
+        let v = &piece.faces[0];
         for k in 1..v.len() - 1 {
             per_simplex[piece.simplex as usize] += area(v[0], v[k], v[k + 1]);
         }
@@ -355,4 +356,133 @@ fn affine_density_masses_sum_to_the_soup_mass() {
     let cells = integrate(&soup, &sites, &vec![0.0; 100]).unwrap();
     let total: f64 = cells.mass.iter().sum();
     assert!((total - soup.total_mass()).abs() <= 1e-12 * total);
+}
+
+/// Brute force for the unit cube: each power cell clipped from the cube by every other site's half-space.
+fn brute_force_cube(sites: &[P], psi: &[f64]) -> (Vec<f64>, Vec<P>) {
+    let n = sites.len();
+    let mut mass = vec![0.0; n];
+    let mut centroid = vec![[0.0; 3]; n];
+    for i in 0..n {
+        let mut cell = ConvexPolyhedron::cuboid([0.0; 3], [1.0; 3]);
+        for m in 0..n {
+            if m != i {
+                let normal = std::array::from_fn(|a| 2.0 * (sites[m][a] - sites[i][a]));
+                let offset = dot(sites[m], sites[m]) - dot(sites[i], sites[i]) + psi[m] - psi[i];
+                cell.clip(normal, offset);
+            }
+        }
+        let (v, c) = cell.volume_and_centroid();
+        mass[i] = v;
+        centroid[i] = c;
+    }
+    (mass, centroid)
+}
+
+#[test]
+fn cube_volumes_and_centroids_match_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let soup = SimplexSoup::unit_cube_grid(3);
+    for round in 0..3 {
+        let n = 60;
+        let sites = random_sites(&mut rng, n, [0.0; 3], [1.0; 3]);
+        let psi: Vec<f64> = (0..n)
+            .map(|_| {
+                if round == 0 {
+                    0.0
+                } else {
+                    rng.gen_range(-0.01..0.01)
+                }
+            })
+            .collect();
+        let cells = integrate(&soup, &sites, &psi).unwrap();
+        let (mass, centroid) = brute_force_cube(&sites, &psi);
+        let total: f64 = cells.mass.iter().sum();
+        assert!((total - 1.0).abs() <= 1e-12, "partition: {total}");
+        for i in 0..n {
+            assert!(
+                (cells.mass[i] - mass[i]).abs() <= 1e-12,
+                "site {i}: {} vs {}",
+                cells.mass[i],
+                mass[i]
+            );
+            if mass[i] > 1e-9 {
+                let c = cells.centroid(i).unwrap();
+                for a in 0..3 {
+                    assert!(
+                        (c[a] - centroid[i][a]).abs() <= 1e-9,
+                        "site {i} centroid {c:?} vs {:?}",
+                        centroid[i]
+                    );
+                }
+            }
+        }
+        // The pieces of every tetrahedron partition it.
+        let p = pieces(&soup, &sites, &psi).unwrap();
+        assert!(p.pieces.iter().all(|piece| piece.faces.len() >= 4));
+    }
+}
+
+#[test]
+fn cube_hessian_matches_finite_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let soup = SimplexSoup::unit_cube_grid(2);
+    let n = 20;
+    let sites = random_sites(&mut rng, n, [0.0; 3], [1.0; 3]);
+    let psi = vec![0.0; n];
+    let cells = integrate(&soup, &sites, &psi).unwrap();
+    let mut dense = vec![vec![0.0; n]; n];
+    for e in &cells.hessian {
+        dense[e.i as usize][e.j as usize] = e.coefficient;
+        dense[e.j as usize][e.i as usize] = e.coefficient;
+    }
+    let h = 1e-6;
+    for j in 0..n {
+        let (mut plus, mut minus) = (psi.clone(), psi.clone());
+        plus[j] += h;
+        minus[j] -= h;
+        let (gp, _) = brute_force_cube(&sites, &plus);
+        let (gm, _) = brute_force_cube(&sites, &minus);
+        for i in 0..n {
+            let fd = (gp[i] - gm[i]) / (2.0 * h);
+            let expected = if i == j {
+                -dense[i].iter().sum::<f64>()
+            } else {
+                dense[i][j]
+            };
+            assert!(
+                (fd - expected).abs() <= 1e-5,
+                "d G_{i} / d psi_{j}: fd {fd} vs {expected}"
+            );
+        }
+    }
+}
+
+#[test]
+fn lattice_sites_in_a_lattice_cube_give_exact_cubes() {
+    // 4^3 sites at the centres of a 4^3 grid of the cube, on a Kuhn mesh whose vertices lie on the bisectors.
+    let soup = SimplexSoup::unit_cube_grid(4);
+    let sites: Vec<P> = (0..64)
+        .map(|k| {
+            [
+                (k % 4) as f64 / 4.0 + 0.125,
+                ((k / 4) % 4) as f64 / 4.0 + 0.125,
+                (k / 16) as f64 / 4.0 + 0.125,
+            ]
+        })
+        .collect();
+    let cells = integrate(&soup, &sites, &[0.0; 64]).unwrap();
+    for i in 0..64 {
+        assert!(
+            (cells.mass[i] - 1.0 / 64.0).abs() < 1e-15,
+            "cell {i}: {}",
+            cells.mass[i]
+        );
+    }
+    // 3 * 4 * 4 * 3 interior faces of area 1/16 at distance 1/4: coefficient (1/16) / (1/2) = 1/8.
+    assert_eq!(cells.hessian.len(), 144);
+    assert!(cells
+        .hessian
+        .iter()
+        .all(|e| (e.coefficient - 0.125).abs() < 1e-14));
 }

@@ -91,6 +91,11 @@ pub fn laguerre_side(
             .all(|x| x.is_finite()),
         "predicate input must be finite"
     );
+    if r == 0 {
+        if let Some(sign) = corner_filter(corners[0], &owner, &test) {
+            return sign;
+        }
+    }
     if let Some(sign) = filtered(corners, owner, bisectors, test) {
         return sign;
     }
@@ -132,6 +137,29 @@ fn filtered(
         return None;
     }
     Some(numerator * denominator)
+}
+
+/// The corner case `s_m(c)` with a static error bound: each squared distance carries a relative error of at most
+/// `5u + O(u^2)` (three rounded differences squared, two rounded sums), adding the weight and the final
+/// subtraction one `u` each, so `8u` times the sum of the magnitudes bounds the error; `16u` covers the
+/// second-order terms and the rounding of the bound itself, and the absolute term covers underflow.
+#[inline(always)]
+fn corner_filter(c: [f64; 3], owner: &LaguerreSite, test: &LaguerreSite) -> Option<Sign> {
+    let square = |y: [f64; 3]| {
+        let d = [c[0] - y[0], c[1] - y[1], c[2] - y[2]];
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    };
+    let (a, b) = (square(owner.point), square(test.point));
+    let value = (a + owner.psi) - (b + test.psi);
+    let bound = 16.0 * ROUNDOFF * (a + b + owner.psi.abs() + test.psi.abs()) + 64.0 * UNDERFLOW;
+    // An infinite magnitude makes the bound infinite (or NaN): undecided.
+    if value > bound {
+        Some(Sign::Positive)
+    } else if value < -bound {
+        Some(Sign::Negative)
+    } else {
+        None
+    }
 }
 
 /// `s_k(c) = (|c - y_i|^2 + psi_i) - (|c - y_k|^2 + psi_k)` with its error bound.

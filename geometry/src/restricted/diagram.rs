@@ -16,6 +16,7 @@
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
 use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
+use super::polyhedron::{polygon_area, site_of, tet_density, tet_integrals, Polyhedron};
 use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
@@ -36,8 +37,9 @@ pub struct Piece {
     pub simplex: u32,
     /// The site whose cell it is.
     pub owner: u32,
-    /// Its polygon (a triangle piece), counter-clockwise as the simplex's corners.
-    pub polygon: Vec<Point3>,
+    /// Its boundary polygons: one polygon (counter-clockwise as the triangle's corners) for a piece of a
+    /// triangle, the faces of the polyhedron for a piece of a tetrahedron.
+    pub faces: Vec<Vec<Point3>>,
 }
 
 /// The geometry of the restricted diagram.
@@ -202,19 +204,19 @@ impl<'s> LaguerreDiagram<'s> {
             .unwrap_or(0)
     }
 
-    /// Visits every piece of every simplex: `visit(simplex, polygon)` on the clipped polygon of each owner, in a
+    /// Visits every piece of every simplex: `visit(simplex, piece)` on the clipped piece of each owner, in a
     /// fixed order. Runs the chunks in parallel and returns their outputs in chunk order.
-    fn for_each_piece<T: Send>(
-        &self,
+    fn for_each_piece<'d, C: Clippable<'d>, T: Send>(
+        &'d self,
+        sites: &'d Sites<'d>,
         make: impl Fn() -> T + Sync,
-        visit: impl Fn(&mut T, usize, &Polygon<'_>) + Sync,
+        visit: impl Fn(&mut T, usize, &C) + Sync,
     ) -> Vec<T> {
         let n = self.soup.len();
         let chunks: Vec<usize> = (0..n.div_ceil(CHUNK)).collect();
         chunks
             .par_iter()
             .map(|&c| {
-                let sites = self.sites();
                 let mut out = make();
                 let mut queue: Vec<u32> = Vec::new();
                 let mut seen: Vec<u32> = Vec::new();
@@ -225,10 +227,9 @@ impl<'s> LaguerreDiagram<'s> {
                     }
                     let corners = self.soup.corners(s);
                     let first = start.unwrap_or_else(|| self.start_for(corners[0]));
-                    let seed = self.owner_of(corners[0], first, &sites);
+                    let seed = self.owner_of(corners[0], first, sites);
                     start = Some(seed);
-                    let mut polygon =
-                        Polygon::new([corners[0], corners[1], corners[2]], &sites, seed);
+                    let mut polygon = C::new(corners, sites, seed);
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
@@ -238,7 +239,7 @@ impl<'s> LaguerreDiagram<'s> {
                         let mut empty = false;
                         let mut cut = false;
                         for &m in self.neighbours_of(i) {
-                            if cut && polygon.triangle_inside(m) {
+                            if cut && polygon.simplex_inside(m) {
                                 continue;
                             }
                             match polygon.clip(m) {
@@ -254,12 +255,10 @@ impl<'s> LaguerreDiagram<'s> {
                             continue;
                         }
                         visit(&mut out, s, &polygon);
-                        for v in &polygon.vertices {
-                            if let Label::Bisector(m) = v.out {
-                                if !seen.contains(&m) {
-                                    seen.push(m);
-                                    queue.push(m);
-                                }
+                        for m in polygon.bisector_sites() {
+                            if !seen.contains(&m) {
+                                seen.push(m);
+                                queue.push(m);
                             }
                         }
                     }
@@ -271,62 +270,18 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// Per-site mass, first moment and transport cost, and the Hessian's off-diagonal coefficients (formula (3.4)).
     pub fn integrate(&self) -> CellIntegrals {
-        struct Partial {
-            cells: Vec<(u32, f64, Point3, f64)>,
-            interfaces: Vec<(u32, u32, f64)>,
-        }
-        let soup = self.soup;
-        let parts = self.for_each_piece(
-            || Partial {
-                cells: Vec::new(),
-                interfaces: Vec::new(),
-            },
-            |out, s, polygon| {
-                let corners = soup.corners(s);
-                let t = [corners[0], corners[1], corners[2]];
-                let d = soup.corner_densities(s);
-                let rho = AffineDensity::on_triangle(&t, [d[0], d[1], d[2]]);
-                let i = polygon.owner();
-                let y = self.points[i as usize];
-                let v = &polygon.vertices;
-                let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
-                for k in 1..v.len().saturating_sub(1) {
-                    let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
-                    mass += m;
-                    cost += q;
-                    for a in 0..3 {
-                        moment[a] += c[a];
-                    }
-                }
-                out.cells.push((i, mass, moment, cost));
-                let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
-                let nn = dot(normal, normal);
-                for k in 0..v.len() {
-                    if let Label::Bisector(m) = v[k].out {
-                        if i < m {
-                            let (p, q) = (v[k].pos, v[(k + 1) % v.len()].pos);
-                            let length = norm(sub(q, p));
-                            let mid = [
-                                (p[0] + q[0]) / 2.0,
-                                (p[1] + q[1]) / 2.0,
-                                (p[2] + q[2]) / 2.0,
-                            ];
-                            // |Pi_sigma(y_i - y_m)|: the component of y_i - y_m in the triangle's plane.
-                            let d = sub(y, self.points[m as usize]);
-                            let along = dot(d, normal);
-                            let projected = (dot(d, d) - along * along / nn).max(0.0).sqrt();
-                            if projected > 0.0 && length > 0.0 {
-                                out.interfaces.push((
-                                    i,
-                                    m,
-                                    length * rho.at(mid) / (2.0 * projected),
-                                ));
-                            }
-                        }
-                    }
-                }
-            },
-        );
+        let sites = self.sites();
+        let parts = if self.soup.kind() == SoupKind::Volume {
+            self.for_each_piece(
+                &sites,
+                Partial::default,
+                |out, s, piece: &Polyhedron<'_>| self.integrate_polyhedron(out, s, piece),
+            )
+        } else {
+            self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polygon<'_>| {
+                self.integrate_polygon(out, s, piece)
+            })
+        };
         let mut result = CellIntegrals::zeros(self.real);
         let mut interfaces = Vec::new();
         for part in parts {
@@ -364,15 +319,39 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// The pieces as polygons with their owners, and the dual triangles (for pictures and remeshing).
     pub fn pieces(&self) -> Pieces {
+        let sites = self.sites();
+        if self.soup.kind() == SoupKind::Volume {
+            let parts = self.for_each_piece(
+                &sites,
+                Vec::new,
+                |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
+                    let faces = piece
+                        .faces()
+                        .into_iter()
+                        .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
+                        .collect();
+                    out.push(Piece {
+                        simplex: s as u32,
+                        owner: piece.owner(),
+                        faces,
+                    });
+                },
+            );
+            return Pieces {
+                pieces: parts.into_iter().flatten().collect(),
+                dual_triangles: Vec::new(),
+            };
+        }
         let parts = self.for_each_piece(
+            &sites,
             || (Vec::new(), Vec::new()),
-            |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon| {
+            |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon: &Polygon<'_>| {
                 let i = polygon.owner();
                 let v = &polygon.vertices;
                 out.0.push(Piece {
                     simplex: s as u32,
                     owner: i,
-                    polygon: v.iter().map(|x| x.pos).collect(),
+                    faces: vec![v.iter().map(|x| x.pos).collect()],
                 });
                 for k in 0..v.len() {
                     let incoming = v[(k + v.len() - 1) % v.len()].out;
@@ -404,6 +383,150 @@ impl<'s> LaguerreDiagram<'s> {
             }
         }
         result
+    }
+}
+
+impl LaguerreDiagram<'_> {
+    fn integrate_polygon(&self, out: &mut Partial, s: usize, polygon: &Polygon<'_>) {
+        let corners = self.soup.corners(s);
+        let t = [corners[0], corners[1], corners[2]];
+        let d = self.soup.corner_densities(s);
+        let rho = AffineDensity::on_triangle(&t, [d[0], d[1], d[2]]);
+        let i = polygon.owner();
+        let y = self.points[i as usize];
+        let v = &polygon.vertices;
+        let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+        for k in 1..v.len().saturating_sub(1) {
+            let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
+            mass += m;
+            cost += q;
+            for a in 0..3 {
+                moment[a] += c[a];
+            }
+        }
+        out.cells.push((i, mass, moment, cost));
+        let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+        let nn = dot(normal, normal);
+        for k in 0..v.len() {
+            if let Label::Bisector(m) = v[k].out {
+                if i < m {
+                    let (p, q) = (v[k].pos, v[(k + 1) % v.len()].pos);
+                    let length = norm(sub(q, p));
+                    let mid = [
+                        (p[0] + q[0]) / 2.0,
+                        (p[1] + q[1]) / 2.0,
+                        (p[2] + q[2]) / 2.0,
+                    ];
+                    // |Pi_sigma(y_i - y_m)|: the component of y_i - y_m in the triangle's plane.
+                    let d = sub(y, self.points[m as usize]);
+                    let along = dot(d, normal);
+                    let projected = (dot(d, d) - along * along / nn).max(0.0).sqrt();
+                    if projected > 0.0 && length > 0.0 {
+                        out.interfaces
+                            .push((i, m, length * rho.at(mid) / (2.0 * projected)));
+                    }
+                }
+            }
+        }
+    }
+
+    fn integrate_polyhedron(&self, out: &mut Partial, s: usize, piece: &Polyhedron<'_>) {
+        let t = self.soup.corners(s);
+        let r = self.soup.corner_densities(s);
+        let i = piece.owner();
+        let y = self.points[i as usize];
+        let v = &piece.vertices;
+        let apex = v[0].pos;
+        let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+        for (plane, face) in piece.faces() {
+            let points: Vec<Point3> = face.iter().map(|&k| v[k].pos).collect();
+            if !face.contains(&0) {
+                for k in 1..points.len() - 1 {
+                    let tet = [apex, points[0], points[k], points[k + 1]];
+                    let rho = tet.map(|x| tet_density(&t, r, x));
+                    let (m, c, q) = tet_integrals(tet, rho, y);
+                    mass += m;
+                    cost += q;
+                    for a in 0..3 {
+                        moment[a] += c[a];
+                    }
+                }
+            }
+            if let Some(m) = site_of(plane) {
+                if i < m {
+                    let distance = norm(sub(y, self.points[m as usize]));
+                    let mut weighted = 0.0;
+                    for k in 1..points.len() - 1 {
+                        let tri = [points[0], points[k], points[k + 1]];
+                        let centroid =
+                            std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
+                        weighted += polygon_area(&tri) * tet_density(&t, r, centroid);
+                    }
+                    if weighted > 0.0 {
+                        out.interfaces.push((i, m, weighted / (2.0 * distance)));
+                    }
+                }
+            }
+        }
+        out.cells.push((i, mass, moment, cost));
+    }
+}
+
+/// One chunk's contributions: per piece `(owner, mass, moment, cost)`, per interface `(i, j, coefficient)`.
+#[derive(Default)]
+struct Partial {
+    cells: Vec<(u32, f64, Point3, f64)>,
+    interfaces: Vec<(u32, u32, f64)>,
+}
+
+/// What the clipping loop needs from a piece: a polygon in a triangle or a polyhedron in a tetrahedron.
+trait Clippable<'a> {
+    fn new(corners: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self;
+    fn reset(&mut self, owner: u32);
+    fn clip(&mut self, m: u32) -> Clip;
+    fn simplex_inside(&self, m: u32) -> bool;
+    fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
+}
+
+impl<'a> Clippable<'a> for Polygon<'a> {
+    fn new(c: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self {
+        Polygon::new([c[0], c[1], c[2]], sites, owner)
+    }
+    fn reset(&mut self, owner: u32) {
+        Polygon::reset(self, owner)
+    }
+    fn clip(&mut self, m: u32) -> Clip {
+        Polygon::clip(self, m)
+    }
+    fn simplex_inside(&self, m: u32) -> bool {
+        self.triangle_inside(m)
+    }
+    fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
+        self.vertices.iter().filter_map(|v| {
+            if let Label::Bisector(m) = v.out {
+                Some(m)
+            } else {
+                None
+            }
+        })
+    }
+}
+
+impl<'a> Clippable<'a> for Polyhedron<'a> {
+    fn new(c: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self {
+        Polyhedron::new(c, sites, owner)
+    }
+    fn reset(&mut self, owner: u32) {
+        Polyhedron::reset(self, owner)
+    }
+    fn clip(&mut self, m: u32) -> Clip {
+        Polyhedron::clip(self, m)
+    }
+    fn simplex_inside(&self, m: u32) -> bool {
+        Polyhedron::simplex_inside(self, m)
+    }
+    fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
+        Polyhedron::bisector_sites(self)
     }
 }
 

@@ -20,6 +20,7 @@ mod diagram;
 mod error;
 mod integrals;
 mod polygon;
+mod polyhedron;
 mod soup;
 
 pub use diagram::{integrate, pieces, LaguerreDiagram, Piece, Pieces};

@@ -66,15 +66,40 @@ impl SimplexSoup {
         SimplexSoup::planar(v, vec![[0, 1, 2], [0, 2, 3]]).expect("valid square")
     }
 
-    /// The unit cube `[0, 1]^3` as six tetrahedra (Kuhn's subdivision).
+    /// The unit cube `[0, 1]^3` as six tetrahedra around its diagonal (Kuhn's subdivision).
     pub fn unit_cube() -> SimplexSoup {
-        let v: Vec<Point3> = (0..8)
-            .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
-            .collect();
-        // The six monotone paths 0 -> 7 through the cube's corners.
+        SimplexSoup::unit_cube_grid(1)
+    }
+
+    /// The unit cube split into `k^3` small cubes of six tetrahedra each (Kuhn's subdivision, conforming).
+    pub fn unit_cube_grid(k: usize) -> SimplexSoup {
+        let k = k.max(1);
+        let h = 1.0 / k as f64;
+        let id = |i: usize, j: usize, l: usize| ((l * (k + 1) + j) * (k + 1) + i) as u32;
+        let mut v = Vec::with_capacity((k + 1).pow(3));
+        for l in 0..=k {
+            for j in 0..=k {
+                for i in 0..=k {
+                    v.push([i as f64 * h, j as f64 * h, l as f64 * h]);
+                }
+            }
+        }
+        // The six monotone paths from corner 0 to corner 7 of each small cube.
         let paths = [[1, 3], [1, 5], [2, 3], [2, 6], [4, 5], [4, 6]];
-        let tets = paths.iter().map(|p| [0, p[0], p[1], 7]).collect();
-        SimplexSoup::new(SoupKind::Volume, v, tets).expect("valid cube")
+        let mut tets = Vec::with_capacity(6 * k * k * k);
+        for l in 0..k {
+            for j in 0..k {
+                for i in 0..k {
+                    let corner = |c: usize| id(i + (c & 1), j + ((c >> 1) & 1), l + ((c >> 2) & 1));
+                    tets.extend(
+                        paths
+                            .iter()
+                            .map(|p| [corner(0), corner(p[0]), corner(p[1]), corner(7)]),
+                    );
+                }
+            }
+        }
+        SimplexSoup::new(SoupKind::Volume, v, tets).expect("valid cube grid")
     }
 
     fn new(

@@ -1,0 +1,65 @@
+//! Times one full evaluation of the restricted Laguerre cells (masses, centroids, Hessian): the surface
+//! case (a ~100k-triangle torus, 10k sites near it) and volume case (a ~100k-tet cube, 10k sites), median of 5.
+//!
+//! `cargo run --release -p monge-geometry --example restricted_bench`
+
+use monge_geometry::mesh::TriMesh;
+use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
+use rand::{Rng, SeedableRng};
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+fn time(label: &str, soup: &SimplexSoup, sites: &[[f64; 3]]) {
+    let psi = vec![0.0; sites.len()];
+    let (mut build, mut eval, mut total) = (Vec::new(), Vec::new(), Vec::new());
+    let mut first = LaguerreDiagram::new(soup, sites, &psi).unwrap();
+    for _ in 0..5 {
+        let t0 = Instant::now();
+        let d = first.with_weights(&psi).unwrap();
+        let t1 = Instant::now();
+        let cells = d.integrate();
+        let t2 = Instant::now();
+        std::hint::black_box(&cells);
+        build.push((t1 - t0).as_secs_f64());
+        eval.push((t2 - t1).as_secs_f64());
+        total.push((t2 - t0).as_secs_f64());
+        first = d;
+    }
+    println!(
+        "{label}: {} simplices, {} sites: triangulation {:.3} s, cells {:.3} s, total {:.3} s (median of 5, {} threads)",
+        soup.len(),
+        sites.len(),
+        median(build),
+        median(eval),
+        median(total),
+        rayon::current_num_threads()
+    );
+}
+
+fn main() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let torus = TriMesh::torus(317, 158);
+    let soup = SimplexSoup::from_tri_mesh(&torus).unwrap();
+    let sites: Vec<[f64; 3]> = (0..10_000)
+        .map(|_| {
+            let v = torus.vertices[rng.gen_range(0..torus.vertices.len())];
+            [
+                v[0] + rng.gen_range(-0.01..0.01),
+                v[1] + rng.gen_range(-0.01..0.01),
+                v[2] + rng.gen_range(-0.01..0.01),
+            ]
+        })
+        .collect();
+    time("surface (torus)", &soup, &sites);
+    if std::env::args().any(|a| a == "--volume") {
+        let cube = SimplexSoup::unit_cube_grid(16);
+        let sites: Vec<[f64; 3]> = (0..10_000)
+            .map(|_| [rng.gen(), rng.gen(), rng.gen()])
+            .collect();
+        time("volume (cube)", &cube, &sites);
+    }
+}
