@@ -56,10 +56,24 @@ fn main() {
         .collect();
     time("surface (torus)", &soup, &sites);
     if std::env::args().any(|a| a == "--volume") {
-        let cube = SimplexSoup::unit_cube_grid(16);
+        let cube = SimplexSoup::unit_cube_grid(26);
         let sites: Vec<[f64; 3]> = (0..10_000)
             .map(|_| [rng.gen(), rng.gen(), rng.gen()])
             .collect();
         time("volume (cube)", &cube, &sites);
+        count(&cube, &sites);
     }
+}
+
+#[allow(dead_code)]
+fn count(soup: &SimplexSoup, sites: &[[f64; 3]]) {
+    let d = LaguerreDiagram::new(soup, sites, &vec![0.0; sites.len()]).unwrap();
+    let p = d.pieces();
+    let faces: usize = p.pieces.iter().map(|x| x.faces.len()).sum();
+    println!(
+        "{} pieces over {} simplices, {} faces",
+        p.pieces.len(),
+        soup.len(),
+        faces
+    );
 }

@@ -102,6 +102,111 @@ pub fn laguerre_side(
     exact(corners, owner, bisectors, test)
 }
 
+/// [`laguerre_side`] for many vertices of one simplex and one owner: the filter's rows `S_k` over the simplex's
+/// corners are computed once per site and reused, which is most of the filter's work. Answers are identical to
+/// [`laguerre_side`]'s (it is the fallback).
+///
+/// ```
+/// use monge_predicates::{laguerre_side, LaguerreFrame, LaguerreSite};
+/// let site = |x: f64, index| LaguerreSite { point: [x, 0.3, 0.1], psi: 0.0, index };
+/// let corners = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// let mut frame = LaguerreFrame::new(&corners, site(0.0, 0));
+/// let (b, c) = (site(1.0, 1), site(1.5, 2));
+/// assert_eq!(frame.side(&[0, 1], &[b], c), laguerre_side(&corners[..2], site(0.0, 0), &[b], c));
+/// ```
+#[derive(Clone, Debug)]
+pub struct LaguerreFrame {
+    corners: [[f64; 3]; 4],
+    count: usize,
+    owner: LaguerreSite,
+    rows: Vec<(u32, [Bounded; 4])>,
+}
+
+impl LaguerreFrame {
+    /// A frame for the simplex with these corners (1 to 4) and this owner.
+    pub fn new(corners: &[[f64; 3]], owner: LaguerreSite) -> LaguerreFrame {
+        assert!(
+            (1..=4).contains(&corners.len()),
+            "LaguerreFrame: 1 to 4 corners"
+        );
+        let mut c = [[0.0; 3]; 4];
+        c[..corners.len()].copy_from_slice(corners);
+        LaguerreFrame {
+            corners: c,
+            count: corners.len(),
+            owner,
+            rows: Vec::with_capacity(24),
+        }
+    }
+
+    /// The same simplex with a new owner.
+    pub fn reset(&mut self, owner: LaguerreSite) {
+        self.owner = owner;
+        self.rows.clear();
+    }
+
+    fn row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
+        if let Some((_, r)) = self.rows.iter().find(|(index, _)| *index == k.index) {
+            return *r;
+        }
+        let r = std::array::from_fn(|t| {
+            if t < self.count {
+                difference(self.corners[t], &self.owner, k)
+            } else {
+                Bounded::ZERO
+            }
+        });
+        self.rows.push((k.index, r));
+        r
+    }
+
+    /// [`laguerre_side`] for the vertex on the face spanned by the corners numbered `face` (indices into the
+    /// frame's corners, `bisectors.len() + 1` of them).
+    pub fn side(&mut self, face: &[u8], bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
+        let r = bisectors.len();
+        assert!(
+            face.len() == r + 1 && r <= 3,
+            "LaguerreFrame::side: face.len() must be bisectors.len() + 1 <= 4"
+        );
+        let corners = self.corners;
+        let corner = |t: usize| corners[face[t] as usize];
+        if r == 0 {
+            if let Some(sign) = corner_filter(corner(0), &self.owner, &test) {
+                return sign;
+            }
+        } else {
+            let mut rows = [[Bounded::ZERO; 4]; 4];
+            for (t, k) in bisectors.iter().enumerate() {
+                let full = self.row(k);
+                for (col, &f) in face.iter().enumerate() {
+                    rows[t][col] = full[f as usize];
+                }
+            }
+            let full = self.row(&test);
+            for (col, &f) in face.iter().enumerate() {
+                rows[r][col] = full[f as usize];
+            }
+            if let Some(numerator) = determinant(&rows, r + 1)
+                .sign()
+                .filter(|s| *s != Sign::Zero)
+            {
+                rows[r] = [Bounded::ONE; 4];
+                if let Some(denominator) = determinant(&rows, r + 1)
+                    .sign()
+                    .filter(|s| *s != Sign::Zero)
+                {
+                    return numerator * denominator;
+                }
+            }
+        }
+        let mut c = [[0.0; 3]; 4];
+        for t in 0..=r {
+            c[t] = corner(t);
+        }
+        laguerre_side(&c[..=r], self.owner, bisectors, test)
+    }
+}
+
 /// The sign of `s_m(v)` as numerator sign times denominator sign, or `None` if either is within its error bound.
 fn filtered(
     corners: &[[f64; 3]],
@@ -454,7 +559,7 @@ mod tests {
         r: usize,
         lattice: bool,
     ) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
-        let mut x = |rng: &mut dyn rand::RngCore| {
+        let x = |rng: &mut dyn rand::RngCore| {
             if lattice {
                 (rng.gen_range(0..5) as f64) * 0.25
             } else {
@@ -482,6 +587,25 @@ mod tests {
                 let got = laguerre_side(&corners, s[0], &s[1..=r], s[r + 1]);
                 assert_eq!(got, oracle(&corners, s[0], &s[1..=r], s[r + 1]), "r = {r}");
                 assert_eq!(exact(&corners, s[0], &s[1..=r], s[r + 1]), got);
+            }
+        }
+    }
+
+    #[test]
+    fn frame_agrees_with_the_direct_test() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for lattice in [false, true] {
+            for r in 0..=3 {
+                for _ in 0..500 {
+                    let (corners, s) = random_case(&mut rng, 3, lattice);
+                    let mut frame = LaguerreFrame::new(&corners, s[0]);
+                    let face: Vec<u8> = (0..=r as u8).collect();
+                    let (j, test) = (&s[1..=r], s[4]);
+                    assert_eq!(
+                        frame.side(&face, j, test),
+                        laguerre_side(&corners[..=r], s[0], j, test)
+                    );
+                }
             }
         }
     }

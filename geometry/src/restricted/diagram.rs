@@ -75,7 +75,10 @@ pub struct LaguerreDiagram<'s> {
     real: usize,
     triangulation: RegularTriangulation,
     offsets: Vec<u32>,
+    /// Each site's neighbours, sorted by `reach` (ascending).
     neighbours: Vec<u32>,
+    /// Per neighbour entry: a lower bound on the distance from the site to its bisector with that neighbour.
+    reach: Vec<f64>,
     /// Non-hidden real sites, to start walks from.
     index: PointIndex,
     index_ids: Vec<u32>,
@@ -132,9 +135,20 @@ impl<'s> LaguerreDiagram<'s> {
         let power = PowerDiagram::new(&triangulation);
         let mut offsets = Vec::with_capacity(points.len() + 1);
         let mut neighbours = Vec::new();
+        let mut reach = Vec::new();
         offsets.push(0u32);
+        let mut row: Vec<(f64, u32)> = Vec::new();
         for i in 0..points.len() as u32 {
-            neighbours.extend_from_slice(power.neighbours(i));
+            row.clear();
+            row.extend(
+                power
+                    .neighbours(i)
+                    .iter()
+                    .map(|&m| (bisector_reach(&points, &psi, i, m), m)),
+            );
+            row.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            neighbours.extend(row.iter().map(|x| x.1));
+            reach.extend(row.iter().map(|x| x.0));
             offsets.push(neighbours.len() as u32);
         }
         let index_ids: Vec<u32> = (0..real as u32)
@@ -150,6 +164,7 @@ impl<'s> LaguerreDiagram<'s> {
             triangulation,
             offsets,
             neighbours,
+            reach,
             index,
             index_ids,
         }
@@ -171,6 +186,10 @@ impl<'s> LaguerreDiagram<'s> {
 
     fn neighbours_of(&self, i: u32) -> &[u32] {
         &self.neighbours[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    }
+
+    fn reach_of(&self, i: u32) -> &[f64] {
+        &self.reach[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
     }
 
     fn sites(&self) -> Sites<'_> {
@@ -238,7 +257,14 @@ impl<'s> LaguerreDiagram<'s> {
                         polygon.reset(i);
                         let mut empty = false;
                         let mut cut = false;
-                        for &m in self.neighbours_of(i) {
+                        let radius = corner_radius(
+                            &corners[..self.soup.corners_per_simplex()],
+                            self.points[i as usize],
+                        );
+                        for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
+                            if reach > radius {
+                                break; // this bisector and all further ones miss the ball holding the simplex
+                            }
                             if cut && polygon.simplex_inside(m) {
                                 continue;
                             }
@@ -546,6 +572,30 @@ pub fn pieces(
     psi: &[f64],
 ) -> Result<Pieces, RestrictedError> {
     Ok(LaguerreDiagram::new(soup, sites, psi)?.pieces())
+}
+
+/// A lower bound on the signed distance from site `i` to its bisector with `m`, `t = (d^2 + psi_m - psi_i) / (2 d)`
+/// with `d = |y_m - y_i|` (sites are distinct, so `d > 0`).
+///
+/// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
+/// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
+/// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
+fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
+    let (i, m) = (i as usize, m as usize);
+    let delta = sub(points[m], points[i]);
+    let d2 = dot(delta, delta);
+    let d = d2.sqrt();
+    let t = (d2 + psi[m] - psi[i]) / (2.0 * d);
+    t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d
+}
+
+/// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
+fn corner_radius(corners: &[Point3], y: Point3) -> f64 {
+    let r2 = corners
+        .iter()
+        .map(|&c| dot(sub(c, y), sub(c, y)))
+        .fold(0.0, f64::max);
+    r2.sqrt() * (1.0 + 1e-12)
 }
 
 fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), RestrictedError> {

@@ -9,7 +9,7 @@
 
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_side, LaguerreSite, Sign};
+use monge_predicates::{laguerre_side, LaguerreFrame, LaguerreSite, Sign};
 
 /// The support of a polygon edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,6 +73,7 @@ pub(crate) struct Polygon<'a> {
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
+    frame: LaguerreFrame,
 }
 
 impl<'a> Polygon<'a> {
@@ -84,6 +85,7 @@ impl<'a> Polygon<'a> {
                 out: Label::Side(e as u8),
             })
             .collect();
+        let frame = LaguerreFrame::new(&corners, sites.site(owner));
         Polygon {
             corners,
             sites,
@@ -91,12 +93,14 @@ impl<'a> Polygon<'a> {
             vertices,
             scratch: Vec::with_capacity(8),
             signs: Vec::with_capacity(8),
+            frame,
         }
     }
 
     /// Resets to the whole triangle with a new owner, keeping the buffers.
     pub fn reset(&mut self, owner: u32) {
         self.owner = owner;
+        self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
         self.vertices.extend((0..3).map(|e| Vertex {
             pos: self.corners[e],
@@ -110,21 +114,20 @@ impl<'a> Polygon<'a> {
     }
 
     /// Which side of the bisector (owner, m) the vertex between edges `incoming` and `outgoing` lies on.
-    fn side(&self, incoming: Label, outgoing: Label, m: u32) -> Sign {
-        let c = &self.corners;
-        let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
+    fn side(&mut self, incoming: Label, outgoing: Label, m: u32) -> Sign {
+        let test = self.sites.site(m);
         match (incoming, outgoing) {
             (Label::Side(a), Label::Side(b)) => {
                 // Sides a and b share corner b when b follows a, corner a when a follows b.
                 let corner = if b == (a + 1) % 3 { b } else { a };
-                laguerre_side(&[c[corner as usize]], owner, &[], test)
+                self.frame.side(&[corner], &[], test)
             }
-            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => {
-                let face = [c[e as usize], c[(e as usize + 1) % 3]];
-                laguerre_side(&face, owner, &[self.sites.site(j)], test)
-            }
+            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => self
+                .frame
+                .side(&[e, (e + 1) % 3], &[self.sites.site(j)], test),
             (Label::Bisector(j), Label::Bisector(k)) => {
-                laguerre_side(c, owner, &[self.sites.site(j), self.sites.site(k)], test)
+                self.frame
+                    .side(&[0, 1, 2], &[self.sites.site(j), self.sites.site(k)], test)
             }
         }
     }

@@ -11,7 +11,7 @@
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_side, LaguerreSite, Sign};
+use monge_predicates::{laguerre_side, LaguerreFrame, LaguerreSite, Sign};
 
 /// A plane: facet `f` of the tetrahedron (`f < 4`) or the bisector with site `m` (stored as `m + 4`).
 pub(crate) type Plane = u32;
@@ -41,11 +41,13 @@ pub(crate) struct Polyhedron<'a> {
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
+    frame: LaguerreFrame,
 }
 
 impl<'a> Polyhedron<'a> {
     /// The whole tetrahedron, owned by `owner`.
     pub fn new(corners: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Polyhedron<'a> {
+        let frame = LaguerreFrame::new(&corners, sites.site(owner));
         let mut p = Polyhedron {
             corners,
             sites,
@@ -53,6 +55,7 @@ impl<'a> Polyhedron<'a> {
             vertices: Vec::new(),
             scratch: Vec::new(),
             signs: Vec::new(),
+            frame,
         };
         p.reset(owner);
         p
@@ -61,6 +64,7 @@ impl<'a> Polyhedron<'a> {
     /// Resets to the whole tetrahedron with a new owner.
     pub fn reset(&mut self, owner: u32) {
         self.owner = owner;
+        self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
         for c in 0..4u32 {
             // Corner c lies on the three facets other than its opposite one.
@@ -84,12 +88,12 @@ impl<'a> Polyhedron<'a> {
         self.owner
     }
 
-    fn side(&self, planes: [Plane; 3], m: u32) -> Sign {
-        let mut face = [[0.0; 3]; 4];
+    fn side(&mut self, planes: [Plane; 3], m: u32) -> Sign {
+        let mut face = [0u8; 4];
         let mut nf = 0;
-        for c in 0..4u32 {
-            if !planes.contains(&c) {
-                face[nf] = self.corners[c as usize];
+        for c in 0..4u8 {
+            if !planes.contains(&(c as u32)) {
+                face[nf] = c;
                 nf += 1;
             }
         }
@@ -105,12 +109,7 @@ impl<'a> Polyhedron<'a> {
                 nj += 1;
             }
         }
-        laguerre_side(
-            &face[..nf],
-            self.sites.site(self.owner),
-            &j[..nj],
-            self.sites.site(m),
-        )
+        self.frame.side(&face[..nf], &j[..nj], self.sites.site(m))
     }
 
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
