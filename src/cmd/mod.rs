@@ -2,6 +2,7 @@
 
 pub mod convert;
 pub mod error;
+pub mod laguerre;
 pub mod mesh_info;
 pub mod predicates;
 pub mod triangulate;

@@ -18,6 +18,7 @@
 
 mod diagram;
 mod error;
+pub mod fuzzing;
 mod integrals;
 mod polygon;
 mod polyhedron;

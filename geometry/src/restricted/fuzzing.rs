@@ -1,0 +1,94 @@
+//! The check the restricted-cells fuzz target runs, shared with its corpus-replay test.
+//!
+//! Bytes decode into a small soup (triangles in space, tetrahedra, or planar triangles) and sites, all snapped to
+//! a coarse lattice so that bisectors pass through soup vertices, along edges and faces, and sites sit on the soup;
+//! weights are lattice values too. Duplicated sites must give the typed error; otherwise the cells must partition
+//! every simplex (masses sum to the soup's mass), be non-negative, and nothing may panic.
+
+use super::{integrate, RestrictedError, SimplexSoup};
+use crate::mesh::{TetMesh, TriMesh};
+
+/// Decode `data` into a soup and sites with weights (at most 12 simplices and 24 sites).
+pub fn decode(data: &[u8]) -> Option<(SimplexSoup, Vec<[f64; 3]>, Vec<f64>)> {
+    let (&mode, rest) = data.split_first()?;
+    let (&counts, rest) = rest.split_first()?;
+    let simplices = 1 + (counts % 12) as usize;
+    let corners = if mode % 3 == 1 { 4 } else { 3 };
+    let lattice = |b: u8| f64::from(b % 5) / 2.0;
+    let mut bytes = rest.iter().copied();
+    let mut vertices = Vec::new();
+    let mut cells = Vec::new();
+    for _ in 0..simplices {
+        let mut cell = [0u32; 4];
+        for c in cell.iter_mut().take(corners) {
+            let p = [
+                lattice(bytes.next()?),
+                lattice(bytes.next()?),
+                if mode % 3 == 2 {
+                    0.0
+                } else {
+                    lattice(bytes.next()?)
+                },
+            ];
+            *c = vertices.len() as u32;
+            vertices.push(p);
+        }
+        cells.push(cell);
+    }
+    let soup = match mode % 3 {
+        0 => SimplexSoup::from_tri_mesh(
+            &TriMesh::new(vertices, cells.iter().map(|c| [c[0], c[1], c[2]]).collect()).ok()?,
+        ),
+        1 => SimplexSoup::from_tet_mesh(&TetMesh::new(vertices, cells).ok()?),
+        _ => SimplexSoup::planar(
+            vertices.iter().map(|p| [p[0], p[1]]).collect(),
+            cells.iter().map(|c| [c[0], c[1], c[2]]).collect(),
+        ),
+    }
+    .ok()?;
+    let mut sites = Vec::new();
+    let mut psi = Vec::new();
+    while sites.len() < 24 {
+        let (Some(a), Some(b), Some(c), Some(w)) =
+            (bytes.next(), bytes.next(), bytes.next(), bytes.next())
+        else {
+            break;
+        };
+        sites.push([
+            lattice(a) - 0.25,
+            lattice(b),
+            if mode % 3 == 2 { 0.0 } else { lattice(c) },
+        ]);
+        psi.push(f64::from(w % 7) / 8.0 - 0.25);
+    }
+    (!sites.is_empty()).then_some((soup, sites, psi))
+}
+
+/// Runs the restricted cells on the decoded input and checks the partition.
+pub fn check(data: &[u8]) {
+    let Some((soup, sites, psi)) = decode(data) else {
+        return;
+    };
+    match integrate(&soup, &sites, &psi) {
+        Ok(cells) => {
+            let total: f64 = cells.mass.iter().sum();
+            let expected = soup.total_mass();
+            assert!(cells.mass.iter().all(|&m| m >= 0.0), "negative mass");
+            assert!(
+                (total - expected).abs() <= 1e-12 * expected.max(1.0),
+                "partition: {total} vs {expected}"
+            );
+            assert!(
+                cells
+                    .hessian
+                    .iter()
+                    .all(|e| e.coefficient >= 0.0 && e.i < e.j),
+                "bad Hessian entry"
+            );
+        }
+        Err(RestrictedError::DuplicateSite { first, second, .. }) => {
+            assert_eq!(sites[first], sites[second])
+        }
+        Err(e) => panic!("unexpected error {e}"),
+    }
+}
