@@ -4,9 +4,7 @@
 
 use monge_geometry::mesh::TriMesh;
 use monge_geometry::power::ConvexPolyhedron;
-use monge_geometry::restricted::{
-    integrate, pieces, LaguerreDiagram, RestrictedError, SimplexSoup,
-};
+use monge_geometry::restricted::{integrate, pieces, LaguerreDiagram, RestrictedError, SimplexSoup};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -19,11 +17,7 @@ fn dot(a: P, b: P) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 fn cross(a: P, b: P) -> P {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 fn area(a: P, b: P, c: P) -> f64 {
     dot(cross(sub(b, a), sub(c, a)), cross(sub(b, a), sub(c, a))).sqrt() / 2.0
@@ -57,11 +51,7 @@ fn brute_force(soup: &TriMesh, sites: &[P], psi: &[f64]) -> (Vec<f64>, Vec<P>) {
                     }
                     if (su <= 0.0) != (sv <= 0.0) {
                         let w = su / (su - sv);
-                        out.push([
-                            u[0] + w * (v[0] - u[0]),
-                            u[1] + w * (v[1] - u[1]),
-                            u[2] + w * (v[2] - u[2]),
-                        ]);
+                        out.push([u[0] + w * (v[0] - u[0]), u[1] + w * (v[1] - u[1]), u[2] + w * (v[2] - u[2])]);
                     }
                 }
                 poly = out;
@@ -79,9 +69,7 @@ fn brute_force(soup: &TriMesh, sites: &[P], psi: &[f64]) -> (Vec<f64>, Vec<P>) {
 }
 
 fn random_sites(rng: &mut ChaCha8Rng, n: usize, lo: P, hi: P) -> Vec<P> {
-    (0..n)
-        .map(|_| std::array::from_fn(|a| rng.gen_range(lo[a]..hi[a])))
-        .collect()
+    (0..n).map(|_| std::array::from_fn(|a| rng.gen_range(lo[a]..hi[a]))).collect()
 }
 
 #[test]
@@ -91,35 +79,15 @@ fn torus_masses_and_centroids_match_brute_force() {
     let soup = SimplexSoup::from_tri_mesh(&torus).unwrap();
     for round in 0..3 {
         let sites = random_sites(&mut rng, 40, [-1.6, -1.6, -0.6], [1.6, 1.6, 0.6]);
-        let psi: Vec<f64> = (0..40)
-            .map(|_| {
-                if round == 0 {
-                    0.0
-                } else {
-                    rng.gen_range(-0.05..0.05)
-                }
-            })
-            .collect();
+        let psi: Vec<f64> = (0..40).map(|_| if round == 0 { 0.0 } else { rng.gen_range(-0.05..0.05) }).collect();
         let cells = integrate(&soup, &sites, &psi).unwrap();
         let (mass, moment) = brute_force(&torus, &sites, &psi);
         let total: f64 = cells.mass.iter().sum();
-        assert!(
-            (total - soup.total_mass()).abs() <= 1e-12 * total,
-            "partition: {total} vs {}",
-            soup.total_mass()
-        );
+        assert!((total - soup.total_mass()).abs() <= 1e-12 * total, "partition: {total} vs {}", soup.total_mass());
         for i in 0..40 {
-            assert!(
-                (cells.mass[i] - mass[i]).abs() <= 1e-12 * total,
-                "site {i}: {} vs {}",
-                cells.mass[i],
-                mass[i]
-            );
+            assert!((cells.mass[i] - mass[i]).abs() <= 1e-12 * total, "site {i}: {} vs {}", cells.mass[i], mass[i]);
             for c in 0..3 {
-                assert!(
-                    (cells.moment[i][c] - moment[i][c]).abs() <= 1e-12 * total,
-                    "site {i} moment"
-                );
+                assert!((cells.moment[i][c] - moment[i][c]).abs() <= 1e-12 * total, "site {i} moment");
             }
         }
     }
@@ -142,25 +110,17 @@ fn every_simplex_is_partitioned_by_its_pieces() {
     }
     for s in 0..soup.len() {
         let m = soup.measure(s);
-        assert!(
-            (per_simplex[s] - m).abs() <= 1e-12 * m,
-            "simplex {s}: {} vs {m}",
-            per_simplex[s]
-        );
+        assert!((per_simplex[s] - m).abs() <= 1e-12 * m, "simplex {s}: {} vs {m}", per_simplex[s]);
     }
     // The three sides of every dual triangle are interfaces of the Hessian. (A triple may meet at several points:
     // a power edge is a line, which can cross a torus up to four times.)
     let cells = integrate(&soup, &sites, &psi).unwrap();
-    let interfaces: std::collections::HashSet<(u32, u32)> =
-        cells.hessian.iter().map(|e| (e.i, e.j)).collect();
+    let interfaces: std::collections::HashSet<(u32, u32)> = cells.hessian.iter().map(|e| (e.i, e.j)).collect();
     for t in &p.dual_triangles {
         let mut key = *t;
         key.sort_unstable();
         for (a, b) in [(key[0], key[1]), (key[1], key[2]), (key[0], key[2])] {
-            assert!(
-                interfaces.contains(&(a, b)),
-                "dual edge ({a}, {b}) is not an interface"
-            );
+            assert!(interfaces.contains(&(a, b)), "dual edge ({a}, {b}) is not an interface");
         }
     }
     assert!(p.dual_triangles.len() > 200, "{}", p.dual_triangles.len());
@@ -182,11 +142,7 @@ fn hessian_matches_finite_differences_of_the_masses() {
         dense[e.i as usize][e.j as usize] = e.coefficient;
         dense[e.j as usize][e.i as usize] = e.coefficient;
     }
-    let scale = cells
-        .hessian
-        .iter()
-        .map(|e| e.coefficient)
-        .fold(0.0, f64::max);
+    let scale = cells.hessian.iter().map(|e| e.coefficient).fold(0.0, f64::max);
     for j in 0..n {
         let (mut plus, mut minus) = (psi.clone(), psi.clone());
         plus[j] += h;
@@ -195,15 +151,8 @@ fn hessian_matches_finite_differences_of_the_masses() {
         let gm = integrate(&soup, &sites, &minus).unwrap().mass;
         for i in 0..n {
             let fd = (gp[i] - gm[i]) / (2.0 * h);
-            let expected = if i == j {
-                -dense[i].iter().sum::<f64>()
-            } else {
-                dense[i][j]
-            };
-            assert!(
-                (fd - expected).abs() <= 1e-5 * scale.max(1.0),
-                "d G_{i} / d psi_{j}: fd {fd} vs {expected}"
-            );
+            let expected = if i == j { -dense[i].iter().sum::<f64>() } else { dense[i][j] };
+            assert!((fd - expected).abs() <= 1e-5 * scale.max(1.0), "d G_{i} / d psi_{j}: fd {fd} vs {expected}");
         }
     }
 }
@@ -235,22 +184,11 @@ fn grid_sites_on_a_grid_mesh_give_square_cells_exactly() {
     // decision is an exact tie resolved by the perturbation, and the cells are still the 64 squares.
     let soup = square_grid(4);
     let n = 8;
-    let sites: Vec<P> = (0..n * n)
-        .map(|k| {
-            [
-                ((k % n) as f64 + 0.5) / n as f64,
-                ((k / n) as f64 + 0.5) / n as f64,
-                0.0,
-            ]
-        })
-        .collect();
+    let sites: Vec<P> =
+        (0..n * n).map(|k| [((k % n) as f64 + 0.5) / n as f64, ((k / n) as f64 + 0.5) / n as f64, 0.0]).collect();
     let cells = integrate(&soup, &sites, &vec![0.0; n * n]).unwrap();
     for i in 0..n * n {
-        assert!(
-            (cells.mass[i] - 1.0 / 64.0).abs() < 1e-15,
-            "cell {i}: {}",
-            cells.mass[i]
-        );
+        assert!((cells.mass[i] - 1.0 / 64.0).abs() < 1e-15, "cell {i}: {}", cells.mass[i]);
         let c = cells.centroid(i).unwrap();
         assert!((c[0] - sites[i][0]).abs() < 1e-15 && (c[1] - sites[i][1]).abs() < 1e-15);
     }
@@ -265,32 +203,12 @@ fn grid_sites_on_a_grid_mesh_give_square_cells_exactly() {
 fn degenerate_inputs_are_handled() {
     let soup = SimplexSoup::unit_square();
     // Duplicate sites: a typed error naming both.
-    let err = integrate(
-        &soup,
-        &[[0.5, 0.5, 0.0], [0.2, 0.2, 0.0], [0.5, 0.5, 0.0]],
-        &[0.0; 3],
-    )
-    .unwrap_err();
-    assert_eq!(
-        err,
-        RestrictedError::DuplicateSite {
-            first: 0,
-            second: 2,
-            position: [0.5, 0.5, 0.0]
-        }
-    );
+    let err = integrate(&soup, &[[0.5, 0.5, 0.0], [0.2, 0.2, 0.0], [0.5, 0.5, 0.0]], &[0.0; 3]).unwrap_err();
+    assert_eq!(err, RestrictedError::DuplicateSite { first: 0, second: 2, position: [0.5, 0.5, 0.0] });
     // Off-plane site for a planar soup.
-    assert!(matches!(
-        integrate(&soup, &[[0.5, 0.5, 1.0]], &[0.0]),
-        Err(RestrictedError::SiteOffPlane { site: 0, .. })
-    ));
+    assert!(matches!(integrate(&soup, &[[0.5, 0.5, 1.0]], &[0.0]), Err(RestrictedError::SiteOffPlane { site: 0, .. })));
     // An empty cell (large weight) and a site far away.
-    let sites = [
-        [0.25, 0.5, 0.0],
-        [0.75, 0.5, 0.0],
-        [0.5, 0.5, 0.0],
-        [50.0, 50.0, 0.0],
-    ];
+    let sites = [[0.25, 0.5, 0.0], [0.75, 0.5, 0.0], [0.5, 0.5, 0.0], [50.0, 50.0, 0.0]];
     let cells = integrate(&soup, &sites, &[0.0, 0.0, 10.0, 0.0]).unwrap();
     assert_eq!(cells.mass[2], 0.0);
     assert_eq!(cells.mass[3], 0.0);
@@ -300,12 +218,7 @@ fn degenerate_inputs_are_handled() {
     assert!((cells.mass[0] - 1.0).abs() < 1e-15);
     // Zero-area triangles carry no mass and do not disturb the others.
     let mesh = TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [2.0, 0.0, 0.0],
-        ],
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0]],
         vec![[0, 1, 2], [0, 1, 3], [1, 1, 2]],
     )
     .unwrap();
@@ -343,15 +256,8 @@ fn result_does_not_depend_on_the_thread_count() {
 fn affine_density_masses_sum_to_the_soup_mass() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let torus = TriMesh::torus(30, 15);
-    let density: Vec<f64> = torus
-        .vertices
-        .iter()
-        .map(|p| (-3.0 * dot(*p, *p).sqrt()).exp())
-        .collect();
-    let soup = SimplexSoup::from_tri_mesh(&torus)
-        .unwrap()
-        .with_density(density)
-        .unwrap();
+    let density: Vec<f64> = torus.vertices.iter().map(|p| (-3.0 * dot(*p, *p).sqrt()).exp()).collect();
+    let soup = SimplexSoup::from_tri_mesh(&torus).unwrap().with_density(density).unwrap();
     let sites = random_sites(&mut rng, 100, [-1.5, -1.5, -0.5], [1.5, 1.5, 0.5]);
     let cells = integrate(&soup, &sites, &vec![0.0; 100]).unwrap();
     let total: f64 = cells.mass.iter().sum();
@@ -386,34 +292,17 @@ fn cube_volumes_and_centroids_match_brute_force() {
     for round in 0..3 {
         let n = 60;
         let sites = random_sites(&mut rng, n, [0.0; 3], [1.0; 3]);
-        let psi: Vec<f64> = (0..n)
-            .map(|_| {
-                if round == 0 {
-                    0.0
-                } else {
-                    rng.gen_range(-0.01..0.01)
-                }
-            })
-            .collect();
+        let psi: Vec<f64> = (0..n).map(|_| if round == 0 { 0.0 } else { rng.gen_range(-0.01..0.01) }).collect();
         let cells = integrate(&soup, &sites, &psi).unwrap();
         let (mass, centroid) = brute_force_cube(&sites, &psi);
         let total: f64 = cells.mass.iter().sum();
         assert!((total - 1.0).abs() <= 1e-12, "partition: {total}");
         for i in 0..n {
-            assert!(
-                (cells.mass[i] - mass[i]).abs() <= 1e-12,
-                "site {i}: {} vs {}",
-                cells.mass[i],
-                mass[i]
-            );
+            assert!((cells.mass[i] - mass[i]).abs() <= 1e-12, "site {i}: {} vs {}", cells.mass[i], mass[i]);
             if mass[i] > 1e-9 {
                 let c = cells.centroid(i).unwrap();
                 for a in 0..3 {
-                    assert!(
-                        (c[a] - centroid[i][a]).abs() <= 1e-9,
-                        "site {i} centroid {c:?} vs {:?}",
-                        centroid[i]
-                    );
+                    assert!((c[a] - centroid[i][a]).abs() <= 1e-9, "site {i} centroid {c:?} vs {:?}", centroid[i]);
                 }
             }
         }
@@ -445,15 +334,8 @@ fn cube_hessian_matches_finite_differences() {
         let (gm, _) = brute_force_cube(&sites, &minus);
         for i in 0..n {
             let fd = (gp[i] - gm[i]) / (2.0 * h);
-            let expected = if i == j {
-                -dense[i].iter().sum::<f64>()
-            } else {
-                dense[i][j]
-            };
-            assert!(
-                (fd - expected).abs() <= 1e-5,
-                "d G_{i} / d psi_{j}: fd {fd} vs {expected}"
-            );
+            let expected = if i == j { -dense[i].iter().sum::<f64>() } else { dense[i][j] };
+            assert!((fd - expected).abs() <= 1e-5, "d G_{i} / d psi_{j}: fd {fd} vs {expected}");
         }
     }
 }
@@ -463,26 +345,13 @@ fn lattice_sites_in_a_lattice_cube_give_exact_cubes() {
     // 4^3 sites at the centres of a 4^3 grid of the cube, on a Kuhn mesh whose vertices lie on the bisectors.
     let soup = SimplexSoup::unit_cube_grid(4);
     let sites: Vec<P> = (0..64)
-        .map(|k| {
-            [
-                (k % 4) as f64 / 4.0 + 0.125,
-                ((k / 4) % 4) as f64 / 4.0 + 0.125,
-                (k / 16) as f64 / 4.0 + 0.125,
-            ]
-        })
+        .map(|k| [(k % 4) as f64 / 4.0 + 0.125, ((k / 4) % 4) as f64 / 4.0 + 0.125, (k / 16) as f64 / 4.0 + 0.125])
         .collect();
     let cells = integrate(&soup, &sites, &[0.0; 64]).unwrap();
     for i in 0..64 {
-        assert!(
-            (cells.mass[i] - 1.0 / 64.0).abs() < 1e-15,
-            "cell {i}: {}",
-            cells.mass[i]
-        );
+        assert!((cells.mass[i] - 1.0 / 64.0).abs() < 1e-15, "cell {i}: {}", cells.mass[i]);
     }
     // 3 * 4 * 4 * 3 interior faces of area 1/16 at distance 1/4: coefficient (1/16) / (1/2) = 1/8.
     assert_eq!(cells.hessian.len(), 144);
-    assert!(cells
-        .hessian
-        .iter()
-        .all(|e| (e.coefficient - 0.125).abs() < 1e-14));
+    assert!(cells.hessian.iter().all(|e| (e.coefficient - 0.125).abs() < 1e-14));
 }

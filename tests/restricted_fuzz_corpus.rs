@@ -9,8 +9,7 @@ fn restricted_cells_corpus() {
     for entry in std::fs::read_dir(&dir).expect("corpus directory") {
         let file = entry.expect("entry").path();
         let data = std::fs::read(&file).expect("corpus file");
-        let outcome =
-            std::panic::catch_unwind(|| monge_geometry::restricted::fuzzing::check(&data));
+        let outcome = std::panic::catch_unwind(|| monge_geometry::restricted::fuzzing::check(&data));
         assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
         count += 1;
     }

@@ -12,6 +12,7 @@ use monge_geometry::mesh::{Mesh, TriMesh};
 use std::path::PathBuf;
 use std::time::Instant;
 
+
 /// Deterministic pseudo-random points in a box (splitmix64).
 fn points(n: usize, lo: [f64; 3], hi: [f64; 3], seed: u64) -> Vec<[f64; 3]> {
     let mut s = seed;
@@ -22,9 +23,7 @@ fn points(n: usize, lo: [f64; 3], hi: [f64; 3], seed: u64) -> Vec<[f64; 3]> {
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     };
-    (0..n)
-        .map(|_| [0, 1, 2].map(|k| lo[k] + (hi[k] - lo[k]) * next()))
-        .collect()
+    (0..n).map(|_| [0, 1, 2].map(|k| lo[k] + (hi[k] - lo[k]) * next())).collect()
 }
 
 fn rate(n: usize, secs: f64) -> String {
@@ -32,10 +31,7 @@ fn rate(n: usize, secs: f64) -> String {
 }
 
 fn dump(dir: &std::path::Path, name: &str, qs: &[[f64; 3]]) {
-    let text: String = qs
-        .iter()
-        .map(|q| format!("{:?} {:?} {:?}\n", q[0], q[1], q[2]))
-        .collect();
+    let text: String = qs.iter().map(|q| format!("{:?} {:?} {:?}\n", q[0], q[1], q[2])).collect();
     std::fs::write(dir.join(name), text).expect("write queries");
 }
 
@@ -50,21 +46,14 @@ fn main() {
     let surf = TriMesh::torus(316, 158);
     let t0 = Instant::now();
     let bvh = TriangleBvh::new(&surf);
-    println!(
-        "surface: {} triangles, BVH built in {:.3} s",
-        surf.triangles.len(),
-        t0.elapsed().as_secs_f64()
-    );
+    println!("surface: {} triangles, BVH built in {:.3} s", surf.triangles.len(), t0.elapsed().as_secs_f64());
     let qs = points(200_000, [-3.5, -3.5, -1.5], [3.5, 3.5, 1.5], 1);
     let t = Instant::now();
     let fast: Vec<_> = qs.iter().map(|&q| bvh.closest_point(q)).collect();
     let tb = t.elapsed().as_secs_f64();
     let nb = 400;
     let t = Instant::now();
-    let slow: Vec<_> = qs[..nb]
-        .iter()
-        .map(|&q| bvh.closest_point_brute(q))
-        .collect();
+    let slow: Vec<_> = qs[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&fast[..nb], &slow[..], "BVH and brute force disagree");
     let sum: f64 = fast.iter().map(|c| c.unwrap().dist2).sum();
@@ -86,69 +75,39 @@ fn main() {
     let fast: Vec<_> = near.iter().map(|&q| bvh.closest_point(q)).collect();
     let tb = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let slow: Vec<_> = near[..nb]
-        .iter()
-        .map(|&q| bvh.closest_point_brute(q))
-        .collect();
+    let slow: Vec<_> = near[..nb].iter().map(|&q| bvh.closest_point_brute(q)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&fast[..nb], &slow[..]);
     let sum: f64 = fast.iter().map(|c| c.unwrap().dist2).sum();
     println!("closest point, near-surface queries: sum of squared distances {sum:.17e}");
     if let Some(d) = &dump_dir {
-        let opts = WriteOptions {
-            overwrite: true,
-            ..Default::default()
-        };
-        write_mesh(&d.join("torus.off"), &Mesh::Surface(surf.clone()), opts)
-            .expect("write torus.off");
+        let opts = WriteOptions { overwrite: true, ..Default::default() };
+        write_mesh(&d.join("torus.off"), &Mesh::Surface(surf.clone()), opts).expect("write torus.off");
         dump(d, "queries_box.txt", &qs);
         dump(d, "queries_near.txt", &near);
     }
-    println!(
-        "closest point, near-surface queries: BVH {}, brute force {}, ratio {:.0}x",
-        rate(near.len(), tb),
-        rate(nb, ts),
-        (near.len() as f64 / tb) / (nb as f64 / ts)
-    );
+    println!("closest point, near-surface queries: BVH {}, brute force {}, ratio {:.0}x", rate(near.len(), tb),
+        rate(nb, ts), (near.len() as f64 / tb) / (nb as f64 / ts));
 
     let dirs = points(200_000, [-1.0; 3], [1.0; 3], 3);
     let origins = points(200_000, [-3.0, -3.0, -0.5], [3.0, 3.0, 0.5], 4);
     let t = Instant::now();
-    let hits: Vec<_> = origins
-        .iter()
-        .zip(&dirs)
-        .map(|(&o, &d)| bvh.ray_cast(o, d, f64::INFINITY))
-        .collect();
+    let hits: Vec<_> = origins.iter().zip(&dirs).map(|(&o, &d)| bvh.ray_cast(o, d, f64::INFINITY)).collect();
     let tb = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let slow: Vec<_> = origins[..nb]
-        .iter()
-        .zip(&dirs)
-        .map(|(&o, &d)| bvh.ray_cast_brute(o, d, f64::INFINITY))
-        .collect();
+    let slow: Vec<_> = origins[..nb].iter().zip(&dirs).map(|(&o, &d)| bvh.ray_cast_brute(o, d, f64::INFINITY)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&hits[..nb], &slow[..]);
-    println!(
-        "ray cast: BVH {}, brute force {}, ratio {:.0}x",
-        rate(origins.len(), tb),
-        rate(nb, ts),
-        (origins.len() as f64 / tb) / (nb as f64 / ts)
-    );
+    println!("ray cast: BVH {}, brute force {}, ratio {:.0}x", rate(origins.len(), tb), rate(nb, ts),
+        (origins.len() as f64 / tb) / (nb as f64 / ts));
 
     let path = args.first().map(PathBuf::from).unwrap_or_else(|| {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/tets/brain_104k.ele")
     });
-    let Mesh::Volume(tets) = read_mesh(&path).expect("tet mesh") else {
-        panic!("not a tet mesh")
-    };
+    let Mesh::Volume(tets) = read_mesh(&path).expect("tet mesh") else { panic!("not a tet mesh") };
     let t0 = Instant::now();
     let tb_ = TetBvh::new(&tets);
-    println!(
-        "tets: {} ({}), BVH built in {:.3} s",
-        tets.tets.len(),
-        path.display(),
-        t0.elapsed().as_secs_f64()
-    );
+    println!("tets: {} ({}), BVH built in {:.3} s", tets.tets.len(), path.display(), t0.elapsed().as_secs_f64());
     let (lo, hi) = tets.bounding_box().unwrap();
     let qs = points(200_000, lo, hi, 2);
     let t = Instant::now();
@@ -159,11 +118,6 @@ fn main() {
     let slow: Vec<_> = qs[..nb].iter().map(|&q| tb_.locate_brute(q)).collect();
     let ts = t.elapsed().as_secs_f64();
     assert_eq!(&fast[..nb], &slow[..]);
-    println!(
-        "point location: BVH {} ({inside} of {} inside), brute force {}, ratio {:.0}x",
-        rate(qs.len(), tb),
-        qs.len(),
-        rate(nb, ts),
-        (qs.len() as f64 / tb) / (nb as f64 / ts)
-    );
+    println!("point location: BVH {} ({inside} of {} inside), brute force {}, ratio {:.0}x", rate(qs.len(), tb),
+        qs.len(), rate(nb, ts), (qs.len() as f64 / tb) / (nb as f64 / ts));
 }

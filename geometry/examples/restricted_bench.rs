@@ -47,19 +47,13 @@ fn main() {
     let sites: Vec<[f64; 3]> = (0..10_000)
         .map(|_| {
             let v = torus.vertices[rng.gen_range(0..torus.vertices.len())];
-            [
-                v[0] + rng.gen_range(-0.01..0.01),
-                v[1] + rng.gen_range(-0.01..0.01),
-                v[2] + rng.gen_range(-0.01..0.01),
-            ]
+            [v[0] + rng.gen_range(-0.01..0.01), v[1] + rng.gen_range(-0.01..0.01), v[2] + rng.gen_range(-0.01..0.01)]
         })
         .collect();
     time("surface (torus)", &soup, &sites);
     if std::env::args().any(|a| a == "--volume") {
         let cube = SimplexSoup::unit_cube_grid(26);
-        let sites: Vec<[f64; 3]> = (0..10_000)
-            .map(|_| [rng.gen(), rng.gen(), rng.gen()])
-            .collect();
+        let sites: Vec<[f64; 3]> = (0..10_000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
         time("volume (cube)", &cube, &sites);
         count(&cube, &sites);
     }
@@ -70,10 +64,5 @@ fn count(soup: &SimplexSoup, sites: &[[f64; 3]]) {
     let d = LaguerreDiagram::new(soup, sites, &vec![0.0; sites.len()]).unwrap();
     let p = d.pieces();
     let faces: usize = p.pieces.iter().map(|x| x.faces.len()).sum();
-    println!(
-        "{} pieces over {} simplices, {} faces",
-        p.pieces.len(),
-        soup.len(),
-        faces
-    );
+    println!("{} pieces over {} simplices, {} faces", p.pieces.len(), soup.len(), faces);
 }

@@ -4,10 +4,7 @@ use monge_geometry::triangulation::RegularTriangulation;
 use std::time::Instant;
 
 fn main() {
-    let n: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(100_000);
+    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
     let mut state = 0x1234_5678_9abc_def0u64;
     let mut unit = move || {
         state ^= state << 13;
@@ -32,10 +29,5 @@ fn main() {
     }
     fresh.sort_by(f64::total_cmp);
     reuse.sort_by(f64::total_cmp);
-    println!(
-        "n = {n}: fresh build {:.3} s, rebuild with new weights {:.3} s (median of 5), ratio {:.2}",
-        fresh[2],
-        reuse[2],
-        reuse[2] / fresh[2]
-    );
+    println!("n = {n}: fresh build {:.3} s, rebuild with new weights {:.3} s (median of 5), ratio {:.2}", fresh[2], reuse[2], reuse[2] / fresh[2]);
 }

@@ -33,9 +33,7 @@ fn closest_point_matches_brute_force() {
     let bvh = TriangleBvh::new(&m);
     let (lo, hi) = m.bounding_box().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut queries: Vec<[f64; 3]> = (0..400)
-        .map(|_| random_point(&mut rng, lo, hi, 0.5))
-        .collect();
+    let mut queries: Vec<[f64; 3]> = (0..400).map(|_| random_point(&mut rng, lo, hi, 0.5)).collect();
     queries.extend(m.vertices.iter().step_by(97).copied()); // ties between the triangles of a vertex
     queries.push([1e3, -2e3, 5e2]);
     for q in queries {
@@ -47,9 +45,7 @@ fn closest_point_matches_brute_force() {
     // At a vertex the distance is exactly zero.
     let v = m.vertices[5];
     assert_eq!(bvh.closest_point(v).unwrap().dist2, 0.0);
-    assert!(TriangleBvh::new(&TriMesh::default())
-        .closest_point([0.0; 3])
-        .is_none());
+    assert!(TriangleBvh::new(&TriMesh::default()).closest_point([0.0; 3]).is_none());
 }
 
 #[test]
@@ -76,24 +72,13 @@ fn point_location_matches_brute_force_and_is_exact_on_shared_faces() {
     let mut g = grid_cube(2);
     g.repair_orientation();
     let gb = TetBvh::new(&g);
-    for q in [
-        [0.5, 0.5, 0.5],
-        [1.0, 1.0, 1.0],
-        [1.0, 0.25, 0.75],
-        [2.0, 2.0, 2.0],
-        [0.0, 0.0, 0.0],
-    ] {
+    for q in [[0.5, 0.5, 0.5], [1.0, 1.0, 1.0], [1.0, 0.25, 0.75], [2.0, 2.0, 2.0], [0.0, 0.0, 0.0]] {
         let a = gb.locate(q).unwrap();
         assert_eq!(Some(a), gb.locate_brute(q));
-        let all: Vec<u32> = (0..g.tets.len() as u32)
-            .filter(|&t| gb.contains(t, q))
-            .collect();
+        let all: Vec<u32> = (0..g.tets.len() as u32).filter(|&t| gb.contains(t, q)).collect();
         assert_eq!(a.tet, all[0]);
     }
-    assert!(
-        gb.locate([2.0, 2.0, 2.0 + 1e-300]).is_none()
-            || gb.locate([2.0, 2.0, 2.0 + f64::EPSILON * 2.0]).is_none()
-    );
+    assert!(gb.locate([2.0, 2.0, 2.0 + 1e-300]).is_none() || gb.locate([2.0, 2.0, 2.0 + f64::EPSILON * 2.0]).is_none());
     assert!(gb.locate([2.0, 2.0, 2.0000000000000004]).is_none());
 }
 
@@ -108,17 +93,9 @@ fn ray_casts_match_brute_force() {
     let (mut hits, mut origins_inside) = (0, 0);
     for _ in 0..300 {
         let o = random_point(&mut rng, lo, hi, 0.0);
-        let d = [
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-            rng.gen_range(-1.0..1.0),
-        ];
+        let d = [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)];
         let a = bvh.ray_cast(o, d, f64::INFINITY);
-        assert_eq!(
-            a,
-            bvh.ray_cast_brute(o, d, f64::INFINITY),
-            "ray {o:?} {d:?}"
-        );
+        assert_eq!(a, bvh.ray_cast_brute(o, d, f64::INFINITY), "ray {o:?} {d:?}");
         hits += a.is_some() as usize;
         // Independent oracle: a ray from inside a closed surface must leave through it.
         if inside.locate(o).is_some() {
@@ -126,10 +103,7 @@ fn ray_casts_match_brute_force() {
             assert!(a.is_some(), "ray from inside {o:?} missed");
         }
     }
-    assert!(
-        origins_inside > 30 && hits >= origins_inside,
-        "{origins_inside} {hits}"
-    );
+    assert!(origins_inside > 30 && hits >= origins_inside, "{origins_inside} {hits}");
     // Axis-aligned rays (zero direction components) too.
     for d in [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]] {
         let a = bvh.ray_cast([0.0; 3], d, f64::INFINITY);
@@ -142,20 +116,12 @@ fn ray_casts_match_brute_force() {
 #[test]
 fn nearest_neighbours_match_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let pts: Vec<[f64; 3]> = (0..2000)
-        .map(|_| random_point(&mut rng, [0.0; 3], [1.0; 3], 0.0))
-        .collect();
+    let pts: Vec<[f64; 3]> = (0..2000).map(|_| random_point(&mut rng, [0.0; 3], [1.0; 3], 0.0)).collect();
     let idx = PointIndex::new(&pts);
-    let d2 = |a: [f64; 3], b: [f64; 3]| {
-        (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
-    };
+    let d2 = |a: [f64; 3], b: [f64; 3]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2);
     for _ in 0..200 {
         let q = random_point(&mut rng, [0.0; 3], [1.0; 3], 0.2);
-        let mut all: Vec<(u32, f64)> = pts
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (i as u32, d2(q, *p)))
-            .collect();
+        let mut all: Vec<(u32, f64)> = pts.iter().enumerate().map(|(i, p)| (i as u32, d2(q, *p))).collect();
         all.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         assert_eq!(idx.nearest(q), Some(all[0]));
         assert_eq!(idx.k_nearest(q, 5), all[..5].to_vec());

@@ -26,10 +26,7 @@ fn shared_tet_meshes_have_closed_genus0_boundaries_and_consistent_volumes() {
         assert!(r.inverted.is_empty() && r.degenerate.is_empty(), "{name}");
         let b = m.boundary();
         let t = b.mesh.topology();
-        assert!(
-            t.closed && t.manifold && t.consistently_oriented,
-            "{name}: {t:?}"
-        );
+        assert!(t.closed && t.manifold && t.consistently_oriented, "{name}: {t:?}");
         assert_eq!((t.components, t.genus, t.euler), (1, Some(0), 2), "{name}");
         assert_eq!(m.adjacency().nonmanifold_faces, 0);
         // Independent oracle: the divergence theorem on the outward boundary.
@@ -37,8 +34,7 @@ fn shared_tet_meshes_have_closed_genus0_boundaries_and_consistent_volumes() {
         assert!(((vt - vb) / vt).abs() < 1e-12, "{name}: {vt} vs {vb}");
         // Euler characteristic of a ball: V - E + F - T = 1.
         let n_faces = (4 * m.tets.len() + b.mesh.triangles.len()) / 2;
-        let chi =
-            m.vertices.len() as i64 - m.edges().len() as i64 + n_faces as i64 - m.tets.len() as i64;
+        let chi = m.vertices.len() as i64 - m.edges().len() as i64 + n_faces as i64 - m.tets.len() as i64;
         assert_eq!(chi, 1, "{name}");
         // The README's figures: tets with four boundary vertices kept where removal would break the boundary.
         let four = m.tets_with_all_vertices_on_boundary().len();
@@ -79,10 +75,8 @@ fn grid_cube_orientation_volume_and_adjacency_against_brute_force() {
     for t in 0..m.tets.len() {
         for f in 0..4 {
             let k = sorted(t, f);
-            let others: Vec<u32> = (0..m.tets.len())
-                .filter(|&s| s != t && (0..4).any(|g| sorted(s, g) == k))
-                .map(|s| s as u32)
-                .collect();
+            let others: Vec<u32> =
+                (0..m.tets.len()).filter(|&s| s != t && (0..4).any(|g| sorted(s, g) == k)).map(|s| s as u32).collect();
             match others.as_slice() {
                 [] => assert_eq!(adj.neighbours[t][f], NONE),
                 [s] => assert_eq!(adj.neighbours[t][f], *s),
@@ -92,23 +86,15 @@ fn grid_cube_orientation_volume_and_adjacency_against_brute_force() {
     }
     let b = m.boundary();
     assert_eq!(b.mesh.triangles.len() as u32, 12 * n * n);
-    assert_eq!(
-        b.mesh.vertices.len() as u32,
-        (n + 1).pow(3) - (n - 1).pow(3)
-    );
+    assert_eq!(b.mesh.vertices.len() as u32, (n + 1).pow(3) - (n - 1).pow(3));
     assert_eq!(b.mesh.area(), (6 * n * n) as f64);
     assert_eq!(b.mesh.signed_volume(), (n * n * n) as f64);
     let t = b.mesh.topology();
-    assert_eq!(
-        (t.closed, t.manifold, t.genus, t.components),
-        (true, true, Some(0), 1)
-    );
+    assert_eq!((t.closed, t.manifold, t.genus, t.components), (true, true, Some(0), 1));
     // Vertex -> tets against a scan.
     let vt = m.vertex_tets();
     for v in 0..m.vertices.len() {
-        let scan: Vec<u32> = (0..m.tets.len() as u32)
-            .filter(|&t| m.tets[t as usize].contains(&(v as u32)))
-            .collect();
+        let scan: Vec<u32> = (0..m.tets.len() as u32).filter(|&t| m.tets[t as usize].contains(&(v as u32))).collect();
         assert_eq!(vt.row(v), scan.as_slice());
     }
     assert_eq!(m.edges().len(), {
@@ -153,17 +139,9 @@ fn remove_boundary_tets_keeps_a_closed_manifold_and_is_maximal() {
 #[test]
 fn genus_components_and_nonmanifold_cases() {
     let t = torus(12, 8).topology();
-    assert_eq!(
-        (t.closed, t.manifold, t.genus, t.euler),
-        (true, true, Some(1), 0)
-    );
+    assert_eq!((t.closed, t.manifold, t.genus, t.euler), (true, true, Some(1), 0));
     // Two disjoint tets: two components, genus 0 in total.
-    let v = vec![
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-    ];
+    let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let mut v2 = v.clone();
     v2.extend(v.iter().map(|p| [p[0] + 5.0, p[1], p[2]]));
     let two = TetMesh::new(v2.clone(), vec![[0, 1, 2, 3], [4, 5, 6, 7]]).unwrap();
@@ -176,32 +154,15 @@ fn genus_components_and_nonmanifold_cases() {
     let bow = TetMesh::new(v3, vec![[0, 1, 2, 3], [0, 5, 4, 6]]).unwrap();
     assert!(bow.orientation_report().inverted.is_empty());
     let bt = bow.boundary().mesh.topology();
-    assert_eq!(
-        (
-            bt.nonmanifold_vertices,
-            bt.manifold,
-            bt.genus,
-            bt.components
-        ),
-        (1, false, None, 1)
-    );
+    assert_eq!((bt.nonmanifold_vertices, bt.manifold, bt.genus, bt.components), (1, false, None, 1));
     // Three triangles on one edge: a non-manifold edge.
     let fan = TriMesh::new(
-        vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ],
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
         vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
     )
     .unwrap();
     let ft = fan.topology();
-    assert_eq!(
-        (ft.nonmanifold_edges, ft.manifold, ft.boundary_edges),
-        (1, false, 6)
-    );
+    assert_eq!((ft.nonmanifold_edges, ft.manifold, ft.boundary_edges), (1, false, 6));
     // A Moebius strip: a manifold with boundary that cannot be oriented.
     let n = 10u32;
     let mut mv = Vec::new();
@@ -209,30 +170,19 @@ fn genus_components_and_nonmanifold_cases() {
         let a = i as f64 / n as f64 * PI * 2.0;
         for s in [-0.3, 0.3] {
             let w = s * (a / 2.0).cos();
-            mv.push([
-                (1.0 + w) * a.cos(),
-                (1.0 + w) * a.sin(),
-                s * (a / 2.0).sin(),
-            ]);
+            mv.push([(1.0 + w) * a.cos(), (1.0 + w) * a.sin(), s * (a / 2.0).sin()]);
         }
     }
     let mut mt = Vec::new();
     for i in 0..n {
         let (a0, a1) = (2 * i, 2 * i + 1);
-        let (b0, b1) = if i + 1 < n {
-            (2 * i + 2, 2 * i + 3)
-        } else {
-            (1, 0)
-        };
+        let (b0, b1) = if i + 1 < n { (2 * i + 2, 2 * i + 3) } else { (1, 0) };
         mt.push([a0, b0, b1]);
         mt.push([a0, b1, a1]);
     }
     let mut mob = TriMesh::new(mv, mt).unwrap();
     let mt = mob.topology();
-    assert_eq!(
-        (mt.manifold, mt.orientable, mt.genus, mt.boundary_loops),
-        (true, false, None, 1)
-    );
+    assert_eq!((mt.manifold, mt.orientable, mt.genus, mt.boundary_loops), (true, false, None, 1));
     assert!(mob.orient_consistently().is_err());
 }
 
@@ -259,23 +209,14 @@ fn orientation_repair_of_a_surface() {
         t.swap(1, 2);
     }
     assert!(inside_out.signed_volume() < 0.0);
-    assert_eq!(
-        inside_out.orient_consistently().unwrap(),
-        inside_out.triangles.len()
-    );
+    assert_eq!(inside_out.orient_consistently().unwrap(), inside_out.triangles.len());
     assert!(inside_out.signed_volume() > 0.0);
 }
 
 #[test]
 fn degenerate_elements_are_found_exactly() {
     // Collinear up to the last bit: 0.1 + 0.2 != 0.3 in f64, so only the exact test can tell.
-    let v = vec![
-        [0.0, 0.0, 0.0],
-        [1.0, 1.0, 1.0],
-        [2.0, 2.0, 2.0],
-        [0.1, 0.2, 0.3],
-        [0.0, 0.0, 1.0],
-    ];
+    let v = vec![[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 2.0, 2.0], [0.1, 0.2, 0.3], [0.0, 0.0, 1.0]];
     let m = TriMesh::new(v.clone(), vec![[0, 1, 2], [0, 1, 4], [0, 3, 3]]).unwrap();
     assert_eq!(m.degenerate_triangles(), vec![0, 2]);
     let t = TetMesh::new(v, vec![[0, 1, 2, 4], [0, 1, 3, 4]]).unwrap();
@@ -285,29 +226,13 @@ fn degenerate_elements_are_found_exactly() {
 #[test]
 fn summary_of_open_and_inverted_meshes() {
     // A single triangle: a disk (genus 0, one boundary loop), no enclosed volume.
-    let tri = TriMesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-        vec![[0, 1, 2]],
-    )
-    .unwrap();
+    let tri = TriMesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], vec![[0, 1, 2]]).unwrap();
     let s = Mesh::Surface(tri).summary();
-    assert_eq!(
-        (s.volume, s.boundary_closed, s.genus, s.inverted, s.area),
-        (None, false, Some(0), Some(0), 0.5)
-    );
+    assert_eq!((s.volume, s.boundary_closed, s.genus, s.inverted, s.area), (None, false, Some(0), Some(0), 0.5));
     // The grid cube before repair: half the tets inverted, volume counted with signs, boundary still fine.
     let g = grid_cube(2);
     let s = Mesh::Volume(g.clone()).summary();
     assert_eq!(s.inverted, Some(g.tets.len() / 2));
     assert_eq!(s.volume, Some(0.0));
-    assert_eq!(
-        (
-            s.boundary_closed,
-            s.manifold,
-            s.genus,
-            s.n_triangles,
-            s.area
-        ),
-        (true, true, Some(0), 48, 24.0)
-    );
+    assert_eq!((s.boundary_closed, s.manifold, s.genus, s.n_triangles, s.area), (true, true, Some(0), 48, 24.0));
 }

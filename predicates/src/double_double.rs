@@ -68,10 +68,7 @@ impl Ring for DoubleDouble {
 
     #[inline(always)]
     fn sub(&self, y: &Self) -> Self {
-        self.add(&DoubleDouble {
-            hi: -y.hi,
-            lo: -y.lo,
-        })
+        self.add(&DoubleDouble { hi: -y.hi, lo: -y.lo })
     }
 
     #[inline(always)]
@@ -107,12 +104,7 @@ mod tests {
             let (ea, eb) = (exact(&a), exact(&b));
             let sum = &ea + &eb;
             let err = (exact(&a.add(&b)) - &sum).abs();
-            assert!(
-                err <= &u2
-                    * BigRational::from_integer(3.into())
-                    * sum.abs()
-                    * BigRational::new(101.into(), 100.into())
-            );
+            assert!(err <= &u2 * BigRational::from_integer(3.into()) * sum.abs() * BigRational::new(101.into(), 100.into()));
             let product = &ea * &eb;
             let err = (exact(&a.mul(&b)) - &product).abs();
             assert!(err <= &u2 * BigRational::from_integer(7.into()) * product.abs());

@@ -23,24 +23,13 @@ impl Dyadic {
         let negative = bits >> 63 == 1;
         let biased = ((bits >> 52) & 0x7ff) as i32;
         let fraction = bits & ((1u64 << 52) - 1);
-        let (mantissa, exponent) = if biased == 0 {
-            (fraction, -1074)
-        } else {
-            (fraction | (1u64 << 52), biased - 1075)
-        };
+        let (mantissa, exponent) =
+            if biased == 0 { (fraction, -1074) } else { (fraction | (1u64 << 52), biased - 1075) };
         if mantissa == 0 {
-            return Dyadic {
-                mantissa: 0,
-                exponent: 0,
-                negative: false,
-            };
+            return Dyadic { mantissa: 0, exponent: 0, negative: false };
         }
         let tz = mantissa.trailing_zeros();
-        Dyadic {
-            mantissa: mantissa >> tz,
-            exponent: exponent + tz as i32,
-            negative,
-        }
+        Dyadic { mantissa: mantissa >> tz, exponent: exponent + tz as i32, negative }
     }
 
     /// `true` for the value 0.
@@ -98,27 +87,14 @@ mod tests {
 
     #[test]
     fn decomposition_is_exact() {
-        for &x in &[
-            1.0,
-            -0.75,
-            3.0e-310,
-            f64::MIN_POSITIVE,
-            5e-324,
-            f64::MAX,
-            -1e300,
-            0.1,
-            0.0,
-            -0.0,
-        ] {
+        for &x in &[1.0, -0.75, 3.0e-310, f64::MIN_POSITIVE, 5e-324, f64::MAX, -1e300, 0.1, 0.0, -0.0] {
             let d = Dyadic::of(x);
             if x == 0.0 {
                 assert!(d.is_zero());
                 continue;
             }
             assert_eq!(d.mantissa % 2, 1);
-            let back = (d.mantissa as f64)
-                * 2f64.powi(d.exponent.max(-1022))
-                * 2f64.powi((d.exponent + 1022).min(0));
+            let back = (d.mantissa as f64) * 2f64.powi(d.exponent.max(-1022)) * 2f64.powi((d.exponent + 1022).min(0));
             let back = if d.negative { -back } else { back };
             assert_eq!(back, x, "{x:e}");
         }

@@ -53,13 +53,8 @@ pub enum Family {
 
 impl Family {
     /// All families, in report order.
-    pub const ALL: [Family; 5] = [
-        Family::Uniform,
-        Family::NearDegenerate,
-        Family::ExactlyDegenerate,
-        Family::OneUlpNudge,
-        Family::ExtremeScale,
-    ];
+    pub const ALL: [Family; 5] =
+        [Family::Uniform, Family::NearDegenerate, Family::ExactlyDegenerate, Family::OneUlpNudge, Family::ExtremeScale];
 
     /// A short stable name.
     pub fn name(self) -> &'static str {
@@ -113,24 +108,14 @@ fn lattice_sphere_point(rng: &mut SplitMix64, dim: usize) -> [i64; 3] {
 
 /// One tuple of `n` points with `dim` coordinates (plus a weight when `weighted`) from `family`.
 /// The points are flattened: `n * (dim + weighted)` values.
-pub fn tuple(
-    rng: &mut SplitMix64,
-    family: Family,
-    n: usize,
-    dim: usize,
-    weighted: bool,
-) -> Vec<f64> {
+pub fn tuple(rng: &mut SplitMix64, family: Family, n: usize, dim: usize, weighted: bool) -> Vec<f64> {
     let width = dim + usize::from(weighted);
     let lifted = n == dim + 2; // in-circle/in-sphere shaped (else orientation shaped: n == dim + 1)
     let mut out = vec![0.0; n * width];
     match family {
         Family::Uniform => {
             for (i, v) in out.iter_mut().enumerate() {
-                *v = if weighted && i % width == dim {
-                    1e-3 * rng.unit()
-                } else {
-                    rng.unit()
-                };
+                *v = if weighted && i % width == dim { 1e-3 * rng.unit() } else { rng.unit() };
             }
         }
         Family::NearDegenerate => {
@@ -168,9 +153,7 @@ pub fn tuple(
         Family::ExactlyDegenerate | Family::OneUlpNudge | Family::ExtremeScale => {
             let scale_exp = match family {
                 // Weights scale by 2^(2k): keep them finite and normal.
-                Family::ExtremeScale if weighted => {
-                    rng.int(400, 500) * if rng.next_u64() % 2 == 0 { 1 } else { -1 }
-                }
+                Family::ExtremeScale if weighted => rng.int(400, 500) * if rng.next_u64() % 2 == 0 { 1 } else { -1 },
                 // Down to subnormal coordinates (integers below 2^11 times 2^-1070 are still exact).
                 Family::ExtremeScale => {
                     if rng.next_u64() % 2 == 0 {
@@ -181,18 +164,13 @@ pub fn tuple(
                 }
                 _ => rng.int(-20, 20),
             } as i32;
-            let scale = 2f64.powi(scale_exp.clamp(-1000, 1000))
-                * 2f64.powi(scale_exp - scale_exp.clamp(-1000, 1000));
+            let scale = 2f64.powi(scale_exp.clamp(-1000, 1000)) * 2f64.powi(scale_exp - scale_exp.clamp(-1000, 1000));
             let offset: Vec<i64> = (0..dim).map(|_| rng.int(-1000, 1000)).collect();
             let plane = [rng.int(-5, 5), rng.int(-5, 5)];
             let power_radius = rng.int(0, 5000);
             for i in 0..n {
                 let p: [i64; 3] = if lifted && weighted {
-                    [
-                        rng.int(-100, 100),
-                        rng.int(-100, 100),
-                        if dim == 3 { rng.int(-100, 100) } else { 0 },
-                    ]
+                    [rng.int(-100, 100), rng.int(-100, 100), if dim == 3 { rng.int(-100, 100) } else { 0 }]
                 } else if lifted {
                     lattice_sphere_point(rng, dim)
                 } else {
@@ -214,12 +192,7 @@ pub fn tuple(
                 }
             }
             if family == Family::OneUlpNudge {
-                let last = (n - 1) * width
-                    + if weighted {
-                        dim
-                    } else {
-                        rng.int(0, dim as i64 - 1) as usize
-                    };
+                let last = (n - 1) * width + if weighted { dim } else { rng.int(0, dim as i64 - 1) as usize };
                 out[last] = nudge(out[last], rng.next_u64() % 2 == 0);
             }
         }

@@ -71,11 +71,7 @@ impl<M> Copy for ErrorBound<M> {}
 
 impl<M: Model> ErrorBound<M> {
     pub(crate) fn new(mag: f64, err: f64) -> Self {
-        ErrorBound {
-            mag,
-            err,
-            model: PhantomData,
-        }
+        ErrorBound { mag, err, model: PhantomData }
     }
     /// A translated entry of a column normalised to magnitude 1.
     pub(crate) fn entry() -> Self {
@@ -144,9 +140,7 @@ pub(crate) fn derived_constants<M: Model>() -> [f64; 6] {
         lifted3(lift_bound(2, false, |v| lift2(&v[0], &v[1]))),
         lifted3(lift_bound(2, true, |v| power_lift2(&v[0], &v[1], &v[3]))),
         lifted4(lift_bound(3, false, |v| lift3(&v[0], &v[1], &v[2]))),
-        lifted4(lift_bound(3, true, |v| {
-            power_lift3(&v[0], &v[1], &v[2], &v[3])
-        })),
+        lifted4(lift_bound(3, true, |v| power_lift3(&v[0], &v[1], &v[2], &v[3]))),
     ]
 }
 
@@ -155,14 +149,7 @@ mod tests {
     use super::*;
     use crate::{filter, refined};
 
-    const NAMES: [&str; 6] = [
-        "orient2d",
-        "orient3d",
-        "incircle",
-        "power_incircle",
-        "insphere",
-        "power_insphere",
-    ];
+    const NAMES: [&str; 6] = ["orient2d", "orient3d", "incircle", "power_incircle", "insphere", "power_insphere"];
 
     fn check(stage: &str, used: [f64; 6], derived: [f64; 6]) {
         let mut wrong = Vec::new();
@@ -170,15 +157,10 @@ mod tests {
             println!("{stage} {name}: derived {derived:.17e}, used {used:.17e}");
             // Sound (at least the derivation) and not wastefully loose (within 1% of it).
             if !(used >= derived && used <= derived * 1.01) {
-                wrong.push(format!(
-                    "{stage} {name}: constant {used:e}, derived bound {derived:.17e}"
-                ));
+                wrong.push(format!("{stage} {name}: constant {used:e}, derived bound {derived:.17e}"));
             }
         }
-        assert!(
-            wrong.is_empty(),
-            "filter constants do not match their derivations: {wrong:#?}"
-        );
+        assert!(wrong.is_empty(), "filter constants do not match their derivations: {wrong:#?}");
     }
 
     #[test]
@@ -188,20 +170,13 @@ mod tests {
 
     #[test]
     fn double_double_filter_constants_cover_the_derived_bounds() {
-        check(
-            "double-double",
-            refined::BOUNDS,
-            derived_constants::<DoubleWord>(),
-        );
+        check("double-double", refined::BOUNDS, derived_constants::<DoubleWord>());
     }
 
     #[test]
     fn lifted_entries_are_bounded_by_the_weight_vertex_too() {
-        let unweighted =
-            lift_bound::<Binary64>(3, false, |e| crate::poly::lift3(&e[0], &e[1], &e[2]));
-        let weighted = lift_bound::<Binary64>(3, true, |e| {
-            crate::poly::power_lift3(&e[0], &e[1], &e[2], &e[3])
-        });
+        let unweighted = lift_bound::<Binary64>(3, false, |e| crate::poly::lift3(&e[0], &e[1], &e[2]));
+        let weighted = lift_bound::<Binary64>(3, true, |e| crate::poly::power_lift3(&e[0], &e[1], &e[2], &e[3]));
         assert!(weighted.err >= unweighted.err);
         assert!(unweighted.mag >= 1.0 && unweighted.mag < 1.0 + 1e-14);
     }

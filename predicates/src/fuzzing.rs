@@ -48,11 +48,7 @@ fn decode(data: &[u8], n: usize, dim: usize, weighted: bool) -> Option<(u8, Vec<
             // Scale by 2^k, k in [-1100, 1100]: towards overflow or into the subnormals (rounding there is fine).
             let k = (i32::from(rest.first().copied().unwrap_or(0)) - 128) * 9;
             for (j, v) in values.iter_mut().enumerate() {
-                let k = if weighted && j % width == dim {
-                    2 * k
-                } else {
-                    k
-                };
+                let k = if weighted && j % width == dim { 2 * k } else { k };
                 let s = 2f64.powi(k.clamp(-1000, 1000)) * 2f64.powi(k - k.clamp(-1000, 1000));
                 *v *= s;
                 if !v.is_finite() {
@@ -118,10 +114,7 @@ macro_rules! check_stages {
 fn permutations(n: usize) -> Vec<(Vec<usize>, bool)> {
     fn go(prefix: &mut Vec<usize>, n: usize, out: &mut Vec<(Vec<usize>, bool)>) {
         if prefix.len() == n {
-            let inv = (0..n)
-                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-                .filter(|&(i, j)| prefix[i] > prefix[j])
-                .count();
+            let inv = (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| prefix[i] > prefix[j]).count();
             out.push((prefix.clone(), inv % 2 == 1));
             return;
         }
@@ -147,16 +140,9 @@ fn check_perturbed<const D: usize, const P: usize>(
 ) {
     let ids: [u32; P] = std::array::from_fn(|i| (i as u32) * 7 + 3);
     let base = f(pts, ids);
-    assert_ne!(
-        base,
-        Sign::Zero,
-        "perturbed sign is zero for distinct ids on {pts:?}"
-    );
+    assert_ne!(base, Sign::Zero, "perturbed sign is zero for distinct ids on {pts:?}");
     if unperturbed != Sign::Zero {
-        assert_eq!(
-            base, unperturbed,
-            "perturbation changed a non-zero sign on {pts:?}"
-        );
+        assert_eq!(base, unperturbed, "perturbation changed a non-zero sign on {pts:?}");
     }
     // Every transposition, and every permutation for up to four points (5! = 120 would slow the fuzzer down
     // without testing more: transpositions generate the group and the predicate is a function of its arguments).
@@ -168,11 +154,7 @@ fn check_perturbed<const D: usize, const P: usize>(
         let q: [[f64; D]; P] = std::array::from_fn(|i| pts[perm[i]]);
         let qi: [u32; P] = std::array::from_fn(|i| ids[perm[i]]);
         let expected = if odd { -base } else { base };
-        assert_eq!(
-            f(q, qi),
-            expected,
-            "perturbed sign not antisymmetric under {perm:?} on {pts:?}"
-        );
+        assert_eq!(f(q, qi), expected, "perturbed sign not antisymmetric under {perm:?} on {pts:?}");
     }
 }
 
@@ -194,52 +176,29 @@ pub fn check(target: Target, data: &[u8]) {
                 let (a, b, c, d) = (at::<2>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3));
                 check_stages!(incircle, oracle::incircle(a, b, c, d), a, b, c, d);
                 let w = |p: [f64; 2]| [p[0], p[1], 0.0];
-                assert_eq!(
-                    crate::power_incircle(w(a), w(b), w(c), w(d)),
-                    crate::incircle(a, b, c, d)
-                );
+                assert_eq!(crate::power_incircle(w(a), w(b), w(c), w(d)), crate::incircle(a, b, c, d));
             }
             if let Some((_, v)) = decode(data, 5, 3, false) {
                 let (a, b, c, d, e) = (at::<3>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3), at(&v, 4));
                 check_stages!(insphere, oracle::insphere(a, b, c, d, e), a, b, c, d, e);
                 let w = |p: [f64; 3]| [p[0], p[1], p[2], 0.0];
-                assert_eq!(
-                    crate::power_insphere(w(a), w(b), w(c), w(d), w(e)),
-                    crate::insphere(a, b, c, d, e)
-                );
+                assert_eq!(crate::power_insphere(w(a), w(b), w(c), w(d), w(e)), crate::insphere(a, b, c, d, e));
             }
         }
         Target::Power => {
             if let Some((_, v)) = decode(data, 4, 2, true) {
                 let (a, b, c, d) = (at::<3>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3));
-                check_stages!(
-                    power_incircle,
-                    oracle::power_incircle(a, b, c, d),
-                    a,
-                    b,
-                    c,
-                    d
-                );
+                check_stages!(power_incircle, oracle::power_incircle(a, b, c, d), a, b, c, d);
             }
             if let Some((_, v)) = decode(data, 5, 3, true) {
                 let (a, b, c, d, e) = (at::<4>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3), at(&v, 4));
-                check_stages!(
-                    power_insphere,
-                    oracle::power_insphere(a, b, c, d, e),
-                    a,
-                    b,
-                    c,
-                    d,
-                    e
-                );
+                check_stages!(power_insphere, oracle::power_insphere(a, b, c, d, e), a, b, c, d, e);
             }
         }
         Target::Perturbed => {
             if let Some((_, v)) = decode(data, 3, 2, false) {
                 let p = [at::<2>(&v, 0), at(&v, 1), at(&v, 2)];
-                check_perturbed(p, crate::orient2d(p[0], p[1], p[2]), |p, i| {
-                    crate::orient2d_sos(p[0], p[1], p[2], i)
-                });
+                check_perturbed(p, crate::orient2d(p[0], p[1], p[2]), |p, i| crate::orient2d_sos(p[0], p[1], p[2], i));
             }
             if let Some((_, v)) = decode(data, 4, 3, false) {
                 let p = [at::<3>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3)];
@@ -254,23 +213,17 @@ pub fn check(target: Target, data: &[u8]) {
             if let Some((_, v)) = decode(data, 5, 3, false) {
                 let p = [at::<3>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3), at(&v, 4)];
                 let s = crate::insphere(p[0], p[1], p[2], p[3], p[4]);
-                check_perturbed(p, s, |p, i| {
-                    crate::insphere_sos(p[0], p[1], p[2], p[3], p[4], i)
-                });
+                check_perturbed(p, s, |p, i| crate::insphere_sos(p[0], p[1], p[2], p[3], p[4], i));
             }
             if let Some((_, v)) = decode(data, 4, 2, true) {
                 let p = [at::<3>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3)];
                 let s = crate::power_incircle(p[0], p[1], p[2], p[3]);
-                check_perturbed(p, s, |p, i| {
-                    crate::power_incircle_sos(p[0], p[1], p[2], p[3], i)
-                });
+                check_perturbed(p, s, |p, i| crate::power_incircle_sos(p[0], p[1], p[2], p[3], i));
             }
             if let Some((_, v)) = decode(data, 5, 3, true) {
                 let p = [at::<4>(&v, 0), at(&v, 1), at(&v, 2), at(&v, 3), at(&v, 4)];
                 let s = crate::power_insphere(p[0], p[1], p[2], p[3], p[4]);
-                check_perturbed(p, s, |p, i| {
-                    crate::power_insphere_sos(p[0], p[1], p[2], p[3], p[4], i)
-                });
+                check_perturbed(p, s, |p, i| crate::power_insphere_sos(p[0], p[1], p[2], p[3], p[4], i));
             }
         }
     }

@@ -74,20 +74,12 @@ pub fn laguerre_side(
     test: LaguerreSite,
 ) -> Sign {
     let r = bisectors.len();
-    assert!(
-        corners.len() == r + 1 && r <= 3,
-        "laguerre_side: corners.len() must be bisectors.len() + 1 <= 4"
-    );
+    assert!(corners.len() == r + 1 && r <= 3, "laguerre_side: corners.len() must be bisectors.len() + 1 <= 4");
     debug_assert!(
         corners
             .iter()
             .flatten()
-            .chain(
-                bisectors
-                    .iter()
-                    .chain([&owner, &test])
-                    .flat_map(|s| s.point.iter().chain([&s.psi]))
-            )
+            .chain(bisectors.iter().chain([&owner, &test]).flat_map(|s| s.point.iter().chain([&s.psi])))
             .all(|x| x.is_finite()),
         "predicate input must be finite"
     );
@@ -125,18 +117,10 @@ pub struct LaguerreFrame {
 impl LaguerreFrame {
     /// A frame for the simplex with these corners (1 to 4) and this owner.
     pub fn new(corners: &[[f64; 3]], owner: LaguerreSite) -> LaguerreFrame {
-        assert!(
-            (1..=4).contains(&corners.len()),
-            "LaguerreFrame: 1 to 4 corners"
-        );
+        assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
         let mut c = [[0.0; 3]; 4];
         c[..corners.len()].copy_from_slice(corners);
-        LaguerreFrame {
-            corners: c,
-            count: corners.len(),
-            owner,
-            rows: Vec::with_capacity(24),
-        }
+        LaguerreFrame { corners: c, count: corners.len(), owner, rows: Vec::with_capacity(24) }
     }
 
     /// The same simplex with a new owner.
@@ -164,10 +148,7 @@ impl LaguerreFrame {
     /// frame's corners, `bisectors.len() + 1` of them).
     pub fn side(&mut self, face: &[u8], bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
         let r = bisectors.len();
-        assert!(
-            face.len() == r + 1 && r <= 3,
-            "LaguerreFrame::side: face.len() must be bisectors.len() + 1 <= 4"
-        );
+        assert!(face.len() == r + 1 && r <= 3, "LaguerreFrame::side: face.len() must be bisectors.len() + 1 <= 4");
         let corners = self.corners;
         let corner = |t: usize| corners[face[t] as usize];
         if r == 0 {
@@ -186,15 +167,9 @@ impl LaguerreFrame {
             for (col, &f) in face.iter().enumerate() {
                 rows[r][col] = full[f as usize];
             }
-            if let Some(numerator) = determinant(&rows, r + 1)
-                .sign()
-                .filter(|s| *s != Sign::Zero)
-            {
+            if let Some(numerator) = determinant(&rows, r + 1).sign().filter(|s| *s != Sign::Zero) {
                 rows[r] = [Bounded::ONE; 4];
-                if let Some(denominator) = determinant(&rows, r + 1)
-                    .sign()
-                    .filter(|s| *s != Sign::Zero)
-                {
+                if let Some(denominator) = determinant(&rows, r + 1).sign().filter(|s| *s != Sign::Zero) {
                     return numerator * denominator;
                 }
             }
@@ -208,20 +183,9 @@ impl LaguerreFrame {
 }
 
 /// The sign of `s_m(v)` as numerator sign times denominator sign, or `None` if either is within its error bound.
-fn filtered(
-    corners: &[[f64; 3]],
-    owner: LaguerreSite,
-    bisectors: &[LaguerreSite],
-    test: LaguerreSite,
-) -> Option<Sign> {
+fn filtered(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite], test: LaguerreSite) -> Option<Sign> {
     let row = |k: &LaguerreSite| -> [Bounded; 4] {
-        std::array::from_fn(|t| {
-            if t < corners.len() {
-                difference(corners[t], &owner, k)
-            } else {
-                Bounded::ZERO
-            }
-        })
+        std::array::from_fn(|t| if t < corners.len() { difference(corners[t], &owner, k) } else { Bounded::ZERO })
     };
     let mut rows = [[Bounded::ZERO; 4]; 4];
     for (t, k) in bisectors.iter().enumerate() {
@@ -271,12 +235,8 @@ fn corner_filter(c: [f64; 3], owner: &LaguerreSite, test: &LaguerreSite) -> Opti
 #[inline(always)]
 fn difference(c: [f64; 3], i: &LaguerreSite, k: &LaguerreSite) -> Bounded {
     let power = |s: &LaguerreSite| {
-        let d: [Bounded; 3] =
-            std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
-        d[0].mul(&d[0])
-            .add(&d[1].mul(&d[1]))
-            .add(&d[2].mul(&d[2]))
-            .add(&Bounded::exact(s.psi))
+        let d: [Bounded; 3] = std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
+        d[0].mul(&d[0]).add(&d[1].mul(&d[1])).add(&d[2].mul(&d[2])).add(&Bounded::exact(s.psi))
     };
     power(i).sub(&power(k))
 }
@@ -287,24 +247,13 @@ fn determinant<R: Ring + Clone>(rows: &[[R; 4]; 4], n: usize) -> R {
     match n {
         1 => rows[0][0].clone(),
         2 => det2([[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]),
-        3 => det3([
-            [e(0, 0), e(0, 1), e(0, 2)],
-            [e(1, 0), e(1, 1), e(1, 2)],
-            [e(2, 0), e(2, 1), e(2, 2)],
-        ]),
-        _ => det4(std::array::from_fn(|a| {
-            [e(a, 0), e(a, 1), e(a, 2), e(a, 3)]
-        })),
+        3 => det3([[e(0, 0), e(0, 1), e(0, 2)], [e(1, 0), e(1, 1), e(1, 2)], [e(2, 0), e(2, 1), e(2, 2)]]),
+        _ => det4(std::array::from_fn(|a| [e(a, 0), e(a, 1), e(a, 2), e(a, 3)])),
     }
 }
 
 /// The exact sign, with the symbolic perturbation when the numerator is exactly zero.
-fn exact(
-    corners: &[[f64; 3]],
-    owner: LaguerreSite,
-    bisectors: &[LaguerreSite],
-    test: LaguerreSite,
-) -> Sign {
+fn exact(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
     let r = bisectors.len();
     let n = r + 1;
     let mut sites = [owner; 5];
@@ -312,12 +261,8 @@ fn exact(
     sites[r + 1] = test;
     let sites = &sites[..r + 2];
 
-    let coordinates: Vec<Dyadic> = corners
-        .iter()
-        .flatten()
-        .chain(sites.iter().flat_map(|s| s.point.iter()))
-        .map(|&x| Dyadic::of(x))
-        .collect();
+    let coordinates: Vec<Dyadic> =
+        corners.iter().flatten().chain(sites.iter().flat_map(|s| s.point.iter())).map(|&x| Dyadic::of(x)).collect();
     let weights: Vec<Dyadic> = sites.iter().map(|s| Dyadic::of(s.psi)).collect();
     let scale = common_scale(&coordinates, &weights);
     let int = |x: f64| Dyadic::of(x).to_bigint_over(scale);
@@ -342,11 +287,7 @@ fn exact(
     let block = |replace: Option<usize>| -> BigInt {
         let mut rows: [[BigInt; 4]; 4] = std::array::from_fn(|_| [zero(), zero(), zero(), zero()]);
         for t in 0..n {
-            rows[t] = if replace == Some(t) {
-                [one(), one(), one(), one()]
-            } else {
-                s[t].clone()
-            };
+            rows[t] = if replace == Some(t) { [one(), one(), one(), one()] } else { s[t].clone() };
         }
         determinant(&rows, n)
     };
@@ -360,23 +301,11 @@ fn exact(
         return sign_of(&numerator) * denominator_sign;
     }
     // N(eps) = N - sum_k eps_k D_k + eps_i sum_k D_k: the coefficient of the lowest-index site that is non-zero.
-    let d: Vec<BigInt> = (0..n)
-        .map(|t| {
-            if t == r {
-                denominator.clone()
-            } else {
-                block(Some(t))
-            }
-        })
-        .collect();
+    let d: Vec<BigInt> = (0..n).map(|t| if t == r { denominator.clone() } else { block(Some(t)) }).collect();
     let mut order: Vec<usize> = (0..sites.len()).collect();
     order.sort_by_key(|&t| sites[t].index);
     for t in order {
-        let coefficient = if t == 0 {
-            d.iter().sum::<BigInt>()
-        } else {
-            -d[t - 1].clone()
-        };
+        let coefficient = if t == 0 { d.iter().sum::<BigInt>() } else { -d[t - 1].clone() };
         if coefficient != zero() {
             return sign_of(&coefficient) * denominator_sign;
         }
@@ -409,14 +338,8 @@ const ROUNDOFF: f64 = 2.220_446_049_250_313e-16; // 2^-52
 const UNDERFLOW: f64 = 4.940_656_458_412_465e-324; // 2^-1074
 
 impl Bounded {
-    const ZERO: Bounded = Bounded {
-        value: 0.0,
-        error: 0.0,
-    };
-    const ONE: Bounded = Bounded {
-        value: 1.0,
-        error: 0.0,
-    };
+    const ZERO: Bounded = Bounded { value: 0.0, error: 0.0 };
+    const ONE: Bounded = Bounded { value: 1.0, error: 0.0 };
 
     #[inline(always)]
     fn exact(value: f64) -> Bounded {
@@ -444,18 +367,12 @@ impl Ring for Bounded {
     #[inline(always)]
     fn add(&self, rhs: &Self) -> Self {
         let value = self.value + rhs.value;
-        Bounded {
-            value,
-            error: self.error + rhs.error + ROUNDOFF * value.abs(),
-        }
+        Bounded { value, error: self.error + rhs.error + ROUNDOFF * value.abs() }
     }
     #[inline(always)]
     fn sub(&self, rhs: &Self) -> Self {
         let value = self.value - rhs.value;
-        Bounded {
-            value,
-            error: self.error + rhs.error + ROUNDOFF * value.abs(),
-        }
+        Bounded { value, error: self.error + rhs.error + ROUNDOFF * value.abs() }
     }
     #[inline(always)]
     fn mul(&self, rhs: &Self) -> Self {
@@ -480,15 +397,8 @@ mod tests {
 
     /// Independent oracle: construct the vertex in exact rationals by solving the barycentric system, evaluate
     /// `pi_i(v) - pi_m(v)` (no perturbation; only for non-degenerate cases).
-    fn oracle(
-        corners: &[[f64; 3]],
-        owner: LaguerreSite,
-        bisectors: &[LaguerreSite],
-        test: LaguerreSite,
-    ) -> Sign {
-        oracle_nudged(corners, owner, bisectors, test, &|_| {
-            BigRational::from_integer(0.into())
-        })
+    fn oracle(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
+        oracle_nudged(corners, owner, bisectors, test, &|_| BigRational::from_integer(0.into()))
     }
 
     /// [`oracle`] with each site's weight increased by the rational `nudge(index)`.
@@ -509,15 +419,11 @@ mod tests {
             p
         };
         let n = corners.len();
-        let cs: Vec<[BigRational; 3]> = corners
-            .iter()
-            .map(|c| [q(c[0]), q(c[1]), q(c[2])])
-            .collect();
+        let cs: Vec<[BigRational; 3]> = corners.iter().map(|c| [q(c[0]), q(c[1]), q(c[2])]).collect();
         // Solve for lambda: rows s_j(c_t) lambda_t = 0 (j in J), sum lambda = 1, by Gaussian elimination.
         let mut m: Vec<Vec<BigRational>> = Vec::new();
         for j in bisectors {
-            let mut row: Vec<BigRational> =
-                cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
+            let mut row: Vec<BigRational> = cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
             row.push(q(0.0));
             m.push(row);
         }
@@ -554,11 +460,7 @@ mod tests {
         }
     }
 
-    fn random_case(
-        rng: &mut impl Rng,
-        r: usize,
-        lattice: bool,
-    ) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
+    fn random_case(rng: &mut impl Rng, r: usize, lattice: bool) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
         let x = |rng: &mut dyn rand::RngCore| {
             if lattice {
                 (rng.gen_range(0..5) as f64) * 0.25
@@ -571,10 +473,7 @@ mod tests {
         for t in (1..idx.len()).rev() {
             idx.swap(t, rng.gen_range(0..=t));
         }
-        let sites = idx
-            .iter()
-            .map(|&k| site([x(rng), x(rng), x(rng)], x(rng) * 0.0625, k))
-            .collect();
+        let sites = idx.iter().map(|&k| site([x(rng), x(rng), x(rng)], x(rng) * 0.0625, k)).collect();
         (corners, sites)
     }
 
@@ -601,10 +500,7 @@ mod tests {
                     let mut frame = LaguerreFrame::new(&corners, s[0]);
                     let face: Vec<u8> = (0..=r as u8).collect();
                     let (j, test) = (&s[1..=r], s[4]);
-                    assert_eq!(
-                        frame.side(&face, j, test),
-                        laguerre_side(&corners[..=r], s[0], j, test)
-                    );
+                    assert_eq!(frame.side(&face, j, test), laguerre_side(&corners[..=r], s[0], j, test));
                 }
             }
         }
@@ -634,10 +530,7 @@ mod tests {
                 }
             }
         }
-        assert!(
-            degenerate > 30,
-            "the lattice must produce exact ties ({degenerate})"
-        );
+        assert!(degenerate > 30, "the lattice must produce exact ties ({degenerate})");
     }
 
     /// On an exact tie, the perturbed answer is the limit of the answers for weights psi_k + t^(k+1), t -> 0+.
@@ -654,12 +547,7 @@ mod tests {
                 }
                 // The perturbed value is exactly linear in the nudges; its coefficients are multiples of 2^-24 below
                 // 2^10 here, so nudges t^(k+1) with t = 2^-64 are separated enough for the lowest index to decide.
-                let nudge = |k: u32| {
-                    BigRational::new(
-                        1.into(),
-                        num_bigint::BigInt::from(1) << (64 * (k as usize + 1)),
-                    )
-                };
+                let nudge = |k: u32| BigRational::new(1.into(), num_bigint::BigInt::from(1) << (64 * (k as usize + 1)));
                 let limit = oracle_nudged(&corners, s[0], &s[1..=r], s[r + 1], &nudge);
                 assert_eq!(got, limit, "r = {r}, {corners:?} {s:?}");
                 checked += 1;

@@ -55,11 +55,11 @@ mod dyadic;
 pub mod exact;
 #[cfg(feature = "oracle")]
 pub mod families;
+#[cfg(feature = "oracle")]
+pub mod fuzzing;
 pub mod filter;
 #[cfg(test)]
 mod filter_bound;
-#[cfg(feature = "oracle")]
-pub mod fuzzing;
 mod laguerre;
 #[cfg(feature = "oracle")]
 pub mod oracle;
@@ -75,9 +75,7 @@ mod width;
 
 pub use laguerre::{laguerre_side, LaguerreFrame, LaguerreSite};
 pub use sign::Sign;
-pub use sos::{
-    incircle_sos, insphere_sos, orient2d_sos, orient3d_sos, power_incircle_sos, power_insphere_sos,
-};
+pub use sos::{incircle_sos, insphere_sos, orient2d_sos, orient3d_sos, power_incircle_sos, power_insphere_sos};
 pub use weight_perturbation::power_insphere_weight_sos;
 
 macro_rules! debug_assert_finite {
@@ -106,9 +104,7 @@ macro_rules! staged {
 /// Whether every value has its 27 lowest mantissa bits clear.
 #[inline]
 fn short_mantissas(points: &[&[f64]]) -> bool {
-    points
-        .iter()
-        .all(|p| p.iter().all(|x| x.to_bits() & ((1 << 27) - 1) == 0))
+    points.iter().all(|p| p.iter().all(|x| x.to_bits() & ((1 << 27) - 1) == 0))
 }
 
 /// Orientation of three points in the plane: `Positive` when a, b, c are counter-clockwise.

@@ -47,9 +47,7 @@ pub(crate) fn det4<R: Ring>(r: [[&R; 4]; 4]) -> R {
     let c2 = minor3(z(0), z(1), z(3), &m13, &m03, &m01);
     let c3 = minor3(z(0), z(1), z(2), &m12, &m02, &m01);
     let l = |i: usize| r[i][3];
-    l(1).mul(&c1)
-        .sub(&l(0).mul(&c0))
-        .add(&l(3).mul(&c3).sub(&l(2).mul(&c2)))
+    l(1).mul(&c1).sub(&l(0).mul(&c0)).add(&l(3).mul(&c3).sub(&l(2).mul(&c2)))
 }
 
 /// The lifted coordinate of a translated 2D point: `dx^2 + dy^2`.

@@ -35,11 +35,7 @@ impl Value<4> for Orient2d {
 impl Value<9> for Orient3d {
     #[inline(always)]
     fn value<R: Ring>(t: &[R; 9]) -> R {
-        det3([
-            [&t[0], &t[1], &t[2]],
-            [&t[3], &t[4], &t[5]],
-            [&t[6], &t[7], &t[8]],
-        ])
+        det3([[&t[0], &t[1], &t[2]], [&t[3], &t[4], &t[5]], [&t[6], &t[7], &t[8]]])
     }
 }
 
@@ -55,17 +51,14 @@ impl Value<12> for Insphere {
     #[inline(always)]
     fn value<R: Ring>(t: &[R; 12]) -> R {
         let l: [R; 4] = std::array::from_fn(|i| lift3(&t[3 * i], &t[3 * i + 1], &t[3 * i + 2]));
-        det4(std::array::from_fn(|i| {
-            [&t[3 * i], &t[3 * i + 1], &t[3 * i + 2], &l[i]]
-        }))
+        det4(std::array::from_fn(|i| [&t[3 * i], &t[3 * i + 1], &t[3 * i + 2], &l[i]]))
     }
 }
 
 impl Value<9> for PowerIncircle {
     #[inline(always)]
     fn value<R: Ring>(t: &[R; 9]) -> R {
-        let l: [R; 3] =
-            std::array::from_fn(|i| power_lift2(&t[3 * i], &t[3 * i + 1], &t[3 * i + 2]));
+        let l: [R; 3] = std::array::from_fn(|i| power_lift2(&t[3 * i], &t[3 * i + 1], &t[3 * i + 2]));
         det3(std::array::from_fn(|i| [&t[3 * i], &t[3 * i + 1], &l[i]]))
     }
 }
@@ -73,11 +66,8 @@ impl Value<9> for PowerIncircle {
 impl Value<16> for PowerInsphere {
     #[inline(always)]
     fn value<R: Ring>(t: &[R; 16]) -> R {
-        let l: [R; 4] = std::array::from_fn(|i| {
-            power_lift3(&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &t[4 * i + 3])
-        });
-        det4(std::array::from_fn(|i| {
-            [&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &l[i]]
-        }))
+        let l: [R; 4] =
+            std::array::from_fn(|i| power_lift3(&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &t[4 * i + 3]));
+        det4(std::array::from_fn(|i| [&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &l[i]]))
     }
 }

@@ -34,20 +34,9 @@ struct Term {
 
 /// All partial matchings of `n` rows to `k` perturbed columns, most significant (smallest ε power) first.
 fn build_terms(n: usize, k: usize) -> Vec<Term> {
-    fn recurse(
-        row: usize,
-        n: usize,
-        k: usize,
-        pairs: &mut Vec<(usize, usize)>,
-        out: &mut Vec<Term>,
-    ) {
+    fn recurse(row: usize, n: usize, k: usize, pairs: &mut Vec<(usize, usize)>, out: &mut Vec<Term>) {
         if row == n {
-            let mut term = Term {
-                mask: 0,
-                rows: 0,
-                columns: 0,
-                sign: 1,
-            };
+            let mut term = Term { mask: 0, rows: 0, columns: 0, sign: 1 };
             let mut parity = 0usize;
             for (i, &(r, c)) in pairs.iter().enumerate() {
                 term.mask |= 1u64 << (r * k + c);
@@ -104,13 +93,7 @@ fn determinant(m: &[Vec<BigInt>]) -> BigInt {
                 }
                 let minor: Vec<Vec<BigInt>> = m[1..]
                     .iter()
-                    .map(|row| {
-                        row.iter()
-                            .enumerate()
-                            .filter(|&(c, _)| c != j)
-                            .map(|(_, x)| x.clone())
-                            .collect()
-                    })
+                    .map(|row| row.iter().enumerate().filter(|&(c, _)| c != j).map(|(_, x)| x.clone()).collect())
                     .collect();
                 let term = &m[0][j] * determinant(&minor);
                 if j % 2 == 0 {
@@ -135,33 +118,17 @@ fn perturbed_sign(rows: Vec<Vec<BigInt>>, ids: &[u32]) -> Sign {
         // Two rows are the same point: the perturbed determinant is identically zero.
         return Sign::Zero;
     }
-    let inversions = (0..n)
-        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-        .filter(|&(i, j)| order[i] > order[j])
-        .count();
+    let inversions = (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| order[i] > order[j]).count();
     let sorted: Vec<&Vec<BigInt>> = order.iter().map(|&i| &rows[i]).collect();
     for term in terms(n, k) {
         let minor: Vec<Vec<BigInt>> = (0..n)
             .filter(|r| term.rows & (1 << r) == 0)
-            .map(|r| {
-                (0..=k)
-                    .filter(|c| term.columns & (1 << c) == 0)
-                    .map(|c| sorted[r][c].clone())
-                    .collect()
-            })
+            .map(|r| (0..=k).filter(|c| term.columns & (1 << c) == 0).map(|c| sorted[r][c].clone()).collect())
             .collect();
         let s = bigint_sign(&determinant(&minor));
         if s != Sign::Zero {
-            let term_sign = if term.sign > 0 {
-                Sign::Positive
-            } else {
-                Sign::Negative
-            };
-            let parity = if inversions % 2 == 0 {
-                Sign::Positive
-            } else {
-                Sign::Negative
-            };
+            let term_sign = if term.sign > 0 { Sign::Positive } else { Sign::Negative };
+            let parity = if inversions % 2 == 0 { Sign::Positive } else { Sign::Negative };
             return s * term_sign * parity;
         }
     }
@@ -172,10 +139,7 @@ fn perturbed_sign(rows: Vec<Vec<BigInt>>, ids: &[u32]) -> Sign {
 /// The homogeneous integer matrix of points (`dim` coordinates each) with an optional lifted column
 /// `|p|^2 - w` (`lifted`; `weights` empty for the unweighted lift) and the constant column.
 fn homogeneous(points: &[&[f64]], weights: &[f64], lifted: bool) -> Vec<Vec<BigInt>> {
-    let coords: Vec<Dyadic> = points
-        .iter()
-        .flat_map(|p| p.iter().map(|&x| Dyadic::of(x)))
-        .collect();
+    let coords: Vec<Dyadic> = points.iter().flat_map(|p| p.iter().map(|&x| Dyadic::of(x))).collect();
     let ws: Vec<Dyadic> = weights.iter().map(|&w| Dyadic::of(w)).collect();
     let scale = common_scale(&coords, &ws);
     let dim = points[0].len();
@@ -183,10 +147,7 @@ fn homogeneous(points: &[&[f64]], weights: &[f64], lifted: bool) -> Vec<Vec<BigI
         .iter()
         .enumerate()
         .map(|(i, _)| {
-            let mut row: Vec<BigInt> = coords[i * dim..(i + 1) * dim]
-                .iter()
-                .map(|d| d.to_bigint_over(scale))
-                .collect();
+            let mut row: Vec<BigInt> = coords[i * dim..(i + 1) * dim].iter().map(|d| d.to_bigint_over(scale)).collect();
             if lifted {
                 let mut lift: BigInt = row.iter().map(|x| x * x).sum();
                 if let Some(w) = ws.get(i) {
@@ -235,14 +196,7 @@ pub fn incircle_sos(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2], ids: [u3
 }
 
 /// [`crate::insphere`] under symbolic perturbation (see [`orient2d_sos`]).
-pub fn insphere_sos(
-    a: [f64; 3],
-    b: [f64; 3],
-    c: [f64; 3],
-    d: [f64; 3],
-    e: [f64; 3],
-    ids: [u32; 5],
-) -> Sign {
+pub fn insphere_sos(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3], ids: [u32; 5]) -> Sign {
     match crate::insphere(a, b, c, d, e) {
         Sign::Zero => perturbed_sign(homogeneous(&[&a, &b, &c, &d, &e], &[], true), &ids),
         s => s,
@@ -250,13 +204,7 @@ pub fn insphere_sos(
 }
 
 /// [`crate::power_incircle`] under symbolic perturbation (see [`orient2d_sos`]); points are `[x, y, w]`.
-pub fn power_incircle_sos(
-    a: [f64; 3],
-    b: [f64; 3],
-    c: [f64; 3],
-    d: [f64; 3],
-    ids: [u32; 4],
-) -> Sign {
+pub fn power_incircle_sos(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], ids: [u32; 4]) -> Sign {
     match crate::power_incircle(a, b, c, d) {
         Sign::Zero => {
             let (p, w) = split_weights::<2, 3, 4>([a, b, c, d]);
@@ -268,14 +216,7 @@ pub fn power_incircle_sos(
 }
 
 /// [`crate::power_insphere`] under symbolic perturbation (see [`orient2d_sos`]); points are `[x, y, z, w]`.
-pub fn power_insphere_sos(
-    a: [f64; 4],
-    b: [f64; 4],
-    c: [f64; 4],
-    d: [f64; 4],
-    e: [f64; 4],
-    ids: [u32; 5],
-) -> Sign {
+pub fn power_insphere_sos(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4], ids: [u32; 5]) -> Sign {
     match crate::power_insphere(a, b, c, d, e) {
         Sign::Zero => {
             let (p, w) = split_weights::<3, 4, 5>([a, b, c, d, e]);
@@ -286,13 +227,8 @@ pub fn power_insphere_sos(
     }
 }
 
-fn split_weights<const D: usize, const DW: usize, const P: usize>(
-    points: [[f64; DW]; P],
-) -> ([[f64; D]; P], [f64; P]) {
-    (
-        std::array::from_fn(|i| std::array::from_fn(|c| points[i][c])),
-        std::array::from_fn(|i| points[i][D]),
-    )
+fn split_weights<const D: usize, const DW: usize, const P: usize>(points: [[f64; DW]; P]) -> ([[f64; D]; P], [f64; P]) {
+    (std::array::from_fn(|i| std::array::from_fn(|c| points[i][c])), std::array::from_fn(|i| points[i][D]))
 }
 
 #[cfg(test)]
@@ -334,9 +270,7 @@ mod tests {
     }
 
     fn int_rows(rows: &[&[i64]]) -> Vec<Vec<BigInt>> {
-        rows.iter()
-            .map(|r| r.iter().map(|&x| BigInt::from(x)).collect())
-            .collect()
+        rows.iter().map(|r| r.iter().map(|&x| BigInt::from(x)).collect()).collect()
     }
 
     #[test]
@@ -344,18 +278,8 @@ mod tests {
         // Degenerate 2D configurations (rows x, y, 1) and lifted ones (x, y, x^2 + y^2, 1), in several index orders.
         let collinear: Vec<Vec<i64>> = vec![vec![0, 0, 1], vec![1, 1, 1], vec![2, 2, 1]];
         let coincident: Vec<Vec<i64>> = vec![vec![3, -1, 1], vec![3, -1, 1], vec![3, -1, 1]];
-        let cocircular: Vec<Vec<i64>> = vec![
-            vec![1, 0, 1, 1],
-            vec![0, 1, 1, 1],
-            vec![-1, 0, 1, 1],
-            vec![0, -1, 1, 1],
-        ];
-        let collinear4: Vec<Vec<i64>> = vec![
-            vec![0, 0, 0, 1],
-            vec![1, 0, 1, 1],
-            vec![2, 0, 4, 1],
-            vec![3, 0, 9, 1],
-        ];
+        let cocircular: Vec<Vec<i64>> = vec![vec![1, 0, 1, 1], vec![0, 1, 1, 1], vec![-1, 0, 1, 1], vec![0, -1, 1, 1]];
+        let collinear4: Vec<Vec<i64>> = vec![vec![0, 0, 0, 1], vec![1, 0, 1, 1], vec![2, 0, 4, 1], vec![3, 0, 9, 1]];
         let same4: Vec<Vec<i64>> = vec![vec![2, 5, 29, 1]; 4];
         let id_sets: [&[u32]; 4] = [&[0, 1, 2, 3], &[3, 2, 1, 0], &[7, 2, 9, 4], &[1, 30, 2, 0]];
         for rows in [&collinear, &coincident, &cocircular, &collinear4, &same4] {
@@ -365,11 +289,7 @@ mod tests {
                 let ids = &ids[..m.len()];
                 let symbolic = perturbed_sign(m.clone(), ids);
                 assert_ne!(symbolic, Sign::Zero);
-                assert_eq!(
-                    symbolic,
-                    explicit_perturbation_sign(&m, ids, 64),
-                    "rows {rows:?} ids {ids:?}"
-                );
+                assert_eq!(symbolic, explicit_perturbation_sign(&m, ids, 64), "rows {rows:?} ids {ids:?}");
             }
         }
     }

@@ -21,11 +21,7 @@ impl<const N: usize> StackInt<N> {
     /// The integer zero.
     #[inline]
     pub(crate) fn zero() -> Self {
-        StackInt {
-            limbs: [0; N],
-            len: 0,
-            negative: false,
-        }
+        StackInt { limbs: [0; N], len: 0, negative: false }
     }
 
     /// `(-1)^negative * mantissa * 2^shift`. Needs `shift + 64 <= 64 * N`.
@@ -92,8 +88,7 @@ impl<const N: usize> StackInt<N> {
         let mut out = Self::zero();
         let mut carry = false;
         for i in 0..long.len {
-            let (s, c1) =
-                long.limbs[i].overflowing_add(if i < short.len { short.limbs[i] } else { 0 });
+            let (s, c1) = long.limbs[i].overflowing_add(if i < short.len { short.limbs[i] } else { 0 });
             let (s, c2) = s.overflowing_add(carry as u64);
             out.limbs[i] = s;
             carry = c1 | c2;

@@ -106,11 +106,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             seconds
         );
         if let (Some(dir), Some(_)) = (&args.out, &outputs) {
-            eprintln!(
-                "wrote {}/cells.txt and {}/pieces.ply",
-                dir.display(),
-                dir.display()
-            );
+            eprintln!("wrote {}/cells.txt and {}/pieces.ply", dir.display(), dir.display());
         }
     }
     Ok(())
@@ -118,72 +114,42 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// One weight per line (blank lines and `#` comments skipped), exactly one per site.
 fn read_weights(path: &Path, expected: usize) -> Result<Vec<f64>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| CliError::Io { path: path.display().to_string(), source })?;
     let mut psi = Vec::with_capacity(expected);
     for (k, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
         }
-        let value: f64 = line
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| {
-                CliError::Input(format!(
-                    "{}:{}: `{line}` is not a finite number",
-                    path.display(),
-                    k + 1
-                ))
+        let value: f64 =
+            line.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+                CliError::Input(format!("{}:{}: `{line}` is not a finite number", path.display(), k + 1))
             })?;
         psi.push(value);
     }
     if psi.len() != expected {
-        return Err(CliError::Input(format!(
-            "{}: {} weights for {expected} sites",
-            path.display(),
-            psi.len()
-        )));
+        return Err(CliError::Input(format!("{}: {} weights for {expected} sites", path.display(), psi.len())));
     }
     Ok(psi)
 }
 
 /// Creates `dir` if needed and returns the output paths, refusing to overwrite existing files without `force`.
-pub(crate) fn prepare_out(
-    dir: &Path,
-    names: &[&str],
-    force: bool,
-) -> Result<Vec<PathBuf>, CliError> {
-    std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
-        path: dir.display().to_string(),
-        source,
-    })?;
+pub(crate) fn prepare_out(dir: &Path, names: &[&str], force: bool) -> Result<Vec<PathBuf>, CliError> {
+    std::fs::create_dir_all(dir).map_err(|source| CliError::Io { path: dir.display().to_string(), source })?;
     let paths: Vec<PathBuf> = names.iter().map(|n| dir.join(n)).collect();
     if !force {
         if let Some(p) = paths.iter().find(|p| p.exists()) {
-            return Err(CliError::InvalidArgument(format!(
-                "{} exists (use --force to overwrite)",
-                p.display()
-            )));
+            return Err(CliError::InvalidArgument(format!("{} exists (use --force to overwrite)", p.display())));
         }
     }
     Ok(paths)
 }
 
 fn write_cells(path: &Path, mass: &[f64], centroids: &[Option<[f64; 3]>]) -> Result<(), CliError> {
-    let io = |source| CliError::Io {
-        path: path.display().to_string(),
-        source,
-    };
+    let io = |source| CliError::Io { path: path.display().to_string(), source };
     let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    writeln!(
-        w,
-        "# mass cx cy cz (one line per site; an empty cell has no centroid: nan)"
-    )
-    .map_err(io)?;
+    writeln!(w, "# mass cx cy cz (one line per site; an empty cell has no centroid: nan)").map_err(io)?;
     for (m, c) in mass.iter().zip(centroids) {
         let c = c.unwrap_or([f64::NAN; 3]);
         writeln!(w, "{m:.17e} {:.17e} {:.17e} {:.17e}", c[0], c[1], c[2]).map_err(io)?;
@@ -194,25 +160,15 @@ fn write_cells(path: &Path, mass: &[f64], centroids: &[Option<[f64; 3]>]) -> Res
 /// A colour per owner that neighbours are unlikely to share (a hash of the index onto bright RGB).
 pub(crate) fn owner_colour(owner: u32) -> [u8; 3] {
     let h = owner.wrapping_mul(2_654_435_761);
-    [
-        64 + (h >> 24) as u8 % 192,
-        64 + (h >> 16) as u8 % 192,
-        64 + (h >> 8) as u8 % 192,
-    ]
+    [64 + (h >> 24) as u8 % 192, 64 + (h >> 16) as u8 % 192, 64 + (h >> 8) as u8 % 192]
 }
 
 /// The pieces as an ASCII PLY of polygons with per-face colour and owner (MeshLab and ParaView read it).
 pub(crate) fn write_pieces_ply(path: &Path, pieces: &Pieces) -> Result<(), CliError> {
-    let io = |source| CliError::Io {
-        path: path.display().to_string(),
-        source,
-    };
+    let io = |source| CliError::Io { path: path.display().to_string(), source };
     let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    let faces: Vec<(u32, &Vec<[f64; 3]>)> = pieces
-        .pieces
-        .iter()
-        .flat_map(|p| p.faces.iter().map(move |f| (p.owner, f)))
-        .collect();
+    let faces: Vec<(u32, &Vec<[f64; 3]>)> =
+        pieces.pieces.iter().flat_map(|p| p.faces.iter().map(move |f| (p.owner, f))).collect();
     let vertices: usize = faces.iter().map(|f| f.1.len()).sum();
     write!(
         w,

@@ -53,11 +53,7 @@ pub fn closest_point_on_triangle(p: Point3, a: Point3, b: Point3, c: Point3) -> 
         // Degenerate (collinear) triangle: the closest of its three edges.
         let mut best = (a, [1.0, 0.0, 0.0]);
         let mut bd = f64::INFINITY;
-        for (q, bary) in [
-            edge(p, a, b, 0, 1),
-            edge(p, b, c, 1, 2),
-            edge(p, a, c, 0, 2),
-        ] {
+        for (q, bary) in [edge(p, a, b, 0, 1), edge(p, b, c, 1, 2), edge(p, a, c, 0, 2)] {
             let d = dist2(p, q);
             if d < bd {
                 bd = d;
@@ -68,24 +64,13 @@ pub fn closest_point_on_triangle(p: Point3, a: Point3, b: Point3, c: Point3) -> 
     }
     let v = vb / denom;
     let w = vc / denom;
-    (
-        [
-            a[0] + ab[0] * v + ac[0] * w,
-            a[1] + ab[1] * v + ac[1] * w,
-            a[2] + ab[2] * v + ac[2] * w,
-        ],
-        [1.0 - v - w, v, w],
-    )
+    ([a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w], [1.0 - v - w, v, w])
 }
 
 fn edge(p: Point3, a: Point3, b: Point3, i: usize, j: usize) -> (Point3, [f64; 3]) {
     let ab = sub(b, a);
     let l = dot(ab, ab);
-    let t = if l > 0.0 {
-        (dot(sub(p, a), ab) / l).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let t = if l > 0.0 { (dot(sub(p, a), ab) / l).clamp(0.0, 1.0) } else { 0.0 };
     let mut bary = [0.0; 3];
     bary[i] = 1.0 - t;
     bary[j] += t;
@@ -122,14 +107,8 @@ pub struct TriangleBvh {
 impl TriangleBvh {
     /// Builds the hierarchy over the triangles of `mesh` (coordinates are copied).
     pub fn new(mesh: &TriMesh) -> TriangleBvh {
-        let boxes: Vec<Box3> = (0..mesh.triangles.len())
-            .map(|t| Box3::of(&mesh.corners(t)))
-            .collect();
-        TriangleBvh {
-            vertices: mesh.vertices.clone(),
-            triangles: mesh.triangles.clone(),
-            tree: Tree::new(&boxes),
-        }
+        let boxes: Vec<Box3> = (0..mesh.triangles.len()).map(|t| Box3::of(&mesh.corners(t))).collect();
+        TriangleBvh { vertices: mesh.vertices.clone(), triangles: mesh.triangles.clone(), tree: Tree::new(&boxes) }
     }
 
     pub(crate) fn corners(&self, t: u32) -> [Point3; 3] {
@@ -145,12 +124,7 @@ impl TriangleBvh {
             Some(bb) => d < bb.dist2 || (d == bb.dist2 && t < bb.triangle),
         };
         if better {
-            *best = Some(ClosestPoint {
-                triangle: t,
-                barycentric: bary,
-                point: q,
-                dist2: d,
-            });
+            *best = Some(ClosestPoint { triangle: t, barycentric: bary, point: q, dist2: d });
         }
     }
 

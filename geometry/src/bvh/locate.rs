@@ -32,14 +32,8 @@ pub struct TetBvh {
 impl TetBvh {
     /// Builds the hierarchy over the tets of `mesh` (coordinates are copied).
     pub fn new(mesh: &TetMesh) -> TetBvh {
-        let boxes: Vec<Box3> = (0..mesh.tets.len())
-            .map(|t| Box3::of(&mesh.corners(t)))
-            .collect();
-        TetBvh {
-            vertices: mesh.vertices.clone(),
-            tets: mesh.tets.clone(),
-            tree: Tree::new(&boxes),
-        }
+        let boxes: Vec<Box3> = (0..mesh.tets.len()).map(|t| Box3::of(&mesh.corners(t))).collect();
+        TetBvh { vertices: mesh.vertices.clone(), tets: mesh.tets.clone(), tree: Tree::new(&boxes) }
     }
 
     /// Exact closed-tet membership; degenerate tets contain nothing.
@@ -59,9 +53,7 @@ impl TetBvh {
 
     fn barycentric(&self, t: u32, p: Point3) -> [f64; 4] {
         let c = self.tets[t as usize].map(|v| self.vertices[v as usize]);
-        let vol = |a: Point3, b: Point3, cc: Point3, d: Point3| {
-            dot(sub(b, a), cross(sub(cc, a), sub(d, a)))
-        };
+        let vol = |a: Point3, b: Point3, cc: Point3, d: Point3| dot(sub(b, a), cross(sub(cc, a), sub(d, a)));
         let total = vol(c[0], c[1], c[2], c[3]);
         let mut l = [0.0; 4];
         for (i, li) in l.iter_mut().enumerate() {
@@ -86,10 +78,7 @@ impl TetBvh {
                 }
             },
         );
-        best.map(|t| TetLocation {
-            tet: t,
-            barycentric: self.barycentric(t, p),
-        })
+        best.map(|t| TetLocation { tet: t, barycentric: self.barycentric(t, p) })
     }
 
     /// The same answer as [`TetBvh::locate`], by testing every tet.
@@ -99,9 +88,6 @@ impl TetBvh {
         }
         (0..self.tets.len() as u32)
             .find(|&t| self.contains(t, p))
-            .map(|t| TetLocation {
-                tet: t,
-                barycentric: self.barycentric(t, p),
-            })
+            .map(|t| TetLocation { tet: t, barycentric: self.barycentric(t, p) })
     }
 }

@@ -18,38 +18,23 @@ pub struct PointIndex {
 impl PointIndex {
     /// Bulk-loads the points (their positions in the slice are their ids).
     pub fn new(points: &[Point3]) -> PointIndex {
-        let items = points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| GeomWithData::new(*p, i as u32))
-            .collect();
-        PointIndex {
-            tree: RTree::bulk_load(items),
-        }
+        let items = points.iter().enumerate().map(|(i, p)| GeomWithData::new(*p, i as u32)).collect();
+        PointIndex { tree: RTree::bulk_load(items) }
     }
 
     /// The nearest point `(id, squared distance)`.
     pub fn nearest(&self, p: Point3) -> Option<(u32, f64)> {
-        self.tree
-            .nearest_neighbor(&p)
-            .map(|g| (g.data, d2(p, *g.geom())))
+        self.tree.nearest_neighbor(&p).map(|g| (g.data, d2(p, *g.geom())))
     }
 
     /// The `k` nearest points, nearest first.
     pub fn k_nearest(&self, p: Point3, k: usize) -> Vec<(u32, f64)> {
-        self.tree
-            .nearest_neighbor_iter(&p)
-            .take(k)
-            .map(|g| (g.data, d2(p, *g.geom())))
-            .collect()
+        self.tree.nearest_neighbor_iter(&p).take(k).map(|g| (g.data, d2(p, *g.geom()))).collect()
     }
 
     /// All points within distance `r` (squared distance `<= r * r`), in no particular order.
     pub fn within(&self, p: Point3, r: f64) -> Vec<(u32, f64)> {
-        self.tree
-            .locate_within_distance(p, r * r)
-            .map(|g| (g.data, d2(p, *g.geom())))
-            .collect()
+        self.tree.locate_within_distance(p, r * r).map(|g| (g.data, d2(p, *g.geom()))).collect()
     }
 }
 

@@ -67,11 +67,7 @@ impl TriangleBvh {
                 Some(h) => t < h.t || (t == h.t && tri < h.triangle),
             };
             if better {
-                *best = Some(RayHit {
-                    triangle: tri,
-                    t,
-                    barycentric: bary,
-                });
+                *best = Some(RayHit { triangle: tri, t, barycentric: bary });
             }
         }
     }

@@ -48,10 +48,7 @@ pub(crate) struct Box3 {
 
 impl Box3 {
     pub(crate) fn of(points: &[Point3]) -> Box3 {
-        let mut b = Box3 {
-            lo: points[0],
-            hi: points[0],
-        };
+        let mut b = Box3 { lo: points[0], hi: points[0] };
         for p in points {
             for (k, &x) in p.iter().enumerate() {
                 b.lo[k] = b.lo[k].min(x);
@@ -97,11 +94,7 @@ impl Tree {
                 )
             })
             .collect();
-        let bvh = build_bvh2(
-            &aabbs,
-            BvhBuildParams::medium_build(),
-            &mut std::time::Duration::default(),
-        );
+        let bvh = build_bvh2(&aabbs, BvhBuildParams::medium_build(), &mut std::time::Duration::default());
         Tree { bvh: Some(bvh) }
     }
 
@@ -160,11 +153,7 @@ impl Tree {
     /// Depth-first traversal: `score(box)` returns `None` to prune a node, or a key (smaller first);
     /// `leaf(prim)` sees every primitive of an unpruned leaf. `score` is re-evaluated when a node is popped,
     /// so it may tighten as results come in.
-    pub(crate) fn traverse(
-        &self,
-        mut score: impl FnMut(&Box3) -> Option<f64>,
-        mut leaf: impl FnMut(u32),
-    ) {
+    pub(crate) fn traverse(&self, mut score: impl FnMut(&Box3) -> Option<f64>, mut leaf: impl FnMut(u32)) {
         let Some(bvh) = &self.bvh else { return };
         if bvh.nodes.is_empty() {
             return;
@@ -228,17 +217,7 @@ mod tests {
 
     #[test]
     fn rounding_is_outward() {
-        for &x in &[
-            0.1f64,
-            -0.1,
-            1e-40,
-            -1e-40,
-            0.0,
-            3.0,
-            1e30,
-            -7.25,
-            std::f64::consts::PI,
-        ] {
+        for &x in &[0.1f64, -0.1, 1e-40, -1e-40, 0.0, 3.0, 1e30, -7.25, std::f64::consts::PI] {
             assert!((down(x) as f64) <= x, "{x}");
             assert!((up(x) as f64) >= x, "{x}");
         }

@@ -10,15 +10,9 @@ use crate::mesh::Mesh;
 /// Parses `data` as `format`; on success writes the mesh back (every PLY encoding for PLY) and asserts
 /// that it reads back identical. Panics on any violation.
 pub fn check(format: Format, data: &[u8]) {
-    let Ok(mesh) = read_bytes(format, data, "fuzz") else {
-        return;
-    };
+    let Ok(mesh) = read_bytes(format, data, "fuzz") else { return };
     let encodings: &[PlyEncoding] = if format == Format::Ply {
-        &[
-            PlyEncoding::Ascii,
-            PlyEncoding::BinaryLittleEndian,
-            PlyEncoding::BinaryBigEndian,
-        ]
+        &[PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian, PlyEncoding::BinaryBigEndian]
     } else {
         &[PlyEncoding::BinaryLittleEndian]
     };
@@ -30,14 +24,9 @@ pub fn check(format: Format, data: &[u8]) {
                 buf.extend_from_slice(b"\n%%ele\n");
                 tetgen::write_ele(m, &mut buf).expect("write .ele");
             }
-            _ => write_to(format, &mesh, e, &mut buf)
-                .expect("a mesh read from a format can be written to it"),
+            _ => write_to(format, &mesh, e, &mut buf).expect("a mesh read from a format can be written to it"),
         }
-        let again = read_bytes(format, &buf, "rewritten")
-            .unwrap_or_else(|err| panic!("rewritten mesh unreadable: {err}"));
-        assert!(
-            again == mesh,
-            "{format:?}/{e:?}: the rewritten mesh reads back different"
-        );
+        let again = read_bytes(format, &buf, "rewritten").unwrap_or_else(|err| panic!("rewritten mesh unreadable: {err}"));
+        assert!(again == mesh, "{format:?}/{e:?}: the rewritten mesh reads back different");
     }
 }

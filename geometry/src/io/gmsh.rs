@@ -5,8 +5,8 @@
 //! element types skipped. A file with tets reads as a tet mesh, otherwise as a triangle mesh.
 
 use super::error::{ErrorKind, ParseError};
-use super::fmt_f64;
 use super::text::{as_text, clip, Cursor};
+use super::fmt_f64;
 use crate::mesh::{Mesh, TetMesh, TriMesh};
 use std::collections::HashMap;
 use std::io::Write;
@@ -24,10 +24,7 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
     while let Some(sec) = c.next_token() {
         c.no_element();
         if !sec.starts_with('$') || sec.starts_with("$End") {
-            return Err(c.err(ErrorKind::Invalid(format!(
-                "`{}` where a section was expected",
-                clip(sec)
-            ))));
+            return Err(c.err(ErrorKind::Invalid(format!("`{}` where a section was expected", clip(sec)))));
         }
         let name = &sec[1..];
         match name {
@@ -64,9 +61,7 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                     let param = c.int("the parametric flag")?;
                     let n = c.count("the block node count")?;
                     if !(0..=3).contains(&dim) || !(0..=1).contains(&param) {
-                        return Err(c.err(ErrorKind::Invalid(format!(
-                            "node block dimension {dim}, parametric {param}"
-                        ))));
+                        return Err(c.err(ErrorKind::Invalid(format!("node block dimension {dim}, parametric {param}"))));
                     }
                     let extra = if param == 1 { dim as usize } else { 0 };
                     let first = vertices.len();
@@ -74,30 +69,17 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                     for i in 0..n {
                         c.element("node", (first as u64).saturating_add(i));
                         let tag = c.count("a node tag")?;
-                        if tag_of
-                            .insert(tag, (first as u64 + i).min(u32::MAX as u64) as u32)
-                            .is_some()
-                        {
-                            return Err(
-                                c.err(ErrorKind::Invalid(format!("node tag {tag} repeated")))
-                            );
+                        if tag_of.insert(tag, (first as u64 + i).min(u32::MAX as u64) as u32).is_some() {
+                            return Err(c.err(ErrorKind::Invalid(format!("node tag {tag} repeated"))));
                         }
                         if tag_of.len() as u64 > total {
-                            return Err(c.err(ErrorKind::CountMismatch {
-                                what: "nodes",
-                                declared: total,
-                                found: tag_of.len() as u64,
-                            }));
+                            return Err(c.err(ErrorKind::CountMismatch { what: "nodes", declared: total, found: tag_of.len() as u64 }));
                         }
                         tags.push(tag);
                     }
                     for i in 0..tags.len() {
                         c.element("node", (first + i) as u64);
-                        let p = [
-                            c.f64("a coordinate")?,
-                            c.f64("a coordinate")?,
-                            c.f64("a coordinate")?,
-                        ];
+                        let p = [c.f64("a coordinate")?, c.f64("a coordinate")?, c.f64("a coordinate")?];
                         for _ in 0..extra {
                             c.f64("a parametric coordinate")?;
                         }
@@ -106,11 +88,7 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                 }
                 c.no_element();
                 if vertices.len() as u64 != total {
-                    return Err(c.err(ErrorKind::CountMismatch {
-                        what: "nodes",
-                        declared: total,
-                        found: vertices.len() as u64,
-                    }));
+                    return Err(c.err(ErrorKind::CountMismatch { what: "nodes", declared: total, found: vertices.len() as u64 }));
                 }
             }
             "Elements" => {
@@ -131,11 +109,7 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                         c.element("element", seen);
                         seen += 1;
                         if seen > total {
-                            return Err(c.err(ErrorKind::CountMismatch {
-                                what: "elements",
-                                declared: total,
-                                found: seen,
-                            }));
+                            return Err(c.err(ErrorKind::CountMismatch { what: "elements", declared: total, found: seen }));
                         }
                         if !c.next_line() {
                             return Err(c.err(ErrorKind::Truncated(format!("{total} elements"))));
@@ -156,9 +130,7 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                             })?;
                         }
                         if want > 0 && c.left_on_line() > 0 {
-                            return Err(c.err(ErrorKind::Invalid(
-                                "too many nodes for the element type".into(),
-                            )));
+                            return Err(c.err(ErrorKind::Invalid("too many nodes for the element type".into())));
                         }
                         match ty {
                             2 => triangles.push([ids[0], ids[1], ids[2]]),
@@ -169,11 +141,7 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                 }
                 c.no_element();
                 if seen != total {
-                    return Err(c.err(ErrorKind::CountMismatch {
-                        what: "elements",
-                        declared: total,
-                        found: seen,
-                    }));
+                    return Err(c.err(ErrorKind::CountMismatch { what: "elements", declared: total, found: seen }));
                 }
             }
             _ => {
@@ -191,27 +159,16 @@ pub fn read_gmsh(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
         }
         let end = c.token("the section end")?;
         if end != format!("$End{name}") {
-            return Err(c.err(ErrorKind::Invalid(format!(
-                "`{}` where `$End{name}` was expected",
-                clip(end)
-            ))));
+            return Err(c.err(ErrorKind::Invalid(format!("`{}` where `$End{name}` was expected", clip(end)))));
         }
     }
     if !saw_format {
         return Err(c.err(ErrorKind::BadHeader("no $MeshFormat".into())));
     }
     Ok(if !tets.is_empty() {
-        Mesh::Volume(TetMesh {
-            vertices,
-            tets,
-            ..Default::default()
-        })
+        Mesh::Volume(TetMesh { vertices, tets, ..Default::default() })
     } else {
-        Mesh::Surface(TriMesh {
-            vertices,
-            triangles,
-            ..Default::default()
-        })
+        Mesh::Surface(TriMesh { vertices, triangles, ..Default::default() })
     })
 }
 

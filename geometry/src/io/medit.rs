@@ -6,8 +6,8 @@
 //! tet mesh (its triangles are then boundary markers and dropped), otherwise as a triangle mesh.
 
 use super::error::{ErrorKind, ParseError};
-use super::fmt_f64;
 use super::text::{as_text, check_vertex_count, clip, Cursor};
+use super::fmt_f64;
 use crate::mesh::{Mesh, TetMesh, TriMesh};
 use std::io::Write;
 
@@ -45,11 +45,7 @@ pub fn read_medit(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                 let mut v = Vec::new();
                 for i in 0..n {
                     c.element("vertex", i);
-                    let p = [
-                        c.f64("a coordinate")?,
-                        c.f64("a coordinate")?,
-                        c.f64("a coordinate")?,
-                    ];
+                    let p = [c.f64("a coordinate")?, c.f64("a coordinate")?, c.f64("a coordinate")?];
                     c.int("a reference")?;
                     v.push(p);
                 }
@@ -67,12 +63,7 @@ pub fn read_medit(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                     if tri {
                         triangles.push([c.index(1, nv)?, c.index(1, nv)?, c.index(1, nv)?]);
                     } else {
-                        tets.push([
-                            c.index(1, nv)?,
-                            c.index(1, nv)?,
-                            c.index(1, nv)?,
-                            c.index(1, nv)?,
-                        ]);
+                        tets.push([c.index(1, nv)?, c.index(1, nv)?, c.index(1, nv)?, c.index(1, nv)?]);
                     }
                     c.int("a reference")?;
                 }
@@ -84,8 +75,7 @@ pub fn read_medit(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                     "quadrilaterals" => 5,
                     "hexahedra" => 9,
                     "prisms" => 7,
-                    "corners" | "ridges" | "requiredvertices" | "requirededges"
-                    | "requiredtriangles" => 1,
+                    "corners" | "ridges" | "requiredvertices" | "requirededges" | "requiredtriangles" => 1,
                     "normals" | "tangents" => 3,
                     "normalatvertices" | "tangentatvertices" => 2,
                     "normalattrianglevertices" => 3,
@@ -94,9 +84,7 @@ pub fn read_medit(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
                         continue;
                     }
                     _ => {
-                        return Err(
-                            c.err(ErrorKind::Unsupported(format!("keyword `{}`", clip(kw))))
-                        );
+                        return Err(c.err(ErrorKind::Unsupported(format!("keyword `{}`", clip(kw)))));
                     }
                 };
                 let n = c.count("the entry count")?;
@@ -114,30 +102,17 @@ pub fn read_medit(bytes: &[u8], file: &str) -> Result<Mesh, ParseError> {
     if !saw_version {
         return Err(c.err(ErrorKind::BadHeader("no MeshVersionFormatted".into())));
     }
-    let vertices =
-        vertices.ok_or_else(|| c.err(ErrorKind::Invalid("no Vertices section".into())))?;
+    let vertices = vertices.ok_or_else(|| c.err(ErrorKind::Invalid("no Vertices section".into())))?;
     Ok(if !tets.is_empty() {
-        Mesh::Volume(TetMesh {
-            vertices,
-            tets,
-            ..Default::default()
-        })
+        Mesh::Volume(TetMesh { vertices, tets, ..Default::default() })
     } else {
-        Mesh::Surface(TriMesh {
-            vertices,
-            triangles,
-            ..Default::default()
-        })
+        Mesh::Surface(TriMesh { vertices, triangles, ..Default::default() })
     })
 }
 
 /// Writes `mesh` as MEDIT ASCII (`MeshVersionFormatted 2`, double precision, references 0).
 pub fn write_medit<W: Write>(mesh: &Mesh, w: &mut W) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "MeshVersionFormatted 2\nDimension 3\nVertices\n{}",
-        mesh.n_vertices()
-    )?;
+    writeln!(w, "MeshVersionFormatted 2\nDimension 3\nVertices\n{}", mesh.n_vertices())?;
     for p in mesh.vertices() {
         writeln!(w, "{} {} {} 0", fmt_f64(p[0]), fmt_f64(p[1]), fmt_f64(p[2]))?;
     }

@@ -91,19 +91,12 @@ pub(crate) fn fmt_f64(x: f64) -> String {
 }
 
 fn io_err(path: &Path, source: std::io::Error) -> MeshIoError {
-    MeshIoError::Io {
-        path: path.display().to_string(),
-        source,
-    }
+    MeshIoError::Io { path: path.display().to_string(), source }
 }
 
 /// The `.node`, `.ele` and `.face` paths of a TetGen mesh named by either of its files.
 pub fn tetgen_paths(path: &Path) -> (PathBuf, PathBuf, PathBuf) {
-    (
-        path.with_extension("node"),
-        path.with_extension("ele"),
-        path.with_extension("face"),
-    )
+    (path.with_extension("node"), path.with_extension("ele"), path.with_extension("face"))
 }
 
 /// Parses a buffer in `format`; `name` is used in error messages. TetGen needs two files: use
@@ -118,28 +111,19 @@ pub fn read_bytes(format: Format, bytes: &[u8], name: &str) -> Result<Mesh, Mesh
         Format::Gmsh => gmsh::read_gmsh(bytes, name)?,
         Format::TetGen => {
             let sep = b"\n%%ele\n";
-            let k = bytes
-                .windows(sep.len())
-                .position(|w| w == sep)
-                .unwrap_or(bytes.len());
+            let k = bytes.windows(sep.len()).position(|w| w == sep).unwrap_or(bytes.len());
             let ele = bytes.get(k + sep.len()..).unwrap_or(&[]);
             Mesh::Volume(tetgen::read_tetgen((&bytes[..k], name), (ele, name), None)?.0)
         }
         Format::Vtk | Format::Vtu => {
-            return Err(MeshIoError::Unsupported {
-                path: name.into(),
-                reason: "VTK files are written, not read".into(),
-            })
+            return Err(MeshIoError::Unsupported { path: name.into(), reason: "VTK files are written, not read".into() })
         }
     };
     let checked = match &mesh {
         Mesh::Surface(m) => m.validate(),
         Mesh::Volume(m) => m.validate(),
     };
-    checked.map_err(|source| MeshIoError::Mesh {
-        path: name.into(),
-        source,
-    })?;
+    checked.map_err(|source| MeshIoError::Mesh { path: name.into(), source })?;
     Ok(mesh)
 }
 
@@ -155,30 +139,15 @@ pub fn read_bytes(format: Format, bytes: &[u8], name: &str) -> Result<Mesh, Mesh
 /// # Ok::<(), monge_geometry::io::MeshIoError>(())
 /// ```
 pub fn read_mesh(path: &Path) -> Result<Mesh, MeshIoError> {
-    let format = Format::from_path(path).ok_or_else(|| MeshIoError::UnknownFormat {
-        path: path.display().to_string(),
-    })?;
+    let format = Format::from_path(path).ok_or_else(|| MeshIoError::UnknownFormat { path: path.display().to_string() })?;
     if format == Format::TetGen {
         let (n, e, f) = tetgen_paths(path);
         let nb = fs::read(&n).map_err(|s| io_err(&n, s))?;
         let eb = fs::read(&e).map_err(|s| io_err(&e, s))?;
-        let fb = if f.exists() {
-            Some(fs::read(&f).map_err(|s| io_err(&f, s))?)
-        } else {
-            None
-        };
-        let (ns, es, fs_) = (
-            n.display().to_string(),
-            e.display().to_string(),
-            f.display().to_string(),
-        );
-        let (m, _) = tetgen::read_tetgen(
-            (&nb, &ns),
-            (&eb, &es),
-            fb.as_deref().map(|b| (b, fs_.as_str())),
-        )?;
-        m.validate()
-            .map_err(|source| MeshIoError::Mesh { path: es, source })?;
+        let fb = if f.exists() { Some(fs::read(&f).map_err(|s| io_err(&f, s))?) } else { None };
+        let (ns, es, fs_) = (n.display().to_string(), e.display().to_string(), f.display().to_string());
+        let (m, _) = tetgen::read_tetgen((&nb, &ns), (&eb, &es), fb.as_deref().map(|b| (b, fs_.as_str())))?;
+        m.validate().map_err(|source| MeshIoError::Mesh { path: es, source })?;
         return Ok(Mesh::Volume(m));
     }
     if !format.readable() {
@@ -202,10 +171,7 @@ pub struct WriteOptions {
 
 impl Default for WriteOptions {
     fn default() -> Self {
-        WriteOptions {
-            ply_encoding: PlyEncoding::BinaryLittleEndian,
-            overwrite: false,
-        }
+        WriteOptions { ply_encoding: PlyEncoding::BinaryLittleEndian, overwrite: false }
     }
 }
 
@@ -217,30 +183,17 @@ fn create(path: &Path, overwrite: bool) -> Result<BufWriter<fs::File>, MeshIoErr
     } else {
         o.create_new(true);
     }
-    o.open(path)
-        .map(BufWriter::new)
-        .map_err(|s| io_err(path, s))
+    o.open(path).map(BufWriter::new).map_err(|s| io_err(path, s))
 }
 
 /// Writes `mesh` in the format `format` to `w` (TetGen: use [`tetgen::write_node`]/[`tetgen::write_ele`]).
-pub fn write_to<W: Write>(
-    format: Format,
-    mesh: &Mesh,
-    ply: PlyEncoding,
-    w: &mut W,
-) -> Result<(), MeshIoError> {
-    let unsupported = |what: &str| MeshIoError::Unsupported {
-        path: String::new(),
-        reason: what.to_string(),
-    };
+pub fn write_to<W: Write>(format: Format, mesh: &Mesh, ply: PlyEncoding, w: &mut W) -> Result<(), MeshIoError> {
+    let unsupported = |what: &str| MeshIoError::Unsupported { path: String::new(), reason: what.to_string() };
     let valid = match mesh {
         Mesh::Surface(m) => m.validate(),
         Mesh::Volume(m) => m.validate(),
     };
-    valid.map_err(|source| MeshIoError::Mesh {
-        path: String::new(),
-        source,
-    })?;
+    valid.map_err(|source| MeshIoError::Mesh { path: String::new(), source })?;
     let r = match (format, mesh) {
         (Format::Obj, Mesh::Surface(m)) => obj::write_obj(m, w),
         (Format::Off, Mesh::Surface(m)) => off::write_off(m, w),
@@ -249,19 +202,12 @@ pub fn write_to<W: Write>(
         (Format::Gmsh, m) => gmsh::write_gmsh(m, w),
         (Format::Vtk, m) => vtk::write_vtk(m, w),
         (Format::Vtu, m) => vtk::write_vtu(m, w),
-        (Format::TetGen, _) => {
-            return Err(unsupported("TetGen output needs two files: use write_mesh"))
-        }
+        (Format::TetGen, _) => return Err(unsupported("TetGen output needs two files: use write_mesh")),
         (f, Mesh::Volume(_)) => {
-            return Err(unsupported(&format!(
-                "{f:?} cannot hold tets (write the boundary surface instead)"
-            )))
+            return Err(unsupported(&format!("{f:?} cannot hold tets (write the boundary surface instead)")))
         }
     };
-    r.map_err(|s| MeshIoError::Io {
-        path: String::new(),
-        source: s,
-    })
+    r.map_err(|s| MeshIoError::Io { path: String::new(), source: s })
 }
 
 /// Writes a mesh file, picking the format from the extension (TetGen: `.node` and `.ele` side by side).
@@ -280,65 +226,41 @@ pub fn write_to<W: Write>(
 /// ```
 pub fn write_mesh(path: &Path, mesh: &Mesh, opts: WriteOptions) -> Result<(), MeshIoError> {
     let p = path.display().to_string();
-    let format =
-        Format::from_path(path).ok_or_else(|| MeshIoError::UnknownFormat { path: p.clone() })?;
+    let format = Format::from_path(path).ok_or_else(|| MeshIoError::UnknownFormat { path: p.clone() })?;
     let ok_kind = match mesh {
         Mesh::Surface(_) => format.holds_surfaces(),
         Mesh::Volume(_) => format.holds_volumes(),
     };
     if !ok_kind {
-        let what = if matches!(mesh, Mesh::Volume(_)) {
-            "tets"
-        } else {
-            "a triangle mesh"
-        };
-        return Err(MeshIoError::Unsupported {
-            path: p,
-            reason: format!("{format:?} cannot hold {what}"),
-        });
+        let what = if matches!(mesh, Mesh::Volume(_)) { "tets" } else { "a triangle mesh" };
+        return Err(MeshIoError::Unsupported { path: p, reason: format!("{format:?} cannot hold {what}") });
     }
     // Validate before creating any file, so that a bad mesh leaves nothing behind.
     let valid = match mesh {
         Mesh::Surface(m) => m.validate(),
         Mesh::Volume(m) => m.validate(),
     };
-    valid.map_err(|source| MeshIoError::Mesh {
-        path: p.clone(),
-        source,
-    })?;
+    valid.map_err(|source| MeshIoError::Mesh { path: p.clone(), source })?;
     if let (Format::TetGen, Mesh::Volume(m)) = (format, mesh) {
         let (n, e, _) = tetgen_paths(path);
         if !opts.overwrite {
             for q in [&n, &e] {
                 if q.exists() {
-                    return Err(io_err(
-                        q,
-                        std::io::Error::from(std::io::ErrorKind::AlreadyExists),
-                    ));
+                    return Err(io_err(q, std::io::Error::from(std::io::ErrorKind::AlreadyExists)));
                 }
             }
         }
         let mut wn = create(&n, opts.overwrite)?;
-        tetgen::write_node(m, &mut wn)
-            .and_then(|_| wn.flush())
-            .map_err(|s| io_err(&n, s))?;
+        tetgen::write_node(m, &mut wn).and_then(|_| wn.flush()).map_err(|s| io_err(&n, s))?;
         let mut we = create(&e, opts.overwrite)?;
-        tetgen::write_ele(m, &mut we)
-            .and_then(|_| we.flush())
-            .map_err(|s| io_err(&e, s))?;
+        tetgen::write_ele(m, &mut we).and_then(|_| we.flush()).map_err(|s| io_err(&e, s))?;
         return Ok(());
     }
     let mut w = create(path, opts.overwrite)?;
     write_to(format, mesh, opts.ply_encoding, &mut w).map_err(|e| match e {
         MeshIoError::Io { source, .. } => io_err(path, source),
-        MeshIoError::Unsupported { reason, .. } => MeshIoError::Unsupported {
-            path: p.clone(),
-            reason,
-        },
-        MeshIoError::Mesh { source, .. } => MeshIoError::Mesh {
-            path: p.clone(),
-            source,
-        },
+        MeshIoError::Unsupported { reason, .. } => MeshIoError::Unsupported { path: p.clone(), reason },
+        MeshIoError::Mesh { source, .. } => MeshIoError::Mesh { path: p.clone(), source },
         other => other,
     })?;
     w.flush().map_err(|s| io_err(path, s))

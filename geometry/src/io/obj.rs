@@ -7,8 +7,8 @@
 //! an OBJ written from a mesh read from OBJ reads back identically.
 
 use super::error::{ErrorKind, Location, ParseError};
-use super::fmt_f64;
 use super::text::{as_text, clip, Cursor};
+use super::fmt_f64;
 use crate::mesh::TriMesh;
 use std::io::Write;
 
@@ -16,22 +16,15 @@ use std::io::Write;
 pub fn read_obj(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
     let text = as_text(bytes, file)?;
     prescan(text, file)?;
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-        ..Default::default()
-    };
+    let opts = tobj::LoadOptions { triangulate: true, ignore_points: true, ignore_lines: true, ..Default::default() };
     let mut reader = std::io::BufReader::new(bytes);
-    let (models, _materials) =
-        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(
-            |e| ParseError {
-                file: file.to_string(),
-                at: Location::Unknown,
-                element: None,
-                kind: ErrorKind::Invalid(format!("tobj: {e}")),
-            },
-        )?;
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
+        .map_err(|e| ParseError {
+            file: file.to_string(),
+            at: Location::Unknown,
+            element: None,
+            kind: ErrorKind::Invalid(format!("tobj: {e}")),
+        })?;
     let mut mesh = TriMesh::default();
     for m in models {
         let off = mesh.vertices.len() as u64;
@@ -41,17 +34,11 @@ pub fn read_obj(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
         }
         for t in m.mesh.indices.chunks_exact(3) {
             let tri = [t[0] as u64 + off, t[1] as u64 + off, t[2] as u64 + off];
-            if tri
-                .iter()
-                .any(|&v| v >= mesh.vertices.len() as u64 || v > u32::MAX as u64)
-            {
+            if tri.iter().any(|&v| v >= mesh.vertices.len() as u64 || v > u32::MAX as u64) {
                 return Err(ParseError {
                     file: file.to_string(),
                     at: Location::Unknown,
-                    element: Some(super::error::Element {
-                        kind: "triangle",
-                        index: mesh.triangles.len() as u64,
-                    }),
+                    element: Some(super::error::Element { kind: "triangle", index: mesh.triangles.len() as u64 }),
                     kind: ErrorKind::Invalid("tobj returned an index out of range".into()),
                 });
             }
@@ -84,24 +71,14 @@ fn prescan(text: &str, file: &str) -> Result<(), ParseError> {
             }
             "vt" | "vn" => {
                 let k = if kw == "vt" { 1 } else { 2 };
-                c.element(
-                    if k == 1 {
-                        "texture coordinate"
-                    } else {
-                        "normal"
-                    },
-                    n[k],
-                );
+                c.element(if k == 1 { "texture coordinate" } else { "normal" }, n[k]);
                 let mut m = 0;
                 while let Some(t) = c.maybe_line_token() {
                     c.parse_f64(t)?;
                     m += 1;
                 }
                 if m < k + 1 {
-                    return Err(c.err(ErrorKind::Truncated(format!(
-                        "{} values on this line",
-                        k + 1
-                    ))));
+                    return Err(c.err(ErrorKind::Truncated(format!("{} values on this line", k + 1))));
                 }
                 n[k] += 1;
             }
@@ -111,27 +88,16 @@ fn prescan(text: &str, file: &str) -> Result<(), ParseError> {
                 while let Some(t) = c.maybe_line_token() {
                     let parts: Vec<&str> = t.split('/').collect();
                     if parts.len() > 3 || parts[0].is_empty() {
-                        return Err(c.err(ErrorKind::BadToken {
-                            token: clip(t),
-                            expected: "v, v/vt, v//vn or v/vt/vn",
-                        }));
+                        return Err(c.err(ErrorKind::BadToken { token: clip(t), expected: "v, v/vt, v//vn or v/vt/vn" }));
                     }
                     for (k, part) in parts.iter().enumerate() {
                         if part.is_empty() {
                             continue;
                         }
                         let i = c.parse_int(part)?;
-                        let ok = if i > 0 {
-                            (i as u64) <= n[k]
-                        } else {
-                            i < 0 && i.unsigned_abs() <= n[k]
-                        };
+                        let ok = if i > 0 { (i as u64) <= n[k] } else { i < 0 && i.unsigned_abs() <= n[k] };
                         if !ok {
-                            return Err(c.err(ErrorKind::IndexOutOfRange {
-                                index: i,
-                                n: n[k],
-                                base: 1,
-                            }));
+                            return Err(c.err(ErrorKind::IndexOutOfRange { index: i, n: n[k], base: 1 }));
                         }
                     }
                     count += 1;
@@ -151,10 +117,7 @@ fn prescan(text: &str, file: &str) -> Result<(), ParseError> {
             "o" | "g" | "s" | "usemtl" | "mtllib" => {}
             _ => {
                 c.no_element();
-                return Err(c.err(ErrorKind::Unsupported(format!(
-                    "OBJ statement `{}`",
-                    clip(kw)
-                ))));
+                return Err(c.err(ErrorKind::Unsupported(format!("OBJ statement `{}`", clip(kw)))));
             }
         }
     }

@@ -5,8 +5,8 @@
 //! index in the file (`face` in errors). Writes plain `OFF` with round-trip floats.
 
 use super::error::{ErrorKind, ParseError};
-use super::fmt_f64;
 use super::text::{as_text, check_vertex_count, Cursor};
+use super::fmt_f64;
 use crate::mesh::TriMesh;
 use std::io::Write;
 
@@ -21,15 +21,10 @@ pub fn read_off(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
     let counts_from_header;
     if let Some(prefix) = first.strip_suffix("OFF") {
         if prefix.contains('4') || prefix.contains('n') {
-            return Err(c.err(ErrorKind::Unsupported(format!(
-                "`{first}`: only 3D OFF is read"
-            ))));
+            return Err(c.err(ErrorKind::Unsupported(format!("`{first}`: only 3D OFF is read"))));
         }
         if !prefix.chars().all(|ch| matches!(ch, 'S' | 'T' | 'C' | 'N')) {
-            return Err(c.err(ErrorKind::BadHeader(format!(
-                "`{}`",
-                super::text::clip(first)
-            ))));
+            return Err(c.err(ErrorKind::BadHeader(format!("`{}`", super::text::clip(first)))));
         }
         if c.left_on_line() > 0 {
             let t = c.maybe_line_token().unwrap_or("");
@@ -75,9 +70,7 @@ pub fn read_off(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
             return Err(c.err(ErrorKind::Invalid(format!("face with {k} vertices"))));
         }
         if k > c.left_on_line() as u64 {
-            return Err(c.err(ErrorKind::Truncated(format!(
-                "{k} vertex indices on this line"
-            ))));
+            return Err(c.err(ErrorKind::Truncated(format!("{k} vertex indices on this line"))));
         }
         let t = c.line_token("a vertex index")?;
         let a = c.parse_index(t, 0, nv)?;
@@ -96,17 +89,9 @@ pub fn read_off(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
         extra += 1;
     }
     if extra > 0 {
-        return Err(c.err(ErrorKind::CountMismatch {
-            what: "lines after the faces",
-            declared: 0,
-            found: extra,
-        }));
+        return Err(c.err(ErrorKind::CountMismatch { what: "lines after the faces", declared: 0, found: extra }));
     }
-    Ok(TriMesh {
-        vertices,
-        triangles,
-        ..Default::default()
-    })
+    Ok(TriMesh { vertices, triangles, ..Default::default() })
 }
 
 /// Writes `mesh` as OFF.

@@ -8,8 +8,8 @@
 //! read, so an absurd declared size is rejected without allocating.
 
 use super::error::{Element, ErrorKind, Location, ParseError};
-use super::fmt_f64;
 use super::text::{clip, Cursor};
+use super::fmt_f64;
 use crate::mesh::{Attributes, ScalarField, TriMesh};
 use std::io::Write;
 
@@ -101,27 +101,14 @@ impl Value {
 /// The body reader, text or binary.
 enum Body<'a> {
     Text(Cursor<'a>),
-    Bin {
-        data: &'a [u8],
-        pos: usize,
-        base: u64,
-        big: bool,
-        file: &'a str,
-        element: Option<Element>,
-    },
+    Bin { data: &'a [u8], pos: usize, base: u64, big: bool, file: &'a str, element: Option<Element> },
 }
 
 impl<'a> Body<'a> {
     fn err(&self, kind: ErrorKind) -> ParseError {
         match self {
             Body::Text(c) => c.err(kind),
-            Body::Bin {
-                pos,
-                base,
-                file,
-                element,
-                ..
-            } => ParseError {
+            Body::Bin { pos, base, file, element, .. } => ParseError {
                 file: file.to_string(),
                 at: Location::Byte(base + *pos as u64),
                 element: element.clone(),
@@ -150,20 +137,13 @@ impl<'a> Body<'a> {
                         _ => u32::try_from(i).is_ok(),
                     };
                     if !ok {
-                        return Err(c.err(ErrorKind::BadToken {
-                            token: clip(t),
-                            expected: "an integer of the declared type",
-                        }));
+                        return Err(c.err(ErrorKind::BadToken { token: clip(t), expected: "an integer of the declared type" }));
                     }
                     Ok(Value::Int(i))
                 } else {
                     // A float32 property keeps the float32 value the writer meant.
                     let x = c.parse_f64(t)?;
-                    Ok(Value::Float(if s == Scalar::F32 {
-                        x as f32 as f64
-                    } else {
-                        x
-                    }))
+                    Ok(Value::Float(if s == Scalar::F32 { x as f32 as f64 } else { x }))
                 }
             }
             Body::Bin { data, pos, big, .. } => {
@@ -185,9 +165,7 @@ impl<'a> Body<'a> {
                     Scalar::U16 => Value::Int(u16::from_le_bytes([a[0], a[1]]) as i64),
                     Scalar::I32 => Value::Int(i32::from_le_bytes([a[0], a[1], a[2], a[3]]) as i64),
                     Scalar::U32 => Value::Int(u32::from_le_bytes([a[0], a[1], a[2], a[3]]) as i64),
-                    Scalar::F32 => {
-                        Value::Float(f32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64)
-                    }
+                    Scalar::F32 => Value::Float(f32::from_le_bytes([a[0], a[1], a[2], a[3]]) as f64),
                     Scalar::F64 => Value::Float(f64::from_le_bytes(a)),
                 })
             }
@@ -203,9 +181,7 @@ impl<'a> Body<'a> {
     fn count(&mut self, s: Scalar) -> Result<u64, ParseError> {
         match self.read(s)? {
             Value::Int(i) if i >= 0 => Ok(i as u64),
-            _ => Err(self.err(ErrorKind::Invalid(
-                "negative or non-integer list length".into(),
-            ))),
+            _ => Err(self.err(ErrorKind::Invalid("negative or non-integer list length".into()))),
         }
     }
     /// Rejects `count` elements of at least `min` bytes each when fewer bytes are left.
@@ -215,11 +191,7 @@ impl<'a> Body<'a> {
             Body::Bin { data, pos, .. } => (data.len() - pos) as u64,
         };
         if count.saturating_mul(min) > left {
-            return Err(self.err(ErrorKind::AbsurdCount {
-                what,
-                declared: count,
-                remaining: left,
-            }));
+            return Err(self.err(ErrorKind::AbsurdCount { what, declared: count, remaining: left }));
         }
         Ok(())
     }
@@ -227,12 +199,7 @@ impl<'a> Body<'a> {
 
 /// Parses a PLY file held in memory.
 pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
-    let herr = |line: usize, kind: ErrorKind| ParseError {
-        file: file.to_string(),
-        at: Location::Line(line),
-        element: None,
-        kind,
-    };
+    let herr = |line: usize, kind: ErrorKind| ParseError { file: file.to_string(), at: Location::Line(line), element: None, kind };
     // Header: text lines up to `end_header`.
     let mut pos = 0usize;
     let mut line_no = 0usize;
@@ -240,10 +207,7 @@ pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
     let mut elements: Vec<ElementDef> = Vec::new();
     let mut body_start = None;
     while pos < bytes.len() {
-        let end = bytes[pos..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map(|k| pos + k);
+        let end = bytes[pos..].iter().position(|&b| b == b'\n').map(|k| pos + k);
         let raw = &bytes[pos..end.unwrap_or(bytes.len())];
         line_no += 1;
         pos = end.map(|e| e + 1).unwrap_or(bytes.len());
@@ -252,10 +216,7 @@ pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
         let kw = t.next().unwrap_or("");
         if line_no == 1 {
             if kw != "ply" {
-                return Err(herr(
-                    1,
-                    ErrorKind::BadHeader("the file does not start with `ply`".into()),
-                ));
+                return Err(herr(1, ErrorKind::BadHeader("the file does not start with `ply`".into())));
             }
             continue;
         }
@@ -265,57 +226,25 @@ pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
                     Some("ascii") => PlyEncoding::Ascii,
                     Some("binary_little_endian") => PlyEncoding::BinaryLittleEndian,
                     Some("binary_big_endian") => PlyEncoding::BinaryBigEndian,
-                    other => {
-                        return Err(herr(
-                            line_no,
-                            ErrorKind::BadHeader(format!("format {}", clip(other.unwrap_or("")))),
-                        ))
-                    }
+                    other => return Err(herr(line_no, ErrorKind::BadHeader(format!("format {}", clip(other.unwrap_or("")))))),
                 });
                 if t.next() != Some("1.0") {
-                    return Err(herr(
-                        line_no,
-                        ErrorKind::Unsupported("PLY version other than 1.0".into()),
-                    ));
+                    return Err(herr(line_no, ErrorKind::Unsupported("PLY version other than 1.0".into())));
                 }
             }
             "comment" | "obj_info" | "" => {}
             "element" => {
-                let name = t.next().ok_or_else(|| {
-                    herr(
-                        line_no,
-                        ErrorKind::BadHeader("element without a name".into()),
-                    )
-                })?;
+                let name = t.next().ok_or_else(|| herr(line_no, ErrorKind::BadHeader("element without a name".into())))?;
                 let count = t
                     .next()
                     .and_then(|c| c.parse::<u64>().ok())
-                    .ok_or_else(|| {
-                        herr(
-                            line_no,
-                            ErrorKind::BadHeader(format!("element {} without a count", clip(name))),
-                        )
-                    })?;
-                elements.push(ElementDef {
-                    name: name.to_string(),
-                    count,
-                    props: Vec::new(),
-                });
+                    .ok_or_else(|| herr(line_no, ErrorKind::BadHeader(format!("element {} without a count", clip(name)))))?;
+                elements.push(ElementDef { name: name.to_string(), count, props: Vec::new() });
             }
             "property" => {
-                let el = elements.last_mut().ok_or_else(|| {
-                    herr(
-                        line_no,
-                        ErrorKind::BadHeader("property before any element".into()),
-                    )
-                })?;
+                let el = elements.last_mut().ok_or_else(|| herr(line_no, ErrorKind::BadHeader("property before any element".into())))?;
                 let ty = t.next().unwrap_or("");
-                let bad = || {
-                    herr(
-                        line_no,
-                        ErrorKind::BadHeader(format!("property type `{}`", clip(ty))),
-                    )
-                };
+                let bad = || herr(line_no, ErrorKind::BadHeader(format!("property type `{}`", clip(ty))));
                 let pty = if ty == "list" {
                     let c = t.next().and_then(Scalar::parse).ok_or_else(bad)?;
                     let i = t.next().and_then(Scalar::parse).ok_or_else(bad)?;
@@ -326,43 +255,23 @@ pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
                 } else {
                     PropType::Scalar(Scalar::parse(ty).ok_or_else(bad)?)
                 };
-                let name = t.next().ok_or_else(|| {
-                    herr(
-                        line_no,
-                        ErrorKind::BadHeader("property without a name".into()),
-                    )
-                })?;
-                el.props.push(Prop {
-                    name: name.to_string(),
-                    ty: pty,
-                });
+                let name = t.next().ok_or_else(|| herr(line_no, ErrorKind::BadHeader("property without a name".into())))?;
+                el.props.push(Prop { name: name.to_string(), ty: pty });
             }
             "end_header" => {
                 body_start = Some(pos);
                 break;
             }
-            other => {
-                return Err(herr(
-                    line_no,
-                    ErrorKind::BadHeader(format!("keyword `{}`", clip(other))),
-                ))
-            }
+            other => return Err(herr(line_no, ErrorKind::BadHeader(format!("keyword `{}`", clip(other))))),
         }
     }
-    let body_start =
-        body_start.ok_or_else(|| herr(line_no, ErrorKind::Truncated("`end_header`".into())))?;
-    let encoding =
-        encoding.ok_or_else(|| herr(line_no, ErrorKind::BadHeader("no format line".into())))?;
+    let body_start = body_start.ok_or_else(|| herr(line_no, ErrorKind::Truncated("`end_header`".into())))?;
+    let encoding = encoding.ok_or_else(|| herr(line_no, ErrorKind::BadHeader("no format line".into())))?;
     let data = &bytes[body_start..];
     let mut body = match encoding {
         PlyEncoding::Ascii => {
             let text = std::str::from_utf8(data).map_err(|e| {
-                let l = line_no
-                    + 1
-                    + data[..e.valid_up_to()]
-                        .iter()
-                        .filter(|&&b| b == b'\n')
-                        .count();
+                let l = line_no + 1 + data[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
                 herr(l, ErrorKind::NotUtf8)
             })?;
             let mut c = Cursor::new(text, file, None);
@@ -397,9 +306,7 @@ pub fn read_ply(bytes: &[u8], file: &str) -> Result<TriMesh, ParseError> {
             }
             "face" => {
                 if !saw_vertex {
-                    return Err(body.err(ErrorKind::Unsupported(
-                        "face element before the vertex element".into(),
-                    )));
+                    return Err(body.err(ErrorKind::Unsupported("face element before the vertex element".into())));
                 }
                 read_faces(&mut body, el, &mut mesh)?;
             }
@@ -443,11 +350,7 @@ enum Role {
 
 /// Assigns each property its role: coordinate (vertices only), vertex indices (faces only), colour, field.
 fn roles(el: &ElementDef, is_vertex: bool) -> (Vec<Role>, Vec<String>, bool) {
-    let is_u8 = |n: &str| {
-        el.props
-            .iter()
-            .any(|p| p.name == n && matches!(p.ty, PropType::Scalar(Scalar::U8)))
-    };
+    let is_u8 = |n: &str| el.props.iter().any(|p| p.name == n && matches!(p.ty, PropType::Scalar(Scalar::U8)));
     let colors = is_u8("red") && is_u8("green") && is_u8("blue");
     let mut names = Vec::new();
     let mut seen_idx = false;
@@ -476,18 +379,11 @@ fn roles(el: &ElementDef, is_vertex: bool) -> (Vec<Role>, Vec<String>, bool) {
     (r, names, colors)
 }
 
-fn read_vertices(
-    body: &mut Body<'_>,
-    el: &ElementDef,
-    mesh: &mut TriMesh,
-) -> Result<(), ParseError> {
+fn read_vertices(body: &mut Body<'_>, el: &ElementDef, mesh: &mut TriMesh) -> Result<(), ParseError> {
     let (roles, names, colors) = roles(el, true);
     for k in 0..3 {
         if !roles.contains(&Role::Coord(k)) {
-            return Err(body.err(ErrorKind::BadHeader(format!(
-                "vertex without property {}",
-                ["x", "y", "z"][k]
-            ))));
+            return Err(body.err(ErrorKind::BadHeader(format!("vertex without property {}", ["x", "y", "z"][k]))));
         }
     }
     if el.count > u32::MAX as u64 {
@@ -499,18 +395,12 @@ fn read_vertices(
         body.element("vertex", i);
         let mut p = [0.0; 3];
         let mut col = [0u8, 0, 0, 255];
-        read_props(
-            body,
-            el,
-            &roles,
-            |role, v| match role {
-                Role::Coord(k) => p[k] = v,
-                Role::Color(k) => col[k] = v as u8,
-                Role::Field(k) => fields[k].push(v),
-                _ => {}
-            },
-            |_| Ok(()),
-        )?;
+        read_props(body, el, &roles, |role, v| match role {
+            Role::Coord(k) => p[k] = v,
+            Role::Color(k) => col[k] = v as u8,
+            Role::Field(k) => fields[k].push(v),
+            _ => {}
+        }, |_| Ok(()))?;
         mesh.vertices.push(p);
         if colors {
             cols.push(col);
@@ -523,9 +413,7 @@ fn read_vertices(
 fn read_faces(body: &mut Body<'_>, el: &ElementDef, mesh: &mut TriMesh) -> Result<(), ParseError> {
     let (roles, names, colors) = roles(el, false);
     if !roles.contains(&Role::Indices) {
-        return Err(body.err(ErrorKind::BadHeader(
-            "face without a vertex_indices list".into(),
-        )));
+        return Err(body.err(ErrorKind::BadHeader("face without a vertex_indices list".into())));
     }
     let nv = mesh.vertices.len() as u64;
     let mut fields: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
@@ -536,33 +424,20 @@ fn read_faces(body: &mut Body<'_>, el: &ElementDef, mesh: &mut TriMesh) -> Resul
         let mut vals = vec![0.0; names.len()];
         let mut col = [0u8, 0, 0, 255];
         poly.clear();
-        read_props(
-            body,
-            el,
-            &roles,
-            |role, v| match role {
-                Role::Color(k) => col[k] = v as u8,
-                Role::Field(k) => vals[k] = v,
-                _ => {}
-            },
-            |idx| {
-                poly.push(idx);
-                Ok(())
-            },
-        )
+        read_props(body, el, &roles, |role, v| match role {
+            Role::Color(k) => col[k] = v as u8,
+            Role::Field(k) => vals[k] = v,
+            _ => {}
+        }, |idx| {
+            poly.push(idx);
+            Ok(())
+        })
         .and_then(|_| {
             if let Some(&bad) = poly.iter().find(|&&v| v as u64 >= nv) {
-                return Err(body.err(ErrorKind::IndexOutOfRange {
-                    index: bad as i64,
-                    n: nv,
-                    base: 0,
-                }));
+                return Err(body.err(ErrorKind::IndexOutOfRange { index: bad as i64, n: nv, base: 0 }));
             }
             if poly.len() < 3 {
-                return Err(body.err(ErrorKind::Invalid(format!(
-                    "face with {} vertices",
-                    poly.len()
-                ))));
+                return Err(body.err(ErrorKind::Invalid(format!("face with {} vertices", poly.len()))));
             }
             Ok(())
         })?;
@@ -603,16 +478,10 @@ fn read_props(
                         match v {
                             Value::Int(i) if (0..=u32::MAX as i64).contains(&i) => index(i as u32)?,
                             Value::Int(i) => {
-                                return Err(body.err(ErrorKind::IndexOutOfRange {
-                                    index: i,
-                                    n: 0,
-                                    base: 0,
-                                }))
+                                return Err(body.err(ErrorKind::IndexOutOfRange { index: i, n: 0, base: 0 }))
                             }
                             Value::Float(_) => {
-                                return Err(body.err(ErrorKind::Unsupported(
-                                    "floating-point vertex indices".into(),
-                                )))
+                                return Err(body.err(ErrorKind::Unsupported("floating-point vertex indices".into())))
                             }
                         }
                     }
@@ -623,26 +492,15 @@ fn read_props(
     Ok(())
 }
 
-fn attributes(
-    names: Vec<String>,
-    fields: Vec<Vec<f64>>,
-    colors: Option<Vec<[u8; 4]>>,
-) -> Attributes {
+fn attributes(names: Vec<String>, fields: Vec<Vec<f64>>, colors: Option<Vec<[u8; 4]>>) -> Attributes {
     Attributes {
-        scalars: names
-            .into_iter()
-            .zip(fields)
-            .map(|(name, values)| ScalarField { name, values })
-            .collect(),
+        scalars: names.into_iter().zip(fields).map(|(name, values)| ScalarField { name, values }).collect(),
         colors,
     }
 }
 
 fn prop_name(n: &str) -> String {
-    let s: String = n
-        .chars()
-        .map(|c| if c.is_ascii_whitespace() { '_' } else { c })
-        .collect();
+    let s: String = n.chars().map(|c| if c.is_ascii_whitespace() { '_' } else { c }).collect();
     if s.is_empty() {
         "field".into()
     } else {
@@ -651,11 +509,7 @@ fn prop_name(n: &str) -> String {
 }
 
 /// Writes `mesh` as PLY with double coordinates and fields, `uchar` RGBA colours and `uint` indices.
-pub fn write_ply<W: Write>(
-    mesh: &TriMesh,
-    encoding: PlyEncoding,
-    w: &mut W,
-) -> std::io::Result<()> {
+pub fn write_ply<W: Write>(mesh: &TriMesh, encoding: PlyEncoding, w: &mut W) -> std::io::Result<()> {
     let fmt = match encoding {
         PlyEncoding::Ascii => "ascii",
         PlyEncoding::BinaryLittleEndian => "binary_little_endian",
@@ -679,20 +533,8 @@ pub fn write_ply<W: Write>(
     header_attrs(w, &mesh.face_data)?;
     writeln!(w, "end_header")?;
     let big = encoding == PlyEncoding::BinaryBigEndian;
-    let f64b = |x: f64| {
-        if big {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        }
-    };
-    let u32b = |x: u32| {
-        if big {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        }
-    };
+    let f64b = |x: f64| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let u32b = |x: u32| if big { x.to_be_bytes() } else { x.to_le_bytes() };
     let attrs = |w: &mut W, a: &Attributes, i: usize| -> std::io::Result<()> {
         for s in &a.scalars {
             match encoding {
@@ -702,9 +544,7 @@ pub fn write_ply<W: Write>(
         }
         if let Some(c) = &a.colors {
             match encoding {
-                PlyEncoding::Ascii => {
-                    write!(w, " {} {} {} {}", c[i][0], c[i][1], c[i][2], c[i][3])?
-                }
+                PlyEncoding::Ascii => write!(w, " {} {} {} {}", c[i][0], c[i][1], c[i][2], c[i][3])?,
                 _ => w.write_all(&c[i])?,
             }
         }
@@ -712,9 +552,7 @@ pub fn write_ply<W: Write>(
     };
     for (i, p) in mesh.vertices.iter().enumerate() {
         match encoding {
-            PlyEncoding::Ascii => {
-                write!(w, "{} {} {}", fmt_f64(p[0]), fmt_f64(p[1]), fmt_f64(p[2]))?
-            }
+            PlyEncoding::Ascii => write!(w, "{} {} {}", fmt_f64(p[0]), fmt_f64(p[1]), fmt_f64(p[2]))?,
             _ => {
                 for x in p {
                     w.write_all(&f64b(*x))?;

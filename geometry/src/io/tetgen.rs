@@ -6,8 +6,8 @@
 //! are skipped. Quadratic (10-node) tets keep their 4 corners.
 
 use super::error::{ErrorKind, ParseError};
-use super::fmt_f64;
 use super::text::{as_text, check_vertex_count, Cursor};
+use super::fmt_f64;
 use crate::mesh::{Attributes, ScalarField, TetMesh};
 use std::io::Write;
 
@@ -20,18 +20,9 @@ pub(crate) struct Nodes {
 
 /// TetGen attributes as fields `attr0, attr1, ...`.
 fn attributes(fields: Vec<Vec<f64>>) -> Attributes {
-    let scalars = fields
-        .into_iter()
-        .enumerate()
-        .map(|(k, values)| ScalarField {
-            name: format!("attr{k}"),
-            values,
-        })
-        .collect();
-    Attributes {
-        scalars,
-        colors: None,
-    }
+    let scalars =
+        fields.into_iter().enumerate().map(|(k, values)| ScalarField { name: format!("attr{k}"), values }).collect();
+    Attributes { scalars, colors: None }
 }
 
 /// Parses a `.node` file.
@@ -49,15 +40,11 @@ pub(crate) fn read_node(bytes: &[u8], file: &str) -> Result<Nodes, ParseError> {
         return Err(c.err(ErrorKind::Unsupported(format!("dimension {dim}"))));
     }
     if nmark > 1 {
-        return Err(c.err(ErrorKind::BadHeader(format!(
-            "{nmark} boundary markers (0 or 1)"
-        ))));
+        return Err(c.err(ErrorKind::BadHeader(format!("{nmark} boundary markers (0 or 1)"))));
     }
     check_vertex_count(&c, n)?;
     if nattr > 1024 {
-        return Err(c.err(ErrorKind::Unsupported(format!(
-            "{nattr} attributes per point"
-        ))));
+        return Err(c.err(ErrorKind::Unsupported(format!("{nattr} attributes per point"))));
     }
     let mut vertices = Vec::new();
     let mut fields: Vec<Vec<f64>> = vec![Vec::new(); nattr as usize];
@@ -71,16 +58,11 @@ pub(crate) fn read_node(bytes: &[u8], file: &str) -> Result<Nodes, ParseError> {
         let id = c.parse_int(t)?;
         if i == 0 {
             if id != 0 && id != 1 {
-                return Err(c.err(ErrorKind::Invalid(format!(
-                    "first point numbered {id} (0 or 1 expected)"
-                ))));
+                return Err(c.err(ErrorKind::Invalid(format!("first point numbered {id} (0 or 1 expected)"))));
             }
             base = id as u8;
         } else if id != i as i64 + base as i64 {
-            return Err(c.err(ErrorKind::Invalid(format!(
-                "point numbered {id}, expected {}",
-                i + base as u64
-            ))));
+            return Err(c.err(ErrorKind::Invalid(format!("point numbered {id}, expected {}", i + base as u64))));
         }
         let mut p = [0.0; 3];
         for x in &mut p {
@@ -93,20 +75,11 @@ pub(crate) fn read_node(bytes: &[u8], file: &str) -> Result<Nodes, ParseError> {
         }
         vertices.push(p);
     }
-    Ok(Nodes {
-        vertices,
-        base,
-        attrs: attributes(fields),
-    })
+    Ok(Nodes { vertices, base, attrs: attributes(fields) })
 }
 
 /// Parses an `.ele` file against `n` points numbered from `base`; returns tets and their attributes.
-pub(crate) fn read_ele(
-    bytes: &[u8],
-    file: &str,
-    n: u64,
-    base: u8,
-) -> Result<(Vec<[u32; 4]>, Attributes), ParseError> {
+pub(crate) fn read_ele(bytes: &[u8], file: &str, n: u64, base: u8) -> Result<(Vec<[u32; 4]>, Attributes), ParseError> {
     let text = as_text(bytes, file)?;
     let mut c = Cursor::new(text, file, Some('#'));
     if !c.next_line() {
@@ -119,14 +92,10 @@ pub(crate) fn read_ele(
         None => 0,
     };
     if npt != 4 && npt != 10 {
-        return Err(c.err(ErrorKind::Unsupported(format!(
-            "{npt} nodes per tet (4 or 10)"
-        ))));
+        return Err(c.err(ErrorKind::Unsupported(format!("{npt} nodes per tet (4 or 10)"))));
     }
     if nattr > 1024 {
-        return Err(c.err(ErrorKind::Unsupported(format!(
-            "{nattr} attributes per tet"
-        ))));
+        return Err(c.err(ErrorKind::Unsupported(format!("{nattr} attributes per tet"))));
     }
     let mut tets = Vec::new();
     let mut fields: Vec<Vec<f64>> = vec![Vec::new(); nattr as usize];
@@ -155,12 +124,7 @@ pub(crate) fn read_ele(
 }
 
 /// Parses a `.face` file against `n` points numbered from `base`.
-pub(crate) fn read_face(
-    bytes: &[u8],
-    file: &str,
-    n: u64,
-    base: u8,
-) -> Result<Vec<[u32; 3]>, ParseError> {
+pub(crate) fn read_face(bytes: &[u8], file: &str, n: u64, base: u8) -> Result<Vec<[u32; 3]>, ParseError> {
     let text = as_text(bytes, file)?;
     let mut c = Cursor::new(text, file, Some('#'));
     if !c.next_line() {
@@ -202,15 +166,7 @@ pub fn read_tetgen(
         Some((b, f)) => Some(read_face(b, f, n, nodes.base)?),
         None => None,
     };
-    Ok((
-        TetMesh {
-            vertices: nodes.vertices,
-            tets,
-            vertex_data: nodes.attrs,
-            cell_data,
-        },
-        faces,
-    ))
+    Ok((TetMesh { vertices: nodes.vertices, tets, vertex_data: nodes.attrs, cell_data }, faces))
 }
 
 /// Writes the `.node` file of `mesh` (0-based; vertex fields as point attributes).
@@ -218,13 +174,7 @@ pub fn write_node<W: Write>(mesh: &TetMesh, w: &mut W) -> std::io::Result<()> {
     let f = &mesh.vertex_data.scalars;
     writeln!(w, "{} 3 {} 0", mesh.vertices.len(), f.len())?;
     for (i, p) in mesh.vertices.iter().enumerate() {
-        write!(
-            w,
-            "{i} {} {} {}",
-            fmt_f64(p[0]),
-            fmt_f64(p[1]),
-            fmt_f64(p[2])
-        )?;
+        write!(w, "{i} {} {} {}", fmt_f64(p[0]), fmt_f64(p[1]), fmt_f64(p[2]))?;
         for s in f {
             write!(w, " {}", fmt_f64(s.values[i]))?;
         }

@@ -13,12 +13,7 @@ pub(crate) fn as_text<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, ParseE
     std::str::from_utf8(bytes).map_err(|e| {
         let good = &bytes[..e.valid_up_to()];
         let line = 1 + good.iter().filter(|&&b| b == b'\n').count();
-        ParseError {
-            file: file.to_string(),
-            at: Location::Line(line),
-            element: None,
-            kind: ErrorKind::NotUtf8,
-        }
+        ParseError { file: file.to_string(), at: Location::Line(line), element: None, kind: ErrorKind::NotUtf8 }
     })
 }
 
@@ -35,14 +30,7 @@ pub(crate) struct Cursor<'a> {
 impl<'a> Cursor<'a> {
     /// A cursor over `text`; `comment` starts a comment running to the end of the line.
     pub(crate) fn new(text: &'a str, file: &'a str, comment: Option<char>) -> Cursor<'a> {
-        Cursor {
-            file,
-            lines: text.lines(),
-            line_no: 0,
-            toks: "".split_ascii_whitespace(),
-            comment,
-            element: None,
-        }
+        Cursor { file, lines: text.lines(), line_no: 0, toks: "".split_ascii_whitespace(), comment, element: None }
     }
 
     /// Sets the element named by subsequent errors.
@@ -97,15 +85,12 @@ impl<'a> Cursor<'a> {
 
     /// Next token, crossing lines, or a truncation error naming what was expected.
     pub(crate) fn token(&mut self, expected: &str) -> Result<&'a str, ParseError> {
-        self.next_token()
-            .ok_or_else(|| self.err(ErrorKind::Truncated(expected.to_string())))
+        self.next_token().ok_or_else(|| self.err(ErrorKind::Truncated(expected.to_string())))
     }
 
     /// Next token of the current line only.
     pub(crate) fn line_token(&mut self, expected: &str) -> Result<&'a str, ParseError> {
-        self.toks
-            .next()
-            .ok_or_else(|| self.err(ErrorKind::Truncated(format!("{expected} on this line"))))
+        self.toks.next().ok_or_else(|| self.err(ErrorKind::Truncated(format!("{expected} on this line"))))
     }
 
     /// Next token of the current line, if any.
@@ -123,31 +108,18 @@ impl<'a> Cursor<'a> {
         match t.parse::<f64>() {
             Ok(x) if x.is_finite() => Ok(x),
             Ok(_) => Err(self.err(ErrorKind::NonFinite(clip(t)))),
-            Err(_) => Err(self.err(ErrorKind::BadToken {
-                token: clip(t),
-                expected: "a number",
-            })),
+            Err(_) => Err(self.err(ErrorKind::BadToken { token: clip(t), expected: "a number" })),
         }
     }
 
     /// Parses an integer.
     pub(crate) fn parse_int(&self, t: &str) -> Result<i64, ParseError> {
-        t.parse::<i64>().map_err(|_| {
-            self.err(ErrorKind::BadToken {
-                token: clip(t),
-                expected: "an integer",
-            })
-        })
+        t.parse::<i64>().map_err(|_| self.err(ErrorKind::BadToken { token: clip(t), expected: "an integer" }))
     }
 
     /// Parses a non-negative count.
     pub(crate) fn parse_count(&self, t: &str) -> Result<u64, ParseError> {
-        t.parse::<u64>().map_err(|_| {
-            self.err(ErrorKind::BadToken {
-                token: clip(t),
-                expected: "a count",
-            })
-        })
+        t.parse::<u64>().map_err(|_| self.err(ErrorKind::BadToken { token: clip(t), expected: "a count" }))
     }
 
     /// Parses a vertex index written `base`-based, checking it against `n` vertices; returns it 0-based.
@@ -188,9 +160,7 @@ impl<'a> Cursor<'a> {
 /// Rejects a vertex count that `u32` indices cannot address.
 pub(crate) fn check_vertex_count(c: &Cursor<'_>, n: u64) -> Result<(), ParseError> {
     if n > u32::MAX as u64 {
-        return Err(c.err(ErrorKind::Unsupported(format!(
-            "{n} vertices exceed the u32 index range"
-        ))));
+        return Err(c.err(ErrorKind::Unsupported(format!("{n} vertices exceed the u32 index range"))));
     }
     Ok(())
 }

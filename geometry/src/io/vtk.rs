@@ -20,16 +20,7 @@ fn data(mesh: &Mesh) -> (&Attributes, &Attributes) {
 }
 
 fn token(n: &str) -> String {
-    let s: String = n
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
+    let s: String = n.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
     if s.is_empty() {
         "field".into()
     } else {
@@ -40,10 +31,7 @@ fn token(n: &str) -> String {
 /// Writes `mesh` as a legacy ASCII VTK unstructured grid (round-trip floats).
 pub fn write_vtk<W: Write>(mesh: &Mesh, w: &mut W) -> std::io::Result<()> {
     let (cells, ty) = cells(mesh);
-    writeln!(
-        w,
-        "# vtk DataFile Version 3.0\nwritten by monge\nASCII\nDATASET UNSTRUCTURED_GRID"
-    )?;
+    writeln!(w, "# vtk DataFile Version 3.0\nwritten by monge\nASCII\nDATASET UNSTRUCTURED_GRID")?;
     writeln!(w, "POINTS {} double", mesh.n_vertices())?;
     for p in mesh.vertices() {
         writeln!(w, "{} {} {}", fmt_f64(p[0]), fmt_f64(p[1]), fmt_f64(p[2]))?;
@@ -68,11 +56,7 @@ pub fn write_vtk<W: Write>(mesh: &Mesh, w: &mut W) -> std::io::Result<()> {
         }
         writeln!(w, "{kind} {n}")?;
         for s in &a.scalars {
-            writeln!(
-                w,
-                "SCALARS {} double 1\nLOOKUP_TABLE default",
-                token(&s.name)
-            )?;
+            writeln!(w, "SCALARS {} double 1\nLOOKUP_TABLE default", token(&s.name))?;
             for v in &s.values {
                 writeln!(w, "{}", fmt_f64(*v))?;
             }
@@ -91,55 +75,32 @@ pub fn write_vtk<W: Write>(mesh: &Mesh, w: &mut W) -> std::io::Result<()> {
 }
 
 fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 /// Writes `mesh` as a VTK XML unstructured grid (`.vtu`, ASCII data arrays, round-trip floats).
 pub fn write_vtu<W: Write>(mesh: &Mesh, w: &mut W) -> std::io::Result<()> {
     let (cells, ty) = cells(mesh);
     writeln!(w, "<?xml version=\"1.0\"?>")?;
-    writeln!(
-        w,
-        "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">"
-    )?;
-    writeln!(
-        w,
-        "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-        mesh.n_vertices(),
-        cells.len()
-    )?;
-    writeln!(
-        w,
-        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">"
-    )?;
+    writeln!(w, "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">")?;
+    writeln!(w, "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", mesh.n_vertices(), cells.len())?;
+    writeln!(w, "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">")?;
     for p in mesh.vertices() {
         writeln!(w, "{} {} {}", fmt_f64(p[0]), fmt_f64(p[1]), fmt_f64(p[2]))?;
     }
     writeln!(w, "</DataArray>\n</Points>\n<Cells>")?;
-    writeln!(
-        w,
-        "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">"
-    )?;
+    writeln!(w, "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">")?;
     for c in &cells {
         let s: Vec<String> = c.iter().map(|v| v.to_string()).collect();
         writeln!(w, "{}", s.join(" "))?;
     }
-    writeln!(
-        w,
-        "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">"
-    )?;
+    writeln!(w, "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">")?;
     let mut off = 0;
     for c in &cells {
         off += c.len();
         writeln!(w, "{off}")?;
     }
-    writeln!(
-        w,
-        "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">"
-    )?;
+    writeln!(w, "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">")?;
     for _ in &cells {
         writeln!(w, "{ty}")?;
     }
@@ -151,11 +112,7 @@ pub fn write_vtu<W: Write>(mesh: &Mesh, w: &mut W) -> std::io::Result<()> {
         }
         writeln!(w, "<{tag}>")?;
         for s in &a.scalars {
-            writeln!(
-                w,
-                "<DataArray type=\"Float64\" Name=\"{}\" format=\"ascii\">",
-                xml_escape(&s.name)
-            )?;
+            writeln!(w, "<DataArray type=\"Float64\" Name=\"{}\" format=\"ascii\">", xml_escape(&s.name))?;
             for v in &s.values {
                 writeln!(w, "{}", fmt_f64(*v))?;
             }

@@ -22,8 +22,8 @@ mod tri;
 pub use attributes::{Attributes, ScalarField};
 pub use csr::Csr;
 pub use error::MeshError;
-pub use summary::MeshSummary;
 pub use tet::{OrientationReport, TetAdjacency, TetBoundary, TetMesh, TET_FACES};
+pub use summary::MeshSummary;
 pub use topology::SurfaceTopology;
 pub use tri::TriMesh;
 
@@ -65,11 +65,7 @@ pub(crate) fn sub(a: Point3, b: Point3) -> Point3 {
 }
 
 pub(crate) fn cross(a: Point3, b: Point3) -> Point3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 pub(crate) fn dot(a: Point3, b: Point3) -> f64 {
@@ -100,10 +96,7 @@ impl Sum {
 
 /// Connected components of elements sharing a vertex: `(count, label of every element)`, labels numbered in
 /// order of first element.
-pub(crate) fn element_components<const K: usize>(
-    n_vertices: usize,
-    elems: &[[u32; K]],
-) -> (usize, Vec<u32>) {
+pub(crate) fn element_components<const K: usize>(n_vertices: usize, elems: &[[u32; K]]) -> (usize, Vec<u32>) {
     let mut uf = UnionFind::new(n_vertices);
     for e in elems {
         for &v in &e[1..] {
@@ -132,10 +125,7 @@ pub(crate) struct UnionFind {
 
 impl UnionFind {
     pub(crate) fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
-        }
+        UnionFind { parent: (0..n as u32).collect(), size: vec![1; n] }
     }
     pub(crate) fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {

@@ -72,11 +72,7 @@ pub struct TetBoundary {
 impl TetMesh {
     /// Builds a mesh after checking indices and coordinates.
     pub fn new(vertices: Vec<Point3>, tets: Vec<[u32; 4]>) -> Result<TetMesh, MeshError> {
-        let m = TetMesh {
-            vertices,
-            tets,
-            ..Default::default()
-        };
+        let m = TetMesh { vertices, tets, ..Default::default() };
         m.validate()?;
         Ok(m)
     }
@@ -85,12 +81,8 @@ impl TetMesh {
     pub fn validate(&self) -> Result<(), MeshError> {
         check_vertices(&self.vertices)?;
         check_elements("tet", &self.tets, self.vertices.len())?;
-        self.vertex_data
-            .check_len(self.vertices.len())
-            .map_err(MeshError::AttributeLength)?;
-        self.cell_data
-            .check_len(self.tets.len())
-            .map_err(MeshError::AttributeLength)
+        self.vertex_data.check_len(self.vertices.len()).map_err(MeshError::AttributeLength)?;
+        self.cell_data.check_len(self.tets.len()).map_err(MeshError::AttributeLength)
     }
 
     /// The four corners of tet `t`.
@@ -206,11 +198,7 @@ impl TetMesh {
             i = j;
         }
         boundary_faces.sort_unstable();
-        TetAdjacency {
-            neighbours,
-            nonmanifold_faces,
-            boundary_faces,
-        }
+        TetAdjacency { neighbours, nonmanifold_faces, boundary_faces }
     }
 
     /// The boundary surface: faces that belong to exactly one tet, oriented outward (for positively
@@ -239,11 +227,7 @@ impl TetMesh {
         }
         let triangles = faces_v.iter().map(|t| t.map(|v| map[v as usize])).collect();
         TetBoundary {
-            mesh: TriMesh {
-                vertices,
-                triangles,
-                ..Default::default()
-            },
+            mesh: TriMesh { vertices, triangles, ..Default::default() },
             vertex_map,
             faces: adj.boundary_faces,
         }

@@ -48,11 +48,7 @@ impl TriMesh {
             for j in 0..nv {
                 let a = f64::from(i) / f64::from(nu) * std::f64::consts::TAU;
                 let b = f64::from(j) / f64::from(nv) * std::f64::consts::TAU;
-                vertices.push([
-                    (2.0 + b.cos()) * a.cos(),
-                    (2.0 + b.cos()) * a.sin(),
-                    b.sin(),
-                ]);
+                vertices.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
             }
         }
         let id = |i: u32, j: u32| (i % nu) * nv + (j % nv);
@@ -68,11 +64,7 @@ impl TriMesh {
 
     /// Builds a mesh after checking indices and coordinates (see [`TriMesh::validate`]).
     pub fn new(vertices: Vec<Point3>, triangles: Vec<[u32; 3]>) -> Result<TriMesh, MeshError> {
-        let m = TriMesh {
-            vertices,
-            triangles,
-            ..Default::default()
-        };
+        let m = TriMesh { vertices, triangles, ..Default::default() };
         m.validate()?;
         Ok(m)
     }
@@ -81,22 +73,14 @@ impl TriMesh {
     pub fn validate(&self) -> Result<(), MeshError> {
         check_vertices(&self.vertices)?;
         check_elements("triangle", &self.triangles, self.vertices.len())?;
-        self.vertex_data
-            .check_len(self.vertices.len())
-            .map_err(MeshError::AttributeLength)?;
-        self.face_data
-            .check_len(self.triangles.len())
-            .map_err(MeshError::AttributeLength)
+        self.vertex_data.check_len(self.vertices.len()).map_err(MeshError::AttributeLength)?;
+        self.face_data.check_len(self.triangles.len()).map_err(MeshError::AttributeLength)
     }
 
     /// The three corners of triangle `t`.
     pub fn corners(&self, t: usize) -> [Point3; 3] {
         let [a, b, c] = self.triangles[t];
-        [
-            self.vertices[a as usize],
-            self.vertices[b as usize],
-            self.vertices[c as usize],
-        ]
+        [self.vertices[a as usize], self.vertices[b as usize], self.vertices[c as usize]]
     }
 
     /// Area of triangle `t`.
@@ -289,12 +273,7 @@ pub(crate) fn check_elements<const K: usize>(
 ) -> Result<(), MeshError> {
     for (i, e) in elems.iter().enumerate() {
         if let Some(&v) = e.iter().find(|&&v| v as usize >= n_vertices) {
-            return Err(MeshError::IndexOutOfRange {
-                element,
-                index: i,
-                vertex: v as u64,
-                n_vertices,
-            });
+            return Err(MeshError::IndexOutOfRange { element, index: i, vertex: v as u64, n_vertices });
         }
     }
     Ok(())

@@ -48,11 +48,7 @@ impl<'a> PowerDiagram<'a> {
         for i in 0..n {
             offsets[i + 1] += offsets[i];
         }
-        PowerDiagram {
-            triangulation,
-            offsets,
-            neighbours: pairs.into_iter().map(|(_, b)| b).collect(),
-        }
+        PowerDiagram { triangulation, offsets, neighbours: pairs.into_iter().map(|(_, b)| b).collect() }
     }
 
     /// The sites whose power cells share a facet with site `i`'s (its neighbours in the triangulation).
@@ -75,10 +71,7 @@ impl<'a> PowerDiagram<'a> {
             // for accuracy: 2 (pj - pi) . (x - pi) <= |pj - pi|^2 - (wj - wi).
             let d = [pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]];
             let normal = [2.0 * d[0], 2.0 * d[1], 2.0 * d[2]];
-            let offset = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - (wj - wi)
-                + normal[0] * pi[0]
-                + normal[1] * pi[1]
-                + normal[2] * pi[2];
+            let offset = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - (wj - wi) + normal[0] * pi[0] + normal[1] * pi[1] + normal[2] * pi[2];
             cell.clip(normal, offset);
         }
         cell
@@ -98,16 +91,8 @@ impl<'a> PowerDiagram<'a> {
 /// `y = x - p_0`, solved by Cramer's rule.
 pub fn power_centre(q: [[f64; 4]; 4]) -> [f64; 3] {
     let d: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|c| q[i + 1][c] - q[0][c]));
-    let r: [f64; 3] = std::array::from_fn(|i| {
-        d[i][0] * d[i][0] + d[i][1] * d[i][1] + d[i][2] * d[i][2] - (q[i + 1][3] - q[0][3])
-    });
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
+    let r: [f64; 3] = std::array::from_fn(|i| d[i][0] * d[i][0] + d[i][1] * d[i][1] + d[i][2] * d[i][2] - (q[i + 1][3] - q[0][3]));
+    let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
     let (c12, c20, c01) = (cross(d[1], d[2]), cross(d[2], d[0]), cross(d[0], d[1]));
     let det = d[0][0] * c12[0] + d[0][1] * c12[1] + d[0][2] * c12[2];
     std::array::from_fn(|c| q[0][c] + (r[0] * c12[c] + r[1] * c20[c] + r[2] * c01[c]) / (2.0 * det))

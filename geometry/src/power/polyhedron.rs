@@ -20,31 +20,15 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 
 fn det3(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-        + a[2] * (b[0] * c[1] - b[1] * c[0])
+    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
 }
 
 impl ConvexPolyhedron {
     /// The axis-aligned box `[lo, hi]`.
     pub fn cuboid(lo: [f64; 3], hi: [f64; 3]) -> Self {
-        let vertices = (0..8)
-            .map(|i| {
-                [
-                    if i & 1 == 0 { lo[0] } else { hi[0] },
-                    if i & 2 == 0 { lo[1] } else { hi[1] },
-                    if i & 4 == 0 { lo[2] } else { hi[2] },
-                ]
-            })
-            .collect();
+        let vertices = (0..8).map(|i| [if i & 1 == 0 { lo[0] } else { hi[0] }, if i & 2 == 0 { lo[1] } else { hi[1] }, if i & 4 == 0 { lo[2] } else { hi[2] }]).collect();
         // Outward counter-clockwise loops of the six faces.
-        let faces = vec![
-            vec![0, 2, 3, 1],
-            vec![4, 5, 7, 6],
-            vec![0, 1, 5, 4],
-            vec![2, 6, 7, 3],
-            vec![0, 4, 6, 2],
-            vec![1, 3, 7, 5],
-        ];
+        let faces = vec![vec![0, 2, 3, 1], vec![4, 5, 7, 6], vec![0, 1, 5, 4], vec![2, 6, 7, 3], vec![0, 4, 6, 2], vec![1, 3, 7, 5]];
         ConvexPolyhedron { vertices, faces }
     }
 
@@ -58,11 +42,7 @@ impl ConvexPolyhedron {
         if self.faces.is_empty() {
             return;
         }
-        let side: Vec<f64> = self
-            .vertices
-            .iter()
-            .map(|v| normal[0] * v[0] + normal[1] * v[1] + normal[2] * v[2] - offset)
-            .collect();
+        let side: Vec<f64> = self.vertices.iter().map(|v| normal[0] * v[0] + normal[1] * v[1] + normal[2] * v[2] - offset).collect();
         if side.iter().all(|&s| s <= 0.0) {
             return;
         }
@@ -92,20 +72,12 @@ impl ConvexPolyhedron {
                     out.push(a);
                 }
                 if inside(a) && !inside(b) {
-                    exit = Some(if side[a as usize] == 0.0 {
-                        a
-                    } else {
-                        self.cut(a, b, &side, &mut cut_vertex)
-                    });
+                    exit = Some(if side[a as usize] == 0.0 { a } else { self.cut(a, b, &side, &mut cut_vertex) });
                     if side[a as usize] != 0.0 {
                         out.push(exit.expect("set"));
                     }
                 } else if !inside(a) && inside(b) {
-                    entry = Some(if side[b as usize] == 0.0 {
-                        b
-                    } else {
-                        self.cut(a, b, &side, &mut cut_vertex)
-                    });
+                    entry = Some(if side[b as usize] == 0.0 { b } else { self.cut(a, b, &side, &mut cut_vertex) });
                     if side[b as usize] != 0.0 {
                         out.push(entry.expect("set"));
                     }
@@ -124,9 +96,7 @@ impl ConvexPolyhedron {
             let mut cap = vec![start];
             let mut current = start;
             for _ in 0..cap_edges.len() {
-                let Some(&(_, next)) = cap_edges.iter().find(|e| e.0 == current) else {
-                    break;
-                };
+                let Some(&(_, next)) = cap_edges.iter().find(|e| e.0 == current) else { break };
                 if next == start {
                     break;
                 }
@@ -150,11 +120,7 @@ impl ConvexPolyhedron {
         let (p, q) = (key.0 as usize, key.1 as usize);
         let t = side[p] / (side[p] - side[q]);
         let (vp, vq) = (self.vertices[p], self.vertices[q]);
-        let x = [
-            vp[0] + t * (vq[0] - vp[0]),
-            vp[1] + t * (vq[1] - vp[1]),
-            vp[2] + t * (vq[2] - vp[2]),
-        ];
+        let x = [vp[0] + t * (vq[0] - vp[0]), vp[1] + t * (vq[1] - vp[1]), vp[2] + t * (vq[2] - vp[2])];
         self.vertices.push(x);
         let v = (self.vertices.len() - 1) as u32;
         memo.push((key, v));
@@ -177,10 +143,7 @@ impl ConvexPolyhedron {
         for face in &self.faces {
             let a = self.vertices[face[0] as usize];
             for k in 1..face.len() - 1 {
-                let (b, c) = (
-                    self.vertices[face[k] as usize],
-                    self.vertices[face[k + 1] as usize],
-                );
+                let (b, c) = (self.vertices[face[k] as usize], self.vertices[face[k + 1] as usize]);
                 let v = det3(sub(a, o), sub(b, o), sub(c, o)) / 6.0;
                 volume += v;
                 for i in 0..3 {
@@ -188,11 +151,7 @@ impl ConvexPolyhedron {
                 }
             }
         }
-        let centroid = if volume > 0.0 {
-            moment.map(|m| m / volume)
-        } else {
-            o
-        };
+        let centroid = if volume > 0.0 { moment.map(|m| m / volume) } else { o };
         (volume, centroid)
     }
 

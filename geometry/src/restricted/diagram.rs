@@ -86,22 +86,12 @@ pub struct LaguerreDiagram<'s> {
 
 impl<'s> LaguerreDiagram<'s> {
     /// The diagram of `sites` with weights `psi` (cell `i`: `|x - y_i|^2 + psi_i <= |x - y_j|^2 + psi_j`) on `soup`.
-    pub fn new(
-        soup: &'s SimplexSoup,
-        sites: &[Point3],
-        psi: &[f64],
-    ) -> Result<LaguerreDiagram<'s>, RestrictedError> {
+    pub fn new(soup: &'s SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
         validate(soup, sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
         let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
         let triangulation = RegularTriangulation::new(&points, Some(&weights))?;
-        Ok(Self::assemble(
-            soup,
-            points,
-            all_psi,
-            sites.len(),
-            triangulation,
-        ))
+        Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation))
     }
 
     /// The same sites with new weights, reusing the triangulation's insertion order (the OT loop changes only
@@ -116,13 +106,7 @@ impl<'s> LaguerreDiagram<'s> {
         }
         let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
         let triangulation = self.triangulation.with_weights(&weights)?;
-        Ok(Self::assemble(
-            self.soup,
-            points,
-            all_psi,
-            self.real,
-            triangulation,
-        ))
+        Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation))
     }
 
     fn assemble(
@@ -140,34 +124,17 @@ impl<'s> LaguerreDiagram<'s> {
         let mut row: Vec<(f64, u32)> = Vec::new();
         for i in 0..points.len() as u32 {
             row.clear();
-            row.extend(
-                power
-                    .neighbours(i)
-                    .iter()
-                    .map(|&m| (bisector_reach(&points, &psi, i, m), m)),
-            );
+            row.extend(power.neighbours(i).iter().map(|&m| (bisector_reach(&points, &psi, i, m), m)));
             row.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             neighbours.extend(row.iter().map(|x| x.1));
             reach.extend(row.iter().map(|x| x.0));
             offsets.push(neighbours.len() as u32);
         }
-        let index_ids: Vec<u32> = (0..real as u32)
-            .filter(|&i| triangulation.status(i) == PointStatus::Vertex)
-            .collect();
+        let index_ids: Vec<u32> =
+            (0..real as u32).filter(|&i| triangulation.status(i) == PointStatus::Vertex).collect();
         let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
         let index = PointIndex::new(&index_points);
-        LaguerreDiagram {
-            soup,
-            points,
-            psi,
-            real,
-            triangulation,
-            offsets,
-            neighbours,
-            reach,
-            index,
-            index_ids,
-        }
+        LaguerreDiagram { soup, points, psi, real, triangulation, offsets, neighbours, reach, index, index_ids }
     }
 
     /// The number of (real) sites.
@@ -177,11 +144,7 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// The sites hidden in the regular triangulation (their cells are empty).
     pub fn hidden_sites(&self) -> Vec<u32> {
-        self.triangulation
-            .hidden()
-            .into_iter()
-            .filter(|&i| (i as usize) < self.real)
-            .collect()
+        self.triangulation.hidden().into_iter().filter(|&i| (i as usize) < self.real).collect()
     }
 
     fn neighbours_of(&self, i: u32) -> &[u32] {
@@ -193,10 +156,7 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     fn sites(&self) -> Sites<'_> {
-        Sites {
-            points: &self.points,
-            psi: &self.psi,
-        }
+        Sites { points: &self.points, psi: &self.psi }
     }
 
     /// The site owning point `x` (a soup vertex), by a greedy walk from `start` on the triangulation: a site that
@@ -206,7 +166,12 @@ impl<'s> LaguerreDiagram<'s> {
         let mut current = start;
         'walk: loop {
             let here = sites.site(current);
-            for &m in self.neighbours_of(current) {
+            // A neighbour can be closer to x only if its bisector is nearer to the site than x is.
+            let radius = corner_radius(&[x], here.point);
+            for (&m, &reach) in self.neighbours_of(current).iter().zip(self.reach_of(current)) {
+                if reach > radius {
+                    break;
+                }
                 if laguerre_side(&[x], here, &[], sites.site(m)) == Sign::Positive {
                     current = m;
                     continue 'walk;
@@ -217,10 +182,7 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     fn start_for(&self, x: Point3) -> u32 {
-        self.index
-            .nearest(x)
-            .map(|(k, _)| self.index_ids[k as usize])
-            .unwrap_or(0)
+        self.index.nearest(x).map(|(k, _)| self.index_ids[k as usize]).unwrap_or(0)
     }
 
     /// Visits every piece of every simplex: `visit(simplex, piece)` on the clipped piece of each owner, in a
@@ -257,10 +219,8 @@ impl<'s> LaguerreDiagram<'s> {
                         polygon.reset(i);
                         let mut empty = false;
                         let mut cut = false;
-                        let radius = corner_radius(
-                            &corners[..self.soup.corners_per_simplex()],
-                            self.points[i as usize],
-                        );
+                        let radius =
+                            corner_radius(&corners[..self.soup.corners_per_simplex()], self.points[i as usize]);
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the simplex
@@ -298,11 +258,9 @@ impl<'s> LaguerreDiagram<'s> {
     pub fn integrate(&self) -> CellIntegrals {
         let sites = self.sites();
         let parts = if self.soup.kind() == SoupKind::Volume {
-            self.for_each_piece(
-                &sites,
-                Partial::default,
-                |out, s, piece: &Polyhedron<'_>| self.integrate_polyhedron(out, s, piece),
-            )
+            self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polyhedron<'_>| {
+                self.integrate_polyhedron(out, s, piece)
+            })
         } else {
             self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polygon<'_>| {
                 self.integrate_polygon(out, s, piece)
@@ -323,21 +281,13 @@ impl<'s> LaguerreDiagram<'s> {
                     result.moment[i][a] += c[a];
                 }
             }
-            interfaces.extend(
-                part.interfaces
-                    .into_iter()
-                    .filter(|&(_, m, _)| (m as usize) < self.real),
-            );
+            interfaces.extend(part.interfaces.into_iter().filter(|&(_, m, _)| (m as usize) < self.real));
         }
         interfaces.sort_by_key(|&(i, j, _)| (i, j));
         for (i, j, c) in interfaces {
             match result.hessian.last_mut() {
                 Some(last) if last.i == i && last.j == j => last.coefficient += c,
-                _ => result.hessian.push(Interface {
-                    i,
-                    j,
-                    coefficient: c,
-                }),
+                _ => result.hessian.push(Interface { i, j, coefficient: c }),
             }
         }
         result
@@ -347,26 +297,15 @@ impl<'s> LaguerreDiagram<'s> {
     pub fn pieces(&self) -> Pieces {
         let sites = self.sites();
         if self.soup.kind() == SoupKind::Volume {
-            let parts = self.for_each_piece(
-                &sites,
-                Vec::new,
-                |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
-                    let faces = piece
-                        .faces()
-                        .into_iter()
-                        .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
-                        .collect();
-                    out.push(Piece {
-                        simplex: s as u32,
-                        owner: piece.owner(),
-                        faces,
-                    });
-                },
-            );
-            return Pieces {
-                pieces: parts.into_iter().flatten().collect(),
-                dual_triangles: Vec::new(),
-            };
+            let parts = self.for_each_piece(&sites, Vec::new, |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
+                let faces = piece
+                    .faces()
+                    .into_iter()
+                    .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
+                    .collect();
+                out.push(Piece { simplex: s as u32, owner: piece.owner(), faces });
+            });
+            return Pieces { pieces: parts.into_iter().flatten().collect(), dual_triangles: Vec::new() };
         }
         let parts = self.for_each_piece(
             &sites,
@@ -374,11 +313,7 @@ impl<'s> LaguerreDiagram<'s> {
             |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon: &Polygon<'_>| {
                 let i = polygon.owner();
                 let v = &polygon.vertices;
-                out.0.push(Piece {
-                    simplex: s as u32,
-                    owner: i,
-                    faces: vec![v.iter().map(|x| x.pos).collect()],
-                });
+                out.0.push(Piece { simplex: s as u32, owner: i, faces: vec![v.iter().map(|x| x.pos).collect()] });
                 for k in 0..v.len() {
                     let incoming = v[(k + v.len() - 1) % v.len()].out;
                     if let (Label::Bisector(a), Label::Bisector(b)) = (incoming, v[k].out) {
@@ -403,9 +338,7 @@ impl<'s> LaguerreDiagram<'s> {
                 let normal = cross(sub(c[1], c[0]), sub(c[2], c[0]));
                 let y = |k: u32| self.points[k as usize];
                 let facing = dot(cross(sub(y(t[1]), y(t[0])), sub(y(t[2]), y(t[0]))), normal);
-                result
-                    .dual_triangles
-                    .push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
+                result.dual_triangles.push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
             }
         }
         result
@@ -438,18 +371,13 @@ impl LaguerreDiagram<'_> {
                 if i < m {
                     let (p, q) = (v[k].pos, v[(k + 1) % v.len()].pos);
                     let length = norm(sub(q, p));
-                    let mid = [
-                        (p[0] + q[0]) / 2.0,
-                        (p[1] + q[1]) / 2.0,
-                        (p[2] + q[2]) / 2.0,
-                    ];
+                    let mid = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0];
                     // |Pi_sigma(y_i - y_m)|: the component of y_i - y_m in the triangle's plane.
                     let d = sub(y, self.points[m as usize]);
                     let along = dot(d, normal);
                     let projected = (dot(d, d) - along * along / nn).max(0.0).sqrt();
                     if projected > 0.0 && length > 0.0 {
-                        out.interfaces
-                            .push((i, m, length * rho.at(mid) / (2.0 * projected)));
+                        out.interfaces.push((i, m, length * rho.at(mid) / (2.0 * projected)));
                     }
                 }
             }
@@ -484,8 +412,7 @@ impl LaguerreDiagram<'_> {
                     let mut weighted = 0.0;
                     for k in 1..points.len() - 1 {
                         let tri = [points[0], points[k], points[k + 1]];
-                        let centroid =
-                            std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
+                        let centroid = std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
                         weighted += polygon_area(&tri) * tet_density(&t, r, centroid);
                     }
                     if weighted > 0.0 {
@@ -528,13 +455,7 @@ impl<'a> Clippable<'a> for Polygon<'a> {
         self.triangle_inside(m)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
-        self.vertices.iter().filter_map(|v| {
-            if let Label::Bisector(m) = v.out {
-                Some(m)
-            } else {
-                None
-            }
-        })
+        self.vertices.iter().filter_map(|v| if let Label::Bisector(m) = v.out { Some(m) } else { None })
     }
 }
 
@@ -557,20 +478,12 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
 }
 
 /// Restricted-cell integrals of `sites` with weights `psi` on `soup` (see [`LaguerreDiagram::integrate`]).
-pub fn integrate(
-    soup: &SimplexSoup,
-    sites: &[Point3],
-    psi: &[f64],
-) -> Result<CellIntegrals, RestrictedError> {
+pub fn integrate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
     Ok(LaguerreDiagram::new(soup, sites, psi)?.integrate())
 }
 
 /// The pieces of the restricted diagram (see [`LaguerreDiagram::pieces`]).
-pub fn pieces(
-    soup: &SimplexSoup,
-    sites: &[Point3],
-    psi: &[f64],
-) -> Result<Pieces, RestrictedError> {
+pub fn pieces(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<Pieces, RestrictedError> {
     Ok(LaguerreDiagram::new(soup, sites, psi)?.pieces())
 }
 
@@ -591,10 +504,7 @@ fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
 
 /// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
 fn corner_radius(corners: &[Point3], y: Point3) -> f64 {
-    let r2 = corners
-        .iter()
-        .map(|&c| dot(sub(c, y), sub(c, y)))
-        .fold(0.0, f64::max);
+    let r2 = corners.iter().map(|&c| dot(sub(c, y), sub(c, y))).fold(0.0, f64::max);
     r2.sqrt() * (1.0 + 1e-12)
 }
 
@@ -603,39 +513,22 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
         return Err(RestrictedError::NoSites);
     }
     if psi.len() != sites.len() {
-        return Err(RestrictedError::WeightCount {
-            sites: sites.len(),
-            weights: psi.len(),
-        });
+        return Err(RestrictedError::WeightCount { sites: sites.len(), weights: psi.len() });
     }
-    if let Some(k) =
-        (0..sites.len()).find(|&k| sites[k].iter().chain([&psi[k]]).any(|x| !x.is_finite()))
-    {
+    if let Some(k) = (0..sites.len()).find(|&k| sites[k].iter().chain([&psi[k]]).any(|x| !x.is_finite())) {
         return Err(RestrictedError::NonFiniteSite { site: k });
     }
     if soup.kind() == SoupKind::Planar {
         if let Some(k) = sites.iter().position(|p| p[2] != 0.0) {
-            return Err(RestrictedError::SiteOffPlane {
-                site: k,
-                z: sites[k][2],
-            });
+            return Err(RestrictedError::SiteOffPlane { site: k, z: sites[k][2] });
         }
     }
     let mut order: Vec<u32> = (0..sites.len() as u32).collect();
-    order.sort_by(|&a, &b| {
-        sites[a as usize]
-            .partial_cmp(&sites[b as usize])
-            .expect("finite")
-            .then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| sites[a as usize].partial_cmp(&sites[b as usize]).expect("finite").then(a.cmp(&b)));
     for w in order.windows(2) {
         if sites[w[0] as usize] == sites[w[1] as usize] {
             let (first, second) = (w[0].min(w[1]) as usize, w[0].max(w[1]) as usize);
-            return Err(RestrictedError::DuplicateSite {
-                first,
-                second,
-                position: sites[first],
-            });
+            return Err(RestrictedError::DuplicateSite { first, second, position: sites[first] });
         }
     }
     Ok(())
@@ -647,11 +540,7 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
 /// psi_k`, and an auxiliary site at distance at least `h` from `c` has power at least `(h - r)^2`; `h = 2 (r +
 /// sqrt(B+)) + r + 1` exceeds that with room to spare. The half-size is rounded up to a power of two so that the
 /// corners are exact and stay put when the weights change a little.
-fn with_auxiliary_sites(
-    soup: &SimplexSoup,
-    sites: &[Point3],
-    psi: &[f64],
-) -> (Vec<Point3>, Vec<f64>) {
+fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (Vec<Point3>, Vec<f64>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in soup.vertices().iter().chain(sites) {
         for a in 0..3 {
@@ -660,24 +549,15 @@ fn with_auxiliary_sites(
         }
     }
     let centre: Point3 = std::array::from_fn(|a| ((lo[a] + hi[a]) / 2.0).round());
-    let r = soup
-        .vertices()
-        .iter()
-        .map(|p| norm(sub(*p, centre)))
-        .fold(0.0, f64::max);
-    let bound = sites
-        .iter()
-        .zip(psi)
-        .map(|(y, p)| (norm(sub(*y, centre)) + r).powi(2) + p)
-        .fold(f64::INFINITY, f64::min);
+    let r = soup.vertices().iter().map(|p| norm(sub(*p, centre))).fold(0.0, f64::max);
+    let bound =
+        sites.iter().zip(psi).map(|(y, p)| (norm(sub(*y, centre)) + r).powi(2) + p).fold(f64::INFINITY, f64::min);
     let h = 2.0 * (r + bound.max(0.0).sqrt()) + r + 1.0;
     let h = 2f64.powi(h.log2().ceil() as i32);
     let mut points = sites.to_vec();
     let mut all_psi = psi.to_vec();
     for k in 0..AUXILIARY {
-        points.push(std::array::from_fn(|a| {
-            centre[a] + if (k >> a) & 1 == 1 { h } else { -h }
-        }));
+        points.push(std::array::from_fn(|a| centre[a] + if (k >> a) & 1 == 1 { h } else { -h }));
         all_psi.push(0.0);
     }
     (points, all_psi)

@@ -24,11 +24,7 @@ pub fn decode(data: &[u8]) -> Option<(SimplexSoup, Vec<[f64; 3]>, Vec<f64>)> {
             let p = [
                 lattice(bytes.next()?),
                 lattice(bytes.next()?),
-                if mode % 3 == 2 {
-                    0.0
-                } else {
-                    lattice(bytes.next()?)
-                },
+                if mode % 3 == 2 { 0.0 } else { lattice(bytes.next()?) },
             ];
             *c = vertices.len() as u32;
             vertices.push(p);
@@ -49,16 +45,10 @@ pub fn decode(data: &[u8]) -> Option<(SimplexSoup, Vec<[f64; 3]>, Vec<f64>)> {
     let mut sites = Vec::new();
     let mut psi = Vec::new();
     while sites.len() < 24 {
-        let (Some(a), Some(b), Some(c), Some(w)) =
-            (bytes.next(), bytes.next(), bytes.next(), bytes.next())
-        else {
+        let (Some(a), Some(b), Some(c), Some(w)) = (bytes.next(), bytes.next(), bytes.next(), bytes.next()) else {
             break;
         };
-        sites.push([
-            lattice(a) - 0.25,
-            lattice(b),
-            if mode % 3 == 2 { 0.0 } else { lattice(c) },
-        ]);
+        sites.push([lattice(a) - 0.25, lattice(b), if mode % 3 == 2 { 0.0 } else { lattice(c) }]);
         psi.push(f64::from(w % 7) / 8.0 - 0.25);
     }
     (!sites.is_empty()).then_some((soup, sites, psi))
@@ -74,17 +64,8 @@ pub fn check(data: &[u8]) {
             let total: f64 = cells.mass.iter().sum();
             let expected = soup.total_mass();
             assert!(cells.mass.iter().all(|&m| m >= 0.0), "negative mass");
-            assert!(
-                (total - expected).abs() <= 1e-12 * expected.max(1.0),
-                "partition: {total} vs {expected}"
-            );
-            assert!(
-                cells
-                    .hessian
-                    .iter()
-                    .all(|e| e.coefficient >= 0.0 && e.i < e.j),
-                "bad Hessian entry"
-            );
+            assert!((total - expected).abs() <= 1e-12 * expected.max(1.0), "partition: {total} vs {expected}");
+            assert!(cells.hessian.iter().all(|e| e.coefficient >= 0.0 && e.i < e.j), "bad Hessian entry");
         }
         Err(RestrictedError::DuplicateSite { first, second, .. }) => {
             assert_eq!(sites[first], sites[second])

@@ -33,12 +33,7 @@ pub struct CellIntegrals {
 impl CellIntegrals {
     /// Integrals for `n` sites, all zero.
     pub fn zeros(n: usize) -> CellIntegrals {
-        CellIntegrals {
-            mass: vec![0.0; n],
-            moment: vec![[0.0; 3]; n],
-            cost: vec![0.0; n],
-            hessian: Vec::new(),
-        }
+        CellIntegrals { mass: vec![0.0; n], moment: vec![[0.0; 3]; n], cost: vec![0.0; n], hessian: Vec::new() }
     }
 
     /// The number of sites.

@@ -47,11 +47,7 @@ pub(crate) struct Sites<'a> {
 impl Sites<'_> {
     #[inline]
     pub fn site(&self, k: u32) -> LaguerreSite {
-        LaguerreSite {
-            point: self.points[k as usize],
-            psi: self.psi[k as usize],
-            index: k,
-        }
+        LaguerreSite { point: self.points[k as usize], psi: self.psi[k as usize], index: k }
     }
 
     /// `pi_i(x) - pi_m(x)` in floating point (for positions only).
@@ -79,22 +75,9 @@ pub(crate) struct Polygon<'a> {
 impl<'a> Polygon<'a> {
     /// The whole triangle, owned by `owner`.
     pub fn new(corners: [Point3; 3], sites: &'a Sites<'a>, owner: u32) -> Polygon<'a> {
-        let vertices = (0..3)
-            .map(|e| Vertex {
-                pos: corners[e],
-                out: Label::Side(e as u8),
-            })
-            .collect();
+        let vertices = (0..3).map(|e| Vertex { pos: corners[e], out: Label::Side(e as u8) }).collect();
         let frame = LaguerreFrame::new(&corners, sites.site(owner));
-        Polygon {
-            corners,
-            sites,
-            owner,
-            vertices,
-            scratch: Vec::with_capacity(8),
-            signs: Vec::with_capacity(8),
-            frame,
-        }
+        Polygon { corners, sites, owner, vertices, scratch: Vec::with_capacity(8), signs: Vec::with_capacity(8), frame }
     }
 
     /// Resets to the whole triangle with a new owner, keeping the buffers.
@@ -102,10 +85,7 @@ impl<'a> Polygon<'a> {
         self.owner = owner;
         self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
-        self.vertices.extend((0..3).map(|e| Vertex {
-            pos: self.corners[e],
-            out: Label::Side(e as u8),
-        }));
+        self.vertices.extend((0..3).map(|e| Vertex { pos: self.corners[e], out: Label::Side(e as u8) }));
     }
 
     /// The owner site.
@@ -122,12 +102,11 @@ impl<'a> Polygon<'a> {
                 let corner = if b == (a + 1) % 3 { b } else { a };
                 self.frame.side(&[corner], &[], test)
             }
-            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => self
-                .frame
-                .side(&[e, (e + 1) % 3], &[self.sites.site(j)], test),
+            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => {
+                self.frame.side(&[e, (e + 1) % 3], &[self.sites.site(j)], test)
+            }
             (Label::Bisector(j), Label::Bisector(k)) => {
-                self.frame
-                    .side(&[0, 1, 2], &[self.sites.site(j), self.sites.site(k)], test)
+                self.frame.side(&[0, 1, 2], &[self.sites.site(j), self.sites.site(k)], test)
             }
         }
     }
@@ -135,9 +114,7 @@ impl<'a> Polygon<'a> {
     /// Whether the whole triangle lies on the owner's side of the bisector (owner, m): then so does the polygon.
     pub fn triangle_inside(&self, m: u32) -> bool {
         let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        self.corners
-            .iter()
-            .all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
+        self.corners.iter().all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
     }
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
@@ -163,10 +140,7 @@ impl<'a> Polygon<'a> {
         self.scratch.clear();
         for k in 0..n {
             let (u, v) = (self.vertices[k], self.vertices[(k + 1) % n]);
-            let (u_in, v_in) = (
-                self.signs[k] != Sign::Positive,
-                self.signs[(k + 1) % n] != Sign::Positive,
-            );
+            let (u_in, v_in) = (self.signs[k] != Sign::Positive, self.signs[(k + 1) % n] != Sign::Positive);
             if u_in {
                 self.scratch.push(u);
             }
@@ -183,20 +157,9 @@ impl<'a> Polygon<'a> {
 
     /// Where the segment `[u, v]` meets the bisector (owner, m), constructed in floating point.
     fn crossing(&self, u: Point3, v: Point3, m: u32) -> Point3 {
-        let (su, sv) = (
-            self.sites.power_difference(self.owner, m, u),
-            self.sites.power_difference(self.owner, m, v),
-        );
-        let t = if su != sv {
-            (su / (su - sv)).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        [
-            u[0] + t * (v[0] - u[0]),
-            u[1] + t * (v[1] - u[1]),
-            u[2] + t * (v[2] - u[2]),
-        ]
+        let (su, sv) = (self.sites.power_difference(self.owner, m, u), self.sites.power_difference(self.owner, m, v));
+        let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
+        [u[0] + t * (v[0] - u[0]), u[1] + t * (v[1] - u[1]), u[2] + t * (v[2] - u[2])]
     }
 }
 
@@ -219,17 +182,9 @@ impl AffineDensity {
             let (g11, g12, g22) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
             let det = g11 * g22 - g12 * g12;
             let (a, b) = ((d1 * g22 - d2 * g12) / det, (d2 * g11 - d1 * g12) / det);
-            [
-                a * e1[0] + b * e2[0],
-                a * e1[1] + b * e2[1],
-                a * e1[2] + b * e2[2],
-            ]
+            [a * e1[0] + b * e2[0], a * e1[1] + b * e2[1], a * e1[2] + b * e2[2]]
         };
-        AffineDensity {
-            origin: corners[0],
-            value: values[0],
-            gradient,
-        }
+        AffineDensity { origin: corners[0], value: values[0], gradient }
     }
 
     /// The density at `x` (clamped at zero: constructed points may stray by a rounding error).
@@ -241,11 +196,7 @@ impl AffineDensity {
 
 /// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the triangle `[a, b, c]`, exactly for
 /// affine `rho` (the last is cubic: the degree-3 rule with weights 3, 8, 27 on corners, edge midpoints, centroid).
-pub(crate) fn triangle_integrals(
-    t: [Point3; 3],
-    rho: &AffineDensity,
-    y: Point3,
-) -> (f64, Point3, f64) {
+pub(crate) fn triangle_integrals(t: [Point3; 3], rho: &AffineDensity, y: Point3) -> (f64, Point3, f64) {
     let area = norm(cross(sub(t[1], t[0]), sub(t[2], t[0]))) / 2.0;
     if area == 0.0 {
         return (0.0, [0.0; 3], 0.0);
@@ -262,18 +213,9 @@ pub(crate) fn triangle_integrals(
         let d = sub(x, y);
         rho.at(x) * dot(d, d)
     };
-    let mid = |p: Point3, q: Point3| {
-        [
-            (p[0] + q[0]) / 2.0,
-            (p[1] + q[1]) / 2.0,
-            (p[2] + q[2]) / 2.0,
-        ]
-    };
-    let centroid = [
-        (t[0][0] + t[1][0] + t[2][0]) / 3.0,
-        (t[0][1] + t[1][1] + t[2][1]) / 3.0,
-        (t[0][2] + t[1][2] + t[2][2]) / 3.0,
-    ];
+    let mid = |p: Point3, q: Point3| [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0];
+    let centroid =
+        [(t[0][0] + t[1][0] + t[2][0]) / 3.0, (t[0][1] + t[1][1] + t[2][1]) / 3.0, (t[0][2] + t[1][2] + t[2][2]) / 3.0];
     let corners = f(t[0]) + f(t[1]) + f(t[2]);
     let mids = f(mid(t[0], t[1])) + f(mid(t[1], t[2])) + f(mid(t[2], t[0]));
     let cost = area * (3.0 * corners + 8.0 * mids + 27.0 * f(centroid)) / 60.0;
@@ -293,9 +235,6 @@ mod tests {
         let (m, c, cost) = triangle_integrals(t, &rho, [0.0; 3]);
         assert!((m - (0.5 + 1.0 / 6.0)).abs() < 1e-15);
         assert!((c[0] - (1.0 / 6.0 + 1.0 / 12.0)).abs() < 1e-15);
-        assert!(
-            (cost - (1.0 / 12.0 + 1.0 / 12.0 + 1.0 / 20.0 + 1.0 / 60.0)).abs() < 1e-15,
-            "{cost}"
-        );
+        assert!((cost - (1.0 / 12.0 + 1.0 / 12.0 + 1.0 / 20.0 + 1.0 / 60.0)).abs() < 1e-15, "{cost}");
     }
 }

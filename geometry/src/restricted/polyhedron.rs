@@ -48,15 +48,8 @@ impl<'a> Polyhedron<'a> {
     /// The whole tetrahedron, owned by `owner`.
     pub fn new(corners: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Polyhedron<'a> {
         let frame = LaguerreFrame::new(&corners, sites.site(owner));
-        let mut p = Polyhedron {
-            corners,
-            sites,
-            owner,
-            vertices: Vec::new(),
-            scratch: Vec::new(),
-            signs: Vec::new(),
-            frame,
-        };
+        let mut p =
+            Polyhedron { corners, sites, owner, vertices: Vec::new(), scratch: Vec::new(), signs: Vec::new(), frame };
         p.reset(owner);
         p
     }
@@ -76,10 +69,7 @@ impl<'a> Polyhedron<'a> {
                     k += 1;
                 }
             }
-            self.vertices.push(Vertex {
-                planes,
-                pos: self.corners[c as usize],
-            });
+            self.vertices.push(Vertex { planes, pos: self.corners[c as usize] });
         }
     }
 
@@ -97,11 +87,7 @@ impl<'a> Polyhedron<'a> {
                 nf += 1;
             }
         }
-        let mut j = [LaguerreSite {
-            point: [0.0; 3],
-            psi: 0.0,
-            index: 0,
-        }; 3];
+        let mut j = [LaguerreSite { point: [0.0; 3], psi: 0.0, index: 0 }; 3];
         let mut nj = 0;
         for p in planes {
             if let Some(s) = site_of(p) {
@@ -115,9 +101,7 @@ impl<'a> Polyhedron<'a> {
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
     pub fn simplex_inside(&self, m: u32) -> bool {
         let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        self.corners
-            .iter()
-            .all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
+        self.corners.iter().all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
     }
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
@@ -151,12 +135,7 @@ impl<'a> Polyhedron<'a> {
                 if self.signs[b] != Sign::Positive {
                     continue;
                 }
-                let shared: Vec<Plane> = u
-                    .planes
-                    .iter()
-                    .copied()
-                    .filter(|p| v.planes.contains(p))
-                    .collect();
+                let shared: Vec<Plane> = u.planes.iter().copied().filter(|p| v.planes.contains(p)).collect();
                 if shared.len() == 2 {
                     let mut planes = [shared[0], shared[1], bisector(m)];
                     planes.sort_unstable();
@@ -164,11 +143,7 @@ impl<'a> Polyhedron<'a> {
                         self.sites.power_difference(self.owner, m, u.pos),
                         self.sites.power_difference(self.owner, m, v.pos),
                     );
-                    let t = if su != sv {
-                        (su / (su - sv)).clamp(0.0, 1.0)
-                    } else {
-                        0.5
-                    };
+                    let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
                     let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
                     self.scratch.push(Vertex { planes, pos });
                 }
@@ -180,9 +155,7 @@ impl<'a> Polyhedron<'a> {
 
     /// The sites whose bisectors bound the polyhedron.
     pub fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
-        self.vertices
-            .iter()
-            .flat_map(|v| v.planes.iter().filter_map(|&p| site_of(p)))
+        self.vertices.iter().flat_map(|v| v.planes.iter().filter_map(|&p| site_of(p)))
     }
 
     /// The faces as cycles of vertex indices, with their planes. The cycle of a plane follows the edges (pairs of
@@ -193,9 +166,8 @@ impl<'a> Polyhedron<'a> {
         planes.dedup();
         let mut faces = Vec::new();
         for plane in planes {
-            let on: Vec<usize> = (0..self.vertices.len())
-                .filter(|&k| self.vertices[k].planes.contains(&plane))
-                .collect();
+            let on: Vec<usize> =
+                (0..self.vertices.len()).filter(|&k| self.vertices[k].planes.contains(&plane)).collect();
             if on.len() < 3 {
                 continue;
             }
@@ -207,11 +179,7 @@ impl<'a> Polyhedron<'a> {
                     k != current
                         && k != previous
                         && !cycle[1..].contains(&k)
-                        && self.vertices[k]
-                            .planes
-                            .iter()
-                            .filter(|p| self.vertices[current].planes.contains(p))
-                            .count()
+                        && self.vertices[k].planes.iter().filter(|p| self.vertices[current].planes.contains(p)).count()
                             == 2
                 });
                 match next {
@@ -269,15 +237,9 @@ pub(crate) fn tet_density(t: &[Point3; 4], r: [f64; 4], x: Point3) -> f64 {
     if r[1] == r[0] && r[2] == r[0] && r[3] == r[0] {
         return r[0];
     }
-    let v =
-        |a: Point3, b: Point3, c: Point3, d: Point3| dot(cross(sub(b, a), sub(c, a)), sub(d, a));
+    let v = |a: Point3, b: Point3, c: Point3, d: Point3| dot(cross(sub(b, a), sub(c, a)), sub(d, a));
     let total = v(t[0], t[1], t[2], t[3]);
-    let l = [
-        v(x, t[1], t[2], t[3]),
-        v(t[0], x, t[2], t[3]),
-        v(t[0], t[1], x, t[3]),
-        v(t[0], t[1], t[2], x),
-    ];
+    let l = [v(x, t[1], t[2], t[3]), v(t[0], x, t[2], t[3]), v(t[0], t[1], x, t[3]), v(t[0], t[1], t[2], x)];
     ((0..4).map(|k| l[k] * r[k]).sum::<f64>() / total).max(0.0)
 }
 
@@ -301,19 +263,11 @@ mod tests {
     fn tet_quadrature_is_exact() {
         // The unit corner tetrahedron, rho = 1 + x: mass 1/6 + 1/24; cost about 0 of (1 + x)|x|^2:
         // integral |x|^2 = 3/60 = 1/20, integral x^3 = 1/120, integral x y^2 = 1/360 (twice).
-        let t = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
+        let t = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let (m, c, q) = tet_integrals(t, [1.0, 2.0, 1.0, 1.0], [0.0; 3]);
         assert!((m - (1.0 / 6.0 + 1.0 / 24.0)).abs() < 1e-15);
         // integral x (1 + x) = 1/24 + 1/60.
         assert!((c[0] - (1.0 / 24.0 + 1.0 / 60.0)).abs() < 1e-15);
-        assert!(
-            (q - (1.0 / 20.0 + 1.0 / 120.0 + 2.0 / 360.0)).abs() < 1e-15,
-            "{q}"
-        );
+        assert!((q - (1.0 / 20.0 + 1.0 / 120.0 + 2.0 / 360.0)).abs() < 1e-15, "{q}");
     }
 }

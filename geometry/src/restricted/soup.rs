@@ -34,11 +34,7 @@ impl SimplexSoup {
     /// assert_eq!(soup.len(), 1600);
     /// ```
     pub fn from_tri_mesh(mesh: &TriMesh) -> Result<SimplexSoup, RestrictedError> {
-        let simplices = mesh
-            .triangles
-            .iter()
-            .map(|t| [t[0], t[1], t[2], u32::MAX])
-            .collect();
+        let simplices = mesh.triangles.iter().map(|t| [t[0], t[1], t[2], u32::MAX]).collect();
         SimplexSoup::new(SoupKind::Surface, mesh.vertices.clone(), simplices)
     }
 
@@ -48,15 +44,9 @@ impl SimplexSoup {
     }
 
     /// Triangles in the plane, with the uniform density 1. Sites used with it must have `z = 0`.
-    pub fn planar(
-        vertices: Vec<[f64; 2]>,
-        triangles: Vec<[u32; 3]>,
-    ) -> Result<SimplexSoup, RestrictedError> {
+    pub fn planar(vertices: Vec<[f64; 2]>, triangles: Vec<[u32; 3]>) -> Result<SimplexSoup, RestrictedError> {
         let vertices = vertices.into_iter().map(|p| [p[0], p[1], 0.0]).collect();
-        let simplices = triangles
-            .into_iter()
-            .map(|t| [t[0], t[1], t[2], u32::MAX])
-            .collect();
+        let simplices = triangles.into_iter().map(|t| [t[0], t[1], t[2], u32::MAX]).collect();
         SimplexSoup::new(SoupKind::Planar, vertices, simplices)
     }
 
@@ -91,66 +81,37 @@ impl SimplexSoup {
             for j in 0..k {
                 for i in 0..k {
                     let corner = |c: usize| id(i + (c & 1), j + ((c >> 1) & 1), l + ((c >> 2) & 1));
-                    tets.extend(
-                        paths
-                            .iter()
-                            .map(|p| [corner(0), corner(p[0]), corner(p[1]), corner(7)]),
-                    );
+                    tets.extend(paths.iter().map(|p| [corner(0), corner(p[0]), corner(p[1]), corner(7)]));
                 }
             }
         }
         SimplexSoup::new(SoupKind::Volume, v, tets).expect("valid cube grid")
     }
 
-    fn new(
-        kind: SoupKind,
-        vertices: Vec<Point3>,
-        simplices: Vec<[u32; 4]>,
-    ) -> Result<SimplexSoup, RestrictedError> {
+    fn new(kind: SoupKind, vertices: Vec<Point3>, simplices: Vec<[u32; 4]>) -> Result<SimplexSoup, RestrictedError> {
         if simplices.is_empty() {
             return Err(RestrictedError::EmptySoup);
         }
-        if let Some(v) = vertices
-            .iter()
-            .position(|p| p.iter().any(|x| !x.is_finite()))
-        {
+        if let Some(v) = vertices.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
             return Err(RestrictedError::NonFiniteVertex { vertex: v });
         }
         let corners = if kind == SoupKind::Volume { 4 } else { 3 };
         for (s, simplex) in simplices.iter().enumerate() {
-            if let Some(&v) = simplex[..corners]
-                .iter()
-                .find(|&&v| v as usize >= vertices.len())
-            {
-                return Err(RestrictedError::VertexOutOfRange {
-                    simplex: s,
-                    vertex: v,
-                    vertices: vertices.len(),
-                });
+            if let Some(&v) = simplex[..corners].iter().find(|&&v| v as usize >= vertices.len()) {
+                return Err(RestrictedError::VertexOutOfRange { simplex: s, vertex: v, vertices: vertices.len() });
             }
         }
-        Ok(SimplexSoup {
-            kind,
-            vertices,
-            simplices,
-            density: None,
-        })
+        Ok(SimplexSoup { kind, vertices, simplices, density: None })
     }
 
     /// The same soup with the density given by its (finite, non-negative) values at the vertices, affine on each
     /// simplex.
     pub fn with_density(mut self, per_vertex: Vec<f64>) -> Result<SimplexSoup, RestrictedError> {
         if per_vertex.len() != self.vertices.len() {
-            return Err(RestrictedError::DensityCount {
-                values: per_vertex.len(),
-                vertices: self.vertices.len(),
-            });
+            return Err(RestrictedError::DensityCount { values: per_vertex.len(), vertices: self.vertices.len() });
         }
         if let Some(v) = per_vertex.iter().position(|x| !x.is_finite() || *x < 0.0) {
-            return Err(RestrictedError::BadDensity {
-                vertex: v,
-                value: per_vertex[v],
-            });
+            return Err(RestrictedError::BadDensity { vertex: v, value: per_vertex[v] });
         }
         self.density = Some(per_vertex);
         Ok(self)
@@ -193,13 +154,7 @@ impl SimplexSoup {
     /// The corner positions of simplex `s` (the fourth is unused for triangles).
     pub fn corners(&self, s: usize) -> [Point3; 4] {
         let v = &self.simplices[s];
-        std::array::from_fn(|k| {
-            if k < self.corners_per_simplex() {
-                self.vertices[v[k] as usize]
-            } else {
-                [0.0; 3]
-            }
-        })
+        std::array::from_fn(|k| if k < self.corners_per_simplex() { self.vertices[v[k] as usize] } else { [0.0; 3] })
     }
 
     /// The density values at the corners of simplex `s` (all 1 for the uniform density).
@@ -207,13 +162,7 @@ impl SimplexSoup {
         let v = &self.simplices[s];
         match &self.density {
             None => [1.0; 4],
-            Some(d) => std::array::from_fn(|k| {
-                if k < self.corners_per_simplex() {
-                    d[v[k] as usize]
-                } else {
-                    0.0
-                }
-            }),
+            Some(d) => std::array::from_fn(|k| if k < self.corners_per_simplex() { d[v[k] as usize] } else { 0.0 }),
         }
     }
 
@@ -255,11 +204,7 @@ pub(crate) fn dot(a: Point3, b: Point3) -> f64 {
 }
 
 pub(crate) fn cross(a: Point3, b: Point3) -> Point3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 pub(crate) fn norm(a: Point3) -> f64 {

@@ -29,10 +29,7 @@ impl RegularTriangulation {
             let v = tds.cells[c as usize].v;
             for i in 0..4 {
                 let n = tds.cells[c as usize].n[i];
-                let adjacency = ValidityError::Adjacency {
-                    cell: c,
-                    neighbour: n,
-                };
+                let adjacency = ValidityError::Adjacency { cell: c, neighbour: n };
                 if n as usize >= tds.capacity() || !tds.alive[n as usize] {
                     return Err(adjacency);
                 }
@@ -57,9 +54,7 @@ impl RegularTriangulation {
     fn check_finite_cell(&self, c: u32) -> Result<(), ValidityError> {
         let tds = &self.tds;
         let v = tds.cells[c as usize].v;
-        if super::regular::orientation(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(v[3]))
-            != Sign::Positive
-        {
+        if super::regular::orientation(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(v[3])) != Sign::Positive {
             return Err(ValidityError::Orientation { tet: v });
         }
         for i in 0..4 {
@@ -71,19 +66,9 @@ impl RegularTriangulation {
             let o = tds.cells[n as usize].v[j];
             let w = |k: usize| self.wp(v[k]);
             let exact = power_insphere(w(0), w(1), w(2), w(3), self.wp(o));
-            let perturbed = power_insphere_weight_sos(
-                w(0),
-                w(1),
-                w(2),
-                w(3),
-                self.wp(o),
-                [v[0], v[1], v[2], v[3], o],
-            );
+            let perturbed = power_insphere_weight_sos(w(0), w(1), w(2), w(3), self.wp(o), [v[0], v[1], v[2], v[3], o]);
             if exact == Sign::Negative || perturbed == Sign::Negative {
-                return Err(ValidityError::NotLocallyRegular {
-                    tet: v,
-                    opposite: o,
-                });
+                return Err(ValidityError::NotLocallyRegular { tet: v, opposite: o });
             }
         }
         Ok(())
@@ -97,17 +82,12 @@ impl RegularTriangulation {
         // be strictly outside this facet.
         for j in 0..4 {
             let n = tds.cells[c as usize].n[j];
-            let far =
-                tds.cells[n as usize].v[tds.index_of_neighbor(n, c).expect("checked adjacency")];
+            let far = tds.cells[n as usize].v[tds.index_of_neighbor(n, c).expect("checked adjacency")];
             if far == INFINITE {
                 continue;
             }
             let side = self.orientation_replacing(c, k, self.p(far));
-            let bad = if j == k {
-                side != Sign::Negative
-            } else {
-                side == Sign::Positive
-            };
+            let bad = if j == k { side != Sign::Negative } else { side == Sign::Positive };
             if bad {
                 return Err(ValidityError::NotConvex { facet, vertex: far });
             }
@@ -123,35 +103,22 @@ impl RegularTriangulation {
             match *status {
                 PointStatus::Vertex => {
                     let c = self.vertex_cell[i];
-                    if c as usize >= self.tds.capacity()
-                        || !self.tds.alive[c as usize]
-                        || !self.tds.cells[c as usize].v.contains(&point)
-                    {
+                    if c as usize >= self.tds.capacity() || !self.tds.alive[c as usize] || !self.tds.cells[c as usize].v.contains(&point) {
                         return Err(ValidityError::Missing { point });
                     }
                 }
                 PointStatus::Duplicate(winner) => {
-                    let ok = self.points[winner as usize] == self.points[i]
-                        && self.weights[winner as usize] >= self.weights[i];
+                    let ok = self.points[winner as usize] == self.points[i] && self.weights[winner as usize] >= self.weights[i];
                     if !ok {
-                        return Err(ValidityError::NotHidden {
-                            point,
-                            tet: [winner, INFINITE, INFINITE, INFINITE],
-                        });
+                        return Err(ValidityError::NotHidden { point, tet: [winner, INFINITE, INFINITE, INFINITE] });
                     }
                 }
                 PointStatus::Hidden => match self.locate(self.points[i], start, &mut rng) {
-                    Location::Outside(c) => {
-                        return Err(ValidityError::NotHidden {
-                            point,
-                            tet: self.tds.cells[c as usize].v,
-                        })
-                    }
+                    Location::Outside(c) => return Err(ValidityError::NotHidden { point, tet: self.tds.cells[c as usize].v }),
                     Location::Inside(c) => {
                         let v = self.tds.cells[c as usize].v;
                         let w = |k: usize| self.wp(v[k]);
-                        if power_insphere(w(0), w(1), w(2), w(3), self.wp(point)) == Sign::Negative
-                        {
+                        if power_insphere(w(0), w(1), w(2), w(3), self.wp(point)) == Sign::Negative {
                             return Err(ValidityError::NotHidden { point, tet: v });
                         }
                     }

@@ -9,9 +9,7 @@ use super::{RegularTriangulation, TriangulationError};
 
 /// Decode `data` into points and weights (at most 200 points).
 pub fn decode(data: &[u8]) -> (Vec<[f64; 3]>, Option<Vec<f64>>) {
-    let Some((&mode, rest)) = data.split_first() else {
-        return (Vec::new(), None);
-    };
+    let Some((&mode, rest)) = data.split_first() else { return (Vec::new(), None) };
     let mut points = Vec::new();
     let mut weights = Vec::new();
     for chunk in rest.chunks_exact(4).take(200) {
@@ -31,11 +29,7 @@ pub fn decode(data: &[u8]) -> (Vec<[f64; 3]>, Option<Vec<f64>>) {
             // Integer points of the sphere x^2 + y^2 + z^2 = 2 (exactly cospherical) and random ones.
             2 => {
                 let s = [[1.0, 1.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]][chunk[0] as usize % 3];
-                let signs = [
-                    if chunk[1] & 1 == 0 { 1.0 } else { -1.0 },
-                    if chunk[1] & 2 == 0 { 1.0 } else { -1.0 },
-                    if chunk[1] & 4 == 0 { 1.0 } else { -1.0 },
-                ];
+                let signs = [if chunk[1] & 1 == 0 { 1.0 } else { -1.0 }, if chunk[1] & 2 == 0 { 1.0 } else { -1.0 }, if chunk[1] & 4 == 0 { 1.0 } else { -1.0 }];
                 points.push([s[0] * signs[0], s[1] * signs[1], s[2] * signs[2]]);
             }
             // Mostly coplanar: z = 0 for most points.

@@ -38,17 +38,12 @@ impl RegularTriangulation {
     /// The finite tetrahedra as [`finite_tets`](Self::finite_tets) gives them, but in storage order and without
     /// collecting them (for writing millions of them out).
     pub fn finite_tets_unordered(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
-        self.tds
-            .cells()
-            .filter(|&c| !self.tds.is_infinite(c))
-            .map(|c| canonical(self.tds.cells[c as usize].v))
+        self.tds.cells().filter(|&c| !self.tds.is_infinite(c)).map(|c| canonical(self.tds.cells[c as usize].v))
     }
 
     /// Input indices of the points that are not vertices (hidden by weights, or duplicates), sorted.
     pub fn hidden(&self) -> Vec<u32> {
-        (0..self.status.len() as u32)
-            .filter(|&i| self.status[i as usize] != PointStatus::Vertex)
-            .collect()
+        (0..self.status.len() as u32).filter(|&i| self.status[i as usize] != PointStatus::Vertex).collect()
     }
 
     /// What became of input point `i`.
@@ -58,10 +53,7 @@ impl RegularTriangulation {
 
     /// Number of vertices (input points that are not hidden).
     pub fn vertex_count(&self) -> usize {
-        self.status
-            .iter()
-            .filter(|s| **s == PointStatus::Vertex)
-            .count()
+        self.status.iter().filter(|s| **s == PointStatus::Vertex).count()
     }
 
     /// The input points.

@@ -58,12 +58,8 @@ pub struct WeightedPoints {
 
 /// Read a POINTS file.
 pub fn read_points_file(path: &Path) -> Result<WeightedPoints, PointsFileError> {
-    let bytes = std::fs::read(path).map_err(|source| PointsFileError::Io {
-        path: path.into(),
-        source,
-    })?;
-    let text =
-        String::from_utf8(bytes).map_err(|_| PointsFileError::NotText { path: path.into() })?;
+    let bytes = std::fs::read(path).map_err(|source| PointsFileError::Io { path: path.into(), source })?;
+    let text = String::from_utf8(bytes).map_err(|_| PointsFileError::NotText { path: path.into() })?;
     parse_points(&text, path)
 }
 
@@ -81,16 +77,12 @@ pub fn parse_points(text: &str, path: &Path) -> Result<WeightedPoints, PointsFil
         let mut found = 0;
         for (f, field) in line.split_whitespace().enumerate() {
             if f < 4 {
-                values[f] = field
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| PointsFileError::BadNumber {
-                        path: path.into(),
-                        line: k + 1,
-                        field: f + 1,
-                        text: field.into(),
-                    })?;
+                values[f] = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| PointsFileError::BadNumber {
+                    path: path.into(),
+                    line: k + 1,
+                    field: f + 1,
+                    text: field.into(),
+                })?;
             }
             found += 1;
         }
@@ -100,12 +92,7 @@ pub fn parse_points(text: &str, path: &Path) -> Result<WeightedPoints, PointsFil
                 Some(c) => c.to_string(),
                 None => "3 or 4".into(),
             };
-            return Err(PointsFileError::FieldCount {
-                path: path.into(),
-                line: k + 1,
-                expected,
-                found,
-            });
+            return Err(PointsFileError::FieldCount { path: path.into(), line: k + 1, expected, found });
         }
         columns = Some(found);
         points.push([values[0], values[1], values[2]]);
@@ -113,10 +100,7 @@ pub fn parse_points(text: &str, path: &Path) -> Result<WeightedPoints, PointsFil
             weights.push(values[3]);
         }
     }
-    Ok(WeightedPoints {
-        points,
-        weights: (columns == Some(4)).then_some(weights),
-    })
+    Ok(WeightedPoints { points, weights: (columns == Some(4)).then_some(weights) })
 }
 
 #[cfg(test)]
@@ -132,32 +116,12 @@ mod tests {
         let w = parse_points("0 0 0 1.5\n1 1 1 -2\n", p).unwrap();
         assert_eq!(w.weights, Some(vec![1.5, -2.0]));
         let e = parse_points("0 0 0\n1 1\n", p).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "in.txt:2: expected 3 numbers (x y z or x y z w), found 2"
-        );
+        assert_eq!(e.to_string(), "in.txt:2: expected 3 numbers (x y z or x y z w), found 2");
         let e = parse_points("0 0 0 1\n1 1 1\n", p).unwrap_err();
-        assert!(matches!(
-            e,
-            PointsFileError::FieldCount {
-                line: 2,
-                found: 3,
-                ..
-            }
-        ));
+        assert!(matches!(e, PointsFileError::FieldCount { line: 2, found: 3, .. }));
         let e = parse_points("0 nan 0\n", p).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "in.txt:1: field 2 (\"nan\") is not a finite number"
-        );
+        assert_eq!(e.to_string(), "in.txt:1: field 2 (\"nan\") is not a finite number");
         let e = parse_points("0 1e999 0\n", p).unwrap_err();
-        assert!(matches!(
-            e,
-            PointsFileError::BadNumber {
-                line: 1,
-                field: 2,
-                ..
-            }
-        ));
+        assert!(matches!(e, PointsFileError::BadNumber { line: 1, field: 2, .. }));
     }
 }

@@ -121,12 +121,7 @@ impl RegularTriangulation {
             return Err(TriangulationError::TooManyPoints(n));
         }
         let weights: Vec<f64> = match weights {
-            Some(w) if w.len() != n => {
-                return Err(TriangulationError::WeightCount {
-                    points: n,
-                    weights: w.len(),
-                })
-            }
+            Some(w) if w.len() != n => return Err(TriangulationError::WeightCount { points: n, weights: w.len() }),
             Some(w) => w.to_vec(),
             None => vec![0.0; n],
         };
@@ -135,11 +130,7 @@ impl RegularTriangulation {
                 return Err(TriangulationError::NonFinite { index: i });
             }
         }
-        let weighted = points
-            .iter()
-            .zip(&weights)
-            .map(|(p, &w)| [p[0], p[1], p[2], w])
-            .collect();
+        let weighted = points.iter().zip(&weights).map(|(p, &w)| [p[0], p[1], p[2], w]).collect();
         let mut t = RegularTriangulation {
             points: points.to_vec(),
             weights,
@@ -148,18 +139,11 @@ impl RegularTriangulation {
             vertex_cell: vec![NO_CELL; n],
             status: vec![PointStatus::Hidden; n],
             order: Vec::new(),
-            scratch: Scratch {
-                rng: 0x2545_f491_4f6c_dd1d,
-                ..Scratch::default()
-            },
+            scratch: Scratch { rng: 0x2545_f491_4f6c_dd1d, ..Scratch::default() },
         };
         let distinct = t.resolve_duplicates();
         t.order = match order {
-            Some(o) => o
-                .iter()
-                .copied()
-                .filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_)))
-                .collect(),
+            Some(o) => o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect(),
             None => brio_order(points, distinct, 0x006d_6f6e_6765),
         };
         // About 6.7 finite cells per point for uniform input (and fewer with hidden points): reserving it up front
@@ -190,10 +174,7 @@ impl RegularTriangulation {
         let mut by_position: Vec<u32> = (0..self.points.len() as u32).collect();
         by_position.sort_unstable_by(|&a, &b| {
             let (pa, pb) = (self.points[a as usize], self.points[b as usize]);
-            key(pa)
-                .cmp(&key(pb))
-                .then(self.weights[b as usize].total_cmp(&self.weights[a as usize]))
-                .then(a.cmp(&b))
+            key(pa).cmp(&key(pb)).then(self.weights[b as usize].total_cmp(&self.weights[a as usize])).then(a.cmp(&b))
         });
         let mut distinct = Vec::with_capacity(by_position.len());
         let mut i = 0;
@@ -201,9 +182,7 @@ impl RegularTriangulation {
             let winner = by_position[i];
             distinct.push(winner);
             let mut j = i + 1;
-            while j < by_position.len()
-                && key(self.points[by_position[j] as usize]) == key(self.points[winner as usize])
-            {
+            while j < by_position.len() && key(self.points[by_position[j] as usize]) == key(self.points[winner as usize]) {
                 self.status[by_position[j] as usize] = PointStatus::Duplicate(winner);
                 j += 1;
             }
@@ -229,10 +208,7 @@ impl RegularTriangulation {
     fn initial_simplex(&mut self) -> Result<[u32; 4], TriangulationError> {
         let order = &self.order;
         let distinct = order.len();
-        let degenerate = |dimension| TriangulationError::Degenerate {
-            dimension,
-            distinct,
-        };
+        let degenerate = |dimension| TriangulationError::Degenerate { dimension, distinct };
         let a = *order.first().ok_or(degenerate(0))?;
         let pa = self.p(a);
         let b = *order.get(1).ok_or(degenerate(0))?;
@@ -241,24 +217,12 @@ impl RegularTriangulation {
             // a, b, q collinear iff every coordinate projection is.
             use monge_predicates::orient2d;
             let proj = |p: [f64; 3], i: usize, j: usize| [p[i], p[j]];
-            [(0, 1), (1, 2), (0, 2)].iter().all(|&(i, j)| {
-                orient2d(proj(pa, i, j), proj(pb, i, j), proj(q, i, j)) == Sign::Zero
-            })
+            [(0, 1), (1, 2), (0, 2)].iter().all(|&(i, j)| orient2d(proj(pa, i, j), proj(pb, i, j), proj(q, i, j)) == Sign::Zero)
         };
-        let c = *order
-            .iter()
-            .find(|&&c| !collinear(self.p(c)))
-            .ok_or(degenerate(1))?;
+        let c = *order.iter().find(|&&c| !collinear(self.p(c))).ok_or(degenerate(1))?;
         let pc = self.p(c);
-        let d = *order
-            .iter()
-            .find(|&&d| orientation(pa, pb, pc, self.p(d)) != Sign::Zero)
-            .ok_or(degenerate(2))?;
-        let (b, c) = if orientation(pa, pb, pc, self.p(d)) == Sign::Positive {
-            (b, c)
-        } else {
-            (c, b)
-        };
+        let d = *order.iter().find(|&&d| orientation(pa, pb, pc, self.p(d)) != Sign::Zero).ok_or(degenerate(2))?;
+        let (b, c) = if orientation(pa, pb, pc, self.p(d)) == Sign::Positive { (b, c) } else { (c, b) };
         let finite = [a, b, c, d];
         let cell = self.tds.create(finite);
         let mut cells = vec![cell];
@@ -288,9 +252,7 @@ impl RegularTriangulation {
             for &b in &cells[x + 1..] {
                 for i in 0..4 {
                     for j in 0..4 {
-                        if face_key(self.tds.cells[a as usize].v, i)
-                            == face_key(self.tds.cells[b as usize].v, j)
-                        {
+                        if face_key(self.tds.cells[a as usize].v, i) == face_key(self.tds.cells[b as usize].v, j) {
                             self.tds.link(a, i, b, j);
                         }
                     }
@@ -298,6 +260,7 @@ impl RegularTriangulation {
             }
         }
     }
+
 
     /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite).
     #[inline]
@@ -311,11 +274,7 @@ impl RegularTriangulation {
     pub(crate) fn locate(&self, p: [f64; 3], start: u32, rng: &mut u64) -> Location {
         let mut c = start;
         if self.tds.is_infinite(c) {
-            let k = self.tds.cells[c as usize]
-                .v
-                .iter()
-                .position(|&v| v == INFINITE)
-                .expect("infinite cell");
+            let k = self.tds.cells[c as usize].v.iter().position(|&v| v == INFINITE).expect("infinite cell");
             c = self.tds.cells[c as usize].n[k];
         }
         let mut previous = NO_CELL;
@@ -389,24 +348,14 @@ impl RegularTriangulation {
             }
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
-            power_insphere_weight_sos(
-                self.wp(v[0]),
-                self.wp(v[1]),
-                self.wp(v[2]),
-                self.wp(v[3]),
-                self.wp(p),
-                [v[0], v[1], v[2], v[3], p],
-            ) == Sign::Negative
+            power_insphere_weight_sos(self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p), [v[0], v[1], v[2], v[3], p])
+                == Sign::Negative
         }
     }
 
     /// Insert point `p`, walking from `hint`. Returns a cell incident to the new vertex, or `None` if p is hidden.
     fn insert(&mut self, p: u32, hint: u32) -> Option<u32> {
-        let start = if self.tds.alive[hint as usize] {
-            hint
-        } else {
-            self.any_cell()
-        };
+        let start = if self.tds.alive[hint as usize] { hint } else { self.any_cell() };
         let mut rng = self.scratch.rng;
         let location = self.locate(self.p(p), start, &mut rng);
         self.scratch.rng = rng;
@@ -505,10 +454,7 @@ impl RegularTriangulation {
                 first_new = nc;
             }
             sc.new_cells.push(nc);
-            let j = self
-                .tds
-                .index_of_neighbor(outer, c)
-                .expect("mutual neighbours");
+            let j = self.tds.index_of_neighbor(outer, c).expect("mutual neighbours");
             self.tds.link(nc, i, outer, j);
             for k in 0..4 {
                 if k != i {
@@ -519,10 +465,7 @@ impl RegularTriangulation {
             }
         }
         // Each edge of the cavity boundary is on exactly two new cells: pair them through a small hash table.
-        let bits = (2 * sc.edges.len())
-            .next_power_of_two()
-            .max(16)
-            .trailing_zeros();
+        let bits = (2 * sc.edges.len()).next_power_of_two().max(16).trailing_zeros();
         sc.table.clear();
         sc.table.resize(1 << bits, (u64::MAX, 0));
         for (e, &(x, y, _, _)) in sc.edges.iter().enumerate() {

@@ -31,10 +31,7 @@ impl Tds {
     /// A new cell with the given vertices and no neighbours yet.
     pub fn create(&mut self, vertices: [u32; 4]) -> u32 {
         self.live += 1;
-        let cell = Cell {
-            v: vertices,
-            n: [NO_CELL; 4],
-        };
+        let cell = Cell { v: vertices, n: [NO_CELL; 4] };
         if let Some(c) = self.free.pop() {
             self.cells[c as usize] = cell;
             self.alive[c as usize] = true;

@@ -45,14 +45,7 @@ pub fn grid_cube(n: u32) -> TetMesh {
             }
         }
     }
-    let perms = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ];
+    let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     let mut tets = Vec::new();
     for i in 0..n {
         for j in 0..n {
