@@ -42,6 +42,10 @@ fn time(label: &str, soup: &SimplexSoup, sites: &[[f64; 3]]) {
 
 fn main() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    if std::env::args().any(|a| a == "--small-volume") {
+        run_small_volume(&mut rng);
+        return;
+    }
     let torus = TriMesh::torus(317, 158);
     let soup = SimplexSoup::from_tri_mesh(&torus).unwrap();
     let sites: Vec<[f64; 3]> = (0..10_000)
@@ -65,4 +69,13 @@ fn count(soup: &SimplexSoup, sites: &[[f64; 3]]) {
     let p = d.pieces();
     let faces: usize = p.pieces.iter().map(|x| x.faces.len()).sum();
     println!("{} pieces over {} simplices, {} faces", p.pieces.len(), soup.len(), faces);
+}
+
+/// A small volume case for instruction counts under valgrind: 10^3 * 6 tets, 1000 sites, one evaluation.
+fn run_small_volume(rng: &mut impl Rng) {
+    let cube = SimplexSoup::unit_cube_grid(10);
+    let sites: Vec<[f64; 3]> = (0..1000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
+    let d = LaguerreDiagram::new(&cube, &sites, &vec![0.0; sites.len()]).unwrap();
+    let cells = d.integrate();
+    println!("small volume: {} tets, {} sites, mass {}", cube.len(), sites.len(), cells.mass.iter().sum::<f64>());
 }

@@ -123,6 +123,14 @@ impl LaguerreFrame {
         LaguerreFrame { corners: c, count: corners.len(), owner, rows: Vec::with_capacity(24) }
     }
 
+    /// Another simplex (1 to 4 corners) and owner, keeping the buffers.
+    pub fn set_simplex(&mut self, corners: &[[f64; 3]], owner: LaguerreSite) {
+        assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
+        self.corners[..corners.len()].copy_from_slice(corners);
+        self.count = corners.len();
+        self.reset(owner);
+    }
+
     /// The same simplex with a new owner.
     pub fn reset(&mut self, owner: LaguerreSite) {
         self.owner = owner;
@@ -142,6 +150,72 @@ impl LaguerreFrame {
         });
         self.rows.push((k.index, r));
         r
+    }
+
+    /// Prepares the vertex on the face numbered `face` at equal power from the owner and `bisectors`, for
+    /// repeated tests with [`side_prepared`](Self::side_prepared): the numerator `det[S_J; S_m]` is linear in the
+    /// test row `S_m`, so its cofactors along that row (which depend on the vertex only) are computed once, and
+    /// so is the denominator, their sum.
+    pub fn prepare(&mut self, face: &[u8], bisectors: &[LaguerreSite]) -> PreparedVertex {
+        let r = bisectors.len();
+        assert!(face.len() == r + 1 && r <= 3, "LaguerreFrame::prepare: face.len() must be bisectors.len() + 1 <= 4");
+        let mut f = [0u8; 4];
+        f[..=r].copy_from_slice(face);
+        let mut rows = [[Bounded::ZERO; 4]; 3];
+        for (t, k) in bisectors.iter().enumerate() {
+            let full = self.row(k);
+            for col in 0..=r {
+                rows[t][col] = full[f[col] as usize];
+            }
+        }
+        // Cofactor of entry (r, t) of the (r + 1) x (r + 1) matrix [S_J; S_m]: (-1)^(r + t) times the minor of S_J
+        // without column t.
+        let mut cofactors = [Bounded::ZERO; 4];
+        for t in 0..=r {
+            let mut minor = [[Bounded::ZERO; 4]; 4];
+            for (a, row) in rows.iter().enumerate().take(r) {
+                let mut c = 0;
+                for (col, x) in row.iter().enumerate().take(r + 1) {
+                    if col != t {
+                        minor[a][c] = *x;
+                        c += 1;
+                    }
+                }
+            }
+            let m = if r == 0 { Bounded::ONE } else { determinant(&minor, r) };
+            cofactors[t] = if (r + t) % 2 == 1 { Bounded::ZERO.sub(&m) } else { m };
+        }
+        let mut sum = Bounded::ZERO;
+        for c in &cofactors[..=r] {
+            sum = sum.add(c);
+        }
+        let denominator = sum.sign().filter(|s| *s != Sign::Zero);
+        let mut j = [self.owner; 3];
+        j[..r].copy_from_slice(bisectors);
+        PreparedVertex { face: f, count: r + 1, cofactors, denominator, bisectors: j }
+    }
+
+    /// [`side`](Self::side) for a prepared vertex.
+    #[inline]
+    pub fn side_prepared(&mut self, vertex: &PreparedVertex, test: LaguerreSite) -> Sign {
+        if let Some(denominator) = vertex.denominator {
+            let n = vertex.count;
+            if n == 1 {
+                if let Some(sign) = corner_filter(self.corners[vertex.face[0] as usize], &self.owner, &test) {
+                    return sign;
+                }
+            } else {
+                let full = self.row(&test);
+                let mut value = Bounded::ZERO;
+                for t in 0..n {
+                    value = value.add(&vertex.cofactors[t].mul(&full[vertex.face[t] as usize]));
+                }
+                if let Some(numerator) = value.sign().filter(|s| *s != Sign::Zero) {
+                    return numerator * denominator;
+                }
+            }
+        }
+        self.side(&vertex.face[..vertex.count], &vertex.bisectors[..vertex.count - 1], test)
     }
 
     /// [`laguerre_side`] for the vertex on the face spanned by the corners numbered `face` (indices into the
@@ -179,6 +253,26 @@ impl LaguerreFrame {
             c[t] = corner(t);
         }
         laguerre_side(&c[..=r], self.owner, bisectors, test)
+    }
+}
+
+/// A vertex prepared by [`LaguerreFrame::prepare`]: its face, the filter's cofactors of the test row and the sign
+/// of the denominator (`None` when the filter cannot decide it; tests then take the unprepared path).
+#[derive(Clone, Copy, Debug)]
+pub struct PreparedVertex {
+    face: [u8; 4],
+    count: usize,
+    cofactors: [Bounded; 4],
+    denominator: Option<Sign>,
+    bisectors: [LaguerreSite; 3],
+}
+
+/// [`laguerre_side`] for a corner (no bisectors): `Negative` when `corner` is strictly closer to `owner`.
+#[inline]
+pub fn laguerre_corner_side(corner: [f64; 3], owner: LaguerreSite, test: LaguerreSite) -> Sign {
+    match corner_filter(corner, &owner, &test) {
+        Some(sign) => sign,
+        None => laguerre_side(&[corner], owner, &[], test),
     }
 }
 
@@ -500,7 +594,10 @@ mod tests {
                     let mut frame = LaguerreFrame::new(&corners, s[0]);
                     let face: Vec<u8> = (0..=r as u8).collect();
                     let (j, test) = (&s[1..=r], s[4]);
-                    assert_eq!(frame.side(&face, j, test), laguerre_side(&corners[..=r], s[0], j, test));
+                    let direct = laguerre_side(&corners[..=r], s[0], j, test);
+                    assert_eq!(frame.side(&face, j, test), direct);
+                    let prepared = frame.prepare(&face, j);
+                    assert_eq!(frame.side_prepared(&prepared, test), direct);
                 }
             }
         }

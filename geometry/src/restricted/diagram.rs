@@ -22,7 +22,7 @@ use crate::bvh::PointIndex;
 use crate::mesh::Point3;
 use crate::power::PowerDiagram;
 use crate::triangulation::{PointStatus, RegularTriangulation};
-use monge_predicates::{laguerre_side, Sign};
+use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 
 /// Simplices per parallel work unit (fixed, so that sums do not depend on the thread count).
@@ -172,7 +172,7 @@ impl<'s> LaguerreDiagram<'s> {
                 if reach > radius {
                     break;
                 }
-                if laguerre_side(&[x], here, &[], sites.site(m)) == Sign::Positive {
+                if laguerre_corner_side(x, here, sites.site(m)) == Sign::Positive {
                     current = m;
                     continue 'walk;
                 }
@@ -202,6 +202,7 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut queue: Vec<u32> = Vec::new();
                 let mut seen: Vec<u32> = Vec::new();
                 let mut start = None;
+                let mut piece: Option<C> = None;
                 for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
@@ -210,7 +211,13 @@ impl<'s> LaguerreDiagram<'s> {
                     let first = start.unwrap_or_else(|| self.start_for(corners[0]));
                     let seed = self.owner_of(corners[0], first, sites);
                     start = Some(seed);
-                    let mut polygon = C::new(corners, sites, seed);
+                    let polygon = match piece.as_mut() {
+                        Some(p) => {
+                            C::set_simplex(p, corners, seed);
+                            p
+                        }
+                        None => piece.insert(C::new(corners, sites, seed)),
+                    };
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
@@ -240,7 +247,7 @@ impl<'s> LaguerreDiagram<'s> {
                         if empty {
                             continue;
                         }
-                        visit(&mut out, s, &polygon);
+                        visit(&mut out, s, polygon);
                         for m in polygon.bisector_sites() {
                             if !seen.contains(&m) {
                                 seen.push(m);
@@ -392,8 +399,15 @@ impl LaguerreDiagram<'_> {
         let v = &piece.vertices;
         let apex = v[0].pos;
         let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
-        for (plane, face) in piece.faces() {
-            let points: Vec<Point3> = face.iter().map(|&k| v[k].pos).collect();
+        let (faces, order) = &mut out.face_buffers;
+        piece.faces_into(faces, order);
+        for &(plane, a, b) in faces.iter() {
+            let face = &order[a..b];
+            let mut points = [[0.0; 3]; 64];
+            for (slot, &k) in points.iter_mut().zip(face) {
+                *slot = v[k].pos;
+            }
+            let points = &points[..face.len()];
             if !face.contains(&0) {
                 for k in 1..points.len() - 1 {
                     let tet = [apex, points[0], points[k], points[k + 1]];
@@ -430,11 +444,14 @@ impl LaguerreDiagram<'_> {
 struct Partial {
     cells: Vec<(u32, f64, Point3, f64)>,
     interfaces: Vec<(u32, u32, f64)>,
+    /// Reused buffers for the faces of polyhedral pieces.
+    face_buffers: (Vec<(u32, usize, usize)>, Vec<usize>),
 }
 
 /// What the clipping loop needs from a piece: a polygon in a triangle or a polyhedron in a tetrahedron.
 trait Clippable<'a> {
     fn new(corners: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self;
+    fn set_simplex(&mut self, corners: [Point3; 4], owner: u32);
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
     fn simplex_inside(&self, m: u32) -> bool;
@@ -444,6 +461,9 @@ trait Clippable<'a> {
 impl<'a> Clippable<'a> for Polygon<'a> {
     fn new(c: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self {
         Polygon::new([c[0], c[1], c[2]], sites, owner)
+    }
+    fn set_simplex(&mut self, c: [Point3; 4], owner: u32) {
+        Polygon::set_simplex(self, [c[0], c[1], c[2]], owner)
     }
     fn reset(&mut self, owner: u32) {
         Polygon::reset(self, owner)
@@ -462,6 +482,9 @@ impl<'a> Clippable<'a> for Polygon<'a> {
 impl<'a> Clippable<'a> for Polyhedron<'a> {
     fn new(c: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self {
         Polyhedron::new(c, sites, owner)
+    }
+    fn set_simplex(&mut self, c: [Point3; 4], owner: u32) {
+        Polyhedron::set_simplex(self, c, owner)
     }
     fn reset(&mut self, owner: u32) {
         Polyhedron::reset(self, owner)

@@ -9,7 +9,7 @@
 
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_side, LaguerreFrame, LaguerreSite, Sign};
+use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
 
 /// The support of a polygon edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,11 +20,13 @@ pub(crate) enum Label {
     Bisector(u32),
 }
 
-/// A polygon vertex: its constructed position and the label of the edge that leaves it.
+/// A polygon vertex: its constructed position, the label of the edge that leaves it, and its symbolic form
+/// prepared for side tests.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Vertex {
     pub pos: Point3,
     pub out: Label,
+    prepared: PreparedVertex,
 }
 
 /// What one clip did.
@@ -75,9 +77,25 @@ pub(crate) struct Polygon<'a> {
 impl<'a> Polygon<'a> {
     /// The whole triangle, owned by `owner`.
     pub fn new(corners: [Point3; 3], sites: &'a Sites<'a>, owner: u32) -> Polygon<'a> {
-        let vertices = (0..3).map(|e| Vertex { pos: corners[e], out: Label::Side(e as u8) }).collect();
         let frame = LaguerreFrame::new(&corners, sites.site(owner));
-        Polygon { corners, sites, owner, vertices, scratch: Vec::with_capacity(8), signs: Vec::with_capacity(8), frame }
+        let mut p = Polygon {
+            corners,
+            sites,
+            owner,
+            vertices: Vec::with_capacity(8),
+            scratch: Vec::with_capacity(8),
+            signs: Vec::with_capacity(8),
+            frame,
+        };
+        p.reset(owner);
+        p
+    }
+
+    /// Another triangle and owner, keeping the buffers.
+    pub fn set_simplex(&mut self, corners: [Point3; 3], owner: u32) {
+        self.corners = corners;
+        self.frame.set_simplex(&corners, self.sites.site(owner));
+        self.reset(owner);
     }
 
     /// Resets to the whole triangle with a new owner, keeping the buffers.
@@ -85,7 +103,32 @@ impl<'a> Polygon<'a> {
         self.owner = owner;
         self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
-        self.vertices.extend((0..3).map(|e| Vertex { pos: self.corners[e], out: Label::Side(e as u8) }));
+        for e in 0..3u8 {
+            let prepared = self.frame.prepare(&[e], &[]);
+            self.vertices.push(Vertex { pos: self.corners[e as usize], out: Label::Side(e), prepared });
+        }
+    }
+
+    /// The symbolic form of the vertex between edges `incoming` and `outgoing`: the corners of its face of the
+    /// triangle and the bisector sites.
+    fn symbolic(incoming: Label, outgoing: Label) -> ([u8; 3], usize, [u32; 2], usize) {
+        match (incoming, outgoing) {
+            (Label::Side(a), Label::Side(b)) => {
+                // Sides a and b share corner b when b follows a, corner a when a follows b.
+                ([if b == (a + 1) % 3 { b } else { a }, 0, 0], 1, [0; 2], 0)
+            }
+            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => {
+                ([e, (e + 1) % 3, 0], 2, [j, 0], 1)
+            }
+            (Label::Bisector(j), Label::Bisector(k)) => ([0, 1, 2], 3, [j, k], 2),
+        }
+    }
+
+    fn vertex(&mut self, pos: Point3, incoming: Label, out: Label) -> Vertex {
+        let (face, nf, j, nj) = Self::symbolic(incoming, out);
+        let bisectors = [self.sites.site(j[0]), self.sites.site(j[1])];
+        let prepared = self.frame.prepare(&face[..nf], &bisectors[..nj]);
+        Vertex { pos, out, prepared }
     }
 
     /// The owner site.
@@ -93,28 +136,16 @@ impl<'a> Polygon<'a> {
         self.owner
     }
 
-    /// Which side of the bisector (owner, m) the vertex between edges `incoming` and `outgoing` lies on.
-    fn side(&mut self, incoming: Label, outgoing: Label, m: u32) -> Sign {
-        let test = self.sites.site(m);
-        match (incoming, outgoing) {
-            (Label::Side(a), Label::Side(b)) => {
-                // Sides a and b share corner b when b follows a, corner a when a follows b.
-                let corner = if b == (a + 1) % 3 { b } else { a };
-                self.frame.side(&[corner], &[], test)
-            }
-            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => {
-                self.frame.side(&[e, (e + 1) % 3], &[self.sites.site(j)], test)
-            }
-            (Label::Bisector(j), Label::Bisector(k)) => {
-                self.frame.side(&[0, 1, 2], &[self.sites.site(j), self.sites.site(k)], test)
-            }
-        }
+    /// Which side of the bisector (owner, m) vertex `k` lies on.
+    fn side(&mut self, k: usize, m: u32) -> Sign {
+        let prepared = self.vertices[k].prepared;
+        self.frame.side_prepared(&prepared, self.sites.site(m))
     }
 
     /// Whether the whole triangle lies on the owner's side of the bisector (owner, m): then so does the polygon.
     pub fn triangle_inside(&self, m: u32) -> bool {
         let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        self.corners.iter().all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
+        self.corners.iter().all(|&c| laguerre_corner_side(c, owner, test) != Sign::Positive)
     }
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
@@ -123,8 +154,7 @@ impl<'a> Polygon<'a> {
         self.signs.clear();
         let mut outside = 0;
         for k in 0..n {
-            let incoming = self.vertices[(k + n - 1) % n].out;
-            let s = self.side(incoming, self.vertices[k].out, m);
+            let s = self.side(k, m);
             // Zero only for a vertex that cannot exist; keeping it is the harmless choice.
             debug_assert_ne!(s, Sign::Zero, "symbolic vertex on a bisector");
             outside += (s == Sign::Positive) as usize;
@@ -147,8 +177,12 @@ impl<'a> Polygon<'a> {
             if u_in != v_in {
                 let pos = self.crossing(u.pos, v.pos, m);
                 // Leaving the half-space, the new edge runs along the bisector; re-entering, along u's edge.
-                let out = if u_in { Label::Bisector(m) } else { u.out };
-                self.scratch.push(Vertex { pos, out });
+                let w = if u_in {
+                    self.vertex(pos, u.out, Label::Bisector(m))
+                } else {
+                    self.vertex(pos, Label::Bisector(m), u.out)
+                };
+                self.scratch.push(w);
             }
         }
         std::mem::swap(&mut self.vertices, &mut self.scratch);

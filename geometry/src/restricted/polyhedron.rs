@@ -11,7 +11,7 @@
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_side, LaguerreFrame, LaguerreSite, Sign};
+use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
 
 /// A plane: facet `f` of the tetrahedron (`f < 4`) or the bisector with site `m` (stored as `m + 4`).
 pub(crate) type Plane = u32;
@@ -31,6 +31,7 @@ pub(crate) fn site_of(p: Plane) -> Option<u32> {
 pub(crate) struct Vertex {
     pub planes: [Plane; 3],
     pub pos: Point3,
+    prepared: PreparedVertex,
 }
 
 /// `Pow_owner ∩ tetrahedron`, clipped so far by some of the owner's bisectors.
@@ -54,6 +55,13 @@ impl<'a> Polyhedron<'a> {
         p
     }
 
+    /// Another tetrahedron and owner, keeping the buffers.
+    pub fn set_simplex(&mut self, corners: [Point3; 4], owner: u32) {
+        self.corners = corners;
+        self.frame.set_simplex(&corners, self.sites.site(owner));
+        self.reset(owner);
+    }
+
     /// Resets to the whole tetrahedron with a new owner.
     pub fn reset(&mut self, owner: u32) {
         self.owner = owner;
@@ -69,7 +77,8 @@ impl<'a> Polyhedron<'a> {
                     k += 1;
                 }
             }
-            self.vertices.push(Vertex { planes, pos: self.corners[c as usize] });
+            let v = self.vertex(planes, self.corners[c as usize]);
+            self.vertices.push(v);
         }
     }
 
@@ -78,30 +87,25 @@ impl<'a> Polyhedron<'a> {
         self.owner
     }
 
-    fn side(&mut self, planes: [Plane; 3], m: u32) -> Sign {
-        let mut face = [0u8; 4];
-        let mut nf = 0;
-        for c in 0..4u8 {
-            if !planes.contains(&(c as u32)) {
-                face[nf] = c;
-                nf += 1;
-            }
-        }
-        let mut j = [LaguerreSite { point: [0.0; 3], psi: 0.0, index: 0 }; 3];
-        let mut nj = 0;
-        for p in planes {
-            if let Some(s) = site_of(p) {
-                j[nj] = self.sites.site(s);
-                nj += 1;
-            }
-        }
-        self.frame.side(&face[..nf], &j[..nj], self.sites.site(m))
+    fn vertex(&mut self, planes: [Plane; 3], pos: Point3) -> Vertex {
+        Self::make_vertex(&mut self.frame, self.sites, planes, pos)
+    }
+
+    fn make_vertex(frame: &mut LaguerreFrame, sites: &Sites<'_>, planes: [Plane; 3], pos: Point3) -> Vertex {
+        let (face, nf, j, nj) = symbolic(sites, planes);
+        let prepared = frame.prepare(&face[..nf], &j[..nj]);
+        Vertex { planes, pos, prepared }
+    }
+
+    fn side(&mut self, k: usize, m: u32) -> Sign {
+        let prepared = self.vertices[k].prepared;
+        self.frame.side_prepared(&prepared, self.sites.site(m))
     }
 
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
     pub fn simplex_inside(&self, m: u32) -> bool {
         let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        self.corners.iter().all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
+        self.corners.iter().all(|&c| laguerre_corner_side(c, owner, test) != Sign::Positive)
     }
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
@@ -109,7 +113,7 @@ impl<'a> Polyhedron<'a> {
         self.signs.clear();
         let mut outside = 0;
         for k in 0..self.vertices.len() {
-            let s = self.side(self.vertices[k].planes, m);
+            let s = self.side(k, m);
             outside += (s == Sign::Positive) as usize;
             self.signs.push(s);
         }
@@ -127,6 +131,8 @@ impl<'a> Polyhedron<'a> {
             }
         }
         // Every edge from an inside vertex to an outside one (they share two planes) yields a vertex on the bisector.
+        let mut created: [([Plane; 3], Point3); 16] = [([0; 3], [0.0; 3]); 16];
+        let mut count = 0;
         for (a, u) in self.vertices.iter().enumerate() {
             if self.signs[a] == Sign::Positive {
                 continue;
@@ -135,8 +141,15 @@ impl<'a> Polyhedron<'a> {
                 if self.signs[b] != Sign::Positive {
                     continue;
                 }
-                let shared: Vec<Plane> = u.planes.iter().copied().filter(|p| v.planes.contains(p)).collect();
-                if shared.len() == 2 {
+                let mut shared = [0; 2];
+                let mut n = 0;
+                for p in u.planes {
+                    if v.planes.contains(&p) && n < 2 {
+                        shared[n] = p;
+                        n += 1;
+                    }
+                }
+                if n == 2 && u.planes.iter().filter(|p| v.planes.contains(p)).count() == 2 {
                     let mut planes = [shared[0], shared[1], bisector(m)];
                     planes.sort_unstable();
                     let (su, sv) = (
@@ -145,9 +158,22 @@ impl<'a> Polyhedron<'a> {
                     );
                     let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
                     let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
-                    self.scratch.push(Vertex { planes, pos });
+                    if count == created.len() {
+                        // More new vertices than the buffer holds: flush (rare: a long cut through a big piece).
+                        for &(planes, pos) in &created {
+                            let w = Self::make_vertex(&mut self.frame, self.sites, planes, pos);
+                            self.scratch.push(w);
+                        }
+                        count = 0;
+                    }
+                    created[count] = (planes, pos);
+                    count += 1;
                 }
             }
+        }
+        for &(planes, pos) in &created[..count] {
+            let w = Self::make_vertex(&mut self.frame, self.sites, planes, pos);
+            self.scratch.push(w);
         }
         std::mem::swap(&mut self.vertices, &mut self.scratch);
         Clip::Cut
@@ -161,38 +187,59 @@ impl<'a> Polyhedron<'a> {
     /// The faces as cycles of vertex indices, with their planes. The cycle of a plane follows the edges (pairs of
     /// vertices sharing that plane and one more), so it is combinatorial, not an angular sort.
     pub fn faces(&self) -> Vec<(Plane, Vec<usize>)> {
-        let mut planes: Vec<Plane> = self.vertices.iter().flat_map(|v| v.planes).collect();
+        let (mut faces, mut order) = (Vec::new(), Vec::new());
+        self.faces_into(&mut faces, &mut order);
+        faces.iter().map(|&(p, a, b)| (p, order[a..b].to_vec())).collect()
+    }
+
+    /// [`faces`](Self::faces) into reused buffers: face `f` is `(plane, start, end)` of its cycle in `order`.
+    pub fn faces_into(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
+        faces.clear();
+        order.clear();
+        let mut planes: Vec<Plane> = Vec::with_capacity(32);
+        for v in &self.vertices {
+            for p in v.planes {
+                if !planes.contains(&p) {
+                    planes.push(p);
+                }
+            }
+        }
         planes.sort_unstable();
-        planes.dedup();
-        let mut faces = Vec::new();
+        let shares_edge = |a: usize, b: usize| {
+            self.vertices[a].planes.iter().filter(|p| self.vertices[b].planes.contains(p)).count() == 2
+        };
+        let mut on = [0usize; 64];
         for plane in planes {
-            let on: Vec<usize> =
-                (0..self.vertices.len()).filter(|&k| self.vertices[k].planes.contains(&plane)).collect();
-            if on.len() < 3 {
+            let mut n = 0;
+            for (k, v) in self.vertices.iter().enumerate() {
+                if v.planes.contains(&plane) && n < on.len() {
+                    on[n] = k;
+                    n += 1;
+                }
+            }
+            if n < 3 {
                 continue;
             }
-            let mut cycle = vec![on[0]];
+            let start = order.len();
+            order.push(on[0]);
             let mut previous = usize::MAX;
-            while cycle.len() < on.len() {
-                let current = *cycle.last().expect("non-empty");
-                let next = on.iter().copied().find(|&k| {
-                    k != current
-                        && k != previous
-                        && !cycle[1..].contains(&k)
-                        && self.vertices[k].planes.iter().filter(|p| self.vertices[current].planes.contains(p)).count()
-                            == 2
-                });
+            while order.len() - start < n {
+                let current = *order.last().expect("non-empty");
+                let cycle = &order[start + 1..];
+                let next = on[..n]
+                    .iter()
+                    .copied()
+                    .find(|&k| k != current && k != previous && !cycle.contains(&k) && shares_edge(k, current));
                 match next {
-                    Some(k) if k != cycle[0] => {
+                    Some(k) if k != on[0] => {
                         previous = current;
-                        cycle.push(k);
+                        order.push(k);
                     }
                     _ => break,
                 }
             }
-            faces.push((plane, cycle));
+            faces.push((plane, start, order.len()));
         }
-        faces
     }
 }
 
@@ -270,4 +317,26 @@ mod tests {
         assert!((c[0] - (1.0 / 24.0 + 1.0 / 60.0)).abs() < 1e-15);
         assert!((q - (1.0 / 20.0 + 1.0 / 120.0 + 2.0 / 360.0)).abs() < 1e-15, "{q}");
     }
+}
+
+/// The symbolic form of the vertex on `planes`: the corners of its face of the tetrahedron (those no listed
+/// facet is opposite to) and its bisector sites.
+fn symbolic(sites: &Sites<'_>, planes: [Plane; 3]) -> ([u8; 4], usize, [LaguerreSite; 3], usize) {
+    let mut face = [0u8; 4];
+    let mut nf = 0;
+    for c in 0..4u8 {
+        if !planes.contains(&(c as u32)) {
+            face[nf] = c;
+            nf += 1;
+        }
+    }
+    let mut j = [LaguerreSite { point: [0.0; 3], psi: 0.0, index: 0 }; 3];
+    let mut nj = 0;
+    for p in planes {
+        if let Some(s) = site_of(p) {
+            j[nj] = sites.site(s);
+            nj += 1;
+        }
+    }
+    (face, nf, j, nj)
 }
