@@ -111,7 +111,9 @@ pub struct LaguerreFrame {
     corners: [[f64; 3]; 4],
     count: usize,
     owner: LaguerreSite,
-    rows: Vec<(u32, [Bounded; 4])>,
+    /// The sites whose rows are cached (searched linearly: a piece meets a few dozen sites at most).
+    keys: Vec<u32>,
+    rows: Vec<[Bounded; 4]>,
 }
 
 impl LaguerreFrame {
@@ -120,7 +122,13 @@ impl LaguerreFrame {
         assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
         let mut c = [[0.0; 3]; 4];
         c[..corners.len()].copy_from_slice(corners);
-        LaguerreFrame { corners: c, count: corners.len(), owner, rows: Vec::with_capacity(24) }
+        LaguerreFrame {
+            corners: c,
+            count: corners.len(),
+            owner,
+            keys: Vec::with_capacity(32),
+            rows: Vec::with_capacity(32),
+        }
     }
 
     /// Another simplex (1 to 4 corners) and owner, keeping the buffers.
@@ -134,12 +142,13 @@ impl LaguerreFrame {
     /// The same simplex with a new owner.
     pub fn reset(&mut self, owner: LaguerreSite) {
         self.owner = owner;
+        self.keys.clear();
         self.rows.clear();
     }
 
     fn row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
-        if let Some((_, r)) = self.rows.iter().find(|(index, _)| *index == k.index) {
-            return *r;
+        if let Some(at) = self.keys.iter().position(|&index| index == k.index) {
+            return self.rows[at];
         }
         let r = std::array::from_fn(|t| {
             if t < self.count {
@@ -148,7 +157,8 @@ impl LaguerreFrame {
                 Bounded::ZERO
             }
         });
-        self.rows.push((k.index, r));
+        self.keys.push(k.index);
+        self.rows.push(r);
         r
     }
 

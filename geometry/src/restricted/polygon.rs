@@ -138,8 +138,8 @@ impl<'a> Polygon<'a> {
 
     /// Which side of the bisector (owner, m) vertex `k` lies on.
     fn side(&mut self, k: usize, m: u32) -> Sign {
-        let prepared = self.vertices[k].prepared;
-        self.frame.side_prepared(&prepared, self.sites.site(m))
+        let test = self.sites.site(m);
+        self.frame.side_prepared(&self.vertices[k].prepared, test)
     }
 
     /// Whether the whole triangle lies on the owner's side of the bisector (owner, m): then so does the polygon.

@@ -98,8 +98,8 @@ impl<'a> Polyhedron<'a> {
     }
 
     fn side(&mut self, k: usize, m: u32) -> Sign {
-        let prepared = self.vertices[k].prepared;
-        self.frame.side_prepared(&prepared, self.sites.site(m))
+        let test = self.sites.site(m);
+        self.frame.side_prepared(&self.vertices[k].prepared, test)
     }
 
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
