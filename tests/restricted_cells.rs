@@ -355,3 +355,78 @@ fn lattice_sites_in_a_lattice_cube_give_exact_cubes() {
     assert_eq!(cells.hessian.len(), 144);
     assert!(cells.hessian.iter().all(|e| (e.coefficient - 0.125).abs() < 1e-14));
 }
+
+#[test]
+fn zero_volume_tets_and_degenerate_volume_configurations() {
+    use monge_geometry::mesh::TetMesh;
+    // A proper tet, a flat one (four coplanar corners) and a needle (three collinear corners).
+    let mesh = TetMesh::new(
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 0.0], [2.0, 0.0, 0.0]],
+        vec![[0, 1, 2, 3], [0, 1, 2, 4], [0, 1, 5, 3]],
+    )
+    .unwrap();
+    let soup = SimplexSoup::from_tet_mesh(&mesh).unwrap();
+    // Sites exactly on the soup's vertices and on its faces: every bisector through vertices and along faces.
+    let sites = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.5, 0.0]];
+    let cells = integrate(&soup, &sites, &[0.0; 5]).unwrap();
+    let total: f64 = cells.mass.iter().sum();
+    assert!((total - 1.0 / 6.0).abs() < 1e-15, "{total}");
+    let (mass, _) = brute_force_tet(&mesh.corners(0), &sites, &[0.0; 5]);
+    for i in 0..5 {
+        assert!((cells.mass[i] - mass[i]).abs() < 1e-14, "site {i}: {} vs {}", cells.mass[i], mass[i]);
+    }
+}
+
+/// Brute force for one tetrahedron: clip it (as a polyhedron) by every bisector, in floating point.
+fn brute_force_tet(t: &[P; 4], sites: &[P], psi: &[f64]) -> (Vec<f64>, Vec<P>) {
+    let n = sites.len();
+    let mut mass = vec![0.0; n];
+    let mut centroid = vec![[0.0; 3]; n];
+    for i in 0..n {
+        let mut cell = ConvexPolyhedron::cuboid([-10.0; 3], [10.0; 3]);
+        // The tet as four half-spaces (outward normals).
+        for f in 0..4 {
+            let others: Vec<P> = (0..4).filter(|&k| k != f).map(|k| t[k]).collect();
+            let mut normal = cross(sub(others[1], others[0]), sub(others[2], others[0]));
+            if dot(normal, sub(t[f], others[0])) > 0.0 {
+                normal = [-normal[0], -normal[1], -normal[2]];
+            }
+            cell.clip(normal, dot(normal, others[0]));
+        }
+        for m in 0..n {
+            if m != i {
+                let normal = std::array::from_fn(|a| 2.0 * (sites[m][a] - sites[i][a]));
+                cell.clip(normal, dot(sites[m], sites[m]) - dot(sites[i], sites[i]) + psi[m] - psi[i]);
+            }
+        }
+        let (v, c) = cell.volume_and_centroid();
+        mass[i] = v;
+        centroid[i] = c;
+    }
+    (mass, centroid)
+}
+
+#[test]
+fn planar_square_with_random_weights_matches_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let soup = square_grid(2);
+    let mesh = {
+        // The same 4x4-cell grid as a TriMesh for the brute force.
+        let v: Vec<P> = soup.vertices().to_vec();
+        let t: Vec<[u32; 3]> =
+            (0..soup.len()).map(|s| [soup.simplex(s)[0], soup.simplex(s)[1], soup.simplex(s)[2]]).collect();
+        TriMesh::new(v, t).unwrap()
+    };
+    let n = 50;
+    let sites: Vec<P> = (0..n).map(|_| [rng.gen_range(-0.2..1.2), rng.gen_range(-0.2..1.2), 0.0]).collect();
+    let psi: Vec<f64> = (0..n).map(|_| rng.gen_range(-0.05..0.05)).collect();
+    let cells = integrate(&soup, &sites, &psi).unwrap();
+    let (mass, moment) = brute_force(&mesh, &sites, &psi);
+    for i in 0..n {
+        assert!((cells.mass[i] - mass[i]).abs() < 1e-13, "site {i}: {} vs {}", cells.mass[i], mass[i]);
+        for a in 0..2 {
+            assert!((cells.moment[i][a] - moment[i][a]).abs() < 1e-13);
+        }
+    }
+    assert!(cells.mass.iter().any(|&m| m == 0.0), "some weights should empty a cell");
+}
