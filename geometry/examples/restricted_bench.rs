@@ -46,6 +46,20 @@ fn main() {
         run_small_volume(&mut rng);
         return;
     }
+    if std::env::args().any(|a| a == "--small-surface") {
+        // A small surface case for instruction counts: a 10k-triangle torus, 1000 sites near it.
+        let torus = TriMesh::torus(100, 50);
+        let soup = SimplexSoup::from_tri_mesh(&torus).unwrap();
+        let sites: Vec<[f64; 3]> = (0..1000)
+            .map(|_| {
+                let v = torus.vertices[rng.gen_range(0..torus.vertices.len())];
+                [v[0] + rng.gen_range(-0.01..0.01), v[1] + rng.gen_range(-0.01..0.01), v[2] + rng.gen_range(-0.01..0.01)]
+            })
+            .collect();
+        let d = LaguerreDiagram::new(&soup, &sites, &vec![0.0; sites.len()]).unwrap();
+        println!("small surface: mass {}", d.integrate().mass.iter().sum::<f64>());
+        return;
+    }
     let torus = TriMesh::torus(317, 158);
     let soup = SimplexSoup::from_tri_mesh(&torus).unwrap();
     let sites: Vec<[f64; 3]> = (0..10_000)

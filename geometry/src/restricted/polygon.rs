@@ -26,7 +26,8 @@ pub(crate) enum Label {
 pub(crate) struct Vertex {
     pub pos: Point3,
     pub out: Label,
-    prepared: PreparedVertex,
+    /// Index of its prepared symbolic form in the piece's arena.
+    prepared: u32,
 }
 
 /// What one clip did.
@@ -72,6 +73,8 @@ pub(crate) struct Polygon<'a> {
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
     frame: LaguerreFrame,
+    /// Prepared symbolic forms of the vertices, kept out of the vertices (which are copied while clipping).
+    prepared: Vec<PreparedVertex>,
 }
 
 impl<'a> Polygon<'a> {
@@ -86,6 +89,7 @@ impl<'a> Polygon<'a> {
             scratch: Vec::with_capacity(8),
             signs: Vec::with_capacity(8),
             frame,
+            prepared: Vec::with_capacity(32),
         };
         p.reset(owner);
         p
@@ -103,8 +107,10 @@ impl<'a> Polygon<'a> {
         self.owner = owner;
         self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
+        self.prepared.clear();
         for e in 0..3u8 {
-            let prepared = self.frame.prepare(&[e], &[]);
+            self.prepared.push(self.frame.prepare(&[e], &[]));
+            let prepared = self.prepared.len() as u32 - 1;
             self.vertices.push(Vertex { pos: self.corners[e as usize], out: Label::Side(e), prepared });
         }
     }
@@ -127,8 +133,8 @@ impl<'a> Polygon<'a> {
     fn vertex(&mut self, pos: Point3, incoming: Label, out: Label) -> Vertex {
         let (face, nf, j, nj) = Self::symbolic(incoming, out);
         let bisectors = [self.sites.site(j[0]), self.sites.site(j[1])];
-        let prepared = self.frame.prepare(&face[..nf], &bisectors[..nj]);
-        Vertex { pos, out, prepared }
+        self.prepared.push(self.frame.prepare(&face[..nf], &bisectors[..nj]));
+        Vertex { pos, out, prepared: self.prepared.len() as u32 - 1 }
     }
 
     /// The owner site.
@@ -139,7 +145,7 @@ impl<'a> Polygon<'a> {
     /// Which side of the bisector (owner, m) vertex `k` lies on.
     fn side(&mut self, k: usize, m: u32) -> Sign {
         let test = self.sites.site(m);
-        self.frame.side_prepared(&self.vertices[k].prepared, test)
+        self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
     }
 
     /// Whether the whole triangle lies on the owner's side of the bisector (owner, m): then so does the polygon.

@@ -31,7 +31,8 @@ pub(crate) fn site_of(p: Plane) -> Option<u32> {
 pub(crate) struct Vertex {
     pub planes: [Plane; 3],
     pub pos: Point3,
-    prepared: PreparedVertex,
+    /// Index of its prepared symbolic form in the piece's arena.
+    prepared: u32,
 }
 
 /// `Pow_owner ∩ tetrahedron`, clipped so far by some of the owner's bisectors.
@@ -43,14 +44,24 @@ pub(crate) struct Polyhedron<'a> {
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
     frame: LaguerreFrame,
+    /// Prepared symbolic forms of the vertices, kept out of the vertices (which are copied while clipping).
+    prepared: Vec<PreparedVertex>,
 }
 
 impl<'a> Polyhedron<'a> {
     /// The whole tetrahedron, owned by `owner`.
     pub fn new(corners: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Polyhedron<'a> {
         let frame = LaguerreFrame::new(&corners, sites.site(owner));
-        let mut p =
-            Polyhedron { corners, sites, owner, vertices: Vec::new(), scratch: Vec::new(), signs: Vec::new(), frame };
+        let mut p = Polyhedron {
+            corners,
+            sites,
+            owner,
+            vertices: Vec::new(),
+            scratch: Vec::new(),
+            signs: Vec::new(),
+            frame,
+            prepared: Vec::new(),
+        };
         p.reset(owner);
         p
     }
@@ -67,6 +78,7 @@ impl<'a> Polyhedron<'a> {
         self.owner = owner;
         self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
+        self.prepared.clear();
         for c in 0..4u32 {
             // Corner c lies on the three facets other than its opposite one.
             let mut planes = [0; 3];
@@ -88,18 +100,24 @@ impl<'a> Polyhedron<'a> {
     }
 
     fn vertex(&mut self, planes: [Plane; 3], pos: Point3) -> Vertex {
-        Self::make_vertex(&mut self.frame, self.sites, planes, pos)
+        Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos)
     }
 
-    fn make_vertex(frame: &mut LaguerreFrame, sites: &Sites<'_>, planes: [Plane; 3], pos: Point3) -> Vertex {
+    fn make_vertex(
+        frame: &mut LaguerreFrame,
+        arena: &mut Vec<PreparedVertex>,
+        sites: &Sites<'_>,
+        planes: [Plane; 3],
+        pos: Point3,
+    ) -> Vertex {
         let (face, nf, j, nj) = symbolic(sites, planes);
-        let prepared = frame.prepare(&face[..nf], &j[..nj]);
-        Vertex { planes, pos, prepared }
+        arena.push(frame.prepare(&face[..nf], &j[..nj]));
+        Vertex { planes, pos, prepared: arena.len() as u32 - 1 }
     }
 
     fn side(&mut self, k: usize, m: u32) -> Sign {
         let test = self.sites.site(m);
-        self.frame.side_prepared(&self.vertices[k].prepared, test)
+        self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
     }
 
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
@@ -161,7 +179,7 @@ impl<'a> Polyhedron<'a> {
                     if count == created.len() {
                         // More new vertices than the buffer holds: flush (rare: a long cut through a big piece).
                         for &(planes, pos) in &created {
-                            let w = Self::make_vertex(&mut self.frame, self.sites, planes, pos);
+                            let w = Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos);
                             self.scratch.push(w);
                         }
                         count = 0;
@@ -172,7 +190,7 @@ impl<'a> Polyhedron<'a> {
             }
         }
         for &(planes, pos) in &created[..count] {
-            let w = Self::make_vertex(&mut self.frame, self.sites, planes, pos);
+            let w = Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos);
             self.scratch.push(w);
         }
         std::mem::swap(&mut self.vertices, &mut self.scratch);
