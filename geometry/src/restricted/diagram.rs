@@ -20,8 +20,7 @@ use super::polyhedron::{polygon_area, site_of, tet_density, tet_integrals, Polyh
 use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
-use crate::power::PowerDiagram;
-use crate::triangulation::{PointStatus, RegularTriangulation};
+use crate::triangulation::{PointStatus, RegularTriangulation, INFINITE};
 use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 
@@ -116,16 +115,52 @@ impl<'s> LaguerreDiagram<'s> {
         real: usize,
         triangulation: RegularTriangulation,
     ) -> LaguerreDiagram<'s> {
-        let power = PowerDiagram::new(&triangulation);
-        let mut offsets = Vec::with_capacity(points.len() + 1);
+        // Neighbour lists straight from the cells: each finite vertex pair of a cell, both ways, bucketed per vertex
+        // (three slots per incident cell bound a vertex's entries), then each short list sorted and deduplicated.
+        let n = points.len();
+        let mut count = vec![0u32; n + 1];
+        for v in triangulation.cells() {
+            for &a in &v {
+                if a != INFINITE {
+                    count[a as usize + 1] += 3;
+                }
+            }
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut slots = vec![u32::MAX; count[n] as usize];
+        for v in triangulation.cells() {
+            for a in 0..4 {
+                if v[a] == INFINITE {
+                    continue;
+                }
+                for b in 0..4 {
+                    if b != a && v[b] != INFINITE {
+                        slots[fill[v[a] as usize] as usize] = v[b];
+                        fill[v[a] as usize] += 1;
+                    }
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(n + 1);
         let mut neighbours = Vec::new();
         let mut reach = Vec::new();
         offsets.push(0u32);
         let mut row: Vec<(f64, u32)> = Vec::new();
-        for i in 0..points.len() as u32 {
+        for i in 0..n {
+            let list = &mut slots[count[i] as usize..fill[i] as usize];
+            list.sort_unstable();
             row.clear();
-            row.extend(power.neighbours(i).iter().map(|&m| (bisector_reach(&points, &psi, i, m), m)));
-            row.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut last = u32::MAX;
+            for &m in list.iter() {
+                if m != last {
+                    row.push((bisector_reach(&points, &psi, i as u32, m), m));
+                    last = m;
+                }
+            }
+            row.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             neighbours.extend(row.iter().map(|x| x.1));
             reach.extend(row.iter().map(|x| x.0));
             offsets.push(neighbours.len() as u32);
@@ -290,7 +325,7 @@ impl<'s> LaguerreDiagram<'s> {
             }
             interfaces.extend(part.interfaces.into_iter().filter(|&(_, m, _)| (m as usize) < self.real));
         }
-        interfaces.sort_by_key(|&(i, j, _)| (i, j));
+        interfaces.sort_unstable_by_key(|&(i, j, _)| (i, j));
         for (i, j, c) in interfaces {
             match result.hessian.last_mut() {
                 Some(last) if last.i == i && last.j == j => last.coefficient += c,
