@@ -53,7 +53,11 @@ fn main() {
         let sites: Vec<[f64; 3]> = (0..1000)
             .map(|_| {
                 let v = torus.vertices[rng.gen_range(0..torus.vertices.len())];
-                [v[0] + rng.gen_range(-0.01..0.01), v[1] + rng.gen_range(-0.01..0.01), v[2] + rng.gen_range(-0.01..0.01)]
+                [
+                    v[0] + rng.gen_range(-0.01..0.01),
+                    v[1] + rng.gen_range(-0.01..0.01),
+                    v[2] + rng.gen_range(-0.01..0.01),
+                ]
             })
             .collect();
         let d = LaguerreDiagram::new(&soup, &sites, &vec![0.0; sites.len()]).unwrap();
@@ -87,7 +91,8 @@ fn count(soup: &SimplexSoup, sites: &[[f64; 3]]) {
 
 /// A small volume case for instruction counts under valgrind: 10^3 * 6 tets, 1000 sites, one evaluation.
 fn run_small_volume(rng: &mut impl Rng) {
-    let cube = SimplexSoup::unit_cube_grid(10);
+    let k = if std::env::args().any(|a| a == "--big-tets") { 1 } else { 10 };
+    let cube = SimplexSoup::unit_cube_grid(k);
     let sites: Vec<[f64; 3]> = (0..1000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
     let d = LaguerreDiagram::new(&cube, &sites, &vec![0.0; sites.len()]).unwrap();
     let cells = d.integrate();

@@ -205,6 +205,56 @@ impl LaguerreFrame {
         PreparedVertex { face: f, count: r + 1, cofactors, denominator, bisectors: j }
     }
 
+    /// An upper bound on the distance from `y` to the exact position of a prepared vertex (`f64::INFINITY` when
+    /// the filter's bounds cannot give one). A clipped piece is the convex hull of its vertices, so the largest
+    /// bound over them is the radius of a ball about `y` holding the piece: bisectors beyond it cannot cut it.
+    ///
+    /// With cofactors `C_t = C~_t +- e_t` and denominator `D = sum C_t = D~ +- e_D`, the barycentric coordinates
+    /// `l_t = C_t / D` are within `(e_t + |l~_t| e_D) / (|D~| - e_D)` of `l~_t = C~_t / D~`, and
+    /// `v - y = sum l_t (c_t - y)` exactly (the `l_t` sum to one).
+    pub fn distance_bound(&self, vertex: &PreparedVertex, y: [f64; 3]) -> f64 {
+        let n = vertex.count;
+        let corner = |t: usize| self.corners[vertex.face[t] as usize];
+        let offset = |t: usize| {
+            let c = corner(t);
+            [c[0] - y[0], c[1] - y[1], c[2] - y[2]]
+        };
+        let norm = |d: [f64; 3]| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if n == 1 {
+            return norm(offset(0)) * (1.0 + 1e-12);
+        }
+        let mut d_value = 0.0;
+        let mut d_error = 0.0;
+        for c in &vertex.cofactors[..n] {
+            d_value += c.value;
+            d_error += c.error;
+        }
+        // Summing in f64 adds rounding; the relative slack below covers it.
+        d_error =
+            d_error * (1.0 + 1e-10) + ROUNDOFF * 4.0 * vertex.cofactors[..n].iter().map(|c| c.value.abs()).sum::<f64>();
+        if !(d_value.abs() > d_error) || !d_error.is_finite() {
+            return f64::INFINITY;
+        }
+        let gap = d_value.abs() - d_error;
+        let mut centre = [0.0; 3];
+        let mut slack = 0.0;
+        for t in 0..n {
+            let l = vertex.cofactors[t].value / d_value;
+            let delta = (vertex.cofactors[t].error + l.abs() * d_error) / gap;
+            let o = offset(t);
+            for a in 0..3 {
+                centre[a] += l * o[a];
+            }
+            slack += delta * norm(o);
+        }
+        let bound = (norm(centre) + slack) * (1.0 + 1e-10);
+        if bound.is_finite() {
+            bound
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// [`side`](Self::side) for a prepared vertex.
     #[inline]
     pub fn side_prepared(&mut self, vertex: &PreparedVertex, test: LaguerreSite) -> Sign {
@@ -564,6 +614,52 @@ mod tests {
         }
     }
 
+    /// The vertex position in rationals, rounded to f64 at the end.
+    fn oracle_vertex(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite]) -> [f64; 3] {
+        use num_traits::ToPrimitive;
+        let q = |x: f64| BigRational::from_float(x).unwrap();
+        let power = |x: &[BigRational; 3], s: &LaguerreSite| {
+            let mut p = q(s.psi);
+            for a in 0..3 {
+                let d = &x[a] - q(s.point[a]);
+                p += &d * &d;
+            }
+            p
+        };
+        let n = corners.len();
+        let cs: Vec<[BigRational; 3]> = corners.iter().map(|c| [q(c[0]), q(c[1]), q(c[2])]).collect();
+        let mut m: Vec<Vec<BigRational>> = Vec::new();
+        for j in bisectors {
+            let mut row: Vec<BigRational> = cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
+            row.push(q(0.0));
+            m.push(row);
+        }
+        let mut ones = vec![q(1.0); n];
+        ones.push(q(1.0));
+        m.push(ones);
+        for col in 0..n {
+            let p = (col..n).find(|&r| m[r][col] != q(0.0)).expect("singular");
+            m.swap(col, p);
+            for r in 0..n {
+                if r != col && m[r][col] != q(0.0) {
+                    let f = &m[r][col] / &m[col][col];
+                    for c in col..=n {
+                        let v = &m[col][c] * &f;
+                        m[r][c] -= v;
+                    }
+                }
+            }
+        }
+        let mut v = [q(0.0), q(0.0), q(0.0)];
+        for t in 0..n {
+            let l = &m[t][n] / &m[t][t];
+            for a in 0..3 {
+                v[a] += &l * &cs[t][a];
+            }
+        }
+        [v[0].to_f64().unwrap(), v[1].to_f64().unwrap(), v[2].to_f64().unwrap()]
+    }
+
     fn random_case(rng: &mut impl Rng, r: usize, lattice: bool) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
         let x = |rng: &mut dyn rand::RngCore| {
             if lattice {
@@ -608,6 +704,14 @@ mod tests {
                     assert_eq!(frame.side(&face, j, test), direct);
                     let prepared = frame.prepare(&face, j);
                     assert_eq!(frame.side_prepared(&prepared, test), direct);
+                    if !lattice {
+                        let v = oracle_vertex(&corners[..=r], s[0], j);
+                        let y = test.point;
+                        let exact: f64 = (0..3).map(|a| (v[a] - y[a]).powi(2)).sum::<f64>().sqrt();
+                        let bound = frame.distance_bound(&prepared, y);
+                        assert!(bound >= exact * (1.0 - 1e-15), "bound {bound} < distance {exact}");
+                        assert!(bound <= exact * (1.0 + 1e-6) + 1e-9, "bound {bound} far above {exact}");
+                    }
                 }
             }
         }

@@ -235,7 +235,7 @@ impl<'s> LaguerreDiagram<'s> {
             .map(|&c| {
                 let mut out = make();
                 let mut queue: Vec<u32> = Vec::new();
-                let mut seen: Vec<u32> = Vec::new();
+                let mut seen = Visited::default();
                 let mut start = None;
                 let mut piece: Option<C> = None;
                 for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
@@ -256,16 +256,16 @@ impl<'s> LaguerreDiagram<'s> {
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
-                    seen.push(seed);
+                    seen.insert(seed);
                     while let Some(i) = queue.pop() {
                         polygon.reset(i);
                         let mut empty = false;
                         let mut cut = false;
-                        let radius =
-                            corner_radius(&corners[..self.soup.corners_per_simplex()], self.points[i as usize]);
+                        let y = self.points[i as usize];
+                        let mut radius = corner_radius(&corners[..self.soup.corners_per_simplex()], y);
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
                             if reach > radius {
-                                break; // this bisector and all further ones miss the ball holding the simplex
+                                break; // this bisector and all further ones miss the ball holding the piece
                             }
                             if cut && polygon.simplex_inside(m) {
                                 continue;
@@ -275,7 +275,11 @@ impl<'s> LaguerreDiagram<'s> {
                                     empty = true;
                                     break;
                                 }
-                                Clip::Cut => cut = true,
+                                Clip::Cut => {
+                                    cut = true;
+                                    // The piece shrank: its own (rigorous) bounding ball may stop the loop earlier.
+                                    radius = radius.min(polygon.radius_bound(y));
+                                }
                                 Clip::Untouched => {}
                             }
                         }
@@ -284,8 +288,7 @@ impl<'s> LaguerreDiagram<'s> {
                         }
                         visit(&mut out, s, polygon);
                         for m in polygon.bisector_sites() {
-                            if !seen.contains(&m) {
-                                seen.push(m);
+                            if seen.insert(m) {
                                 queue.push(m);
                             }
                         }
@@ -474,6 +477,36 @@ impl LaguerreDiagram<'_> {
     }
 }
 
+/// The sites already queued for one simplex: a short list, and a hash set once there are many (a large simplex
+/// can meet thousands of cells).
+#[derive(Default)]
+struct Visited {
+    list: Vec<u32>,
+    set: std::collections::HashSet<u32>,
+}
+
+impl Visited {
+    fn clear(&mut self) {
+        self.list.clear();
+        self.set.clear();
+    }
+
+    /// Adds `m`; whether it was new.
+    fn insert(&mut self, m: u32) -> bool {
+        if self.list.len() < 32 {
+            if self.list.contains(&m) {
+                return false;
+            }
+            self.list.push(m);
+            return true;
+        }
+        if self.set.is_empty() {
+            self.set.extend(self.list.iter().copied());
+        }
+        self.set.insert(m)
+    }
+}
+
 /// One chunk's contributions: per piece `(owner, mass, moment, cost)`, per interface `(i, j, coefficient)`.
 #[derive(Default)]
 struct Partial {
@@ -490,6 +523,7 @@ trait Clippable<'a> {
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
     fn simplex_inside(&self, m: u32) -> bool;
+    fn radius_bound(&self, y: Point3) -> f64;
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
 }
 
@@ -508,6 +542,9 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     }
     fn simplex_inside(&self, m: u32) -> bool {
         self.triangle_inside(m)
+    }
+    fn radius_bound(&self, y: Point3) -> f64 {
+        Polygon::radius_bound(self, y)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         self.vertices.iter().filter_map(|v| if let Label::Bisector(m) = v.out { Some(m) } else { None })
@@ -529,6 +566,9 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
     }
     fn simplex_inside(&self, m: u32) -> bool {
         Polyhedron::simplex_inside(self, m)
+    }
+    fn radius_bound(&self, y: Point3) -> f64 {
+        Polyhedron::radius_bound(self, y)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         Polyhedron::bisector_sites(self)

@@ -94,6 +94,15 @@ impl<'a> Polyhedron<'a> {
         }
     }
 
+    /// An upper bound on the distance from `y` to every point of the piece (the largest rigorous bound on its
+    /// exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
+    pub fn radius_bound(&self, y: Point3) -> f64 {
+        self.vertices
+            .iter()
+            .map(|v| self.frame.distance_bound(&self.prepared[v.prepared as usize], y))
+            .fold(0.0, f64::max)
+    }
+
     /// The owner site.
     pub fn owner(&self) -> u32 {
         self.owner
