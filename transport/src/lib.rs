@@ -3,5 +3,11 @@
 //! The solver layer of monge (see `ARCHITECTURE.md`): semi-discrete optimal transport by damped Newton and its
 //! applications, spherical and ball maps of meshes, space-time and grid OT solvers. It builds on
 //! [`monge_geometry`] for meshes, power diagrams and restricted Laguerre cells.
+//!
+//! - [`semi_discrete`]: Algorithm 1 of the simplex-soup paper (damped Newton for semi-discrete OT).
+
+#![warn(missing_docs)]
 
 pub use monge_geometry as geometry;
+
+pub mod semi_discrete;

@@ -1,0 +1,232 @@
+//! The Newton system of Algorithm 1: `L v = G(psi) - nu` on `{cst}⊥`, with `L = -DG(psi)` the weighted graph
+//! Laplacian of the cells' adjacency (`L_ij = -coefficient(i, j)`, `L_ii = sum_j coefficient(i, j)`).
+//!
+//! Two solvers: faer's sparse Cholesky on the system with one weight fixed (the reduced matrix is SPD when the
+//! adjacency graph is connected), and conjugate gradients with a Jacobi preconditioner on the consistent
+//! singular system. Both are sequential in their reductions, so the direction does not depend on the thread count.
+
+use monge_geometry::restricted::Interface;
+
+/// Which linear solver computes the Newton direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum LinearSolver {
+    /// faer sparse Cholesky (AMD ordering) of the Laplacian with one row and column removed.
+    #[default]
+    Cholesky,
+    /// Jacobi-preconditioned conjugate gradients on the full (singular, consistent) Laplacian system.
+    Cg,
+}
+
+/// The Laplacian `L = -DG` in compressed rows, scaled by `1 / scale`.
+pub(crate) struct Laplacian {
+    pub n: usize,
+    pub diag: Vec<f64>,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<u32>,
+    pub val: Vec<f64>,
+}
+
+impl Laplacian {
+    pub fn new(n: usize, hessian: &[Interface], scale: f64) -> Laplacian {
+        let mut count = vec![0usize; n + 1];
+        for e in hessian {
+            count[e.i as usize + 1] += 1;
+            count[e.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            count[k + 1] += count[k];
+        }
+        let row_ptr = count.clone();
+        let mut fill = count;
+        let mut col = vec![0u32; row_ptr[n]];
+        let mut val = vec![0.0; row_ptr[n]];
+        let mut diag = vec![0.0; n];
+        for e in hessian {
+            let c = e.coefficient / scale;
+            let (i, j) = (e.i as usize, e.j as usize);
+            col[fill[i]] = e.j;
+            val[fill[i]] = c;
+            fill[i] += 1;
+            col[fill[j]] = e.i;
+            val[fill[j]] = c;
+            fill[j] += 1;
+            diag[i] += c;
+            diag[j] += c;
+        }
+        Laplacian { n, diag, row_ptr, col, val }
+    }
+
+    /// Connected components of the adjacency graph: (number of components, a vertex not reachable from 0).
+    pub fn components(&self) -> (usize, Option<usize>) {
+        let mut label = vec![usize::MAX; self.n];
+        let mut count = 0;
+        let mut stack = Vec::new();
+        for s in 0..self.n {
+            if label[s] != usize::MAX {
+                continue;
+            }
+            label[s] = count;
+            stack.push(s);
+            while let Some(u) = stack.pop() {
+                for k in self.row_ptr[u]..self.row_ptr[u + 1] {
+                    let v = self.col[k] as usize;
+                    if label[v] == usize::MAX && self.val[k] > 0.0 {
+                        label[v] = count;
+                        stack.push(v);
+                    }
+                }
+            }
+            count += 1;
+        }
+        (count, label.iter().position(|&l| l != 0))
+    }
+
+    /// `y = L x`.
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        use rayon::prelude::*;
+        y.par_iter_mut().with_min_len(4096).enumerate().for_each(|(i, yi)| {
+            let mut s = self.diag[i] * x[i];
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                s -= self.val[k] * x[self.col[k] as usize];
+            }
+            *yi = s;
+        });
+    }
+
+    /// Solve `L v = b` (b is projected on `{cst}⊥` first); returns `v` with zero mean and the CG iteration count.
+    pub fn solve(
+        &self,
+        b: &[f64],
+        solver: LinearSolver,
+        cg_tol: f64,
+        cg_max_iterations: usize,
+    ) -> Result<(Vec<f64>, Option<usize>), String> {
+        let n = self.n;
+        let mean = b.iter().sum::<f64>() / n as f64;
+        let b: Vec<f64> = b.iter().map(|x| x - mean).collect();
+        if n == 1 {
+            return Ok((vec![0.0], None));
+        }
+        let (mut v, its) = match solver {
+            LinearSolver::Cholesky => (self.cholesky(&b)?, None),
+            LinearSolver::Cg => {
+                let (v, its) = self.cg(&b, cg_tol, cg_max_iterations)?;
+                (v, Some(its))
+            }
+        };
+        let mean = v.iter().sum::<f64>() / n as f64;
+        for x in &mut v {
+            *x -= mean;
+        }
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err("non-finite Newton direction".into());
+        }
+        Ok((v, its))
+    }
+
+    fn cholesky(&self, b: &[f64]) -> Result<Vec<f64>, String> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::cholesky::llt::factor::LltRegularization;
+        use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
+        use faer::sparse::{SparseColMat, Triplet};
+        use faer::{Conj, Par, Side};
+
+        let n = self.n;
+        // Fix the weight of the site with the largest diagonal: remove its row and column.
+        let fix = (0..n).max_by(|&a, &c| self.diag[a].total_cmp(&self.diag[c])).unwrap_or(0);
+        let map = |k: usize| if k < fix { k } else { k - 1 };
+        let m = n - 1;
+        let mut triplets = Vec::with_capacity(m + self.col.len() / 2);
+        for i in 0..n {
+            if i == fix {
+                continue;
+            }
+            let ri = map(i);
+            triplets.push(Triplet::new(ri, ri, self.diag[i]));
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let j = self.col[k] as usize;
+                if j == fix || j > i {
+                    continue;
+                }
+                // Lower triangle: row ri > column map(j).
+                triplets.push(Triplet::new(ri, map(j), -self.val[k]));
+            }
+        }
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &triplets).map_err(|e| format!("{e:?}"))?;
+        let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
+            .map_err(|e| format!("symbolic factorisation: {e:?}"))?;
+        let mut values = vec![0.0f64; symbolic.len_val()];
+        let par = Par::Seq;
+        let mut buf = MemBuffer::try_new(
+            symbolic
+                .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+                .or(symbolic.solve_in_place_scratch::<f64>(1, par)),
+        )
+        .map_err(|e| format!("out of memory: {e:?}"))?;
+        let stack = MemStack::new(&mut buf);
+        let llt = symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                stack,
+                Default::default(),
+            )
+            .map_err(|e| format!("the reduced Hessian is not positive definite ({e:?})"))?;
+        let mut rhs = faer::Col::<f64>::from_fn(m, |r| b[if r < fix { r } else { r + 1 }]);
+        llt.solve_in_place_with_conj(Conj::No, rhs.as_mat_mut(), par, stack);
+        let mut v = vec![0.0; n];
+        for i in 0..n {
+            if i != fix {
+                v[i] = rhs[map(i)];
+            }
+        }
+        Ok(v)
+    }
+
+    fn cg(&self, b: &[f64], tol: f64, max_iterations: usize) -> Result<(Vec<f64>, usize), String> {
+        let n = self.n;
+        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+        let inv: Vec<f64> = self.diag.iter().map(|&d| if d > 0.0 { 1.0 / d } else { 0.0 }).collect();
+        if inv.iter().any(|&x| x == 0.0) {
+            return Err("a cell has no neighbours (zero Hessian row)".into());
+        }
+        let bnorm = dot(b, b).sqrt();
+        let mut x = vec![0.0; n];
+        if bnorm == 0.0 {
+            return Ok((x, 0));
+        }
+        let mut r = b.to_vec();
+        let mut z: Vec<f64> = r.iter().zip(&inv).map(|(a, b)| a * b).collect();
+        let mut p = z.clone();
+        let mut ap = vec![0.0; n];
+        let mut rz = dot(&r, &z);
+        for it in 1..=max_iterations {
+            self.apply(&p, &mut ap);
+            let pap = dot(&p, &ap);
+            if !(pap > 0.0) {
+                return Err(format!("CG breakdown at iteration {it} (p·Lp = {pap:e})"));
+            }
+            let alpha = rz / pap;
+            for k in 0..n {
+                x[k] += alpha * p[k];
+                r[k] -= alpha * ap[k];
+            }
+            if dot(&r, &r).sqrt() <= tol * bnorm {
+                return Ok((x, it));
+            }
+            for k in 0..n {
+                z[k] = r[k] * inv[k];
+            }
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for k in 0..n {
+                p[k] = z[k] + beta * p[k];
+            }
+        }
+        Err(format!("CG did not reach relative residual {tol:e} in {max_iterations} iterations"))
+    }
+}

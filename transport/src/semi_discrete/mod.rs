@@ -1,0 +1,27 @@
+//! Semi-discrete optimal transport from a simplicial measure to a point cloud by damped Newton.
+//!
+//! This is Algorithm 1 of Mérigot, Meyron and Thibert, *An algorithm for optimal transport between a simplex soup
+//! and a point cloud* (`../shared/papers/simplex-soup-ot-merigot-meyron-thibert.md`): solve `G(psi) = nu`
+//! (the system (DMA)) where `G_i(psi) = mu(Lag_i(psi))` and `Lag_i(psi) = Pow_i(psi) ∩ K` (Remark 10, (2.3)),
+//! starting from `psi0_i = -d(y_i, K)^2` (Proposition 25), with Newton directions
+//! `v = -DG(psi)^+ (G(psi) - nu)` on `{cst}⊥` and the damping rule of Algorithm 1 (Theorem 7, Proposition 24).
+//!
+//! The solver reads the cells through the [`CellOracle`] trait: the restricted Laguerre cells of
+//! `monge_geometry::restricted` on simplex soups, or the closed-form oracles of [`reference`] used to test it.
+//!
+//! - [`solve`] / [`solve_with_progress`]: Algorithm 1, with [`SolveOptions`] and a [`Solution`] holding the weights,
+//!   masses, centroids, `W2^2` and a per-iteration [`IterationLog`].
+//! - [`LinearSolver`]: faer sparse Cholesky or Jacobi-preconditioned CG for the Newton system.
+//! - [`SolveError`]: what cannot work (duplicate or non-finite targets, non-positive masses, a disconnected
+//!   support, targets that cannot be separated, a failed step).
+
+mod error;
+mod linear;
+mod oracle;
+pub mod reference;
+mod solver;
+
+pub use error::{SolveError, SupportComponent};
+pub use linear::LinearSolver;
+pub use oracle::CellOracle;
+pub use solver::{normalized_targets, solve, solve_with_progress, IterationLog, ResidualNorm, Solution, SolveOptions};

@@ -1,0 +1,51 @@
+//! What the solver needs from a source measure: its restricted Laguerre cells (simplex-soup paper, (2.3)).
+
+use super::error::SupportComponent;
+use monge_geometry::restricted::CellIntegrals;
+
+/// A source measure `mu` that can integrate over its restricted Laguerre cells `Lag_i(psi) = Pow_i(psi) ∩ K`.
+///
+/// Conventions are those of [`CellIntegrals`]: raising `psi_i` shrinks cell `i`; the Hessian coefficients are
+/// `dG_i/dpsi_j` for `i != j`. Masses are in the oracle's own units (the solver normalises by
+/// [`CellOracle::total_mass`]).
+pub trait CellOracle: Sync {
+    /// The error of [`CellOracle::integrate`].
+    type Error: std::error::Error + Send + Sync + 'static;
+
+    /// Mass, first moment, cost and Hessian coefficients of every cell at weights `psi`.
+    fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, Self::Error>;
+
+    /// The total mass of the source, `mu(K)`.
+    fn total_mass(&self) -> f64;
+
+    /// The squared distance from `p` to the support `K` (for the initial weights of Proposition 25).
+    fn squared_distance_to_support(&self, p: [f64; 3]) -> f64;
+
+    /// The connected components of the support in the sense of Definition 5 (simplices joined through
+    /// facets, not through single points), or `None` when the oracle knows its support is connected.
+    fn support_components(&self) -> Option<Vec<SupportComponent>> {
+        None
+    }
+
+    /// A length scale of the support (its bounding-box diagonal), used to size the initial-weight perturbation.
+    fn diameter(&self) -> f64;
+}
+
+impl<T: CellOracle + ?Sized> CellOracle for &T {
+    type Error = T::Error;
+    fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, Self::Error> {
+        (**self).integrate(sites, psi)
+    }
+    fn total_mass(&self) -> f64 {
+        (**self).total_mass()
+    }
+    fn squared_distance_to_support(&self, p: [f64; 3]) -> f64 {
+        (**self).squared_distance_to_support(p)
+    }
+    fn support_components(&self) -> Option<Vec<SupportComponent>> {
+        (**self).support_components()
+    }
+    fn diameter(&self) -> f64 {
+        (**self).diameter()
+    }
+}

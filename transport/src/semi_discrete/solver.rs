@@ -1,0 +1,395 @@
+//! Algorithm 1 of the simplex-soup paper: damped Newton with the Kitagawa–Mérigot–Thibert step rule.
+
+use super::error::SolveError;
+use super::linear::{Laplacian, LinearSolver};
+use super::oracle::CellOracle;
+use monge_geometry::restricted::CellIntegrals;
+use std::time::Instant;
+
+/// The norm of `G(psi) - nu` compared with the tolerance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum ResidualNorm {
+    /// The Euclidean norm, the one of Algorithm 1 (masses normalised to total 1).
+    #[default]
+    L2,
+    /// The largest absolute mass error (masses normalised to total 1).
+    Max,
+    /// The largest relative mass error `max_i |G_i - nu_i| / nu_i` (the peers' criterion).
+    MaxRelative,
+}
+
+/// Options of [`solve`].
+#[derive(Clone, Debug)]
+pub struct SolveOptions {
+    /// Stop when the residual, in `norm`, is at most this (masses normalised to total 1). Default `1e-6`.
+    pub tol: f64,
+    /// The stopping norm. Default [`ResidualNorm::L2`].
+    pub norm: ResidualNorm,
+    /// The Newton linear solver. Default [`LinearSolver::Cholesky`].
+    pub linear_solver: LinearSolver,
+    /// Relative residual of the CG solve. Default `1e-10`.
+    pub cg_tol: f64,
+    /// Iteration cap of the CG solve. Default `100_000`.
+    pub cg_max_iterations: usize,
+    /// Newton iteration cap. Default `200`.
+    pub max_iterations: usize,
+    /// Largest `l` tried in the damping `2^-l`. Default `40`.
+    pub max_halvings: u32,
+    /// Rounds of the initial-weight perturbation for cells empty at `psi0`. Default `40`.
+    pub perturbation_rounds: u32,
+    /// Initial weights to use instead of Proposition 25's `psi0_i = -d(y_i, K)^2`.
+    pub initial_weights: Option<Vec<f64>>,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            tol: 1e-6,
+            norm: ResidualNorm::L2,
+            linear_solver: LinearSolver::Cholesky,
+            cg_tol: 1e-10,
+            cg_max_iterations: 100_000,
+            max_iterations: 200,
+            max_halvings: 40,
+            perturbation_rounds: 40,
+            initial_weights: None,
+        }
+    }
+}
+
+/// One Newton iteration of the log (iteration 0 is the initial state).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct IterationLog {
+    /// The iteration number (0: initial weights).
+    pub iteration: usize,
+    /// `max_i |G_i(psi) - nu_i|` after this iteration (normalised masses).
+    pub residual_max: f64,
+    /// `|G(psi) - nu|_2` after this iteration.
+    pub residual_l2: f64,
+    /// `max_i |G_i - nu_i| / nu_i`.
+    pub residual_max_relative: f64,
+    /// The accepted step `2^-l` (1 for iteration 0).
+    pub step: f64,
+    /// The smallest normalised cell mass.
+    pub min_cell_mass: f64,
+    /// Seconds spent computing cells in this iteration (all trial steps).
+    pub seconds_cells: f64,
+    /// Seconds spent in the linear solve.
+    pub seconds_linear: f64,
+    /// CG iterations, when CG is the solver.
+    pub cg_iterations: Option<usize>,
+    /// Number of Hessian off-diagonal entries (pairs of adjacent cells).
+    pub hessian_entries: usize,
+}
+
+/// The result of [`solve`].
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// The weights `psi` (power distance `|x - y_i|^2 + psi_i`), normalised to zero mean.
+    pub psi: Vec<f64>,
+    /// The normalised target masses `nu` (total 1).
+    pub target_masses: Vec<f64>,
+    /// The normalised cell masses `G_i(psi)` (total 1).
+    pub masses: Vec<f64>,
+    /// The cell centroids.
+    pub centroids: Vec<[f64; 3]>,
+    /// `W2^2(mu, nu)` for the normalised measures: `sum_i integral over Lag_i of |x - y_i|^2 dmu / mu(K)`.
+    pub transport_cost: f64,
+    /// `epsilon0 = min(min_i G_i(psi0), min_i nu_i) / 2` (Proposition 24).
+    pub epsilon0: f64,
+    /// How many sites had their initial weight perturbed because their cell was empty at `psi0`.
+    pub perturbed_sites: usize,
+    /// `|sum_i mass_i - mu(K)| / mu(K)` at the solution: the cells' partition check.
+    pub partition_error: f64,
+    /// The per-iteration log; `log.len() - 1` Newton iterations were done.
+    pub log: Vec<IterationLog>,
+    /// The raw integrals (oracle units) at the solution, Hessian included.
+    pub integrals: CellIntegrals,
+    /// Total seconds.
+    pub seconds: f64,
+}
+
+impl Solution {
+    /// The number of Newton iterations done.
+    pub fn newton_iterations(&self) -> usize {
+        self.log.len().saturating_sub(1)
+    }
+    /// The final state of the log.
+    pub fn last(&self) -> &IterationLog {
+        self.log.last().expect("the log holds at least iteration 0")
+    }
+}
+
+struct Residual {
+    max: f64,
+    l2: f64,
+    max_rel: f64,
+    min_mass: f64,
+}
+
+fn residual(g: &[f64], nu: &[f64]) -> Residual {
+    let mut r = Residual { max: 0.0, l2: 0.0, max_rel: 0.0, min_mass: f64::INFINITY };
+    for (a, b) in g.iter().zip(nu) {
+        let d = (a - b).abs();
+        r.max = r.max.max(d);
+        r.l2 += d * d;
+        r.max_rel = r.max_rel.max(d / b);
+        r.min_mass = r.min_mass.min(*a);
+    }
+    r.l2 = r.l2.sqrt();
+    r
+}
+
+impl Residual {
+    fn in_norm(&self, norm: ResidualNorm) -> f64 {
+        match norm {
+            ResidualNorm::L2 => self.l2,
+            ResidualNorm::Max => self.max,
+            ResidualNorm::MaxRelative => self.max_rel,
+        }
+    }
+}
+
+/// Check and normalise the targets: finite, distinct points; positive finite masses summing to 1.
+pub fn normalized_targets(points: &[[f64; 3]], masses: Option<&[f64]>) -> Result<Vec<f64>, SolveError> {
+    let n = points.len();
+    if n == 0 {
+        return Err(SolveError::NoTargets);
+    }
+    if let Some(index) = points.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+        return Err(SolveError::NonFinite { what: "target point", index });
+    }
+    let nu: Vec<f64> = match masses {
+        Some(m) => {
+            if m.len() != n {
+                return Err(SolveError::MassCount { masses: m.len(), points: n });
+            }
+            if let Some(index) = m.iter().position(|x| !x.is_finite()) {
+                return Err(SolveError::NonFinite { what: "target mass", index });
+            }
+            let count = m.iter().filter(|&&x| x <= 0.0).count();
+            if let Some(index) = m.iter().position(|&x| x <= 0.0) {
+                return Err(SolveError::NonPositiveMass { index, value: m[index], count });
+            }
+            let total: f64 = m.iter().sum();
+            m.iter().map(|x| x / total).collect()
+        }
+        None => vec![1.0 / n as f64; n],
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        let (p, q) = (points[a], points[b]);
+        p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).then(p[2].total_cmp(&q[2])).then(a.cmp(&b))
+    });
+    for w in order.windows(2) {
+        if points[w[0]] == points[w[1]] {
+            let (first, second) = (w[0].min(w[1]), w[0].max(w[1]));
+            return Err(SolveError::DuplicateTargets { first, second, point: points[first] });
+        }
+    }
+    Ok(nu)
+}
+
+/// A deterministic pseudo-random number in [0, 1) from two integers (SplitMix64).
+fn unit_hash(a: u64, b: u64) -> f64 {
+    let mut z = a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_add(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn integrate<O: CellOracle>(oracle: &O, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, SolveError> {
+    oracle.integrate(sites, psi).map_err(|e| SolveError::Cells(Box::new(e)))
+}
+
+/// Solve the semi-discrete OT problem between the source `oracle` and the points `sites` with masses `masses`
+/// (uniform when `None`; both measures are normalised to total mass 1) by Algorithm 1.
+///
+/// Initial weights follow Proposition 25 (`psi0_i = -d(y_i, K)^2`); cells still empty are enlarged by lowering
+/// their weight in growing steps (Section 6.1, "in practice ... we slightly perturb psi0"). Each iteration solves
+/// `L v = G(psi) - nu` (`L = -DG(psi)`, on `{cst}⊥`) and takes the largest `2^-l` with
+/// `min_i G_i >= epsilon0` and `|G - nu| <= (1 - 2^-(l+1)) |G(psi_k) - nu|` (the KMT rule, Euclidean norm).
+///
+/// ```
+/// use monge_transport::semi_discrete::{reference::Segment, solve, SolveOptions};
+/// // The segment [0, 1] x {0} x {0} with uniform density, to three points with masses 1/2, 1/4, 1/4.
+/// let source = Segment::uniform([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+/// let sites = [[0.1, 0.2, 0.0], [0.5, -0.1, 0.3], [0.9, 0.0, 0.0]];
+/// let sol = solve(&source, &sites, Some(&[2.0, 1.0, 1.0]), &SolveOptions::default()).unwrap();
+/// assert!((sol.masses[0] - 0.5).abs() < 1e-6);
+/// assert!(sol.newton_iterations() < 20);
+/// ```
+pub fn solve<O: CellOracle>(
+    oracle: &O,
+    sites: &[[f64; 3]],
+    masses: Option<&[f64]>,
+    options: &SolveOptions,
+) -> Result<Solution, SolveError> {
+    solve_with_progress(oracle, sites, masses, options, &mut |_| {})
+}
+
+/// [`solve`], calling `progress` after every iteration (iteration 0 included).
+pub fn solve_with_progress<O: CellOracle>(
+    oracle: &O,
+    sites: &[[f64; 3]],
+    masses: Option<&[f64]>,
+    options: &SolveOptions,
+    progress: &mut dyn FnMut(&IterationLog),
+) -> Result<Solution, SolveError> {
+    let start = Instant::now();
+    if !(options.tol > 0.0) || !options.tol.is_finite() {
+        return Err(SolveError::InvalidOption(format!("tolerance {} must be positive", options.tol)));
+    }
+    let nu = normalized_targets(sites, masses)?;
+    let n = sites.len();
+    let total = oracle.total_mass();
+    if !(total > 0.0 && total.is_finite()) {
+        return Err(SolveError::EmptySource(total));
+    }
+    if let Some(components) = oracle.support_components() {
+        if components.len() > 1 {
+            return Err(SolveError::DisconnectedSupport { components });
+        }
+    }
+    let scale = oracle.diameter().max(f64::MIN_POSITIVE);
+
+    // Proposition 25.
+    let mut psi: Vec<f64> = match &options.initial_weights {
+        Some(w) => {
+            if w.len() != n {
+                return Err(SolveError::InvalidOption(format!("{} initial weights for {n} points", w.len())));
+            }
+            if let Some(index) = w.iter().position(|x| !x.is_finite()) {
+                return Err(SolveError::NonFinite { what: "initial weight", index });
+            }
+            w.clone()
+        }
+        None => sites.iter().map(|&p| -oracle.squared_distance_to_support(p)).collect(),
+    };
+    let mut seconds_cells = 0.0;
+    let t = Instant::now();
+    let mut cells = integrate(oracle, sites, &psi)?;
+    seconds_cells += t.elapsed().as_secs_f64();
+
+    // Perturb the weights of empty cells (Section 6.1): lower psi_i of every still-empty cell by its own amount,
+    // doubled each round the cell stays empty, with a per-site factor in [1/2, 3/2) so that ties between sites
+    // sharing a closest point break. A cell empty at psi0 has a closest point x_i of K where its power is
+    // minimal (Proposition 25); lowering its weight alone gives it a neighbourhood of x_i.
+    let mut lowered = vec![0.0f64; n];
+    let mut round = 0;
+    loop {
+        let empty: Vec<usize> = (0..n).filter(|&i| !(cells.mass[i] > 0.0)).collect();
+        if empty.is_empty() {
+            break;
+        }
+        if round >= options.perturbation_rounds {
+            return Err(SolveError::InseparableTargets { sites: empty });
+        }
+        for &i in &empty {
+            let factor = 0.5 + unit_hash(i as u64, round as u64);
+            let next = if lowered[i] == 0.0 { 1e-10 * scale * scale * factor } else { 2.0 * lowered[i] * factor };
+            psi[i] -= next - lowered[i];
+            lowered[i] = next;
+        }
+        let t = Instant::now();
+        cells = integrate(oracle, sites, &psi)?;
+        seconds_cells += t.elapsed().as_secs_f64();
+        round += 1;
+    }
+    let mut g: Vec<f64> = cells.mass.iter().map(|m| m / total).collect();
+    let mut res = residual(&g, &nu);
+    let epsilon0 = 0.5 * res.min_mass.min(nu.iter().cloned().fold(f64::INFINITY, f64::min));
+    let mut log = vec![IterationLog {
+        iteration: 0,
+        residual_max: res.max,
+        residual_l2: res.l2,
+        residual_max_relative: res.max_rel,
+        step: 1.0,
+        min_cell_mass: res.min_mass,
+        seconds_cells,
+        seconds_linear: 0.0,
+        cg_iterations: None,
+        hessian_entries: cells.hessian.len(),
+    }];
+    progress(&log[0]);
+
+    let mut iteration = 0;
+    while res.in_norm(options.norm) > options.tol {
+        iteration += 1;
+        if iteration > options.max_iterations {
+            return Err(SolveError::NotConverged {
+                iterations: options.max_iterations,
+                residual: res.in_norm(options.norm),
+                tol: options.tol,
+            });
+        }
+        let t = Instant::now();
+        let lap = Laplacian::new(n, &cells.hessian, total);
+        let (components, example) = lap.components();
+        if components > 1 {
+            return Err(SolveError::DisconnectedCells { iteration, components, example: example.unwrap_or(0) });
+        }
+        let rhs: Vec<f64> = g.iter().zip(&nu).map(|(a, b)| a - b).collect();
+        let (v, cg_iterations) = lap
+            .solve(&rhs, options.linear_solver, options.cg_tol, options.cg_max_iterations)
+            .map_err(|message| SolveError::LinearSolve { iteration, message })?;
+        let seconds_linear = t.elapsed().as_secs_f64();
+
+        let mut seconds_cells = 0.0;
+        let mut accepted = None;
+        for l in 0..=options.max_halvings {
+            let step = 0.5f64.powi(l as i32);
+            let trial: Vec<f64> = psi.iter().zip(&v).map(|(p, d)| p + step * d).collect();
+            let t = Instant::now();
+            let trial_cells = integrate(oracle, sites, &trial)?;
+            seconds_cells += t.elapsed().as_secs_f64();
+            let trial_g: Vec<f64> = trial_cells.mass.iter().map(|m| m / total).collect();
+            let trial_res = residual(&trial_g, &nu);
+            if trial_res.min_mass >= epsilon0 && trial_res.l2 <= (1.0 - 0.5 * step) * res.l2 {
+                accepted = Some((step, trial, trial_cells, trial_g, trial_res));
+                break;
+            }
+        }
+        let Some((step, trial, trial_cells, trial_g, trial_res)) = accepted else {
+            return Err(SolveError::StepFailed { iteration, halvings: options.max_halvings });
+        };
+        psi = trial;
+        cells = trial_cells;
+        g = trial_g;
+        res = trial_res;
+        log.push(IterationLog {
+            iteration,
+            residual_max: res.max,
+            residual_l2: res.l2,
+            residual_max_relative: res.max_rel,
+            step,
+            min_cell_mass: res.min_mass,
+            seconds_cells,
+            seconds_linear,
+            cg_iterations,
+            hessian_entries: cells.hessian.len(),
+        });
+        progress(log.last().expect("just pushed"));
+    }
+
+    let mean = psi.iter().sum::<f64>() / n as f64;
+    for p in &mut psi {
+        *p -= mean;
+    }
+    let centroids = (0..n).map(|i| cells.centroid(i).unwrap_or(sites[i])).collect();
+    let sum: f64 = cells.mass.iter().sum();
+    Ok(Solution {
+        psi,
+        target_masses: nu,
+        masses: g,
+        centroids,
+        transport_cost: cells.transport_cost() / total,
+        epsilon0,
+        perturbed_sites: lowered.iter().filter(|&&p| p > 0.0).count(),
+        partition_error: (sum - total).abs() / total,
+        log,
+        integrals: cells,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
