@@ -5,9 +5,11 @@
 //! [`monge_geometry`] for meshes, power diagrams and restricted Laguerre cells.
 //!
 //! - [`semi_discrete`]: Algorithm 1 of the simplex-soup paper (damped Newton for semi-discrete OT).
+//! - [`applications`]: its Section 6.2 applications: quantization, remeshing, OT-ICP registration.
 
 #![warn(missing_docs)]
 
 pub use monge_geometry as geometry;
 
+pub mod applications;
 pub mod semi_discrete;

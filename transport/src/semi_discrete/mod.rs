@@ -7,7 +7,7 @@
 //! `v = -DG(psi)^+ (G(psi) - nu)` on `{cst}⊥` and the damping rule of Algorithm 1 (Theorem 7, Proposition 24).
 //!
 //! The solver reads the cells through the [`CellOracle`] trait: the restricted Laguerre cells of
-//! `monge_geometry::restricted` on simplex soups, or the closed-form oracles of [`reference`] used to test it.
+//! `monge_geometry::restricted` on simplex soups ([`SoupSource`]), or the closed-form oracles of [`reference`] used to test it.
 //!
 //! - [`solve`] / [`solve_with_progress`]: Algorithm 1, with [`SolveOptions`] and a [`Solution`] holding the weights,
 //!   masses, centroids, `W2^2` and a per-iteration [`IterationLog`].
@@ -20,8 +20,10 @@ mod linear;
 mod oracle;
 pub mod reference;
 mod solver;
+mod soup;
 
 pub use error::{SolveError, SupportComponent};
 pub use linear::LinearSolver;
 pub use oracle::CellOracle;
+pub use soup::{facet_components, SoupSource};
 pub use solver::{normalized_targets, solve, solve_with_progress, IterationLog, ResidualNorm, Solution, SolveOptions};
