@@ -26,6 +26,14 @@ enum Command {
     Convert(cmd::convert::Args),
     /// The 3D regular (weighted Delaunay) triangulation of a POINTS file.
     Triangulate(cmd::triangulate::Args),
+    /// Semi-discrete optimal transport from a surface or planar soup to a point cloud (damped Newton).
+    Sdot(cmd::sdot::Args),
+    /// Optimal quantization of a surface measure (Lloyd-like OT iteration); no arguments: the built-in torus.
+    Quantize(cmd::quantize::Args),
+    /// Remesh a surface as the dual of its restricted Laguerre diagram after OT to N points.
+    Remesh(cmd::remesh::Args),
+    /// Rigid registration of a point cloud to a surface: OT-ICP against plain ICP.
+    Register(cmd::register::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +43,10 @@ fn main() -> ExitCode {
         Command::MeshInfo(args) => cmd::mesh_info::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Triangulate(args) => cmd::triangulate::run(args),
+        Command::Sdot(args) => cmd::sdot::run(args),
+        Command::Quantize(args) => cmd::quantize::run(args),
+        Command::Remesh(args) => cmd::remesh::run(args),
+        Command::Register(args) => cmd::register::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

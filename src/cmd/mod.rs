@@ -3,7 +3,12 @@
 pub mod convert;
 pub mod error;
 pub mod mesh_info;
+pub mod ot_common;
 pub mod predicates;
+pub mod quantize;
+pub mod register;
+pub mod remesh;
+pub mod sdot;
 pub mod triangulate;
 
 pub use error::CliError;

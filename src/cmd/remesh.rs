@@ -1,0 +1,103 @@
+//! `monge remesh --mesh MESH -n N [--out DIR] [--json]`: a new triangle mesh of the surface with `N` vertices,
+//! the dual of the restricted Laguerre diagram after OT to `N` uniform points (simplex-soup paper, Section 6.2).
+
+use super::ot_common::{self as common, OutDir};
+use super::sdot::{self, solve_error, spinner};
+use super::CliError;
+use monge_geometry::io::{write_mesh, WriteOptions};
+use monge_geometry::mesh::Mesh;
+use monge_transport::applications::remesh::{remesh, MeshQuality, RemeshOptions};
+use monge_transport::semi_discrete::{SolveOptions, SoupSource};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `monge remesh`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The surface: a mesh file or `builtin:torus`.
+    #[arg(long)]
+    pub mesh: String,
+    /// Number of vertices of the new mesh.
+    #[arg(short = 'n')]
+    pub n: usize,
+    /// Density: uniform, exp-y, exp-y:K, linear-x, file:PATH.
+    #[arg(long, default_value = "uniform")]
+    pub density: String,
+    /// Lloyd steps before the final OT.
+    #[arg(long, default_value_t = 2)]
+    pub lloyd: usize,
+    /// OT tolerance.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tol: f64,
+    /// Seed of the initial samples.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long, default_value = "monge-remesh")]
+    pub out: PathBuf,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    #[serde(flatten)]
+    final_solve: sdot::Report,
+    quality: MeshQuality,
+    total_seconds: f64,
+}
+
+/// Run `monge remesh`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let start = Instant::now();
+    if args.n < 4 {
+        return Err(CliError::InvalidArgument("-n must be at least 4".into()));
+    }
+    let src = common::load_source(&args.mesh)?;
+    let soup = common::apply_density(src.soup, &args.density)?;
+    let mut names: Vec<&str> = sdot::FILES.to_vec();
+    names.push("remeshed.obj");
+    let mut out = OutDir::prepare(&args.out, &names, args.force)?;
+    let source = SoupSource::new(&soup);
+    let options = RemeshOptions {
+        lloyd_iterations: args.lloyd,
+        seed: args.seed,
+        solve: SolveOptions { tol: args.tol, ..Default::default() },
+        ..Default::default()
+    };
+    let bar = spinner("remesh");
+    bar.set_message(format!("{} points, {} Lloyd steps", args.n, args.lloyd));
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let r = remesh(&source, &src.mesh, args.n, &options).map_err(solve_error)?;
+    bar.finish_and_clear();
+    let path = args.out.join("remeshed.obj");
+    write_mesh(&path, &Mesh::Surface(r.mesh.clone()), WriteOptions { overwrite: args.force, ..Default::default() })?;
+    let title = format!("remesh: {} with {} vertices", src.name, args.n);
+    sdot::write_solution_files(&mut out, &title, &source, &r.sites, &r.solution, args.tol)?;
+    let mut files = out.written();
+    files.push(path.display().to_string());
+    let report = Report {
+        final_solve: sdot::report(&r.solution, soup.len(), files),
+        quality: r.quality.clone(),
+        total_seconds: start.elapsed().as_secs_f64(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    } else {
+        let q = &r.quality;
+        eprintln!(
+            "remesh: {} -> {} vertices, {} triangles; manifold {}, closed {}, genus {:?}; min angle {:.2} deg, mean min angle {:.2} deg; Hausdorff {:.3e} ({:.2e} of the diagonal); {:.2} s",
+            src.name, q.vertices, q.triangles, q.manifold, q.closed, q.genus, q.min_angle_degrees,
+            q.mean_min_angle_degrees, q.hausdorff, q.hausdorff_relative, report.total_seconds
+        );
+        for f in &report.final_solve.files {
+            eprintln!("  wrote {f}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,190 @@
+//! `monge sdot --source MESH --target POINTS [--masses FILE] [--tol 1e-6] [--out DIR] [--json]`: semi-discrete
+//! OT from the uniform (or per-vertex affine) measure on a surface or planar soup to a point cloud, by
+//! Algorithm 1 of the simplex-soup paper.
+
+use super::ot_common::{self as common, OutDir};
+use super::CliError;
+use monge_transport::semi_discrete::{
+    solve_with_progress, LinearSolver, ResidualNorm, Solution, SolveError, SolveOptions, SoupSource,
+};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `monge sdot`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The source: a mesh file (surface), or `builtin:torus`, `builtin:square`.
+    #[arg(long)]
+    pub source: String,
+    /// The targets: `x y z` (or `x y`) per line, or the vertices of a mesh file.
+    #[arg(long)]
+    pub target: PathBuf,
+    /// Target masses, one per line (uniform when absent; normalised to the source's total).
+    #[arg(long)]
+    pub masses: Option<PathBuf>,
+    /// Source density: uniform, exp-y, exp-y:K, linear-x, file:PATH (per-vertex values).
+    #[arg(long, default_value = "uniform")]
+    pub density: String,
+    /// Stop when the residual (in --norm, masses normalised to total 1) is at most this.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tol: f64,
+    /// Stopping norm: l2 (Algorithm 1), max, max-relative.
+    #[arg(long, default_value = "l2", value_parser = common::parse_norm)]
+    pub norm: ResidualNorm,
+    /// Newton linear solver: cholesky or cg.
+    #[arg(long, default_value = "cholesky", value_parser = common::parse_solver)]
+    pub solver: LinearSolver,
+    /// Newton iteration cap.
+    #[arg(long, default_value_t = 200)]
+    pub max_iterations: usize,
+    /// Write weights, masses, centroids, cells (PLY), points (PLY) and SVG pictures here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The `--json` report of `sdot`.
+#[derive(Serialize)]
+pub struct Report {
+    /// Newton iterations.
+    pub newton_iterations: usize,
+    /// Final `max_i |G_i - nu_i|` (normalised masses).
+    pub residual_max: f64,
+    /// Final `|G - nu|_2`.
+    pub residual_l2: f64,
+    /// Final `max_i |G_i - nu_i| / nu_i`.
+    pub residual_max_relative: f64,
+    /// Smallest normalised cell mass.
+    pub min_cell_mass: f64,
+    /// `W2^2` between the normalised measures.
+    pub transport_cost: f64,
+    /// Wall seconds of the solve.
+    pub seconds: f64,
+    /// Target points.
+    pub n_sites: usize,
+    /// Source simplices.
+    pub n_simplices: usize,
+    /// Seconds in cell computations.
+    pub seconds_cells: f64,
+    /// Seconds in linear solves.
+    pub seconds_linear: f64,
+    /// `|sum of cell masses - source mass| / source mass`.
+    pub partition_error: f64,
+    /// Initial weights perturbed because their cell was empty.
+    pub perturbed_sites: usize,
+    /// Files written.
+    pub files: Vec<String>,
+}
+
+/// Summaries and files of one solve, shared with the other subcommands.
+pub fn report(sol: &Solution, n_simplices: usize, files: Vec<String>) -> Report {
+    let last = sol.last();
+    Report {
+        newton_iterations: sol.newton_iterations(),
+        residual_max: last.residual_max,
+        residual_l2: last.residual_l2,
+        residual_max_relative: last.residual_max_relative,
+        min_cell_mass: last.min_cell_mass,
+        transport_cost: sol.transport_cost,
+        seconds: sol.seconds,
+        n_sites: sol.psi.len(),
+        n_simplices,
+        seconds_cells: sol.log.iter().map(|l| l.seconds_cells).sum(),
+        seconds_linear: sol.log.iter().map(|l| l.seconds_linear).sum(),
+        partition_error: sol.partition_error,
+        perturbed_sites: sol.perturbed_sites,
+        files,
+    }
+}
+
+/// A progress spinner on stderr (hidden when stderr is not a terminal).
+pub fn spinner(prefix: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {prefix} {msg} ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    bar.set_prefix(prefix.to_string());
+    bar
+}
+
+/// The output file names of a solve.
+pub const FILES: [&str; 7] =
+    ["weights.txt", "masses.txt", "centroids.txt", "cells.ply", "points.ply", "convergence.svg", "cells.svg"];
+
+/// Write the files of a solve into `out`.
+pub fn write_solution_files(
+    out: &mut OutDir,
+    title: &str,
+    source: &SoupSource<'_>,
+    sites: &[[f64; 3]],
+    sol: &Solution,
+    tol: f64,
+) -> Result<(), CliError> {
+    out.write("weights.txt", |w| common::write_values(w, "psi_i: cell i is |x - y_i|^2 + psi_i <= |x - y_j|^2 + psi_j", &sol.psi))?;
+    out.write("masses.txt", |w| common::write_values(w, "normalised cell masses G_i(psi) (total 1)", &sol.masses))?;
+    out.write("centroids.txt", |w| common::write_points_text(w, "cell centroids", &sol.centroids))?;
+    let pieces = source.pieces(sites, &sol.psi).map_err(|e| CliError::Failed(format!("cells: {e}")))?;
+    out.write("cells.ply", |w| common::write_cells_ply(w, &pieces))?;
+    out.write("points.ply", |w| common::write_points_ply(w, sites))?;
+    out.write("convergence.svg", |w| common::write_convergence_svg(w, &format!("{title}: convergence"), &sol.log, tol))?;
+    out.write("cells.svg", |w| common::write_cells_svg(w, title, &pieces, source.soup().kind(), Some(sites)))?;
+    Ok(())
+}
+
+/// Typed solver errors as one-line CLI errors.
+pub fn solve_error(e: SolveError) -> CliError {
+    CliError::Failed(e.to_string())
+}
+
+/// Run `monge sdot`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let start = Instant::now();
+    let src = common::load_source(&args.source)?;
+    let soup = common::apply_density(src.soup, &args.density)?;
+    let sites = common::read_points(&args.target)?;
+    let masses = args.masses.as_deref().map(common::read_values).transpose()?;
+    let mut out = match &args.out {
+        Some(d) => Some(OutDir::prepare(d, &FILES, args.force)?),
+        None => None,
+    };
+    let source = SoupSource::new(&soup);
+    let options = SolveOptions {
+        tol: args.tol,
+        norm: args.norm,
+        linear_solver: args.solver,
+        max_iterations: args.max_iterations,
+        ..Default::default()
+    };
+    let bar = spinner("sdot");
+    let sol = solve_with_progress(&source, &sites, masses.as_deref(), &options, &mut |l| {
+        bar.set_message(format!("iteration {} residual {:.2e}", l.iteration, l.residual_l2));
+        bar.tick();
+    })
+    .map_err(solve_error)?;
+    bar.finish_and_clear();
+    if let Some(out) = &mut out {
+        write_solution_files(out, &format!("sdot: {} to {} points", src.name, sites.len()), &source, &sites, &sol, args.tol)?;
+    }
+    let files = out.as_ref().map(|o| o.written()).unwrap_or_default();
+    let r = report(&sol, soup.len(), files);
+    if args.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        eprintln!(
+            "sdot: {} simplices -> {} points: {} Newton iterations, residual l2 {:.2e} max {:.2e}, min cell mass {:.3e}, W2^2 {:.6e}, {:.2} s (cells {:.2} s, linear {:.2} s), total {:.2} s",
+            r.n_simplices, r.n_sites, r.newton_iterations, r.residual_l2, r.residual_max, r.min_cell_mass,
+            r.transport_cost, r.seconds, r.seconds_cells, r.seconds_linear, start.elapsed().as_secs_f64()
+        );
+        for f in &r.files {
+            eprintln!("  wrote {f}");
+        }
+    }
+    Ok(())
+}
