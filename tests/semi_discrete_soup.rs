@@ -1,9 +1,109 @@
-//! Algorithm 1 on simplex soups (restricted Laguerre cells): exact cases, symmetry, the torus with noisy samples.
+//! Algorithm 1 on simplex soups (the restricted Laguerre cells of `monge_geometry::restricted`): the exact cases
+//! of the issue (regular grid on the square, 1 and 2 points, a symmetric surface), the torus with 10k noisy
+//! samples (at most 16 Newton iterations, the paper's figure), larger noise, far samples, and typed errors.
 
 use monge_geometry::mesh::TriMesh;
 use monge_geometry::restricted::SimplexSoup;
 use monge_transport::applications::sampling::sample_surface;
-use monge_transport::semi_discrete::{solve_with_progress, SolveOptions, SoupSource};
+use monge_transport::semi_discrete::{
+    solve, solve_with_progress, LinearSolver, Solution, SolveError, SolveOptions, SoupSource,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The checks every solve must pass: masses match the targets to the tolerance, the cells partition the soup.
+fn check_solution(sol: &Solution, tol: f64) {
+    let last = sol.last();
+    assert!(last.residual_l2 <= tol, "residual {}", last.residual_l2);
+    let l2: f64 = sol.masses.iter().zip(&sol.target_masses).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+    assert!(l2 <= tol);
+    assert!(sol.partition_error < 1e-10, "partition error {}", sol.partition_error);
+}
+
+fn print_log(name: &str, sol: &Solution) {
+    println!("{name}: {} Newton iterations, {:.2} s, {} perturbed", sol.newton_iterations(), sol.seconds, sol.perturbed_sites);
+    for l in &sol.log {
+        println!(
+            "  it {:2} l2 {:.3e} max {:.3e} step {:<9} min mass {:.3e} cells {:.3}s linear {:.3}s",
+            l.iteration, l.residual_l2, l.residual_max, l.step, l.min_cell_mass, l.seconds_cells, l.seconds_linear
+        );
+    }
+}
+
+#[test]
+fn unit_square_regular_grid_has_equal_weights_and_square_cells() {
+    let soup = SimplexSoup::unit_square();
+    let source = SoupSource::new(&soup);
+    let k = 10;
+    let h = 1.0 / k as f64;
+    let sites: Vec<[f64; 3]> = (0..k * k).map(|i| [((i % k) as f64 + 0.5) * h, ((i / k) as f64 + 0.5) * h, 0.0]).collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let init: Vec<f64> = (0..k * k).map(|_| rng.gen_range(-0.3 * h * h..0.3 * h * h)).collect();
+    for solver in [LinearSolver::Cholesky, LinearSolver::Cg] {
+        let opts = SolveOptions { tol: 1e-12, initial_weights: Some(init.clone()), linear_solver: solver, ..Default::default() };
+        let sol = solve(&source, &sites, None, &opts).unwrap();
+        print_log(&format!("square grid {solver:?}"), &sol);
+        check_solution(&sol, 1e-12);
+        for (i, s) in sites.iter().enumerate() {
+            assert!(sol.psi[i].abs() < 1e-10, "psi {i} = {}", sol.psi[i]);
+            assert!((sol.centroids[i][0] - s[0]).abs() < 1e-9 && (sol.centroids[i][1] - s[1]).abs() < 1e-9);
+            assert!((sol.masses[i] - h * h).abs() < 1e-12);
+        }
+        assert!((sol.transport_cost - h * h / 6.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn one_and_two_points_on_the_square() {
+    let soup = SimplexSoup::unit_square();
+    let source = SoupSource::new(&soup);
+    let sol = solve(&source, &[[0.3, 0.9, 0.0]], None, &SolveOptions::default()).unwrap();
+    let expect = (0.5f64 - 0.3).powi(2) + (0.5f64 - 0.9).powi(2) + 1.0 / 6.0;
+    assert!((sol.transport_cost - expect).abs() < 1e-12);
+    assert!((sol.centroids[0][0] - 0.5).abs() < 1e-12 && (sol.centroids[0][1] - 0.5).abs() < 1e-12);
+    let sites = [[0.25, 0.5, 0.0], [0.75, 0.5, 0.0]];
+    let sol = solve(&source, &sites, Some(&[0.3, 0.7]), &SolveOptions { tol: 1e-13, ..Default::default() }).unwrap();
+    check_solution(&sol, 1e-13);
+    assert!((sol.psi[0] - sol.psi[1] - 0.2).abs() < 1e-10, "{:?}", sol.psi);
+    let var = |lo: f64, hi: f64, c: f64| ((hi - c).powi(3) - (lo - c).powi(3)) / 3.0;
+    let cost = var(0.0, 0.3, 0.25) + 0.3 / 12.0 + var(0.3, 1.0, 0.75) + 0.7 / 12.0;
+    assert!((sol.transport_cost - cost).abs() < 1e-10);
+    assert!((sol.centroids[0][0] - 0.15).abs() < 1e-10 && (sol.centroids[1][0] - 0.65).abs() < 1e-10);
+}
+
+#[test]
+fn symmetric_targets_on_a_torus_get_symmetric_weights() {
+    // The mesh is invariant under the rotation by 2 pi / 24 about z; so are the targets (24 x 6 points on the
+    // smooth torus), hence the weights of each ring of targets must be equal.
+    let mesh = TriMesh::torus(48, 24);
+    let soup = SimplexSoup::from_tri_mesh(&mesh).unwrap();
+    let source = SoupSource::new(&soup);
+    let (nu, nv) = (24, 6);
+    let mut sites = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let a = (i as f64 + 0.25) / nu as f64 * std::f64::consts::TAU;
+            let b = (j as f64 + 0.4) / nv as f64 * std::f64::consts::TAU;
+            sites.push([(2.0 + b.cos()) * a.cos(), (2.0 + b.cos()) * a.sin(), b.sin()]);
+        }
+    }
+    let sol = solve(&source, &sites, None, &SolveOptions { tol: 1e-10, ..Default::default() }).unwrap();
+    print_log("symmetric torus", &sol);
+    check_solution(&sol, 1e-10);
+    for j in 0..nv {
+        for i in 1..nu {
+            assert!((sol.psi[i * nv + j] - sol.psi[j]).abs() < 1e-8, "ring {j}: {} vs {}", sol.psi[i * nv + j], sol.psi[j]);
+        }
+    }
+    // The centroids inherit the symmetry: same distance to the z axis and same height within each ring.
+    for j in 0..nv {
+        let r0 = sol.centroids[j][0].hypot(sol.centroids[j][1]);
+        for i in 1..nu {
+            let c = sol.centroids[i * nv + j];
+            assert!((c[0].hypot(c[1]) - r0).abs() < 1e-8 && (c[2] - sol.centroids[j][2]).abs() < 1e-8);
+        }
+    }
+}
 
 #[test]
 fn torus_with_10k_noisy_samples_converges_in_at_most_16_iterations() {
@@ -11,16 +111,56 @@ fn torus_with_10k_noisy_samples_converges_in_at_most_16_iterations() {
     let soup = SimplexSoup::from_tri_mesh(&mesh).unwrap();
     let source = SoupSource::new(&soup);
     let sites = sample_surface(&mesh, 10_000, 0.005, 1);
-    let t = std::time::Instant::now();
-    let sol = solve_with_progress(&source, &sites, None, &SolveOptions::default(), &mut |l| {
-        println!(
-            "it {:2} l2 {:.3e} max {:.3e} step {} min mass {:.3e} cells {:.3}s linear {:.3}s",
-            l.iteration, l.residual_l2, l.residual_max, l.step, l.min_cell_mass, l.seconds_cells, l.seconds_linear
-        )
-    })
-    .unwrap();
-    println!("torus 10k: {} iterations, {:.2}s, perturbed {}", sol.newton_iterations(), t.elapsed().as_secs_f64(), sol.perturbed_sites);
+    let sol = solve_with_progress(&source, &sites, None, &SolveOptions::default(), &mut |_| {}).unwrap();
+    print_log("torus 10k, noise 0.005", &sol);
     assert!(sol.newton_iterations() <= 16);
-    assert!(sol.last().residual_l2 <= 1e-6);
-    assert!(sol.partition_error < 1e-9);
+    check_solution(&sol, 1e-6);
+}
+
+#[test]
+fn torus_with_large_noise_and_far_samples_converges() {
+    let mesh = TriMesh::torus(40, 16);
+    let soup = SimplexSoup::from_tri_mesh(&mesh).unwrap();
+    let source = SoupSource::new(&soup);
+    // Noise 0.1 (a tenth of the tube radius).
+    let noisy = sample_surface(&mesh, 600, 0.1, 2);
+    let sol = solve(&source, &noisy, None, &SolveOptions::default()).unwrap();
+    print_log("torus 600, noise 0.1", &sol);
+    check_solution(&sol, 1e-6);
+    // Far samples: points of the torus pushed 3 units out from the tube's core circle, and a cloud above it.
+    let mut far: Vec<[f64; 3]> = sample_surface(&mesh, 250, 0.0, 3)
+        .into_iter()
+        .map(|p| {
+            let r = p[0].hypot(p[1]);
+            let core = [2.0 * p[0] / r, 2.0 * p[1] / r, 0.0];
+            let d = [p[0] - core[0], p[1] - core[1], p[2]];
+            [core[0] + 4.0 * d[0], core[1] + 4.0 * d[1], 4.0 * d[2]]
+        })
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    far.extend((0..50).map(|_| [rng.gen_range(-3.0..3.0), rng.gen_range(-3.0..3.0), rng.gen_range(5.0..8.0)]));
+    let sol = solve(&source, &far, None, &SolveOptions::default()).unwrap();
+    print_log("torus, 300 far samples", &sol);
+    check_solution(&sol, 1e-6);
+}
+
+#[test]
+fn disconnected_support_is_a_typed_error_naming_the_components() {
+    // Two triangles sharing only a vertex: removing that point disconnects the support (Definition 5).
+    let mesh = TriMesh::new(
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.2], [0.0, -1.0, 0.2]],
+        vec![[0, 1, 2], [0, 3, 4]],
+    )
+    .unwrap();
+    let soup = SimplexSoup::from_tri_mesh(&mesh).unwrap();
+    let source = SoupSource::new(&soup);
+    let err = solve(&source, &[[0.2, 0.2, 0.0], [-0.2, -0.2, 0.2]], None, &SolveOptions::default()).unwrap_err();
+    match &err {
+        SolveError::DisconnectedSupport { components } => {
+            assert_eq!(components.len(), 2);
+            assert_eq!(components.iter().map(|c| c.simplices).sum::<usize>(), 2);
+        }
+        e => panic!("expected DisconnectedSupport, got {e}"),
+    }
+    println!("{err}");
 }
