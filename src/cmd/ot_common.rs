@@ -15,6 +15,20 @@ pub fn builtin_torus() -> TriMesh {
     TriMesh::torus(120, 48)
 }
 
+/// The unit square as a `k x k` grid of squares, two triangles each, in the plane z = 0.
+pub fn square_grid(k: u32) -> TriMesh {
+    let id = |i: u32, j: u32| j * (k + 1) + i;
+    let vertices = (0..=k).flat_map(|j| (0..=k).map(move |i| [f64::from(i) / f64::from(k), f64::from(j) / f64::from(k), 0.0])).collect();
+    let mut triangles = Vec::with_capacity(2 * (k * k) as usize);
+    for j in 0..k {
+        for i in 0..k {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriMesh { vertices, triangles, ..Default::default() }
+}
+
 /// A source: a surface mesh (kept for BVH queries and quality figures) or a planar soup.
 pub struct Source {
     /// The soup the cells are computed on.
@@ -25,20 +39,26 @@ pub struct Source {
     pub name: String,
 }
 
-/// Load `MESH` (any format the mesh layer reads) or a built-in: `builtin:torus`, `builtin:square`.
+/// Load `MESH` (any format the mesh layer reads) or a built-in: `builtin:torus`, `builtin:square` (two planar
+/// triangles), `builtin:square:K` (the unit square as `2 K^2` planar triangles: the same measure, cut finer).
 pub fn load_source(spec: &str) -> Result<Source, CliError> {
     let (soup, mesh) = match spec {
         "builtin:torus" => {
             let m = builtin_torus();
             (SimplexSoup::from_tri_mesh(&m).map_err(|e| CliError::Input(format!("{spec}: {e}")))?, m)
         }
-        "builtin:square" => {
-            let m = TriMesh {
-                vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
-                triangles: vec![[0, 1, 2], [0, 2, 3]],
-                ..Default::default()
+        s if s == "builtin:square" || s.starts_with("builtin:square:") => {
+            let k: u32 = match s.strip_prefix("builtin:square:") {
+                Some(k) => k.parse().ok().filter(|&k| k > 0).ok_or_else(|| {
+                    CliError::InvalidArgument(format!("{s}: expected builtin:square:K with K a positive integer"))
+                })?,
+                None => 1,
             };
-            (SimplexSoup::unit_square(), m)
+            let m = square_grid(k);
+            let planar = m.vertices.iter().map(|p| [p[0], p[1]]).collect();
+            let soup = SimplexSoup::planar(planar, m.triangles.clone())
+                .map_err(|e| CliError::Input(format!("{spec}: {e}")))?;
+            (soup, m)
         }
         path => match read_mesh(Path::new(path))? {
             Mesh::Surface(m) => {

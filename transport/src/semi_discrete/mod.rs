@@ -16,6 +16,7 @@
 //!   support, targets that cannot be separated, a failed step).
 
 mod error;
+pub mod fuzzing;
 mod linear;
 mod oracle;
 pub mod reference;

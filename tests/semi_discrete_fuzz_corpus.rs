@@ -1,0 +1,32 @@
+//! Replays the semi-discrete fuzz corpus (seeds and any crash found, added there) through the fuzz check.
+
+use std::path::Path;
+
+#[test]
+fn semi_discrete_corpus() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/semi_discrete");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).expect("corpus directory") {
+        let file = entry.expect("entry").path();
+        let data = std::fs::read(&file).expect("corpus file");
+        let outcome = std::panic::catch_unwind(|| monge_transport::semi_discrete::fuzzing::check(&data));
+        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
+        count += 1;
+    }
+    assert!(count >= 20, "only {count} corpus files");
+}
+
+/// Random inputs through the fuzz check (a poor man's fuzzer for machines without cargo-fuzz): run with
+/// `cargo test --test semi_discrete_fuzz_corpus -- --ignored`.
+#[test]
+#[ignore]
+fn semi_discrete_random_inputs() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+    for case in 0..3000 {
+        let n = rng.gen_range(3..160);
+        let data: Vec<u8> = (0..n).map(|_| rng.gen()).collect();
+        let outcome = std::panic::catch_unwind(|| monge_transport::semi_discrete::fuzzing::check(&data));
+        assert!(outcome.is_ok(), "case {case}: {data:?}");
+    }
+}
