@@ -73,7 +73,10 @@ def main():
         reps = args.repeats if n <= 200_000 else 1
         m_wall, m_solve, m_it, m_res = [], [], [], []
         for _ in range(reps):
-            wall, r = monge_sdot("builtin:square", path, ["--norm", "max-relative", "--tol", "1e-6"])
+            # The unit square cut into 2 K^2 planar triangles, about 12 sites per triangle (the same measure; the
+            # restricted-cell loop is per simplex, and two huge triangles serialise it).
+            k = max(1, round((n / 24) ** 0.5))
+            wall, r = monge_sdot(f"builtin:square:{k}", path, ["--norm", "max-relative", "--tol", "1e-6"])
             m_wall.append(wall); m_solve.append(r["seconds"]); m_it.append(r["newton_iterations"])
             m_res.append(r["residual_max_relative"])
         s_wall, s_err = [], []

@@ -164,3 +164,19 @@ fn disconnected_support_is_a_typed_error_naming_the_components() {
     }
     println!("{err}");
 }
+
+#[test]
+fn soup_solve_does_not_depend_on_the_thread_count() {
+    let mesh = TriMesh::torus(30, 12);
+    let soup = SimplexSoup::from_tri_mesh(&mesh).unwrap();
+    let sites = sample_surface(&mesh, 300, 0.02, 5);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let source = SoupSource::new(&soup);
+            let sol = solve(&source, &sites, None, &SolveOptions::default()).unwrap();
+            (sol.newton_iterations(), sol.psi, sol.masses)
+        })
+    };
+    assert_eq!(run(1), run(3));
+}
