@@ -34,6 +34,8 @@ enum Command {
     Remesh(cmd::remesh::Args),
     /// Rigid registration of a point cloud to a surface: OT-ICP against plain ICP.
     Register(cmd::register::Args),
+    /// Restricted Laguerre cells of weighted sites on a surface or volume mesh: masses, centroids, pieces.
+    Laguerre(cmd::laguerre::Args),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Quantize(args) => cmd::quantize::run(args),
         Command::Remesh(args) => cmd::remesh::run(args),
         Command::Register(args) => cmd::register::run(args),
+        Command::Laguerre(args) => cmd::laguerre::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -180,3 +180,23 @@ fn soup_solve_does_not_depend_on_the_thread_count() {
     };
     assert_eq!(run(1), run(3));
 }
+
+#[test]
+fn unit_cube_octants_from_random_weights() {
+    // Tetrahedral source: 8 sites at the centres of the octants of the unit cube; the solution has equal weights
+    // and cubic cells of side 1/2, W2^2 = 3 (1/2)^2 / 12 = 1/16.
+    let soup = SimplexSoup::unit_cube_grid(2);
+    let source = SoupSource::new(&soup);
+    let sites: Vec<[f64; 3]> = (0..8).map(|i| [0.25 + 0.5 * (i & 1) as f64, 0.25 + 0.5 * ((i >> 1) & 1) as f64, 0.25 + 0.5 * (i >> 2) as f64]).collect();
+    let init = vec![0.01, -0.02, 0.015, 0.0, -0.01, 0.02, 0.005, -0.015];
+    let sol = solve(&source, &sites, None, &SolveOptions { tol: 1e-12, initial_weights: Some(init), ..Default::default() }).unwrap();
+    print_log("cube octants", &sol);
+    check_solution(&sol, 1e-12);
+    for i in 0..8 {
+        assert!(sol.psi[i].abs() < 1e-10);
+        for k in 0..3 {
+            assert!((sol.centroids[i][k] - sites[i][k]).abs() < 1e-10);
+        }
+    }
+    assert!((sol.transport_cost - 1.0 / 16.0).abs() < 1e-12);
+}

@@ -74,44 +74,222 @@ pub fn laguerre_side(
     test: LaguerreSite,
 ) -> Sign {
     let r = bisectors.len();
-    assert!(
-        corners.len() == r + 1 && r <= 3,
-        "laguerre_side: corners.len() must be bisectors.len() + 1 <= 4"
-    );
+    assert!(corners.len() == r + 1 && r <= 3, "laguerre_side: corners.len() must be bisectors.len() + 1 <= 4");
     debug_assert!(
         corners
             .iter()
             .flatten()
-            .chain(
-                bisectors
-                    .iter()
-                    .chain([&owner, &test])
-                    .flat_map(|s| s.point.iter().chain([&s.psi]))
-            )
+            .chain(bisectors.iter().chain([&owner, &test]).flat_map(|s| s.point.iter().chain([&s.psi])))
             .all(|x| x.is_finite()),
         "predicate input must be finite"
     );
+    if r == 0 {
+        if let Some(sign) = corner_filter(corners[0], &owner, &test) {
+            return sign;
+        }
+    }
     if let Some(sign) = filtered(corners, owner, bisectors, test) {
         return sign;
     }
     exact(corners, owner, bisectors, test)
 }
 
-/// The sign of `s_m(v)` as numerator sign times denominator sign, or `None` if either is within its error bound.
-fn filtered(
-    corners: &[[f64; 3]],
+/// [`laguerre_side`] for many vertices of one simplex and one owner: the filter's rows `S_k` over the simplex's
+/// corners are computed once per site and reused, which is most of the filter's work. Answers are identical to
+/// [`laguerre_side`]'s (it is the fallback).
+///
+/// ```
+/// use monge_predicates::{laguerre_side, LaguerreFrame, LaguerreSite};
+/// let site = |x: f64, index| LaguerreSite { point: [x, 0.3, 0.1], psi: 0.0, index };
+/// let corners = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// let mut frame = LaguerreFrame::new(&corners, site(0.0, 0));
+/// let (b, c) = (site(1.0, 1), site(1.5, 2));
+/// assert_eq!(frame.side(&[0, 1], &[b], c), laguerre_side(&corners[..2], site(0.0, 0), &[b], c));
+/// ```
+#[derive(Clone, Debug)]
+pub struct LaguerreFrame {
+    corners: [[f64; 3]; 4],
+    count: usize,
     owner: LaguerreSite,
-    bisectors: &[LaguerreSite],
-    test: LaguerreSite,
-) -> Option<Sign> {
-    let row = |k: &LaguerreSite| -> [Bounded; 4] {
-        std::array::from_fn(|t| {
-            if t < corners.len() {
-                difference(corners[t], &owner, k)
+    /// The sites whose rows are cached (searched linearly: a piece meets a few dozen sites at most).
+    keys: Vec<u32>,
+    rows: Vec<[Bounded; 4]>,
+}
+
+impl LaguerreFrame {
+    /// A frame for the simplex with these corners (1 to 4) and this owner.
+    pub fn new(corners: &[[f64; 3]], owner: LaguerreSite) -> LaguerreFrame {
+        assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
+        let mut c = [[0.0; 3]; 4];
+        c[..corners.len()].copy_from_slice(corners);
+        LaguerreFrame {
+            corners: c,
+            count: corners.len(),
+            owner,
+            keys: Vec::with_capacity(32),
+            rows: Vec::with_capacity(32),
+        }
+    }
+
+    /// Another simplex (1 to 4 corners) and owner, keeping the buffers.
+    pub fn set_simplex(&mut self, corners: &[[f64; 3]], owner: LaguerreSite) {
+        assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
+        self.corners[..corners.len()].copy_from_slice(corners);
+        self.count = corners.len();
+        self.reset(owner);
+    }
+
+    /// The same simplex with a new owner.
+    pub fn reset(&mut self, owner: LaguerreSite) {
+        self.owner = owner;
+        self.keys.clear();
+        self.rows.clear();
+    }
+
+    fn row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
+        if let Some(at) = self.keys.iter().position(|&index| index == k.index) {
+            return self.rows[at];
+        }
+        let r = std::array::from_fn(|t| {
+            if t < self.count {
+                difference(self.corners[t], &self.owner, k)
             } else {
                 Bounded::ZERO
             }
-        })
+        });
+        self.keys.push(k.index);
+        self.rows.push(r);
+        r
+    }
+
+    /// Prepares the vertex on the face numbered `face` at equal power from the owner and `bisectors`, for
+    /// repeated tests with [`side_prepared`](Self::side_prepared): the numerator `det[S_J; S_m]` is linear in the
+    /// test row `S_m`, so its cofactors along that row (which depend on the vertex only) are computed once, and
+    /// so is the denominator, their sum.
+    pub fn prepare(&mut self, face: &[u8], bisectors: &[LaguerreSite]) -> PreparedVertex {
+        let r = bisectors.len();
+        assert!(face.len() == r + 1 && r <= 3, "LaguerreFrame::prepare: face.len() must be bisectors.len() + 1 <= 4");
+        let mut f = [0u8; 4];
+        f[..=r].copy_from_slice(face);
+        let mut rows = [[Bounded::ZERO; 4]; 3];
+        for (t, k) in bisectors.iter().enumerate() {
+            let full = self.row(k);
+            for col in 0..=r {
+                rows[t][col] = full[f[col] as usize];
+            }
+        }
+        // Cofactor of entry (r, t) of the (r + 1) x (r + 1) matrix [S_J; S_m]: (-1)^(r + t) times the minor of S_J
+        // without column t.
+        let mut cofactors = [Bounded::ZERO; 4];
+        for t in 0..=r {
+            let mut minor = [[Bounded::ZERO; 4]; 4];
+            for (a, row) in rows.iter().enumerate().take(r) {
+                let mut c = 0;
+                for (col, x) in row.iter().enumerate().take(r + 1) {
+                    if col != t {
+                        minor[a][c] = *x;
+                        c += 1;
+                    }
+                }
+            }
+            let m = if r == 0 { Bounded::ONE } else { determinant(&minor, r) };
+            cofactors[t] = if (r + t) % 2 == 1 { Bounded::ZERO.sub(&m) } else { m };
+        }
+        let mut sum = Bounded::ZERO;
+        for c in &cofactors[..=r] {
+            sum = sum.add(c);
+        }
+        let denominator = sum.sign().filter(|s| *s != Sign::Zero);
+        let mut j = [self.owner; 3];
+        j[..r].copy_from_slice(bisectors);
+        PreparedVertex { face: f, count: r + 1, cofactors, denominator, bisectors: j }
+    }
+
+    /// [`side`](Self::side) for a prepared vertex.
+    #[inline]
+    pub fn side_prepared(&mut self, vertex: &PreparedVertex, test: LaguerreSite) -> Sign {
+        if let Some(denominator) = vertex.denominator {
+            let n = vertex.count;
+            if n == 1 {
+                if let Some(sign) = corner_filter(self.corners[vertex.face[0] as usize], &self.owner, &test) {
+                    return sign;
+                }
+            } else {
+                let full = self.row(&test);
+                let mut value = Bounded::ZERO;
+                for t in 0..n {
+                    value = value.add(&vertex.cofactors[t].mul(&full[vertex.face[t] as usize]));
+                }
+                if let Some(numerator) = value.sign().filter(|s| *s != Sign::Zero) {
+                    return numerator * denominator;
+                }
+            }
+        }
+        self.side(&vertex.face[..vertex.count], &vertex.bisectors[..vertex.count - 1], test)
+    }
+
+    /// [`laguerre_side`] for the vertex on the face spanned by the corners numbered `face` (indices into the
+    /// frame's corners, `bisectors.len() + 1` of them).
+    pub fn side(&mut self, face: &[u8], bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
+        let r = bisectors.len();
+        assert!(face.len() == r + 1 && r <= 3, "LaguerreFrame::side: face.len() must be bisectors.len() + 1 <= 4");
+        let corners = self.corners;
+        let corner = |t: usize| corners[face[t] as usize];
+        if r == 0 {
+            if let Some(sign) = corner_filter(corner(0), &self.owner, &test) {
+                return sign;
+            }
+        } else {
+            let mut rows = [[Bounded::ZERO; 4]; 4];
+            for (t, k) in bisectors.iter().enumerate() {
+                let full = self.row(k);
+                for (col, &f) in face.iter().enumerate() {
+                    rows[t][col] = full[f as usize];
+                }
+            }
+            let full = self.row(&test);
+            for (col, &f) in face.iter().enumerate() {
+                rows[r][col] = full[f as usize];
+            }
+            if let Some(numerator) = determinant(&rows, r + 1).sign().filter(|s| *s != Sign::Zero) {
+                rows[r] = [Bounded::ONE; 4];
+                if let Some(denominator) = determinant(&rows, r + 1).sign().filter(|s| *s != Sign::Zero) {
+                    return numerator * denominator;
+                }
+            }
+        }
+        let mut c = [[0.0; 3]; 4];
+        for t in 0..=r {
+            c[t] = corner(t);
+        }
+        laguerre_side(&c[..=r], self.owner, bisectors, test)
+    }
+}
+
+/// A vertex prepared by [`LaguerreFrame::prepare`]: its face, the filter's cofactors of the test row and the sign
+/// of the denominator (`None` when the filter cannot decide it; tests then take the unprepared path).
+#[derive(Clone, Copy, Debug)]
+pub struct PreparedVertex {
+    face: [u8; 4],
+    count: usize,
+    cofactors: [Bounded; 4],
+    denominator: Option<Sign>,
+    bisectors: [LaguerreSite; 3],
+}
+
+/// [`laguerre_side`] for a corner (no bisectors): `Negative` when `corner` is strictly closer to `owner`.
+#[inline]
+pub fn laguerre_corner_side(corner: [f64; 3], owner: LaguerreSite, test: LaguerreSite) -> Sign {
+    match corner_filter(corner, &owner, &test) {
+        Some(sign) => sign,
+        None => laguerre_side(&[corner], owner, &[], test),
+    }
+}
+
+/// The sign of `s_m(v)` as numerator sign times denominator sign, or `None` if either is within its error bound.
+fn filtered(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite], test: LaguerreSite) -> Option<Sign> {
+    let row = |k: &LaguerreSite| -> [Bounded; 4] {
+        std::array::from_fn(|t| if t < corners.len() { difference(corners[t], &owner, k) } else { Bounded::ZERO })
     };
     let mut rows = [[Bounded::ZERO; 4]; 4];
     for (t, k) in bisectors.iter().enumerate() {
@@ -134,16 +312,35 @@ fn filtered(
     Some(numerator * denominator)
 }
 
+/// The corner case `s_m(c)` with a static error bound: each squared distance carries a relative error of at most
+/// `5u + O(u^2)` (three rounded differences squared, two rounded sums), adding the weight and the final
+/// subtraction one `u` each, so `8u` times the sum of the magnitudes bounds the error; `16u` covers the
+/// second-order terms and the rounding of the bound itself, and the absolute term covers underflow.
+#[inline(always)]
+fn corner_filter(c: [f64; 3], owner: &LaguerreSite, test: &LaguerreSite) -> Option<Sign> {
+    let square = |y: [f64; 3]| {
+        let d = [c[0] - y[0], c[1] - y[1], c[2] - y[2]];
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    };
+    let (a, b) = (square(owner.point), square(test.point));
+    let value = (a + owner.psi) - (b + test.psi);
+    let bound = 16.0 * ROUNDOFF * (a + b + owner.psi.abs() + test.psi.abs()) + 64.0 * UNDERFLOW;
+    // An infinite magnitude makes the bound infinite (or NaN): undecided.
+    if value > bound {
+        Some(Sign::Positive)
+    } else if value < -bound {
+        Some(Sign::Negative)
+    } else {
+        None
+    }
+}
+
 /// `s_k(c) = (|c - y_i|^2 + psi_i) - (|c - y_k|^2 + psi_k)` with its error bound.
 #[inline(always)]
 fn difference(c: [f64; 3], i: &LaguerreSite, k: &LaguerreSite) -> Bounded {
     let power = |s: &LaguerreSite| {
-        let d: [Bounded; 3] =
-            std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
-        d[0].mul(&d[0])
-            .add(&d[1].mul(&d[1]))
-            .add(&d[2].mul(&d[2]))
-            .add(&Bounded::exact(s.psi))
+        let d: [Bounded; 3] = std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
+        d[0].mul(&d[0]).add(&d[1].mul(&d[1])).add(&d[2].mul(&d[2])).add(&Bounded::exact(s.psi))
     };
     power(i).sub(&power(k))
 }
@@ -154,24 +351,13 @@ fn determinant<R: Ring + Clone>(rows: &[[R; 4]; 4], n: usize) -> R {
     match n {
         1 => rows[0][0].clone(),
         2 => det2([[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]),
-        3 => det3([
-            [e(0, 0), e(0, 1), e(0, 2)],
-            [e(1, 0), e(1, 1), e(1, 2)],
-            [e(2, 0), e(2, 1), e(2, 2)],
-        ]),
-        _ => det4(std::array::from_fn(|a| {
-            [e(a, 0), e(a, 1), e(a, 2), e(a, 3)]
-        })),
+        3 => det3([[e(0, 0), e(0, 1), e(0, 2)], [e(1, 0), e(1, 1), e(1, 2)], [e(2, 0), e(2, 1), e(2, 2)]]),
+        _ => det4(std::array::from_fn(|a| [e(a, 0), e(a, 1), e(a, 2), e(a, 3)])),
     }
 }
 
 /// The exact sign, with the symbolic perturbation when the numerator is exactly zero.
-fn exact(
-    corners: &[[f64; 3]],
-    owner: LaguerreSite,
-    bisectors: &[LaguerreSite],
-    test: LaguerreSite,
-) -> Sign {
+fn exact(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
     let r = bisectors.len();
     let n = r + 1;
     let mut sites = [owner; 5];
@@ -179,12 +365,8 @@ fn exact(
     sites[r + 1] = test;
     let sites = &sites[..r + 2];
 
-    let coordinates: Vec<Dyadic> = corners
-        .iter()
-        .flatten()
-        .chain(sites.iter().flat_map(|s| s.point.iter()))
-        .map(|&x| Dyadic::of(x))
-        .collect();
+    let coordinates: Vec<Dyadic> =
+        corners.iter().flatten().chain(sites.iter().flat_map(|s| s.point.iter())).map(|&x| Dyadic::of(x)).collect();
     let weights: Vec<Dyadic> = sites.iter().map(|s| Dyadic::of(s.psi)).collect();
     let scale = common_scale(&coordinates, &weights);
     let int = |x: f64| Dyadic::of(x).to_bigint_over(scale);
@@ -209,11 +391,7 @@ fn exact(
     let block = |replace: Option<usize>| -> BigInt {
         let mut rows: [[BigInt; 4]; 4] = std::array::from_fn(|_| [zero(), zero(), zero(), zero()]);
         for t in 0..n {
-            rows[t] = if replace == Some(t) {
-                [one(), one(), one(), one()]
-            } else {
-                s[t].clone()
-            };
+            rows[t] = if replace == Some(t) { [one(), one(), one(), one()] } else { s[t].clone() };
         }
         determinant(&rows, n)
     };
@@ -227,23 +405,11 @@ fn exact(
         return sign_of(&numerator) * denominator_sign;
     }
     // N(eps) = N - sum_k eps_k D_k + eps_i sum_k D_k: the coefficient of the lowest-index site that is non-zero.
-    let d: Vec<BigInt> = (0..n)
-        .map(|t| {
-            if t == r {
-                denominator.clone()
-            } else {
-                block(Some(t))
-            }
-        })
-        .collect();
+    let d: Vec<BigInt> = (0..n).map(|t| if t == r { denominator.clone() } else { block(Some(t)) }).collect();
     let mut order: Vec<usize> = (0..sites.len()).collect();
     order.sort_by_key(|&t| sites[t].index);
     for t in order {
-        let coefficient = if t == 0 {
-            d.iter().sum::<BigInt>()
-        } else {
-            -d[t - 1].clone()
-        };
+        let coefficient = if t == 0 { d.iter().sum::<BigInt>() } else { -d[t - 1].clone() };
         if coefficient != zero() {
             return sign_of(&coefficient) * denominator_sign;
         }
@@ -276,14 +442,8 @@ const ROUNDOFF: f64 = 2.220_446_049_250_313e-16; // 2^-52
 const UNDERFLOW: f64 = 4.940_656_458_412_465e-324; // 2^-1074
 
 impl Bounded {
-    const ZERO: Bounded = Bounded {
-        value: 0.0,
-        error: 0.0,
-    };
-    const ONE: Bounded = Bounded {
-        value: 1.0,
-        error: 0.0,
-    };
+    const ZERO: Bounded = Bounded { value: 0.0, error: 0.0 };
+    const ONE: Bounded = Bounded { value: 1.0, error: 0.0 };
 
     #[inline(always)]
     fn exact(value: f64) -> Bounded {
@@ -311,18 +471,12 @@ impl Ring for Bounded {
     #[inline(always)]
     fn add(&self, rhs: &Self) -> Self {
         let value = self.value + rhs.value;
-        Bounded {
-            value,
-            error: self.error + rhs.error + ROUNDOFF * value.abs(),
-        }
+        Bounded { value, error: self.error + rhs.error + ROUNDOFF * value.abs() }
     }
     #[inline(always)]
     fn sub(&self, rhs: &Self) -> Self {
         let value = self.value - rhs.value;
-        Bounded {
-            value,
-            error: self.error + rhs.error + ROUNDOFF * value.abs(),
-        }
+        Bounded { value, error: self.error + rhs.error + ROUNDOFF * value.abs() }
     }
     #[inline(always)]
     fn mul(&self, rhs: &Self) -> Self {
@@ -347,15 +501,8 @@ mod tests {
 
     /// Independent oracle: construct the vertex in exact rationals by solving the barycentric system, evaluate
     /// `pi_i(v) - pi_m(v)` (no perturbation; only for non-degenerate cases).
-    fn oracle(
-        corners: &[[f64; 3]],
-        owner: LaguerreSite,
-        bisectors: &[LaguerreSite],
-        test: LaguerreSite,
-    ) -> Sign {
-        oracle_nudged(corners, owner, bisectors, test, &|_| {
-            BigRational::from_integer(0.into())
-        })
+    fn oracle(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite], test: LaguerreSite) -> Sign {
+        oracle_nudged(corners, owner, bisectors, test, &|_| BigRational::from_integer(0.into()))
     }
 
     /// [`oracle`] with each site's weight increased by the rational `nudge(index)`.
@@ -376,15 +523,11 @@ mod tests {
             p
         };
         let n = corners.len();
-        let cs: Vec<[BigRational; 3]> = corners
-            .iter()
-            .map(|c| [q(c[0]), q(c[1]), q(c[2])])
-            .collect();
+        let cs: Vec<[BigRational; 3]> = corners.iter().map(|c| [q(c[0]), q(c[1]), q(c[2])]).collect();
         // Solve for lambda: rows s_j(c_t) lambda_t = 0 (j in J), sum lambda = 1, by Gaussian elimination.
         let mut m: Vec<Vec<BigRational>> = Vec::new();
         for j in bisectors {
-            let mut row: Vec<BigRational> =
-                cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
+            let mut row: Vec<BigRational> = cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
             row.push(q(0.0));
             m.push(row);
         }
@@ -421,12 +564,8 @@ mod tests {
         }
     }
 
-    fn random_case(
-        rng: &mut impl Rng,
-        r: usize,
-        lattice: bool,
-    ) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
-        let mut x = |rng: &mut dyn rand::RngCore| {
+    fn random_case(rng: &mut impl Rng, r: usize, lattice: bool) -> (Vec<[f64; 3]>, Vec<LaguerreSite>) {
+        let x = |rng: &mut dyn rand::RngCore| {
             if lattice {
                 (rng.gen_range(0..5) as f64) * 0.25
             } else {
@@ -438,10 +577,7 @@ mod tests {
         for t in (1..idx.len()).rev() {
             idx.swap(t, rng.gen_range(0..=t));
         }
-        let sites = idx
-            .iter()
-            .map(|&k| site([x(rng), x(rng), x(rng)], x(rng) * 0.0625, k))
-            .collect();
+        let sites = idx.iter().map(|&k| site([x(rng), x(rng), x(rng)], x(rng) * 0.0625, k)).collect();
         (corners, sites)
     }
 
@@ -454,6 +590,25 @@ mod tests {
                 let got = laguerre_side(&corners, s[0], &s[1..=r], s[r + 1]);
                 assert_eq!(got, oracle(&corners, s[0], &s[1..=r], s[r + 1]), "r = {r}");
                 assert_eq!(exact(&corners, s[0], &s[1..=r], s[r + 1]), got);
+            }
+        }
+    }
+
+    #[test]
+    fn frame_agrees_with_the_direct_test() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for lattice in [false, true] {
+            for r in 0..=3 {
+                for _ in 0..500 {
+                    let (corners, s) = random_case(&mut rng, 3, lattice);
+                    let mut frame = LaguerreFrame::new(&corners, s[0]);
+                    let face: Vec<u8> = (0..=r as u8).collect();
+                    let (j, test) = (&s[1..=r], s[4]);
+                    let direct = laguerre_side(&corners[..=r], s[0], j, test);
+                    assert_eq!(frame.side(&face, j, test), direct);
+                    let prepared = frame.prepare(&face, j);
+                    assert_eq!(frame.side_prepared(&prepared, test), direct);
+                }
             }
         }
     }
@@ -482,10 +637,7 @@ mod tests {
                 }
             }
         }
-        assert!(
-            degenerate > 30,
-            "the lattice must produce exact ties ({degenerate})"
-        );
+        assert!(degenerate > 30, "the lattice must produce exact ties ({degenerate})");
     }
 
     /// On an exact tie, the perturbed answer is the limit of the answers for weights psi_k + t^(k+1), t -> 0+.
@@ -502,12 +654,7 @@ mod tests {
                 }
                 // The perturbed value is exactly linear in the nudges; its coefficients are multiples of 2^-24 below
                 // 2^10 here, so nudges t^(k+1) with t = 2^-64 are separated enough for the lowest index to decide.
-                let nudge = |k: u32| {
-                    BigRational::new(
-                        1.into(),
-                        num_bigint::BigInt::from(1) << (64 * (k as usize + 1)),
-                    )
-                };
+                let nudge = |k: u32| BigRational::new(1.into(), num_bigint::BigInt::from(1) << (64 * (k as usize + 1)));
                 let limit = oracle_nudged(&corners, s[0], &s[1..=r], s[r + 1], &nudge);
                 assert_eq!(got, limit, "r = {r}, {corners:?} {s:?}");
                 checked += 1;

@@ -29,7 +29,27 @@ pub fn square_grid(k: u32) -> TriMesh {
     TriMesh { vertices, triangles, ..Default::default() }
 }
 
-/// A source: a surface mesh (kept for BVH queries and quality figures) or a planar soup.
+/// The faces of a tetrahedral soup as a triangle mesh (for pictures and closest points).
+fn tet_faces(soup: &SimplexSoup) -> TriMesh {
+    let triangles = (0..soup.len())
+        .flat_map(|s| {
+            let t = soup.simplex(s);
+            [[t[1], t[2], t[3]], [t[0], t[3], t[2]], [t[0], t[1], t[3]], [t[0], t[2], t[1]]]
+        })
+        .collect();
+    TriMesh { vertices: soup.vertices().to_vec(), triangles, ..Default::default() }
+}
+
+/// Refuse tetrahedral sources where a surface is needed.
+pub fn require_surface(src: &Source, what: &str) -> Result<(), CliError> {
+    if src.soup.kind() == SoupKind::Volume {
+        return Err(CliError::InvalidArgument(format!("{what} needs a surface, {} is a tetrahedral mesh", src.name)));
+    }
+    Ok(())
+}
+
+/// A source: a surface mesh (kept for BVH queries and quality figures), a planar soup, or a tet mesh (`mesh`
+/// then holds the tets' faces).
 pub struct Source {
     /// The soup the cells are computed on.
     pub soup: SimplexSoup,
@@ -40,7 +60,8 @@ pub struct Source {
 }
 
 /// Load `MESH` (any format the mesh layer reads) or a built-in: `builtin:torus`, `builtin:square` (two planar
-/// triangles), `builtin:square:K` (the unit square as `2 K^2` planar triangles: the same measure, cut finer).
+/// triangles), `builtin:square:K` (the unit square as `2 K^2` planar triangles: the same measure, cut finer),
+/// `builtin:cube`, `builtin:cube:K` (the unit cube as `6 K^3` tetrahedra).
 pub fn load_source(spec: &str) -> Result<Source, CliError> {
     let (soup, mesh) = match spec {
         "builtin:torus" => {
@@ -60,14 +81,25 @@ pub fn load_source(spec: &str) -> Result<Source, CliError> {
                 .map_err(|e| CliError::Input(format!("{spec}: {e}")))?;
             (soup, m)
         }
+        s if s == "builtin:cube" || s.starts_with("builtin:cube:") => {
+            let k: usize = match s.strip_prefix("builtin:cube:") {
+                Some(k) => k.parse().ok().filter(|&k| k > 0).ok_or_else(|| {
+                    CliError::InvalidArgument(format!("{s}: expected builtin:cube:K with K a positive integer"))
+                })?,
+                None => 1,
+            };
+            let soup = SimplexSoup::unit_cube_grid(k);
+            let faces = tet_faces(&soup);
+            (soup, faces)
+        }
         path => match read_mesh(Path::new(path))? {
             Mesh::Surface(m) => {
                 (SimplexSoup::from_tri_mesh(&m).map_err(|e| CliError::Input(format!("{path}: {e}")))?, m)
             }
-            Mesh::Volume(_) => {
-                return Err(CliError::Input(format!(
-                    "{path}: a tetrahedral source: the restricted cells handle triangles (surfaces and planar) only so far"
-                )))
+            Mesh::Volume(m) => {
+                let soup = SimplexSoup::from_tet_mesh(&m).map_err(|e| CliError::Input(format!("{path}: {e}")))?;
+                let faces = tet_faces(&soup);
+                (soup, faces)
             }
         },
     };
@@ -250,31 +282,38 @@ pub fn write_points_ply(w: &mut dyn Write, points: &[[f64; 3]]) -> std::io::Resu
     Ok(())
 }
 
-/// The restricted cells' pieces as a binary PLY: one polygon face per piece, coloured by its owner, with the
-/// owner index as a face property.
+/// Every boundary polygon of every piece with its owner (one polygon per triangle piece; the faces of the
+/// polyhedron for a tet piece).
+fn polygons(pieces: &Pieces) -> Vec<(u32, &[[f64; 3]])> {
+    pieces.pieces.iter().flat_map(|p| p.faces.iter().map(move |f| (p.owner, f.as_slice()))).collect()
+}
+
+/// The restricted cells' pieces as a binary PLY: one polygon face per piece (per piece face for tets), coloured
+/// by its owner, with the owner index as a face property.
 pub fn write_cells_ply(w: &mut dyn Write, pieces: &Pieces) -> std::io::Result<()> {
-    let nv: usize = pieces.pieces.iter().map(|p| p.polygon.len()).sum();
+    let polys = polygons(pieces);
+    let nv: usize = polys.iter().map(|(_, p)| p.len()).sum();
     writeln!(w, "ply\nformat binary_little_endian 1.0\ncomment written by monge: restricted Laguerre cells")?;
     writeln!(w, "element vertex {nv}\nproperty double x\nproperty double y\nproperty double z")?;
-    writeln!(w, "element face {}\nproperty list uchar uint vertex_indices", pieces.pieces.len())?;
+    writeln!(w, "element face {}\nproperty list uchar uint vertex_indices", polys.len())?;
     writeln!(w, "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uint owner\nend_header")?;
-    for p in &pieces.pieces {
-        for v in &p.polygon {
+    for (_, p) in &polys {
+        for v in p.iter() {
             for x in v {
                 w.write_all(&x.to_le_bytes())?;
             }
         }
     }
     let mut next = 0u32;
-    for p in &pieces.pieces {
-        let k = p.polygon.len().min(255);
+    for (owner, p) in &polys {
+        let k = p.len().min(255);
         w.write_all(&[k as u8])?;
         for j in 0..k as u32 {
             w.write_all(&(next + j).to_le_bytes())?;
         }
-        next += p.polygon.len() as u32;
-        w.write_all(&site_colour(p.owner))?;
-        w.write_all(&p.owner.to_le_bytes())?;
+        next += p.len() as u32;
+        w.write_all(&site_colour(*owner))?;
+        w.write_all(&owner.to_le_bytes())?;
     }
     Ok(())
 }
@@ -346,7 +385,8 @@ pub fn write_cells_svg(
     let project = |p: &[f64; 3]| (dot(*p, right), dot(*p, up), dot(*p, view));
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
-    for p in pieces.pieces.iter().flat_map(|p| p.polygon.iter()) {
+    let polys = polygons(pieces);
+    for p in polys.iter().flat_map(|(_, p)| p.iter()) {
         let (a, b, _) = project(p);
         lo = [lo[0].min(a), lo[1].min(b)];
         hi = [hi[0].max(a), hi[1].max(b)];
@@ -354,27 +394,26 @@ pub fn write_cells_svg(
     let scale = (size - 2.0 * margin) / (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
     let sx = |a: f64| margin + (a - lo[0]) * scale;
     let sy = |b: f64| size - margin - (b - lo[1]) * scale;
-    let mut order: Vec<(f64, usize)> = pieces
-        .pieces
+    let mut order: Vec<(f64, usize)> = polys
         .iter()
         .enumerate()
-        .map(|(k, p)| (p.polygon.iter().map(|v| project(v).2).sum::<f64>() / p.polygon.len().max(1) as f64, k))
+        .map(|(k, (_, p))| (p.iter().map(|v| project(v).2).sum::<f64>() / p.len().max(1) as f64, k))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
     writeln!(w, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{size}" height="{}" font-family="sans-serif" font-size="14">"#, size + 10.0)?;
     writeln!(w, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="20" text-anchor="middle">{}</text>"#, size / 2.0, xml(title))?;
     for (_, k) in order {
-        let p = &pieces.pieces[k];
-        if p.polygon.len() < 3 {
+        let (owner, poly) = polys[k];
+        if poly.len() < 3 {
             continue;
         }
-        let n = normalize(cross(sub(p.polygon[1], p.polygon[0]), sub(p.polygon[2], p.polygon[0])));
-        if kind != SoupKind::Planar && dot(n, view) < 0.0 {
+        let n = normalize(cross(sub(poly[1], poly[0]), sub(poly[2], poly[0])));
+        if kind == SoupKind::Surface && dot(n, view) < 0.0 {
             continue; // back-facing (outward-oriented closed surfaces)
         }
         let shade = 0.35 + 0.65 * dot(n, light).abs();
-        let c = site_colour(p.owner).map(|x| (x as f64 * shade).min(255.0) as u8);
-        let pts: Vec<String> = p.polygon.iter().map(|v| { let (a, b, _) = project(v); format!("{:.1},{:.1}", sx(a), sy(b)) }).collect();
+        let c = site_colour(owner).map(|x| (x as f64 * shade).min(255.0) as u8);
+        let pts: Vec<String> = poly.iter().map(|v| { let (a, b, _) = project(v); format!("{:.1},{:.1}", sx(a), sy(b)) }).collect();
         writeln!(w, r#"<polygon points="{}" fill="rgb({},{},{})" stroke="rgb({},{},{})" stroke-width="0.3"/>"#, pts.join(" "), c[0], c[1], c[2], c[0], c[1], c[2])?;
     }
     if let Some(points) = points {

@@ -69,6 +69,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return Err(CliError::InvalidArgument("-n must be positive".into()));
     }
     let src = common::load_source(&args.mesh)?;
+    common::require_surface(&src, "quantize")?;
     let soup = common::apply_density(src.soup, &args.density)?;
     let mut names: Vec<&str> = sdot::FILES.to_vec();
     names.push("quantized_points.txt");

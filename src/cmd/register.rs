@@ -86,6 +86,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         m => return Err(CliError::InvalidArgument(format!("--method {m}: expected both, ot or icp"))),
     };
     let src = common::load_source(&args.mesh)?;
+    common::require_surface(&src, "register")?;
     let source = SoupSource::new(&src.soup);
     let diag = {
         use monge_transport::semi_discrete::CellOracle;

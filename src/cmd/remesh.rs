@@ -59,6 +59,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return Err(CliError::InvalidArgument("-n must be at least 4".into()));
     }
     let src = common::load_source(&args.mesh)?;
+    common::require_surface(&src, "remesh")?;
     let soup = common::apply_density(src.soup, &args.density)?;
     let mut names: Vec<&str> = sdot::FILES.to_vec();
     names.push("remeshed.obj");

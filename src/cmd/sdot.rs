@@ -14,7 +14,7 @@ use std::time::Instant;
 /// Arguments of `monge sdot`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The source: a mesh file (surface), or `builtin:torus`, `builtin:square`.
+    /// The source: a mesh file (surface or tets), or `builtin:torus`, `builtin:square[:K]`, `builtin:cube[:K]`.
     #[arg(long)]
     pub source: String,
     /// The targets: `x y z` (or `x y`) per line, or the vertices of a mesh file.

@@ -16,12 +16,12 @@
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
 use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
+use super::polyhedron::{polygon_area, site_of, tet_density, tet_integrals, Polyhedron};
 use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
-use crate::power::PowerDiagram;
-use crate::triangulation::{PointStatus, RegularTriangulation};
-use monge_predicates::{laguerre_side, Sign};
+use crate::triangulation::{PointStatus, RegularTriangulation, INFINITE};
+use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 
 /// Simplices per parallel work unit (fixed, so that sums do not depend on the thread count).
@@ -36,8 +36,9 @@ pub struct Piece {
     pub simplex: u32,
     /// The site whose cell it is.
     pub owner: u32,
-    /// Its polygon (a triangle piece), counter-clockwise as the simplex's corners.
-    pub polygon: Vec<Point3>,
+    /// Its boundary polygons: one polygon (counter-clockwise as the triangle's corners) for a piece of a
+    /// triangle, the faces of the polyhedron for a piece of a tetrahedron.
+    pub faces: Vec<Vec<Point3>>,
 }
 
 /// The geometry of the restricted diagram.
@@ -73,7 +74,10 @@ pub struct LaguerreDiagram<'s> {
     real: usize,
     triangulation: RegularTriangulation,
     offsets: Vec<u32>,
+    /// Each site's neighbours, sorted by `reach` (ascending).
     neighbours: Vec<u32>,
+    /// Per neighbour entry: a lower bound on the distance from the site to its bisector with that neighbour.
+    reach: Vec<f64>,
     /// Non-hidden real sites, to start walks from.
     index: PointIndex,
     index_ids: Vec<u32>,
@@ -81,22 +85,12 @@ pub struct LaguerreDiagram<'s> {
 
 impl<'s> LaguerreDiagram<'s> {
     /// The diagram of `sites` with weights `psi` (cell `i`: `|x - y_i|^2 + psi_i <= |x - y_j|^2 + psi_j`) on `soup`.
-    pub fn new(
-        soup: &'s SimplexSoup,
-        sites: &[Point3],
-        psi: &[f64],
-    ) -> Result<LaguerreDiagram<'s>, RestrictedError> {
+    pub fn new(soup: &'s SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
         validate(soup, sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
         let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
         let triangulation = RegularTriangulation::new(&points, Some(&weights))?;
-        Ok(Self::assemble(
-            soup,
-            points,
-            all_psi,
-            sites.len(),
-            triangulation,
-        ))
+        Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation))
     }
 
     /// The same sites with new weights, reusing the triangulation's insertion order (the OT loop changes only
@@ -111,13 +105,7 @@ impl<'s> LaguerreDiagram<'s> {
         }
         let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
         let triangulation = self.triangulation.with_weights(&weights)?;
-        Ok(Self::assemble(
-            self.soup,
-            points,
-            all_psi,
-            self.real,
-            triangulation,
-        ))
+        Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation))
     }
 
     fn assemble(
@@ -127,30 +115,61 @@ impl<'s> LaguerreDiagram<'s> {
         real: usize,
         triangulation: RegularTriangulation,
     ) -> LaguerreDiagram<'s> {
-        let power = PowerDiagram::new(&triangulation);
-        let mut offsets = Vec::with_capacity(points.len() + 1);
+        // Neighbour lists straight from the cells: each finite vertex pair of a cell, both ways, bucketed per vertex
+        // (three slots per incident cell bound a vertex's entries), then each short list sorted and deduplicated.
+        let n = points.len();
+        let mut count = vec![0u32; n + 1];
+        for v in triangulation.cells() {
+            for &a in &v {
+                if a != INFINITE {
+                    count[a as usize + 1] += 3;
+                }
+            }
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut slots = vec![u32::MAX; count[n] as usize];
+        for v in triangulation.cells() {
+            for a in 0..4 {
+                if v[a] == INFINITE {
+                    continue;
+                }
+                for b in 0..4 {
+                    if b != a && v[b] != INFINITE {
+                        slots[fill[v[a] as usize] as usize] = v[b];
+                        fill[v[a] as usize] += 1;
+                    }
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(n + 1);
         let mut neighbours = Vec::new();
+        let mut reach = Vec::new();
         offsets.push(0u32);
-        for i in 0..points.len() as u32 {
-            neighbours.extend_from_slice(power.neighbours(i));
+        let mut row: Vec<(f64, u32)> = Vec::new();
+        for i in 0..n {
+            let list = &mut slots[count[i] as usize..fill[i] as usize];
+            list.sort_unstable();
+            row.clear();
+            let mut last = u32::MAX;
+            for &m in list.iter() {
+                if m != last {
+                    row.push((bisector_reach(&points, &psi, i as u32, m), m));
+                    last = m;
+                }
+            }
+            row.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            neighbours.extend(row.iter().map(|x| x.1));
+            reach.extend(row.iter().map(|x| x.0));
             offsets.push(neighbours.len() as u32);
         }
-        let index_ids: Vec<u32> = (0..real as u32)
-            .filter(|&i| triangulation.status(i) == PointStatus::Vertex)
-            .collect();
+        let index_ids: Vec<u32> =
+            (0..real as u32).filter(|&i| triangulation.status(i) == PointStatus::Vertex).collect();
         let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
         let index = PointIndex::new(&index_points);
-        LaguerreDiagram {
-            soup,
-            points,
-            psi,
-            real,
-            triangulation,
-            offsets,
-            neighbours,
-            index,
-            index_ids,
-        }
+        LaguerreDiagram { soup, points, psi, real, triangulation, offsets, neighbours, reach, index, index_ids }
     }
 
     /// The number of (real) sites.
@@ -160,22 +179,19 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// The sites hidden in the regular triangulation (their cells are empty).
     pub fn hidden_sites(&self) -> Vec<u32> {
-        self.triangulation
-            .hidden()
-            .into_iter()
-            .filter(|&i| (i as usize) < self.real)
-            .collect()
+        self.triangulation.hidden().into_iter().filter(|&i| (i as usize) < self.real).collect()
     }
 
     fn neighbours_of(&self, i: u32) -> &[u32] {
         &self.neighbours[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
     }
 
+    fn reach_of(&self, i: u32) -> &[f64] {
+        &self.reach[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    }
+
     fn sites(&self) -> Sites<'_> {
-        Sites {
-            points: &self.points,
-            psi: &self.psi,
-        }
+        Sites { points: &self.points, psi: &self.psi }
     }
 
     /// The site owning point `x` (a soup vertex), by a greedy walk from `start` on the triangulation: a site that
@@ -185,8 +201,13 @@ impl<'s> LaguerreDiagram<'s> {
         let mut current = start;
         'walk: loop {
             let here = sites.site(current);
-            for &m in self.neighbours_of(current) {
-                if laguerre_side(&[x], here, &[], sites.site(m)) == Sign::Positive {
+            // A neighbour can be closer to x only if its bisector is nearer to the site than x is.
+            let radius = corner_radius(&[x], here.point);
+            for (&m, &reach) in self.neighbours_of(current).iter().zip(self.reach_of(current)) {
+                if reach > radius {
+                    break;
+                }
+                if laguerre_corner_side(x, here, sites.site(m)) == Sign::Positive {
                     current = m;
                     continue 'walk;
                 }
@@ -196,39 +217,42 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     fn start_for(&self, x: Point3) -> u32 {
-        self.index
-            .nearest(x)
-            .map(|(k, _)| self.index_ids[k as usize])
-            .unwrap_or(0)
+        self.index.nearest(x).map(|(k, _)| self.index_ids[k as usize]).unwrap_or(0)
     }
 
-    /// Visits every piece of every simplex: `visit(simplex, polygon)` on the clipped polygon of each owner, in a
+    /// Visits every piece of every simplex: `visit(simplex, piece)` on the clipped piece of each owner, in a
     /// fixed order. Runs the chunks in parallel and returns their outputs in chunk order.
-    fn for_each_piece<T: Send>(
-        &self,
+    fn for_each_piece<'d, C: Clippable<'d>, T: Send>(
+        &'d self,
+        sites: &'d Sites<'d>,
         make: impl Fn() -> T + Sync,
-        visit: impl Fn(&mut T, usize, &Polygon<'_>) + Sync,
+        visit: impl Fn(&mut T, usize, &C) + Sync,
     ) -> Vec<T> {
         let n = self.soup.len();
         let chunks: Vec<usize> = (0..n.div_ceil(CHUNK)).collect();
         chunks
             .par_iter()
             .map(|&c| {
-                let sites = self.sites();
                 let mut out = make();
                 let mut queue: Vec<u32> = Vec::new();
                 let mut seen: Vec<u32> = Vec::new();
                 let mut start = None;
+                let mut piece: Option<C> = None;
                 for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
                     }
                     let corners = self.soup.corners(s);
                     let first = start.unwrap_or_else(|| self.start_for(corners[0]));
-                    let seed = self.owner_of(corners[0], first, &sites);
+                    let seed = self.owner_of(corners[0], first, sites);
                     start = Some(seed);
-                    let mut polygon =
-                        Polygon::new([corners[0], corners[1], corners[2]], &sites, seed);
+                    let polygon = match piece.as_mut() {
+                        Some(p) => {
+                            C::set_simplex(p, corners, seed);
+                            p
+                        }
+                        None => piece.insert(C::new(corners, sites, seed)),
+                    };
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
@@ -237,8 +261,13 @@ impl<'s> LaguerreDiagram<'s> {
                         polygon.reset(i);
                         let mut empty = false;
                         let mut cut = false;
-                        for &m in self.neighbours_of(i) {
-                            if cut && polygon.triangle_inside(m) {
+                        let radius =
+                            corner_radius(&corners[..self.soup.corners_per_simplex()], self.points[i as usize]);
+                        for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
+                            if reach > radius {
+                                break; // this bisector and all further ones miss the ball holding the simplex
+                            }
+                            if cut && polygon.simplex_inside(m) {
                                 continue;
                             }
                             match polygon.clip(m) {
@@ -253,13 +282,11 @@ impl<'s> LaguerreDiagram<'s> {
                         if empty {
                             continue;
                         }
-                        visit(&mut out, s, &polygon);
-                        for v in &polygon.vertices {
-                            if let Label::Bisector(m) = v.out {
-                                if !seen.contains(&m) {
-                                    seen.push(m);
-                                    queue.push(m);
-                                }
+                        visit(&mut out, s, polygon);
+                        for m in polygon.bisector_sites() {
+                            if !seen.contains(&m) {
+                                seen.push(m);
+                                queue.push(m);
                             }
                         }
                     }
@@ -271,62 +298,16 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// Per-site mass, first moment and transport cost, and the Hessian's off-diagonal coefficients (formula (3.4)).
     pub fn integrate(&self) -> CellIntegrals {
-        struct Partial {
-            cells: Vec<(u32, f64, Point3, f64)>,
-            interfaces: Vec<(u32, u32, f64)>,
-        }
-        let soup = self.soup;
-        let parts = self.for_each_piece(
-            || Partial {
-                cells: Vec::new(),
-                interfaces: Vec::new(),
-            },
-            |out, s, polygon| {
-                let corners = soup.corners(s);
-                let t = [corners[0], corners[1], corners[2]];
-                let d = soup.corner_densities(s);
-                let rho = AffineDensity::on_triangle(&t, [d[0], d[1], d[2]]);
-                let i = polygon.owner();
-                let y = self.points[i as usize];
-                let v = &polygon.vertices;
-                let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
-                for k in 1..v.len().saturating_sub(1) {
-                    let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
-                    mass += m;
-                    cost += q;
-                    for a in 0..3 {
-                        moment[a] += c[a];
-                    }
-                }
-                out.cells.push((i, mass, moment, cost));
-                let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
-                let nn = dot(normal, normal);
-                for k in 0..v.len() {
-                    if let Label::Bisector(m) = v[k].out {
-                        if i < m {
-                            let (p, q) = (v[k].pos, v[(k + 1) % v.len()].pos);
-                            let length = norm(sub(q, p));
-                            let mid = [
-                                (p[0] + q[0]) / 2.0,
-                                (p[1] + q[1]) / 2.0,
-                                (p[2] + q[2]) / 2.0,
-                            ];
-                            // |Pi_sigma(y_i - y_m)|: the component of y_i - y_m in the triangle's plane.
-                            let d = sub(y, self.points[m as usize]);
-                            let along = dot(d, normal);
-                            let projected = (dot(d, d) - along * along / nn).max(0.0).sqrt();
-                            if projected > 0.0 && length > 0.0 {
-                                out.interfaces.push((
-                                    i,
-                                    m,
-                                    length * rho.at(mid) / (2.0 * projected),
-                                ));
-                            }
-                        }
-                    }
-                }
-            },
-        );
+        let sites = self.sites();
+        let parts = if self.soup.kind() == SoupKind::Volume {
+            self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polyhedron<'_>| {
+                self.integrate_polyhedron(out, s, piece)
+            })
+        } else {
+            self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polygon<'_>| {
+                self.integrate_polygon(out, s, piece)
+            })
+        };
         let mut result = CellIntegrals::zeros(self.real);
         let mut interfaces = Vec::new();
         for part in parts {
@@ -342,21 +323,13 @@ impl<'s> LaguerreDiagram<'s> {
                     result.moment[i][a] += c[a];
                 }
             }
-            interfaces.extend(
-                part.interfaces
-                    .into_iter()
-                    .filter(|&(_, m, _)| (m as usize) < self.real),
-            );
+            interfaces.extend(part.interfaces.into_iter().filter(|&(_, m, _)| (m as usize) < self.real));
         }
-        interfaces.sort_by_key(|&(i, j, _)| (i, j));
+        interfaces.sort_unstable_by_key(|&(i, j, _)| (i, j));
         for (i, j, c) in interfaces {
             match result.hessian.last_mut() {
                 Some(last) if last.i == i && last.j == j => last.coefficient += c,
-                _ => result.hessian.push(Interface {
-                    i,
-                    j,
-                    coefficient: c,
-                }),
+                _ => result.hessian.push(Interface { i, j, coefficient: c }),
             }
         }
         result
@@ -364,16 +337,25 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// The pieces as polygons with their owners, and the dual triangles (for pictures and remeshing).
     pub fn pieces(&self) -> Pieces {
+        let sites = self.sites();
+        if self.soup.kind() == SoupKind::Volume {
+            let parts = self.for_each_piece(&sites, Vec::new, |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
+                let faces = piece
+                    .faces()
+                    .into_iter()
+                    .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
+                    .collect();
+                out.push(Piece { simplex: s as u32, owner: piece.owner(), faces });
+            });
+            return Pieces { pieces: parts.into_iter().flatten().collect(), dual_triangles: Vec::new() };
+        }
         let parts = self.for_each_piece(
+            &sites,
             || (Vec::new(), Vec::new()),
-            |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon| {
+            |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon: &Polygon<'_>| {
                 let i = polygon.owner();
                 let v = &polygon.vertices;
-                out.0.push(Piece {
-                    simplex: s as u32,
-                    owner: i,
-                    polygon: v.iter().map(|x| x.pos).collect(),
-                });
+                out.0.push(Piece { simplex: s as u32, owner: i, faces: vec![v.iter().map(|x| x.pos).collect()] });
                 for k in 0..v.len() {
                     let incoming = v[(k + v.len() - 1) % v.len()].out;
                     if let (Label::Bisector(a), Label::Bisector(b)) = (incoming, v[k].out) {
@@ -398,31 +380,190 @@ impl<'s> LaguerreDiagram<'s> {
                 let normal = cross(sub(c[1], c[0]), sub(c[2], c[0]));
                 let y = |k: u32| self.points[k as usize];
                 let facing = dot(cross(sub(y(t[1]), y(t[0])), sub(y(t[2]), y(t[0]))), normal);
-                result
-                    .dual_triangles
-                    .push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
+                result.dual_triangles.push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
             }
         }
         result
     }
 }
 
+impl LaguerreDiagram<'_> {
+    fn integrate_polygon(&self, out: &mut Partial, s: usize, polygon: &Polygon<'_>) {
+        let corners = self.soup.corners(s);
+        let t = [corners[0], corners[1], corners[2]];
+        let d = self.soup.corner_densities(s);
+        let rho = AffineDensity::on_triangle(&t, [d[0], d[1], d[2]]);
+        let i = polygon.owner();
+        let y = self.points[i as usize];
+        let v = &polygon.vertices;
+        let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+        for k in 1..v.len().saturating_sub(1) {
+            let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
+            mass += m;
+            cost += q;
+            for a in 0..3 {
+                moment[a] += c[a];
+            }
+        }
+        out.cells.push((i, mass, moment, cost));
+        let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+        let nn = dot(normal, normal);
+        for k in 0..v.len() {
+            if let Label::Bisector(m) = v[k].out {
+                if i < m {
+                    let (p, q) = (v[k].pos, v[(k + 1) % v.len()].pos);
+                    let length = norm(sub(q, p));
+                    let mid = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0];
+                    // |Pi_sigma(y_i - y_m)|: the component of y_i - y_m in the triangle's plane.
+                    let d = sub(y, self.points[m as usize]);
+                    let along = dot(d, normal);
+                    let projected = (dot(d, d) - along * along / nn).max(0.0).sqrt();
+                    if projected > 0.0 && length > 0.0 {
+                        out.interfaces.push((i, m, length * rho.at(mid) / (2.0 * projected)));
+                    }
+                }
+            }
+        }
+    }
+
+    fn integrate_polyhedron(&self, out: &mut Partial, s: usize, piece: &Polyhedron<'_>) {
+        let t = self.soup.corners(s);
+        let r = self.soup.corner_densities(s);
+        let i = piece.owner();
+        let y = self.points[i as usize];
+        let v = &piece.vertices;
+        let apex = v[0].pos;
+        let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+        let (faces, order) = &mut out.face_buffers;
+        piece.faces_into(faces, order);
+        for &(plane, a, b) in faces.iter() {
+            let face = &order[a..b];
+            let mut points = [[0.0; 3]; 64];
+            for (slot, &k) in points.iter_mut().zip(face) {
+                *slot = v[k].pos;
+            }
+            let points = &points[..face.len()];
+            if !face.contains(&0) {
+                for k in 1..points.len() - 1 {
+                    let tet = [apex, points[0], points[k], points[k + 1]];
+                    let rho = tet.map(|x| tet_density(&t, r, x));
+                    let (m, c, q) = tet_integrals(tet, rho, y);
+                    mass += m;
+                    cost += q;
+                    for a in 0..3 {
+                        moment[a] += c[a];
+                    }
+                }
+            }
+            if let Some(m) = site_of(plane) {
+                if i < m {
+                    let distance = norm(sub(y, self.points[m as usize]));
+                    let mut weighted = 0.0;
+                    for k in 1..points.len() - 1 {
+                        let tri = [points[0], points[k], points[k + 1]];
+                        let centroid = std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
+                        weighted += polygon_area(&tri) * tet_density(&t, r, centroid);
+                    }
+                    if weighted > 0.0 {
+                        out.interfaces.push((i, m, weighted / (2.0 * distance)));
+                    }
+                }
+            }
+        }
+        out.cells.push((i, mass, moment, cost));
+    }
+}
+
+/// One chunk's contributions: per piece `(owner, mass, moment, cost)`, per interface `(i, j, coefficient)`.
+#[derive(Default)]
+struct Partial {
+    cells: Vec<(u32, f64, Point3, f64)>,
+    interfaces: Vec<(u32, u32, f64)>,
+    /// Reused buffers for the faces of polyhedral pieces.
+    face_buffers: (Vec<(u32, usize, usize)>, Vec<usize>),
+}
+
+/// What the clipping loop needs from a piece: a polygon in a triangle or a polyhedron in a tetrahedron.
+trait Clippable<'a> {
+    fn new(corners: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self;
+    fn set_simplex(&mut self, corners: [Point3; 4], owner: u32);
+    fn reset(&mut self, owner: u32);
+    fn clip(&mut self, m: u32) -> Clip;
+    fn simplex_inside(&self, m: u32) -> bool;
+    fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
+}
+
+impl<'a> Clippable<'a> for Polygon<'a> {
+    fn new(c: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self {
+        Polygon::new([c[0], c[1], c[2]], sites, owner)
+    }
+    fn set_simplex(&mut self, c: [Point3; 4], owner: u32) {
+        Polygon::set_simplex(self, [c[0], c[1], c[2]], owner)
+    }
+    fn reset(&mut self, owner: u32) {
+        Polygon::reset(self, owner)
+    }
+    fn clip(&mut self, m: u32) -> Clip {
+        Polygon::clip(self, m)
+    }
+    fn simplex_inside(&self, m: u32) -> bool {
+        self.triangle_inside(m)
+    }
+    fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
+        self.vertices.iter().filter_map(|v| if let Label::Bisector(m) = v.out { Some(m) } else { None })
+    }
+}
+
+impl<'a> Clippable<'a> for Polyhedron<'a> {
+    fn new(c: [Point3; 4], sites: &'a Sites<'a>, owner: u32) -> Self {
+        Polyhedron::new(c, sites, owner)
+    }
+    fn set_simplex(&mut self, c: [Point3; 4], owner: u32) {
+        Polyhedron::set_simplex(self, c, owner)
+    }
+    fn reset(&mut self, owner: u32) {
+        Polyhedron::reset(self, owner)
+    }
+    fn clip(&mut self, m: u32) -> Clip {
+        Polyhedron::clip(self, m)
+    }
+    fn simplex_inside(&self, m: u32) -> bool {
+        Polyhedron::simplex_inside(self, m)
+    }
+    fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
+        Polyhedron::bisector_sites(self)
+    }
+}
+
 /// Restricted-cell integrals of `sites` with weights `psi` on `soup` (see [`LaguerreDiagram::integrate`]).
-pub fn integrate(
-    soup: &SimplexSoup,
-    sites: &[Point3],
-    psi: &[f64],
-) -> Result<CellIntegrals, RestrictedError> {
+pub fn integrate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
     Ok(LaguerreDiagram::new(soup, sites, psi)?.integrate())
 }
 
 /// The pieces of the restricted diagram (see [`LaguerreDiagram::pieces`]).
-pub fn pieces(
-    soup: &SimplexSoup,
-    sites: &[Point3],
-    psi: &[f64],
-) -> Result<Pieces, RestrictedError> {
+pub fn pieces(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<Pieces, RestrictedError> {
     Ok(LaguerreDiagram::new(soup, sites, psi)?.pieces())
+}
+
+/// A lower bound on the signed distance from site `i` to its bisector with `m`, `t = (d^2 + psi_m - psi_i) / (2 d)`
+/// with `d = |y_m - y_i|` (sites are distinct, so `d > 0`).
+///
+/// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
+/// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
+/// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
+fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
+    let (i, m) = (i as usize, m as usize);
+    let delta = sub(points[m], points[i]);
+    let d2 = dot(delta, delta);
+    let d = d2.sqrt();
+    let t = (d2 + psi[m] - psi[i]) / (2.0 * d);
+    t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d
+}
+
+/// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
+fn corner_radius(corners: &[Point3], y: Point3) -> f64 {
+    let r2 = corners.iter().map(|&c| dot(sub(c, y), sub(c, y))).fold(0.0, f64::max);
+    r2.sqrt() * (1.0 + 1e-12)
 }
 
 fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), RestrictedError> {
@@ -430,39 +571,22 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
         return Err(RestrictedError::NoSites);
     }
     if psi.len() != sites.len() {
-        return Err(RestrictedError::WeightCount {
-            sites: sites.len(),
-            weights: psi.len(),
-        });
+        return Err(RestrictedError::WeightCount { sites: sites.len(), weights: psi.len() });
     }
-    if let Some(k) =
-        (0..sites.len()).find(|&k| sites[k].iter().chain([&psi[k]]).any(|x| !x.is_finite()))
-    {
+    if let Some(k) = (0..sites.len()).find(|&k| sites[k].iter().chain([&psi[k]]).any(|x| !x.is_finite())) {
         return Err(RestrictedError::NonFiniteSite { site: k });
     }
     if soup.kind() == SoupKind::Planar {
         if let Some(k) = sites.iter().position(|p| p[2] != 0.0) {
-            return Err(RestrictedError::SiteOffPlane {
-                site: k,
-                z: sites[k][2],
-            });
+            return Err(RestrictedError::SiteOffPlane { site: k, z: sites[k][2] });
         }
     }
     let mut order: Vec<u32> = (0..sites.len() as u32).collect();
-    order.sort_by(|&a, &b| {
-        sites[a as usize]
-            .partial_cmp(&sites[b as usize])
-            .expect("finite")
-            .then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| sites[a as usize].partial_cmp(&sites[b as usize]).expect("finite").then(a.cmp(&b)));
     for w in order.windows(2) {
         if sites[w[0] as usize] == sites[w[1] as usize] {
             let (first, second) = (w[0].min(w[1]) as usize, w[0].max(w[1]) as usize);
-            return Err(RestrictedError::DuplicateSite {
-                first,
-                second,
-                position: sites[first],
-            });
+            return Err(RestrictedError::DuplicateSite { first, second, position: sites[first] });
         }
     }
     Ok(())
@@ -474,11 +598,7 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
 /// psi_k`, and an auxiliary site at distance at least `h` from `c` has power at least `(h - r)^2`; `h = 2 (r +
 /// sqrt(B+)) + r + 1` exceeds that with room to spare. The half-size is rounded up to a power of two so that the
 /// corners are exact and stay put when the weights change a little.
-fn with_auxiliary_sites(
-    soup: &SimplexSoup,
-    sites: &[Point3],
-    psi: &[f64],
-) -> (Vec<Point3>, Vec<f64>) {
+fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (Vec<Point3>, Vec<f64>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in soup.vertices().iter().chain(sites) {
         for a in 0..3 {
@@ -487,24 +607,15 @@ fn with_auxiliary_sites(
         }
     }
     let centre: Point3 = std::array::from_fn(|a| ((lo[a] + hi[a]) / 2.0).round());
-    let r = soup
-        .vertices()
-        .iter()
-        .map(|p| norm(sub(*p, centre)))
-        .fold(0.0, f64::max);
-    let bound = sites
-        .iter()
-        .zip(psi)
-        .map(|(y, p)| (norm(sub(*y, centre)) + r).powi(2) + p)
-        .fold(f64::INFINITY, f64::min);
+    let r = soup.vertices().iter().map(|p| norm(sub(*p, centre))).fold(0.0, f64::max);
+    let bound =
+        sites.iter().zip(psi).map(|(y, p)| (norm(sub(*y, centre)) + r).powi(2) + p).fold(f64::INFINITY, f64::min);
     let h = 2.0 * (r + bound.max(0.0).sqrt()) + r + 1.0;
     let h = 2f64.powi(h.log2().ceil() as i32);
     let mut points = sites.to_vec();
     let mut all_psi = psi.to_vec();
     for k in 0..AUXILIARY {
-        points.push(std::array::from_fn(|a| {
-            centre[a] + if (k >> a) & 1 == 1 { h } else { -h }
-        }));
+        points.push(std::array::from_fn(|a| centre[a] + if (k >> a) & 1 == 1 { h } else { -h }));
         all_psi.push(0.0);
     }
     (points, all_psi)

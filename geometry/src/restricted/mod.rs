@@ -18,8 +18,10 @@
 
 mod diagram;
 mod error;
+pub mod fuzzing;
 mod integrals;
 mod polygon;
+mod polyhedron;
 mod soup;
 
 pub use diagram::{integrate, pieces, LaguerreDiagram, Piece, Pieces};

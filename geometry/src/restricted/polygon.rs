@@ -9,7 +9,7 @@
 
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_side, LaguerreSite, Sign};
+use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
 
 /// The support of a polygon edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,11 +20,14 @@ pub(crate) enum Label {
     Bisector(u32),
 }
 
-/// A polygon vertex: its constructed position and the label of the edge that leaves it.
+/// A polygon vertex: its constructed position, the label of the edge that leaves it, and its symbolic form
+/// prepared for side tests.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Vertex {
     pub pos: Point3,
     pub out: Label,
+    /// Index of its prepared symbolic form in the piece's arena.
+    prepared: u32,
 }
 
 /// What one clip did.
@@ -47,11 +50,7 @@ pub(crate) struct Sites<'a> {
 impl Sites<'_> {
     #[inline]
     pub fn site(&self, k: u32) -> LaguerreSite {
-        LaguerreSite {
-            point: self.points[k as usize],
-            psi: self.psi[k as usize],
-            index: k,
-        }
+        LaguerreSite { point: self.points[k as usize], psi: self.psi[k as usize], index: k }
     }
 
     /// `pi_i(x) - pi_m(x)` in floating point (for positions only).
@@ -73,35 +72,69 @@ pub(crate) struct Polygon<'a> {
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
+    frame: LaguerreFrame,
+    /// Prepared symbolic forms of the vertices, kept out of the vertices (which are copied while clipping).
+    prepared: Vec<PreparedVertex>,
 }
 
 impl<'a> Polygon<'a> {
     /// The whole triangle, owned by `owner`.
     pub fn new(corners: [Point3; 3], sites: &'a Sites<'a>, owner: u32) -> Polygon<'a> {
-        let vertices = (0..3)
-            .map(|e| Vertex {
-                pos: corners[e],
-                out: Label::Side(e as u8),
-            })
-            .collect();
-        Polygon {
+        let frame = LaguerreFrame::new(&corners, sites.site(owner));
+        let mut p = Polygon {
             corners,
             sites,
             owner,
-            vertices,
+            vertices: Vec::with_capacity(8),
             scratch: Vec::with_capacity(8),
             signs: Vec::with_capacity(8),
-        }
+            frame,
+            prepared: Vec::with_capacity(32),
+        };
+        p.reset(owner);
+        p
+    }
+
+    /// Another triangle and owner, keeping the buffers.
+    pub fn set_simplex(&mut self, corners: [Point3; 3], owner: u32) {
+        self.corners = corners;
+        self.frame.set_simplex(&corners, self.sites.site(owner));
+        self.reset(owner);
     }
 
     /// Resets to the whole triangle with a new owner, keeping the buffers.
     pub fn reset(&mut self, owner: u32) {
         self.owner = owner;
+        self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
-        self.vertices.extend((0..3).map(|e| Vertex {
-            pos: self.corners[e],
-            out: Label::Side(e as u8),
-        }));
+        self.prepared.clear();
+        for e in 0..3u8 {
+            self.prepared.push(self.frame.prepare(&[e], &[]));
+            let prepared = self.prepared.len() as u32 - 1;
+            self.vertices.push(Vertex { pos: self.corners[e as usize], out: Label::Side(e), prepared });
+        }
+    }
+
+    /// The symbolic form of the vertex between edges `incoming` and `outgoing`: the corners of its face of the
+    /// triangle and the bisector sites.
+    fn symbolic(incoming: Label, outgoing: Label) -> ([u8; 3], usize, [u32; 2], usize) {
+        match (incoming, outgoing) {
+            (Label::Side(a), Label::Side(b)) => {
+                // Sides a and b share corner b when b follows a, corner a when a follows b.
+                ([if b == (a + 1) % 3 { b } else { a }, 0, 0], 1, [0; 2], 0)
+            }
+            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => {
+                ([e, (e + 1) % 3, 0], 2, [j, 0], 1)
+            }
+            (Label::Bisector(j), Label::Bisector(k)) => ([0, 1, 2], 3, [j, k], 2),
+        }
+    }
+
+    fn vertex(&mut self, pos: Point3, incoming: Label, out: Label) -> Vertex {
+        let (face, nf, j, nj) = Self::symbolic(incoming, out);
+        let bisectors = [self.sites.site(j[0]), self.sites.site(j[1])];
+        self.prepared.push(self.frame.prepare(&face[..nf], &bisectors[..nj]));
+        Vertex { pos, out, prepared: self.prepared.len() as u32 - 1 }
     }
 
     /// The owner site.
@@ -109,32 +142,16 @@ impl<'a> Polygon<'a> {
         self.owner
     }
 
-    /// Which side of the bisector (owner, m) the vertex between edges `incoming` and `outgoing` lies on.
-    fn side(&self, incoming: Label, outgoing: Label, m: u32) -> Sign {
-        let c = &self.corners;
-        let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        match (incoming, outgoing) {
-            (Label::Side(a), Label::Side(b)) => {
-                // Sides a and b share corner b when b follows a, corner a when a follows b.
-                let corner = if b == (a + 1) % 3 { b } else { a };
-                laguerre_side(&[c[corner as usize]], owner, &[], test)
-            }
-            (Label::Side(e), Label::Bisector(j)) | (Label::Bisector(j), Label::Side(e)) => {
-                let face = [c[e as usize], c[(e as usize + 1) % 3]];
-                laguerre_side(&face, owner, &[self.sites.site(j)], test)
-            }
-            (Label::Bisector(j), Label::Bisector(k)) => {
-                laguerre_side(c, owner, &[self.sites.site(j), self.sites.site(k)], test)
-            }
-        }
+    /// Which side of the bisector (owner, m) vertex `k` lies on.
+    fn side(&mut self, k: usize, m: u32) -> Sign {
+        let test = self.sites.site(m);
+        self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
     }
 
     /// Whether the whole triangle lies on the owner's side of the bisector (owner, m): then so does the polygon.
     pub fn triangle_inside(&self, m: u32) -> bool {
         let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        self.corners
-            .iter()
-            .all(|&c| laguerre_side(&[c], owner, &[], test) != Sign::Positive)
+        self.corners.iter().all(|&c| laguerre_corner_side(c, owner, test) != Sign::Positive)
     }
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
@@ -143,8 +160,7 @@ impl<'a> Polygon<'a> {
         self.signs.clear();
         let mut outside = 0;
         for k in 0..n {
-            let incoming = self.vertices[(k + n - 1) % n].out;
-            let s = self.side(incoming, self.vertices[k].out, m);
+            let s = self.side(k, m);
             // Zero only for a vertex that cannot exist; keeping it is the harmless choice.
             debug_assert_ne!(s, Sign::Zero, "symbolic vertex on a bisector");
             outside += (s == Sign::Positive) as usize;
@@ -160,18 +176,19 @@ impl<'a> Polygon<'a> {
         self.scratch.clear();
         for k in 0..n {
             let (u, v) = (self.vertices[k], self.vertices[(k + 1) % n]);
-            let (u_in, v_in) = (
-                self.signs[k] != Sign::Positive,
-                self.signs[(k + 1) % n] != Sign::Positive,
-            );
+            let (u_in, v_in) = (self.signs[k] != Sign::Positive, self.signs[(k + 1) % n] != Sign::Positive);
             if u_in {
                 self.scratch.push(u);
             }
             if u_in != v_in {
                 let pos = self.crossing(u.pos, v.pos, m);
                 // Leaving the half-space, the new edge runs along the bisector; re-entering, along u's edge.
-                let out = if u_in { Label::Bisector(m) } else { u.out };
-                self.scratch.push(Vertex { pos, out });
+                let w = if u_in {
+                    self.vertex(pos, u.out, Label::Bisector(m))
+                } else {
+                    self.vertex(pos, Label::Bisector(m), u.out)
+                };
+                self.scratch.push(w);
             }
         }
         std::mem::swap(&mut self.vertices, &mut self.scratch);
@@ -180,20 +197,9 @@ impl<'a> Polygon<'a> {
 
     /// Where the segment `[u, v]` meets the bisector (owner, m), constructed in floating point.
     fn crossing(&self, u: Point3, v: Point3, m: u32) -> Point3 {
-        let (su, sv) = (
-            self.sites.power_difference(self.owner, m, u),
-            self.sites.power_difference(self.owner, m, v),
-        );
-        let t = if su != sv {
-            (su / (su - sv)).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        [
-            u[0] + t * (v[0] - u[0]),
-            u[1] + t * (v[1] - u[1]),
-            u[2] + t * (v[2] - u[2]),
-        ]
+        let (su, sv) = (self.sites.power_difference(self.owner, m, u), self.sites.power_difference(self.owner, m, v));
+        let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
+        [u[0] + t * (v[0] - u[0]), u[1] + t * (v[1] - u[1]), u[2] + t * (v[2] - u[2])]
     }
 }
 
@@ -216,17 +222,9 @@ impl AffineDensity {
             let (g11, g12, g22) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
             let det = g11 * g22 - g12 * g12;
             let (a, b) = ((d1 * g22 - d2 * g12) / det, (d2 * g11 - d1 * g12) / det);
-            [
-                a * e1[0] + b * e2[0],
-                a * e1[1] + b * e2[1],
-                a * e1[2] + b * e2[2],
-            ]
+            [a * e1[0] + b * e2[0], a * e1[1] + b * e2[1], a * e1[2] + b * e2[2]]
         };
-        AffineDensity {
-            origin: corners[0],
-            value: values[0],
-            gradient,
-        }
+        AffineDensity { origin: corners[0], value: values[0], gradient }
     }
 
     /// The density at `x` (clamped at zero: constructed points may stray by a rounding error).
@@ -238,11 +236,7 @@ impl AffineDensity {
 
 /// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the triangle `[a, b, c]`, exactly for
 /// affine `rho` (the last is cubic: the degree-3 rule with weights 3, 8, 27 on corners, edge midpoints, centroid).
-pub(crate) fn triangle_integrals(
-    t: [Point3; 3],
-    rho: &AffineDensity,
-    y: Point3,
-) -> (f64, Point3, f64) {
+pub(crate) fn triangle_integrals(t: [Point3; 3], rho: &AffineDensity, y: Point3) -> (f64, Point3, f64) {
     let area = norm(cross(sub(t[1], t[0]), sub(t[2], t[0]))) / 2.0;
     if area == 0.0 {
         return (0.0, [0.0; 3], 0.0);
@@ -259,18 +253,9 @@ pub(crate) fn triangle_integrals(
         let d = sub(x, y);
         rho.at(x) * dot(d, d)
     };
-    let mid = |p: Point3, q: Point3| {
-        [
-            (p[0] + q[0]) / 2.0,
-            (p[1] + q[1]) / 2.0,
-            (p[2] + q[2]) / 2.0,
-        ]
-    };
-    let centroid = [
-        (t[0][0] + t[1][0] + t[2][0]) / 3.0,
-        (t[0][1] + t[1][1] + t[2][1]) / 3.0,
-        (t[0][2] + t[1][2] + t[2][2]) / 3.0,
-    ];
+    let mid = |p: Point3, q: Point3| [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0];
+    let centroid =
+        [(t[0][0] + t[1][0] + t[2][0]) / 3.0, (t[0][1] + t[1][1] + t[2][1]) / 3.0, (t[0][2] + t[1][2] + t[2][2]) / 3.0];
     let corners = f(t[0]) + f(t[1]) + f(t[2]);
     let mids = f(mid(t[0], t[1])) + f(mid(t[1], t[2])) + f(mid(t[2], t[0]));
     let cost = area * (3.0 * corners + 8.0 * mids + 27.0 * f(centroid)) / 60.0;
@@ -290,9 +275,6 @@ mod tests {
         let (m, c, cost) = triangle_integrals(t, &rho, [0.0; 3]);
         assert!((m - (0.5 + 1.0 / 6.0)).abs() < 1e-15);
         assert!((c[0] - (1.0 / 6.0 + 1.0 / 12.0)).abs() < 1e-15);
-        assert!(
-            (cost - (1.0 / 12.0 + 1.0 / 12.0 + 1.0 / 20.0 + 1.0 / 60.0)).abs() < 1e-15,
-            "{cost}"
-        );
+        assert!((cost - (1.0 / 12.0 + 1.0 / 12.0 + 1.0 / 20.0 + 1.0 / 60.0)).abs() < 1e-15, "{cost}");
     }
 }
