@@ -26,7 +26,7 @@ enum Command {
     Convert(cmd::convert::Args),
     /// The 3D regular (weighted Delaunay) triangulation of a POINTS file.
     Triangulate(cmd::triangulate::Args),
-    /// Semi-discrete optimal transport from a surface or planar soup to a point cloud (damped Newton).
+    /// Semi-discrete optimal transport from a surface, planar or tetrahedral soup to a point cloud (damped Newton).
     Sdot(cmd::sdot::Args),
     /// Optimal quantization of a surface measure (Lloyd-like OT iteration); no arguments: the built-in torus.
     Quantize(cmd::quantize::Args),
