@@ -4,7 +4,12 @@ pub mod convert;
 pub mod error;
 pub mod laguerre;
 pub mod mesh_info;
+pub mod ot_common;
 pub mod predicates;
+pub mod quantize;
+pub mod register;
+pub mod remesh;
+pub mod sdot;
 pub mod triangulate;
 
 pub use error::CliError;
