@@ -5,3 +5,5 @@
 //! [`monge_geometry`] for meshes, power diagrams and restricted Laguerre cells.
 
 pub use monge_geometry as geometry;
+
+pub mod sphere;
