@@ -7,3 +7,4 @@
 pub use monge_geometry as geometry;
 
 pub mod sphere;
+pub mod volume;

@@ -13,7 +13,7 @@
 //!   `A(f)` (the 2D analogue of Theorem 3.1: `(1/2) trace(f^T L_S f) = sum |f(tau)|^2 / mu(tau)`); it is `>= 0`
 //!   by Cauchy–Schwarz and `0` exactly when `f` is area-preserving.
 //! - CEM and SEM alternate hemispheres in stereographic coordinates: invert, free the inner set `|z| < r`,
-//!   solve `L[I,I] z_I = -L[I,O] z_O`, rescale by the median radius, lift back, and keep the previous iterate if
+//!   solve `L[I,I] z_I = -L[I,O] z_O`, rescale by the median radius (CEM only), lift back, and keep the previous iterate if
 //!   the energy rose.
 //! - AOMT: projected gradient on `C(S) = sum_v m_v |S_v - V_v|^2` (exact line search, optimal rotation,
 //!   normalisation onto the sphere, SEM as the projection) with the FISTA acceleration of the paper's (5.17).
@@ -202,6 +202,12 @@ pub struct SphereResult {
 /// Checks that `mesh` is a single closed, consistently oriented, genus-0 2-manifold without zero-area triangles
 /// or unused vertices, naming the first offending element.
 pub fn check_sphere_topology(mesh: &TriMesh) -> Result<(), SphereError> {
+    check_topology(mesh, false)
+}
+
+/// As [`check_sphere_topology`]; with `allow_unused`, vertices no triangle uses are ignored (a tet mesh's
+/// boundary written on the tet-mesh vertex numbering, so that errors name tet-mesh vertices).
+pub(crate) fn check_topology(mesh: &TriMesh, allow_unused: bool) -> Result<(), SphereError> {
     let nv = mesh.vertices.len();
     if mesh.triangles.is_empty() {
         return Err(SphereError::Empty);
@@ -212,9 +218,12 @@ pub fn check_sphere_topology(mesh: &TriMesh) -> Result<(), SphereError> {
             used[v as usize] = true;
         }
     }
-    if let Some(v) = used.iter().position(|u| !u) {
-        return Err(SphereError::UnusedVertex(v as u32));
+    if !allow_unused {
+        if let Some(v) = used.iter().position(|u| !u) {
+            return Err(SphereError::UnusedVertex(v as u32));
+        }
     }
+    let n_used = used.iter().filter(|&&u| u).count();
     let (count, labels) = mesh.components();
     if count > 1 {
         let second_first = labels.iter().position(|&l| l == 1).unwrap_or(0) as u32;
@@ -254,6 +263,9 @@ pub fn check_sphere_topology(mesh: &TriMesh) -> Result<(), SphereError> {
     let vt = mesh.vertex_triangles();
     for v in 0..nv {
         let tris = vt.row(v);
+        if tris.is_empty() {
+            continue;
+        }
         // link edges (a -> b) opposite v, walk the cycle.
         let mut next = std::collections::HashMap::with_capacity(tris.len());
         for &t in tris {
@@ -278,7 +290,7 @@ pub fn check_sphere_topology(mesh: &TriMesh) -> Result<(), SphereError> {
             return Err(SphereError::NonManifoldVertex { vertex: v as u32 });
         }
     }
-    let euler = nv as i64 - n_edges + mesh.triangles.len() as i64;
+    let euler = n_used as i64 - n_edges + mesh.triangles.len() as i64;
     if euler != 2 {
         return Err(SphereError::Genus { genus: (2 - euler) / 2, euler });
     }
@@ -383,6 +395,12 @@ impl SurfaceData {
         let s = (4.0 * std::f64::consts::PI / total).sqrt();
         let normalised = mesh.vertices.iter().map(|&p| scale(sub(p, c), s)).collect();
         SurfaceData { tris, edges, area_frac, cot_source, vertex_mass, normalised }
+    }
+
+    /// Replaces the AOMT target positions (VOMT uses the boundary of the normalised tet mesh).
+    pub(crate) fn with_target(mut self, target: Vec<P3>) -> SurfaceData {
+        self.normalised = target;
+        self
     }
 
     /// Chordal image areas.
@@ -523,7 +541,12 @@ fn refine(
         if kind_used == Factorization::Lu {
             lu += 1;
         }
-        let r = median(z.iter().map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt()).collect());
+        // CEM rescales by the median radius (a Moebius dilation, free for conformal maps); SEM does not (a
+        // dilation changes areas; measured on maxplanck_9k: energy excess 1.1e-1 with it, 2.8e-3 without).
+        let r = match kind {
+            Refine::Conformal => median(z.iter().map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt()).collect()),
+            Refine::Stretch => 1.0,
+        };
         let cand: Vec<P3> = z.iter().map(|p| inverse_stereographic([p[0] / r, p[1] / r], north)).collect();
         let e_new = energy(data, &cand);
         if !(e_new <= e) {
@@ -635,8 +658,16 @@ pub(crate) fn aomt_from(
 
 /// Maps a closed genus-0 surface onto the unit sphere by SEM or AOMT (see the module docs).
 pub fn map_to_sphere(mesh: &TriMesh, opts: &SphereOptions) -> Result<SphereResult, SphereError> {
+    map_to_sphere_with(mesh, opts, None)
+}
+
+/// [`map_to_sphere`] with the AOMT target (and final rotation target) replaced by `target`.
+pub(crate) fn map_to_sphere_with(mesh: &TriMesh, opts: &SphereOptions, target: Option<Vec<P3>>) -> Result<SphereResult, SphereError> {
     check_sphere_topology(mesh)?;
-    let data = SurfaceData::new(mesh);
+    let mut data = SurfaceData::new(mesh);
+    if let Some(t) = target {
+        data = data.with_target(t);
+    }
     let mut history = Vec::new();
     let mut s = linear_map(mesh, &data)?;
     history.push(SphereRecord { stage: "linear", iteration: 0, energy: data.conformal_excess(&s), cost: f64::NAN });
