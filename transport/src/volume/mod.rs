@@ -206,6 +206,10 @@ pub struct BallResult {
     pub inverse_stretch_std: f64,
     /// `E_V` (3.4).
     pub energy: f64,
+    /// The smallest `E_V` any map with this image volume can have, `3 |f(M)|^2 / (2 mu(M))` (the minimum of
+    /// (3.9), reached exactly by volume-/mass-preserving maps; `2 pi` when `|f(M)| = mu(M) = 4 pi / 3`). The
+    /// image of a finite mesh is the polyhedron inscribed in the sphere, slightly smaller than the ball.
+    pub energy_optimum: f64,
     /// Image tets with non-positive orientation.
     pub folded_tets: usize,
     /// Transport cost `C(f)` (5.1) against `mesh`.
@@ -460,6 +464,8 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
     let (stretch_mean, stretch_std) = mean_std(&stretch);
     let (inverse_stretch_mean, inverse_stretch_std) = mean_std(&stretch.iter().map(|x| 1.0 / x).collect::<Vec<_>>());
     let transport_cost = cost(&p, &f);
+    let image_volume: f64 = p.mesh.tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).sum();
+    let energy_optimum = 1.5 * image_volume * image_volume / p.mu.iter().sum::<f64>();
     let (history, lu_fallbacks) = (run.history, run.lu);
     Ok(BallResult {
         positions: f,
@@ -472,6 +478,7 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         inverse_stretch_mean,
         inverse_stretch_std,
         energy,
+        energy_optimum,
         folded_tets,
         transport_cost,
         history,
