@@ -26,6 +26,10 @@ enum Command {
     Convert(cmd::convert::Args),
     /// The 3D regular (weighted Delaunay) triangulation of a POINTS file.
     Triangulate(cmd::triangulate::Args),
+    /// Volume-preserving (VSEM) or optimal-transport (VOMT) map of a ball-like tet mesh onto the unit ball.
+    Ball(cmd::ball::Args),
+    /// Area-preserving (SEM) or optimal-transport (AOMT) map of a genus-0 surface onto the unit sphere.
+    Sphere(cmd::sphere::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +39,8 @@ fn main() -> ExitCode {
         Command::MeshInfo(args) => cmd::mesh_info::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Triangulate(args) => cmd::triangulate::run(args),
+        Command::Ball(args) => cmd::ball::run(args),
+        Command::Sphere(args) => cmd::sphere::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,174 @@
+//! `monge ball --mesh TETS [--method vsem|vomt] [--iters K] [--out DIR] [--json]`: a volume-preserving (VSEM) or
+//! volume-preserving optimal-transport (VOMT) map of a ball-like tet mesh onto the unit ball
+//! (`monge_transport::volume`).
+//!
+//! Writes into `--out DIR`: `ball.vtu` (the image mesh with the per-tet `stretch` field), `ball.mesh` (MEDIT),
+//! `report.json` (the `--json` object) and `ball.svg` (the boundary sphere and the mid slice `z = 0` of the
+//! image, coloured by the local volume ratio). `--json` prints one object with the fields `method`,
+//! `iterations`, `stretch_mean`, `stretch_std`, `energy`, `folded_tets`, `transport_cost`, `seconds`, `n_tets`,
+//! `n_vertices` and `history` (plus `energy_optimum`, `inverse_stretch_mean`, `inverse_stretch_std`,
+//! `removed_tets`, `input_volume`, `boundary_energy_excess`, `boundary_stretch_std`).
+
+use super::CliError;
+use monge_geometry::io::{read_mesh, write_mesh, WriteOptions};
+use monge_geometry::mesh::{Mesh, TetMesh};
+use monge_transport::sphere::svg;
+use monge_transport::volume::{map_to_ball, BallMethod, BallOptions, BallResult};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Map method.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Volume-preserving map (Algorithm 4.1).
+    Vsem,
+    /// Volume-preserving optimal transport map (Algorithm 5.1 with FISTA).
+    Vomt,
+}
+
+/// Arguments of `monge ball`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The tet mesh (.node/.ele, .mesh, .msh, .vtk).
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// VSEM or VOMT.
+    #[arg(long, value_enum, default_value = "vsem")]
+    pub method: Method,
+    /// VSEM iterations K after the harmonic start (also per VOMT projection); the paper takes 5.
+    #[arg(long, default_value_t = 5)]
+    pub iters: usize,
+    /// Outer VOMT iterations (the paper's practical setting: 2).
+    #[arg(long, default_value_t = 2)]
+    pub outer: usize,
+    /// Plain projected gradient instead of FISTA in VOMT.
+    #[arg(long)]
+    pub no_fista: bool,
+    /// Keep tets with all four vertices on the boundary.
+    #[arg(long)]
+    pub keep_boundary_tets: bool,
+    /// Output folder for ball.vtu, ball.mesh, report.json and ball.svg.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+const OUTPUTS: [&str; 4] = ["ball.vtu", "ball.mesh", "report.json", "ball.svg"];
+
+/// Refuses existing outputs unless `force`; creates the folder.
+pub(crate) fn prepare_out(dir: &Path, names: &[&str], force: bool) -> Result<(), CliError> {
+    for n in names {
+        let p = dir.join(n);
+        if p.exists() && !force {
+            return Err(CliError::InvalidArgument(format!("{} exists (use --force to overwrite)", p.display())));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|source| CliError::Io { path: dir.display().to_string(), source })
+}
+
+pub(crate) fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
+    std::fs::write(path, text).map_err(|source| CliError::Io { path: path.display().to_string(), source })
+}
+
+fn report(r: &BallResult, method: Method, seconds: f64) -> serde_json::Value {
+    let history: Vec<serde_json::Value> = r
+        .history
+        .iter()
+        .map(|h| {
+            serde_json::json!({
+                "stage": h.stage, "iteration": h.iteration, "energy": h.energy, "stretch_std": h.stretch_std,
+                "folded_tets": h.folded_tets, "transport_cost": h.transport_cost, "seconds": h.seconds,
+            })
+        })
+        .collect();
+    let stage = match method {
+        Method::Vsem => "vsem",
+        Method::Vomt => "vomt",
+    };
+    let iterations = r.history.iter().filter(|h| h.stage == stage && h.iteration > 0).count();
+    serde_json::json!({
+        "method": stage,
+        "iterations": iterations,
+        "stretch_mean": r.stretch_mean,
+        "stretch_std": r.stretch_std,
+        "inverse_stretch_mean": r.inverse_stretch_mean,
+        "inverse_stretch_std": r.inverse_stretch_std,
+        "energy": r.energy,
+        "energy_optimum": r.energy_optimum,
+        "folded_tets": r.folded_tets,
+        "transport_cost": r.transport_cost,
+        "seconds": seconds,
+        "n_tets": r.mesh.tets.len(),
+        "n_vertices": r.mesh.vertices.len(),
+        "removed_tets": r.removed_tets,
+        "input_volume": r.input_volume,
+        "boundary_energy_excess": r.boundary.energy_excess,
+        "boundary_stretch_std": r.boundary.stretch_std,
+        "history": history,
+    })
+}
+
+fn picture(r: &BallResult) -> String {
+    let b = r.mesh.boundary();
+    let tris: Vec<[u32; 3]> = b.mesh.triangles.iter().map(|t| t.map(|v| b.vertex_map[v as usize])).collect();
+    let values: Vec<f64> = b.faces.iter().map(|&(t, _)| r.stretch[t as usize]).collect();
+    let front = svg::sphere_panel(&r.positions, &tris, &values, [1.0, -1.0, 0.6], "boundary sphere (boundary tets)");
+    let slice = svg::slice_panel(&r.positions, &r.mesh.tets, &r.stretch, 0.0, "image slice z = 0");
+    svg::render_svg(&[front, slice], "local volume ratio |f(tau)| / |tau|")
+}
+
+/// Runs `monge ball`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(dir) = &args.out {
+        prepare_out(dir, &OUTPUTS, args.force)?;
+    }
+    let mesh: TetMesh = match read_mesh(&args.mesh)? {
+        Mesh::Volume(m) => m,
+        Mesh::Surface(_) => {
+            return Err(CliError::Input(format!("{}: a triangle mesh, not a tet mesh (use monge sphere)", args.mesh.display())))
+        }
+    };
+    let opts = BallOptions {
+        method: match args.method {
+            Method::Vsem => BallMethod::Vsem,
+            Method::Vomt => BallMethod::Vomt,
+        },
+        vsem_iterations: args.iters,
+        vomt_iterations: args.outer,
+        fista: !args.no_fista,
+        remove_boundary_tets: !args.keep_boundary_tets,
+        ..Default::default()
+    };
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message(format!("mapping {} tets onto the ball", mesh.tets.len()));
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let start = Instant::now();
+    let result = map_to_ball(&mesh, &opts);
+    spinner.finish_and_clear();
+    let r = result.map_err(|e| CliError::Input(format!("{}: {e}", args.mesh.display())))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let rep = report(&r, args.method, seconds);
+    eprintln!("{}: {} tets, {} vertices ({} boundary tets removed)", args.mesh.display(), r.mesh.tets.len(), r.mesh.vertices.len(), r.removed_tets);
+    eprintln!(
+        "  {:?}: E_V {:.5} (optimum for the image volume {:.5}, 2 pi = {:.5})  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}  {:.2} s",
+        args.method, r.energy, r.energy_optimum, 2.0 * std::f64::consts::PI, r.stretch_mean, r.stretch_std, r.folded_tets, r.transport_cost, seconds
+    );
+    if let Some(dir) = &args.out {
+        let wo = WriteOptions { overwrite: args.force, ..Default::default() };
+        let image = Mesh::Volume(r.image_mesh());
+        write_mesh(&dir.join("ball.vtu"), &image, wo)?;
+        write_mesh(&dir.join("ball.mesh"), &image, wo)?;
+        write_text(&dir.join("report.json"), &serde_json::to_string_pretty(&rep)?)?;
+        write_text(&dir.join("ball.svg"), &picture(&r))?;
+        eprintln!("  wrote {}/{{{}}}", dir.display(), OUTPUTS.join(","));
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&rep)?);
+    }
+    Ok(())
+}

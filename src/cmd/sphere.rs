@@ -1,0 +1,120 @@
+//! `monge sphere --mesh SURFACE [--method sem|aomt] [--iters K] [--out DIR] [--json]`: an area-preserving (SEM)
+//! or area-preserving optimal-transport (AOMT) map of a closed genus-0 surface onto the unit sphere
+//! (`monge_transport::sphere`).
+//!
+//! Writes into `--out DIR`: `sphere.ply` (the image surface), `report.json` (the `--json` object) and
+//! `sphere.svg` (two opposite views coloured by the area ratio). `--json` fields: `method`, `iterations`,
+//! `stretch_mean`, `stretch_std` (of the area ratios), `energy` (the stretch energy excess `E_S - A`, 0 when
+//! area-preserving), `folded_triangles`, `transport_cost`, `seconds`, `n_triangles`, `n_vertices`, `history`.
+
+use super::ball::{prepare_out, write_text};
+use super::CliError;
+use monge_geometry::io::{read_mesh, write_mesh, WriteOptions};
+use monge_geometry::mesh::{Mesh, TriMesh};
+use monge_transport::sphere::{map_to_sphere, svg, SphereMethod, SphereOptions};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Map method.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Area-preserving map: linear map, CEM, SEM.
+    Sem,
+    /// Area-preserving optimal transport map: SEM then projected gradient with FISTA.
+    Aomt,
+}
+
+/// Arguments of `monge sphere`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The closed genus-0 surface (.obj .off .ply .mesh).
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// SEM or AOMT.
+    #[arg(long, value_enum, default_value = "sem")]
+    pub method: Method,
+    /// Maximal SEM iterations (AOMT: outer iterations).
+    #[arg(long)]
+    pub iters: Option<usize>,
+    /// Plain projected gradient instead of FISTA in AOMT.
+    #[arg(long)]
+    pub no_fista: bool,
+    /// Output folder for sphere.ply, report.json and sphere.svg.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+const OUTPUTS: [&str; 3] = ["sphere.ply", "report.json", "sphere.svg"];
+
+/// Runs `monge sphere`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(dir) = &args.out {
+        prepare_out(dir, &OUTPUTS, args.force)?;
+    }
+    let mesh: TriMesh = match read_mesh(&args.mesh)? {
+        Mesh::Surface(m) => m,
+        Mesh::Volume(m) => m.boundary().mesh,
+    };
+    let mut opts = SphereOptions { fista: !args.no_fista, ..Default::default() };
+    opts.method = match args.method {
+        Method::Sem => SphereMethod::Sem,
+        Method::Aomt => SphereMethod::Aomt,
+    };
+    if let Some(k) = args.iters {
+        match args.method {
+            Method::Sem => opts.sem_iterations = k,
+            Method::Aomt => opts.aomt_iterations = k,
+        }
+    }
+    let start = Instant::now();
+    let r = map_to_sphere(&mesh, &opts).map_err(|e| CliError::Input(format!("{}: {e}", args.mesh.display())))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let stage = match args.method {
+        Method::Sem => "sem",
+        Method::Aomt => "aomt",
+    };
+    let history: Vec<serde_json::Value> = r
+        .history
+        .iter()
+        .map(|h| serde_json::json!({"stage": h.stage, "iteration": h.iteration, "energy": h.energy, "transport_cost": if h.cost.is_finite() { Some(h.cost) } else { None }}))
+        .collect();
+    let rep = serde_json::json!({
+        "method": stage,
+        "iterations": r.history.iter().filter(|h| h.stage == stage && h.iteration > 0).count(),
+        "stretch_mean": r.stretch_mean,
+        "stretch_std": r.stretch_std,
+        "energy": r.energy_excess,
+        "folded_triangles": r.folded_triangles,
+        "transport_cost": r.transport_cost,
+        "seconds": seconds,
+        "n_triangles": mesh.triangles.len(),
+        "n_vertices": mesh.vertices.len(),
+        "history": history,
+    });
+    eprintln!("{}: {} triangles, {} vertices", args.mesh.display(), mesh.triangles.len(), mesh.vertices.len());
+    eprintln!(
+        "  {:?}: energy excess {:.3e}  area ratio mean {:.4} std {:.4}  folded {}  cost {:.5}  {:.2} s",
+        args.method, r.energy_excess, r.stretch_mean, r.stretch_std, r.folded_triangles, r.transport_cost, seconds
+    );
+    if let Some(dir) = &args.out {
+        let image = TriMesh { vertices: r.positions.clone(), triangles: mesh.triangles.clone(), ..Default::default() };
+        write_mesh(&dir.join("sphere.ply"), &Mesh::Surface(image.clone()), WriteOptions { overwrite: args.force, ..Default::default() })?;
+        write_text(&dir.join("report.json"), &serde_json::to_string_pretty(&rep)?)?;
+        let (sa, ia) = (mesh.area(), image.area());
+        let ratio: Vec<f64> = (0..mesh.triangles.len()).map(|t| (image.triangle_area(t) / ia) / (mesh.triangle_area(t) / sa)).collect();
+        let a = svg::sphere_panel(&r.positions, &mesh.triangles, &ratio, [1.0, -1.0, 0.6], "front");
+        let b = svg::sphere_panel(&r.positions, &mesh.triangles, &ratio, [-1.0, 1.0, -0.6], "back");
+        write_text(&dir.join("sphere.svg"), &svg::render_svg(&[a, b], "area ratio |f(tau)| / |tau|"))?;
+        eprintln!("  wrote {}/{{{}}}", dir.display(), OUTPUTS.join(","));
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&rep)?);
+    }
+    Ok(())
+}
