@@ -220,6 +220,8 @@ pub struct BallResult {
     pub boundary: sphere::SphereResult,
     /// Linear solves that fell back to LU.
     pub lu_fallbacks: usize,
+    /// Wall-clock seconds: checks and preparation, boundary sphere map, interior (VSEM/VOMT) iterations.
+    pub timings: [f64; 3],
 }
 
 impl BallResult {
@@ -440,6 +442,7 @@ impl Run<'_> {
 pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, BallError> {
     let start = Instant::now();
     let (p, input_volume, removed_tets) = prepare(input, opts)?;
+    let t_prepare = start.elapsed().as_secs_f64();
     let n = p.mesh.vertices.len();
     // Boundary sphere map.
     let mut sopts = opts.sphere.clone();
@@ -453,6 +456,7 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
     for (i, &v) in p.boundary_map.iter().enumerate() {
         f[v as usize] = bres.positions[i];
     }
+    let t_boundary = start.elapsed().as_secs_f64();
     let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary);
     let mut run = Run { p: &p, sys, history: Vec::new(), start, lu: bres.lu_fallbacks };
     let src = p.mesh.vertices.clone();
@@ -460,6 +464,7 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
     if opts.method == BallMethod::Vomt {
         energy = vomt(&mut run, &mut f, opts, energy)?;
     }
+    let t_interior = start.elapsed().as_secs_f64();
     let (stretch, folded_tets) = figures(&p, &f);
     let (stretch_mean, stretch_std) = mean_std(&stretch);
     let (inverse_stretch_mean, inverse_stretch_std) = mean_std(&stretch.iter().map(|x| 1.0 / x).collect::<Vec<_>>());
@@ -484,6 +489,7 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         history,
         boundary: bres,
         lu_fallbacks,
+        timings: [t_prepare, t_boundary - t_prepare, t_interior - t_boundary],
         mesh: p.mesh,
     })
 }
