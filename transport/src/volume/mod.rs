@@ -35,6 +35,7 @@
 //! ```
 
 pub mod laplacian;
+pub mod fuzzing;
 mod map;
 
 pub use laplacian::{laplacian_apply, laplacian_energy, stretch_energy, stretch_gradient, stretch_weights, TetEdges, TET_EDGES};
