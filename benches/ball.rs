@@ -41,7 +41,11 @@ fn main() {
     }
     let r = last.unwrap();
     let med = median(total);
-    println!("maxplanck_92k VSEM K=5 ({} tets, {} vertices, {threads} rayon threads, {runs} runs)", r.mesh.tets.len(), r.mesh.vertices.len());
+    println!(
+        "maxplanck_92k VSEM K=5 ({} tets, {} vertices, {threads} rayon threads, {runs} runs)",
+        r.mesh.tets.len(),
+        r.mesh.vertices.len()
+    );
     println!(
         "  median total {med:.3} s  [checks+prepare {:.3} s, boundary CEM+SEM {:.3} s, harmonic + 5 VSEM iterations {:.3} s]",
         median(phases[0].clone()),
@@ -56,6 +60,14 @@ fn main() {
         let r = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, ..Default::default() }).unwrap();
         let s = t.elapsed().as_secs_f64();
         println!("{big}: VOMT practical (2 FISTA x 5 VSEM), {} tets, {} vertices: {s:.2} s [prepare {:.2}, boundary {:.2}, interior {:.2}]", r.mesh.tets.len(), r.mesh.vertices.len(), r.timings[0], r.timings[1], r.timings[2]);
-        println!("  E_V {:.5}  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}; target 60 s: {}", r.energy, r.stretch_mean, r.stretch_std, r.folded_tets, r.transport_cost, if s < 60.0 { "met" } else { "NOT met" });
+        println!(
+            "  E_V {:.5}  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}; target 60 s: {}",
+            r.energy,
+            r.stretch_mean,
+            r.stretch_std,
+            r.folded_tets,
+            r.transport_cost,
+            if s < 60.0 { "met" } else { "NOT met" }
+        );
     }
 }

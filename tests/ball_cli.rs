@@ -28,8 +28,17 @@ fn json(out: &std::process::Output) -> serde_json::Map<String, serde_json::Value
 }
 
 const BALL_FIELDS: [&str; 11] = [
-    "method", "iterations", "stretch_mean", "stretch_std", "energy", "folded_tets", "transport_cost", "seconds", "n_tets",
-    "n_vertices", "history",
+    "method",
+    "iterations",
+    "stretch_mean",
+    "stretch_std",
+    "energy",
+    "folded_tets",
+    "transport_cost",
+    "seconds",
+    "n_tets",
+    "n_vertices",
+    "history",
 ];
 
 #[test]
@@ -61,7 +70,17 @@ fn ball_vsem_and_vomt_report_and_files() {
     let err = String::from_utf8_lossy(&again.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("exists"), "{err}");
-    let forced = monge(&["ball", "--mesh", mesh.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--force", "--method", "vomt", "--json"]);
+    let forced = monge(&[
+        "ball",
+        "--mesh",
+        mesh.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--force",
+        "--method",
+        "vomt",
+        "--json",
+    ]);
     let v = json(&forced);
     assert_eq!(v["method"], "vomt");
     assert!(v["transport_cost"].as_f64().unwrap() < 0.1247);
@@ -85,7 +104,19 @@ fn sphere_sem_and_aomt_report_and_files() {
     let mesh = data().join("surfaces/ellipsoid_642.obj");
     let dir = tmp("sphere");
     let v = json(&monge(&["sphere", "--mesh", mesh.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--json"]));
-    for f in ["method", "iterations", "stretch_mean", "stretch_std", "energy", "folded_triangles", "transport_cost", "seconds", "n_triangles", "n_vertices", "history"] {
+    for f in [
+        "method",
+        "iterations",
+        "stretch_mean",
+        "stretch_std",
+        "energy",
+        "folded_triangles",
+        "transport_cost",
+        "seconds",
+        "n_triangles",
+        "n_vertices",
+        "history",
+    ] {
         assert!(v.contains_key(f), "missing field {f}");
     }
     assert_eq!(v["method"], "sem");

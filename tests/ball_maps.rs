@@ -60,7 +60,8 @@ fn paper_laplacian(tets: &[[u32; 4]], mu: &[f64], f: &[[f64; 3]], cross_line: bo
                     };
                     let (u, v) = (perp(fi), perp(fj));
                     let cos = dot(u, v) / (norm(u) * norm(v));
-                    let (ai, aj) = (0.5 * norm(cross(sub(fk, fi), sub(fl, fi))), 0.5 * norm(cross(sub(fk, fj), sub(fl, fj))));
+                    let (ai, aj) =
+                        (0.5 * norm(cross(sub(fk, fi), sub(fl, fi))), 0.5 * norm(cross(sub(fk, fj), sub(fl, fj))));
                     -ai * aj * cos / (9.0 * mu[t])
                 };
                 *l.entry((i, j)).or_default() += w;
@@ -81,7 +82,9 @@ fn theorem_3_1_laplacian_form_equals_volume_form_on_random_maps() {
         let f: Vec<[f64; 3]> = if trial == 0 {
             m.vertices.clone()
         } else {
-            (0..m.vertices.len()).map(|_| [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)]).collect()
+            (0..m.vertices.len())
+                .map(|_| [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)])
+                .collect()
         };
         // (2.4) with the paper's weights, dense quadratic form.
         let l = paper_laplacian(&m.tets, &mu, &f, false);
@@ -90,10 +93,15 @@ fn theorem_3_1_laplacian_form_equals_volume_form_on_random_maps() {
         let lx = paper_laplacian(&m.tets, &mu, &f, true);
         let quad_x: f64 = lx.iter().map(|(&(i, j), &w)| w * dot(f[i as usize], f[j as usize])).sum::<f64>() / 2.0;
         // (3.4).
-        let vform: f64 = m.tets.iter().zip(&mu).map(|(t, &u)| {
-            let v = vol(t.map(|k| f[k as usize]));
-            3.0 * v * v / (2.0 * u)
-        }).sum();
+        let vform: f64 = m
+            .tets
+            .iter()
+            .zip(&mu)
+            .map(|(t, &u)| {
+                let v = vol(t.map(|k| f[k as usize]));
+                3.0 * v * v / (2.0 * u)
+            })
+            .sum();
         assert!((quad - vform).abs() <= 1e-9 * vform, "trial {trial}: (2.4) {quad} vs (3.4) {vform}");
         assert!((quad_x + vform).abs() <= 1e-9 * vform, "trial {trial}: printed cross line {quad_x} vs -(3.4) {vform}");
         // The library's energy and its assembled weights agree with both.
@@ -114,7 +122,8 @@ fn theorem_3_4_gradient_matches_finite_differences() {
     let m = tets("icosphere_ball");
     let mut rng = ChaCha8Rng::seed_from_u64(34);
     let mu: Vec<f64> = (0..m.tets.len()).map(|t| m.tet_volume(t) * rng.gen_range(0.7..1.3)).collect();
-    let f: Vec<[f64; 3]> = m.vertices.iter().map(|p| [p[0] + 0.1 * rng.gen_range(-1.0..1.0), p[1] * 1.3, p[2] + 0.05 * p[0]]).collect();
+    let f: Vec<[f64; 3]> =
+        m.vertices.iter().map(|p| [p[0] + 0.1 * rng.gen_range(-1.0..1.0), p[1] * 1.3, p[2] + 0.05 * p[0]]).collect();
     let g = stretch_gradient(&m.tets, &mu, &f);
     let h = 1e-6;
     let mut worst: f64 = 0.0;
@@ -155,11 +164,26 @@ fn affine_images_of_balls_map_back_with_small_stretch_std() {
     ];
     for (name, m, bound, e_bound) in cases {
         let r = map_to_ball(&m, &long).unwrap();
-        eprintln!("{name}: std {:.5} mean {:.5} E {:.5} opt {:.5} folded {} iterations {} bnd std {:.4} interior {}", r.stretch_std, r.stretch_mean, r.energy, r.energy_optimum, r.folded_tets, r.history.len(), r.boundary.stretch_std, r.mesh.vertices.len() - r.boundary.positions.len());
+        eprintln!(
+            "{name}: std {:.5} mean {:.5} E {:.5} opt {:.5} folded {} iterations {} bnd std {:.4} interior {}",
+            r.stretch_std,
+            r.stretch_mean,
+            r.energy,
+            r.energy_optimum,
+            r.folded_tets,
+            r.history.len(),
+            r.boundary.stretch_std,
+            r.mesh.vertices.len() - r.boundary.positions.len()
+        );
         assert!(r.stretch_std <= bound, "{name}: stretch std {} > {bound}", r.stretch_std);
         assert_eq!(r.folded_tets, 0, "{name}");
         // E_V is above the minimum for its image volume (Theorem 3.2), and close to it.
-        assert!(r.energy >= r.energy_optimum && r.energy <= e_bound * r.energy_optimum, "{name}: E_V {} vs optimum {}", r.energy, r.energy_optimum);
+        assert!(
+            r.energy >= r.energy_optimum && r.energy <= e_bound * r.energy_optimum,
+            "{name}: E_V {} vs optimum {}",
+            r.energy,
+            r.energy_optimum
+        );
         // The image is in the closed unit ball and the boundary on the unit sphere.
         assert!(r.positions.iter().all(|p| dot(*p, *p).sqrt() <= 1.0 + 1e-12));
     }
@@ -170,16 +194,38 @@ fn vomt_cost_decreases_and_fista_beats_200_projected_gradient_steps() {
     let m = tets("ellipsoid_ball");
     let practical = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, ..Default::default() }).unwrap();
     let vomt: Vec<f64> = practical.history.iter().filter(|h| h.stage == "vomt").map(|h| h.transport_cost).collect();
-    eprintln!("practical VOMT costs {vomt:?}, VSEM start {:?}", practical.history.iter().filter(|h| h.stage == "vsem").last().map(|h| h.transport_cost));
+    eprintln!(
+        "practical VOMT costs {vomt:?}, VSEM start {:?}",
+        practical.history.iter().filter(|h| h.stage == "vsem").last().map(|h| h.transport_cost)
+    );
     assert!(vomt.len() >= 2);
     assert!(vomt.windows(2).all(|w| w[1] < w[0]), "not monotone: {vomt:?}");
-    let pg = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, fista: false, vomt_iterations: 200, ..Default::default() }).unwrap();
+    let pg = map_to_ball(
+        &m,
+        &BallOptions { method: BallMethod::Vomt, fista: false, vomt_iterations: 200, ..Default::default() },
+    )
+    .unwrap();
     let pg_costs: Vec<f64> = pg.history.iter().filter(|h| h.stage == "vomt").map(|h| h.transport_cost).collect();
     assert!(pg_costs.windows(2).all(|w| w[1] < w[0]));
-    let fista = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, fista: true, vomt_iterations: 35, ..Default::default() }).unwrap();
+    let fista = map_to_ball(
+        &m,
+        &BallOptions { method: BallMethod::Vomt, fista: true, vomt_iterations: 35, ..Default::default() },
+    )
+    .unwrap();
     let f_costs: Vec<f64> = fista.history.iter().filter(|h| h.stage == "vomt").map(|h| h.transport_cost).collect();
-    eprintln!("PG: {} accepted steps, cost {:.6}; FISTA: {} accepted steps, cost {:.6}", pg_costs.len() - 1, pg.transport_cost, f_costs.len() - 1, fista.transport_cost);
-    assert!(fista.transport_cost <= pg.transport_cost * (1.0 + 1e-9), "FISTA {} vs PG {}", fista.transport_cost, pg.transport_cost);
+    eprintln!(
+        "PG: {} accepted steps, cost {:.6}; FISTA: {} accepted steps, cost {:.6}",
+        pg_costs.len() - 1,
+        pg.transport_cost,
+        f_costs.len() - 1,
+        fista.transport_cost
+    );
+    assert!(
+        fista.transport_cost <= pg.transport_cost * (1.0 + 1e-9),
+        "FISTA {} vs PG {}",
+        fista.transport_cost,
+        pg.transport_cost
+    );
 }
 
 /// `n^3` unit cubes at the integer points `cells`, each split into the 6 Kuhn tets, positively oriented.
@@ -237,7 +283,10 @@ fn bad_input_gives_typed_errors_naming_elements() {
     deg.tets.push([0, 1, 2, 3]);
     deg.vertices[3] = deg.vertices[3];
     let e = map_to_ball(&deg, &opts).unwrap_err();
-    assert!(matches!(e, BallError::Degenerate { .. } | BallError::Inverted { .. } | BallError::NonManifoldFaces { .. }), "{e}");
+    assert!(
+        matches!(e, BallError::Degenerate { .. } | BallError::Inverted { .. } | BallError::NonManifoldFaces { .. }),
+        "{e}"
+    );
     // Two blocks apart: several components.
     let mut two = block(3);
     two.extend(block(3).iter().map(|c| [c[0] + 10, c[1], c[2]]));
@@ -276,11 +325,17 @@ fn bad_input_gives_typed_errors_naming_elements() {
 fn mass_preserving_variant_preserves_the_given_masses() {
     let m = tets("ellipsoid_ball");
     // Density growing with x.
-    let masses: Vec<f64> = (0..m.tets.len()).map(|t| {
-        let c = m.corners(t);
-        m.tet_volume(t) * (1.5 + 0.5 * (c[0][0] + c[1][0] + c[2][0] + c[3][0]) / 4.0)
-    }).collect();
-    let r = map_to_ball(&m, &BallOptions { masses: Some(masses), vsem_iterations: 20, tolerance: 1e-9, ..Default::default() }).unwrap();
+    let masses: Vec<f64> = (0..m.tets.len())
+        .map(|t| {
+            let c = m.corners(t);
+            m.tet_volume(t) * (1.5 + 0.5 * (c[0][0] + c[1][0] + c[2][0] + c[3][0]) / 4.0)
+        })
+        .collect();
+    let r = map_to_ball(
+        &m,
+        &BallOptions { masses: Some(masses), vsem_iterations: 20, tolerance: 1e-9, ..Default::default() },
+    )
+    .unwrap();
     eprintln!("mass-preserving: std {:.4} E {:.5} opt {:.5}", r.stretch_std, r.energy, r.energy_optimum);
     assert!(r.stretch_std < 0.1, "std {}", r.stretch_std);
     assert!(r.energy <= 1.01 * r.energy_optimum);
@@ -300,7 +355,8 @@ fn forward_and_inverse_evaluation_round_trip() {
     }
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut checked = 0;
-    let pts: Vec<[f64; 3]> = (0..400).map(|_| [rng.gen_range(-1.2..1.2), rng.gen_range(-1.2..1.2), rng.gen_range(-1.2..1.2)]).collect();
+    let pts: Vec<[f64; 3]> =
+        (0..400).map(|_| [rng.gen_range(-1.2..1.2), rng.gen_range(-1.2..1.2), rng.gen_range(-1.2..1.2)]).collect();
     let fw = map.forward_many(&pts);
     for (p, q) in pts.iter().zip(&fw) {
         if let Some(q) = q {

@@ -22,11 +22,19 @@ const TABLE: [(&str, usize, f64, f64, f64, usize); 8] = [
 fn vsem_table_on_the_shared_meshes() {
     let mut failures = Vec::new();
     for (name, n_tets, e, mean, std, folded) in TABLE {
-        let Mesh::Volume(m) = read_mesh(std::path::Path::new(&format!("../shared/data/tets/{name}.node"))).unwrap() else {
+        let Mesh::Volume(m) = read_mesh(std::path::Path::new(&format!("../shared/data/tets/{name}.node"))).unwrap()
+        else {
             panic!("{name}: not a tet mesh")
         };
         let r = map_to_ball(&m, &BallOptions::default()).unwrap();
-        println!("    (\"{name}\", {}, {:.5}, {:.5}, {:.5}, {}),", r.mesh.tets.len(), r.energy, r.stretch_mean, r.stretch_std, r.folded_tets);
+        println!(
+            "    (\"{name}\", {}, {:.5}, {:.5}, {:.5}, {}),",
+            r.mesh.tets.len(),
+            r.energy,
+            r.stretch_mean,
+            r.stretch_std,
+            r.folded_tets
+        );
         let ok = r.mesh.tets.len() == n_tets
             && (r.energy - e).abs() <= 1e-4 * e
             && (r.stretch_mean - mean).abs() <= 1e-3

@@ -15,9 +15,12 @@ fn surface(name: &str) -> TriMesh {
 fn sem_is_nearly_area_preserving_on_the_shared_surfaces() {
     // name, bound on the area-ratio std, bound on the energy excess (measured 0.0050/3.1e-4, 0.0055/3.7e-4,
     // 0.0175/2.8e-3, 0.0114/1.6e-3).
-    for (name, std_bound, excess_bound) in
-        [("icosphere_162", 0.006, 5e-4), ("ellipsoid_642", 0.007, 5e-4), ("maxplanck_9k", 0.02, 4e-3), ("david_head_10k", 0.013, 2e-3)]
-    {
+    for (name, std_bound, excess_bound) in [
+        ("icosphere_162", 0.006, 5e-4),
+        ("ellipsoid_642", 0.007, 5e-4),
+        ("maxplanck_9k", 0.02, 4e-3),
+        ("david_head_10k", 0.013, 2e-3),
+    ] {
         let m = surface(name);
         let r = map_to_sphere(&m, &SphereOptions::default()).unwrap();
         eprintln!("{name}: std {:.4} excess {:.2e} folded {}", r.stretch_std, r.energy_excess, r.folded_triangles);
@@ -63,7 +66,12 @@ fn optimal_rotation_recovers_a_known_rotation() {
         r
     };
     let r = mul(rz, rx);
-    let pts: Vec<[f64; 3]> = (0..50).map(|i| { let t = i as f64; [t.sin(), (1.3 * t).cos(), (0.7 * t).sin() * 0.5] }).collect();
+    let pts: Vec<[f64; 3]> = (0..50)
+        .map(|i| {
+            let t = i as f64;
+            [t.sin(), (1.3 * t).cos(), (0.7 * t).sin() * 0.5]
+        })
+        .collect();
     let img: Vec<[f64; 3]> = pts.iter().map(|p| [0, 1, 2].map(|i| (0..3).map(|k| r[i][k] * p[k]).sum())).collect();
     let m: Vec<f64> = (0..50).map(|i| 1.0 + (i % 3) as f64).collect();
     let got = optimal_rotation(&pts, &img, &m);
@@ -75,7 +83,8 @@ fn optimal_rotation_recovers_a_known_rotation() {
     // A reflection is never returned: mirrored targets give det +1.
     let mirrored: Vec<[f64; 3]> = img.iter().map(|p| [p[0], p[1], -p[2]]).collect();
     let q = optimal_rotation(&pts, &mirrored, &m);
-    let det = q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0]) + q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
+    let det = q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0])
+        + q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
     assert!((det - 1.0).abs() < 1e-12);
 }
 
@@ -109,7 +118,10 @@ fn bad_surfaces_give_typed_errors() {
     // A hole: an open surface.
     let mut open = ico.clone();
     open.triangles.pop();
-    assert!(matches!(map_to_sphere(&open, &o).unwrap_err(), SphereError::NotClosedManifold { count: 3, first_count: 1, .. }));
+    assert!(matches!(
+        map_to_sphere(&open, &o).unwrap_err(),
+        SphereError::NotClosedManifold { count: 3, first_count: 1, .. }
+    ));
     // One flipped triangle.
     let mut flip = ico.clone();
     flip.triangles[0].swap(1, 2);
@@ -124,7 +136,8 @@ fn bad_surfaces_give_typed_errors() {
         }
     }
     pinch.vertices[n as usize] = [9.0, 9.0, 9.0];
-    let mut pinch = TriMesh { vertices: pinch.vertices.clone(), triangles: pinch.triangles.clone(), ..Default::default() };
+    let mut pinch =
+        TriMesh { vertices: pinch.vertices.clone(), triangles: pinch.triangles.clone(), ..Default::default() };
     // Drop the orphaned copy of vertex 0 by moving the last vertex into its slot.
     let last = pinch.vertices.len() as u32 - 1;
     pinch.vertices[n as usize] = pinch.vertices[last as usize];

@@ -130,7 +130,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mesh: TetMesh = match read_mesh(&args.mesh)? {
         Mesh::Volume(m) => m,
         Mesh::Surface(_) => {
-            return Err(CliError::Input(format!("{}: a triangle mesh, not a tet mesh (use monge sphere)", args.mesh.display())))
+            return Err(CliError::Input(format!(
+                "{}: a triangle mesh, not a tet mesh (use monge sphere)",
+                args.mesh.display()
+            )))
         }
     };
     let opts = BallOptions {
@@ -153,7 +156,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let r = result.map_err(|e| CliError::Input(format!("{}: {e}", args.mesh.display())))?;
     let seconds = start.elapsed().as_secs_f64();
     let rep = report(&r, args.method, seconds);
-    eprintln!("{}: {} tets, {} vertices ({} boundary tets removed)", args.mesh.display(), r.mesh.tets.len(), r.mesh.vertices.len(), r.removed_tets);
+    eprintln!(
+        "{}: {} tets, {} vertices ({} boundary tets removed)",
+        args.mesh.display(),
+        r.mesh.tets.len(),
+        r.mesh.vertices.len(),
+        r.removed_tets
+    );
     eprintln!(
         "  {:?}: E_V {:.5} (optimum for the image volume {:.5}, 2 pi = {:.5})  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}  {:.2} s",
         args.method, r.energy, r.energy_optimum, 2.0 * std::f64::consts::PI, r.stretch_mean, r.stretch_std, r.folded_tets, r.transport_cost, seconds

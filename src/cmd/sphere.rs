@@ -104,10 +104,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     );
     if let Some(dir) = &args.out {
         let image = TriMesh { vertices: r.positions.clone(), triangles: mesh.triangles.clone(), ..Default::default() };
-        write_mesh(&dir.join("sphere.ply"), &Mesh::Surface(image.clone()), WriteOptions { overwrite: args.force, ..Default::default() })?;
+        write_mesh(
+            &dir.join("sphere.ply"),
+            &Mesh::Surface(image.clone()),
+            WriteOptions { overwrite: args.force, ..Default::default() },
+        )?;
         write_text(&dir.join("report.json"), &serde_json::to_string_pretty(&rep)?)?;
         let (sa, ia) = (mesh.area(), image.area());
-        let ratio: Vec<f64> = (0..mesh.triangles.len()).map(|t| (image.triangle_area(t) / ia) / (mesh.triangle_area(t) / sa)).collect();
+        let ratio: Vec<f64> =
+            (0..mesh.triangles.len()).map(|t| (image.triangle_area(t) / ia) / (mesh.triangle_area(t) / sa)).collect();
         let a = svg::sphere_panel(&r.positions, &mesh.triangles, &ratio, [1.0, -1.0, 0.6], "front");
         let b = svg::sphere_panel(&r.positions, &mesh.triangles, &ratio, [-1.0, 1.0, -0.6], "back");
         write_text(&dir.join("sphere.svg"), &svg::render_svg(&[a, b], "area ratio |f(tau)| / |tau|"))?;

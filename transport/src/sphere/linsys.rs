@@ -99,7 +99,11 @@ impl DirichletSystem {
 
     /// Solves `L[I,I] x_I = -L[I,B] x_B` for the `D` coordinate columns of `x` with edge weights `c`, writing the
     /// free rows of `x`.
-    pub(crate) fn solve<const D: usize>(&mut self, c: &[f64], x: &mut [[f64; D]]) -> Result<Factorization, SolveFailure> {
+    pub(crate) fn solve<const D: usize>(
+        &mut self,
+        c: &[f64],
+        x: &mut [[f64; D]],
+    ) -> Result<Factorization, SolveFailure> {
         let nf = self.free.len();
         if nf == 0 {
             return Ok(Factorization::Cholesky);
@@ -153,14 +157,24 @@ impl DirichletSystem {
         let par = Par::Seq;
         let a = SparseColMatRef::new(self.pattern.as_ref(), values);
         if self.llt.is_none() {
-            self.llt = factorize_symbolic_cholesky(self.pattern.as_ref(), Side::Lower, Default::default(), Default::default()).ok();
+            self.llt =
+                factorize_symbolic_cholesky(self.pattern.as_ref(), Side::Lower, Default::default(), Default::default())
+                    .ok();
         }
         if let Some(sym) = &self.llt {
             let mut l_values = vec![0.0f64; sym.len_val()];
             let req = sym.factorize_numeric_llt_scratch::<f64>(par, Default::default());
             let mut buf = MemBuffer::new(req);
             let reg = LltRegularization { dynamic_regularization_delta: 0.0, dynamic_regularization_epsilon: 0.0 };
-            if let Ok(llt) = sym.factorize_numeric_llt::<f64>(&mut l_values, a, Side::Lower, reg, par, MemStack::new(&mut buf), Default::default()) {
+            if let Ok(llt) = sym.factorize_numeric_llt::<f64>(
+                &mut l_values,
+                a,
+                Side::Lower,
+                reg,
+                par,
+                MemStack::new(&mut buf),
+                Default::default(),
+            ) {
                 let mut sbuf = MemBuffer::new(sym.solve_in_place_scratch::<f64>(rhs.ncols(), par));
                 llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), par, MemStack::new(&mut sbuf));
                 return Ok(Factorization::Cholesky);

@@ -32,11 +32,12 @@
 
 pub(crate) mod geom;
 pub(crate) mod linsys;
+pub mod svg;
 
 pub use geom::optimal_rotation;
 pub use linsys::Factorization;
 
-use geom::{add, centroid, cross, dot, median, mean_std, norm, rotate, scale, sub, tri_area, P3};
+use geom::{add, centroid, cross, dot, mean_std, median, norm, rotate, scale, sub, tri_area, P3};
 use linsys::{DirichletSystem, SolveFailure};
 use monge_geometry::mesh::TriMesh;
 use monge_predicates::{orient3d, Sign};
@@ -49,7 +50,9 @@ pub enum SphereError {
     #[error("the surface has no triangles")]
     Empty,
     /// The mesh falls into several connected components.
-    #[error("the surface has {count} connected components (one is required); triangle {second_first} starts the second")]
+    #[error(
+        "the surface has {count} connected components (one is required); triangle {second_first} starts the second"
+    )]
     Components {
         /// Number of components.
         count: usize,
@@ -490,8 +493,7 @@ pub(crate) fn linear_map(mesh: &TriMesh, data: &SurfaceData) -> Result<Vec<P3>, 
 
 /// Reflects the map (`y -> -y`) if its image triangles are mostly inward oriented.
 fn orient_outward(s: &mut [P3], tris: &[[u32; 3]]) {
-    let vol: f64 =
-        tris.iter().map(|t| dot(s[t[0] as usize], cross(s[t[1] as usize], s[t[2] as usize]))).sum();
+    let vol: f64 = tris.iter().map(|t| dot(s[t[0] as usize], cross(s[t[1] as usize], s[t[2] as usize]))).sum();
     if vol < 0.0 {
         for p in s.iter_mut() {
             p[1] = -p[1];
@@ -629,11 +631,13 @@ pub(crate) fn aomt_from(
             den += w * w * w * r2;
         }
         let alpha = if den > 0.0 { num / (2.0 * den) } else { 0.0 };
-        let hat: Vec<P3> = s.iter().zip(v).zip(m).map(|((p, q), &w)| add(*p, scale(sub(*q, *p), 2.0 * alpha * w))).collect();
+        let hat: Vec<P3> =
+            s.iter().zip(v).zip(m).map(|((p, q), &w)| add(*p, scale(sub(*q, *p), 2.0 * alpha * w))).collect();
         let lambda_next = (1.0 + (1.0 + 4.0 * lambda * lambda).sqrt()) / 2.0;
         let beta = if opts.fista { (1.0 - lambda) / lambda_next } else { 0.0 };
         lambda = lambda_next;
-        let mut bar: Vec<P3> = hat.iter().zip(&hat_prev).map(|(a, b)| add(scale(*a, 1.0 - beta), scale(*b, beta))).collect();
+        let mut bar: Vec<P3> =
+            hat.iter().zip(&hat_prev).map(|(a, b)| add(scale(*a, 1.0 - beta), scale(*b, beta))).collect();
         hat_prev = hat;
         rotate_onto(&mut bar, v, m);
         let c = centroid(&bar, m);
@@ -662,7 +666,11 @@ pub fn map_to_sphere(mesh: &TriMesh, opts: &SphereOptions) -> Result<SphereResul
 }
 
 /// [`map_to_sphere`] with the AOMT target (and final rotation target) replaced by `target`.
-pub(crate) fn map_to_sphere_with(mesh: &TriMesh, opts: &SphereOptions, target: Option<Vec<P3>>) -> Result<SphereResult, SphereError> {
+pub(crate) fn map_to_sphere_with(
+    mesh: &TriMesh,
+    opts: &SphereOptions,
+    target: Option<Vec<P3>>,
+) -> Result<SphereResult, SphereError> {
     check_sphere_topology(mesh)?;
     let mut data = SurfaceData::new(mesh);
     if let Some(t) = target {
@@ -671,7 +679,8 @@ pub(crate) fn map_to_sphere_with(mesh: &TriMesh, opts: &SphereOptions, target: O
     let mut history = Vec::new();
     let mut s = linear_map(mesh, &data)?;
     history.push(SphereRecord { stage: "linear", iteration: 0, energy: data.conformal_excess(&s), cost: f64::NAN });
-    let mut lu = refine(&data, &mut s, Refine::Conformal, opts.cem_iterations, opts.cem_radius, opts.tolerance, &mut history)?;
+    let mut lu =
+        refine(&data, &mut s, Refine::Conformal, opts.cem_iterations, opts.cem_radius, opts.tolerance, &mut history)?;
     lu += sem_from(&data, &mut s, opts, opts.sem_iterations, &mut history)?;
     if opts.method == SphereMethod::Aomt {
         lu += aomt_from(&data, &mut s, opts, &mut history)?;

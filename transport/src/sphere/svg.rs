@@ -98,20 +98,53 @@ pub fn render_svg(panels: &[Panel], caption: &str) -> String {
             let _ = writeln!(s, "<polygon points=\"{}\" fill=\"{c}\" stroke=\"{c}\"/>", pts.join(" "));
         }
         let _ = writeln!(s, "</g>");
-        let _ = writeln!(s, "<circle cx=\"{ox}\" cy=\"{oy}\" r=\"{r}\" fill=\"none\" stroke=\"#888\" stroke-width=\"0.5\"/>");
-        let _ = writeln!(s, "<text x=\"{ox}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\">{}</text>", size + 28.0, escape(&panel.title));
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{ox}\" cy=\"{oy}\" r=\"{r}\" fill=\"none\" stroke=\"#888\" stroke-width=\"0.5\"/>"
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"{ox}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\">{}</text>",
+            size + 28.0,
+            escape(&panel.title)
+        );
     }
     // Legend: 1/2 .. 2 on a log scale.
     let lx = width / 2.0 - 150.0;
     let ly = size + 45.0;
     for i in 0..60 {
         let v = 2f64.powf(-1.0 + 2.0 * i as f64 / 59.0);
-        let _ = writeln!(s, "<rect x=\"{:.1}\" y=\"{ly}\" width=\"5.2\" height=\"10\" fill=\"{}\"/>", lx + 5.0 * i as f64, colour(v));
+        let _ = writeln!(
+            s,
+            "<rect x=\"{:.1}\" y=\"{ly}\" width=\"5.2\" height=\"10\" fill=\"{}\"/>",
+            lx + 5.0 * i as f64,
+            colour(v)
+        );
     }
-    let _ = writeln!(s, "<text x=\"{lx}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">1/2</text>", ly + 24.0);
-    let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">1</text>", lx + 150.0, ly + 24.0);
-    let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">2</text>", lx + 300.0, ly + 24.0);
-    let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\">{} (black: folded)</text>", lx + 320.0, ly + 9.0, escape(caption));
+    let _ = writeln!(
+        s,
+        "<text x=\"{lx}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">1/2</text>",
+        ly + 24.0
+    );
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">1</text>",
+        lx + 150.0,
+        ly + 24.0
+    );
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">2</text>",
+        lx + 300.0,
+        ly + 24.0
+    );
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\">{} (black: folded)</text>",
+        lx + 320.0,
+        ly + 9.0,
+        escape(caption)
+    );
     s.push_str("</svg>\n");
     s
 }

@@ -34,11 +34,13 @@
 //! assert!((r.mesh.volume() - 4.0 * std::f64::consts::PI / 3.0).abs() < 1e-12);
 //! ```
 
-pub mod laplacian;
 pub mod fuzzing;
+pub mod laplacian;
 mod map;
 
-pub use laplacian::{laplacian_apply, laplacian_energy, stretch_energy, stretch_gradient, stretch_weights, TetEdges, TET_EDGES};
+pub use laplacian::{
+    laplacian_apply, laplacian_energy, stretch_energy, stretch_gradient, stretch_weights, TetEdges, TET_EDGES,
+};
 pub use map::BallMap;
 
 use crate::sphere::geom::{add, centroid, dot, mean_std, rotate, scale, sub, tet_volume, P3};
@@ -229,7 +231,9 @@ impl BallResult {
     /// The image mesh (same tets, image positions) with the stretch factors as a cell field `stretch`.
     pub fn image_mesh(&self) -> TetMesh {
         let mut m = TetMesh { vertices: self.positions.clone(), tets: self.mesh.tets.clone(), ..Default::default() };
-        m.cell_data.scalars.push(monge_geometry::mesh::ScalarField { name: "stretch".into(), values: self.stretch.clone() });
+        m.cell_data
+            .scalars
+            .push(monge_geometry::mesh::ScalarField { name: "stretch".into(), values: self.stretch.clone() });
         m
     }
 }
@@ -355,13 +359,22 @@ fn prepare(input: &TetMesh, opts: &BallOptions) -> Result<(Prepared, f64, usize)
         }
     }
     mesh.cell_data = Default::default();
-    Ok((Prepared { mesh, mu, te, is_boundary, boundary_map: b.vertex_map, boundary_mesh: b.mesh, nu }, input_volume, removed))
+    Ok((
+        Prepared { mesh, mu, te, is_boundary, boundary_map: b.vertex_map, boundary_mesh: b.mesh, nu },
+        input_volume,
+        removed,
+    ))
 }
 
 /// Volume ratios `(|f(tau)| / |f(M)|) / (mu(tau) / mu(M))` (the inverse of the stretch factor (2.3)), and the
 /// number of folded tets (exact orientation).
 fn figures(p: &Prepared, f: &[P3]) -> (Vec<f64>, usize) {
-    let vols: Vec<f64> = p.mesh.tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).collect();
+    let vols: Vec<f64> = p
+        .mesh
+        .tets
+        .iter()
+        .map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize]))
+        .collect();
     let vt: f64 = vols.iter().sum();
     let mt: f64 = p.mu.iter().sum();
     let sigma = vols.iter().zip(&p.mu).map(|(v, m)| (v / vt) / (m / mt)).collect();
@@ -410,7 +423,15 @@ impl Run<'_> {
     }
 
     /// Step 4 (with `L_V(start)`) and up to `k` iterations of step 8; `f` holds the boundary on entry.
-    fn vsem(&mut self, start: &[P3], f: &mut Vec<P3>, k: usize, tol: f64, stage: &'static str, log: bool) -> Result<f64, BallError> {
+    fn vsem(
+        &mut self,
+        start: &[P3],
+        f: &mut Vec<P3>,
+        k: usize,
+        tol: f64,
+        stage: &'static str,
+        log: bool,
+    ) -> Result<f64, BallError> {
         let p = self.p;
         self.solve(stage, start, f)?;
         let mut e = stretch_energy(&p.mesh.tets, &p.mu, f);
@@ -470,7 +491,12 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
     let (stretch_mean, stretch_std) = mean_std(&stretch);
     let (inverse_stretch_mean, inverse_stretch_std) = mean_std(&stretch.iter().map(|x| 1.0 / x).collect::<Vec<_>>());
     let transport_cost = cost(&p, &f);
-    let image_volume: f64 = p.mesh.tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).sum();
+    let image_volume: f64 = p
+        .mesh
+        .tets
+        .iter()
+        .map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize]))
+        .sum();
     let energy_optimum = 1.5 * image_volume * image_volume / p.mu.iter().sum::<f64>();
     let (history, lu_fallbacks) = (run.history, run.lu);
     Ok(BallResult {
@@ -516,11 +542,13 @@ fn vomt(run: &mut Run<'_>, f: &mut Vec<P3>, opts: &BallOptions, mut energy: f64)
             den += w * w * w * r2;
         }
         let alpha = if den > 0.0 { num / (2.0 * den) } else { 0.0 };
-        let hat: Vec<P3> = f.iter().zip(v).zip(nu).map(|((a, b), &w)| add(*a, scale(sub(*b, *a), 2.0 * alpha * w))).collect();
+        let hat: Vec<P3> =
+            f.iter().zip(v).zip(nu).map(|((a, b), &w)| add(*a, scale(sub(*b, *a), 2.0 * alpha * w))).collect();
         let lambda_next = (1.0 + (1.0 + 4.0 * lambda * lambda).sqrt()) / 2.0;
         let beta = if opts.fista { (1.0 - lambda) / lambda_next } else { 0.0 };
         lambda = lambda_next;
-        let bar: Vec<P3> = hat.iter().zip(&hat_prev).map(|(a, b)| add(scale(*a, 1.0 - beta), scale(*b, beta))).collect();
+        let bar: Vec<P3> =
+            hat.iter().zip(&hat_prev).map(|(a, b)| add(scale(*a, 1.0 - beta), scale(*b, beta))).collect();
         hat_prev = hat;
         // Projection: VSEM from L_V(bar) with the boundary reset to the current boundary map.
         let mut g = f.clone();
