@@ -323,7 +323,9 @@ fn prepare(input: &TetMesh, opts: &BallOptions) -> Result<(Prepared, f64, usize)
         mesh.cell_data.scalars.push(monge_geometry::mesh::ScalarField { name: "mass".into(), values: m.clone() });
     }
     let removed = if opts.remove_boundary_tets { mesh.remove_boundary_tets() } else { 0 };
-    check_ball_mesh(&mesh)?;
+    if removed > 0 {
+        check_ball_mesh(&mesh)?;
+    }
     let vols: Vec<f64> = (0..mesh.tets.len()).map(|t| mesh.tet_volume(t)).collect();
     let total: f64 = vols.iter().sum();
     let c = {
