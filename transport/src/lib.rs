@@ -3,6 +3,8 @@
 //! The solver layer of monge (see `ARCHITECTURE.md`): semi-discrete optimal transport by damped Newton and its
 //! applications, spherical and ball maps of meshes, space-time and grid OT solvers. It builds on
 //! [`monge_geometry`] for meshes, power diagrams and restricted Laguerre cells.
+//!
+//! - [`sphere`] / [`volume`]: SEM/AOMT maps of genus-0 surfaces onto the sphere; VSEM/VOMT maps of ball-like tet meshes onto the ball.
 
 pub use monge_geometry as geometry;
 
