@@ -382,3 +382,18 @@ fn result_does_not_depend_on_the_thread_count() {
     assert_eq!(a.positions, b.positions);
     assert_eq!(a.energy.to_bits(), b.energy.to_bits());
 }
+
+#[test]
+fn factor_reuse_with_preconditioned_cg_matches_direct_solves() {
+    let m = tets("ellipsoid_ball");
+    for method in [BallMethod::Vsem, BallMethod::Vomt] {
+        let direct = map_to_ball(&m, &BallOptions { method, ..Default::default() }).unwrap();
+        let reuse = map_to_ball(&m, &BallOptions { method, factor_reuse_threshold: 0, ..Default::default() }).unwrap();
+        assert_eq!(direct.pcg_solves, 0);
+        assert!(reuse.pcg_solves > 0, "{method:?}: the CG path was not taken");
+        let worst = direct.positions.iter().zip(&reuse.positions).map(|(a, b)| norm(sub(*a, *b))).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "{method:?}: positions differ by {worst}");
+        assert!((direct.energy - reuse.energy).abs() < 1e-10 * direct.energy);
+        assert_eq!(direct.folded_tets, reuse.folded_tets);
+    }
+}

@@ -7,15 +7,26 @@
 //! faer's sparse Cholesky (LLT) is used when the matrix is numerically positive definite (always, in exact
 //! arithmetic, for a connected graph whose stiffness-type weights come from non-degenerate simplices), faer's
 //! sparse LU otherwise. Both run with `Par::Seq`, so the solution does not depend on the rayon thread count.
+//! Large systems (see [`REUSE_THRESHOLD`]) reuse the last Cholesky factor as the preconditioner of a CG solve.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
 use faer::sparse::linalg::lu::{factorize_symbolic_lu, NumericLu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Mat, Par, Side};
 
 const NONE: usize = usize::MAX;
+
+/// Systems with at least this many free vertices keep their last Cholesky factor and solve the next system
+/// (same pattern, new weights: the next VSEM iteration) by conjugate gradients preconditioned with it, warm
+/// started from the current iterate, refactoring only when that does not converge in [`PCG_MAX_ITERATIONS`].
+/// Smaller systems are always factorized afresh (cheap, and bit-for-bit the direct solution).
+pub(crate) const REUSE_THRESHOLD: usize = 40_000;
+/// Iteration cap of the preconditioned CG before refactoring.
+pub(crate) const PCG_MAX_ITERATIONS: usize = 60;
+/// Relative residual at which the preconditioned CG stops.
+pub(crate) const PCG_TOLERANCE: f64 = 1e-12;
 
 /// Which factorization solved a system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,6 +35,8 @@ pub enum Factorization {
     Cholesky,
     /// Sparse LU with partial pivoting (Cholesky met a non-positive pivot).
     Lu,
+    /// Conjugate gradients preconditioned with an earlier Cholesky factor of the same pattern (large systems).
+    PreconditionedCg,
 }
 
 /// Why a Dirichlet solve failed.
@@ -45,6 +58,8 @@ pub(crate) struct DirichletSystem {
     edge_slot: Vec<[usize; 2]>,
     llt: Option<SymbolicCholesky<usize>>,
     lu: Option<SymbolicLu<usize>>,
+    cached_factor: Option<Vec<f64>>,
+    reuse_threshold: usize,
 }
 
 impl DirichletSystem {
@@ -89,7 +104,24 @@ impl DirichletSystem {
             col_ptr[c + 1] += col_ptr[c];
         }
         let pattern = SymbolicSparseColMat::new_checked(nf, nf, col_ptr, None, row_idx);
-        DirichletSystem { free_of, free, edges: edges.to_vec(), pattern, diag_slot, edge_slot, llt: None, lu: None }
+        DirichletSystem {
+            free_of,
+            free,
+            edges: edges.to_vec(),
+            pattern,
+            diag_slot,
+            edge_slot,
+            llt: None,
+            lu: None,
+            cached_factor: None,
+            reuse_threshold: REUSE_THRESHOLD,
+        }
+    }
+
+    /// Sets the free-vertex count from which factors are reused as CG preconditioners.
+    pub(crate) fn with_reuse_threshold(mut self, t: usize) -> DirichletSystem {
+        self.reuse_threshold = t;
+        self
     }
 
     /// Number of free vertices.
@@ -140,7 +172,13 @@ impl DirichletSystem {
                 (false, false) => {}
             }
         }
-        let kind = self.factor_and_solve(&values, &mut rhs)?;
+        let kind = match self.pcg(&values, &rhs, x) {
+            Some(sol) => {
+                rhs = sol;
+                Factorization::PreconditionedCg
+            }
+            None => self.factor_and_solve(&values, &mut rhs)?,
+        };
         for (i, &v) in self.free.iter().enumerate() {
             for d in 0..D {
                 let y = rhs[(i, d)];
@@ -151,6 +189,80 @@ impl DirichletSystem {
             }
         }
         Ok(kind)
+    }
+
+    /// `A y` for the free block.
+    fn apply(&self, values: &[f64], y: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let (cp, ri) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        for j in 0..self.free.len() {
+            let yj = y[j];
+            for k in cp[j]..cp[j + 1] {
+                out[ri[k]] += values[k] * yj;
+            }
+        }
+    }
+
+    /// Preconditioned CG with the cached factor, warm started from the free rows of `x`; `None` when there is
+    /// no cached factor, the system is small, or it did not converge.
+    fn pcg<const D: usize>(&self, values: &[f64], rhs: &Mat<f64>, x: &[[f64; D]]) -> Option<Mat<f64>> {
+        let nf = self.free.len();
+        let (sym, l) = (self.llt.as_ref()?, self.cached_factor.as_ref()?);
+        if nf < self.reuse_threshold {
+            return None;
+        }
+        let par = Par::Seq;
+        let llt = LltRef::new(sym, l);
+        let mut sbuf = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
+        let mut out = Mat::<f64>::zeros(nf, D);
+        let (mut r, mut ap) = (vec![0.0; nf], vec![0.0; nf]);
+        for d in 0..D {
+            let mut y: Vec<f64> = self.free.iter().map(|&v| x[v as usize][d]).collect();
+            let b: Vec<f64> = (0..nf).map(|i| rhs[(i, d)]).collect();
+            let bn = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+            self.apply(values, &y, &mut ap);
+            for i in 0..nf {
+                r[i] = b[i] - ap[i];
+            }
+            let precond = |r: &[f64], stack: &mut MemBuffer| {
+                let mut z = Mat::<f64>::from_fn(nf, 1, |i, _| r[i]);
+                llt.solve_in_place_with_conj(Conj::No, z.as_mut(), par, MemStack::new(stack));
+                (0..nf).map(|i| z[(i, 0)]).collect::<Vec<f64>>()
+            };
+            let mut z = precond(&r, &mut sbuf);
+            let mut p = z.clone();
+            let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+            let mut converged = r.iter().map(|v| v * v).sum::<f64>().sqrt() <= PCG_TOLERANCE * bn;
+            let mut it = 0;
+            while !converged && it < PCG_MAX_ITERATIONS {
+                it += 1;
+                self.apply(values, &p, &mut ap);
+                let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
+                if !(pap > 0.0) {
+                    return None;
+                }
+                let alpha = rz / pap;
+                for i in 0..nf {
+                    y[i] += alpha * p[i];
+                    r[i] -= alpha * ap[i];
+                }
+                converged = r.iter().map(|v| v * v).sum::<f64>().sqrt() <= PCG_TOLERANCE * bn;
+                z = precond(&r, &mut sbuf);
+                let rz_new: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+                let beta = rz_new / rz;
+                rz = rz_new;
+                for i in 0..nf {
+                    p[i] = z[i] + beta * p[i];
+                }
+            }
+            if !converged {
+                return None;
+            }
+            for i in 0..nf {
+                out[(i, d)] = y[i];
+            }
+        }
+        Some(out)
     }
 
     fn factor_and_solve(&mut self, values: &[f64], rhs: &mut Mat<f64>) -> Result<Factorization, SolveFailure> {
@@ -177,6 +289,9 @@ impl DirichletSystem {
             ) {
                 let mut sbuf = MemBuffer::new(sym.solve_in_place_scratch::<f64>(rhs.ncols(), par));
                 llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), par, MemStack::new(&mut sbuf));
+                if self.free.len() >= self.reuse_threshold {
+                    self.cached_factor = Some(l_values);
+                }
                 return Ok(Factorization::Cholesky);
             }
         }

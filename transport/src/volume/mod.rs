@@ -146,6 +146,10 @@ pub struct BallOptions {
     pub tolerance: f64,
     /// Options of the boundary map (its method is set from `method`).
     pub sphere: SphereOptions,
+    /// From this many interior vertices on, a Cholesky factor is kept and later VSEM steps are solved by CG
+    /// preconditioned with it (refactoring when CG needs more than 60 iterations to reach a relative residual of
+    /// 1e-12); below it every step is a fresh direct solve.
+    pub factor_reuse_threshold: usize,
 }
 
 impl Default for BallOptions {
@@ -159,6 +163,7 @@ impl Default for BallOptions {
             masses: None,
             tolerance: 0.0,
             sphere: SphereOptions::default(),
+            factor_reuse_threshold: crate::sphere::linsys::REUSE_THRESHOLD,
         }
     }
 }
@@ -223,6 +228,9 @@ pub struct BallResult {
     pub boundary: sphere::SphereResult,
     /// Linear solves that fell back to LU.
     pub lu_fallbacks: usize,
+    /// Interior solves done by CG preconditioned with an earlier factor (see
+    /// [`BallOptions::factor_reuse_threshold`]).
+    pub pcg_solves: usize,
     /// Wall-clock seconds: checks and preparation, boundary sphere map, interior (VSEM/VOMT) iterations.
     pub timings: [f64; 3],
 }
@@ -399,6 +407,7 @@ struct Run<'a> {
     history: Vec<BallRecord>,
     start: Instant,
     lu: usize,
+    pcg: usize,
 }
 
 impl Run<'_> {
@@ -418,8 +427,10 @@ impl Run<'_> {
 
     fn solve(&mut self, stage: &'static str, weights_from: &[P3], f: &mut [P3]) -> Result<(), BallError> {
         let c = stretch_weights(&self.p.mesh.tets, &self.p.te, &self.p.mu, weights_from);
-        if self.sys.solve(&c, f).map_err(|e| solve_err(stage, e))? == Factorization::Lu {
-            self.lu += 1;
+        match self.sys.solve(&c, f).map_err(|e| solve_err(stage, e))? {
+            Factorization::Lu => self.lu += 1,
+            Factorization::PreconditionedCg => self.pcg += 1,
+            Factorization::Cholesky => {}
         }
         Ok(())
     }
@@ -481,8 +492,8 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         f[v as usize] = bres.positions[i];
     }
     let t_boundary = start.elapsed().as_secs_f64();
-    let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary);
-    let mut run = Run { p: &p, sys, history: Vec::new(), start, lu: bres.lu_fallbacks };
+    let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary).with_reuse_threshold(opts.factor_reuse_threshold);
+    let mut run = Run { p: &p, sys, history: Vec::new(), start, lu: bres.lu_fallbacks, pcg: 0 };
     let src = p.mesh.vertices.clone();
     let mut energy = run.vsem(&src, &mut f, opts.vsem_iterations, opts.tolerance, "vsem", true)?;
     if opts.method == BallMethod::Vomt {
@@ -500,7 +511,7 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         .map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize]))
         .sum();
     let energy_optimum = 1.5 * image_volume * image_volume / p.mu.iter().sum::<f64>();
-    let (history, lu_fallbacks) = (run.history, run.lu);
+    let (history, lu_fallbacks, pcg_solves) = (run.history, run.lu, run.pcg);
     Ok(BallResult {
         positions: f,
         masses: p.mu,
@@ -518,6 +529,7 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         history,
         boundary: bres,
         lu_fallbacks,
+        pcg_solves,
         timings: [t_prepare, t_boundary - t_prepare, t_interior - t_boundary],
         mesh: p.mesh,
     })
