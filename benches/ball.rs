@@ -54,12 +54,23 @@ fn main() {
     );
     println!("  E_V {:.5}  stretch std {:.4}  folded {}", r.energy, r.stretch_std, r.folded_tets);
     println!("  vs reference 4.4 s (Python sparse-LU port, quoted in the issue, not re-measured): ratio {:.2}x faster; target 2 s: {}", 4.4 / med, if med <= 2.0 { "met" } else { "NOT met" });
+    // The same with factor reuse forced on (every VSEM step after the first by CG preconditioned with the
+    // harmonic step's Cholesky factor); by default it starts at 40k interior vertices.
+    let mut t_reuse = Vec::new();
+    let mut pcg = 0;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let r = map_to_ball(&m, &BallOptions { factor_reuse_threshold: 0, ..Default::default() }).unwrap();
+        t_reuse.push(t.elapsed().as_secs_f64());
+        pcg = r.pcg_solves;
+    }
+    println!("  with factor reuse forced: median total {:.3} s ({pcg} of 6 interior solves by preconditioned CG)", median(t_reuse));
     if let Ok(big) = std::env::var("BALL_BIG") {
         let m = load(&big);
         let t = Instant::now();
         let r = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, ..Default::default() }).unwrap();
         let s = t.elapsed().as_secs_f64();
-        println!("{big}: VOMT practical (2 FISTA x 5 VSEM), {} tets, {} vertices: {s:.2} s [prepare {:.2}, boundary {:.2}, interior {:.2}]", r.mesh.tets.len(), r.mesh.vertices.len(), r.timings[0], r.timings[1], r.timings[2]);
+        println!("{big}: VOMT practical (2 FISTA x 5 VSEM), {} tets, {} vertices: {s:.2} s [prepare {:.2}, boundary {:.2}, interior {:.2}; {} solves by preconditioned CG]", r.mesh.tets.len(), r.mesh.vertices.len(), r.timings[0], r.timings[1], r.timings[2], r.pcg_solves);
         println!(
             "  E_V {:.5}  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}; target 60 s: {}",
             r.energy,

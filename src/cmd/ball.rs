@@ -7,7 +7,7 @@
 //! image, coloured by the local volume ratio). `--json` prints one object with the fields `method`,
 //! `iterations`, `stretch_mean`, `stretch_std`, `energy`, `folded_tets`, `transport_cost`, `seconds`, `n_tets`,
 //! `n_vertices` and `history` (plus `energy_optimum`, `inverse_stretch_mean`, `inverse_stretch_std`,
-//! `removed_tets`, `input_volume`, `boundary_energy_excess`, `boundary_stretch_std`).
+//! `removed_tets`, `input_volume`, `boundary_energy_excess`, `boundary_stretch_std`, `lu_fallbacks`, `pcg_solves`).
 
 use super::CliError;
 use monge_geometry::io::{read_mesh, write_mesh, WriteOptions};
@@ -109,6 +109,8 @@ fn report(r: &BallResult, method: Method, seconds: f64) -> serde_json::Value {
         "input_volume": r.input_volume,
         "boundary_energy_excess": r.boundary.energy_excess,
         "boundary_stretch_std": r.boundary.stretch_std,
+        "lu_fallbacks": r.lu_fallbacks,
+        "pcg_solves": r.pcg_solves,
         "history": history,
     })
 }
