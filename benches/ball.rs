@@ -55,7 +55,7 @@ fn main() {
     println!("  E_V {:.5}  stretch std {:.4}  folded {}", r.energy, r.stretch_std, r.folded_tets);
     println!("  vs reference 4.4 s (Python sparse-LU port, quoted in the issue, not re-measured): ratio {:.2}x faster; target 2 s: {}", 4.4 / med, if med <= 2.0 { "met" } else { "NOT met" });
     // The same with factor reuse forced on (every VSEM step after the first by CG preconditioned with the
-    // harmonic step's Cholesky factor); by default it starts at 40k interior vertices.
+    // harmonic step's Cholesky factor); off by default.
     let mut t_reuse = Vec::new();
     let mut pcg = 0;
     for _ in 0..runs {

@@ -21,8 +21,10 @@ const NONE: usize = usize::MAX;
 /// Systems with at least this many free vertices keep their last Cholesky factor and solve the next system
 /// (same pattern, new weights: the next VSEM iteration) by conjugate gradients preconditioned with it, warm
 /// started from the current iterate, refactoring only when that does not converge in [`PCG_MAX_ITERATIONS`].
-/// Smaller systems are always factorized afresh (cheap, and bit-for-bit the direct solution).
-pub(crate) const REUSE_THRESHOLD: usize = 40_000;
+/// Off by default (`usize::MAX`): measured on maxplanck_92k with reuse forced, the first step after the harmonic
+/// start needs more than 60 iterations (the weights change too much) and later steps 24-35 per column, which
+/// costs more than refactoring. Kept as an option ([`crate::volume::BallOptions::factor_reuse_threshold`]).
+pub(crate) const REUSE_THRESHOLD: usize = usize::MAX;
 /// Iteration cap of the preconditioned CG before refactoring.
 pub(crate) const PCG_MAX_ITERATIONS: usize = 60;
 /// Relative residual at which the preconditioned CG stops.

@@ -148,7 +148,8 @@ pub struct BallOptions {
     pub sphere: SphereOptions,
     /// From this many interior vertices on, a Cholesky factor is kept and later VSEM steps are solved by CG
     /// preconditioned with it (refactoring when CG needs more than 60 iterations to reach a relative residual of
-    /// 1e-12); below it every step is a fresh direct solve.
+    /// 1e-12); below it every step is a fresh direct solve. Default `usize::MAX` (off): on the shared meshes it
+    /// was slower than refactoring.
     pub factor_reuse_threshold: usize,
 }
 
