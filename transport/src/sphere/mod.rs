@@ -527,6 +527,7 @@ fn refine(
     let mut lu = 0;
     let mut north = s.iter().map(|p| p[2]).sum::<f64>() > 0.0;
     let mut rejected = 0;
+    let mut cache: Vec<(Vec<bool>, DirichletSystem)> = Vec::new();
     for it in 1..=iterations {
         north = !north;
         let mut z: Vec<[f64; 2]> = s.iter().map(|&p| stereographic(p, north)).collect();
@@ -535,7 +536,20 @@ fn refine(
             Refine::Stretch => data.stretch_weights(s),
         };
         let fixed: Vec<bool> = z.iter().map(|p| p[0] * p[0] + p[1] * p[1] >= radius * radius).collect();
-        let mut sys = DirichletSystem::new(z.len(), &data.edges.edges, &fixed);
+        // The free sets alternate between two hemispheres and settle: reuse a pattern (and its symbolic
+        // factorization, deterministic, so the result is the same) when the free set repeats.
+        let slot = match cache.iter().position(|(m, _)| *m == fixed) {
+            Some(k) => k,
+            None => {
+                if cache.len() == 2 {
+                    cache.remove(0);
+                }
+                let sys = DirichletSystem::new(z.len(), &data.edges.edges, &fixed);
+                cache.push((fixed, sys));
+                cache.len() - 1
+            }
+        };
+        let sys = &mut cache[slot].1;
         if sys.n_free() == 0 {
             break;
         }
