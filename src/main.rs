@@ -36,6 +36,10 @@ enum Command {
     Register(cmd::register::Args),
     /// Restricted Laguerre cells of weighted sites on a surface or volume mesh: masses, centroids, pieces.
     Laguerre(cmd::laguerre::Args),
+    /// Volume-preserving (VSEM) or optimal-transport (VOMT) map of a ball-like tet mesh onto the unit ball.
+    Ball(cmd::ball::Args),
+    /// Area-preserving (SEM) or optimal-transport (AOMT) map of a genus-0 surface onto the unit sphere.
+    Sphere(cmd::sphere::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         Command::Remesh(args) => cmd::remesh::run(args),
         Command::Register(args) => cmd::register::run(args),
         Command::Laguerre(args) => cmd::laguerre::run(args),
+        Command::Ball(args) => cmd::ball::run(args),
+        Command::Sphere(args) => cmd::sphere::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! One module per subcommand; each exposes `Args` (clap) and `run(Args) -> Result<(), CliError>`.
 
+pub mod ball;
 pub mod convert;
 pub mod error;
 pub mod laguerre;
@@ -10,6 +11,7 @@ pub mod quantize;
 pub mod register;
 pub mod remesh;
 pub mod sdot;
+pub mod sphere;
 pub mod triangulate;
 
 pub use error::CliError;

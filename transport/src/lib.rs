@@ -13,3 +13,9 @@ pub use monge_geometry as geometry;
 
 pub mod applications;
 pub mod semi_discrete;
+//! - [`sphere`] / [`volume`]: SEM/AOMT maps of genus-0 surfaces onto the sphere; VSEM/VOMT maps of ball-like tet meshes onto the ball.
+
+pub use monge_geometry as geometry;
+
+pub mod sphere;
+pub mod volume;
