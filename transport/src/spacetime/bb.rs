@@ -1,0 +1,273 @@
+//! Solver A: Benamou–Brenier by proximal splitting on the staggered grid (the reference solver).
+//!
+//! Papadakis, Peyré, Oudet, *Optimal transport with proximal splitting*, SIAM J. Imaging Sci. 7(1) 2014,
+//! Section 4 (staggered grid): the unknowns are `U` (density on time faces, momentum on space faces) and
+//! `V = (rho, p)` at cell centres, with
+//!
+//! `min J(V) + i_C(U) + i_{V = I U}`, `J(V) = sum_cells |p|^2 / (2 rho)`,
+//!
+//! where `C` is the affine set of face fields with `div U = 0`, `U = rho0, rho1` on the temporal faces and zero
+//! flux through the rest of the boundary, and `I` averages faces to cell centres. Douglas–Rachford on
+//! `G1 = J + i_C`, `G2 = i_{V = I U}`:
+//!
+//! - `prox G1`: the projection on `C` (one masked Neumann Poisson solve, [`super::poisson`]) and the pointwise
+//!   proximal map of `J` (the largest real root of `(rho - r)(rho + gamma)^2 = gamma |m|^2 / 2`, then
+//!   `p = rho m / (rho + gamma)`, and `(0, 0)` when that root is not positive);
+//! - `prox G2`: the projection on `{V = I U}`, `U = (Id + I^T I)^-1 (U + I^T V)`, tridiagonal along each axis.
+//!
+//! `z <- z + alpha (prox_G2(2 w - z) - w)` with `w = prox_G1(z)`. The reported field is the `U` part of `w`
+//! (it satisfies the continuity equation to the Poisson tolerance) and the action is `J` of the `V` part, times
+//! the cell volume; `stationarity` reports the coupling residual `||V - I U||`.
+//!
+//! The discrete problem is the one Solver B ([`super::descent`]) minimises, so both must agree.
+
+use super::descent::{finish, IterationLog, Problem, Solution};
+use super::grid::{cell_average, divergence, gradient, par_fill, FaceField, SpaceTimeGrid, Support};
+use super::poisson::{Lateral, PoissonSolver};
+use super::SpacetimeError;
+use std::time::Instant;
+
+/// Options of [`solve_bb`].
+#[derive(Clone, Debug)]
+pub struct BbOptions {
+    /// Douglas–Rachford iterations.
+    pub iterations: usize,
+    /// Proximal parameter `gamma`.
+    pub gamma: f64,
+    /// Relaxation `alpha` in `(0, 2)`.
+    pub alpha: f64,
+    /// Relative residual of each Poisson solve.
+    pub poisson_tol: f64,
+    /// Stop early when the relative change of the action over 10 iterations is below this (0: never).
+    pub action_tol: f64,
+    /// Called every 10 iterations with `(iteration, action, coupling residual)`.
+    pub progress: Option<fn(usize, f64, f64)>,
+}
+
+impl Default for BbOptions {
+    fn default() -> Self {
+        BbOptions { iterations: 2000, gamma: 1.0, alpha: 1.9, poisson_tol: 1e-9, action_tol: 0.0, progress: None }
+    }
+}
+
+/// Solver A on the support of `problem` (normally the full box).
+pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, SpacetimeError> {
+    let start = Instant::now();
+    if !(opts.gamma > 0.0) || !(opts.alpha > 0.0 && opts.alpha < 2.0) || !(opts.poisson_tol > 0.0) {
+        return Err(SpacetimeError::BadParameter("need gamma > 0, 0 < alpha < 2, poisson_tol > 0".into()));
+    }
+    let g = &problem.grid;
+    let s = &problem.support;
+    let d = g.dims();
+    let n = g.n_cells();
+    let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
+    let bd = problem.boundary_field();
+    // z = (zu, zv): start from the Laplace initial field and its averages.
+    let (zu, mut pit) = super::descent::initial_field(problem, &ps, opts.poisson_tol)?;
+    let mut zv: Vec<Vec<f64>> = interp(g, &zu);
+    let mut zu = zu;
+    let mut phi = vec![0.0; n];
+    let mut log = Vec::new();
+    let mut wu = zu.clone();
+    let mut wv = zv.clone();
+    let mut last_action = f64::INFINITY;
+    let mut coupling = 0.0;
+    let mut iters = 0;
+    let vol = g.cell_volume();
+    for k in 0..opts.iterations {
+        // w = prox_G1(z).
+        wu.clone_from(&zu);
+        pit += project_affine(g, s, &ps, &bd, &mut wu, &mut phi, opts.poisson_tol)?;
+        for c in 0..n {
+            let (r, m) = prox_j(zv[0][c], (1..d).map(|a| zv[a][c]), opts.gamma);
+            if s.active[c] {
+                wv[0][c] = r;
+                for (a, ma) in (1..d).zip(m) {
+                    wv[a][c] = ma;
+                }
+            } else {
+                for comp in wv.iter_mut() {
+                    comp[c] = 0.0;
+                }
+            }
+        }
+        // y = prox_G2(2 w - z).
+        let mut ru = wu.clone();
+        for (r, z) in ru.comps.iter_mut().zip(&zu.comps) {
+            r.iter_mut().zip(z).for_each(|(r, z)| *r = 2.0 * *r - z);
+        }
+        let rv: Vec<Vec<f64>> =
+            wv.iter().zip(&zv).map(|(w, z)| w.iter().zip(z).map(|(w, z)| 2.0 * w - z).collect()).collect();
+        let yu = project_coupling(g, &ru, &rv);
+        let yv = interp(g, &yu);
+        let al = opts.alpha;
+        for a in 0..d {
+            let (z, y, w) = (&mut zu.comps[a], &yu.comps[a], &wu.comps[a]);
+            for i in 0..z.len() {
+                z[i] += al * (y[i] - w[i]);
+            }
+            let (z, y, w) = (&mut zv[a], &yv[a], &wv[a]);
+            for i in 0..n {
+                z[i] += al * (y[i] - w[i]);
+            }
+        }
+        iters = k + 1;
+        if k % 10 == 9 || k + 1 == opts.iterations {
+            let act = vol * j_value(s, &wv, d);
+            let iu = interp(g, &wu);
+            coupling = (vol
+                * (0..d).map(|a| iu[a].iter().zip(&wv[a]).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()).sum::<f64>())
+            .sqrt();
+            log.push(IterationLog { iteration: k, action: act, stationarity: coupling, step: 0.0, poisson_iterations: 0 });
+            if let Some(cb) = opts.progress {
+                cb(k, act, coupling);
+            }
+            if opts.action_tol > 0.0 && (last_action - act).abs() <= opts.action_tol * act.abs() {
+                break;
+            }
+            last_action = act;
+        }
+    }
+    let mut sol = finish(problem, wu, iters, coupling, pit, log, start);
+    sol.action = vol * j_value(s, &wv, d);
+    sol.w2_squared = 2.0 * sol.action;
+    Ok(sol)
+}
+
+fn j_value(s: &Support, v: &[Vec<f64>], d: usize) -> f64 {
+    let mut e = 0.0;
+    for c in 0..v[0].len() {
+        if !s.active[c] {
+            continue;
+        }
+        let m2: f64 = (1..d).map(|a| v[a][c] * v[a][c]).sum();
+        if m2 > 0.0 && v[0][c] > 0.0 {
+            e += m2 / (2.0 * v[0][c]);
+        }
+    }
+    e
+}
+
+/// The proximal map of `(rho, m) -> |m|^2 / (2 rho)` (with value `+inf` for `rho < 0`, and for `rho = 0 != m`).
+pub fn prox_j(r: f64, m: impl Iterator<Item = f64> + Clone, gamma: f64) -> (f64, Vec<f64>) {
+    let m2: f64 = m.clone().map(|x| x * x).sum();
+    let q = 0.5 * gamma * m2;
+    // f(x) = (x - r)(x + gamma)^2 - q, increasing and convex for x >= max(r, 0); find its root there.
+    let f = |x: f64| (x - r) * (x + gamma) * (x + gamma) - q;
+    let mut lo = r.max(0.0);
+    if f(lo) >= 0.0 {
+        // Root below max(r, 0): only possible when r > 0 and q = 0, or the root is <= 0.
+        if q == 0.0 && r > 0.0 {
+            return (r, m.map(|_| 0.0).collect());
+        }
+        return (0.0, m.map(|_| 0.0).collect());
+    }
+    let mut hi = lo + 1.0;
+    while f(hi) < 0.0 {
+        hi = lo + 2.0 * (hi - lo);
+    }
+    let mut x = hi;
+    for _ in 0..100 {
+        let fx = f(x);
+        if fx < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let df = (x + gamma) * (3.0 * x + gamma - 2.0 * r);
+        let mut nx = x - fx / df;
+        if !(nx > lo && nx < hi) {
+            nx = 0.5 * (lo + hi);
+        }
+        if (nx - x).abs() <= 1e-15 * x.abs().max(1e-300) {
+            x = nx;
+            break;
+        }
+        x = nx;
+    }
+    if x <= 0.0 {
+        return (0.0, m.map(|_| 0.0).collect());
+    }
+    let s = x / (x + gamma);
+    (x, m.map(|mi| mi * s).collect())
+}
+
+/// Face-to-cell averages of every component.
+fn interp(g: &SpaceTimeGrid, u: &FaceField) -> Vec<Vec<f64>> {
+    (0..g.dims())
+        .map(|a| {
+            let mut out = vec![0.0; g.n_cells()];
+            par_fill(&mut out, |c, o| *o = cell_average(g, u, c, a));
+            out
+        })
+        .collect()
+}
+
+/// The projection on the affine set `C`: boundary faces set to the prescribed fluxes, then `U + grad phi` with
+/// `-div grad phi = div U` (Neumann).
+fn project_affine(
+    g: &SpaceTimeGrid,
+    s: &Support,
+    ps: &PoissonSolver,
+    bd: &FaceField,
+    u: &mut FaceField,
+    phi: &mut [f64],
+    tol: f64,
+) -> Result<usize, SpacetimeError> {
+    for a in 0..g.dims() {
+        let (ua, ba) = (&mut u.comps[a], &bd.comps[a]);
+        par_fill(ua, |f, x| {
+            if !s.is_interior(g, f, a) {
+                *x = ba[f];
+            }
+        });
+        // par_fill hands out &mut of the same slot it computes; `x` keeps its value on interior faces.
+    }
+    let mut div = vec![0.0; g.n_cells()];
+    divergence(g, s, u, &mut div);
+    let stats = ps.solve(&div, phi, tol, 500)?;
+    let mut gp = FaceField::zeros(g);
+    gradient(g, s, phi, &mut gp);
+    u.axpy(1.0, &gp);
+    Ok(stats.iterations)
+}
+
+/// `(Id + I^T I)^-1 (U + I^T V)`: per line of faces along each axis, a tridiagonal solve (Thomas algorithm).
+fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>]) -> FaceField {
+    let mut out = u.clone();
+    for a in 0..g.dims() {
+        let na = g.shape()[a];
+        let st = g.strides()[a];
+        let va = &v[a];
+        // rhs = U + I^T V.
+        let comp = &mut out.comps[a];
+        for c in 0..g.n_cells() {
+            let lo = g.lower_face(c, a);
+            comp[lo] += 0.5 * va[c];
+            comp[lo + st] += 0.5 * va[c];
+        }
+        let block = (na + 1) * st;
+        let mut cp = vec![0.0; na + 1];
+        let mut dp = vec![0.0; na + 1];
+        for q in 0..comp.len() / block {
+            for r in 0..st {
+                let idx = |j: usize| q * block + j * st + r;
+                // Matrix: diag 1 + 1/4 (ends) or 1 + 1/2, off-diagonal 1/4.
+                let diag = |j: usize| if j == 0 || j == na { 1.25 } else { 1.5 };
+                let off = 0.25;
+                cp[0] = off / diag(0);
+                dp[0] = comp[idx(0)] / diag(0);
+                for j in 1..=na {
+                    let m = diag(j) - off * cp[j - 1];
+                    cp[j] = off / m;
+                    dp[j] = (comp[idx(j)] - off * dp[j - 1]) / m;
+                }
+                comp[idx(na)] = dp[na];
+                for j in (0..na).rev() {
+                    comp[idx(j)] = dp[j] - cp[j] * comp[idx(j + 1)];
+                }
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,258 @@
+//! The staggered (MAC) space-time grid on `[0, 1] x [0, 1]^n`.
+//!
+//! Axis 0 is time, axes `1..=n` are space. Cells are numbered row-major with time slowest. A space-time
+//! vector field `W = (rho, p)` (paper, equation (13)) lives on cell faces: component `a` on the faces normal to
+//! axis `a`, so `rho` is sampled on the `nt + 1` time faces (time slices `t_j = j / nt`) and the momentum on
+//! the spatial faces. The divergence (14) is then exact per cell, and the boundary fluxes (15) are face values.
+
+use super::SpacetimeError;
+use rayon::prelude::*;
+
+/// Above this many entries the grid operators run in parallel (rayon); results do not depend on it.
+pub(crate) const PAR_MIN: usize = 1 << 14;
+
+/// A regular space-time grid of `shape[0]` time cells and `shape[1..]` space cells on the unit cube.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpaceTimeGrid {
+    shape: Vec<usize>,
+    h: Vec<f64>,
+    strides: Vec<usize>,
+    n_cells: usize,
+}
+
+impl SpaceTimeGrid {
+    /// A grid of `nt` time cells and `space` cells along each space axis (1 to 3 space axes).
+    pub fn new(nt: usize, space: &[usize]) -> Result<Self, SpacetimeError> {
+        if space.is_empty() || space.len() > 3 {
+            return Err(SpacetimeError::BadGrid(format!("{} space axes (1 to 3 supported)", space.len())));
+        }
+        let mut shape = vec![nt];
+        shape.extend_from_slice(space);
+        if shape.iter().any(|&n| n == 0) {
+            return Err(SpacetimeError::BadGrid(format!("empty axis in shape {shape:?}")));
+        }
+        let n_cells = shape.iter().try_fold(1usize, |acc, &n| acc.checked_mul(n));
+        let n_cells = match n_cells {
+            Some(n) if n <= 1 << 31 => n,
+            _ => return Err(SpacetimeError::BadGrid(format!("shape {shape:?} has too many cells"))),
+        };
+        let h = shape.iter().map(|&n| 1.0 / n as f64).collect();
+        let strides = strides_of(&shape);
+        Ok(SpaceTimeGrid { shape, h, strides, n_cells })
+    }
+
+    /// Cells per axis, time first.
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+    /// Cell widths per axis, `1 / shape[a]`.
+    pub fn spacing(&self) -> &[f64] {
+        &self.h
+    }
+    /// Number of axes (1 + space dimension).
+    pub fn dims(&self) -> usize {
+        self.shape.len()
+    }
+    /// Space dimension n.
+    pub fn space_dims(&self) -> usize {
+        self.shape.len() - 1
+    }
+    /// Number of time cells.
+    pub fn nt(&self) -> usize {
+        self.shape[0]
+    }
+    /// Number of cells.
+    pub fn n_cells(&self) -> usize {
+        self.n_cells
+    }
+    /// Number of cells of one time slice.
+    pub fn n_space(&self) -> usize {
+        self.strides[0]
+    }
+    /// Row-major cell strides.
+    pub fn strides(&self) -> &[usize] {
+        &self.strides
+    }
+    /// Space-time cell volume.
+    pub fn cell_volume(&self) -> f64 {
+        self.h.iter().product()
+    }
+    /// Space cell volume (area for n = 2).
+    pub fn space_cell_volume(&self) -> f64 {
+        self.h[1..].iter().product()
+    }
+    /// Number of faces normal to axis `a`.
+    pub fn n_faces(&self, a: usize) -> usize {
+        self.n_cells / self.shape[a] * (self.shape[a] + 1)
+    }
+    /// Coordinate of cell `c` along axis `a`.
+    #[inline]
+    pub fn coord(&self, c: usize, a: usize) -> usize {
+        (c / self.strides[a]) % self.shape[a]
+    }
+    /// The face normal to axis `a` below cell `c` (the one above is this plus `strides()[a]`).
+    #[inline]
+    pub fn lower_face(&self, c: usize, a: usize) -> usize {
+        c + c / (self.strides[a] * self.shape[a]) * self.strides[a]
+    }
+    /// The cells on either side of face `f` normal to axis `a` (`None` beyond the box), and the face's
+    /// coordinate along `a` (0 ..= shape[a]).
+    #[inline]
+    pub fn face_cells(&self, f: usize, a: usize) -> (Option<usize>, Option<usize>, usize) {
+        let s = self.strides[a];
+        let n = self.shape[a];
+        let block = (n + 1) * s;
+        let q = f / block;
+        let rem = f % block;
+        let j = rem / s;
+        let r = rem % s;
+        let base = q * n * s + r;
+        let below = if j > 0 { Some(base + (j - 1) * s) } else { None };
+        let above = if j < n { Some(base + j * s) } else { None };
+        (below, above, j)
+    }
+    /// Cell-centre coordinates of cell `c` (time first).
+    pub fn centre(&self, c: usize) -> Vec<f64> {
+        (0..self.dims()).map(|a| (self.coord(c, a) as f64 + 0.5) * self.h[a]).collect()
+    }
+}
+
+pub(crate) fn strides_of(shape: &[usize]) -> Vec<usize> {
+    let mut strides = vec![1; shape.len()];
+    for a in (0..shape.len().saturating_sub(1)).rev() {
+        strides[a] = strides[a + 1] * shape[a + 1];
+    }
+    strides
+}
+
+/// A space-time vector field on the faces of a [`SpaceTimeGrid`]: `comps[0]` is the density `rho` on the time
+/// faces, `comps[a]` the momentum component `p_a` on the faces normal to space axis `a`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceField {
+    /// One array per axis, indexed like [`SpaceTimeGrid::n_faces`].
+    pub comps: Vec<Vec<f64>>,
+}
+
+impl FaceField {
+    /// The zero field.
+    pub fn zeros(grid: &SpaceTimeGrid) -> Self {
+        FaceField { comps: (0..grid.dims()).map(|a| vec![0.0; grid.n_faces(a)]).collect() }
+    }
+    /// `self += s * other`.
+    pub fn axpy(&mut self, s: f64, other: &FaceField) {
+        for (x, y) in self.comps.iter_mut().zip(&other.comps) {
+            par_zip_mut(x, y, |xi, yi| *xi += s * yi);
+        }
+    }
+    /// The plain sum of products over every face.
+    pub fn dot(&self, other: &FaceField) -> f64 {
+        self.comps.iter().zip(&other.comps).map(|(x, y)| dot(x, y)).sum()
+    }
+}
+
+/// Deterministic dot product: fixed-size chunks summed in order, whatever the thread count.
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    const CHUNK: usize = 4096;
+    if x.len() < PAR_MIN {
+        return x.iter().zip(y).map(|(a, b)| a * b).sum();
+    }
+    let partial: Vec<f64> = x
+        .par_chunks(CHUNK)
+        .zip(y.par_chunks(CHUNK))
+        .map(|(a, b)| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>())
+        .collect();
+    partial.iter().sum()
+}
+
+/// Deterministic sum of a per-index function over `0..n` (fixed chunks summed in order).
+pub(crate) fn sum_by<F: Fn(usize) -> f64 + Sync>(n: usize, f: F) -> f64 {
+    const CHUNK: usize = 4096;
+    if n < PAR_MIN {
+        return (0..n).map(f).sum();
+    }
+    let chunks = n.div_ceil(CHUNK);
+    let partial: Vec<f64> =
+        (0..chunks).into_par_iter().map(|k| (k * CHUNK..((k + 1) * CHUNK).min(n)).map(&f).sum::<f64>()).collect();
+    partial.iter().sum()
+}
+
+/// `f(i, &mut out[i])` for every index, in parallel for large arrays.
+pub(crate) fn par_fill<F: Fn(usize, &mut f64) + Sync>(out: &mut [f64], f: F) {
+    if out.len() < PAR_MIN {
+        out.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+    } else {
+        out.par_iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+    }
+}
+
+fn par_zip_mut<F: Fn(&mut f64, f64) + Sync>(x: &mut [f64], y: &[f64], f: F) {
+    if x.len() < PAR_MIN {
+        x.iter_mut().zip(y).for_each(|(a, &b)| f(a, b));
+    } else {
+        x.par_iter_mut().zip(y.par_iter()).for_each(|(a, &b)| f(a, b));
+    }
+}
+
+/// The space-time support as a set of active cells (the discrete `Omega = {Psi < 0}`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Support {
+    /// `true` for the cells of the support.
+    pub active: Vec<bool>,
+}
+
+impl Support {
+    /// Every cell of the grid (the fixed box support of Benamou–Brenier).
+    pub fn full(grid: &SpaceTimeGrid) -> Self {
+        Support { active: vec![true; grid.n_cells()] }
+    }
+    /// Number of active cells.
+    pub fn count(&self) -> usize {
+        self.active.iter().filter(|&&a| a).count()
+    }
+    /// Whether face `f` normal to axis `a` separates two active cells (a free unknown of the field).
+    #[inline]
+    pub fn is_interior(&self, grid: &SpaceTimeGrid, f: usize, a: usize) -> bool {
+        match grid.face_cells(f, a) {
+            (Some(b), Some(c), _) => self.active[b] && self.active[c],
+            _ => false,
+        }
+    }
+}
+
+/// Per-cell divergence `sum_a (W_a(upper) - W_a(lower)) / h_a` (zero on inactive cells).
+pub fn divergence(grid: &SpaceTimeGrid, support: &Support, w: &FaceField, out: &mut [f64]) {
+    let d = grid.dims();
+    par_fill(out, |c, o| {
+        if !support.active[c] {
+            *o = 0.0;
+            return;
+        }
+        let mut s = 0.0;
+        for a in 0..d {
+            let lo = grid.lower_face(c, a);
+            let hi = lo + grid.strides()[a];
+            s += (w.comps[a][hi] - w.comps[a][lo]) / grid.spacing()[a];
+        }
+        *o = s;
+    });
+}
+
+/// Gradient of a cell field on the interior faces (zero on every other face).
+pub fn gradient(grid: &SpaceTimeGrid, support: &Support, phi: &[f64], out: &mut FaceField) {
+    for a in 0..grid.dims() {
+        let h = grid.spacing()[a];
+        par_fill(&mut out.comps[a], |f, o| {
+            *o = match grid.face_cells(f, a) {
+                (Some(b), Some(c), _) if support.active[b] && support.active[c] => (phi[c] - phi[b]) / h,
+                _ => 0.0,
+            };
+        });
+    }
+}
+
+/// Cell average of component `a`: `(W_a(lower) + W_a(upper)) / 2`.
+#[inline]
+pub fn cell_average(grid: &SpaceTimeGrid, w: &FaceField, c: usize, a: usize) -> f64 {
+    let lo = grid.lower_face(c, a);
+    0.5 * (w.comps[a][lo] + w.comps[a][lo + grid.strides()[a]])
+}

@@ -1,0 +1,144 @@
+//! Space-time (dynamic) optimal transport on regular grids.
+//!
+//! Implements, on an `(n + 1)`-dimensional staggered grid over `[0, 1] x [0, 1]^n` (see [`grid`]), the
+//! space-time formulation of A. Yezzi, *A Variational Surface-Evolution Perspective for Optimal Transport between
+//! Densities with Differing Compact Support* (`../shared/papers/spacetime-ot-yezzi.md`):
+//!
+//! - the solenoidal field `W = (rho, p)` of equation (13) with `div W = 0` (14) and the flux conditions (15),
+//!   the action `int W . V` with the extended velocity `V = (-|v|^2 / 2, v)` of (16)–(17);
+//! - the Helmholtz projections (22)–(24), (27) and (31) as Poisson problems on the masked grid, solved by
+//!   multigrid-preconditioned conjugate gradients ([`poisson`]);
+//! - Solver B ([`descent`]): the initial field by the Neumann Laplace problem (32)–(33), then descent on `W`
+//!   with the fixed-support Neumann projection (Section 3.4.3) and the Newton line search of Section 3.4.5 /
+//!   Appendix 5.3 (steepest descent as in the paper, or Polak–Ribière conjugate directions in the same
+//!   divergence-free subspace). Support constraints (Section 4.2) are masks: forbidden space-time cells are left
+//!   out of the support, and the "unknown final density with known support" problem is posed by the `t = 1/2`
+//!   reflection ([`descent::reflected_problem`]).
+//! - Solver A ([`bb`]): Benamou–Brenier on the same staggered grid by the Douglas–Rachford proximal splitting of
+//!   Papadakis, Peyré and Oudet (SIAM J. Imaging Sci. 7(1), 2014, Section 4, staggered grid), the reference.
+//!
+//! Both solvers minimise the same discrete action (the density and momentum averaged from faces to cell centres,
+//! `sum_cells |p|^2 / (2 rho)` times the cell volume), so they must agree on fixed supports.
+//!
+//! Densities ([`density`]) come from PNG (8- or 16-bit grey) or `.npy` float64 arrays, read as cell-centred
+//! samples on the unit square (cube) and normalised to unit mass, so `w2_squared = 2 * action` is for unit mass.
+//! Outputs ([`output`]): PNG frames, an animated GIF, and the swept surface as a VTK polygon file.
+//!
+//! ```
+//! use monge_transport::spacetime::{density::Density, descent::{solve_fixed_support, DescentOptions, Problem}};
+//! // A 1D Gaussian moved by 0.25 on 16 time x 64 space cells: W2^2 = 0.0625.
+//! let g0 = Density::gaussian(&[64], &[0.35], &[0.06]).unwrap();
+//! let g1 = Density::gaussian(&[64], &[0.60], &[0.06]).unwrap();
+//! let problem = Problem::new(&g0, &g1, 16, None).unwrap();
+//! let sol = solve_fixed_support(&problem, &DescentOptions::default()).unwrap();
+//! assert!((sol.w2_squared - 0.0625).abs() < 0.0625 * 0.03);
+//! ```
+
+pub mod bb;
+pub mod density;
+pub mod descent;
+pub mod grid;
+pub mod output;
+pub mod poisson;
+
+pub use density::Density;
+pub use descent::{solve_fixed_support, DescentOptions, Problem, Solution};
+pub use grid::{FaceField, SpaceTimeGrid, Support};
+
+use thiserror::Error;
+
+/// Everything that can go wrong in the space-time solvers, named so a caller can match on it.
+#[derive(Debug, Error)]
+pub enum SpacetimeError {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A density file cannot be decoded (bad PNG, unsupported colour type, malformed `.npy`).
+    #[error("{path}: {reason}")]
+    BadFile {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The two densities (or a density and a mask) are sampled on different grids.
+    #[error("size mismatch: {what} is {a:?} but {b:?} was expected")]
+    SizeMismatch {
+        /// Which input.
+        what: String,
+        /// Its shape.
+        a: Vec<usize>,
+        /// The expected shape.
+        b: Vec<usize>,
+    },
+    /// A density has zero (or non-positive) total mass.
+    #[error("{which} density has zero total mass")]
+    ZeroMass {
+        /// Which density (`source`, `target`).
+        which: String,
+    },
+    /// A density value is negative.
+    #[error("{which} density is negative ({value}) at sample {index}")]
+    Negative {
+        /// Which density.
+        which: String,
+        /// Flat sample index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A density value is NaN or infinite.
+    #[error("{which} density is not finite at sample {index}")]
+    NonFinite {
+        /// Which density.
+        which: String,
+        /// Flat sample index.
+        index: usize,
+    },
+    /// The space-time support has no cell.
+    #[error("the space-time support is empty")]
+    EmptySupport,
+    /// A density has mass outside the support at its time face.
+    #[error("{which} density has mass at sample {index}, outside the support")]
+    MassOutsideSupport {
+        /// Which density.
+        which: String,
+        /// Flat sample index.
+        index: usize,
+    },
+    /// A connected component of the support carries different source and target masses.
+    #[error("support component {component} carries source mass {source_mass} but target mass {target_mass}")]
+    Unbalanced {
+        /// Component number.
+        component: usize,
+        /// Source mass in it.
+        source_mass: f64,
+        /// Target mass in it.
+        target_mass: f64,
+    },
+    /// The grid or support is unusable.
+    #[error("bad grid: {0}")]
+    BadGrid(String),
+    /// A solver parameter is out of range.
+    #[error("bad parameter: {0}")]
+    BadParameter(String),
+    /// The Poisson solver did not reach its tolerance.
+    #[error("Poisson solve stalled after {iterations} iterations at relative residual {residual:e}")]
+    PoissonDiverged {
+        /// CG iterations done.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
+    },
+    /// The density became non-positive where momentum is non-zero (the action is infinite).
+    #[error("the density is not positive where mass moves (infinite action)")]
+    InfiniteAction,
+    /// The direct (faer) oracle failed.
+    #[error("direct solver: {0}")]
+    Oracle(String),
+}

@@ -1,0 +1,133 @@
+//! Outputs a person looks at: density frames as PNG, an animated GIF, and the swept hypersurface `Gamma`
+//! (the lateral boundary of a space-time cell set, paper Section 4.1 / Figure 2) as a triangle surface.
+
+use super::grid::SpaceTimeGrid;
+use super::SpacetimeError;
+use monge_geometry::mesh::TriMesh;
+use std::collections::HashMap;
+use std::io::BufWriter;
+use std::path::Path;
+
+fn io_err(path: &Path, source: std::io::Error) -> SpacetimeError {
+    SpacetimeError::Io { path: path.display().to_string(), source }
+}
+
+/// Grey levels 0..=255 of `values` scaled so that `vmax` is white.
+pub fn to_grey(values: &[f64], vmax: f64) -> Vec<u8> {
+    let s = if vmax > 0.0 { 255.0 / vmax } else { 0.0 };
+    values.iter().map(|v| (v * s).round().clamp(0.0, 255.0) as u8).collect()
+}
+
+/// Write an 8-bit grey PNG of `rows x cols` samples (row-major), `vmax` mapped to white.
+pub fn write_png(path: &Path, rows: usize, cols: usize, values: &[f64], vmax: f64) -> Result<(), SpacetimeError> {
+    if values.len() != rows * cols {
+        return Err(SpacetimeError::SizeMismatch { what: "frame".into(), a: vec![values.len()], b: vec![rows, cols] });
+    }
+    let file = std::fs::File::create(path).map_err(|e| io_err(path, e))?;
+    let mut enc = png::Encoder::new(BufWriter::new(file), cols as u32, rows as u32);
+    enc.set_color(png::ColorType::Grayscale);
+    enc.set_depth(png::BitDepth::Eight);
+    let bad = |e: png::EncodingError| SpacetimeError::BadFile { path: path.display().to_string(), reason: e.to_string() };
+    let mut w = enc.write_header().map_err(bad)?;
+    w.write_image_data(&to_grey(values, vmax)).map_err(bad)?;
+    w.finish().map_err(bad)
+}
+
+/// Write an animated grey GIF (looping) of equally sized frames, `vmax` mapped to white.
+pub fn write_gif(
+    path: &Path,
+    rows: usize,
+    cols: usize,
+    frames: &[Vec<f64>],
+    vmax: f64,
+    delay_cs: u16,
+) -> Result<(), SpacetimeError> {
+    if rows > u16::MAX as usize || cols > u16::MAX as usize {
+        return Err(SpacetimeError::BadParameter("frame too large for GIF".into()));
+    }
+    let palette: Vec<u8> = (0..=255u8).flat_map(|v| [v, v, v]).collect();
+    let file = std::fs::File::create(path).map_err(|e| io_err(path, e))?;
+    let bad = |e: gif::EncodingError| SpacetimeError::BadFile { path: path.display().to_string(), reason: e.to_string() };
+    let mut enc = gif::Encoder::new(BufWriter::new(file), cols as u16, rows as u16, &palette).map_err(bad)?;
+    enc.set_repeat(gif::Repeat::Infinite).map_err(bad)?;
+    for f in frames {
+        if f.len() != rows * cols {
+            return Err(SpacetimeError::SizeMismatch { what: "frame".into(), a: vec![f.len()], b: vec![rows, cols] });
+        }
+        let mut frame = gif::Frame::from_indexed_pixels(cols as u16, rows as u16, to_grey(f, vmax), None);
+        frame.delay = delay_cs;
+        enc.write_frame(&frame).map_err(bad)?;
+    }
+    Ok(())
+}
+
+/// The lateral boundary `Gamma` of a set of space-time cells (n = 2: time x rows x cols) as a triangle mesh with
+/// coordinates `(x = col, y = row, z = t)` on the unit cube: every face between a cell of the set and a cell
+/// outside it (or the box side), except the temporal faces at `t = 0` and `t = 1`. Two triangles per face,
+/// consistently oriented outward.
+pub fn swept_surface(grid: &SpaceTimeGrid, inside: &[bool]) -> Result<TriMesh, SpacetimeError> {
+    if grid.space_dims() != 2 {
+        return Err(SpacetimeError::BadParameter("the swept surface is written for 2 space dimensions".into()));
+    }
+    if inside.len() != grid.n_cells() {
+        return Err(SpacetimeError::SizeMismatch { what: "cell set".into(), a: vec![inside.len()], b: grid.shape().to_vec() });
+    }
+    let sh = grid.shape();
+    let mut verts: Vec<[f64; 3]> = Vec::new();
+    let mut index: HashMap<[usize; 3], u32> = HashMap::new();
+    let mut tris: Vec<[u32; 3]> = Vec::new();
+    let mut vid = |p: [usize; 3], verts: &mut Vec<[f64; 3]>| -> u32 {
+        *index.entry(p).or_insert_with(|| {
+            verts.push([p[2] as f64 / sh[2] as f64, p[1] as f64 / sh[1] as f64, p[0] as f64 / sh[0] as f64]);
+            (verts.len() - 1) as u32
+        })
+    };
+    for c in 0..grid.n_cells() {
+        if !inside[c] {
+            continue;
+        }
+        let i = [grid.coord(c, 0), grid.coord(c, 1), grid.coord(c, 2)];
+        for a in 0..3 {
+            for up in [false, true] {
+                if a == 0 && ((up && i[0] + 1 == sh[0]) || (!up && i[0] == 0)) {
+                    continue; // temporal faces Gamma_0, Gamma_1
+                }
+                let st = grid.strides()[a];
+                let outside = if up { i[a] + 1 == sh[a] || !inside[c + st] } else { i[a] == 0 || !inside[c - st] };
+                if !outside {
+                    continue;
+                }
+                let (b1, b2) = ((a + 1) % 3, (a + 2) % 3);
+                let mut base = i;
+                if up {
+                    base[a] += 1;
+                }
+                let corner = |d1: usize, d2: usize| {
+                    let mut p = base;
+                    p[b1] += d1;
+                    p[b2] += d2;
+                    p
+                };
+                let q = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
+                let ids: Vec<u32> = q.iter().map(|&p| vid(p, &mut verts)).collect();
+                // (t, row, col) -> (col, row, t) is an odd permutation: flip so the normal points outward.
+                if up {
+                    tris.push([ids[0], ids[2], ids[1]]);
+                    tris.push([ids[0], ids[3], ids[2]]);
+                } else {
+                    tris.push([ids[0], ids[1], ids[2]]);
+                    tris.push([ids[0], ids[2], ids[3]]);
+                }
+            }
+        }
+    }
+    TriMesh::new(verts, tris).map_err(|e| SpacetimeError::BadParameter(e.to_string()))
+}
+
+/// Write a triangle mesh by extension (`.vtk`, `.vtu`, `.ply`, ...); refuses to overwrite unless `overwrite`.
+pub fn write_surface(path: &Path, mesh: TriMesh, overwrite: bool) -> Result<(), SpacetimeError> {
+    use monge_geometry::io::{write_mesh, WriteOptions};
+    use monge_geometry::mesh::Mesh;
+    write_mesh(path, &Mesh::Surface(mesh), WriteOptions { overwrite, ..Default::default() })
+        .map_err(|e| SpacetimeError::BadFile { path: path.display().to_string(), reason: e.to_string() })
+}

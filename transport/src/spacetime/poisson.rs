@@ -1,0 +1,596 @@
+//! Poisson problems on the masked space-time grid: the Helmholtz projections of the paper.
+//!
+//! The operator is `A = -div grad` on the active cells (the discrete `Omega = {Psi < 0}`), the five-point
+//! (seven-, nine-point in higher dimension) cell-centred Laplacian with coefficient `1 / h_a^2` per interior face.
+//! Faces to inactive cells or beyond the box are the boundary:
+//!
+//! - the temporal faces `Gamma_0`, `Gamma_1` (faces normal to time at `t = 0` and `t = 1`) always carry a
+//!   Neumann condition (paper, equations (24) and (32)): no term in `A`, the flux goes into the right-hand side;
+//! - the swept surface `Gamma` (every other boundary face) carries either a Neumann condition ((27), the
+//!   fixed-support projection) or a Dirichlet condition ((31), the evolving-support projection), which adds
+//!   `2 / h_a^2` to the diagonal (the boundary value sits half a cell away) and `2 g / h_a^2` to the right-hand side.
+//!
+//! Pure-Neumann components make `A` singular with the constants as kernel; the right-hand side is projected onto
+//! the range (zero mean per floating component) and so is every iterate, so CG returns the zero-mean solution.
+//!
+//! The solver is conjugate gradients preconditioned by one symmetric geometric-multigrid V-cycle: Galerkin
+//! coarsening by aggregation of 2 cells per axis (the coarse operator is `P^T A P` for piecewise-constant `P`,
+//! which on a masked grid keeps the mask, the Neumann/Dirichlet conditions and the anisotropy `dt != dx` without
+//! special cases), damped Jacobi smoothing before and after, a dense Cholesky factorisation on the coarsest level.
+//! With feature `oracle`, [`PoissonSolver::direct_solve`] solves the same system by faer's sparse Cholesky.
+
+use super::grid::{dot, par_fill, strides_of, SpaceTimeGrid, Support};
+use super::SpacetimeError;
+
+/// The condition on the swept surface `Gamma` (the temporal faces are always Neumann).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lateral {
+    /// `grad phi . N` prescribed (zero flux in the operator): equation (27).
+    Neumann,
+    /// `phi` prescribed on the boundary face: equation (31).
+    Dirichlet,
+}
+
+/// What one solve did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    /// CG iterations.
+    pub iterations: usize,
+    /// Final `||b - A x|| / ||b||` (1 for b = 0 is reported as 0).
+    pub relative_residual: f64,
+}
+
+#[derive(Clone, Debug)]
+struct Level {
+    shape: Vec<usize>,
+    strides: Vec<usize>,
+    n: usize,
+    /// `coef[a][c]`: coupling between cell `c` and its `+a` neighbour (0 when absent).
+    coef: Vec<Vec<f64>>,
+    /// Full diagonal (sum of couplings plus Dirichlet terms); 0 for inactive cells.
+    diag: Vec<f64>,
+}
+
+impl Level {
+    fn coord(&self, c: usize, a: usize) -> usize {
+        (c / self.strides[a]) % self.shape[a]
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let d = self.shape.len();
+        par_fill(y, |c, out| {
+            if self.diag[c] == 0.0 {
+                *out = 0.0;
+                return;
+            }
+            let mut s = self.diag[c] * x[c];
+            for a in 0..d {
+                let st = self.strides[a];
+                let k = self.coef[a][c];
+                if k != 0.0 {
+                    s -= k * x[c + st];
+                }
+                if self.coord(c, a) > 0 {
+                    let k = self.coef[a][c - st];
+                    if k != 0.0 {
+                        s -= k * x[c - st];
+                    }
+                }
+            }
+            *out = s;
+        });
+    }
+
+    fn coarsen(&self) -> Option<Level> {
+        if self.shape.iter().all(|&n| n == 1) {
+            return None;
+        }
+        let shape: Vec<usize> = self.shape.iter().map(|&n| n.div_ceil(2)).collect();
+        let strides = strides_of(&shape);
+        let n: usize = shape.iter().product();
+        let d = shape.len();
+        let mut coef = vec![vec![0.0; n]; d];
+        let mut diag_extra = vec![0.0; n];
+        let mut active = vec![false; n];
+        for c in 0..self.n {
+            if self.diag[c] == 0.0 {
+                continue;
+            }
+            let parent = self.parent(c, &strides);
+            active[parent] = true;
+            let mut couplings = 0.0;
+            for a in 0..d {
+                let k = self.coef[a][c];
+                if k != 0.0 && self.coord(c, a) % 2 == 1 {
+                    coef[a][parent] += k;
+                }
+                couplings += k;
+                if self.coord(c, a) > 0 {
+                    couplings += self.coef[a][c - self.strides[a]];
+                }
+            }
+            diag_extra[parent] += self.diag[c] - couplings;
+        }
+        let mut diag = vec![0.0; n];
+        for c in 0..n {
+            if !active[c] {
+                continue;
+            }
+            let mut s = diag_extra[c].max(0.0);
+            for a in 0..d {
+                s += coef[a][c];
+                if (c / strides[a]) % shape[a] > 0 {
+                    s += coef[a][c - strides[a]];
+                }
+            }
+            // An isolated coarse cell without coupling or Dirichlet term: keep it solvable (its value is 0).
+            diag[c] = if s > 0.0 { s } else { 1.0 };
+        }
+        Some(Level { shape, strides, n, coef, diag })
+    }
+
+    fn parent(&self, c: usize, coarse_strides: &[usize]) -> usize {
+        (0..self.shape.len()).map(|a| self.coord(c, a) / 2 * coarse_strides[a]).sum()
+    }
+}
+
+/// A factorised Poisson operator on a masked space-time grid, ready for many right-hand sides.
+#[derive(Clone, Debug)]
+pub struct PoissonSolver {
+    levels: Vec<Level>,
+    parents: Vec<Vec<usize>>,
+    /// Cell lists of the pure-Neumann connected components of the finest level.
+    floating: Vec<Vec<usize>>,
+    coarse_chol: Vec<f64>,
+    coarse_floating: Vec<Vec<usize>>,
+    /// Damped-Jacobi weight.
+    omega: f64,
+    /// Jacobi sweeps before and after the coarse correction.
+    sweeps: usize,
+}
+
+const COARSEST: usize = 600;
+
+impl PoissonSolver {
+    /// Build the operator and its multigrid hierarchy for `support` on `grid` with the given lateral condition.
+    pub fn new(grid: &SpaceTimeGrid, support: &Support, lateral: Lateral) -> Result<Self, SpacetimeError> {
+        if support.active.len() != grid.n_cells() {
+            return Err(SpacetimeError::BadGrid("support size does not match the grid".into()));
+        }
+        if support.count() == 0 {
+            return Err(SpacetimeError::EmptySupport);
+        }
+        let d = grid.dims();
+        let n = grid.n_cells();
+        let shape = grid.shape().to_vec();
+        let strides = grid.strides().to_vec();
+        let mut coef = vec![vec![0.0; n]; d];
+        let mut diag = vec![0.0; n];
+        for c in 0..n {
+            if !support.active[c] {
+                continue;
+            }
+            let mut s = 0.0;
+            for a in 0..d {
+                let k = 1.0 / (grid.spacing()[a] * grid.spacing()[a]);
+                let i = grid.coord(c, a);
+                for up in [false, true] {
+                    let nb = if up {
+                        (i + 1 < shape[a]).then(|| c + strides[a])
+                    } else {
+                        (i > 0).then(|| c - strides[a])
+                    };
+                    match nb {
+                        Some(m) if support.active[m] => {
+                            s += k;
+                            if up {
+                                coef[a][c] = k;
+                            }
+                        }
+                        None if a == 0 => {} // temporal face: Neumann
+                        _ => {
+                            if lateral == Lateral::Dirichlet {
+                                s += 2.0 * k;
+                            }
+                        }
+                    }
+                }
+            }
+            diag[c] = if s > 0.0 { s } else { 1.0 };
+        }
+        let fine = Level { shape, strides, n, coef, diag };
+        let floating = floating_components(&fine, support, lateral, grid);
+        let mut levels = vec![fine];
+        while levels.last().map_or(false, |l| l.n > COARSEST) {
+            match levels.last().and_then(Level::coarsen) {
+                Some(next) => levels.push(next),
+                None => break,
+            }
+        }
+        let mut parents = Vec::new();
+        for l in 0..levels.len() - 1 {
+            let cs = levels[l + 1].strides.clone();
+            parents.push((0..levels[l].n).map(|c| levels[l].parent(c, &cs)).collect());
+        }
+        let coarsest = levels.last().expect("at least one level");
+        let coarse_floating = level_floating(coarsest);
+        let coarse_chol = dense_cholesky(coarsest, &coarse_floating)?;
+        Ok(PoissonSolver { levels, parents, floating, coarse_chol, coarse_floating, omega: 0.8, sweeps: 2 })
+    }
+
+    /// Number of multigrid levels.
+    pub fn n_levels(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// `y = A x`.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.levels[0].apply(x, y);
+    }
+
+    /// Whether the operator is singular (some component has only Neumann conditions).
+    pub fn is_singular(&self) -> bool {
+        !self.floating.is_empty()
+    }
+
+    /// Subtract the mean of every pure-Neumann component (projection onto the range of `A`).
+    pub fn project_range(&self, v: &mut [f64]) {
+        for comp in &self.floating {
+            let mean = comp.iter().map(|&c| v[c]).sum::<f64>() / comp.len() as f64;
+            for &c in comp {
+                v[c] -= mean;
+            }
+        }
+    }
+
+    /// The largest per-component mean of `v` relative to its max-norm: how far a right-hand side is from
+    /// consistent (0 for a nonsingular operator).
+    pub fn inconsistency(&self, v: &[f64]) -> f64 {
+        let scale = v.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(f64::MIN_POSITIVE);
+        self.floating
+            .iter()
+            .map(|comp| (comp.iter().map(|&c| v[c]).sum::<f64>() / comp.len() as f64).abs() / scale)
+            .fold(0.0, f64::max)
+    }
+
+    /// Solve `A x = b` by multigrid-preconditioned CG from the initial guess in `x`, to `||r|| <= tol ||b||`.
+    /// For a singular operator `b` is first projected onto the range (the caller checks consistency).
+    pub fn solve(&self, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Result<SolveStats, SpacetimeError> {
+        let n = self.levels[0].n;
+        if b.len() != n || x.len() != n {
+            return Err(SpacetimeError::BadGrid("right-hand side size does not match the grid".into()));
+        }
+        let mut b = b.to_vec();
+        for (c, v) in b.iter_mut().enumerate() {
+            if self.levels[0].diag[c] == 0.0 {
+                *v = 0.0;
+            }
+        }
+        self.project_range(&mut b);
+        self.project_range(x);
+        let bnorm = dot(&b, &b).sqrt();
+        if bnorm == 0.0 {
+            x.iter_mut().for_each(|v| *v = 0.0);
+            return Ok(SolveStats { iterations: 0, relative_residual: 0.0 });
+        }
+        let mut r = vec![0.0; n];
+        self.apply(x, &mut r);
+        for i in 0..n {
+            r[i] = b[i] - r[i];
+        }
+        let mut z = self.precondition(&r);
+        let mut p = z.clone();
+        let mut rz = dot(&r, &z);
+        let mut q = vec![0.0; n];
+        let mut rel = dot(&r, &r).sqrt() / bnorm;
+        let mut it = 0;
+        while rel > tol && it < max_iter {
+            self.apply(&p, &mut q);
+            let pq = dot(&p, &q);
+            if !(pq > 0.0) {
+                break;
+            }
+            let alpha = rz / pq;
+            for i in 0..n {
+                x[i] += alpha * p[i];
+                r[i] -= alpha * q[i];
+            }
+            it += 1;
+            rel = dot(&r, &r).sqrt() / bnorm;
+            if rel <= tol {
+                break;
+            }
+            z = self.precondition(&r);
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for i in 0..n {
+                p[i] = z[i] + beta * p[i];
+            }
+        }
+        self.project_range(x);
+        if !rel.is_finite() || rel > tol.max(1e-3) {
+            return Err(SpacetimeError::PoissonDiverged { iterations: it, residual: rel });
+        }
+        Ok(SolveStats { iterations: it, relative_residual: rel })
+    }
+
+    /// One V-cycle applied to `r` (the preconditioner; symmetric positive semi-definite).
+    pub fn precondition(&self, r: &[f64]) -> Vec<f64> {
+        let mut z = self.vcycle(0, r);
+        self.project_range(&mut z);
+        z
+    }
+
+    fn vcycle(&self, l: usize, b: &[f64]) -> Vec<f64> {
+        let lev = &self.levels[l];
+        if l + 1 == self.levels.len() {
+            return dense_solve(&self.coarse_chol, lev, &self.coarse_floating, b);
+        }
+        let n = lev.n;
+        let mut x = vec![0.0; n];
+        let mut ax = vec![0.0; n];
+        // Pre-smoothing from x = 0: the first sweep is x = omega D^-1 b.
+        for (i, xi) in x.iter_mut().enumerate() {
+            if lev.diag[i] != 0.0 {
+                *xi = self.omega * b[i] / lev.diag[i];
+            }
+        }
+        for _ in 1..self.sweeps {
+            self.jacobi(lev, b, &mut x, &mut ax);
+        }
+        lev.apply(&x, &mut ax);
+        let coarse = &self.levels[l + 1];
+        let mut bc = vec![0.0; coarse.n];
+        for c in 0..n {
+            bc[self.parents[l][c]] += b[c] - ax[c];
+        }
+        let xc = self.vcycle(l + 1, &bc);
+        for c in 0..n {
+            if lev.diag[c] != 0.0 {
+                x[c] += xc[self.parents[l][c]];
+            }
+        }
+        for _ in 0..self.sweeps {
+            self.jacobi(lev, b, &mut x, &mut ax);
+        }
+        x
+    }
+
+    fn jacobi(&self, lev: &Level, b: &[f64], x: &mut [f64], ax: &mut [f64]) {
+        lev.apply(x, ax);
+        let w = self.omega;
+        let (diag, ax) = (&lev.diag, &*ax);
+        par_fill(x, |i, xi| {
+            if diag[i] != 0.0 {
+                *xi += w * (b[i] - ax[i]) / diag[i];
+            }
+        });
+    }
+
+    /// The matrix of the finest level as `(row, col, value)` triplets over all cells (inactive cells get an
+    /// identity row); with `pin`, the first cell of every floating component gets `+1` on its diagonal, which
+    /// makes the matrix nonsingular without changing the solution of a consistent system with that cell at 0...
+    /// up to the constant: callers compare gradients or zero-mean representatives.
+    pub fn triplets(&self, pin: bool) -> Vec<(usize, usize, f64)> {
+        let lev = &self.levels[0];
+        let d = lev.shape.len();
+        let mut t = Vec::new();
+        let mut pinned = vec![false; lev.n];
+        if pin {
+            for comp in &self.floating {
+                pinned[comp[0]] = true;
+            }
+        }
+        for c in 0..lev.n {
+            if lev.diag[c] == 0.0 {
+                t.push((c, c, 1.0));
+                continue;
+            }
+            t.push((c, c, lev.diag[c] + if pinned[c] { 1.0 } else { 0.0 }));
+            for a in 0..d {
+                let k = lev.coef[a][c];
+                if k != 0.0 {
+                    t.push((c, c + lev.strides[a], -k));
+                    t.push((c + lev.strides[a], c, -k));
+                }
+            }
+        }
+        t
+    }
+
+    /// Solve `A x = b` (zero-mean on floating components) by faer's sparse Cholesky: the oracle of the tests.
+    #[cfg(feature = "oracle")]
+    pub fn direct_solve(&self, b: &[f64]) -> Result<Vec<f64>, SpacetimeError> {
+        use faer::linalg::solvers::Solve;
+        use faer::sparse::{SparseColMat, Triplet};
+        let n = self.levels[0].n;
+        let mut rhs = b.to_vec();
+        self.project_range(&mut rhs);
+        let trips: Vec<Triplet<usize, usize, f64>> =
+            self.triplets(true).into_iter().map(|(row, col, val)| Triplet { row, col, val }).collect();
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trips)
+            .map_err(|e| SpacetimeError::Oracle(format!("{e:?}")))?;
+        let llt = a.sp_cholesky(faer::Side::Lower).map_err(|e| SpacetimeError::Oracle(format!("{e:?}")))?;
+        let col = faer::Col::<f64>::from_fn(n, |i| rhs[i]);
+        let x = llt.solve(&col);
+        let mut out: Vec<f64> = (0..n).map(|i| x[i]).collect();
+        self.project_range(&mut out);
+        Ok(out)
+    }
+}
+
+/// The right-hand-side contribution `2 g_c / h_a^2` of Dirichlet data `g` (one value per cell, used on all that
+/// cell's faces on the swept surface `Gamma`).
+pub fn dirichlet_rhs(grid: &SpaceTimeGrid, support: &Support, g: &[f64], rhs: &mut [f64]) {
+    let d = grid.dims();
+    for c in 0..grid.n_cells() {
+        if !support.active[c] {
+            continue;
+        }
+        for a in 0..d {
+            let k = 2.0 / (grid.spacing()[a] * grid.spacing()[a]);
+            let i = grid.coord(c, a);
+            let st = grid.strides()[a];
+            let up_out = i + 1 == grid.shape()[a] || !support.active[c + st];
+            let dn_out = i == 0 || !support.active[c - st];
+            if up_out && !(a == 0 && i + 1 == grid.shape()[a]) {
+                rhs[c] += k * g[c];
+            }
+            if dn_out && !(a == 0 && i == 0) {
+                rhs[c] += k * g[c];
+            }
+        }
+    }
+}
+
+fn floating_components(lev: &Level, support: &Support, lateral: Lateral, grid: &SpaceTimeGrid) -> Vec<Vec<usize>> {
+    let comps = components(lev, |c| support.active[c]);
+    comps
+        .into_iter()
+        .filter(|comp| {
+            // A component is floating unless some cell has a Dirichlet face.
+            lateral == Lateral::Neumann
+                || !comp.iter().any(|&c| {
+                    let couplings: f64 = (0..grid.dims())
+                        .map(|a| {
+                            lev.coef[a][c] + if lev.coord(c, a) > 0 { lev.coef[a][c - lev.strides[a]] } else { 0.0 }
+                        })
+                        .sum();
+                    lev.diag[c] > couplings * (1.0 + 1e-12)
+                })
+        })
+        .collect()
+}
+
+fn level_floating(lev: &Level) -> Vec<Vec<usize>> {
+    let comps = components(lev, |c| lev.diag[c] != 0.0);
+    comps
+        .into_iter()
+        .filter(|comp| {
+            !comp.iter().any(|&c| {
+                let couplings: f64 = (0..lev.shape.len())
+                    .map(|a| lev.coef[a][c] + if lev.coord(c, a) > 0 { lev.coef[a][c - lev.strides[a]] } else { 0.0 })
+                    .sum();
+                lev.diag[c] > couplings * (1.0 + 1e-12)
+            })
+        })
+        .collect()
+}
+
+fn components<F: Fn(usize) -> bool>(lev: &Level, active: F) -> Vec<Vec<usize>> {
+    let mut label = vec![usize::MAX; lev.n];
+    let mut comps = Vec::new();
+    let mut stack = Vec::new();
+    for s in 0..lev.n {
+        if !active(s) || label[s] != usize::MAX {
+            continue;
+        }
+        let id = comps.len();
+        let mut comp = Vec::new();
+        label[s] = id;
+        stack.push(s);
+        while let Some(c) = stack.pop() {
+            comp.push(c);
+            for a in 0..lev.shape.len() {
+                let st = lev.strides[a];
+                if lev.coef[a][c] != 0.0 && label[c + st] == usize::MAX {
+                    label[c + st] = id;
+                    stack.push(c + st);
+                }
+                if lev.coord(c, a) > 0 && lev.coef[a][c - st] != 0.0 && label[c - st] == usize::MAX {
+                    label[c - st] = id;
+                    stack.push(c - st);
+                }
+            }
+        }
+        comp.sort_unstable();
+        comps.push(comp);
+    }
+    comps
+}
+
+/// Dense Cholesky of the coarsest operator plus `1 1^T / |k|` on each floating component `k` (which makes it
+/// positive definite; for a right-hand side of zero mean on `k` the solution has zero mean on `k`).
+fn dense_cholesky(lev: &Level, floating: &[Vec<usize>]) -> Result<Vec<f64>, SpacetimeError> {
+    let n = lev.n;
+    let mut m = vec![0.0; n * n];
+    for c in 0..n {
+        if lev.diag[c] == 0.0 {
+            m[c * n + c] = 1.0;
+            continue;
+        }
+        m[c * n + c] = lev.diag[c];
+        for a in 0..lev.shape.len() {
+            let k = lev.coef[a][c];
+            if k != 0.0 {
+                let o = c + lev.strides[a];
+                m[c * n + o] -= k;
+                m[o * n + c] -= k;
+            }
+        }
+    }
+    for comp in floating {
+        let w = lev.diag[comp[0]] / comp.len() as f64;
+        for &i in comp {
+            for &j in comp {
+                m[i * n + j] += w;
+            }
+        }
+    }
+    for j in 0..n {
+        let mut s = m[j * n + j];
+        for k in 0..j {
+            s -= m[j * n + k] * m[j * n + k];
+        }
+        if !(s > 0.0) {
+            return Err(SpacetimeError::Oracle("coarsest multigrid level is not positive definite".into()));
+        }
+        let djj = s.sqrt();
+        m[j * n + j] = djj;
+        for i in j + 1..n {
+            let mut s = m[i * n + j];
+            for k in 0..j {
+                s -= m[i * n + k] * m[j * n + k];
+            }
+            m[i * n + j] = s / djj;
+        }
+    }
+    Ok(m)
+}
+
+fn dense_solve(l: &[f64], lev: &Level, floating: &[Vec<usize>], b: &[f64]) -> Vec<f64> {
+    let n = lev.n;
+    let mut y = b.to_vec();
+    for c in 0..n {
+        if lev.diag[c] == 0.0 {
+            y[c] = 0.0;
+        }
+    }
+    for comp in floating {
+        let mean = comp.iter().map(|&c| y[c]).sum::<f64>() / comp.len() as f64;
+        for &c in comp {
+            y[c] -= mean;
+        }
+    }
+    for i in 0..n {
+        let mut s = y[i];
+        for k in 0..i {
+            s -= l[i * n + k] * y[k];
+        }
+        y[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = y[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * y[k];
+        }
+        y[i] = s / l[i * n + i];
+    }
+    for c in 0..n {
+        if lev.diag[c] == 0.0 {
+            y[c] = 0.0;
+        }
+    }
+    y
+}
