@@ -46,7 +46,7 @@ pub struct BbOptions {
 
 impl Default for BbOptions {
     fn default() -> Self {
-        BbOptions { iterations: 2000, gamma: 1.0, alpha: 1.9, poisson_tol: 1e-9, action_tol: 0.0, progress: None }
+        BbOptions { iterations: 2000, gamma: 1.0, alpha: 1.9, poisson_tol: 1e-7, action_tol: 0.0, progress: None }
     }
 }
 
@@ -79,7 +79,11 @@ pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, Spaceti
         wu.clone_from(&zu);
         pit += project_affine(g, s, &ps, &bd, &mut wu, &mut phi, opts.poisson_tol)?;
         for c in 0..n {
-            let (r, m) = prox_j(zv[0][c], (1..d).map(|a| zv[a][c]), opts.gamma);
+            let mut mz = [0.0; 3];
+            for a in 1..d {
+                mz[a - 1] = zv[a][c];
+            }
+            let (r, m) = prox_j(zv[0][c], mz, opts.gamma);
             if s.active[c] {
                 wv[0][c] = r;
                 for (a, ma) in (1..d).zip(m) {
@@ -149,8 +153,9 @@ fn j_value(s: &Support, v: &[Vec<f64>], d: usize) -> f64 {
 }
 
 /// The proximal map of `(rho, m) -> |m|^2 / (2 rho)` (with value `+inf` for `rho < 0`, and for `rho = 0 != m`).
-pub fn prox_j(r: f64, m: impl Iterator<Item = f64> + Clone, gamma: f64) -> (f64, Vec<f64>) {
-    let m2: f64 = m.clone().map(|x| x * x).sum();
+/// `m` holds up to 3 momentum components (unused ones zero); the returned momentum has the same layout.
+pub fn prox_j(r: f64, m: [f64; 3], gamma: f64) -> (f64, [f64; 3]) {
+    let m2: f64 = m.iter().map(|x| x * x).sum();
     let q = 0.5 * gamma * m2;
     // f(x) = (x - r)(x + gamma)^2 - q, increasing and convex for x >= max(r, 0); find its root there.
     let f = |x: f64| (x - r) * (x + gamma) * (x + gamma) - q;
@@ -158,9 +163,9 @@ pub fn prox_j(r: f64, m: impl Iterator<Item = f64> + Clone, gamma: f64) -> (f64,
     if f(lo) >= 0.0 {
         // Root below max(r, 0): only possible when r > 0 and q = 0, or the root is <= 0.
         if q == 0.0 && r > 0.0 {
-            return (r, m.map(|_| 0.0).collect());
+            return (r, [0.0; 3]);
         }
-        return (0.0, m.map(|_| 0.0).collect());
+        return (0.0, [0.0; 3]);
     }
     let mut hi = lo + 1.0;
     while f(hi) < 0.0 {
@@ -186,10 +191,10 @@ pub fn prox_j(r: f64, m: impl Iterator<Item = f64> + Clone, gamma: f64) -> (f64,
         x = nx;
     }
     if x <= 0.0 {
-        return (0.0, m.map(|_| 0.0).collect());
+        return (0.0, [0.0; 3]);
     }
     let s = x / (x + gamma);
-    (x, m.map(|mi| mi * s).collect())
+    (x, m.map(|mi| mi * s))
 }
 
 /// Face-to-cell averages of every component.

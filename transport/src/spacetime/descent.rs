@@ -186,6 +186,17 @@ pub fn reflected_problem(
     Problem::new(rho0, rho0, nt, Some(Support { active }))
 }
 
+/// The metric in which the gradient is taken (and the Helmholtz projection is orthogonal).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Metric {
+    /// The plain `L2` metric of the paper: `V_perp = V - grad phi`, `Delta phi = div V` (23), (27).
+    Euclidean,
+    /// The density-weighted metric `int |dW|^2 / rho`: direction `rho (V - grad phi)` with
+    /// `div(rho grad phi) = div(rho V)`, a variable-coefficient Neumann problem. Steps no longer collapse where
+    /// the density is small (the Euclidean gradient `-|v|^2 / 2` blows up there and `gamma_max` goes to 0).
+    Density,
+}
+
 /// How the descent directions are chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Direction {
@@ -206,6 +217,8 @@ pub struct DescentOptions {
     pub action_tol: f64,
     /// Descent directions.
     pub direction: Direction,
+    /// Gradient metric.
+    pub metric: Metric,
     /// Relative residual of each Poisson solve.
     pub poisson_tol: f64,
     /// Called after every iteration with `(iteration, action, relative stationarity)`.
@@ -219,6 +232,7 @@ impl Default for DescentOptions {
             tol: 1e-4,
             action_tol: 1e-11,
             direction: Direction::ConjugateGradient,
+            metric: Metric::Density,
             poisson_tol: 1e-9,
             progress: None,
         }
@@ -302,7 +316,8 @@ impl Solution {
             .collect()
     }
 
-    /// `int rho |v|^2 dx` of every time row of cells: constant (= `W2^2`) along a geodesic.
+    /// `int rho |v|^2 dx` of every time row of cells: constant (= `W2^2`) along a geodesic. Cells whose averaged
+    /// density is not positive are skipped (Solver A's field can leave tiny negative densities in the far tails).
     pub fn slice_kinetic_energy(&self) -> Vec<f64> {
         let g = &self.grid;
         let ns = g.n_space();
@@ -310,7 +325,7 @@ impl Solution {
         (0..g.nt())
             .map(|k| {
                 (k * ns..(k + 1) * ns)
-                    .filter(|&c| self.support.active[c])
+                    .filter(|&c| self.support.active[c] && cell_average(g, &self.w, c, 0) > 0.0)
                     .map(|c| cell_kinetic(g, &self.w, c) * 2.0 * dv)
                     .sum()
             })
@@ -399,6 +414,53 @@ fn project(
     Ok(stats.iterations)
 }
 
+/// Face weights of the density metric: the density on time faces, the mean of the two cell densities on space
+/// faces, floored at `1e-9` of the largest cell density.
+fn face_weights(g: &SpaceTimeGrid, s: &Support, w: &FaceField, avg: &[Vec<f64>]) -> FaceField {
+    let rmax = avg[0].iter().fold(0.0f64, |m, &x| m.max(x));
+    let floor = (1e-9 * rmax).max(f64::MIN_POSITIVE);
+    let mut out = FaceField::zeros(g);
+    for a in 0..g.dims() {
+        let r = &avg[0];
+        let w0 = &w.comps[0];
+        par_fill(&mut out.comps[a], |f, o| {
+            *o = if a == 0 {
+                w0[f].max(floor)
+            } else {
+                match g.face_cells(f, a) {
+                    (Some(b), Some(c), _) if s.active[b] && s.active[c] => (0.5 * (r[b] + r[c])).max(floor),
+                    _ => 1.0,
+                }
+            }
+        });
+    }
+    out
+}
+
+/// The density-weighted projection: `x - omega grad phi` with `-div(omega grad phi) = -div x`.
+fn project_weighted(
+    g: &SpaceTimeGrid,
+    s: &Support,
+    ps: &PoissonSolver,
+    omega: &FaceField,
+    x: &mut FaceField,
+    phi: &mut [f64],
+    tol: f64,
+) -> Result<usize, SpacetimeError> {
+    let mut div = vec![0.0; g.n_cells()];
+    divergence(g, s, x, &mut div);
+    let rhs: Vec<f64> = div.iter().map(|v| -v).collect();
+    let stats = ps.solve(&rhs, phi, tol, 500)?;
+    let mut gp = FaceField::zeros(g);
+    gradient(g, s, phi, &mut gp);
+    for ((x, gpa), o) in x.comps.iter_mut().zip(&gp.comps).zip(&omega.comps) {
+        for i in 0..x.len() {
+            x[i] -= o[i] * gpa[i];
+        }
+    }
+    Ok(stats.iterations)
+}
+
 /// The initial field of (32)–(33): the prescribed temporal fluxes plus `grad Phi`, `Delta Phi = 0` with Neumann
 /// conditions (zero on `Gamma`). Returns the field and the CG iterations.
 pub fn initial_field(p: &Problem, ps: &PoissonSolver, tol: f64) -> Result<(FaceField, usize), SpacetimeError> {
@@ -429,7 +491,7 @@ pub fn solve_fixed_support(problem: &Problem, opts: &DescentOptions) -> Result<S
     let vol = g.cell_volume();
     let mut phi = vec![0.0; g.n_cells()];
     let mut log = Vec::new();
-    let mut prev_gp: Option<FaceField> = None;
+    let mut prev_gp: Option<(FaceField, FaceField)> = None;
     let mut dir: Option<FaceField> = None;
     let mut s0 = 0.0;
     let mut rel = 1.0;
@@ -440,11 +502,23 @@ pub fn solve_fixed_support(problem: &Problem, opts: &DescentOptions) -> Result<S
     }
     for k in 0..opts.max_iter {
         let avg = averages(g, &w);
-        let mut gp = action_gradient(g, s, &avg);
-        let pit = project(g, s, &ps, &mut gp, &mut phi, opts.poisson_tol)?;
+        let grad = action_gradient(g, s, &avg);
+        // gp: the projected (preconditioned) gradient, a divergence-free field with zero boundary flux.
+        let mut gp = grad.clone();
+        let pit = match opts.metric {
+            Metric::Euclidean => project(g, s, &ps, &mut gp, &mut phi, opts.poisson_tol)?,
+            Metric::Density => {
+                let omega = face_weights(g, s, &w, &avg);
+                for (x, o) in gp.comps.iter_mut().zip(&omega.comps) {
+                    x.iter_mut().zip(o).for_each(|(x, o)| *x *= o);
+                }
+                let wps = PoissonSolver::new_weighted(g, s, Lateral::Neumann, Some(&omega))?;
+                project_weighted(g, s, &wps, &omega, &mut gp, &mut phi, opts.poisson_tol)?
+            }
+        };
         poisson_iterations += pit;
-        let gg = gp.dot(&gp);
-        let snorm = (vol * gg).sqrt();
+        let gg = gp.dot(&grad);
+        let snorm = (vol * gg.max(0.0)).sqrt();
         if k == 0 {
             s0 = snorm.max(f64::MIN_POSITIVE);
         }
@@ -459,10 +533,11 @@ pub fn solve_fixed_support(problem: &Problem, opts: &DescentOptions) -> Result<S
             c.iter_mut().for_each(|x| *x = -*x);
         }
         if let (Direction::ConjugateGradient, Some(pg), Some(pd)) = (opts.direction, &prev_gp, &dir) {
-            let beta = ((gg - gp.dot(pg)) / pg.dot(pg)).max(0.0);
+            let (pgp, pgrad) = pg;
+            let beta = ((gg - gp.dot(pgrad)) / pgp.dot(pgrad)).max(0.0);
             if beta > 0.0 {
                 d.axpy(beta, pd);
-                if d.dot(&gp) >= 0.0 {
+                if d.dot(&grad) >= 0.0 {
                     d = gp.clone();
                     d.comps.iter_mut().for_each(|c| c.iter_mut().for_each(|x| *x = -*x));
                 }
@@ -481,7 +556,7 @@ pub fn solve_fixed_support(problem: &Problem, opts: &DescentOptions) -> Result<S
         }
         let decrease = (e - e_new) / e.abs().max(f64::MIN_POSITIVE);
         e = e_new;
-        prev_gp = Some(gp);
+        prev_gp = Some((gp, grad));
         dir = Some(d);
         if gamma == 0.0 || decrease.abs() < opts.action_tol {
             break;

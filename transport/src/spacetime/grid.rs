@@ -205,6 +205,23 @@ impl Support {
     pub fn full(grid: &SpaceTimeGrid) -> Self {
         Support { active: vec![true; grid.n_cells()] }
     }
+    /// The cells whose centre `(t, x)` satisfies `inside`.
+    pub fn from_predicate<F: Fn(&[f64]) -> bool>(grid: &SpaceTimeGrid, inside: F) -> Self {
+        Support { active: (0..grid.n_cells()).map(|c| inside(&grid.centre(c))).collect() }
+    }
+    /// The cells of time row `k` lying in the space set of time face `k` or `k + 1` (`faces(j, x)`, `x` a space
+    /// cell centre): the support swept by a family of sampled space supports, one per time face.
+    pub fn swept<F: Fn(usize, &[f64]) -> bool>(grid: &SpaceTimeGrid, faces: F) -> Self {
+        Support {
+            active: (0..grid.n_cells())
+                .map(|c| {
+                    let k = grid.coord(c, 0);
+                    let x = &grid.centre(c)[1..];
+                    faces(k, x) || faces(k + 1, x)
+                })
+                .collect(),
+        }
+    }
     /// Number of active cells.
     pub fn count(&self) -> usize {
         self.active.iter().filter(|&&a| a).count()

@@ -19,7 +19,7 @@
 //! special cases), damped Jacobi smoothing before and after, a dense Cholesky factorisation on the coarsest level.
 //! With feature `oracle`, [`PoissonSolver::direct_solve`] solves the same system by faer's sparse Cholesky.
 
-use super::grid::{dot, par_fill, strides_of, SpaceTimeGrid, Support};
+use super::grid::{dot, par_fill, strides_of, FaceField, SpaceTimeGrid, Support};
 use super::SpacetimeError;
 
 /// The condition on the swept surface `Gamma` (the temporal faces are always Neumann).
@@ -49,9 +49,22 @@ struct Level {
     coef: Vec<Vec<f64>>,
     /// Full diagonal (sum of couplings plus Dirichlet terms); 0 for inactive cells.
     diag: Vec<f64>,
+    /// `lower[a][c]`: coupling between cell `c` and its `-a` neighbour (a copy of `coef[a][c - stride]`).
+    lower: Vec<Vec<f64>>,
 }
 
 impl Level {
+    fn with_lower(shape: Vec<usize>, strides: Vec<usize>, n: usize, coef: Vec<Vec<f64>>, diag: Vec<f64>) -> Level {
+        let lower = (0..shape.len())
+            .map(|a| {
+                (0..n)
+                    .map(|c| if (c / strides[a]) % shape[a] > 0 { coef[a][c - strides[a]] } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        Level { shape, strides, n, coef, diag, lower }
+    }
+
     fn coord(&self, c: usize, a: usize) -> usize {
         (c / self.strides[a]) % self.shape[a]
     }
@@ -70,11 +83,9 @@ impl Level {
                 if k != 0.0 {
                     s -= k * x[c + st];
                 }
-                if self.coord(c, a) > 0 {
-                    let k = self.coef[a][c - st];
-                    if k != 0.0 {
-                        s -= k * x[c - st];
-                    }
+                let k = self.lower[a][c];
+                if k != 0.0 {
+                    s -= k * x[c - st];
                 }
             }
             *out = s;
@@ -126,7 +137,7 @@ impl Level {
             // An isolated coarse cell without coupling or Dirichlet term: keep it solvable (its value is 0).
             diag[c] = if s > 0.0 { s } else { 1.0 };
         }
-        Some(Level { shape, strides, n, coef, diag })
+        Some(Level::with_lower(shape, strides, n, coef, diag))
     }
 
     fn parent(&self, c: usize, coarse_strides: &[usize]) -> usize {
@@ -154,6 +165,25 @@ const COARSEST: usize = 600;
 impl PoissonSolver {
     /// Build the operator and its multigrid hierarchy for `support` on `grid` with the given lateral condition.
     pub fn new(grid: &SpaceTimeGrid, support: &Support, lateral: Lateral) -> Result<Self, SpacetimeError> {
+        Self::new_weighted(grid, support, lateral, None)
+    }
+
+    /// The variable-coefficient operator `-div(omega grad)` with a positive weight `omega` per face (the
+    /// density-weighted projections of Solver B); `None` is `omega = 1`.
+    pub fn new_weighted(
+        grid: &SpaceTimeGrid,
+        support: &Support,
+        lateral: Lateral,
+        weights: Option<&FaceField>,
+    ) -> Result<Self, SpacetimeError> {
+        if let Some(w) = weights {
+            if w.comps.len() != grid.dims() || (0..grid.dims()).any(|a| w.comps[a].len() != grid.n_faces(a)) {
+                return Err(SpacetimeError::BadGrid("face weights do not match the grid".into()));
+            }
+            if w.comps.iter().flatten().any(|&x| !(x > 0.0 && x.is_finite())) {
+                return Err(SpacetimeError::BadParameter("face weights must be positive and finite".into()));
+            }
+        }
         if support.active.len() != grid.n_cells() {
             return Err(SpacetimeError::BadGrid("support size does not match the grid".into()));
         }
@@ -172,9 +202,11 @@ impl PoissonSolver {
             }
             let mut s = 0.0;
             for a in 0..d {
-                let k = 1.0 / (grid.spacing()[a] * grid.spacing()[a]);
+                let k0 = 1.0 / (grid.spacing()[a] * grid.spacing()[a]);
                 let i = grid.coord(c, a);
                 for up in [false, true] {
+                    let face = grid.lower_face(c, a) + if up { strides[a] } else { 0 };
+                    let k = weights.map_or(k0, |w| k0 * w.comps[a][face]);
                     let nb = if up {
                         (i + 1 < shape[a]).then(|| c + strides[a])
                     } else {
@@ -198,7 +230,7 @@ impl PoissonSolver {
             }
             diag[c] = if s > 0.0 { s } else { 1.0 };
         }
-        let fine = Level { shape, strides, n, coef, diag };
+        let fine = Level::with_lower(shape, strides, n, coef, diag);
         let floating = floating_components(&fine, support, lateral, grid);
         let mut levels = vec![fine];
         while levels.last().map_or(false, |l| l.n > COARSEST) {

@@ -1,0 +1,185 @@
+//! Space-time OT against closed forms: translation, dilation, Gaussians; Solver A against Solver B; bad input.
+//!
+//! Solver B (the paper's descent) runs on compact supports (the swept supports of the exact solutions);
+//! Solver A (Benamou–Brenier, proximal splitting) on the box, where densities vanish on part of the domain.
+
+use monge_transport::spacetime::bb::{solve_bb, BbOptions};
+use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Direction, Metric, Problem};
+use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// Second moment about the centroid of a sampled density (unit mass): the discrete `E|x - m|^2`.
+fn spread(d: &Density) -> f64 {
+    let dv = d.cell_volume();
+    let n = d.shape.len();
+    let mut m = vec![0.0; n];
+    for i in 0..d.values.len() {
+        let x = d.centre(i);
+        for a in 0..n {
+            m[a] += d.values[i] * dv * x[a];
+        }
+    }
+    (0..d.values.len())
+        .map(|i| d.values[i] * dv * d.centre(i).iter().zip(&m).map(|(x, y)| (x - y) * (x - y)).sum::<f64>())
+        .sum()
+}
+
+fn in_disk(x: &[f64], c: [f64; 2], r: f64) -> bool {
+    (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r
+}
+
+#[test]
+fn translation_of_a_disk_by_whole_cells_on_the_oblique_cylinder() {
+    let (n, nt, r) = (32, 8, 0.2);
+    // One cell per time step: 8 cells = 0.25 in total.
+    let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    {
+        let smooth = false;
+        let make = |j: usize| Density::ball(&[n, n], &c(j), r);
+        let (r0, r1) = (make(0).unwrap(), make(nt).unwrap());
+        let cyl = Support::swept(&g, |j, x| in_disk(x, c(j), r));
+        let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
+        let b = solve_fixed_support(&p, &DescentOptions::default()).unwrap();
+        eprintln!("translation (smooth {smooth}): W2^2 {} its {} continuity {:e}", b.w2_squared, b.iterations, b.continuity_residual);
+        assert!(rel(b.w2_squared, 0.0625) < 1e-6, "W2^2 {}", b.w2_squared);
+        assert!(b.continuity_residual < 1e-6);
+        assert_eq!(b.endpoint_mismatch, 0.0);
+        // rho at every time face is rho0 shifted by j cells.
+        for j in 0..=nt {
+            let rho = b.density_at(j as f64 / nt as f64);
+            let exact = make(j).unwrap();
+            let err = rho.iter().zip(&exact.values).map(|(a, e)| (a - e).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-6 * exact.values.iter().cloned().fold(0.0, f64::max), "face {j}: {err}");
+        }
+        // Kinetic energy of every slice is W2^2.
+        for ke in b.slice_kinetic_energy() {
+            assert!(rel(ke, 0.0625) < 1e-6);
+        }
+    }
+}
+
+#[test]
+fn translation_of_a_smooth_bump_on_the_box() {
+    let (n, nt) = (24, 6);
+    let r0 = Density::bump(&[n, n], &[0.5, 0.375], 0.2).unwrap();
+    let r1 = Density::bump(&[n, n], &[0.5, 0.625], 0.2).unwrap(); // 6 cells
+    let p = Problem::new(&r0, &r1, nt, None).unwrap();
+    let a = solve_bb(&p, &BbOptions { iterations: 300, ..Default::default() }).unwrap();
+    eprintln!("bump translation (A): W2^2 {} coupling {:e}", a.w2_squared, a.stationarity);
+    assert!(rel(a.w2_squared, 0.0625) < 0.05);
+    // rho(1/2) is the bump shifted by 3 cells, up to the numerical diffusion of the staggered scheme.
+    let mid = a.density_at(0.5);
+    let exact = Density::bump(&[n, n], &[0.5, 0.5], 0.2).unwrap();
+    let l1 = mid.iter().zip(&exact.values).map(|(x, e)| (x - e).abs()).sum::<f64>() / exact.values.iter().sum::<f64>();
+    eprintln!("bump translation (A): relative L1 error of rho(1/2) {l1}");
+    assert!(l1 < 0.15);
+}
+
+#[test]
+fn dilation_of_a_uniform_disk() {
+    let (n, nt) = (32, 6);
+    let (ra, rb) = (0.15, 0.3);
+    let r0 = Density::ball(&[n, n], &[0.5, 0.5], ra).unwrap();
+    let r1 = Density::ball(&[n, n], &[0.5, 0.5], rb).unwrap();
+    // (R1 - R0)^2 d / (d + 2): with the sampled disks, sqrt(E|x|^2) plays R sqrt(d / (d + 2)).
+    let exact = (spread(&r1).sqrt() - spread(&r0).sqrt()).powi(2);
+    let nominal = (rb - ra).powi(2) * 2.0 / 4.0;
+    let p = Problem::new(&r0, &r1, nt, None).unwrap();
+    let a = solve_bb(&p, &BbOptions { iterations: 300, ..Default::default() }).unwrap();
+    eprintln!("dilation (A): W2^2 {} sampled exact {exact} nominal {nominal}, coupling {:e}", a.w2_squared, a.stationarity);
+    // The 4.8-cell-radius sampled disk is 8% off the continuous formula; the solver is compared with the sampled one.
+    assert!(rel(exact, nominal) < 0.1);
+    assert!(rel(a.w2_squared, exact) < 0.05);
+    assert!(a.continuity_residual < 1e-5);
+}
+
+#[test]
+fn gaussian_to_gaussian_on_the_box_and_constant_slice_energy() {
+    let n = 24;
+    let (m0, m1) = ([0.4, 0.4], [0.6, 0.55]);
+    let (s0, s1) = ([0.07, 0.09], [0.09, 0.06]);
+    let g0 = Density::gaussian(&[n, n], &m0, &s0).unwrap();
+    let g1 = Density::gaussian(&[n, n], &m1, &s1).unwrap();
+    // Commuting covariances: |m1 - m0|^2 + tr(S0 + S1 - 2 (S0^1/2 S1 S0^1/2)^1/2) = |dm|^2 + sum (s0 - s1)^2.
+    let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
+    let p = Problem::new(&g0, &g1, 8, None).unwrap();
+    let a = solve_bb(&p, &BbOptions { iterations: 500, ..Default::default() }).unwrap();
+    let ke = a.slice_kinetic_energy();
+    let (lo, hi) = ke.iter().fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
+    eprintln!("gaussians (A): W2^2 {} exact {exact}, slices in [{lo}, {hi}], coupling {:e}", a.w2_squared, a.stationarity);
+    assert!(rel(a.w2_squared, exact) < 0.03);
+    assert!(rel(lo, exact) < 0.06 && rel(hi, exact) < 0.06);
+    assert!(a.continuity_residual < 1e-5);
+    assert_eq!(a.endpoint_mismatch, 0.0);
+}
+
+#[test]
+fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
+    // A Gaussian-like bump moved and dilated inside a fixed convex support (a disk cylinder).
+    let (n, nt) = (24, 6);
+    let r0 = Density::bump(&[n, n], &[0.42, 0.45], 0.25).unwrap();
+    let r1 = Density::bump(&[n, n], &[0.55, 0.55], 0.3).unwrap();
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let cyl = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.42));
+    let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
+    let b = solve_fixed_support(&p, &DescentOptions { tol: 1e-7, max_iter: 2000, ..Default::default() }).unwrap();
+    let a = solve_bb(&p, &BbOptions { iterations: 400, ..Default::default() }).unwrap();
+    eprintln!(
+        "A: action {} coupling {:e} continuity {:e}; B: action {} stationarity {:e} continuity {:e} ({} its)",
+        a.action, a.stationarity, a.continuity_residual, b.action, b.stationarity, b.continuity_residual, b.iterations
+    );
+    assert!(rel(a.action, b.action) < 5e-3);
+    assert!(a.continuity_residual < 1e-5 && b.continuity_residual < 1e-6);
+    let da: f64 = a.w.comps[0].iter().zip(&b.w.comps[0]).map(|(x, y)| (x - y).abs()).sum::<f64>()
+        / b.w.comps[0].iter().map(|x| x.abs()).sum::<f64>();
+    eprintln!("A vs B relative L1 density difference {da}");
+    assert!(da < 0.1);
+}
+
+#[test]
+fn the_papers_steepest_descent_decreases_the_action() {
+    let (n, nt) = (24, 6);
+    let r0 = Density::bump(&[n, n], &[0.42, 0.45], 0.25).unwrap();
+    let r1 = Density::bump(&[n, n], &[0.55, 0.55], 0.3).unwrap();
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let cyl = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.42));
+    let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
+    let opts = DescentOptions { direction: Direction::Steepest, metric: Metric::Euclidean, max_iter: 60, ..Default::default() };
+    let b = solve_fixed_support(&p, &opts).unwrap();
+    assert!(b.log.len() > 5);
+    for w in b.log.windows(2) {
+        assert!(w[1].action <= w[0].action * (1.0 + 1e-12), "action rose: {:?}", w);
+    }
+    assert!(b.action < b.log[0].action);
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let a = Density::gaussian(&[8, 8], &[0.5, 0.5], &[0.1, 0.1]).unwrap();
+    let b = Density::gaussian(&[8, 9], &[0.5, 0.5], &[0.1, 0.1]).unwrap();
+    assert!(matches!(Problem::new(&a, &b, 4, None), Err(SpacetimeError::SizeMismatch { .. })));
+    let zero = Density::from_values(vec![8, 8], vec![0.0; 64]).unwrap();
+    assert!(matches!(Problem::new(&a, &zero, 4, None), Err(SpacetimeError::ZeroMass { .. })));
+    let mut neg = a.clone();
+    neg.values[5] = -1.0;
+    assert!(matches!(Problem::new(&neg, &a, 4, None), Err(SpacetimeError::Negative { index: 5, .. })));
+    let mut nan = a.clone();
+    nan.values[3] = f64::NAN;
+    assert!(matches!(Problem::new(&nan, &a, 4, None), Err(SpacetimeError::NonFinite { index: 3, .. })));
+    let empty = Support { active: vec![false; 4 * 64] };
+    assert!(matches!(Problem::new(&a, &a, 4, Some(empty)), Err(SpacetimeError::EmptySupport)));
+    let g = SpaceTimeGrid::new(4, &[8, 8]).unwrap();
+    let disk = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.3));
+    assert!(matches!(Problem::new(&a, &a, 4, Some(disk)), Err(SpacetimeError::MassOutsideSupport { .. })));
+    // Two support components (left and right halves) with different masses.
+    let halves = Support::from_predicate(&g, |x| (x[2] - 0.5).abs() > 0.07);
+    let l = Density::ball(&[8, 8], &[0.5, 0.2], 0.15).unwrap();
+    let r = Density::ball(&[8, 8], &[0.5, 0.8], 0.15).unwrap();
+    assert!(matches!(Problem::new(&l, &r, 4, Some(halves)), Err(SpacetimeError::Unbalanced { .. })));
+    assert!(matches!(Density::from_values(vec![3, 3], vec![1.0; 8]), Err(SpacetimeError::SizeMismatch { .. })));
+    assert!(matches!(SpaceTimeGrid::new(0, &[4]), Err(SpacetimeError::BadGrid(_))));
+}
