@@ -26,6 +26,8 @@ enum Command {
     Convert(cmd::convert::Args),
     /// The 3D regular (weighted Delaunay) triangulation of a POINTS file.
     Triangulate(cmd::triangulate::Args),
+    /// Dynamic (space-time) optimal transport between two densities on a grid (Benamou–Brenier or Yezzi).
+    Spacetime(cmd::spacetime::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::MeshInfo(args) => cmd::mesh_info::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Triangulate(args) => cmd::triangulate::run(args),
+        Command::Spacetime(args) => cmd::spacetime::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

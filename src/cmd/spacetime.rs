@@ -1,0 +1,183 @@
+//! `monge spacetime --from A --to B [--frames 64] [--support-constraint MASK] [--method bb|evolving] [--out DIR]
+//! [--json]`: dynamic (space-time) optimal transport between two grey images or `.npy` densities.
+//!
+//! `--method bb` is Solver A (Benamou–Brenier by proximal splitting, box support); `--method evolving` is
+//! Solver B (the paper's descent on the solenoidal field) on the support allowed by `--support-constraint` (a
+//! grey image of the space grid: white = allowed at all times; every cell allowed when absent). Solver B keeps the
+//! support fixed: the evolving-support (Dirichlet) stage of the paper is not implemented.
+
+use super::CliError;
+use monge_transport::spacetime::bb::{solve_bb, BbOptions};
+use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem, Solution};
+use monge_transport::spacetime::output::{swept_surface, write_gif, write_png, write_surface};
+use monge_transport::spacetime::{Density, SpacetimeError, Support};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// The solver.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Solver A: Benamou–Brenier, Douglas–Rachford proximal splitting on the staggered grid.
+    Bb,
+    /// Solver B: descent on W with the Newton line search (fixed support).
+    Evolving,
+}
+
+/// Arguments of `monge spacetime`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Source density at t = 0 (.png grey 8/16-bit, or .npy float64).
+    #[arg(long = "from")]
+    pub from: PathBuf,
+    /// Target density at t = 1 (same size as --from).
+    #[arg(long = "to")]
+    pub to: PathBuf,
+    /// Number of time slices (time cells).
+    #[arg(long, default_value_t = 64)]
+    pub frames: usize,
+    /// Allowed region (grey image or .npy of the space grid; > 0.5 allowed).
+    #[arg(long = "support-constraint")]
+    pub support_constraint: Option<PathBuf>,
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = Method::Evolving)]
+    pub method: Method,
+    /// Iterations (Douglas–Rachford iterations for bb, descent iterations for evolving).
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Write PNG frames, an animated GIF and the swept surface (VTK) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    action: f64,
+    w2_squared: f64,
+    iterations: usize,
+    continuity_residual: f64,
+    endpoint_mismatch: f64,
+    stationarity: f64,
+    seconds: f64,
+    grid: Vec<usize>,
+    method: &'static str,
+}
+
+fn input(e: SpacetimeError) -> CliError {
+    CliError::Input(e.to_string())
+}
+
+/// Run `monge spacetime`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let start = Instant::now();
+    let a = Density::read(&args.from).map_err(input)?;
+    let b = Density::read(&args.to).map_err(input)?;
+    if a.shape != b.shape {
+        return Err(CliError::Input(format!(
+            "{} is {:?} but {} is {:?}: the densities must have the same size",
+            args.from.display(),
+            a.shape,
+            args.to.display(),
+            b.shape
+        )));
+    }
+    if args.frames == 0 {
+        return Err(CliError::InvalidArgument("--frames must be at least 1".into()));
+    }
+    let support = match &args.support_constraint {
+        None => None,
+        Some(p) => {
+            let m = Density::read(p).map_err(input)?;
+            if m.shape != a.shape {
+                return Err(CliError::Input(format!("{}: mask is {:?}, densities are {:?}", p.display(), m.shape, a.shape)));
+            }
+            let vmax = m.values.iter().cloned().fold(0.0, f64::max);
+            let allowed: Vec<bool> = m.values.iter().map(|&v| v > 0.5 * vmax).collect();
+            Some(Support { active: (0..args.frames).flat_map(|_| allowed.iter().copied()).collect() })
+        }
+    };
+    let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
+    // Refuse to overwrite before computing.
+    let names = ["frame_0000.png", "transport.gif", "swept_surface.vtk"];
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).map_err(|e| CliError::Io { path: dir.display().to_string(), source: e })?;
+        if !args.force {
+            for n in names {
+                if dir.join(n).exists() {
+                    return Err(CliError::InvalidArgument(format!(
+                        "{} exists (use --force to overwrite)",
+                        dir.join(n).display()
+                    )));
+                }
+            }
+        }
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message("solving");
+    let sol: Solution = match args.method {
+        Method::Bb => {
+            let opts = BbOptions { iterations: args.iterations.unwrap_or(1000), ..Default::default() };
+            solve_bb(&problem, &opts)
+        }
+        Method::Evolving => {
+            let opts = DescentOptions { max_iter: args.iterations.unwrap_or(400), ..Default::default() };
+            solve_fixed_support(&problem, &opts)
+        }
+    }
+    .map_err(|e| CliError::Failed(e.to_string()))?;
+    bar.finish_and_clear();
+    if let Some(dir) = &args.out {
+        write_outputs(dir, &sol, &a.shape, args.force)?;
+    }
+    let report = Report {
+        action: sol.action,
+        w2_squared: sol.w2_squared,
+        iterations: sol.iterations,
+        continuity_residual: sol.continuity_residual,
+        endpoint_mismatch: sol.endpoint_mismatch,
+        stationarity: sol.stationarity,
+        seconds: start.elapsed().as_secs_f64(),
+        grid: sol.grid.shape().to_vec(),
+        method: if args.method == Method::Bb { "bb" } else { "evolving" },
+    };
+    eprintln!(
+        "spacetime ({}): grid {:?}, action {:.6e}, W2^2 {:.6e}, {} iterations, continuity residual {:.2e}, {:.2} s",
+        report.method, report.grid, report.action, report.w2_squared, report.iterations, report.continuity_residual, report.seconds
+    );
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    }
+    Ok(())
+}
+
+fn write_outputs(dir: &std::path::Path, sol: &Solution, shape: &[usize], force: bool) -> Result<(), CliError> {
+    let out = |e: SpacetimeError| CliError::Failed(e.to_string());
+    let nt = sol.grid.nt();
+    let frames: Vec<Vec<f64>> = (0..=nt).map(|j| sol.density_at(j as f64 / nt as f64)).collect();
+    let vmax = frames.iter().flatten().cloned().fold(0.0, f64::max);
+    if shape.len() == 2 {
+        let (rows, cols) = (shape[0], shape[1]);
+        for (j, f) in frames.iter().enumerate() {
+            write_png(&dir.join(format!("frame_{j:04}.png")), rows, cols, f, vmax).map_err(out)?;
+        }
+        write_gif(&dir.join("transport.gif"), rows, cols, &frames, vmax, 8).map_err(out)?;
+        // The swept surface of the transported support: cells with density above 1% of the peak.
+        let inside: Vec<bool> = (0..sol.grid.n_cells())
+            .map(|c| {
+                sol.support.active[c]
+                    && monge_transport::spacetime::grid::cell_average(&sol.grid, &sol.w, c, 0) > 0.01 * vmax
+            })
+            .collect();
+        if inside.iter().any(|&x| x) {
+            let mesh = swept_surface(&sol.grid, &inside).map_err(out)?;
+            write_surface(&dir.join("swept_surface.vtk"), mesh, force).map_err(out)?;
+        }
+    }
+    Ok(())
+}

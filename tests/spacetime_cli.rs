@@ -1,0 +1,84 @@
+//! `monge spacetime` end to end: PNG and .npy input, `--json` fields, output files, typed one-line errors.
+
+use monge_transport::spacetime::density::write_npy;
+use monge_transport::spacetime::output::write_png;
+use monge_transport::spacetime::Density;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("monge-spacetime-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn disk_png(path: &Path, n: usize, c: [f64; 2], r: f64) {
+    let d = Density::ball(&[n, n], &c, r).unwrap();
+    let vmax = d.values.iter().cloned().fold(0.0, f64::max);
+    write_png(path, n, n, &d.values, vmax).unwrap();
+}
+
+fn monge(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_monge")).args(args).output().unwrap()
+}
+
+#[test]
+fn png_disk_translation_json_and_outputs() {
+    let d = tmp("png");
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    // A disk moved by 6 cells of a 24 x 24 image: W2^2 = 0.0625.
+    disk_png(&a, 24, [0.5, 0.375], 0.2);
+    disk_png(&b, 24, [0.5, 0.625], 0.2);
+    let out = d.join("out");
+    let o = monge(&[
+        "spacetime", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--frames", "6", "--method", "bb",
+        "--iterations", "300", "--out", out.to_str().unwrap(), "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    for k in ["action", "w2_squared", "iterations", "continuity_residual", "seconds", "grid"] {
+        assert!(v.get(k).is_some(), "missing {k} in {stdout}");
+    }
+    let w2 = v["w2_squared"].as_f64().unwrap();
+    assert!((w2 - 0.0625).abs() < 0.0625 * 0.06, "W2^2 {w2}");
+    assert_eq!(v["grid"], serde_json::json!([6, 24, 24]));
+    assert!(out.join("frame_0000.png").exists() && out.join("frame_0006.png").exists());
+    assert!(out.join("transport.gif").exists() && out.join("swept_surface.vtk").exists());
+    // A second run refuses to overwrite.
+    let o = monge(&["spacetime", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--frames", "6", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    // Solver B with a support constraint (a band of allowed rows, as .npy) runs and keeps the continuity equation.
+    let mask = d.join("allowed.npy");
+    let allowed: Vec<f64> = (0..24 * 24).map(|i| if ((i / 24) as f64 + 0.5) / 24.0 > 0.25 && ((i / 24) as f64 + 0.5) / 24.0 < 0.75 { 1.0 } else { 0.0 }).collect();
+    write_npy(&mask, &[24, 24], &allowed).unwrap();
+    let o = monge(&["spacetime", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--frames", "6", "--support-constraint", mask.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+    assert!(v["continuity_residual"].as_f64().unwrap() < 1e-6);
+    assert!(v["w2_squared"].as_f64().unwrap() >= 0.0625 * 0.98);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_inputs_give_one_line_errors() {
+    let d = tmp("bad");
+    let (a, b, z) = (d.join("a.png"), d.join("b.png"), d.join("zero.npy"));
+    disk_png(&a, 16, [0.5, 0.5], 0.2);
+    disk_png(&b, 20, [0.5, 0.5], 0.2);
+    write_npy(&z, &[16, 16], &vec![0.0; 256]).unwrap();
+    let neg = d.join("neg.npy");
+    let mut vals = vec![1.0; 256];
+    vals[7] = -0.5;
+    write_npy(&neg, &[16, 16], &vals).unwrap();
+    for (from, to, needle) in [(&a, &b, "same size"), (&a, &z, "zero total mass"), (&neg, &a, "negative")] {
+        let o = monge(&["spacetime", "--from", from.to_str().unwrap(), "--to", to.to_str().unwrap(), "--frames", "4"]);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
