@@ -661,20 +661,42 @@ fn line_search(g: &SpaceTimeGrid, s: &Support, avg: &[Vec<f64>], d: &FaceField) 
     if !(d10 < 0.0) {
         return 0.0;
     }
-    let cap = if gmax.is_finite() { gmax * (1.0 - 1e-6) } else { f64::INFINITY };
+    // Fraction to the boundary: never more than FRACTION of gamma_max, so no cell density is driven to zero (a
+    // step to gamma_max itself would leave a cell at rho = 0 with momentum and stall every later step).
+    const FRACTION: f64 = 0.8;
+    let cap = if gmax.is_finite() { gmax * FRACTION } else { f64::INFINITY };
+    let energy = |gamma: f64| -> f64 {
+        sum_by(n, |c| {
+            if !s.active[c] {
+                return 0.0;
+            }
+            let r = avg[0][c] + gamma * davg[0][c];
+            let m2: f64 = (1..dims).map(|a| (avg[a][c] + gamma * davg[a][c]).powi(2)).sum();
+            if m2 == 0.0 {
+                0.0
+            } else if r > 0.0 {
+                m2 / (2.0 * r)
+            } else {
+                f64::INFINITY
+            }
+        })
+    };
     let (mut lo, mut hi) = (0.0, cap);
     let mut gamma = if d20 > 0.0 { -d10 / d20 } else { 1.0 };
     if gamma >= hi {
-        gamma = 0.5 * (lo + hi);
+        gamma = hi;
     }
     for _ in 0..60 {
         let (d1, d2) = derivs(gamma);
         if d1 < 0.0 {
             lo = gamma;
+            if gamma == cap {
+                break; // still descending at the cap: take the cap
+            }
         } else {
             hi = gamma;
         }
-        if d1.abs() <= 1e-12 * d10.abs() || (hi - lo) <= 1e-14 * hi.max(1e-300) {
+        if d1.abs() <= 1e-10 * d10.abs() || (hi - lo) <= 1e-12 * hi.max(1e-300) {
             break;
         }
         let mut next = if d2 > 0.0 { gamma - d1 / d2 } else { f64::NAN };
@@ -686,10 +708,14 @@ fn line_search(g: &SpaceTimeGrid, s: &Support, avg: &[Vec<f64>], d: &FaceField) 
         }
         gamma = next;
     }
-    // Derivative still negative at the cap: the minimum on [0, cap) is the last point below it.
-    let (d1, _) = derivs(gamma);
-    if d1 > 0.0 {
-        gamma = lo;
+    // Keep the best of the last iterate and the last point known to descend.
+    let e0 = energy(0.0);
+    let (eg, el) = (energy(gamma), energy(lo));
+    if eg <= el && eg < e0 {
+        gamma
+    } else if el < e0 {
+        lo
+    } else {
+        0.0
     }
-    gamma
 }
