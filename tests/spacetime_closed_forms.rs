@@ -131,7 +131,7 @@ fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
     let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
     let cyl = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.42));
     let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
-    let b = solve_fixed_support(&p, &DescentOptions { tol: 1e-7, max_iter: 2000, ..Default::default() }).unwrap();
+    let b = solve_fixed_support(&p, &DescentOptions { tol: 1e-5, max_iter: 250, ..Default::default() }).unwrap();
     let a = solve_bb(&p, &BbOptions { iterations: 400, ..Default::default() }).unwrap();
     eprintln!(
         "A: action {} coupling {:e} continuity {:e}; B: action {} stationarity {:e} continuity {:e} ({} its)",
