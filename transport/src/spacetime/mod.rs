@@ -25,13 +25,20 @@
 //! Outputs ([`output`]): PNG frames, an animated GIF, and the swept surface as a VTK polygon file.
 //!
 //! ```
-//! use monge_transport::spacetime::{density::Density, descent::{solve_fixed_support, DescentOptions, Problem}};
-//! // A 1D Gaussian moved by 0.25 on 16 time x 64 space cells: W2^2 = 0.0625.
-//! let g0 = Density::gaussian(&[64], &[0.35], &[0.06]).unwrap();
-//! let g1 = Density::gaussian(&[64], &[0.60], &[0.06]).unwrap();
-//! let problem = Problem::new(&g0, &g1, 16, None).unwrap();
+//! use monge_transport::spacetime::{Density, SpaceTimeGrid, Support};
+//! use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem};
+//! // An interval of half-width 0.1 moved by 0.25 (one cell per time step) inside its swept support, the
+//! // oblique cylinder: W2^2 = 0.25^2.
+//! let (n, nt) = (64, 16);
+//! let centre = |j: usize| 0.3 + 0.25 * j as f64 / nt as f64;
+//! let from = Density::ball(&[n], &[centre(0)], 0.1).unwrap();
+//! let to = Density::ball(&[n], &[centre(nt)], 0.1).unwrap();
+//! let grid = SpaceTimeGrid::new(nt, &[n]).unwrap();
+//! let cylinder = Support::swept(&grid, |j, x| (x[0] - centre(j)).abs() < 0.1);
+//! let problem = Problem::new(&from, &to, nt, Some(cylinder)).unwrap();
 //! let sol = solve_fixed_support(&problem, &DescentOptions::default()).unwrap();
-//! assert!((sol.w2_squared - 0.0625).abs() < 0.0625 * 0.03);
+//! assert!((sol.w2_squared - 0.0625).abs() < 1e-9);
+//! assert!(sol.continuity_residual < 1e-6);
 //! ```
 
 pub mod bb;
