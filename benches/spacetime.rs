@@ -1,0 +1,128 @@
+//! Issue 8 benchmark: space-time OT on grids.
+//!
+//! `cargo bench --bench spacetime [-- quick]` prints, for each case, the median wall time of its runs and the
+//! quality figures:
+//!
+//! 1. Gaussian to Gaussian on a 32^3 space-time grid (32 time cells x 32 x 32): Solver A (Douglas–Rachford, PPO)
+//!    and Solver B (descent), relative L2 density error against the exact (McCann) interpolation sampled on the
+//!    time faces, W2^2 against the closed form. Reference: the PPO Douglas–Rachford figure the issue quotes,
+//!    about 528 s in Octave on this machine (Octave is not installable here: the figure is quoted, not measured).
+//! 2. The paper's resolution, 64 time slices of 128 x 128: a disk translation on its oblique cylinder
+//!    (Solver B, exact answer) and a Gaussian pair on the box (Solver B, 10 descent iterations; time per iteration).
+
+use monge_transport::spacetime::bb::{solve_bb, BbOptions};
+use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem, Solution};
+use monge_transport::spacetime::{Density, SpaceTimeGrid, Support};
+use std::time::Instant;
+
+const PPO_OCTAVE_SECONDS: f64 = 528.0;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+/// Relative L2 error of the time-face densities against the exact Gaussian interpolation.
+fn gaussian_error(sol: &Solution, n: usize, m0: [f64; 2], m1: [f64; 2], s0: [f64; 2], s1: [f64; 2]) -> f64 {
+    let nt = sol.grid.nt();
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 0..=nt {
+        let t = j as f64 / nt as f64;
+        let m = [(1.0 - t) * m0[0] + t * m1[0], (1.0 - t) * m0[1] + t * m1[1]];
+        let s = [(1.0 - t) * s0[0] + t * s1[0], (1.0 - t) * s0[1] + t * s1[1]];
+        let exact = Density::gaussian(&[n, n], &m, &s).unwrap();
+        let rho = sol.density_at(t);
+        for (a, e) in rho.iter().zip(&exact.values) {
+            num += (a - e) * (a - e);
+            den += e * e;
+        }
+    }
+    (num / den).sqrt()
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let runs = if quick { 1 } else { 3 };
+    println!("threads: {}", rayon::current_num_threads());
+
+    // 1. Gaussians on 32^3.
+    let n = 32;
+    let (m0, m1, s0, s1) = ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
+    let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
+    let g0 = Density::gaussian(&[n, n], &m0, &s0).unwrap();
+    let g1 = Density::gaussian(&[n, n], &m1, &s1).unwrap();
+    let p = Problem::new(&g0, &g1, 32, None).unwrap();
+    for iters in [300usize, 1000] {
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..runs {
+            let t = Instant::now();
+            let a = solve_bb(&p, &BbOptions { iterations: iters, ..Default::default() }).unwrap();
+            times.push(t.elapsed().as_secs_f64());
+            last = Some(a);
+        }
+        let a = last.unwrap();
+        let med = median(times);
+        println!(
+            "gaussian 32^3 solver A ({iters} DR its): median {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), continuity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
+            100.0 * gaussian_error(&a, n, m0, m1, s0, s1),
+            a.w2_squared,
+            100.0 * (a.w2_squared - exact) / exact,
+            a.continuity_residual,
+            PPO_OCTAVE_SECONDS / med
+        );
+    }
+    for iters in [100usize, 400] {
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..runs {
+            let t = Instant::now();
+            let b = solve_fixed_support(&p, &DescentOptions { max_iter: iters, tol: 0.0, ..Default::default() }).unwrap();
+            times.push(t.elapsed().as_secs_f64());
+            last = Some(b);
+        }
+        let b = last.unwrap();
+        let med = median(times);
+        println!(
+            "gaussian 32^3 solver B ({} descent its): median {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), stationarity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
+            b.iterations,
+            100.0 * gaussian_error(&b, n, m0, m1, s0, s1),
+            b.w2_squared,
+            100.0 * (b.w2_squared - exact) / exact,
+            b.stationarity,
+            PPO_OCTAVE_SECONDS / med
+        );
+    }
+
+    // 2. The paper's resolution: 64 x 128 x 128.
+    let (n, nt, r) = (128, 64, 0.2);
+    let c = |j: usize| [0.5, 0.3 + 0.25 * j as f64 / nt as f64]; // 32 cells in 64 steps
+    let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
+    let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
+    let grid = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let cyl = Support::swept(&grid, |j, x| (x[0] - c(j)[0]).powi(2) + (x[1] - c(j)[1]).powi(2) < r * r);
+    let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
+    let t = Instant::now();
+    let b = solve_fixed_support(&p, &DescentOptions { max_iter: 20, ..Default::default() }).unwrap();
+    println!(
+        "disk translation 64x128x128 on its cylinder, solver B: {:.2} s, {} its, W2^2 {:.6} (exact 0.0625), continuity {:.1e}",
+        t.elapsed().as_secs_f64(),
+        b.iterations,
+        b.w2_squared,
+        b.continuity_residual
+    );
+    let g0 = Density::gaussian(&[n, n], &[0.35, 0.4], &[0.08, 0.06]).unwrap();
+    let g1 = Density::gaussian(&[n, n], &[0.65, 0.6], &[0.06, 0.09]).unwrap();
+    let p = Problem::new(&g0, &g1, nt, None).unwrap();
+    let its = if quick { 3 } else { 10 };
+    let t = Instant::now();
+    let b = solve_fixed_support(&p, &DescentOptions { max_iter: its, tol: 0.0, ..Default::default() }).unwrap();
+    let s = t.elapsed().as_secs_f64();
+    println!(
+        "gaussians 64x128x128 box, solver B: {s:.2} s for Laplace init + {} descent its ({:.2} s/it), W2^2 {:.5} (exact {exact:.5}), poisson CG its {}",
+        b.iterations,
+        s / b.iterations.max(1) as f64,
+        b.w2_squared,
+        b.poisson_iterations
+    );
+}
