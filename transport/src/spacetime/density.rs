@@ -1,7 +1,7 @@
 //! Densities on the unit square (cube): cell-centred samples, read from PNG or `.npy`, normalised to unit mass.
 
 use super::SpacetimeError;
-use std::io::{BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::path::Path;
 
 /// A density sampled at the cell centres of a regular grid on `[0, 1]^n` (row-major, first axis slowest).
@@ -143,22 +143,32 @@ fn bad(path: &Path, reason: impl Into<String>) -> SpacetimeError {
 }
 
 fn read_png(path: &Path) -> Result<Density, SpacetimeError> {
-    let file = std::fs::File::open(path).map_err(|e| io_err(path, e))?;
-    let mut decoder = png::Decoder::new(BufReader::new(file));
+    let mut bytes = Vec::new();
+    std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map_err(|e| io_err(path, e))?;
+    parse_png(&bytes).map_err(|r| bad(path, r))
+}
+
+/// Decode the bytes of a grey PNG (8- or 16-bit, grey or grey+alpha; lower bit depths are expanded) into samples
+/// in `[0, 1]`, rows first.
+pub fn parse_png(bytes: &[u8]) -> Result<Density, String> {
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND);
-    let mut reader = decoder.read_info().map_err(|e| bad(path, e.to_string()))?;
-    let size = reader.output_buffer_size().ok_or_else(|| bad(path, "image too large"))?;
+    let mut reader = decoder.read_info().map_err(|e| e.to_string())?;
+    let size = reader.output_buffer_size().ok_or("image too large")?;
+    if size > 1 << 30 {
+        return Err("image too large".into());
+    }
     let mut buf = vec![0u8; size];
-    let info = reader.next_frame(&mut buf).map_err(|e| bad(path, e.to_string()))?;
+    let info = reader.next_frame(&mut buf).map_err(|e| e.to_string())?;
     let channels = match info.color_type {
         png::ColorType::Grayscale => 1,
         png::ColorType::GrayscaleAlpha => 2,
-        other => return Err(bad(path, format!("colour type {other:?}: a grey image is expected"))),
+        other => return Err(format!("colour type {other:?}: a grey image is expected")),
     };
     let (w, h) = (info.width as usize, info.height as usize);
     let mut values = Vec::with_capacity(w * h);
     for row in 0..h {
-        let line = &buf[row * info.line_size..(row + 1) * info.line_size];
+        let line = buf.get(row * info.line_size..(row + 1) * info.line_size).ok_or("short image data")?;
         for col in 0..w {
             let v = match info.bit_depth {
                 png::BitDepth::Sixteen => {
@@ -166,12 +176,12 @@ fn read_png(path: &Path) -> Result<Density, SpacetimeError> {
                     u16::from_be_bytes([line[k], line[k + 1]]) as f64 / 65535.0
                 }
                 png::BitDepth::Eight => line[channels * col] as f64 / 255.0,
-                other => return Err(bad(path, format!("bit depth {other:?} after expansion"))),
+                other => return Err(format!("bit depth {other:?} after expansion")),
             };
             values.push(v);
         }
     }
-    Density::from_values(vec![h, w], values)
+    Density::from_values(vec![h, w], values).map_err(|e| e.to_string())
 }
 
 /// Parse a `.npy` file of float64 samples.

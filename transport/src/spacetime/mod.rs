@@ -44,6 +44,7 @@
 pub mod bb;
 pub mod density;
 pub mod descent;
+pub mod fuzzing;
 pub mod grid;
 pub mod output;
 pub mod poisson;
