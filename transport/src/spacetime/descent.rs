@@ -155,9 +155,9 @@ pub(crate) fn support_components(g: &SpaceTimeGrid, s: &Support) -> Vec<usize> {
 }
 
 /// The "unknown final density with known support" problem (Section 4.2.2) by the `t = 1/2` reflection: transport
-/// `rho0` back to itself on `nt` (even) time cells within `allowed` (space mask, every time) and with the support
-/// restricted to `final_support` (space mask) on the two time rows around `t = 1/2`. The optimal final density is
-/// the solution's density at `t = 1/2`, and `W2^2(rho0, final)` is a quarter of the reflected problem's
+/// `rho0` back to itself on `nt` (odd) time cells within `allowed` (space mask, every time), with the support
+/// restricted to `final_support` (space mask) on the middle time row, the one around `t = 1/2`. The optimal final
+/// density is the solution's density at `t = 1/2`, and `W2^2(rho0, final)` is a quarter of the reflected problem's
 /// `w2_squared` (each half is a geodesic of duration 1/2, whose action is `W2^2` of its end points).
 pub fn reflected_problem(
     rho0: &Density,
@@ -165,8 +165,8 @@ pub fn reflected_problem(
     allowed: &[bool],
     final_support: &[bool],
 ) -> Result<Problem, SpacetimeError> {
-    if nt < 2 || nt % 2 != 0 {
-        return Err(SpacetimeError::BadParameter(format!("reflection needs an even number of time cells, got {nt}")));
+    if nt < 3 || nt % 2 != 1 {
+        return Err(SpacetimeError::BadParameter(format!("reflection needs an odd number (>= 3) of time cells, got {nt}")));
     }
     let ns: usize = rho0.shape.iter().product();
     if allowed.len() != ns || final_support.len() != ns {
@@ -178,7 +178,7 @@ pub fn reflected_problem(
     }
     let mut active = Vec::with_capacity(nt * ns);
     for k in 0..nt {
-        let mid = k + 1 == nt / 2 || k == nt / 2;
+        let mid = k == nt / 2;
         for i in 0..ns {
             active.push(allowed[i] && (!mid || final_support[i]));
         }
