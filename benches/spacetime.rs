@@ -11,7 +11,7 @@
 //!    (Solver B, exact answer) and a Gaussian pair on the box (Solver B, 10 descent iterations; time per iteration).
 
 use monge_transport::spacetime::bb::{solve_bb, BbOptions};
-use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem, Solution};
+use monge_transport::spacetime::descent::{reflected_problem, solve_fixed_support, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::{Density, SpaceTimeGrid, Support};
 use std::time::Instant;
 
@@ -47,7 +47,7 @@ fn main() {
 
     // 1. Gaussians on 32^3.
     let n = 32;
-    let (m0, m1, s0, s1) = ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
+    let (m0, m1, s0, s1): ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) = ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
     let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
     let g0 = Density::gaussian(&[n, n], &m0, &s0).unwrap();
     let g1 = Density::gaussian(&[n, n], &m1, &s1).unwrap();
@@ -55,6 +55,7 @@ fn main() {
     for iters in [300usize, 1000] {
         let mut times = Vec::new();
         let mut last = None;
+        let runs = if iters == 300 { runs } else { 1 };
         for _ in 0..runs {
             let t = Instant::now();
             let a = solve_bb(&p, &BbOptions { iterations: iters, ..Default::default() }).unwrap();
@@ -64,7 +65,7 @@ fn main() {
         let a = last.unwrap();
         let med = median(times);
         println!(
-            "gaussian 32^3 solver A ({iters} DR its): median {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), continuity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
+            "gaussian 32^3 solver A ({iters} DR its): median of {runs} {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), continuity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
             100.0 * gaussian_error(&a, n, m0, m1, s0, s1),
             a.w2_squared,
             100.0 * (a.w2_squared - exact) / exact,
@@ -75,6 +76,7 @@ fn main() {
     for iters in [100usize, 400] {
         let mut times = Vec::new();
         let mut last = None;
+        let runs = if iters == 100 { runs } else { 1 };
         for _ in 0..runs {
             let t = Instant::now();
             let b = solve_fixed_support(&p, &DescentOptions { max_iter: iters, tol: 0.0, ..Default::default() }).unwrap();
@@ -84,7 +86,7 @@ fn main() {
         let b = last.unwrap();
         let med = median(times);
         println!(
-            "gaussian 32^3 solver B ({} descent its): median {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), stationarity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
+            "gaussian 32^3 solver B ({} descent its): median of {runs} {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), stationarity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
             b.iterations,
             100.0 * gaussian_error(&b, n, m0, m1, s0, s1),
             b.w2_squared,
@@ -92,6 +94,34 @@ fn main() {
             b.stationarity,
             PPO_OCTAVE_SECONDS / med
         );
+    }
+
+    // 3 (first, it is small). The evacuation example of Section 4.2 / Figure 4: uniform density on a disk (radius
+    // 0.4), a hole (radius 0.1) imposed at t = 1/2 at the centre, then near the boundary. Peak density rise at
+    // t = 1/2 in the paper's units (uniform density 3.0; the paper reports 2.3 centred, 3.0 near the boundary, for
+    // a hole whose size it does not give).
+    let (n, nt) = (48, 17);
+    let rho = Density::ball(&[n, n], &[0.5, 0.5], 0.4).unwrap();
+    let inside = |x: &[f64], c: [f64; 2], r: f64| (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r;
+    let allowed: Vec<bool> = (0..n * n).map(|i| inside(&rho.centre(i), [0.5, 0.5], 0.4)).collect();
+    let u = rho.values.iter().cloned().fold(0.0, f64::max);
+    for (name, hc) in [("centre", [0.5, 0.5]), ("near boundary", [0.5, 0.76])] {
+        let fin: Vec<bool> = (0..n * n).map(|i| allowed[i] && !inside(&rho.centre(i), hc, 0.1)).collect();
+        let p = reflected_problem(&rho, nt, &allowed, &fin).unwrap();
+        for its in [50usize, 200] {
+            let t = Instant::now();
+            let b = solve_fixed_support(&p, &DescentOptions { max_iter: its, tol: 0.0, ..Default::default() }).unwrap();
+            let mid = b.density_at(0.5);
+            let (k, peak) = mid.iter().enumerate().fold((0, 0.0), |(k, m), (i, &v)| if v > m { (i, v) } else { (k, m) });
+            println!(
+                "evacuation {name} ({n}^2 x {nt}, {its} its): {:.2} s, peak rise {:.2} at {:?} (paper units), W2^2(rho0, rho(1/2)) {:.3e}, stationarity {:.1e}",
+                t.elapsed().as_secs_f64(),
+                3.0 * (peak - u) / u,
+                rho.centre(k),
+                b.w2_squared / 4.0,
+                b.stationarity
+            );
+        }
     }
 
     // 2. The paper's resolution: 64 x 128 x 128.
