@@ -401,9 +401,9 @@ impl PoissonSolver {
     }
 
     /// The matrix of the finest level as `(row, col, value)` triplets over all cells (inactive cells get an
-    /// identity row); with `pin`, the first cell of every floating component gets `+1` on its diagonal, which
-    /// makes the matrix nonsingular without changing the solution of a consistent system with that cell at 0...
-    /// up to the constant: callers compare gradients or zero-mean representatives.
+    /// identity row). With `pin`, the first cell of every floating (pure-Neumann) component gets `+1` on its
+    /// diagonal: the matrix becomes nonsingular, and for a consistent right-hand side its solution solves the
+    /// original system (it differs from the zero-mean solution by a constant per component).
     pub fn triplets(&self, pin: bool) -> Vec<(usize, usize, f64)> {
         let lev = &self.levels[0];
         let d = lev.shape.len();
