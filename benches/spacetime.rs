@@ -22,6 +22,26 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Relative L2 error of Solver A's cell-centred (proximal) density against the exact interpolation at the
+/// cell-centre times.
+fn gaussian_error_centred(sol: &Solution, n: usize, m0: [f64; 2], m1: [f64; 2], s0: [f64; 2], s1: [f64; 2]) -> f64 {
+    let Some(rho) = &sol.centred_density else { return f64::NAN };
+    let nt = sol.grid.nt();
+    let ns = n * n;
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..nt {
+        let t = (k as f64 + 0.5) / nt as f64;
+        let m = [(1.0 - t) * m0[0] + t * m1[0], (1.0 - t) * m0[1] + t * m1[1]];
+        let s = [(1.0 - t) * s0[0] + t * s1[0], (1.0 - t) * s0[1] + t * s1[1]];
+        let exact = Density::gaussian(&[n, n], &m, &s).unwrap();
+        for (a, e) in rho[k * ns..(k + 1) * ns].iter().zip(&exact.values) {
+            num += (a - e) * (a - e);
+            den += e * e;
+        }
+    }
+    (num / den).sqrt()
+}
+
 /// Relative L2 error of the time-face densities against the exact Gaussian interpolation.
 fn gaussian_error(sol: &Solution, n: usize, m0: [f64; 2], m1: [f64; 2], s0: [f64; 2], s1: [f64; 2]) -> f64 {
     let nt = sol.grid.nt();
@@ -65,8 +85,9 @@ fn main() {
         let a = last.unwrap();
         let med = median(times);
         println!(
-            "gaussian 32^3 solver A ({iters} DR its): median of {runs} {med:.2} s, density error {:.3}%, W2^2 {:.5} (exact {exact:.5}, {:+.2}%), continuity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
+            "gaussian 32^3 solver A ({iters} DR its): median of {runs} {med:.2} s, density error {:.3}% (faces) {:.3}% (centred V), W2^2 {:.5} (exact {exact:.5}, {:+.2}%), continuity {:.1e}, ratio vs PPO Octave 528 s (quoted) {:.0}x",
             100.0 * gaussian_error(&a, n, m0, m1, s0, s1),
+            100.0 * gaussian_error_centred(&a, n, m0, m1, s0, s1),
             a.w2_squared,
             100.0 * (a.w2_squared - exact) / exact,
             a.continuity_residual,

@@ -135,6 +135,7 @@ pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, Spaceti
     let mut sol = finish(problem, wu, iters, coupling, pit, log, start);
     sol.action = vol * j_value(s, &wv, d);
     sol.w2_squared = 2.0 * sol.action;
+    sol.centred_density = Some(std::mem::take(&mut wv[0]));
     Ok(sol)
 }
 

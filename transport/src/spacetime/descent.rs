@@ -283,6 +283,8 @@ pub struct Solution {
     pub log: Vec<IterationLog>,
     /// Wall-clock seconds.
     pub seconds: f64,
+    /// Solver A only: the cell-centred density of the proximal (`V`) variable, per cell (Solver B: `None`).
+    pub centred_density: Option<Vec<f64>>,
 }
 
 impl Solution {
@@ -604,6 +606,7 @@ pub(crate) fn finish(
         poisson_iterations,
         log,
         seconds: start.elapsed().as_secs_f64(),
+        centred_density: None,
     }
 }
 
