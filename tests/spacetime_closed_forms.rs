@@ -112,7 +112,10 @@ fn gaussian_to_gaussian_on_the_box_and_constant_slice_energy() {
     // Commuting covariances: |m1 - m0|^2 + tr(S0 + S1 - 2 (S0^1/2 S1 S0^1/2)^1/2) = |dm|^2 + sum (s0 - s1)^2.
     let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
     let p = Problem::new(&g0, &g1, 8, None).unwrap();
-    let a = solve_bb(&p, &BbOptions { iterations: 500, ..Default::default() }).unwrap();
+    // gamma = 1 rather than the default (the peak density, ~25 here): at 500 iterations the default is closer in
+    // density and W2^2 (-0.5%) but its face field U still carries a 2e-3 coupling residual, which unbalances the
+    // slice energies of U by up to 16%; gamma = 1 gives +1.3% and slices within 4%.
+    let a = solve_bb(&p, &BbOptions { iterations: 500, gamma: Some(1.0), ..Default::default() }).unwrap();
     let ke = a.slice_kinetic_energy();
     let (lo, hi) = ke.iter().fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
     eprintln!("gaussians (A): W2^2 {} exact {exact}, slices in [{lo}, {hi}], coupling {:e}", a.w2_squared, a.stationarity);

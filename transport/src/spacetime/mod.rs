@@ -14,6 +14,11 @@
 //!   divergence-free subspace). Support constraints (Section 4.2) are masks: forbidden space-time cells are left
 //!   out of the support, and the "unknown final density with known support" problem is posed by the `t = 1/2`
 //!   reflection ([`descent::reflected_problem`]).
+//!   The default metric is density-weighted ([`descent::Metric::Density`], a variable-coefficient Neumann
+//!   projection); the paper's plain `L2` gradient is [`descent::Metric::Euclidean`].
+//!   **Not implemented**: the joint evolution of `W` and the support (the Dirichlet projection (30)–(31), the
+//!   boundary velocity (36), the level set `Psi` advected and reinitialised). Solver B keeps the support it is
+//!   given; on a box support where densities vanish it converges slowly (use Solver A there).
 //! - Solver A ([`bb`]): Benamou–Brenier on the same staggered grid by the Douglas–Rachford proximal splitting of
 //!   Papadakis, Peyré and Oudet (SIAM J. Imaging Sci. 7(1), 2014, Section 4, staggered grid), the reference.
 //!
