@@ -40,6 +40,8 @@ enum Command {
     Ball(cmd::ball::Args),
     /// Area-preserving (SEM) or optimal-transport (AOMT) map of a genus-0 surface onto the unit sphere.
     Sphere(cmd::sphere::Args),
+    /// Dynamic (space-time) optimal transport between two densities on a grid (Benamou–Brenier or Yezzi).
+    Spacetime(cmd::spacetime::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
         Command::Laguerre(args) => cmd::laguerre::run(args),
         Command::Ball(args) => cmd::ball::run(args),
         Command::Sphere(args) => cmd::sphere::run(args),
+        Command::Spacetime(args) => cmd::spacetime::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,6 +12,7 @@ pub mod register;
 pub mod remesh;
 pub mod sdot;
 pub mod sphere;
+pub mod spacetime;
 pub mod triangulate;
 
 pub use error::CliError;

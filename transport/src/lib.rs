@@ -19,3 +19,8 @@ pub use monge_geometry as geometry;
 
 pub mod sphere;
 pub mod volume;
+//! - [`spacetime`]: dynamic OT on space-time grids (Benamou–Brenier; Yezzi's evolving-support formulation).
+
+pub use monge_geometry as geometry;
+
+pub mod spacetime;
