@@ -1,0 +1,427 @@
+//! # L2 optimal mass transport on grids by inexact SQP (Haber, Rehman and Tannenbaum, SIAM J. Sci. Comput. 32
+//! (2010), `../shared/papers/l2-omt-sqp-haber-rehman-tannenbaum.md`)
+//!
+//! Given densities `mu_0` (the *source*) and `mu_1` (the *target*) sampled at the cell centres of a regular grid on
+//! the unit square or cube, [`solve`] computes the nodal displacement `v = u - x` of the L2-optimal map `u` that
+//! satisfies the mass-preservation (Jacobian) equation `det(grad u) mu_1(u(x)) = mu_0(x)` and minimises
+//! `int mu_0 |u - x|^2`, by the paper's projection formulation PROJ (2.3) with the curl penalty `beta |curl u|^2`.
+//! (The paper names the two densities inconsistently between (1.1b), (3.4) and (5.1); here the source is the one
+//! that weights the cost and sits on the right-hand side, the target is interpolated at the moved points.)
+//!
+//! ## Discretisation (Section 3)
+//! - `v` at the nodes, the multiplier `p` and the densities at the cell centres (Figure 1); the normal component of
+//!   `v` vanishes on the boundary (slip condition, so `u` maps the box onto itself), tangential components are free.
+//! - The curl matrix `C` (3.2) and the cell-centred gradient `GRAD v` (3.3): short differences along one axis,
+//!   averaged over the others ([`grid::Grid::deriv_weight`]).
+//! - The constraint (3.4): `det(I + GRAD v) mu_1(x_h + v_bar) - mu_0(x_h)` per cell, with `mu_1` interpolated at
+//!   the cell centre moved by the average corner displacement ([`SqpOptions::interpolation`]: the paper's linear
+//!   interpolation, or by default the C^1 cubic convolution: with linear interpolation of the sharp phantom the
+//!   iteration ends in a cycle of period 4 with steps ~5e-6 (the constraint Jacobian jumps when a moved centre
+//!   crosses a sample line), with the cubic it converges to 1e-10 in 12–15 iterations); it is scaled by `sqrt(V)` (`V` the cell
+//!   volume) so that `p^T c` is the quadrature of `(p, c(u))` in (3.1).
+//! - The objective (3.5)–(3.7): `1/2 v^T M_mu v + beta/2 |C v|^2` with the mass lumped to the nodes (each cell gives a
+//!   quarter (2D) or eighth (3D) of `V mu_0` to each corner; the printed (3.5) puts the square outside the sum, which
+//!   has the nodal checkerboard in its null space; the lumped form is second-order accurate too and positive
+//!   definite).
+//! - The stabilised Lagrangian (4.1) with `gamma = h_1 h_2` (3D: `(h_1 h_2 h_3)^(2/3)`) and `S = gamma (-Delta_h)`,
+//!   the cell-centred Laplacian with Dirichlet conditions (`S` positive definite as the paper requires).
+//! - The eigenvalue correction of Section 3.2.1: a non-positive real eigenvalue of `I + GRAD v` is inflated to `h`
+//!   in the constraint (2D exactly; 3D inflates a non-positive determinant to `h^3`). Line-search trials that fold a
+//!   cell (raw determinant `<= 0`) are rejected.
+//!
+//! ## The step (Section 4)
+//! Each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by right-preconditioned GMRES
+//! ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u` ([`SqpOptions::augmentation`], default 3; the
+//! paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
+//! ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly equivalent to (4.2): with the printed
+//! form the computed step is that of a differently stabilised system and the SQP iteration stalled in our runs. The preconditioner is the block upper
+//! triangular (4.4), with one multigrid V-cycle ([`mg`]) for `H_ag^{-1}`. For the Schur complement the paper
+//! writes `S_c^{-1} ~ c_u^+ H_ag c_u^{+T}`; since `H_ag = H + w c_u^T c_u` this is `c_u^+ H c_u^{+T} + w I`, and we
+//! keep its dominant part `w I` and restore the dropped `S`: `S_c ~ I/w + S` (the augmented-Lagrangian Schur
+//! approximation of Golub–Greif, the paper's [15]), inverted by one cell-centred V-cycle. (`c_u c_u^T` itself is
+//! singular on the cell checkerboard, the instability of Section 3.2.2, so the literal pseudoinverse needs the
+//! very stabilisation the paper drops there.) The step is globalised by a backtracking Armijo line search on the
+//! l1 merit function `J(v) + rho |c(v) - S p_+|_1` with `rho >= 1.5 |p_+|_inf`.
+//!
+//! ## Multilevel start
+//! [`SqpOptions::multilevel`] solves on the grid coarsened by 2 (densities averaged) down to `min_multilevel_cells`
+//! per axis, prolongs `v` (multilinear) and `p` (cell-centred) as the starting point on the next finer grid — the
+//! future work of Section 6. [`SqpResult::levels`] reports the iterations of every level.
+//!
+//! ## Example
+//! ```
+//! use monge_transport::sqp::{solve, SqpOptions};
+//! // A uniform source and a target with more mass on the right: the map moves mass to the right.
+//! let n = 16;
+//! let source = vec![1.0; n * n];
+//! let target: Vec<f64> = (0..n * n).map(|c| 0.5 + ((c % n) as f64 + 0.5) / n as f64).collect();
+//! let r = solve(&source, &target, &[n, n], &SqpOptions::default()).unwrap();
+//! assert!(r.converged && r.min_jacobian > 0.0);
+//! let nodes = r.grid.nodes();
+//! let mid = r.grid.node_index([n / 2, n / 2, 0]);
+//! assert!(r.displacement[mid] > 0.0); // x-component at the centre points right
+//! assert!(r.w2_squared > 0.0 && r.displacement[nodes + mid].abs() < 1e-6);
+//! ```
+
+pub mod gmres;
+pub mod grid;
+pub mod mg;
+pub mod phantom;
+mod solver;
+pub mod sparse;
+
+pub use grid::Interpolation;
+use grid::Grid;
+use serde::Serialize;
+use thiserror::Error;
+
+/// Why a solve was refused or failed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SqpError {
+    /// The grid is not 2D or 3D, or an axis has fewer than 2 cells.
+    #[error("grid {dims:?}: need 2 or 3 axes with at least 2 cells each")]
+    BadGrid {
+        /// The cell counts given.
+        dims: Vec<usize>,
+    },
+    /// A density array does not have one value per cell.
+    #[error("{which} has {len} values but the grid {dims:?} has {cells} cells")]
+    SizeMismatch {
+        /// `"source"` or `"target"`.
+        which: &'static str,
+        /// The number of values given.
+        len: usize,
+        /// The grid.
+        dims: Vec<usize>,
+        /// Its number of cells.
+        cells: usize,
+    },
+    /// A density value is NaN or infinite.
+    #[error("{which} value {index} is not finite")]
+    NonFinite {
+        /// `"source"` or `"target"`.
+        which: &'static str,
+        /// The cell index.
+        index: usize,
+    },
+    /// A density value is negative.
+    #[error("{which} value {index} is negative ({value})")]
+    Negative {
+        /// `"source"` or `"target"`.
+        which: &'static str,
+        /// The cell index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A density vanishes somewhere: the method needs `mu >= mu_low > 0` (Section 1).
+    #[error("{which} value {index} is zero; the method needs strictly positive densities (add a floor)")]
+    Zero {
+        /// `"source"` or `"target"`.
+        which: &'static str,
+        /// The cell index.
+        index: usize,
+    },
+    /// A density has zero total mass.
+    #[error("{which} has zero total mass")]
+    ZeroMass {
+        /// `"source"` or `"target"`.
+        which: &'static str,
+    },
+    /// An option is out of range.
+    #[error("invalid option: {0}")]
+    InvalidOption(String),
+    /// No step length in the first line search decreased the merit function without folding a cell.
+    #[error("line search failed at SQP iteration {iteration}")]
+    LineSearchFailed {
+        /// The SQP iteration (1-based).
+        iteration: usize,
+    },
+}
+
+/// Settings of [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpOptions {
+    /// The curl penalty `beta` of (2.3) (the paper uses 100).
+    pub beta: f64,
+    /// The augmentation weight `w` of `H_ag = H + w c_u^T c_u` (the paper: 1).
+    pub augmentation: f64,
+    /// Keep the `-w c_u^T S` term in the (1,2) block so the augmented system is exactly equivalent to (4.2)
+    /// (`false`: the paper's (4.3)).
+    pub exact_augmentation: bool,
+    /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
+    pub interpolation: Interpolation,
+    /// SQP iteration cap (the paper: 100).
+    pub max_iterations: usize,
+    /// Stop when the accepted step moves no node by more than this (unit-box lengths) ...
+    pub step_tolerance: f64,
+    /// ... and the stabilised constraint residual `|c - S p|_inf` relative to `max mu_0` is below this.
+    pub constraint_tolerance: f64,
+    /// Relative residual at which GMRES stops (the inexact-SQP forcing term).
+    pub gmres_tolerance: f64,
+    /// GMRES restart length.
+    pub gmres_restart: usize,
+    /// GMRES iteration cap per SQP step.
+    pub gmres_max_iterations: usize,
+    /// Gauss–Seidel sweeps before and after each coarse correction in the `H_ag` V-cycle.
+    pub smoothing_sweeps: usize,
+    /// Line-search halvings before giving up.
+    pub max_backtracks: usize,
+    /// Solve coarse-to-fine (Section 6 future work) instead of from `v = 0`.
+    pub multilevel: bool,
+    /// The coarsest grid of the multilevel start, cells per axis.
+    pub min_multilevel_cells: usize,
+}
+
+impl Default for SqpOptions {
+    fn default() -> Self {
+        SqpOptions {
+            beta: 100.0,
+            augmentation: 3.0,
+            exact_augmentation: true,
+            interpolation: Interpolation::Cubic,
+            max_iterations: 100,
+            step_tolerance: 1e-9,
+            constraint_tolerance: 1e-8,
+            gmres_tolerance: 1e-1,
+            gmres_restart: 60,
+            gmres_max_iterations: 300,
+            smoothing_sweeps: 4,
+            max_backtracks: 30,
+            multilevel: false,
+            min_multilevel_cells: 8,
+        }
+    }
+}
+
+/// One SQP iteration.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IterationLog {
+    /// 1-based iteration number.
+    pub iteration: usize,
+    /// GMRES iterations of this step.
+    pub gmres_iterations: usize,
+    /// GMRES final relative residual.
+    pub gmres_relative_residual: f64,
+    /// Accepted line-search step length.
+    pub step: f64,
+    /// Largest node displacement change of the accepted step.
+    pub step_inf: f64,
+    /// `|c - S p|_inf / max mu_0` at the start of the iteration (pointwise density units).
+    pub constraint_residual: f64,
+    /// `|curl v|_inf` after the step.
+    pub curl_inf: f64,
+    /// Cells where the eigenvalue correction of Section 3.2.1 is active.
+    pub corrected_cells: usize,
+    /// The objective `J(v)` after the step.
+    pub objective: f64,
+}
+
+/// What one level of a multilevel solve did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LevelLog {
+    /// Cells per axis.
+    pub cells: Vec<usize>,
+    /// SQP iterations on this level.
+    pub sqp_iterations: usize,
+    /// GMRES iterations on this level.
+    pub gmres_iterations: usize,
+}
+
+/// The computed map and what the solver did.
+#[derive(Clone, Debug)]
+pub struct SqpResult {
+    /// The grid.
+    pub grid: Grid,
+    /// Nodal displacement `v = u - x`, component-major (`k * nodes + node`).
+    pub displacement: Vec<f64>,
+    /// Cell-centred multiplier (scaled by `sqrt(V)`).
+    pub multiplier: Vec<f64>,
+    /// `det(I + GRAD v)` per cell (before any eigenvalue correction).
+    pub jacobian: Vec<f64>,
+    /// Its minimum.
+    pub min_jacobian: f64,
+    /// SQP iterations (on the finest grid for a multilevel solve).
+    pub sqp_iterations: usize,
+    /// GMRES iterations summed over the SQP steps (finest grid).
+    pub gmres_iterations: usize,
+    /// `int mu_0 |u - x|^2` by the lumped quadrature, masses normalised to 1.
+    pub w2_squared: f64,
+    /// `|curl v|_inf` at the end.
+    pub curl_inf: f64,
+    /// `|curl v|_inf` at the end over its value after the first step (the paper stops at 1e-4).
+    pub curl_reduction: f64,
+    /// Whether the stopping test was met before the iteration cap.
+    pub converged: bool,
+    /// Whether the iteration stopped because no step length decreased the merit function (after the first
+    /// iteration; at the first it is the error [`SqpError::LineSearchFailed`]).
+    pub line_search_failed: bool,
+    /// Per-iteration log (finest grid).
+    pub log: Vec<IterationLog>,
+    /// Per-level summary of a multilevel solve, coarsest first (empty for a single-level solve).
+    pub levels: Vec<LevelLog>,
+}
+
+impl SqpResult {
+    /// The map `u(x) = x + v` at node `a`.
+    pub fn map_at_node(&self, a: usize) -> [f64; 3] {
+        let mut x = self.grid.node_x(a);
+        let nn = self.grid.nodes();
+        for (k, xk) in x.iter_mut().enumerate().take(self.grid.d) {
+            *xk += self.displacement[k * nn + a];
+        }
+        x
+    }
+
+    /// The displacement averaged to the centre of cell `c`.
+    pub fn displacement_at_cell(&self, c: usize) -> [f64; 3] {
+        let g = &self.grid;
+        let nn = g.nodes();
+        let mut v = [0.0; 3];
+        for corner in 0..g.corners() {
+            let a = g.corner_node(c, corner);
+            for (k, vk) in v.iter_mut().enumerate().take(g.d) {
+                *vk += self.displacement[k * nn + a] / g.corners() as f64;
+            }
+        }
+        v
+    }
+
+    /// The target resampled through the map and multiplied by the Jacobian, `det(grad u) mu_1(u(x))` per cell:
+    /// the warped target, equal to the (normalised) source where the constraint holds.
+    pub fn warp(&self, target: &[f64], scheme: Interpolation) -> Vec<f64> {
+        let g = &self.grid;
+        let mean = target.iter().sum::<f64>() / target.len() as f64;
+        (0..g.cells())
+            .map(|c| {
+                let x = g.cell_x(c);
+                let v = self.displacement_at_cell(c);
+                let y = [x[0] + v[0], x[1] + v[1], x[2] + v[2]];
+                let (val, _) = grid::interpolate_with(g, target, &y, scheme);
+                self.jacobian[c] * val / mean
+            })
+            .collect()
+    }
+}
+
+fn check_density(which: &'static str, x: &[f64], dims: &[usize], cells: usize) -> Result<(), SqpError> {
+    if x.len() != cells {
+        return Err(SqpError::SizeMismatch { which, len: x.len(), dims: dims.to_vec(), cells });
+    }
+    for (index, &value) in x.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(SqpError::NonFinite { which, index });
+        }
+        if value < 0.0 {
+            return Err(SqpError::Negative { which, index, value });
+        }
+    }
+    if x.iter().sum::<f64>() <= 0.0 {
+        return Err(SqpError::ZeroMass { which });
+    }
+    if let Some(index) = x.iter().position(|&v| v == 0.0) {
+        return Err(SqpError::Zero { which, index });
+    }
+    Ok(())
+}
+
+fn normalise(x: &[f64]) -> Vec<f64> {
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    x.iter().map(|v| v / mean).collect()
+}
+
+fn restrict_density(grid: &Grid, x: &[f64]) -> Vec<f64> {
+    let coarse = grid.coarsen();
+    let mut out = vec![0.0; coarse.cells()];
+    for c in 0..grid.cells() {
+        let ijk = grid.cell_ijk(c);
+        let cc = coarse.cell_index([ijk[0] / 2, if grid.d > 1 { ijk[1] / 2 } else { 0 }, if grid.d > 2 { ijk[2] / 2 } else { 0 }]);
+        out[cc] += x[c] / grid.corners() as f64;
+    }
+    out
+}
+
+/// Solve the L2 OMT problem from `source` to `target`, both with one value per cell of the grid with `dims[k]`
+/// cells along axis `k` (axis 0 fastest in the arrays), read as cell-centred samples on the unit square or cube.
+/// Both are normalised to unit mass.
+pub fn solve(source: &[f64], target: &[f64], dims: &[usize], opts: &SqpOptions) -> Result<SqpResult, SqpError> {
+    solve_with_progress(source, target, dims, opts, &mut |_| {})
+}
+
+/// [`solve`] with a callback after every SQP iteration (finest grid and, for a multilevel solve, every level).
+pub fn solve_with_progress(
+    source: &[f64],
+    target: &[f64],
+    dims: &[usize],
+    opts: &SqpOptions,
+    progress: &mut dyn FnMut(&IterationLog),
+) -> Result<SqpResult, SqpError> {
+    if !(dims.len() == 2 || dims.len() == 3) || dims.iter().any(|&m| m < 2) {
+        return Err(SqpError::BadGrid { dims: dims.to_vec() });
+    }
+    let grid = Grid::new(dims);
+    let cells = grid.cells();
+    check_density("source", source, dims, cells)?;
+    check_density("target", target, dims, cells)?;
+    if !(opts.beta.is_finite() && opts.beta > 0.0) {
+        return Err(SqpError::InvalidOption(format!("beta must be positive and finite, got {}", opts.beta)));
+    }
+    if !(opts.augmentation.is_finite() && opts.augmentation > 0.0) {
+        return Err(SqpError::InvalidOption(format!("augmentation must be positive and finite, got {}", opts.augmentation)));
+    }
+    if !(opts.gmres_tolerance > 0.0 && opts.gmres_tolerance < 1.0) {
+        return Err(SqpError::InvalidOption(format!("gmres_tolerance must be in (0, 1), got {}", opts.gmres_tolerance)));
+    }
+    if opts.gmres_restart == 0 || opts.max_iterations == 0 {
+        return Err(SqpError::InvalidOption("gmres_restart and max_iterations must be at least 1".into()));
+    }
+    let f = normalise(source);
+    let g = normalise(target);
+    if !opts.multilevel {
+        let disc = solver::Discrete::new(grid.clone(), &f, &g, opts.beta, opts.interpolation);
+        return solver::sqp(&disc, vec![0.0; grid.dofs()], vec![0.0; cells], opts, progress);
+    }
+    // coarse-to-fine: the chain of grids, finest first
+    let mut grids = vec![grid.clone()];
+    let mut fs = vec![f];
+    let mut gs = vec![g];
+    while {
+        let last = grids.last().expect("nonempty");
+        last.n[..last.d].iter().all(|&m| m % 2 == 0 && m / 2 >= opts.min_multilevel_cells.max(2))
+    } {
+        let last = grids.last().expect("nonempty").clone();
+        let fc = restrict_density(&last, fs.last().expect("nonempty"));
+        let gc = restrict_density(&last, gs.last().expect("nonempty"));
+        grids.push(last.coarsen());
+        fs.push(fc);
+        gs.push(gc);
+    }
+    let mut levels = Vec::new();
+    let mut v = vec![0.0; grids.last().expect("nonempty").dofs()];
+    let mut p = vec![0.0; grids.last().expect("nonempty").cells()];
+    for l in (0..grids.len()).rev() {
+        let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts.beta, opts.interpolation);
+        let mut r = solver::sqp(&disc, v, p, opts, progress)?;
+        levels.push(LevelLog {
+            cells: grids[l].n[..grids[l].d].to_vec(),
+            sqp_iterations: r.sqp_iterations,
+            gmres_iterations: r.gmres_iterations,
+        });
+        if l == 0 {
+            r.levels = levels;
+            return Ok(r);
+        }
+        let fine = &grids[l - 1];
+        let pn = fine.node_prolongation();
+        let mut vf = vec![0.0; fine.dofs()];
+        pn.matvec(&r.displacement, &mut vf);
+        let pc = fine.cell_prolongation();
+        let mut pf = vec![0.0; fine.cells()];
+        pc.matvec(&r.multiplier, &mut pf);
+        let scale = (fine.volume() / grids[l].volume()).sqrt();
+        pf.iter_mut().for_each(|x| *x *= scale);
+        v = vf;
+        p = pf;
+    }
+    unreachable!("the finest level returns")
+}

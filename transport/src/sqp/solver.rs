@@ -1,0 +1,437 @@
+//! The discrete problem of Sections 3–4 and the inexact SQP iteration that solves it.
+
+use super::gmres::gmres;
+use super::grid::{interpolate_with, Grid, Interpolation};
+use super::mg::{Centring, Multigrid};
+use super::sparse::Csr;
+use super::{IterationLog, SqpError, SqpOptions, SqpResult};
+use rayon::prelude::*;
+
+/// Per-cell quantities at the current displacement.
+#[derive(Clone, Debug, Default)]
+struct CellEval {
+    /// det(I + GRAD v) as discretised, before correction.
+    raw_det: f64,
+    /// Whether the correction changed this cell.
+    corrected: bool,
+    /// Scaled constraint `sqrt(V) (det mu_1(x + v) - mu_0)`.
+    c: f64,
+    /// Local constraint Jacobian row over the `d 2^d` local dofs.
+    b: Vec<f64>,
+}
+
+fn det_cof(d: usize, f: &[[f64; 3]; 3]) -> (f64, [[f64; 3]; 3]) {
+    let mut cof = [[0.0; 3]; 3];
+    if d == 2 {
+        cof[0][0] = f[1][1];
+        cof[0][1] = -f[1][0];
+        cof[1][0] = -f[0][1];
+        cof[1][1] = f[0][0];
+        (f[0][0] * f[1][1] - f[0][1] * f[1][0], cof)
+    } else {
+        for i in 0..3 {
+            for j in 0..3 {
+                let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+                let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+                cof[i][j] = f[i1][j1] * f[i2][j2] - f[i1][j2] * f[i2][j1];
+            }
+        }
+        let det = f[0][0] * cof[0][0] + f[0][1] * cof[0][1] + f[0][2] * cof[0][2];
+        (det, cof)
+    }
+}
+
+/// The eigenvalue correction of Section 3.2.1: real eigenvalues of `I + GRAD v` that are not positive are
+/// inflated to `h` (2D: exactly, from the 2x2 characteristic polynomial; 3D: a non-positive determinant is inflated
+/// to `h^3`, the product of three eigenvalues inflated to `h`). Returns the corrected determinant.
+fn corrected_det(d: usize, f: &[[f64; 3]; 3], det: f64, h: f64) -> (f64, bool) {
+    if d == 2 {
+        let tr = f[0][0] + f[1][1];
+        let disc = 0.25 * tr * tr - det;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            let (l1, l2) = (0.5 * tr - s, 0.5 * tr + s);
+            if l1 <= 0.0 {
+                return (l1.max(h) * l2.max(h), true);
+            }
+        }
+        (det, false)
+    } else if det <= 0.0 {
+        (h * h * h, true)
+    } else {
+        (det, false)
+    }
+}
+
+/// The discretised problem on one grid.
+pub(crate) struct Discrete<'a> {
+    pub grid: Grid,
+    pub source: &'a [f64],
+    pub target: &'a [f64],
+    pub beta: f64,
+    pub interpolation: Interpolation,
+    /// Lumped, mu_0-weighted nodal mass (3.5), one entry per node.
+    pub mass: Vec<f64>,
+    /// The curl matrix (3.2), scaled by sqrt(V) so that `|C v|^2` is the quadrature of `int |curl v|^2`.
+    pub curl: Csr,
+    pub curl_t_curl: Csr,
+    /// `S = gamma (-Delta_h)`, gamma = h_1 h_2 (2D) or (h_1 h_2 h_3)^(2/3) (3D).
+    pub stab: Csr,
+    pub free: Vec<f64>,
+    pub sqrt_v: f64,
+}
+
+impl<'a> Discrete<'a> {
+    pub fn new(grid: Grid, source: &'a [f64], target: &'a [f64], beta: f64, interpolation: Interpolation) -> Discrete<'a> {
+        let (d, nn, nc) = (grid.d, grid.nodes(), grid.cells());
+        let vol = grid.volume();
+        let ncorner = grid.corners();
+        let mut mass = vec![0.0; nn];
+        for c in 0..nc {
+            for corner in 0..ncorner {
+                mass[grid.corner_node(c, corner)] += vol * source[c] / ncorner as f64;
+            }
+        }
+        let free = grid.free_mask();
+        // curl rows: (component of curl, [(k, m, sign)]) meaning sign * d_m v^k
+        let rows: Vec<Vec<(usize, usize, f64)>> = if d == 2 {
+            vec![vec![(1, 0, 1.0), (0, 1, -1.0)]]
+        } else {
+            vec![
+                vec![(2, 1, 1.0), (1, 2, -1.0)],
+                vec![(0, 2, 1.0), (2, 0, -1.0)],
+                vec![(1, 0, 1.0), (0, 1, -1.0)],
+            ]
+        };
+        let sqrt_v = vol.sqrt();
+        let mut t = Vec::new();
+        for c in 0..nc {
+            for (r, terms) in rows.iter().enumerate() {
+                for &(k, m, sign) in terms {
+                    for corner in 0..ncorner {
+                        let q = k * nn + grid.corner_node(c, corner);
+                        if free[q] != 0.0 {
+                            t.push((r * nc + c, q, sqrt_v * sign * grid.deriv_weight(m, corner)));
+                        }
+                    }
+                }
+            }
+        }
+        let curl = Csr::from_triplets(rows.len() * nc, grid.dofs(), t);
+        let curl_t_curl = curl.transpose().matmul(&curl);
+        let gamma = vol.powf(2.0 / d as f64);
+        let lap = grid.cell_laplacian();
+        let stab = lap.add(gamma, &lap, 0.0);
+        Discrete { grid, source, target, beta, interpolation, mass, curl, curl_t_curl, stab, free, sqrt_v }
+    }
+
+    /// Cell gradient `GRAD v` (3.3) and average of the corner displacements.
+    fn cell_gradient(&self, v: &[f64], c: usize) -> ([[f64; 3]; 3], [f64; 3]) {
+        let g = &self.grid;
+        let nn = g.nodes();
+        let mut grad = [[0.0; 3]; 3];
+        let mut avg = [0.0; 3];
+        let inv = 1.0 / g.corners() as f64;
+        for corner in 0..g.corners() {
+            let a = g.corner_node(c, corner);
+            for k in 0..g.d {
+                let vk = v[k * nn + a];
+                avg[k] += inv * vk;
+                for (m, gm) in grad[k].iter_mut().enumerate().take(g.d) {
+                    *gm += g.deriv_weight(m, corner) * vk;
+                }
+            }
+        }
+        (grad, avg)
+    }
+
+    fn eval_cell(&self, v: &[f64], c: usize) -> CellEval {
+        let g = &self.grid;
+        let d = g.d;
+        let (grad, avg) = self.cell_gradient(v, c);
+        let mut f = grad;
+        for (k, row) in f.iter_mut().enumerate().take(d) {
+            row[k] += 1.0;
+        }
+        let (raw_det, cof) = det_cof(d, &f);
+        let hmin = g.h[..d].iter().cloned().fold(f64::INFINITY, f64::min);
+        let (det, corrected) = corrected_det(d, &f, raw_det, hmin);
+        let x = g.cell_x(c);
+        let mut y = [0.0; 3];
+        for k in 0..d {
+            y[k] = x[k] + avg[k];
+        }
+        let (gv, gg) = interpolate_with(g, self.target, &y, self.interpolation);
+        let s = self.sqrt_v;
+        let ncorner = g.corners();
+        let mut b = vec![0.0; d * ncorner];
+        let inv = 1.0 / ncorner as f64;
+        for k in 0..d {
+            for corner in 0..ncorner {
+                let mut ddet = 0.0;
+                for m in 0..d {
+                    ddet += cof[k][m] * g.deriv_weight(m, corner);
+                }
+                b[k * ncorner + corner] = s * (gv * ddet + det * gg[k] * inv);
+            }
+        }
+        CellEval { raw_det, corrected, c: s * (det * gv - self.source[c]), b }
+    }
+
+    fn eval(&self, v: &[f64]) -> Vec<CellEval> {
+        (0..self.grid.cells()).into_par_iter().with_min_len(512).map(|c| self.eval_cell(v, c)).collect()
+    }
+
+    /// Objective (3.5)–(3.7): `1/2 v^T M v + beta/2 |C v|^2`.
+    fn objective(&self, v: &[f64]) -> f64 {
+        let nn = self.grid.nodes();
+        let mut j = 0.0;
+        for (q, vq) in v.iter().enumerate() {
+            j += 0.5 * self.mass[q % nn] * vq * vq;
+        }
+        let mut cv = vec![0.0; self.curl.nrows];
+        self.curl.matvec(v, &mut cv);
+        j + 0.5 * self.beta * cv.iter().map(|x| x * x).sum::<f64>()
+    }
+
+    fn objective_gradient(&self, v: &[f64]) -> Vec<f64> {
+        let nn = self.grid.nodes();
+        let mut g = vec![0.0; v.len()];
+        self.curl_t_curl.matvec(v, &mut g);
+        for (q, gq) in g.iter_mut().enumerate() {
+            *gq = (self.beta * *gq + self.mass[q % nn] * v[q]) * self.free[q];
+        }
+        g
+    }
+
+    /// The constraint Jacobian `c_u` (cells x dofs, fixed dofs dropped).
+    fn jacobian(&self, ev: &[CellEval]) -> Csr {
+        let g = &self.grid;
+        let (nn, ncorner) = (g.nodes(), g.corners());
+        let rows: Vec<Vec<(usize, f64)>> = (0..g.cells())
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|c| {
+                let mut r = Vec::with_capacity(g.d * ncorner);
+                for k in 0..g.d {
+                    for corner in 0..ncorner {
+                        let q = k * nn + g.corner_node(c, corner);
+                        if self.free[q] != 0.0 {
+                            r.push((q, ev[c].b[k * ncorner + corner]));
+                        }
+                    }
+                }
+                r.sort_by_key(|e| e.0);
+                r
+            })
+            .collect();
+        let mut ptr = vec![0];
+        let mut cols = Vec::new();
+        let mut vals = Vec::new();
+        for r in rows {
+            for (q, x) in r {
+                cols.push(q);
+                vals.push(x);
+            }
+            ptr.push(cols.len());
+        }
+        Csr { nrows: g.cells(), ncols: g.dofs(), ptr, cols, vals }
+    }
+
+    /// The number of curl components per cell (1 in 2D, 3 in 3D).
+    pub fn curl_inf(&self, v: &[f64]) -> f64 {
+        let mut cv = vec![0.0; self.curl.nrows];
+        self.curl.matvec(v, &mut cv);
+        cv.iter().fold(0.0f64, |m, x| m.max(x.abs())) / self.sqrt_v
+    }
+
+    /// `sum_a m_a |v_a|^2`, the quadrature of `int mu_0 |u - x|^2`.
+    pub fn w2_squared(&self, v: &[f64]) -> f64 {
+        let nn = self.grid.nodes();
+        v.iter().enumerate().map(|(q, x)| self.mass[q % nn] * x * x).sum()
+    }
+}
+
+fn l1(x: &[f64]) -> f64 {
+    x.iter().map(|v| v.abs()).sum()
+}
+
+fn inf(x: &[f64]) -> f64 {
+    x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// Run the inexact SQP from `(v, p)` on `disc`, returning the result on this grid.
+pub(crate) fn sqp(
+    disc: &Discrete,
+    mut v: Vec<f64>,
+    mut p: Vec<f64>,
+    opts: &SqpOptions,
+    progress: &mut dyn FnMut(&IterationLog),
+) -> Result<SqpResult, SqpError> {
+    let grid = &disc.grid;
+    let (ndof, nc) = (grid.dofs(), grid.cells());
+    let w = opts.augmentation;
+    // the -w c_u^T S term of the exactly equivalent augmented system (dropped in the paper's (4.3))
+    let wx = if opts.exact_augmentation { w } else { 0.0 };
+    // Schur approximation (I/w + S)^{-1}: constant over the iteration.
+    let schur_op = Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0);
+    let schur_mg = Multigrid::new(grid, schur_op, Centring::Cell, 2);
+    let h_base = disc.curl_t_curl.add(disc.beta, &Csr::identity(ndof), 0.0);
+    let mut mass_diag = vec![0.0; ndof];
+    for (q, m) in mass_diag.iter_mut().enumerate() {
+        *m = disc.mass[q % grid.nodes()] * disc.free[q] + (1.0 - disc.free[q]);
+    }
+    let mass_csr = Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: mass_diag };
+    let h_fixed = h_base.add(1.0, &mass_csr, 1.0);
+
+    let mut log = Vec::new();
+    let mut gmres_total = 0usize;
+    let mut ev = disc.eval(&v);
+    let mut rho: f64 = 1.0;
+    let mut curl_first: Option<f64> = None;
+    let mut converged = false;
+    let mut line_search_failed = false;
+    let mut iterations = 0usize;
+    let f_inf = inf(disc.source).max(f64::MIN_POSITIVE);
+    for it in 0..opts.max_iterations {
+        let c: Vec<f64> = ev.iter().map(|e| e.c).collect();
+        let b = disc.jacobian(&ev);
+        let bt = b.transpose();
+        let grad_j = disc.objective_gradient(&v);
+        let mut btp = vec![0.0; ndof];
+        bt.matvec(&p, &mut btp);
+        let mut sp = vec![0.0; nc];
+        disc.stab.matvec(&p, &mut sp);
+        let r1: Vec<f64> = (0..ndof).map(|q| -(grad_j[q] + btp[q]) * disc.free[q]).collect();
+        let r2: Vec<f64> = (0..nc).map(|k| -(c[k] - sp[k])).collect();
+        let constraint_res = inf(&r2) / disc.sqrt_v / f_inf;
+        // augmented operator A = H + w B^T B
+        let btb = bt.matmul(&b);
+        let a = h_fixed.add(1.0, &btb, w);
+        let a_mg = Multigrid::new(grid, a.clone(), Centring::Nodal, opts.smoothing_sweeps);
+        let n = ndof + nc;
+        let mut rhs = vec![0.0; n];
+        let mut tmp = vec![0.0; ndof];
+        bt.matvec(&r2, &mut tmp);
+        for q in 0..ndof {
+            rhs[q] = r1[q] + w * tmp[q] * disc.free[q];
+        }
+        rhs[ndof..].copy_from_slice(&r2);
+        let mut apply = |x: &[f64], y: &mut [f64]| {
+            let (x1, x2) = x.split_at(ndof);
+            let (y1, y2) = y.split_at_mut(ndof);
+            let mut s2 = vec![0.0; nc];
+            disc.stab.matvec(x2, &mut s2);
+            let z: Vec<f64> = (0..nc).map(|k| x2[k] - wx * s2[k]).collect();
+            a.matvec(x1, y1);
+            let mut t1 = vec![0.0; ndof];
+            bt.matvec(&z, &mut t1);
+            for q in 0..ndof {
+                y1[q] += t1[q] * disc.free[q];
+            }
+            b.matvec(x1, y2);
+            for k in 0..nc {
+                y2[k] -= s2[k];
+            }
+        };
+        let mut precond = |r: &[f64], z: &mut [f64]| {
+            let (r1, r2) = r.split_at(ndof);
+            let (z1, z2) = z.split_at_mut(ndof);
+            schur_mg.vcycle(r2, z2);
+            z2.iter_mut().for_each(|x| *x = -*x);
+            let mut s2 = vec![0.0; nc];
+            disc.stab.matvec(z2, &mut s2);
+            let zz: Vec<f64> = (0..nc).map(|k| z2[k] - wx * s2[k]).collect();
+            let mut t1 = vec![0.0; ndof];
+            bt.matvec(&zz, &mut t1);
+            let rr: Vec<f64> = (0..ndof).map(|q| (r1[q] - t1[q]) * disc.free[q]).collect();
+            a_mg.vcycle(&rr, z1);
+            for q in 0..ndof {
+                z1[q] *= disc.free[q];
+            }
+        };
+        let mut step = vec![0.0; n];
+        let out = gmres(n, &rhs, &mut step, opts.gmres_tolerance, opts.gmres_restart, opts.gmres_max_iterations, &mut apply, &mut precond);
+        gmres_total += out.iterations;
+        let (dv, dp) = step.split_at(ndof);
+        // line search on phi = J + rho |c - S p_hat|_1
+        let p_hat: Vec<f64> = (0..nc).map(|k| p[k] + dp[k]).collect();
+        let mut sph = vec![0.0; nc];
+        disc.stab.matvec(&p_hat, &mut sph);
+        rho = rho.max(1.5 * inf(&p_hat));
+        let phi0 = disc.objective(&v) + rho * (0..nc).map(|k| (c[k] - sph[k]).abs()).sum::<f64>();
+        let dphi = grad_j.iter().zip(dv).map(|(g, d)| g * d).sum::<f64>()
+            - rho * l1(&(0..nc).map(|k| c[k] - sph[k]).collect::<Vec<_>>());
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        for _ in 0..opts.max_backtracks {
+            let vt: Vec<f64> = v.iter().zip(dv).map(|(x, d)| x + alpha * d).collect();
+            let evt = disc.eval(&vt);
+            let folded = evt.iter().any(|e| e.raw_det <= 0.0);
+            if !folded {
+                let phi = disc.objective(&vt) + rho * (0..nc).map(|k| (evt[k].c - sph[k]).abs()).sum::<f64>();
+                // a roundoff allowance: near the solution the merit changes below its last digits
+                let slack = 1e-13 * phi0.abs();
+                let ok = if dphi < 0.0 { phi <= phi0 + 1e-4 * alpha * dphi + slack } else { phi <= phi0 + slack };
+                if ok {
+                    accepted = Some((vt, evt));
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        let Some((vt, evt)) = accepted else {
+            if it == 0 {
+                return Err(SqpError::LineSearchFailed { iteration: it + 1 });
+            }
+            line_search_failed = true;
+            break;
+        };
+        let step_inf = alpha * inf(dv);
+        v = vt;
+        ev = evt;
+        for k in 0..nc {
+            p[k] += alpha * dp[k];
+        }
+        iterations = it + 1;
+        let curl = disc.curl_inf(&v);
+        let first = *curl_first.get_or_insert(curl);
+        let entry = IterationLog {
+            iteration: iterations,
+            gmres_iterations: out.iterations,
+            gmres_relative_residual: out.relative_residual,
+            step: alpha,
+            step_inf,
+            constraint_residual: constraint_res,
+            curl_inf: curl,
+            corrected_cells: ev.iter().filter(|e| e.corrected).count(),
+            objective: disc.objective(&v),
+        };
+        progress(&entry);
+        log.push(entry);
+        let _ = first;
+        if step_inf <= opts.step_tolerance && constraint_res <= opts.constraint_tolerance {
+            converged = true;
+            break;
+        }
+    }
+    let jac: Vec<f64> = ev.iter().map(|e| e.raw_det).collect();
+    let curl = disc.curl_inf(&v);
+    let curl_first = curl_first.unwrap_or(curl);
+    Ok(SqpResult {
+        grid: grid.clone(),
+        displacement: v.clone(),
+        multiplier: p,
+        min_jacobian: jac.iter().cloned().fold(f64::INFINITY, f64::min),
+        jacobian: jac,
+        sqp_iterations: iterations,
+        gmres_iterations: gmres_total,
+        w2_squared: disc.w2_squared(&v),
+        curl_inf: curl,
+        curl_reduction: if curl_first > 0.0 { curl / curl_first } else { 0.0 },
+        converged,
+        line_search_failed,
+        log,
+        levels: Vec::new(),
+    })
+}
