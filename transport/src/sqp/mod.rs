@@ -149,6 +149,8 @@ pub struct SqpOptions {
     /// Keep the `-w c_u^T S` term in the (1,2) block so the augmented system is exactly equivalent to (4.2)
     /// (`false`: the paper's (4.3)).
     pub exact_augmentation: bool,
+    /// Weight `kappa` of the hourglass control `kappa beta/2 sum_cells V |G v|^2` (see the module docs; 0: none).
+    pub hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
     pub interpolation: Interpolation,
     /// SQP iteration cap (the paper: 100).
@@ -180,6 +182,7 @@ impl Default for SqpOptions {
             augmentation: 3.0,
             exact_augmentation: true,
             interpolation: Interpolation::Cubic,
+            hourglass: 0.0,
             max_iterations: 100,
             step_tolerance: 1e-9,
             constraint_tolerance: 1e-8,
@@ -369,6 +372,9 @@ pub fn solve_with_progress(
     if !(opts.augmentation.is_finite() && opts.augmentation > 0.0) {
         return Err(SqpError::InvalidOption(format!("augmentation must be positive and finite, got {}", opts.augmentation)));
     }
+    if !(opts.hourglass.is_finite() && opts.hourglass >= 0.0) {
+        return Err(SqpError::InvalidOption(format!("hourglass must be non-negative, got {}", opts.hourglass)));
+    }
     if !(opts.gmres_tolerance > 0.0 && opts.gmres_tolerance < 1.0) {
         return Err(SqpError::InvalidOption(format!("gmres_tolerance must be in (0, 1), got {}", opts.gmres_tolerance)));
     }
@@ -378,7 +384,7 @@ pub fn solve_with_progress(
     let f = normalise(source);
     let g = normalise(target);
     if !opts.multilevel {
-        let disc = solver::Discrete::new(grid.clone(), &f, &g, opts.beta, opts.interpolation);
+        let disc = solver::Discrete::new(grid.clone(), &f, &g, opts.beta, opts.hourglass, opts.interpolation);
         return solver::sqp(&disc, vec![0.0; grid.dofs()], vec![0.0; cells], opts, progress);
     }
     // coarse-to-fine: the chain of grids, finest first
@@ -400,7 +406,7 @@ pub fn solve_with_progress(
     let mut v = vec![0.0; grids.last().expect("nonempty").dofs()];
     let mut p = vec![0.0; grids.last().expect("nonempty").cells()];
     for l in (0..grids.len()).rev() {
-        let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts.beta, opts.interpolation);
+        let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts.beta, opts.hourglass, opts.interpolation);
         let mut r = solver::sqp(&disc, v, p, opts, progress)?;
         levels.push(LevelLog {
             cells: grids[l].n[..grids[l].d].to_vec(),

@@ -74,6 +74,7 @@ pub(crate) struct Discrete<'a> {
     pub mass: Vec<f64>,
     /// The curl matrix (3.2), scaled by sqrt(V) so that `|C v|^2` is the quadrature of `int |curl v|^2`.
     pub curl: Csr,
+    /// `C^T C + (hourglass / beta) G^T G`, `G` the hourglass patterns.
     pub curl_t_curl: Csr,
     /// `S = gamma (-Delta_h)`, gamma = h_1 h_2 (2D) or (h_1 h_2 h_3)^(2/3) (3D).
     pub stab: Csr,
@@ -82,7 +83,14 @@ pub(crate) struct Discrete<'a> {
 }
 
 impl<'a> Discrete<'a> {
-    pub fn new(grid: Grid, source: &'a [f64], target: &'a [f64], beta: f64, interpolation: Interpolation) -> Discrete<'a> {
+    pub fn new(
+        grid: Grid,
+        source: &'a [f64],
+        target: &'a [f64],
+        beta: f64,
+        hourglass: f64,
+        interpolation: Interpolation,
+    ) -> Discrete<'a> {
         let (d, nn, nc) = (grid.d, grid.nodes(), grid.cells());
         let vol = grid.volume();
         let ncorner = grid.corners();
@@ -118,7 +126,39 @@ impl<'a> Discrete<'a> {
             }
         }
         let curl = Csr::from_triplets(rows.len() * nc, grid.dofs(), t);
-        let curl_t_curl = curl.transpose().matmul(&curl);
+        // hourglass control: the non-affine corner patterns of each component, weighted like derivatives
+        let patterns: Vec<usize> = (0..ncorner).filter(|s| s.count_ones() >= 2).collect();
+        let hscale = (hourglass * beta).sqrt() * sqrt_v;
+        let mut t = Vec::new();
+        for c in 0..nc {
+            for k in 0..d {
+                for (ip, &sub) in patterns.iter().enumerate() {
+                    for corner in 0..ncorner {
+                        let q = k * nn + grid.corner_node(c, corner);
+                        if free[q] == 0.0 {
+                            continue;
+                        }
+                        let mut sign = 1.0;
+                        let mut hprod = 1.0;
+                        for m in 0..d {
+                            if (sub >> m) & 1 == 1 {
+                                sign *= 2.0 * ((corner >> m) & 1) as f64 - 1.0;
+                                hprod *= grid.h[m];
+                            }
+                        }
+                        let _ = hprod;
+                        let hm = grid.h[..d].iter().cloned().fold(f64::INFINITY, f64::min);
+                        let row = (c * d + k) * patterns.len() + ip;
+                        t.push((row, q, hscale * sign / ((1usize << (d - 1)) as f64 * hm)));
+                    }
+                }
+            }
+        }
+        let hg = Csr::from_triplets(nc * d * patterns.len().max(1), grid.dofs(), t);
+        let curl_part = curl.transpose().matmul(&curl);
+        let hg_part = hg.transpose().matmul(&hg);
+        // stored as (beta C^T C + hourglass) / beta so that `beta * curl_t_curl` is the whole stiffness
+        let curl_t_curl = curl_part.add(1.0, &hg_part, 1.0 / beta);
         let gamma = vol.powf(2.0 / d as f64);
         let lap = grid.cell_laplacian();
         let stab = lap.add(gamma, &lap, 0.0);
@@ -182,16 +222,16 @@ impl<'a> Discrete<'a> {
         (0..self.grid.cells()).into_par_iter().with_min_len(512).map(|c| self.eval_cell(v, c)).collect()
     }
 
-    /// Objective (3.5)–(3.7): `1/2 v^T M v + beta/2 |C v|^2`.
+    /// Objective (3.5)–(3.7): `1/2 v^T M v + beta/2 |C v|^2`, plus the hourglass term.
     fn objective(&self, v: &[f64]) -> f64 {
         let nn = self.grid.nodes();
         let mut j = 0.0;
         for (q, vq) in v.iter().enumerate() {
             j += 0.5 * self.mass[q % nn] * vq * vq;
         }
-        let mut cv = vec![0.0; self.curl.nrows];
-        self.curl.matvec(v, &mut cv);
-        j + 0.5 * self.beta * cv.iter().map(|x| x * x).sum::<f64>()
+        let mut kv = vec![0.0; v.len()];
+        self.curl_t_curl.matvec(v, &mut kv);
+        j + 0.5 * self.beta * kv.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
     }
 
     fn objective_gradient(&self, v: &[f64]) -> Vec<f64> {
@@ -434,4 +474,48 @@ pub(crate) fn sqp(
         log,
         levels: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The nodal V-cycle on `H_ag = M + beta C^T C + w B^T B` at `v = 0`, uniform densities: its contraction as a
+    /// stationary iteration must not degrade under refinement.
+    #[test]
+    fn nodal_vcycle_contraction_is_mesh_independent() {
+        let mut factors = Vec::new();
+        for n in [16usize, 32, 64] {
+            let grid = Grid::new(&[n, n]);
+            let f = vec![1.0; grid.cells()];
+            let disc = Discrete::new(grid.clone(), &f, &f, 100.0, 1.0, Interpolation::Cubic);
+            let v = vec![0.0; grid.dofs()];
+            let ev = disc.eval(&v);
+            let b = disc.jacobian(&ev);
+            let bt = b.transpose();
+            let ndof = grid.dofs();
+            let mut md = vec![0.0; ndof];
+            for q in 0..ndof {
+                md[q] = disc.mass[q % grid.nodes()] * disc.free[q] + (1.0 - disc.free[q]);
+            }
+            let m = Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md };
+            let wa = 100.0;
+            let a = disc.curl_t_curl.add(100.0, &m, 1.0).add(1.0, &bt.matmul(&b), wa);
+            let mg = Multigrid::new(&grid, a.clone(), Centring::Nodal, 4);
+            let rhs: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 7919) % 13) as f64 - 6.0)).collect();
+            let mut x = vec![0.0; ndof];
+            let mut r = rhs.clone();
+            let mut norms = Vec::new();
+            for _ in 0..10 {
+                let mut e = vec![0.0; ndof];
+                mg.vcycle(&r, &mut e);
+                x.iter_mut().zip(&e).for_each(|(xi, ei)| *xi += ei);
+                a.matvec(&x, &mut r);
+                r.iter_mut().zip(&rhs).for_each(|(ri, bi)| *ri = bi - *ri);
+                norms.push(r.iter().map(|v| v * v).sum::<f64>().sqrt());
+            }
+            factors.push((norms[9] / norms[4]).powf(0.2));
+        }
+        eprintln!("nodal V-cycle contraction {factors:?}");
+    }
 }

@@ -1,0 +1,136 @@
+//! Section 5.1 of Haber–Rehman–Tannenbaum: recover the known gradient map `u = grad phi` from the Shepp–Logan
+//! phantom (Tables 1 and 2), independence of beta, the multilevel start, and typed errors on bad input.
+//! Larger grids are `#[ignore]`d (run with `cargo test --release --test sqp_synthetic -- --ignored --nocapture`).
+
+use monge_transport::sqp::grid::Grid;
+use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
+use monge_transport::sqp::{solve, Interpolation, SqpError, SqpOptions, SqpResult};
+
+const SIGMA: f64 = 0.1;
+
+/// Solve the synthetic problem; returns the result and the max-norm nodal error against the exact map.
+fn run(d: usize, n: usize, cfac: f64, opts: &SqpOptions) -> (SqpResult, f64) {
+    let dims = vec![n; d];
+    let grid = Grid::new(&dims);
+    let map = BumpMap { d, sigma: SIGMA, c: cfac * SIGMA * SIGMA };
+    let (source, target, exact) = synthetic_problem(&grid, &map, 0.2, 0.0, opts.interpolation);
+    let r = solve(&source, &target, &dims, opts).expect("solve");
+    let err = r.displacement.iter().zip(&exact).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    (r, err)
+}
+
+fn table(d: usize, ns: &[usize], cfac: f64, opts: &SqpOptions) -> Vec<(usize, f64, usize, usize)> {
+    let mut rows = Vec::new();
+    for &n in ns {
+        let (r, err) = run(d, n, cfac, opts);
+        eprintln!(
+            "{d}D h=1/{n}: error {err:.3e}, SQP {} (converged {}), GMRES {}, curl reduction {:.2e}, min det {:.3}, W2^2 {:.5e}",
+            r.sqp_iterations, r.converged, r.gmres_iterations, r.curl_reduction, r.min_jacobian, r.w2_squared
+        );
+        assert!(r.min_jacobian > 0.0);
+        rows.push((n, err, r.sqp_iterations, r.gmres_iterations));
+    }
+    rows
+}
+
+/// Table 1 (O(h^2) max-norm error) and Table 2 (flat SQP iteration counts), 2D, h = 2^-4 .. 2^-6.
+#[test]
+fn table_1_and_2_two_dimensions_coarse_levels() {
+    let rows = table(2, &[16, 32, 64], 0.5, &SqpOptions::default());
+    for w in rows.windows(2) {
+        let ratio = w[0].1 / w[1].1;
+        // second order: the error falls by ~4 per halving (observed 4.05 and 4.26)
+        assert!(ratio > 3.5, "error ratio {ratio} between h=1/{} and h=1/{}", w[0].0, w[1].0);
+    }
+    assert!(rows[2].1 < 2.0e-4, "error at h=1/64: {}", rows[2].1);
+    let its: Vec<usize> = rows.iter().map(|r| r.2).collect();
+    assert!(its.iter().all(|&k| k <= 20), "SQP iterations {its:?}");
+    assert!(its.iter().max().unwrap() - its.iter().min().unwrap() <= 4, "SQP iterations {its:?}");
+}
+
+/// The stronger deformation c = 0.9 sigma^2 (det grad u down to 0.1) and two betas: since curl u = 0 the answer
+/// must not depend on beta beyond the discretisation error.
+#[test]
+fn strong_deformation_and_two_betas_agree() {
+    let n = 32;
+    let (r1, e1) = run(2, n, 0.9, &SqpOptions { beta: 100.0, ..SqpOptions::default() });
+    let (r2, e2) = run(2, n, 0.9, &SqpOptions { beta: 300.0, ..SqpOptions::default() });
+    eprintln!("c = 0.9 sigma^2, h=1/{n}: error beta=100 {e1:.3e} ({} its), beta=300 {e2:.3e} ({} its)", r1.sqp_iterations, r2.sqp_iterations);
+    assert!(r1.converged && r2.converged);
+    let diff = r1.displacement.iter().zip(&r2.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!("max |v(beta=100) - v(beta=300)| = {diff:.3e}");
+    // the maximal displacement is 0.9 * 0.1 * exp(-1/2) ~ 0.055; both recover it to the discretisation error
+    assert!(e1 < 6e-3 && e2 < 6e-3, "errors {e1} {e2}");
+    assert!(diff < e1.max(e2), "beta dependence {diff} exceeds the discretisation error");
+}
+
+/// The paper's linear interpolation: on the sharp phantom the iteration does not converge to tight tolerances
+/// (it cycles), but after a capped number of iterations the map is still recovered to the discretisation error.
+#[test]
+fn linear_interpolation_recovers_the_map_to_discretisation_error() {
+    let opts = SqpOptions { interpolation: Interpolation::Linear, max_iterations: 30, ..SqpOptions::default() };
+    let (r, err) = run(2, 32, 0.5, &opts);
+    eprintln!("linear interpolation, h=1/32: error {err:.3e}, converged {}", r.converged);
+    assert!(err < 1.0e-3, "error {err}");
+}
+
+/// 3D at h = 2^-3 (the larger 3D levels are in the ignored test).
+#[test]
+fn three_dimensions_coarsest_level() {
+    let rows = table(3, &[8], 0.5, &SqpOptions::default());
+    assert!(rows[0].1 < 2.0e-2 && rows[0].2 <= 20, "{rows:?}");
+}
+
+/// The multilevel start reaches the single-level solution with fewer fine-grid iterations.
+#[test]
+fn multilevel_start_matches_single_level() {
+    let (single, e1) = run(2, 64, 0.5, &SqpOptions::default());
+    let (multi, e2) = run(2, 64, 0.5, &SqpOptions { multilevel: true, ..SqpOptions::default() });
+    eprintln!(
+        "single level: {} SQP, {} GMRES, error {e1:.3e}; multilevel: levels {:?}, error {e2:.3e}",
+        single.sqp_iterations, single.gmres_iterations, multi.levels
+    );
+    assert!(multi.converged && multi.levels.len() == 4);
+    assert!(multi.sqp_iterations < single.sqp_iterations);
+    let diff = single.displacement.iter().zip(&multi.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 1e-7, "multilevel and single-level solutions differ by {diff}");
+}
+
+#[test]
+fn bad_input_gives_typed_errors() {
+    let o = SqpOptions::default();
+    let good = vec![1.0; 16];
+    assert!(matches!(solve(&good, &vec![1.0; 15], &[4, 4], &o), Err(SqpError::SizeMismatch { which: "target", .. })));
+    assert!(matches!(solve(&vec![0.0; 16], &good, &[4, 4], &o), Err(SqpError::ZeroMass { which: "source" })));
+    let mut neg = good.clone();
+    neg[3] = -0.5;
+    assert!(matches!(solve(&good, &neg, &[4, 4], &o), Err(SqpError::Negative { which: "target", index: 3, .. })));
+    let mut zero = good.clone();
+    zero[5] = 0.0;
+    assert!(matches!(solve(&zero, &good, &[4, 4], &o), Err(SqpError::Zero { which: "source", index: 5 })));
+    let mut nan = good.clone();
+    nan[0] = f64::NAN;
+    assert!(matches!(solve(&nan, &good, &[4, 4], &o), Err(SqpError::NonFinite { which: "source", index: 0 })));
+    assert!(matches!(solve(&good, &good, &[16], &o), Err(SqpError::BadGrid { .. })));
+    assert!(matches!(
+        solve(&good, &good, &[4, 4], &SqpOptions { beta: -1.0, ..o.clone() }),
+        Err(SqpError::InvalidOption(_))
+    ));
+}
+
+/// Identical densities: the identity map, zero cost, in one step.
+#[test]
+fn equal_densities_give_the_identity() {
+    let n = 16;
+    let f: Vec<f64> = (0..n * n).map(|c| 1.0 + 0.3 * ((c % n) as f64 / n as f64)).collect();
+    let r = solve(&f, &f, &[n, n], &SqpOptions::default()).unwrap();
+    assert!(r.converged && r.w2_squared < 1e-20 && r.displacement.iter().all(|v| v.abs() < 1e-10));
+}
+
+/// Tables 1 and 2 at the larger levels (2D h = 2^-7, 2^-8; 3D h = 2^-4). Minutes in release mode.
+#[test]
+#[ignore]
+fn table_1_and_2_large_levels() {
+    table(2, &[128, 256], 0.5, &SqpOptions::default());
+    table(3, &[16], 0.5, &SqpOptions::default());
+}
