@@ -26,6 +26,8 @@ enum Command {
     Convert(cmd::convert::Args),
     /// The 3D regular (weighted Delaunay) triangulation of a POINTS file.
     Triangulate(cmd::triangulate::Args),
+    /// L2 optimal mass transport between two grid densities (PNG/.npy) by inexact SQP (Haber–Rehman–Tannenbaum).
+    Sqp(cmd::sqp::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::MeshInfo(args) => cmd::mesh_info::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Triangulate(args) => cmd::triangulate::run(args),
+        Command::Sqp(args) => cmd::sqp::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

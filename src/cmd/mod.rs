@@ -4,6 +4,7 @@ pub mod convert;
 pub mod error;
 pub mod mesh_info;
 pub mod predicates;
+pub mod sqp;
 pub mod triangulate;
 
 pub use error::CliError;
