@@ -34,19 +34,29 @@
 //! ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u` ([`SqpOptions::augmentation`], default 3; the
 //! paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
 //! ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly equivalent to (4.2): with the printed
-//! form the computed step is that of a differently stabilised system and the SQP iteration stalled in our runs. The preconditioner is the block upper
-//! triangular (4.4), with one multigrid V-cycle ([`mg`]) for `H_ag^{-1}`. For the Schur complement the paper
-//! writes `S_c^{-1} ~ c_u^+ H_ag c_u^{+T}`; since `H_ag = H + w c_u^T c_u` this is `c_u^+ H c_u^{+T} + w I`, and we
-//! keep its dominant part `w I` and restore the dropped `S`: `S_c ~ I/w + S` (the augmented-Lagrangian Schur
-//! approximation of Golub–Greif, the paper's [15]), inverted by one cell-centred V-cycle. (`c_u c_u^T` itself is
-//! singular on the cell checkerboard, the instability of Section 3.2.2, so the literal pseudoinverse needs the
-//! very stabilisation the paper drops there.) The step is globalised by a backtracking Armijo line search on the
+//! form the computed step is that of a differently stabilised system and the SQP iteration stalled in our runs.
+//! The preconditioner is the block upper triangular (4.4), with one multigrid V-cycle ([`mg`]) for `H_ag^{-1}`.
+//! For the Schur complement the paper writes `S_c^{-1} ~ c_u^+ H_ag c_u^{+T}`; since `H_ag = H + w c_u^T c_u` this
+//! is `c_u^+ H c_u^{+T} + w I`, whose dominant part is `w I` (the augmented-Lagrangian Schur approximation of
+//! Golub–Greif, the paper's [15]). `c_u c_u^T` itself is singular on the cell checkerboard (the instability of
+//! Section 3.2.2), so the literal pseudoinverse needs the very stabilisation the paper drops there; we do not form
+//! it. Two variants ([`Stabilisation`]): the paper's `gamma = h_1 h_2` with `S_c ~ I/w + S` inverted by a
+//! cell-centred V-cycle, and (default) `gamma` scaled so that `w S < 1`, for which the exactly augmented Schur
+//! complement lies between `w S` and `1` times `I/w` and the Schur block is the explicit `-w I`. GMRES uses an
+//! Eisenstat–Walker-like forcing term `min(gmres_tolerance, |F_k| / |F_0|)`. The nodal V-cycle contracts slowly
+//! (0.7–0.9 per cycle for `beta = 100`, `w = 3`): the nodal checkerboard (hourglass) modes are invisible to the
+//! cell-centred curl, divergence and constraint stencils, so only the lumped mass controls them and neither the
+//! smoother nor the coarse grid reduces them; [`SqpOptions::hourglass`] adds a consistent O(h^2) hourglass penalty
+//! that cures this (contraction 0.05 at `w = 100`, `kappa = 0.1`) at the price of an O(kappa beta h^2) change of the
+//! solution. The step is globalised by a backtracking Armijo line search on the
 //! l1 merit function `J(v) + rho |c(v) - S p_+|_1` with `rho >= 1.5 |p_+|_inf`.
 //!
 //! ## Multilevel start
 //! [`SqpOptions::multilevel`] solves on the grid coarsened by 2 (densities averaged) down to `min_multilevel_cells`
-//! per axis, prolongs `v` (multilinear) and `p` (cell-centred) as the starting point on the next finer grid — the
-//! future work of Section 6. [`SqpResult::levels`] reports the iterations of every level.
+//! per axis and prolongs `v` (multilinear) as the starting point on the next finer grid (`p` restarts from 0) — the
+//! future work of Section 6. [`SqpResult::levels`] reports the iterations of every level. On the synthetic
+//! phantom problem it does not reduce the fine-grid SQP iteration count (the coarse solution is only O(H^2)
+//! accurate and the stopping test is absolute); it saves about 20% of the fine-grid GMRES iterations.
 //!
 //! ## Example
 //! ```
@@ -139,6 +149,20 @@ pub enum SqpError {
     },
 }
 
+/// The pressure stabilisation `S = gamma (-Delta_h)` of (4.1) and the matching Schur-complement approximation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Stabilisation {
+    /// The paper's `gamma = h_1 h_2` (3D: `(h_1 h_2 h_3)^(2/3)`), Schur complement `~ I/w + S` inverted by a
+    /// cell-centred V-cycle. With the exact augmentation this approximation is off by up to `w lambda_max(S)` on
+    /// high-frequency multipliers, so GMRES needs many iterations.
+    Paper,
+    /// `gamma = 0.9 / (w lambda_max(-Delta_h))`, still O(h^2) but with `w S < 1`: the exactly augmented system then
+    /// has Schur complement between `w S` and `1` times `I/w` on every mode but the constant, and the Schur block of
+    /// the preconditioner is the explicit `-w I`.
+    #[default]
+    Scaled,
+}
+
 /// Settings of [`solve`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct SqpOptions {
@@ -149,6 +173,8 @@ pub struct SqpOptions {
     /// Keep the `-w c_u^T S` term in the (1,2) block so the augmented system is exactly equivalent to (4.2)
     /// (`false`: the paper's (4.3)).
     pub exact_augmentation: bool,
+    /// The stabilisation of (4.1) and the Schur approximation.
+    pub stabilisation: Stabilisation,
     /// Weight `kappa` of the hourglass control `kappa beta/2 sum_cells V |G v|^2` (see the module docs; 0: none).
     pub hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
@@ -183,6 +209,7 @@ impl Default for SqpOptions {
             exact_augmentation: true,
             interpolation: Interpolation::Cubic,
             hourglass: 0.0,
+            stabilisation: Stabilisation::Scaled,
             max_iterations: 100,
             step_tolerance: 1e-9,
             constraint_tolerance: 1e-8,
@@ -384,7 +411,7 @@ pub fn solve_with_progress(
     let f = normalise(source);
     let g = normalise(target);
     if !opts.multilevel {
-        let disc = solver::Discrete::new(grid.clone(), &f, &g, opts.beta, opts.hourglass, opts.interpolation);
+        let disc = solver::Discrete::new(grid.clone(), &f, &g, opts.beta, opts.hourglass, opts.interpolation, solver::gamma(&grid, opts));
         return solver::sqp(&disc, vec![0.0; grid.dofs()], vec![0.0; cells], opts, progress);
     }
     // coarse-to-fine: the chain of grids, finest first
@@ -406,7 +433,15 @@ pub fn solve_with_progress(
     let mut v = vec![0.0; grids.last().expect("nonempty").dofs()];
     let mut p = vec![0.0; grids.last().expect("nonempty").cells()];
     for l in (0..grids.len()).rev() {
-        let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts.beta, opts.hourglass, opts.interpolation);
+        let disc = solver::Discrete::new(
+            grids[l].clone(),
+            &fs[l],
+            &gs[l],
+            opts.beta,
+            opts.hourglass,
+            opts.interpolation,
+            solver::gamma(&grids[l], opts),
+        );
         let mut r = solver::sqp(&disc, v, p, opts, progress)?;
         levels.push(LevelLog {
             cells: grids[l].n[..grids[l].d].to_vec(),
@@ -421,13 +456,10 @@ pub fn solve_with_progress(
         let pn = fine.node_prolongation();
         let mut vf = vec![0.0; fine.dofs()];
         pn.matvec(&r.displacement, &mut vf);
-        let pc = fine.cell_prolongation();
-        let mut pf = vec![0.0; fine.cells()];
-        pc.matvec(&r.multiplier, &mut pf);
-        let scale = (fine.volume() / grids[l].volume()).sqrt();
-        pf.iter_mut().for_each(|x| *x *= scale);
+        // the multiplier restarts from zero: its prolongation (cell-centred, rescaled by sqrt(V_fine/V_coarse))
+        // gave the same fine-level iteration counts in our runs, and its checkerboard part does not prolong
         v = vf;
-        p = pf;
+        p = vec![0.0; fine.cells()];
     }
     unreachable!("the finest level returns")
 }

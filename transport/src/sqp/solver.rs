@@ -4,7 +4,7 @@ use super::gmres::gmres;
 use super::grid::{interpolate_with, Grid, Interpolation};
 use super::mg::{Centring, Multigrid};
 use super::sparse::Csr;
-use super::{IterationLog, SqpError, SqpOptions, SqpResult};
+use super::{IterationLog, SqpError, SqpOptions, SqpResult, Stabilisation};
 use rayon::prelude::*;
 
 /// Per-cell quantities at the current displacement.
@@ -64,6 +64,17 @@ fn corrected_det(d: usize, f: &[[f64; 3]; 3], det: f64, h: f64) -> (f64, bool) {
 }
 
 /// The discretised problem on one grid.
+/// The stabilisation weight gamma of (4.1) for `opts` on `grid`.
+pub(crate) fn gamma(grid: &Grid, opts: &SqpOptions) -> f64 {
+    match opts.stabilisation {
+        Stabilisation::Paper => grid.volume().powf(2.0 / grid.d as f64),
+        Stabilisation::Scaled => {
+            let lmax: f64 = grid.h[..grid.d].iter().map(|h| 4.0 / (h * h)).sum();
+            0.9 / (opts.augmentation * lmax)
+        }
+    }
+}
+
 pub(crate) struct Discrete<'a> {
     pub grid: Grid,
     pub source: &'a [f64],
@@ -76,7 +87,7 @@ pub(crate) struct Discrete<'a> {
     pub curl: Csr,
     /// `C^T C + (hourglass / beta) G^T G`, `G` the hourglass patterns.
     pub curl_t_curl: Csr,
-    /// `S = gamma (-Delta_h)`, gamma = h_1 h_2 (2D) or (h_1 h_2 h_3)^(2/3) (3D).
+    /// `S = gamma (-Delta_h)` (see [`super::Stabilisation`]).
     pub stab: Csr,
     pub free: Vec<f64>,
     pub sqrt_v: f64,
@@ -90,6 +101,7 @@ impl<'a> Discrete<'a> {
         beta: f64,
         hourglass: f64,
         interpolation: Interpolation,
+        gamma: f64,
     ) -> Discrete<'a> {
         let (d, nn, nc) = (grid.d, grid.nodes(), grid.cells());
         let vol = grid.volume();
@@ -159,7 +171,6 @@ impl<'a> Discrete<'a> {
         let hg_part = hg.transpose().matmul(&hg);
         // stored as (beta C^T C + hourglass) / beta so that `beta * curl_t_curl` is the whole stiffness
         let curl_t_curl = curl_part.add(1.0, &hg_part, 1.0 / beta);
-        let gamma = vol.powf(2.0 / d as f64);
         let lap = grid.cell_laplacian();
         let stab = lap.add(gamma, &lap, 0.0);
         Discrete { grid, source, target, beta, interpolation, mass, curl, curl_t_curl, stab, free, sqrt_v }
@@ -314,8 +325,12 @@ pub(crate) fn sqp(
     // the -w c_u^T S term of the exactly equivalent augmented system (dropped in the paper's (4.3))
     let wx = if opts.exact_augmentation { w } else { 0.0 };
     // Schur approximation (I/w + S)^{-1}: constant over the iteration.
-    let schur_op = Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0);
-    let schur_mg = Multigrid::new(grid, schur_op, Centring::Cell, 2);
+    let schur_mg = match opts.stabilisation {
+        Stabilisation::Paper => {
+            Some(Multigrid::new(grid, Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0), Centring::Cell, 2))
+        }
+        Stabilisation::Scaled => None,
+    };
     let h_base = disc.curl_t_curl.add(disc.beta, &Csr::identity(ndof), 0.0);
     let mut mass_diag = vec![0.0; ndof];
     for (q, m) in mass_diag.iter_mut().enumerate() {
@@ -329,6 +344,7 @@ pub(crate) fn sqp(
     let mut ev = disc.eval(&v);
     let mut rho: f64 = 1.0;
     let mut curl_first: Option<f64> = None;
+    let mut first_rhs: Option<f64> = None;
     let mut converged = false;
     let mut line_search_failed = false;
     let mut iterations = 0usize;
@@ -377,8 +393,13 @@ pub(crate) fn sqp(
         let mut precond = |r: &[f64], z: &mut [f64]| {
             let (r1, r2) = r.split_at(ndof);
             let (z1, z2) = z.split_at_mut(ndof);
-            schur_mg.vcycle(r2, z2);
-            z2.iter_mut().for_each(|x| *x = -*x);
+            match &schur_mg {
+                Some(mg) => {
+                    mg.vcycle(r2, z2);
+                    z2.iter_mut().for_each(|x| *x = -*x);
+                }
+                None => z2.iter_mut().zip(r2).for_each(|(z, r)| *z = -w * r),
+            }
             let mut s2 = vec![0.0; nc];
             disc.stab.matvec(z2, &mut s2);
             let zz: Vec<f64> = (0..nc).map(|k| z2[k] - wx * s2[k]).collect();
@@ -391,7 +412,12 @@ pub(crate) fn sqp(
             }
         };
         let mut step = vec![0.0; n];
-        let out = gmres(n, &rhs, &mut step, opts.gmres_tolerance, opts.gmres_restart, opts.gmres_max_iterations, &mut apply, &mut precond);
+        // forcing term: the given tolerance, tightened as the KKT residual falls (Eisenstat–Walker style), so that
+        // GMRES errors in directions the residual barely sees (nodal checkerboards) cannot sustain a cycle
+        let rnorm = rhs.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let r0 = *first_rhs.get_or_insert(rnorm);
+        let eta = opts.gmres_tolerance.min((rnorm / r0).max(1e-10));
+        let out = gmres(n, &rhs, &mut step, eta, opts.gmres_restart, opts.gmres_max_iterations, &mut apply, &mut precond);
         gmres_total += out.iterations;
         let (dv, dp) = step.split_at(ndof);
         // line search on phi = J + rho |c - S p_hat|_1
@@ -480,15 +506,16 @@ pub(crate) fn sqp(
 mod tests {
     use super::*;
 
-    /// The nodal V-cycle on `H_ag = M + beta C^T C + w B^T B` at `v = 0`, uniform densities: its contraction as a
-    /// stationary iteration must not degrade under refinement.
+    /// The nodal V-cycle on `H_ag = M + beta C^T C + w B^T B` (beta = 100, w = 3) at `v = 0`, uniform densities:
+    /// its contraction as a stationary iteration must not degrade under refinement.
     #[test]
     fn nodal_vcycle_contraction_is_mesh_independent() {
         let mut factors = Vec::new();
         for n in [16usize, 32, 64] {
             let grid = Grid::new(&[n, n]);
             let f = vec![1.0; grid.cells()];
-            let disc = Discrete::new(grid.clone(), &f, &f, 100.0, 1.0, Interpolation::Cubic);
+            let hk = 0.0;
+            let disc = Discrete::new(grid.clone(), &f, &f, 100.0, hk, Interpolation::Cubic, grid.volume());
             let v = vec![0.0; grid.dofs()];
             let ev = disc.eval(&v);
             let b = disc.jacobian(&ev);
@@ -499,7 +526,7 @@ mod tests {
                 md[q] = disc.mass[q % grid.nodes()] * disc.free[q] + (1.0 - disc.free[q]);
             }
             let m = Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md };
-            let wa = 100.0;
+            let wa = 3.0;
             let a = disc.curl_t_curl.add(100.0, &m, 1.0).add(1.0, &bt.matmul(&b), wa);
             let mg = Multigrid::new(&grid, a.clone(), Centring::Nodal, 4);
             let rhs: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 7919) % 13) as f64 - 6.0)).collect();
@@ -517,5 +544,8 @@ mod tests {
             factors.push((norms[9] / norms[4]).powf(0.2));
         }
         eprintln!("nodal V-cycle contraction {factors:?}");
+        // observed 0.88, 0.74, 0.67: slow (the nodal checkerboard is nearly invisible to H_ag, see the module
+        // docs) but not degrading under refinement
+        assert!(factors.iter().all(|&f| f < 0.9) && factors[2] <= factors[0], "{factors:?}");
     }
 }
