@@ -195,6 +195,10 @@ pub struct SqpOptions {
     pub smoothing_sweeps: usize,
     /// Line-search halvings before giving up.
     pub max_backtracks: usize,
+    /// Continuation stages `K` (on the coarsest grid of a multilevel solve): solve for the targets `(1 - t) mu_0 + t mu_1`,
+    /// `t = 1/K, .., 1`, each from the previous map (1: none). For large displacements, where the first SQP steps
+    /// from `v = 0` fold cells and the line search stalls.
+    pub continuation: usize,
     /// Solve coarse-to-fine (Section 6 future work) instead of from `v = 0`.
     pub multilevel: bool,
     /// The coarsest grid of the multilevel start, cells per axis.
@@ -219,6 +223,7 @@ impl Default for SqpOptions {
             smoothing_sweeps: 4,
             max_backtracks: 30,
             multilevel: false,
+            continuation: 1,
             min_multilevel_cells: 8,
         }
     }
@@ -290,6 +295,8 @@ pub struct SqpResult {
     pub log: Vec<IterationLog>,
     /// Per-level summary of a multilevel solve, coarsest first (empty for a single-level solve).
     pub levels: Vec<LevelLog>,
+    /// Per-stage summary of a continuation solve (on the coarsest grid of a multilevel solve; empty without).
+    pub stages: Vec<LevelLog>,
 }
 
 impl SqpResult {
@@ -371,6 +378,53 @@ fn restrict_density(grid: &Grid, x: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The continuation of [`SqpOptions::continuation`] on one grid: targets `(1 - t) f + t g` for
+/// `t = 1/K, 2/K, .., 1`, each stage started from the previous map (the multiplier restarts from 0). Iteration
+/// counts are summed over the stages.
+fn solve_stages(
+    grid: &Grid,
+    f: &[f64],
+    g: &[f64],
+    v0: Vec<f64>,
+    opts: &SqpOptions,
+    progress: &mut dyn FnMut(&IterationLog),
+) -> Result<SqpResult, SqpError> {
+    let k = opts.continuation.max(1);
+    let mut v = v0;
+    let mut total = (0usize, 0usize);
+    let mut log = Vec::new();
+    let mut stages = Vec::new();
+    for s in 1..=k {
+        let t = s as f64 / k as f64;
+        let gt: Vec<f64> = f.iter().zip(g).map(|(a, b)| (1.0 - t) * a + t * b).collect();
+        let disc = solver::Discrete::new(
+            grid.clone(),
+            f,
+            &gt,
+            opts.beta,
+            opts.hourglass,
+            opts.interpolation,
+            solver::gamma(grid, opts),
+        );
+        let mut r = solver::sqp(&disc, v, vec![0.0; grid.cells()], opts, progress)?;
+        total.0 += r.sqp_iterations;
+        total.1 += r.gmres_iterations;
+        log.append(&mut r.log);
+        stages.push(LevelLog { cells: grid.n[..grid.d].to_vec(), sqp_iterations: r.sqp_iterations, gmres_iterations: r.gmres_iterations });
+        if s == k {
+            r.sqp_iterations = total.0;
+            r.gmres_iterations = total.1;
+            r.log = log;
+            if k > 1 {
+                r.stages = stages;
+            }
+            return Ok(r);
+        }
+        v = r.displacement;
+    }
+    unreachable!("the last stage returns")
+}
+
 /// Solve the L2 OMT problem from `source` to `target`, both with one value per cell of the grid with `dims[k]`
 /// cells along axis `k` (axis 0 fastest in the arrays), read as cell-centred samples on the unit square or cube.
 /// Both are normalised to unit mass.
@@ -411,8 +465,7 @@ pub fn solve_with_progress(
     let f = normalise(source);
     let g = normalise(target);
     if !opts.multilevel {
-        let disc = solver::Discrete::new(grid.clone(), &f, &g, opts.beta, opts.hourglass, opts.interpolation, solver::gamma(&grid, opts));
-        return solver::sqp(&disc, vec![0.0; grid.dofs()], vec![0.0; cells], opts, progress);
+        return solve_stages(&grid, &f, &g, vec![0.0; grid.dofs()], opts, progress);
     }
     // coarse-to-fine: the chain of grids, finest first
     let mut grids = vec![grid.clone()];

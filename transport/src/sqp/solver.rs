@@ -499,6 +499,7 @@ pub(crate) fn sqp(
         line_search_failed,
         log,
         levels: Vec::new(),
+        stages: Vec::new(),
     })
 }
 

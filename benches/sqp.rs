@@ -1,0 +1,162 @@
+//! Benchmark of the Haber–Rehman–Tannenbaum SQP solver (issue 9):
+//!
+//! 1. Two Gaussians on 256^2 (the issue's comparison against the back-and-forth method, BFM). BFM cannot be installed
+//!    offline (it is built from source, not on crates.io/PyPI/Debian), so the reference is the figure quoted in
+//!    `../shared/notes/peers.md`: **6.3 s at 1.2e-5 relative W2 error, measured there, not here**. The pair used
+//!    here is axis-aligned (products of 1D truncated Gaussians on the unit square), so the exact W2^2 of the
+//!    continuous problem is the sum of two 1D quantile integrals, computed below to ~1e-12; the relative W2 error
+//!    of the discrete solution is measured against it. A second pair adds a floor to each 1D factor (still a
+//!    product, so still an exact reference), since the method needs densities bounded away from zero.
+//! 2. The synthetic phantom tables (Tables 1–2) at the larger levels.
+//!
+//! `cargo bench --bench sqp` (release). Environment: `SQP_BENCH_RUNS` (default 1; the median of that many runs is
+//! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`. It prints figures only; nothing asserts time.
+
+use monge_transport::sqp::grid::Grid;
+use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
+use monge_transport::sqp::{solve, SqpOptions};
+use std::time::Instant;
+
+const BFM_SECONDS: f64 = 6.3;
+const BFM_REL_ERROR: f64 = 1.2e-5;
+
+/// Source and target as (mean_x, mean_y, sigma).
+const SRC: (f64, f64, f64) = (0.42, 0.45, 0.13);
+const DST: (f64, f64, f64) = (0.58, 0.55, 0.11);
+
+fn gauss(m: f64, s: f64, x: f64) -> f64 {
+    (-(x - m) * (x - m) / (2.0 * s * s)).exp()
+}
+
+/// The 1D marginal `exp(-(x-m)^2/(2 s^2)) + floor`.
+fn marginal(m: f64, s: f64, floor: f64, x: f64) -> f64 {
+    gauss(m, s, x) + floor
+}
+
+/// W2^2 between the truncated 1D Gaussians (m1, s1) and (m2, s2) on [0, 1], by quantile integration.
+fn w2_1d(m1: f64, s1: f64, m2: f64, s2: f64, floor: f64) -> f64 {
+    let k = 400_000usize;
+    let cdf = |m: f64, s: f64| -> Vec<f64> {
+        // Simpson on each sub-interval, cumulative
+        let h = 1.0 / k as f64;
+        let mut c = vec![0.0; k + 1];
+        for i in 0..k {
+            let (a, b) = (i as f64 * h, (i + 1) as f64 * h);
+            c[i + 1] = c[i]
+                + h / 6.0 * (marginal(m, s, floor, a) + 4.0 * marginal(m, s, floor, 0.5 * (a + b)) + marginal(m, s, floor, b));
+        }
+        let tot = c[k];
+        c.iter_mut().for_each(|v| *v /= tot);
+        c
+    };
+    let (f, g) = (cdf(m1, s1), cdf(m2, s2));
+    let inv = |c: &[f64], t: f64| -> f64 {
+        let j = c.partition_point(|&v| v < t).clamp(1, k);
+        let (c0, c1) = (c[j - 1], c[j]);
+        ((j - 1) as f64 + if c1 > c0 { (t - c0) / (c1 - c0) } else { 0.5 }) / k as f64
+    };
+    let m = 2_000_000usize;
+    (0..m)
+        .map(|i| {
+            let t = (i as f64 + 0.5) / m as f64;
+            let d = inv(&f, t) - inv(&g, t);
+            d * d
+        })
+        .sum::<f64>()
+        / m as f64
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+fn gaussian_pair(n: usize, floor: f64) -> (Vec<f64>, Vec<f64>) {
+    let grid = Grid::new(&[n, n]);
+    let dens = |p: (f64, f64, f64)| -> Vec<f64> {
+        (0..grid.cells())
+            .map(|c| {
+                let x = grid.cell_x(c);
+                marginal(p.0, p.2, floor, x[0]) * marginal(p.1, p.2, floor, x[1])
+            })
+            .collect()
+    };
+    (dens(SRC), dens(DST))
+}
+
+fn main() {
+    let runs: usize = std::env::var("SQP_BENCH_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(1).max(1);
+    let n: usize = std::env::var("SQP_BENCH_N").ok().and_then(|s| s.parse().ok()).unwrap_or(256);
+    println!("# reference: BFM {BFM_SECONDS} s at {BFM_REL_ERROR:.1e} relative W2 error on 256^2 (peers.md figure, not run here)");
+    for floor in [0.0, 0.05] {
+        let exact = w2_1d(SRC.0, SRC.2, DST.0, DST.2, floor) + w2_1d(SRC.1, SRC.2, DST.1, DST.2, floor);
+        println!(
+            "\n# {n}^2, densities (g(x) + {floor}) (g(y) + {floor}), g Gaussian; source {SRC:?}, target {DST:?} (mean x, mean y, sigma)"
+        );
+        println!("# exact W2^2 of the continuous pair (1D quantile integrals) = {exact:.12e}");
+        println!(
+            "{:<34} {:>9} {:>6} {:>7} {:>12} {:>10} {:>6} {:>4}",
+            "configuration", "median s", "SQP", "GMRES", "rel W2 err", "time/BFM", "conv", "lsf"
+        );
+        let (src, dst) = gaussian_pair(n, floor);
+        let configs: Vec<(&str, SqpOptions)> = vec![
+            ("default (w=3)", SqpOptions::default()),
+            (
+                "w=10, hourglass 0.01",
+                SqpOptions { augmentation: 10.0, hourglass: 0.01, ..SqpOptions::default() },
+            ),
+        ];
+        for (name, opts) in configs {
+            let mut times = Vec::new();
+            let mut last = None;
+            for _ in 0..runs {
+                let t = Instant::now();
+                let r = solve(&src, &dst, &[n, n], &opts);
+                times.push(t.elapsed().as_secs_f64());
+                last = Some(r);
+            }
+            let t = median(times);
+            match last.expect("one run") {
+                Ok(r) => {
+                    let rel = (r.w2_squared.sqrt() - exact.sqrt()).abs() / exact.sqrt();
+                    println!(
+                        "{:<34} {:>9.2} {:>6} {:>7} {:>12.3e} {:>10.2} {:>6} {:>4}",
+                        name, t, r.sqp_iterations, r.gmres_iterations, rel, t / BFM_SECONDS, r.converged, r.line_search_failed
+                    );
+                }
+                Err(e) => println!("{name:<34} failed after {t:.2} s: {e}"),
+            }
+        }
+    }
+    if std::env::var("SQP_BENCH_SKIP_TABLES").is_ok() {
+        return;
+    }
+    println!("\n# Tables 1-2 (synthetic map, Shepp-Logan phantom + 0.2, c = 0.5 sigma^2, beta = 100, default options)");
+    println!("{:<4} {:>6} {:>12} {:>6} {:>7} {:>9}", "d", "1/h", "max error", "SQP", "GMRES", "seconds");
+    for (d, ns) in [(2usize, vec![8usize, 16, 32, 64, 128, 256]), (3, vec![8, 16])] {
+        for n in ns {
+            let dims = vec![n; d];
+            let grid = Grid::new(&dims);
+            let map = BumpMap { d, sigma: 0.1, c: 0.5 * 0.01 };
+            let opts = SqpOptions::default();
+            let (s, t, ex) = synthetic_problem(&grid, &map, 0.2, 0.0, opts.interpolation);
+            let t0 = Instant::now();
+            match solve(&s, &t, &dims, &opts) {
+                Ok(r) => {
+                    let err = r.displacement.iter().zip(&ex).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    println!(
+                        "{:<4} {:>6} {:>12.3e} {:>6} {:>7} {:>9.2}{}",
+                        d,
+                        n,
+                        err,
+                        r.sqp_iterations,
+                        r.gmres_iterations,
+                        t0.elapsed().as_secs_f64(),
+                        if r.converged { "" } else { "  (not converged)" }
+                    );
+                }
+                Err(e) => println!("{d:<4} {n:>6} failed: {e}"),
+            }
+        }
+    }
+}
