@@ -135,3 +135,14 @@ fn table_1_and_2_large_levels() {
     table(2, &[128, 256], 0.5, &SqpOptions::default());
     table(3, &[16], 0.5, &SqpOptions::default());
 }
+
+/// Continuation in the target (two stages) ends at the same discrete solution as the direct solve.
+#[test]
+fn continuation_reaches_the_same_solution() {
+    let (direct, e1) = run(2, 16, 0.5, &SqpOptions::default());
+    let (staged, e2) = run(2, 16, 0.5, &SqpOptions { continuation: 2, ..SqpOptions::default() });
+    assert!(direct.converged && staged.converged && staged.stages.len() == 2);
+    let diff = direct.displacement.iter().zip(&staged.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!("continuation: stages {:?}, errors {e1:.3e} {e2:.3e}, difference {diff:.2e}", staged.stages);
+    assert!(diff < 1e-7, "{diff}");
+}
