@@ -4,7 +4,7 @@
 
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
-use monge_transport::sqp::{solve, Interpolation, SqpError, SqpOptions, SqpResult};
+use monge_transport::sqp::{solve, Interpolation, SqpError, SqpOptions, SqpResult, Stabilisation};
 
 const SIGMA: f64 = 0.1;
 
@@ -145,4 +145,12 @@ fn continuation_reaches_the_same_solution() {
     let diff = direct.displacement.iter().zip(&staged.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     eprintln!("continuation: stages {:?}, errors {e1:.3e} {e2:.3e}, difference {diff:.2e}", staged.stages);
     assert!(diff < 1e-7, "{diff}");
+}
+
+/// The paper's stabilisation gamma = h^2 with the multigrid Schur block recovers the same map.
+#[test]
+fn paper_stabilisation_recovers_the_map() {
+    let (r, err) = run(2, 16, 0.5, &SqpOptions { stabilisation: Stabilisation::Paper, ..SqpOptions::default() });
+    eprintln!("paper stabilisation, h=1/16: error {err:.3e}, SQP {}, GMRES {}", r.sqp_iterations, r.gmres_iterations);
+    assert!(r.converged && err < 3.5e-3, "{err}");
 }

@@ -151,14 +151,11 @@ impl<'a> Discrete<'a> {
                             continue;
                         }
                         let mut sign = 1.0;
-                        let mut hprod = 1.0;
                         for m in 0..d {
                             if (sub >> m) & 1 == 1 {
                                 sign *= 2.0 * ((corner >> m) & 1) as f64 - 1.0;
-                                hprod *= grid.h[m];
                             }
                         }
-                        let _ = hprod;
                         let hm = grid.h[..d].iter().cloned().fold(f64::INFINITY, f64::min);
                         let row = (c * d + k) * patterns.len() + ip;
                         t.push((row, q, hscale * sign / ((1usize << (d - 1)) as f64 * hm)));
@@ -506,6 +503,60 @@ pub(crate) fn sqp(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Section 3.2.1: a non-positive real eigenvalue of I + GRAD v is inflated to h; complex pairs and positive
+    /// spectra are left alone.
+    #[test]
+    fn eigenvalue_correction() {
+        let h = 0.01;
+        // eigenvalues -0.5 and 2 (triangular)
+        let f = [[-0.5, 3.0, 0.0], [0.0, 2.0, 0.0], [0.0; 3]];
+        let (det, _) = det_cof(2, &f);
+        assert_eq!(det, -1.0);
+        let (c, flag) = corrected_det(2, &f, det, h);
+        assert!(flag && (c - h * 2.0).abs() < 1e-15);
+        // both eigenvalues negative: det > 0 but corrected to h^2
+        let f = [[-1.0, 0.0, 0.0], [0.0, -2.0, 0.0], [0.0; 3]];
+        let (c, flag) = corrected_det(2, &f, 2.0, h);
+        assert!(flag && (c - h * h).abs() < 1e-18);
+        // a rotation (complex pair, positive real part) and an SPD matrix are unchanged
+        for f in [[[0.6, -0.8, 0.0], [0.8, 0.6, 0.0], [0.0; 3]], [[2.0, 0.5, 0.0], [0.5, 1.0, 0.0], [0.0; 3]]] {
+            let (det, _) = det_cof(2, &f);
+            assert_eq!(corrected_det(2, &f, det, h), (det, false));
+        }
+        // 3D: the cofactor expansion matches the determinant, a negative determinant is inflated to h^3
+        let f = [[1.0, 0.2, 0.1], [0.0, 0.5, -0.3], [0.4, 0.0, 2.0]];
+        let (det, cof) = det_cof(3, &f);
+        let expect = 1.0 * (0.5 * 2.0 - (-0.3) * 0.0) - 0.2 * (0.0 * 2.0 - (-0.3) * 0.4) + 0.1 * (0.0 * 0.0 - 0.5 * 0.4);
+        assert!((det - expect).abs() < 1e-15);
+        assert!((f[1][0] * cof[1][0] + f[1][1] * cof[1][1] + f[1][2] * cof[1][2] - det).abs() < 1e-15);
+        assert_eq!(corrected_det(3, &f, -0.1, h), (h * h * h, true));
+    }
+
+    /// The constraint Jacobian row of a cell matches central differences of the constraint.
+    #[test]
+    fn constraint_jacobian_matches_finite_differences() {
+        for dims in [vec![6usize, 5], vec![4, 4, 3]] {
+            let grid = Grid::new(&dims);
+            let g: Vec<f64> = (0..grid.cells()).map(|c| { let x = grid.cell_x(c); 1.0 + 0.5 * (3.0 * x[0]).sin() * (1.0 + x[1]) }).collect();
+            let f = vec![1.0; grid.cells()];
+            let disc = Discrete::new(grid.clone(), &f, &g, 100.0, 0.0, Interpolation::Cubic, grid.volume());
+            let v: Vec<f64> = (0..grid.dofs()).map(|q| disc.free[q] * 0.01 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
+            let c = 7 % grid.cells();
+            let e = disc.eval_cell(&v, c);
+            let ncorner = grid.corners();
+            for k in 0..grid.d {
+                for corner in 0..ncorner {
+                    let q = k * grid.nodes() + grid.corner_node(c, corner);
+                    let (mut vp, mut vm) = (v.clone(), v.clone());
+                    vp[q] += 1e-6;
+                    vm[q] -= 1e-6;
+                    let fd = (disc.eval_cell(&vp, c).c - disc.eval_cell(&vm, c).c) / 2e-6;
+                    assert!((fd - e.b[k * ncorner + corner]).abs() < 1e-6 * (1.0 + fd.abs()), "{dims:?} {k} {corner}: {fd} vs {}", e.b[k * ncorner + corner]);
+                }
+            }
+        }
+    }
 
     /// The nodal V-cycle on `H_ag = M + beta C^T C + w B^T B` (beta = 100, w = 3) at `v = 0`, uniform densities:
     /// its contraction as a stationary iteration must not degrade under refinement.
