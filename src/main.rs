@@ -42,6 +42,8 @@ enum Command {
     Sphere(cmd::sphere::Args),
     /// Dynamic (space-time) optimal transport between two densities on a grid (Benamou–Brenier or Yezzi).
     Spacetime(cmd::spacetime::Args),
+    /// L2 optimal mass transport between two grid densities (PNG/.npy) by inexact SQP (Haber–Rehman–Tannenbaum).
+    Sqp(cmd::sqp::Args),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +61,7 @@ fn main() -> ExitCode {
         Command::Ball(args) => cmd::ball::run(args),
         Command::Sphere(args) => cmd::sphere::run(args),
         Command::Spacetime(args) => cmd::spacetime::run(args),
+        Command::Sqp(args) => cmd::sqp::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

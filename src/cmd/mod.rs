@@ -13,6 +13,7 @@ pub mod remesh;
 pub mod sdot;
 pub mod sphere;
 pub mod spacetime;
+pub mod sqp;
 pub mod triangulate;
 
 pub use error::CliError;

@@ -24,3 +24,8 @@ pub mod volume;
 pub use monge_geometry as geometry;
 
 pub mod spacetime;
+//! - [`sqp`]: L2 optimal mass transport on grids by inexact SQP (Haber–Rehman–Tannenbaum).
+
+pub use monge_geometry as geometry;
+
+pub mod sqp;
