@@ -6,6 +6,10 @@
 //!
 //! - [`semi_discrete`]: Algorithm 1 of the simplex-soup paper (damped Newton for semi-discrete OT).
 //! - [`applications`]: its Section 6.2 applications: quantization, remeshing, OT-ICP registration.
+//! - [`sphere`] / [`volume`]: SEM/AOMT maps of genus-0 surfaces onto the sphere; VSEM/VOMT maps of ball-like tet
+//!   meshes onto the ball.
+//! - [`spacetime`]: dynamic OT on space-time grids (Benamou–Brenier; Yezzi's evolving-support formulation).
+//! - [`sqp`]: L2 optimal mass transport on grids by inexact SQP (Haber–Rehman–Tannenbaum).
 
 #![warn(missing_docs)]
 
@@ -13,19 +17,7 @@ pub use monge_geometry as geometry;
 
 pub mod applications;
 pub mod semi_discrete;
-//! - [`sphere`] / [`volume`]: SEM/AOMT maps of genus-0 surfaces onto the sphere; VSEM/VOMT maps of ball-like tet meshes onto the ball.
-
-pub use monge_geometry as geometry;
-
-pub mod sphere;
-pub mod volume;
-//! - [`spacetime`]: dynamic OT on space-time grids (Benamou–Brenier; Yezzi's evolving-support formulation).
-
-pub use monge_geometry as geometry;
-
 pub mod spacetime;
-//! - [`sqp`]: L2 optimal mass transport on grids by inexact SQP (Haber–Rehman–Tannenbaum).
-
-pub use monge_geometry as geometry;
-
+pub mod sphere;
 pub mod sqp;
+pub mod volume;
