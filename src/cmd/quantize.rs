@@ -42,9 +42,10 @@ pub struct Args {
     /// Newton linear solver: cholesky or cg.
     #[arg(long, default_value = "cholesky", value_parser = common::parse_solver)]
     pub solver: LinearSolver,
-    /// Output directory.
-    #[arg(long, default_value = "monge-quantize")]
-    pub out: PathBuf,
+    /// Output directory (default: `monge-quantize`, or `monge-quantize-2`, `-3`, ... if that exists, so that a
+    /// repeated run never overwrites an earlier one).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Overwrite existing output files.
     #[arg(long)]
     pub force: bool,
@@ -73,7 +74,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let soup = common::apply_density(src.soup, &args.density)?;
     let mut names: Vec<&str> = sdot::FILES.to_vec();
     names.push("quantized_points.txt");
-    let mut out = OutDir::prepare(&args.out, &names, args.force)?;
+    let dir = args.out.clone().unwrap_or_else(|| {
+        (1..)
+            .map(|k| PathBuf::from(if k == 1 { "monge-quantize".to_string() } else { format!("monge-quantize-{k}") }))
+            .find(|p| !p.exists())
+            .expect("some directory name is free")
+    });
+    let mut out = OutDir::prepare(&dir, &names, args.force)?;
     let source = SoupSource::new(&soup);
     let initial = sample_surface(&src.mesh, args.n, args.noise, args.seed);
     if initial.is_empty() {
