@@ -563,74 +563,42 @@ mod tests {
         test: LaguerreSite,
         nudge: &dyn Fn(u32) -> BigRational,
     ) -> Sign {
-        let q = |x: f64| BigRational::from_float(x).unwrap();
-        let power = |x: &[BigRational; 3], s: &LaguerreSite| {
-            let mut p = q(s.psi) + nudge(s.index);
-            for a in 0..3 {
-                let d = &x[a] - q(s.point[a]);
-                p += &d * &d;
-            }
-            p
-        };
-        let n = corners.len();
-        let cs: Vec<[BigRational; 3]> = corners.iter().map(|c| [q(c[0]), q(c[1]), q(c[2])]).collect();
-        // Solve for lambda: rows s_j(c_t) lambda_t = 0 (j in J), sum lambda = 1, by Gaussian elimination.
-        let mut m: Vec<Vec<BigRational>> = Vec::new();
-        for j in bisectors {
-            let mut row: Vec<BigRational> = cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
-            row.push(q(0.0));
-            m.push(row);
-        }
-        let mut ones = vec![q(1.0); n];
-        ones.push(q(1.0));
-        m.push(ones);
-        for col in 0..n {
-            let p = (col..n).find(|&r| m[r][col] != q(0.0)).expect("singular");
-            m.swap(col, p);
-            for r in 0..n {
-                if r != col && m[r][col] != q(0.0) {
-                    let f = &m[r][col] / &m[col][col];
-                    for c in col..=n {
-                        let v = &m[col][c] * &f;
-                        m[r][c] -= v;
-                    }
-                }
-            }
-        }
-        let lambda: Vec<BigRational> = (0..n).map(|r| &m[r][n] / &m[r][r]).collect();
-        let mut v = [q(0.0), q(0.0), q(0.0)];
-        for (t, c) in cs.iter().enumerate() {
-            for a in 0..3 {
-                v[a] += &lambda[t] * &c[a];
-            }
-        }
-        let value = power(&v, &owner) - power(&v, &test);
-        if value > q(0.0) {
+        let v = exact_vertex(corners, owner, bisectors, nudge);
+        let value = nudged_power(&v, &owner, nudge) - nudged_power(&v, &test, nudge);
+        if value > BigRational::from_integer(0.into()) {
             Sign::Positive
-        } else if value < q(0.0) {
+        } else if value < BigRational::from_integer(0.into()) {
             Sign::Negative
         } else {
             Sign::Zero
         }
     }
 
-    /// The vertex position in rationals, rounded to f64 at the end.
-    fn oracle_vertex(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite]) -> [f64; 3] {
-        use num_traits::ToPrimitive;
+    /// `|x - y_s|^2 + psi_s + nudge(s)` in rationals.
+    fn nudged_power(x: &[BigRational; 3], s: &LaguerreSite, nudge: &dyn Fn(u32) -> BigRational) -> BigRational {
+        let mut p = BigRational::from_float(s.psi).unwrap() + nudge(s.index);
+        for a in 0..3 {
+            let d = &x[a] - BigRational::from_float(s.point[a]).unwrap();
+            p += &d * &d;
+        }
+        p
+    }
+
+    /// The vertex in exact rationals: the barycentric system `s_j(v) = 0` (j in J), `sum lambda = 1`, solved by
+    /// Gaussian elimination.
+    fn exact_vertex(
+        corners: &[[f64; 3]],
+        owner: LaguerreSite,
+        bisectors: &[LaguerreSite],
+        nudge: &dyn Fn(u32) -> BigRational,
+    ) -> [BigRational; 3] {
         let q = |x: f64| BigRational::from_float(x).unwrap();
-        let power = |x: &[BigRational; 3], s: &LaguerreSite| {
-            let mut p = q(s.psi);
-            for a in 0..3 {
-                let d = &x[a] - q(s.point[a]);
-                p += &d * &d;
-            }
-            p
-        };
         let n = corners.len();
         let cs: Vec<[BigRational; 3]> = corners.iter().map(|c| [q(c[0]), q(c[1]), q(c[2])]).collect();
         let mut m: Vec<Vec<BigRational>> = Vec::new();
         for j in bisectors {
-            let mut row: Vec<BigRational> = cs.iter().map(|c| power(c, &owner) - power(c, j)).collect();
+            let mut row: Vec<BigRational> =
+                cs.iter().map(|c| nudged_power(c, &owner, nudge) - nudged_power(c, j, nudge)).collect();
             row.push(q(0.0));
             m.push(row);
         }
@@ -657,6 +625,13 @@ mod tests {
                 v[a] += &l * &cs[t][a];
             }
         }
+        v
+    }
+
+    /// The vertex position in rationals, rounded to f64 at the end.
+    fn oracle_vertex(corners: &[[f64; 3]], owner: LaguerreSite, bisectors: &[LaguerreSite]) -> [f64; 3] {
+        use num_traits::ToPrimitive;
+        let v = exact_vertex(corners, owner, bisectors, &|_| BigRational::from_integer(0.into()));
         [v[0].to_f64().unwrap(), v[1].to_f64().unwrap(), v[2].to_f64().unwrap()]
     }
 

@@ -2,14 +2,14 @@
 //! of weighted sites on a surface or volume mesh (simplex-soup paper, Section 6.1), with per-site masses and
 //! centroids, and a picture of the pieces coloured by owner.
 
+use super::ot_common::{read_values, write_cells_ply, OutDir};
 use super::CliError;
 use monge_geometry::io::read_mesh;
 use monge_geometry::mesh::Mesh;
-use monge_geometry::restricted::{LaguerreDiagram, Pieces, SimplexSoup};
+use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
 use monge_geometry::triangulation::read_points_file;
 use serde::Serialize;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `monge laguerre`.
@@ -24,7 +24,7 @@ pub struct Args {
     /// Text file with one weight psi per line (cell i: |x - y_i|^2 + psi_i minimal); all zero by default.
     #[arg(long)]
     pub weights: Option<PathBuf>,
-    /// Write `cells.txt` (per site: mass and centroid) and `pieces.ply` (the pieces coloured by owner) here.
+    /// Write `cells.txt` (per site: mass and centroid) and `pieces.ply` (the pieces coloured by owner, binary) here.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Overwrite existing output files.
@@ -61,11 +61,22 @@ pub fn run(args: Args) -> Result<(), CliError> {
         )));
     }
     let psi = match &args.weights {
-        Some(path) => read_weights(path, sites.points.len())?,
+        Some(path) => {
+            let psi = read_values(path)?;
+            if psi.len() != sites.points.len() {
+                return Err(CliError::Input(format!(
+                    "{}: {} weights for {} sites",
+                    path.display(),
+                    psi.len(),
+                    sites.points.len()
+                )));
+            }
+            psi
+        }
         None => vec![0.0; sites.points.len()],
     };
-    let outputs = match &args.out {
-        Some(dir) => Some(prepare_out(dir, &["cells.txt", "pieces.ply"], args.force)?),
+    let mut outputs = match &args.out {
+        Some(dir) => Some(OutDir::prepare(dir, &["cells.txt", "pieces.ply"], args.force)?),
         None => None,
     };
 
@@ -78,9 +89,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
     let n = sites.points.len();
     let centroids: Vec<Option<[f64; 3]>> = (0..n).map(|i| cells.centroid(i)).collect();
-    if let Some(files) = &outputs {
-        write_cells(&files[0], &cells.mass, &centroids)?;
-        write_pieces_ply(&files[1], &pieces)?;
+    if let Some(out) = outputs.as_mut() {
+        out.write("cells.txt", |w| {
+            writeln!(w, "# mass cx cy cz (one line per site; an empty cell has no centroid: nan)")?;
+            for (m, c) in cells.mass.iter().zip(&centroids) {
+                let c = c.unwrap_or([f64::NAN; 3]);
+                writeln!(w, "{m:.17e} {:.17e} {:.17e} {:.17e}", c[0], c[1], c[2])?;
+            }
+            Ok(())
+        })?;
+        out.write("pieces.ply", |w| write_cells_ply(w, &pieces))?;
     }
     let report = Report {
         n_sites: n,
@@ -110,88 +128,4 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     Ok(())
-}
-
-/// One weight per line (blank lines and `#` comments skipped), exactly one per site.
-fn read_weights(path: &Path, expected: usize) -> Result<Vec<f64>, CliError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| CliError::Io { path: path.display().to_string(), source })?;
-    let mut psi = Vec::with_capacity(expected);
-    for (k, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let value: f64 =
-            line.parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-                CliError::Input(format!("{}:{}: `{line}` is not a finite number", path.display(), k + 1))
-            })?;
-        psi.push(value);
-    }
-    if psi.len() != expected {
-        return Err(CliError::Input(format!("{}: {} weights for {expected} sites", path.display(), psi.len())));
-    }
-    Ok(psi)
-}
-
-/// Creates `dir` if needed and returns the output paths, refusing to overwrite existing files without `force`.
-pub(crate) fn prepare_out(dir: &Path, names: &[&str], force: bool) -> Result<Vec<PathBuf>, CliError> {
-    std::fs::create_dir_all(dir).map_err(|source| CliError::Io { path: dir.display().to_string(), source })?;
-    let paths: Vec<PathBuf> = names.iter().map(|n| dir.join(n)).collect();
-    if !force {
-        if let Some(p) = paths.iter().find(|p| p.exists()) {
-            return Err(CliError::InvalidArgument(format!("{} exists (use --force to overwrite)", p.display())));
-        }
-    }
-    Ok(paths)
-}
-
-fn write_cells(path: &Path, mass: &[f64], centroids: &[Option<[f64; 3]>]) -> Result<(), CliError> {
-    let io = |source| CliError::Io { path: path.display().to_string(), source };
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    writeln!(w, "# mass cx cy cz (one line per site; an empty cell has no centroid: nan)").map_err(io)?;
-    for (m, c) in mass.iter().zip(centroids) {
-        let c = c.unwrap_or([f64::NAN; 3]);
-        writeln!(w, "{m:.17e} {:.17e} {:.17e} {:.17e}", c[0], c[1], c[2]).map_err(io)?;
-    }
-    w.flush().map_err(io)
-}
-
-/// A colour per owner that neighbours are unlikely to share (a hash of the index onto bright RGB).
-pub(crate) fn owner_colour(owner: u32) -> [u8; 3] {
-    let h = owner.wrapping_mul(2_654_435_761);
-    [64 + (h >> 24) as u8 % 192, 64 + (h >> 16) as u8 % 192, 64 + (h >> 8) as u8 % 192]
-}
-
-/// The pieces as an ASCII PLY of polygons with per-face colour and owner (MeshLab and ParaView read it).
-pub(crate) fn write_pieces_ply(path: &Path, pieces: &Pieces) -> Result<(), CliError> {
-    let io = |source| CliError::Io { path: path.display().to_string(), source };
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    let faces: Vec<(u32, &Vec<[f64; 3]>)> =
-        pieces.pieces.iter().flat_map(|p| p.faces.iter().map(move |f| (p.owner, f))).collect();
-    let vertices: usize = faces.iter().map(|f| f.1.len()).sum();
-    write!(
-        w,
-        "ply\nformat ascii 1.0\ncomment restricted Laguerre pieces, coloured by owner site\nelement vertex {vertices}\n\
-         property double x\nproperty double y\nproperty double z\nelement face {}\nproperty list uchar int vertex_indices\n\
-         property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int owner\nend_header\n",
-        faces.len()
-    )
-    .map_err(io)?;
-    for (_, f) in &faces {
-        for p in f.iter() {
-            writeln!(w, "{} {} {}", p[0], p[1], p[2]).map_err(io)?;
-        }
-    }
-    let mut next = 0usize;
-    for (owner, f) in &faces {
-        write!(w, "{}", f.len()).map_err(io)?;
-        for k in 0..f.len() {
-            write!(w, " {}", next + k).map_err(io)?;
-        }
-        next += f.len();
-        let c = owner_colour(*owner);
-        writeln!(w, " {} {} {} {owner}", c[0], c[1], c[2]).map_err(io)?;
-    }
-    w.flush().map_err(io)
 }

@@ -143,7 +143,7 @@ pub fn read_points(path: &Path) -> Result<Vec<[f64; 3]>, CliError> {
     Ok(out)
 }
 
-/// Read one number per line (masses, per-vertex densities).
+/// Read one finite number per line (masses, weights, per-vertex densities); blank lines and `#` comments skipped.
 pub fn read_values(path: &Path) -> Result<Vec<f64>, CliError> {
     let text = std::fs::read_to_string(path).map_err(|source| CliError::Io { path: path.display().to_string(), source })?;
     let mut out = Vec::new();
@@ -152,7 +152,11 @@ pub fn read_values(path: &Path) -> Result<Vec<f64>, CliError> {
         if line.is_empty() {
             continue;
         }
-        out.push(line.parse::<f64>().map_err(|e| CliError::Input(format!("{}:{}: {e}", path.display(), k + 1)))?);
+        let value = line.parse::<f64>().map_err(|e| CliError::Input(format!("{}:{}: {e}", path.display(), k + 1)))?;
+        if !value.is_finite() {
+            return Err(CliError::Input(format!("{}:{}: `{line}` is not finite", path.display(), k + 1)));
+        }
+        out.push(value);
     }
     Ok(out)
 }
