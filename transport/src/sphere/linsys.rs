@@ -303,6 +303,15 @@ impl DirichletSystem {
         let sym = self.lu.as_ref().ok_or(SolveFailure::Singular)?;
         let mut numeric = NumericLu::<usize, f64>::new();
         let mut buf = MemBuffer::new(sym.factorize_numeric_lu_scratch::<f64>(par, Default::default()));
+        // faer 0.22's simplicial LU panics on an exactly zero pivot instead of returning an error (found by the
+        // ball_vsem fuzz target); a numerically singular system is a typed failure here, not a panic.
+        // The LU fallback is rare, so the guarded attempt is simply repeated once it is known not to panic.
+        let factor = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            sym.factorize_numeric_lu::<f64>(&mut numeric, a, par, MemStack::new(&mut buf), Default::default()).is_ok()
+        }));
+        if !matches!(factor, Ok(true)) {
+            return Err(SolveFailure::Singular);
+        }
         let lu = sym
             .factorize_numeric_lu::<f64>(&mut numeric, a, par, MemStack::new(&mut buf), Default::default())
             .map_err(|_| SolveFailure::Singular)?;
