@@ -9,6 +9,9 @@
 //! sparse LU otherwise. Both run with `Par::Seq`, so the solution does not depend on the rayon thread count.
 //! Large systems (see [`REUSE_THRESHOLD`]) reuse the last Cholesky factor as the preconditioner of a CG solve.
 
+/// Systems up to this size fall back from Cholesky to a dense LU (see `factor_and_solve`).
+const DENSE_LU_LIMIT: usize = 2000;
+
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
@@ -297,15 +300,31 @@ impl DirichletSystem {
                 return Ok(Factorization::Cholesky);
             }
         }
+        // faer 0.22's simplicial sparse LU panics on an exactly zero pivot instead of returning an error (found by
+        // the ball_vsem fuzz target, where a panic aborts). Small systems take a dense full-pivoting LU, which
+        // cannot panic and whose singularity shows as non-finite output; large ones are screened for empty columns
+        // and then guarded.
+        let n = a.nrows();
+        if n <= DENSE_LU_LIMIT {
+            use faer::linalg::solvers::Solve;
+            let dense = a.to_dense();
+            let lu = dense.full_piv_lu();
+            let solved = lu.solve(rhs.as_ref());
+            if !(0..solved.nrows()).all(|i| (0..solved.ncols()).all(|j| solved[(i, j)].is_finite())) {
+                return Err(SolveFailure::Singular);
+            }
+            rhs.copy_from(&solved);
+            return Ok(Factorization::Lu);
+        }
+        if (0..a.ncols()).any(|j| a.val_of_col(j).iter().all(|&x| x == 0.0)) {
+            return Err(SolveFailure::Singular);
+        }
         if self.lu.is_none() {
             self.lu = factorize_symbolic_lu(self.pattern.as_ref(), Default::default()).ok();
         }
         let sym = self.lu.as_ref().ok_or(SolveFailure::Singular)?;
         let mut numeric = NumericLu::<usize, f64>::new();
         let mut buf = MemBuffer::new(sym.factorize_numeric_lu_scratch::<f64>(par, Default::default()));
-        // faer 0.22's simplicial LU panics on an exactly zero pivot instead of returning an error (found by the
-        // ball_vsem fuzz target); a numerically singular system is a typed failure here, not a panic.
-        // The LU fallback is rare, so the guarded attempt is simply repeated once it is known not to panic.
         let factor = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             sym.factorize_numeric_lu::<f64>(&mut numeric, a, par, MemStack::new(&mut buf), Default::default()).is_ok()
         }));
