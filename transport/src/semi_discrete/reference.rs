@@ -36,6 +36,20 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+/// Per-site `(mass, moment, cost, interfaces)` into [`CellIntegrals`], the interfaces merged.
+fn assemble<F: IntoIterator<Item = Interface>>(per: Vec<(f64, [f64; 3], f64, F)>) -> CellIntegrals {
+    let mut out = CellIntegrals::zeros(per.len());
+    let mut entries = Vec::new();
+    for (i, (m, mo, c, f)) in per.into_iter().enumerate() {
+        out.mass[i] = m;
+        out.moment[i] = mo;
+        out.cost[i] = c;
+        entries.extend(f);
+    }
+    out.hessian = merge_interfaces(entries);
+    out
+}
+
 fn merge_interfaces(mut entries: Vec<Interface>) -> Vec<Interface> {
     entries.sort_by(|a, b| (a.i, a.j).cmp(&(b.i, b.j)));
     let mut out: Vec<Interface> = Vec::with_capacity(entries.len());
@@ -150,16 +164,7 @@ impl CellOracle for Segment {
                 (m0, moment, cost, iface)
             })
             .collect();
-        let mut out = CellIntegrals::zeros(n);
-        let mut entries = Vec::new();
-        for (i, (m, mo, c, f)) in per.into_iter().enumerate() {
-            out.mass[i] = m;
-            out.moment[i] = mo;
-            out.cost[i] = c;
-            entries.extend(f);
-        }
-        out.hessian = merge_interfaces(entries);
-        Ok(out)
+        Ok(assemble(per))
     }
 
     fn total_mass(&self) -> f64 {
@@ -190,8 +195,10 @@ pub struct ConvexPolygon {
 }
 
 // Dunavant's degree-4 rule: (barycentric a, b, b) and permutations, weights summing to 1.
-const QUAD: [(f64, f64, f64); 2] =
-    [(0.108103018168070, 0.445948490915965, 0.223381589678011), (0.816847572980459, 0.091576213509771, 0.109951743655322)];
+const QUAD: [(f64, f64, f64); 2] = [
+    (0.108103018168070, 0.445948490915965, 0.223381589678011),
+    (0.816847572980459, 0.091576213509771, 0.109951743655322),
+];
 
 impl ConvexPolygon {
     /// The unit square `[0, 1]^2` with density 1.
@@ -310,16 +317,7 @@ impl CellOracle for ConvexPolygon {
                 (mass, moment, cost, ifaces)
             })
             .collect();
-        let mut out = CellIntegrals::zeros(n);
-        let mut entries = Vec::new();
-        for (i, (m, mo, c, f)) in per.into_iter().enumerate() {
-            out.mass[i] = m;
-            out.moment[i] = mo;
-            out.cost[i] = c;
-            entries.extend(f);
-        }
-        out.hessian = merge_interfaces(entries);
-        Ok(out)
+        Ok(assemble(per))
     }
 
     fn total_mass(&self) -> f64 {

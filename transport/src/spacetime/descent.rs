@@ -166,7 +166,9 @@ pub fn reflected_problem(
     final_support: &[bool],
 ) -> Result<Problem, SpacetimeError> {
     if nt < 3 || nt % 2 != 1 {
-        return Err(SpacetimeError::BadParameter(format!("reflection needs an odd number (>= 3) of time cells, got {nt}")));
+        return Err(SpacetimeError::BadParameter(format!(
+            "reflection needs an odd number (>= 3) of time cells, got {nt}"
+        )));
     }
     let ns: usize = rho0.shape.iter().product();
     if allowed.len() != ns || final_support.len() != ns {
@@ -406,14 +408,7 @@ fn project(
     phi: &mut [f64],
     tol: f64,
 ) -> Result<usize, SpacetimeError> {
-    let mut div = vec![0.0; g.n_cells()];
-    divergence(g, s, x, &mut div);
-    let rhs: Vec<f64> = div.iter().map(|v| -v).collect();
-    let stats = ps.solve(&rhs, phi, tol, 500)?;
-    let mut gp = FaceField::zeros(g);
-    gradient(g, s, phi, &mut gp);
-    x.axpy(-1.0, &gp);
-    Ok(stats.iterations)
+    project_with(g, s, ps, None, x, phi, tol)
 }
 
 /// Face weights of the density metric: the density on time faces, the mean of the two cell densities on space
@@ -449,15 +444,33 @@ fn project_weighted(
     phi: &mut [f64],
     tol: f64,
 ) -> Result<usize, SpacetimeError> {
+    project_with(g, s, ps, Some(omega), x, phi, tol)
+}
+
+/// `x - omega grad phi` (`omega = 1` when `None`) after one Poisson solve of `-div x`; returns CG iterations.
+fn project_with(
+    g: &SpaceTimeGrid,
+    s: &Support,
+    ps: &PoissonSolver,
+    omega: Option<&FaceField>,
+    x: &mut FaceField,
+    phi: &mut [f64],
+    tol: f64,
+) -> Result<usize, SpacetimeError> {
     let mut div = vec![0.0; g.n_cells()];
     divergence(g, s, x, &mut div);
     let rhs: Vec<f64> = div.iter().map(|v| -v).collect();
     let stats = ps.solve(&rhs, phi, tol, 500)?;
     let mut gp = FaceField::zeros(g);
     gradient(g, s, phi, &mut gp);
-    for ((x, gpa), o) in x.comps.iter_mut().zip(&gp.comps).zip(&omega.comps) {
-        for i in 0..x.len() {
-            x[i] -= o[i] * gpa[i];
+    match omega {
+        None => x.axpy(-1.0, &gp),
+        Some(omega) => {
+            for ((x, gpa), o) in x.comps.iter_mut().zip(&gp.comps).zip(&omega.comps) {
+                for i in 0..x.len() {
+                    x[i] -= o[i] * gpa[i];
+                }
+            }
         }
     }
     Ok(stats.iterations)
