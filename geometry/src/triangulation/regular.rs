@@ -64,8 +64,6 @@ struct Scratch {
     new_cells: Vec<u32>,
     /// Open-addressing table pairing `edges` by their vertex pair: (key, index into `edges`).
     table: Vec<(u64, u32)>,
-    /// Per point, with the same generation scheme: in a cavity cell / on a new cell.
-    vertex_stamp: Vec<u32>,
     rng: u64,
 }
 
@@ -143,7 +141,9 @@ impl RegularTriangulation {
         };
         let distinct = t.resolve_duplicates();
         t.order = match order {
-            Some(o) => o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect(),
+            Some(o) => {
+                o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect()
+            }
             None => brio_order(points, distinct, 0x006d_6f6e_6765),
         };
         // About 6.7 finite cells per point for uniform input (and fewer with hidden points): reserving it up front
@@ -164,6 +164,7 @@ impl RegularTriangulation {
             }
         }
         progress(t.order.len());
+        t.settle_vertices();
         Ok(t)
     }
 
@@ -182,7 +183,9 @@ impl RegularTriangulation {
             let winner = by_position[i];
             distinct.push(winner);
             let mut j = i + 1;
-            while j < by_position.len() && key(self.points[by_position[j] as usize]) == key(self.points[winner as usize]) {
+            while j < by_position.len()
+                && key(self.points[by_position[j] as usize]) == key(self.points[winner as usize])
+            {
                 self.status[by_position[j] as usize] = PointStatus::Duplicate(winner);
                 j += 1;
             }
@@ -190,6 +193,26 @@ impl RegularTriangulation {
         }
         distinct.sort_unstable();
         distinct
+    }
+
+    /// Recompute, from the live cells, one incident cell per vertex and which inserted points were hidden by later
+    /// cavities (a vertex that is on no live cell): cheaper once at the end than per cavity during insertion.
+    pub(crate) fn settle_vertices(&mut self) {
+        self.vertex_cell.iter_mut().for_each(|c| *c = NO_CELL);
+        for (c, cell) in self.tds.cells.iter().enumerate() {
+            if self.tds.alive[c] {
+                for &v in &cell.v {
+                    if v != INFINITE {
+                        self.vertex_cell[v as usize] = c as u32;
+                    }
+                }
+            }
+        }
+        for (status, &cell) in self.status.iter_mut().zip(&self.vertex_cell) {
+            if *status == PointStatus::Vertex && cell == NO_CELL {
+                *status = PointStatus::Hidden;
+            }
+        }
     }
 
     #[inline]
@@ -217,7 +240,9 @@ impl RegularTriangulation {
             // a, b, q collinear iff every coordinate projection is.
             use monge_predicates::orient2d;
             let proj = |p: [f64; 3], i: usize, j: usize| [p[i], p[j]];
-            [(0, 1), (1, 2), (0, 2)].iter().all(|&(i, j)| orient2d(proj(pa, i, j), proj(pb, i, j), proj(q, i, j)) == Sign::Zero)
+            [(0, 1), (1, 2), (0, 2)]
+                .iter()
+                .all(|&(i, j)| orient2d(proj(pa, i, j), proj(pb, i, j), proj(q, i, j)) == Sign::Zero)
         };
         let c = *order.iter().find(|&&c| !collinear(self.p(c))).ok_or(degenerate(1))?;
         let pc = self.p(c);
@@ -260,7 +285,6 @@ impl RegularTriangulation {
             }
         }
     }
-
 
     /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite).
     #[inline]
@@ -348,8 +372,14 @@ impl RegularTriangulation {
             }
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
-            power_insphere_weight_sos(self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p), [v[0], v[1], v[2], v[3], p])
-                == Sign::Negative
+            power_insphere_weight_sos(
+                self.wp(v[0]),
+                self.wp(v[1]),
+                self.wp(v[2]),
+                self.wp(v[3]),
+                self.wp(p),
+                [v[0], v[1], v[2], v[3], p],
+            ) == Sign::Negative
         }
     }
 
@@ -411,7 +441,6 @@ impl RegularTriangulation {
         sc.generation = sc.generation.wrapping_add(1);
         if sc.generation == u32::MAX / 2 || sc.generation == 0 {
             sc.stamp.iter_mut().for_each(|s| *s = 0);
-            sc.vertex_stamp.iter_mut().for_each(|s| *s = 0);
             sc.generation = 1;
         }
         let (in_cavity, outside) = (2 * sc.generation, 2 * sc.generation + 1);
@@ -486,33 +515,9 @@ impl RegularTriangulation {
             }
         }
 
-        // Vertices of the cavity that are on no new cell disappear: they become hidden.
-        sc.vertex_stamp.resize(self.points.len(), 0);
         for &c in &sc.cavity {
-            for &v in &self.tds.cells[c as usize].v {
-                if v != INFINITE {
-                    sc.vertex_stamp[v as usize] = in_cavity;
-                }
-            }
-        }
-        for &nc in &sc.new_cells {
-            for &v in &self.tds.cells[nc as usize].v {
-                if v != INFINITE && v != p {
-                    sc.vertex_stamp[v as usize] = outside;
-                    self.vertex_cell[v as usize] = nc;
-                }
-            }
-        }
-        for &c in &sc.cavity {
-            for &v in &self.tds.cells[c as usize].v {
-                if v != INFINITE && sc.vertex_stamp[v as usize] == in_cavity {
-                    self.status[v as usize] = PointStatus::Hidden;
-                    self.vertex_cell[v as usize] = NO_CELL;
-                }
-            }
             self.tds.delete(c);
         }
-        self.vertex_cell[p as usize] = first_new;
         self.status[p as usize] = PointStatus::Vertex;
         self.scratch = sc;
         first_new
