@@ -9,7 +9,7 @@
 
 use super::error::ValidityError;
 use super::regular::{Location, PointStatus, RegularTriangulation};
-use super::tds::{face_key, INFINITE};
+use super::tds::{face_key, INFINITE, NO_CELL};
 use monge_predicates::{power_insphere, power_insphere_weight_sos, Sign};
 
 impl RegularTriangulation {
@@ -39,8 +39,8 @@ impl RegularTriangulation {
                 }
             }
             for &x in &v {
-                if x != INFINITE && self.status[x as usize] != PointStatus::Vertex {
-                    return Err(ValidityError::Missing { point: x });
+                if x != INFINITE && self.status[self.input(x) as usize] != PointStatus::Vertex {
+                    return Err(ValidityError::Missing { point: self.input(x) });
                 }
             }
             match v.iter().position(|&x| x == INFINITE) {
@@ -55,7 +55,7 @@ impl RegularTriangulation {
         let tds = &self.tds;
         let v = tds.cells[c as usize].v;
         if super::regular::orientation(self.p(v[0]), self.p(v[1]), self.p(v[2]), self.p(v[3])) != Sign::Positive {
-            return Err(ValidityError::Orientation { tet: v });
+            return Err(ValidityError::Orientation { tet: self.input_cell(v) });
         }
         for i in 0..4 {
             let n = tds.cells[c as usize].n[i];
@@ -66,9 +66,10 @@ impl RegularTriangulation {
             let o = tds.cells[n as usize].v[j];
             let w = |k: usize| self.wp(v[k]);
             let exact = power_insphere(w(0), w(1), w(2), w(3), self.wp(o));
-            let perturbed = power_insphere_weight_sos(w(0), w(1), w(2), w(3), self.wp(o), [v[0], v[1], v[2], v[3], o]);
+            let ids = [v[0], v[1], v[2], v[3], o].map(|x| self.input(x));
+            let perturbed = power_insphere_weight_sos(w(0), w(1), w(2), w(3), self.wp(o), ids);
             if exact == Sign::Negative || perturbed == Sign::Negative {
-                return Err(ValidityError::NotLocallyRegular { tet: v, opposite: o });
+                return Err(ValidityError::NotLocallyRegular { tet: self.input_cell(v), opposite: self.input(o) });
             }
         }
         Ok(())
@@ -77,7 +78,7 @@ impl RegularTriangulation {
     fn check_hull_cell(&self, c: u32, k: usize) -> Result<(), ValidityError> {
         let tds = &self.tds;
         let v = tds.cells[c as usize].v;
-        let facet = face_key(v, k);
+        let facet = face_key(self.input_cell(v), k);
         // The finite neighbour's opposite vertex lies inside; every neighbouring hull facet's far vertex must not
         // be strictly outside this facet.
         for j in 0..4 {
@@ -89,7 +90,7 @@ impl RegularTriangulation {
             let side = self.orientation_replacing(c, k, self.p(far));
             let bad = if j == k { side != Sign::Negative } else { side == Sign::Positive };
             if bad {
-                return Err(ValidityError::NotConvex { facet, vertex: far });
+                return Err(ValidityError::NotConvex { facet, vertex: self.input(far) });
             }
         }
         Ok(())
@@ -98,28 +99,45 @@ impl RegularTriangulation {
     fn check_points(&self) -> Result<(), ValidityError> {
         let mut rng = 0x9e37_79b9_7f4a_7c15u64;
         let start = self.any_cell();
+        let mut handle = vec![INFINITE; self.points.len()];
+        for (v, &i) in self.order.iter().enumerate() {
+            handle[i as usize] = v as u32;
+        }
         for (i, status) in self.status.iter().enumerate() {
             let point = i as u32;
+            let v = handle[i];
             match *status {
                 PointStatus::Vertex => {
-                    let c = self.vertex_cell[i];
-                    if c as usize >= self.tds.capacity() || !self.tds.alive[c as usize] || !self.tds.cells[c as usize].v.contains(&point) {
+                    let c = if v == INFINITE { NO_CELL } else { self.vertex_cell[v as usize] };
+                    if c as usize >= self.tds.capacity()
+                        || !self.tds.alive[c as usize]
+                        || !self.tds.cells[c as usize].v.contains(&v)
+                    {
                         return Err(ValidityError::Missing { point });
                     }
                 }
                 PointStatus::Duplicate(winner) => {
-                    let ok = self.points[winner as usize] == self.points[i] && self.weights[winner as usize] >= self.weights[i];
+                    let ok = v == INFINITE
+                        && self.points[winner as usize] == self.points[i]
+                        && self.weights[winner as usize] >= self.weights[i];
                     if !ok {
                         return Err(ValidityError::NotHidden { point, tet: [winner, INFINITE, INFINITE, INFINITE] });
                     }
                 }
                 PointStatus::Hidden => match self.locate(self.points[i], start, &mut rng) {
-                    Location::Outside(c) => return Err(ValidityError::NotHidden { point, tet: self.tds.cells[c as usize].v }),
+                    Location::Outside(c) => {
+                        return Err(ValidityError::NotHidden {
+                            point,
+                            tet: self.input_cell(self.tds.cells[c as usize].v),
+                        })
+                    }
                     Location::Inside(c) => {
-                        let v = self.tds.cells[c as usize].v;
-                        let w = |k: usize| self.wp(v[k]);
-                        if power_insphere(w(0), w(1), w(2), w(3), self.wp(point)) == Sign::Negative {
-                            return Err(ValidityError::NotHidden { point, tet: v });
+                        let cell = self.tds.cells[c as usize].v;
+                        let w = |k: usize| self.wp(cell[k]);
+                        let q = self.points[i];
+                        if power_insphere(w(0), w(1), w(2), w(3), [q[0], q[1], q[2], self.weights[i]]) == Sign::Negative
+                        {
+                            return Err(ValidityError::NotHidden { point, tet: self.input_cell(cell) });
                         }
                     }
                 },

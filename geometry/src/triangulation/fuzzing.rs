@@ -29,7 +29,11 @@ pub fn decode(data: &[u8]) -> (Vec<[f64; 3]>, Option<Vec<f64>>) {
             // Integer points of the sphere x^2 + y^2 + z^2 = 2 (exactly cospherical) and random ones.
             2 => {
                 let s = [[1.0, 1.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]][chunk[0] as usize % 3];
-                let signs = [if chunk[1] & 1 == 0 { 1.0 } else { -1.0 }, if chunk[1] & 2 == 0 { 1.0 } else { -1.0 }, if chunk[1] & 4 == 0 { 1.0 } else { -1.0 }];
+                let signs = [
+                    if chunk[1] & 1 == 0 { 1.0 } else { -1.0 },
+                    if chunk[1] & 2 == 0 { 1.0 } else { -1.0 },
+                    if chunk[1] & 4 == 0 { 1.0 } else { -1.0 },
+                ];
                 points.push([s[0] * signs[0], s[1] * signs[1], s[2] * signs[2]]);
             }
             // Mostly coplanar: z = 0 for most points.

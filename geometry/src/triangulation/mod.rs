@@ -38,7 +38,10 @@ impl RegularTriangulation {
     /// The finite tetrahedra as [`finite_tets`](Self::finite_tets) gives them, but in storage order and without
     /// collecting them (for writing millions of them out).
     pub fn finite_tets_unordered(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
-        self.tds.cells().filter(|&c| !self.tds.is_infinite(c)).map(|c| canonical(self.tds.cells[c as usize].v))
+        self.tds
+            .cells()
+            .filter(|&c| !self.tds.is_infinite(c))
+            .map(|c| canonical(self.input_cell(self.tds.cells[c as usize].v)))
     }
 
     /// Input indices of the points that are not vertices (hidden by weights, or duplicates), sorted.
@@ -69,7 +72,7 @@ impl RegularTriangulation {
     /// Every live cell as four vertex handles (input indices, [`INFINITE`] for the vertex at infinity); finite
     /// cells are positively oriented.
     pub fn cells(&self) -> impl Iterator<Item = [u32; 4]> + '_ {
-        self.tds.cells().map(move |c| self.tds.cells[c as usize].v)
+        self.tds.cells().map(move |c| self.input_cell(self.tds.cells[c as usize].v))
     }
 
     /// The insertion order used (BRIO rounds in Hilbert order, duplicates left out).

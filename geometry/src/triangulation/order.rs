@@ -150,7 +150,8 @@ mod tests {
 
     #[test]
     fn brio_order_is_a_deterministic_permutation() {
-        let points: Vec<[f64; 3]> = (0..1000).map(|i| [(i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64]).collect();
+        let points: Vec<[f64; 3]> =
+            (0..1000).map(|i| [(i % 10) as f64, (i / 10 % 10) as f64, (i / 100) as f64]).collect();
         let a = brio_order(&points, (0..1000).collect(), 1);
         let b = brio_order(&points, (0..1000).collect(), 1);
         assert_eq!(a, b);

@@ -77,11 +77,8 @@ pub fn parse_points(text: &str, path: &Path) -> Result<WeightedPoints, PointsFil
         let mut found = 0;
         for (f, field) in line.split_whitespace().enumerate() {
             if f < 4 {
-                values[f] = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| PointsFileError::BadNumber {
-                    path: path.into(),
-                    line: k + 1,
-                    field: f + 1,
-                    text: field.into(),
+                values[f] = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                    PointsFileError::BadNumber { path: path.into(), line: k + 1, field: f + 1, text: field.into() }
                 })?;
             }
             found += 1;

@@ -13,7 +13,7 @@
 use super::error::TriangulationError;
 use super::order::brio_order;
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
-use monge_predicates::{orient3d, power_insphere_weight_sos, Sign};
+use monge_predicates::{orient3d, power_insphere, power_insphere_weight_sos, Sign};
 
 /// What became of an input point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,13 +39,14 @@ pub(crate) fn orientation(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) ->
 pub struct RegularTriangulation {
     pub(crate) points: Vec<[f64; 3]>,
     pub(crate) weights: Vec<f64>,
-    /// `[x, y, z, w]` side by side: what the predicates read, one cache line per vertex.
+    /// `[x, y, z, w]` of each vertex handle. A handle is the point's rank in the insertion order, not its input
+    /// index: consecutive insertions are close in space, so the predicates' reads then stay in cache too.
     weighted: Vec<[f64; 4]>,
     pub(crate) tds: Tds,
-    /// Per input point: a live cell incident to it while it is a vertex.
+    /// Per vertex handle: a live cell incident to it while it is a vertex.
     pub(crate) vertex_cell: Vec<u32>,
     pub(crate) status: Vec<PointStatus>,
-    /// The insertion order (reused when only the weights change).
+    /// The insertion order: the input index of each vertex handle (reused when only the weights change).
     pub(crate) order: Vec<u32>,
     scratch: Scratch,
 }
@@ -59,12 +60,23 @@ struct Scratch {
     cavity: Vec<u32>,
     boundary: Vec<(u32, usize)>,
     stack: Vec<u32>,
-    edges: Vec<(u32, u32, u32, usize)>,
-    /// The cells of the star.
+    /// The cells of the star, one per boundary facet.
     new_cells: Vec<u32>,
-    /// Open-addressing table pairing `edges` by their vertex pair: (key, index into `edges`).
-    table: Vec<(u64, u32)>,
+    /// Per vertex handle: `(generation << 32) | id`, a small id among the cavity boundary's vertices (0 is the
+    /// infinite vertex).
+    local: Vec<u64>,
+    /// Per pair of boundary-vertex ids `(lo, hi)` at `lo * ids + hi`: the first new cell met with that boundary edge
+    /// and its face through the edge, tagged with the generation (so the table is never cleared).
+    pairs: Vec<EdgeSlot>,
     rng: u64,
+}
+
+/// See [`Scratch::pairs`].
+#[derive(Clone, Copy, Debug, Default)]
+struct EdgeSlot {
+    generation: u32,
+    cell: u32,
+    face: u32,
 }
 
 /// Where a point was found by the walk.
@@ -128,13 +140,12 @@ impl RegularTriangulation {
                 return Err(TriangulationError::NonFinite { index: i });
             }
         }
-        let weighted = points.iter().zip(&weights).map(|(p, &w)| [p[0], p[1], p[2], w]).collect();
         let mut t = RegularTriangulation {
             points: points.to_vec(),
             weights,
-            weighted,
+            weighted: Vec::new(),
             tds: Tds::default(),
-            vertex_cell: vec![NO_CELL; n],
+            vertex_cell: Vec::new(),
             status: vec![PointStatus::Hidden; n],
             order: Vec::new(),
             scratch: Scratch { rng: 0x2545_f491_4f6c_dd1d, ..Scratch::default() },
@@ -146,6 +157,13 @@ impl RegularTriangulation {
             }
             None => brio_order(points, distinct, 0x006d_6f6e_6765),
         };
+        t.weighted = t
+            .order
+            .iter()
+            .map(|&i| (points[i as usize], t.weights[i as usize]))
+            .map(|(p, w)| [p[0], p[1], p[2], w])
+            .collect();
+        t.vertex_cell = vec![NO_CELL; t.order.len()];
         // About 6.7 finite cells per point for uniform input (and fewer with hidden points): reserving it up front
         // avoids copying hundreds of megabytes as the cell array grows; untouched capacity costs no memory.
         t.tds.reserve(t.order.len() * 27 / 4 + 64);
@@ -155,7 +173,7 @@ impl RegularTriangulation {
             if k % 65536 == 0 {
                 progress(k);
             }
-            let p = t.order[k];
+            let p = k as u32;
             if first.contains(&p) {
                 continue;
             }
@@ -208,7 +226,8 @@ impl RegularTriangulation {
                 }
             }
         }
-        for (status, &cell) in self.status.iter_mut().zip(&self.vertex_cell) {
+        for (&input, &cell) in self.order.iter().zip(&self.vertex_cell) {
+            let status = &mut self.status[input as usize];
             if *status == PointStatus::Vertex && cell == NO_CELL {
                 *status = PointStatus::Hidden;
             }
@@ -229,13 +248,14 @@ impl RegularTriangulation {
     /// The first four affinely independent points in insertion order, made into one positive tetrahedron and
     /// the four infinite cells around it.
     fn initial_simplex(&mut self) -> Result<[u32; 4], TriangulationError> {
-        let order = &self.order;
-        let distinct = order.len();
+        let distinct = self.order.len();
         let degenerate = |dimension| TriangulationError::Degenerate { dimension, distinct };
-        let a = *order.first().ok_or(degenerate(0))?;
-        let pa = self.p(a);
-        let b = *order.get(1).ok_or(degenerate(0))?;
-        let pb = self.p(b);
+        let ranks = 0..distinct as u32;
+        if distinct < 2 {
+            return Err(degenerate(0));
+        }
+        let (a, b) = (0, 1);
+        let (pa, pb) = (self.p(a), self.p(b));
         let collinear = |q: [f64; 3]| {
             // a, b, q collinear iff every coordinate projection is.
             use monge_predicates::orient2d;
@@ -244,9 +264,9 @@ impl RegularTriangulation {
                 .iter()
                 .all(|&(i, j)| orient2d(proj(pa, i, j), proj(pb, i, j), proj(q, i, j)) == Sign::Zero)
         };
-        let c = *order.iter().find(|&&c| !collinear(self.p(c))).ok_or(degenerate(1))?;
+        let c = ranks.clone().find(|&c| !collinear(self.p(c))).ok_or(degenerate(1))?;
         let pc = self.p(c);
-        let d = *order.iter().find(|&&d| orientation(pa, pb, pc, self.p(d)) != Sign::Zero).ok_or(degenerate(2))?;
+        let d = ranks.clone().find(|&d| orientation(pa, pb, pc, self.p(d)) != Sign::Zero).ok_or(degenerate(2))?;
         let (b, c) = if orientation(pa, pb, pc, self.p(d)) == Sign::Positive { (b, c) } else { (c, b) };
         let finite = [a, b, c, d];
         let cell = self.tds.create(finite);
@@ -266,7 +286,7 @@ impl RegularTriangulation {
         self.link_by_faces(&cells);
         for v in finite {
             self.vertex_cell[v as usize] = cell;
-            self.status[v as usize] = PointStatus::Vertex;
+            self.status[self.order[v as usize] as usize] = PointStatus::Vertex;
         }
         Ok(finite)
     }
@@ -372,15 +392,32 @@ impl RegularTriangulation {
             }
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
-            power_insphere_weight_sos(
-                self.wp(v[0]),
-                self.wp(v[1]),
-                self.wp(v[2]),
-                self.wp(v[3]),
-                self.wp(p),
-                [v[0], v[1], v[2], v[3], p],
-            ) == Sign::Negative
+            let (a, b, c, d, e) = (self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p));
+            let sign = match power_insphere(a, b, c, d, e) {
+                // Ties are broken by input index, so every build of the same input decides them alike.
+                Sign::Zero => {
+                    power_insphere_weight_sos(a, b, c, d, e, [v[0], v[1], v[2], v[3], p].map(|x| self.input(x)))
+                }
+                s => s,
+            };
+            sign == Sign::Negative
         }
+    }
+
+    /// The input index of vertex handle `v` ([`INFINITE`] stays itself).
+    #[inline]
+    pub(crate) fn input(&self, v: u32) -> u32 {
+        if v == INFINITE {
+            v
+        } else {
+            self.order[v as usize]
+        }
+    }
+
+    /// [`input`](Self::input) of each vertex of a cell.
+    #[inline]
+    pub(crate) fn input_cell(&self, v: [u32; 4]) -> [u32; 4] {
+        v.map(|x| self.input(x))
     }
 
     /// Insert point `p`, walking from `hint`. Returns a cell incident to the new vertex, or `None` if p is hidden.
@@ -394,7 +431,7 @@ impl RegularTriangulation {
             Location::Inside(c) => self.conflict_seed(c, p),
         };
         let Some(seed) = seed else {
-            self.status[p as usize] = PointStatus::Hidden;
+            self.status[self.order[p as usize] as usize] = PointStatus::Hidden;
             return None;
         };
         Some(self.star_cavity(seed, p))
@@ -441,6 +478,8 @@ impl RegularTriangulation {
         sc.generation = sc.generation.wrapping_add(1);
         if sc.generation == u32::MAX / 2 || sc.generation == 0 {
             sc.stamp.iter_mut().for_each(|s| *s = 0);
+            sc.local.iter_mut().for_each(|s| *s = 0);
+            sc.pairs.iter_mut().for_each(|s| s.generation = 0);
             sc.generation = 1;
         }
         let (in_cavity, outside) = (2 * sc.generation, 2 * sc.generation + 1);
@@ -471,54 +510,53 @@ impl RegularTriangulation {
 
         // Star the boundary: each boundary facet (c, i) gives cell c with vertex i replaced by p, which keeps its
         // orientation because p sees the facet from the same side as the vertex it replaces.
-        sc.edges.clear();
         sc.new_cells.clear();
-        let mut first_new = NO_CELL;
+        sc.local.resize(self.weighted.len(), 0);
+        let tag = u64::from(sc.generation) << 32;
+        let mut ids = 1u64;
         for &(c, i) in &sc.boundary {
             let mut v = self.tds.cells[c as usize].v;
             v[i] = p;
             let outer = self.tds.cells[c as usize].n[i];
             let nc = self.tds.create(v);
-            if first_new == NO_CELL {
-                first_new = nc;
-            }
             sc.new_cells.push(nc);
             let j = self.tds.index_of_neighbor(outer, c).expect("mutual neighbours");
             self.tds.link(nc, i, outer, j);
+            for (k, &x) in v.iter().enumerate() {
+                if k != i && x != INFINITE && sc.local[x as usize] & !0xffff_ffff != tag {
+                    sc.local[x as usize] = tag | ids;
+                    ids += 1;
+                }
+            }
+        }
+        // Each edge of the cavity boundary is on exactly two new cells: pair them by the edge's two small ids.
+        let ids = ids as usize;
+        if sc.pairs.len() < ids * ids {
+            sc.pairs.resize(ids * ids, EdgeSlot::default());
+        }
+        let id = |x: u32| if x == INFINITE { 0 } else { (sc.local[x as usize] & 0xffff_ffff) as usize };
+        for (&nc, &(_, i)) in sc.new_cells.iter().zip(&sc.boundary) {
+            let v = self.tds.cells[nc as usize].v;
             for k in 0..4 {
                 if k != i {
-                    // Face k of the new cell holds p and the two old vertices other than v[k]: key by that edge.
+                    // Face k of the new cell holds p and the two old vertices other than v[k].
                     let (x, y) = other_two(v, i, k);
-                    sc.edges.push((x.min(y), x.max(y), nc, k));
+                    let (a, b) = (id(x), id(y));
+                    let slot = &mut sc.pairs[a.min(b) * ids + a.max(b)];
+                    if slot.generation == sc.generation {
+                        let (cell, face) = (slot.cell, slot.face as usize);
+                        self.tds.link(nc, k, cell, face);
+                    } else {
+                        *slot = EdgeSlot { generation: sc.generation, cell: nc, face: k as u32 };
+                    }
                 }
             }
         }
-        // Each edge of the cavity boundary is on exactly two new cells: pair them through a small hash table.
-        let bits = (2 * sc.edges.len()).next_power_of_two().max(16).trailing_zeros();
-        sc.table.clear();
-        sc.table.resize(1 << bits, (u64::MAX, 0));
-        for (e, &(x, y, _, _)) in sc.edges.iter().enumerate() {
-            let key = (u64::from(x) << 32) | u64::from(y);
-            let mut slot = (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - bits)) as usize;
-            loop {
-                let (k, other) = sc.table[slot];
-                if k == u64::MAX {
-                    sc.table[slot] = (key, e as u32);
-                    break;
-                }
-                if k == key {
-                    let (a, b) = (sc.edges[other as usize], sc.edges[e]);
-                    self.tds.link(a.2, a.3, b.2, b.3);
-                    break;
-                }
-                slot = (slot + 1) & ((1 << bits) - 1);
-            }
-        }
-
+        let first_new = sc.new_cells[0];
         for &c in &sc.cavity {
             self.tds.delete(c);
         }
-        self.status[p as usize] = PointStatus::Vertex;
+        self.status[self.order[p as usize] as usize] = PointStatus::Vertex;
         self.scratch = sc;
         first_new
     }
