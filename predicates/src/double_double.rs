@@ -104,7 +104,9 @@ mod tests {
             let (ea, eb) = (exact(&a), exact(&b));
             let sum = &ea + &eb;
             let err = (exact(&a.add(&b)) - &sum).abs();
-            assert!(err <= &u2 * BigRational::from_integer(3.into()) * sum.abs() * BigRational::new(101.into(), 100.into()));
+            assert!(
+                err <= &u2 * BigRational::from_integer(3.into()) * sum.abs() * BigRational::new(101.into(), 100.into())
+            );
             let product = &ea * &eb;
             let err = (exact(&a.mul(&b)) - &product).abs();
             assert!(err <= &u2 * BigRational::from_integer(7.into()) * product.abs());

@@ -107,7 +107,9 @@ const SMALL_LIMBS: usize = 5;
 
 /// The sign of `V` evaluated in `N`-limb stack integers; the caller has checked the width bound.
 #[inline(always)]
-fn stack_sign<V: Value<K>, const K: usize, const N: usize>(entry_sources: impl Fn(usize) -> (Dyadic, Dyadic, i32)) -> Sign {
+fn stack_sign<V: Value<K>, const K: usize, const N: usize>(
+    entry_sources: impl Fn(usize) -> (Dyadic, Dyadic, i32),
+) -> Sign {
     use crate::ring::Ring;
     let to_int = |d: Dyadic, s: i32| StackInt::<N>::from_shifted(d.mantissa, (d.exponent - s) as u32, d.negative);
     let entries: [StackInt<N>; K] = std::array::from_fn(|k| {
@@ -140,22 +142,19 @@ fn split<const D: usize, const DW: usize, const P: usize, const F: usize>(
 /// Exact [`crate::orient2d`], without the filter.
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
     let coordinates: [f64; 6] = flat([a, b, c]);
-    Call::<4> { coordinates: &coordinates, weights: &[], dim: 2 }
-        .sign::<predicate::Orient2d, { limbs_for_degree(2) }>()
+    Call::<4> { coordinates: &coordinates, weights: &[], dim: 2 }.sign::<predicate::Orient2d, { limbs_for_degree(2) }>()
 }
 
 /// Exact [`crate::orient3d`], without the filter.
 pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     let coordinates: [f64; 12] = flat([a, b, c, d]);
-    Call::<9> { coordinates: &coordinates, weights: &[], dim: 3 }
-        .sign::<predicate::Orient3d, { limbs_for_degree(3) }>()
+    Call::<9> { coordinates: &coordinates, weights: &[], dim: 3 }.sign::<predicate::Orient3d, { limbs_for_degree(3) }>()
 }
 
 /// Exact [`crate::incircle`], without the filter.
 pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
     let coordinates: [f64; 8] = flat([a, b, c, d]);
-    Call::<6> { coordinates: &coordinates, weights: &[], dim: 2 }
-        .sign::<predicate::Incircle, { limbs_for_degree(4) }>()
+    Call::<6> { coordinates: &coordinates, weights: &[], dim: 2 }.sign::<predicate::Incircle, { limbs_for_degree(4) }>()
 }
 
 /// Exact [`crate::insphere`], without the filter.

@@ -114,7 +114,8 @@ macro_rules! check_stages {
 fn permutations(n: usize) -> Vec<(Vec<usize>, bool)> {
     fn go(prefix: &mut Vec<usize>, n: usize, out: &mut Vec<(Vec<usize>, bool)>) {
         if prefix.len() == n {
-            let inv = (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| prefix[i] > prefix[j]).count();
+            let inv =
+                (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|&(i, j)| prefix[i] > prefix[j]).count();
             out.push((prefix.clone(), inv % 2 == 1));
             return;
         }
@@ -146,10 +147,8 @@ fn check_perturbed<const D: usize, const P: usize>(
     }
     // Every transposition, and every permutation for up to four points (5! = 120 would slow the fuzzer down
     // without testing more: transpositions generate the group and the predicate is a function of its arguments).
-    let perms: Vec<(Vec<usize>, bool)> = permutations(P)
-        .into_iter()
-        .filter(|(p, _)| P <= 4 || (0..P).filter(|&i| p[i] != i).count() == 2)
-        .collect();
+    let perms: Vec<(Vec<usize>, bool)> =
+        permutations(P).into_iter().filter(|(p, _)| P <= 4 || (0..P).filter(|&i| p[i] != i).count() == 2).collect();
     for (perm, odd) in perms {
         let q: [[f64; D]; P] = std::array::from_fn(|i| pts[perm[i]]);
         let qi: [u32; P] = std::array::from_fn(|i| ids[perm[i]]);

@@ -55,11 +55,11 @@ mod dyadic;
 pub mod exact;
 #[cfg(feature = "oracle")]
 pub mod families;
-#[cfg(feature = "oracle")]
-pub mod fuzzing;
 pub mod filter;
 #[cfg(test)]
 mod filter_bound;
+#[cfg(feature = "oracle")]
+pub mod fuzzing;
 mod laguerre;
 #[cfg(feature = "oracle")]
 pub mod oracle;
@@ -89,16 +89,25 @@ macro_rules! debug_assert_finite {
 /// to the exact stage, whose native-integer path is cheap on it, since the double-double stage can only fail there:
 /// the `f64` filter is nearly exact on such input, so what it leaves undecided is (nearly) exactly degenerate.
 macro_rules! staged {
-    ($name:ident; $($arg:ident),+) => {
+    ($name:ident; $($arg:ident: $ty:ty),+) => {{
+        // The later stages run rarely: kept out of line so that the filter inlines into hot loops whole.
+        #[cold]
+        #[inline(never)]
+        fn later_stages($($arg: $ty),+) -> Sign {
+            if short_mantissas(&[$(&$arg[..]),+]) {
+                exact::$name($($arg),+)
+            } else {
+                match refined::$name($($arg),+) {
+                    Some(sign) => sign,
+                    None => exact::$name($($arg),+),
+                }
+            }
+        }
         match filter::$name($($arg),+) {
             Some(sign) => sign,
-            None if short_mantissas(&[$(&$arg[..]),+]) => exact::$name($($arg),+),
-            None => match refined::$name($($arg),+) {
-                Some(sign) => sign,
-                None => exact::$name($($arg),+),
-            },
+            None => later_stages($($arg),+),
         }
-    };
+    }};
 }
 
 /// Whether every value has its 27 lowest mantissa bits clear.
@@ -117,7 +126,7 @@ fn short_mantissas(points: &[&[f64]]) -> bool {
 #[inline]
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
     debug_assert_finite!(a, b, c);
-    staged!(orient2d; a, b, c)
+    staged!(orient2d; a: [f64; 2], b: [f64; 2], c: [f64; 2])
 }
 
 /// Orientation of four points in space: `Positive` when d lies below the plane of a, b, c, "below" meaning that
@@ -133,7 +142,7 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
 #[inline]
 pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(orient3d; a, b, c, d)
+    staged!(orient3d; a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3])
 }
 
 /// In-circle test: `Positive` when d lies inside the circle through counter-clockwise a, b, c.
@@ -147,7 +156,7 @@ pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
 #[inline]
 pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(incircle; a, b, c, d)
+    staged!(incircle; a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2])
 }
 
 /// In-sphere test: `Positive` when e lies inside the sphere through a, b, c, d, for `orient3d(a, b, c, d)`
@@ -163,7 +172,7 @@ pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> Sign {
 #[inline]
 pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    staged!(insphere; a, b, c, d, e)
+    staged!(insphere; a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3])
 }
 
 /// Power test in the plane for weighted points `[x, y, w]`: `Positive` when d is in conflict with the power
@@ -181,7 +190,7 @@ pub fn insphere(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], e: [f64; 3])
 #[inline]
 pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(power_incircle; a, b, c, d)
+    staged!(power_incircle; a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3])
 }
 
 /// Power test in space for weighted points `[x, y, z, w]`: `Positive` when e is in conflict with the power
@@ -198,5 +207,5 @@ pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sig
 #[inline]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    staged!(power_insphere; a, b, c, d, e)
+    staged!(power_insphere; a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4])
 }

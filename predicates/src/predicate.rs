@@ -66,8 +66,7 @@ impl Value<9> for PowerIncircle {
 impl Value<16> for PowerInsphere {
     #[inline(always)]
     fn value<R: Ring>(t: &[R; 16]) -> R {
-        let l: [R; 4] =
-            std::array::from_fn(|i| power_lift3(&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &t[4 * i + 3]));
+        let l: [R; 4] = std::array::from_fn(|i| power_lift3(&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &t[4 * i + 3]));
         det4(std::array::from_fn(|i| [&t[4 * i], &t[4 * i + 1], &t[4 * i + 2], &l[i]]))
     }
 }

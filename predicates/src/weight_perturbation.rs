@@ -23,7 +23,14 @@ use crate::{orient3d, power_insphere, Sign};
 /// assert_ne!(s, Sign::Zero);
 /// assert_eq!(power_insphere_weight_sos(p[1], p[0], p[2], p[3], p[4], [1, 0, 2, 3, 4]), -s);
 /// ```
-pub fn power_insphere_weight_sos(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4], ids: [u32; 5]) -> Sign {
+pub fn power_insphere_weight_sos(
+    a: [f64; 4],
+    b: [f64; 4],
+    c: [f64; 4],
+    d: [f64; 4],
+    e: [f64; 4],
+    ids: [u32; 5],
+) -> Sign {
     match power_insphere(a, b, c, d, e) {
         Sign::Zero => perturbed_tie(&[a, b, c, d, e], ids),
         s => s,
@@ -55,7 +62,13 @@ mod tests {
     fn the_tie_break_is_the_sign_of_a_small_weight_increase() {
         // Cospherical integer points (radius 13) with zero weights: increase one weight by 2^-30 at a time (exact)
         // and compare with the derivative the perturbation uses.
-        let p: [[f64; 4]; 5] = [[3.0, 4.0, 12.0, 0.0], [5.0, 12.0, 0.0, 0.0], [-12.0, 0.0, 5.0, 0.0], [0.0, -13.0, 0.0, 0.0], [4.0, -3.0, -12.0, 0.0]];
+        let p: [[f64; 4]; 5] = [
+            [3.0, 4.0, 12.0, 0.0],
+            [5.0, 12.0, 0.0, 0.0],
+            [-12.0, 0.0, 5.0, 0.0],
+            [0.0, -13.0, 0.0, 0.0],
+            [4.0, -3.0, -12.0, 0.0],
+        ];
         assert_eq!(power_insphere(p[0], p[1], p[2], p[3], p[4]), Sign::Zero);
         for i in 0..5 {
             let mut q = p;
@@ -70,7 +83,13 @@ mod tests {
 
     #[test]
     fn coplanar_points_stay_tied_and_permutations_flip_the_sign() {
-        let flat = [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0], [2.0, 3.0, 0.0, 0.0]];
+        let flat = [
+            [0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0, 0.0],
+            [2.0, 3.0, 0.0, 0.0],
+        ];
         assert_eq!(power_insphere_weight_sos(flat[0], flat[1], flat[2], flat[3], flat[4], [0, 1, 2, 3, 4]), Sign::Zero);
         let cube: Vec<[f64; 4]> = (0..8).map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64, 0.0]).collect();
         // A tetrahedron of the cube and a fifth cube vertex: cospherical, never coplanar.

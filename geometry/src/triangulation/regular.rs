@@ -189,27 +189,46 @@ impl RegularTriangulation {
     /// Mark every point whose coordinates repeat an earlier-winning point's as [`PointStatus::Duplicate`]: the
     /// heavier weight wins, ties go to the smaller index. Returns the remaining indices.
     fn resolve_duplicates(&mut self) -> Vec<u32> {
+        // One hash table over the coordinates, O(n): a sort by position cost more than the rest of the ordering.
         let key = |p: [f64; 3]| p.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() }); // +0 and -0 are one point
-        let mut by_position: Vec<u32> = (0..self.points.len() as u32).collect();
-        by_position.sort_unstable_by(|&a, &b| {
-            let (pa, pb) = (self.points[a as usize], self.points[b as usize]);
-            key(pa).cmp(&key(pb)).then(self.weights[b as usize].total_cmp(&self.weights[a as usize])).then(a.cmp(&b))
-        });
-        let mut distinct = Vec::with_capacity(by_position.len());
-        let mut i = 0;
-        while i < by_position.len() {
-            let winner = by_position[i];
-            distinct.push(winner);
-            let mut j = i + 1;
-            while j < by_position.len()
-                && key(self.points[by_position[j] as usize]) == key(self.points[winner as usize])
-            {
-                self.status[by_position[j] as usize] = PointStatus::Duplicate(winner);
-                j += 1;
+        let n = self.points.len();
+        let bits = (2 * n).next_power_of_two().max(16).trailing_zeros();
+        let mask = (1usize << bits) - 1;
+        let home = |k: [u64; 3]| {
+            let h = (k[0].wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ k[1]).wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ k[2];
+            (h.wrapping_mul(0x94d0_49bb_1331_11eb) >> (64 - bits)) as usize
+        };
+        // Each slot ends up holding its position's winner: the heavier weight, then the smaller index.
+        let mut table = vec![u32::MAX; mask + 1];
+        let mut slot_of = vec![0u32; n];
+        for i in 0..n {
+            let k = key(self.points[i]);
+            let mut h = home(k);
+            loop {
+                let held = table[h];
+                if held == u32::MAX {
+                    table[h] = i as u32;
+                    break;
+                }
+                if key(self.points[held as usize]) == k {
+                    if self.weights[i] > self.weights[held as usize] {
+                        table[h] = i as u32;
+                    }
+                    break;
+                }
+                h = (h + 1) & mask;
             }
-            i = j;
+            slot_of[i] = h as u32;
         }
-        distinct.sort_unstable();
+        let mut distinct = Vec::with_capacity(n);
+        for (i, &h) in slot_of.iter().enumerate() {
+            let winner = table[h as usize];
+            if winner as usize == i {
+                distinct.push(winner);
+            } else {
+                self.status[i] = PointStatus::Duplicate(winner);
+            }
+        }
         distinct
     }
 
