@@ -29,7 +29,11 @@ fn integer_lattice_30_cubed() {
         .iter()
         .map(|tet| {
             let [a, b, c, d] = tet.map(|i| p[i as usize].map(|x| x as i64));
-            let (u, v, w) = ([b[0] - a[0], b[1] - a[1], b[2] - a[2]], [c[0] - a[0], c[1] - a[1], c[2] - a[2]], [d[0] - a[0], d[1] - a[1], d[2] - a[2]]);
+            let (u, v, w) = (
+                [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+                [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+                [d[0] - a[0], d[1] - a[1], d[2] - a[2]],
+            );
             u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0])
         })
         .sum();
@@ -103,4 +107,26 @@ fn nearly_coplanar_slabs() {
         let t = valid(&p, None);
         assert_eq!(t.vertex_count(), p.len());
     }
+}
+
+#[test]
+fn a_planar_site_set_inside_a_far_cube() {
+    // The restricted-cell layer's configuration for planar soups: coplanar weighted sites and eight far corners.
+    // Inserting the first site into that cube makes a cavity whose boundary has every vertex, the case where the
+    // cavity's edges are paired by sorting rather than through the small-id table.
+    let mut rng = SplitMix64::new(41);
+    let mut p: Vec<[f64; 3]> = (0..8)
+        .map(|i| [(i & 1) as f64 * 40.0 - 20.0, (i >> 1 & 1) as f64 * 40.0 - 20.0, (i >> 2) as f64 * 40.0 - 20.0])
+        .collect();
+    let mut w = vec![0.0; 8];
+    for _ in 0..3000 {
+        p.push([rng.unit(), rng.unit(), 0.5]);
+        w.push(1e-5 * rng.unit());
+    }
+    let t = valid(&p, Some(&w));
+    // The far corners and at least most sites are vertices; the exact checker vouches for the hidden ones.
+    assert!((0..8).all(|i| t.status(i) == PointStatus::Vertex));
+    assert!(t.vertex_count() > 2500, "{} vertices", t.vertex_count());
+    // Same input, same result, whichever path paired the edges.
+    assert_eq!(t.with_weights(&w).unwrap().finite_tets(), t.finite_tets());
 }

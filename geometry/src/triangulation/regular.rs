@@ -71,6 +71,9 @@ struct Scratch {
     rng: u64,
 }
 
+/// The most boundary-vertex ids whose pair table ([`Scratch::pairs`]) is used (4096 slots, 48 KiB).
+const MAX_TABLE_IDS: usize = 64;
+
 /// See [`Scratch::pairs`].
 #[derive(Clone, Copy, Debug, Default)]
 struct EdgeSlot {
@@ -548,19 +551,21 @@ impl RegularTriangulation {
                 }
             }
         }
-        // Each edge of the cavity boundary is on exactly two new cells: pair them by the edge's two small ids.
+        // Each edge of the cavity boundary is on exactly two new cells: pair them by the edge's two small ids, in a
+        // table of ids^2 slots; a huge cavity (far auxiliary sites around a planar site set make them) would make
+        // that table quadratic, so it pairs its edges by sorting instead.
         let ids = ids as usize;
-        if sc.pairs.len() < ids * ids {
-            sc.pairs.resize(ids * ids, EdgeSlot::default());
-        }
-        let id = |x: u32| if x == INFINITE { 0 } else { (sc.local[x as usize] & 0xffff_ffff) as usize };
-        for (&nc, &(_, i)) in sc.new_cells.iter().zip(&sc.boundary) {
-            let v = self.tds.cells[nc as usize].v;
-            for k in 0..4 {
-                if k != i {
+        let id = |x: u32| if x == INFINITE { 0 } else { (sc.local[x as usize] & 0xffff_ffff) as u32 };
+        if ids <= MAX_TABLE_IDS {
+            if sc.pairs.len() < ids * ids {
+                sc.pairs.resize(ids * ids, EdgeSlot::default());
+            }
+            for (&nc, &(_, i)) in sc.new_cells.iter().zip(&sc.boundary) {
+                let v = self.tds.cells[nc as usize].v;
+                for k in (0..4).filter(|&k| k != i) {
                     // Face k of the new cell holds p and the two old vertices other than v[k].
                     let (x, y) = other_two(v, i, k);
-                    let (a, b) = (id(x), id(y));
+                    let (a, b) = (id(x) as usize, id(y) as usize);
                     let slot = &mut sc.pairs[a.min(b) * ids + a.max(b)];
                     if slot.generation == sc.generation {
                         let (cell, face) = (slot.cell, slot.face as usize);
@@ -569,6 +574,21 @@ impl RegularTriangulation {
                         *slot = EdgeSlot { generation: sc.generation, cell: nc, face: k as u32 };
                     }
                 }
+            }
+        } else {
+            let mut edges: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(3 * sc.new_cells.len());
+            for (&nc, &(_, i)) in sc.new_cells.iter().zip(&sc.boundary) {
+                let v = self.tds.cells[nc as usize].v;
+                for k in (0..4).filter(|&k| k != i) {
+                    let (x, y) = other_two(v, i, k);
+                    let (a, b) = (id(x), id(y));
+                    edges.push((a.min(b), a.max(b), nc, k as u32));
+                }
+            }
+            edges.sort_unstable();
+            for pair in edges.chunks_exact(2) {
+                debug_assert_eq!((pair[0].0, pair[0].1), (pair[1].0, pair[1].1), "each boundary edge twice");
+                self.tds.link(pair[0].2, pair[0].3 as usize, pair[1].2, pair[1].3 as usize);
             }
         }
         let first_new = sc.new_cells[0];
