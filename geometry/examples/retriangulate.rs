@@ -1,10 +1,15 @@
-//! Times a rebuild after a weight change of the OT kind (every weight moved by a small random amount) against a
-//! fresh build of the same input: `cargo run --release -p monge-geometry --example retriangulate [N]`.
+//! Times a re-triangulation after a weight change of the OT kind (every weight moved by a small random amount)
+//! against a fresh build of the same input, and checks that both give the same triangulation:
+//! `cargo run --release -p monge-geometry --example retriangulate [N] [MOVE] [ROUNDS]` (defaults 100000, 1e-6, 5;
+//! weights in [0, 1e-4), each moved by MOVE * uniform(-1/2, 1/2)).
 use monge_geometry::triangulation::RegularTriangulation;
 use std::time::Instant;
 
 fn main() {
-    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let arg = |k: usize| std::env::args().nth(k);
+    let n: usize = arg(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let step: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(1e-6);
+    let rounds: usize = arg(3).and_then(|s| s.parse().ok()).unwrap_or(5).max(1);
     let mut state = 0x1234_5678_9abc_def0u64;
     let mut unit = move || {
         state ^= state << 13;
@@ -16,18 +21,36 @@ fn main() {
     let w0: Vec<f64> = (0..n).map(|_| 1e-4 * unit()).collect();
     let t0 = RegularTriangulation::new(&points, Some(&w0)).expect("3D input");
     let mut fresh = Vec::new();
-    let mut reuse = Vec::new();
-    for _ in 0..5 {
-        let w: Vec<f64> = w0.iter().map(|w| w + 1e-6 * (unit() - 0.5)).collect();
+    let mut warm = Vec::new();
+    let mut fallbacks = 0;
+    for _ in 0..rounds {
+        let w: Vec<f64> = w0.iter().map(|w| w + step * (unit() - 0.5)).collect();
         let s = Instant::now();
         let a = RegularTriangulation::new(&points, Some(&w)).expect("3D input");
         fresh.push(s.elapsed().as_secs_f64());
         let s = Instant::now();
-        let b = t0.with_weights(&w).expect("3D input");
-        reuse.push(s.elapsed().as_secs_f64());
-        assert_eq!(a.finite_tets().len(), b.finite_tets().len());
+        let (b, stats) = t0.with_weights_stats(&w).expect("3D input");
+        warm.push(s.elapsed().as_secs_f64());
+        println!(
+            "  non-regular facets {}, flips 2-3 {} 3-2 {} 4-1 {}, hidden reinserted {} (unhidden {}), fallback {:?}",
+            stats.non_regular,
+            stats.flips_23,
+            stats.flips_32,
+            stats.flips_41,
+            stats.reinserted,
+            stats.unhidden,
+            stats.fallback
+        );
+        fallbacks += usize::from(stats.fallback.is_some());
+        assert_eq!(a.finite_tets(), b.finite_tets(), "warm and fresh tetrahedra differ");
+        assert_eq!(a.hidden(), b.hidden(), "warm and fresh hidden sets differ");
     }
     fresh.sort_by(f64::total_cmp);
-    reuse.sort_by(f64::total_cmp);
-    println!("n = {n}: fresh build {:.3} s, rebuild with new weights {:.3} s (median of 5), ratio {:.2}", fresh[2], reuse[2], reuse[2] / fresh[2]);
+    warm.sort_by(f64::total_cmp);
+    let (f, w) = (fresh[rounds / 2], warm[rounds / 2]);
+    println!(
+        "n = {n}, weight move {step:e}: fresh build {f:.3} s, warm re-triangulation {w:.3} s (medians of {rounds}), \
+         ratio {:.2}, fallbacks {fallbacks}/{rounds}; identical tets and hidden sets",
+        w / f
+    );
 }

@@ -7,8 +7,10 @@
 //! the Laguerre cells are the power cells for weights `-psi`).
 //!
 //! - [`RegularTriangulation`]: construction (BRIO + Hilbert order, stochastic visibility walk, Bowyer–Watson
-//!   cavities decided by exact predicates with symbolic perturbation), duplicates, hidden points, rebuild with new
-//!   weights, and [`RegularTriangulation::check`], the exact validity checker.
+//!   cavities decided by exact predicates with symbolic perturbation), duplicates, hidden points, and
+//!   [`RegularTriangulation::check`], the exact validity checker.
+//! - New weights for the same points ([`RegularTriangulation::with_weights`]): the old triangulation repaired by
+//!   regular flips (`reweight.rs`), a fresh build only when the flips get stuck.
 //! - Topology lives in `tds.rs` (flat arrays of `u32` handles, an infinite vertex); all geometry goes through
 //!   `monge_predicates`.
 
@@ -18,11 +20,13 @@ pub mod fuzzing;
 mod order;
 mod points_file;
 mod regular;
+mod reweight;
 mod tds;
 
 pub use error::{TriangulationError, ValidityError};
 pub use points_file::{parse_points, read_points_file, PointsFileError, WeightedPoints};
 pub use regular::{PointStatus, RegularTriangulation};
+pub use reweight::{Fallback, ReweightStats};
 pub use tds::INFINITE;
 
 impl RegularTriangulation {

@@ -40,7 +40,7 @@ pub struct RegularTriangulation {
     pub(crate) points: Vec<[f64; 3]>,
     pub(crate) weights: Vec<f64>,
     /// `[x, y, z, w]` side by side: what the predicates read, one cache line per vertex.
-    weighted: Vec<[f64; 4]>,
+    pub(crate) weighted: Vec<[f64; 4]>,
     pub(crate) tds: Tds,
     /// Per input point: a live cell incident to it while it is a vertex.
     pub(crate) vertex_cell: Vec<u32>,
@@ -102,13 +102,15 @@ impl RegularTriangulation {
         Self::build(points, weights, None, progress)
     }
 
-    /// The same points with new weights, reusing this triangulation's insertion order (the semi-discrete OT loop
-    /// changes weights, never points, so the spatial sort is done once).
+    /// The same points with new weights: the semi-discrete OT loop changes weights, never points, so this starts
+    /// from this triangulation and repairs it by flips (see `reweight.rs`), falling back to a fresh build in this
+    /// triangulation's insertion order when the repair cannot go on. The result is the one
+    /// [`new`](Self::new) gives for the new weights.
     pub fn with_weights(&self, weights: &[f64]) -> Result<Self, TriangulationError> {
-        Self::build(&self.points, Some(weights), Some(&self.order), &mut |_| {})
+        Ok(self.with_weights_stats(weights)?.0)
     }
 
-    fn build(
+    pub(crate) fn build(
         points: &[[f64; 3]],
         weights: Option<&[f64]>,
         order: Option<&[u32]>,
@@ -384,7 +386,7 @@ impl RegularTriangulation {
     }
 
     /// Insert point `p`, walking from `hint`. Returns a cell incident to the new vertex, or `None` if p is hidden.
-    fn insert(&mut self, p: u32, hint: u32) -> Option<u32> {
+    pub(crate) fn insert(&mut self, p: u32, hint: u32) -> Option<u32> {
         let start = if self.tds.alive[hint as usize] { hint } else { self.any_cell() };
         let mut rng = self.scratch.rng;
         let location = self.locate(self.p(p), start, &mut rng);

@@ -1,0 +1,359 @@
+//! Re-triangulation when only the weights change, warm-started from the old triangulation and repaired by flips.
+//!
+//! The semi-discrete OT loop changes weights, never points, and a Newton step moves them little, so the regular
+//! triangulation for the new weights differs from the old one in few places. Instead of rebuilding, we keep the old
+//! topology, replace the weights and repair it by the flips of Edelsbrunner and Shah ("Incremental topological
+//! flipping works for regular triangulations", Algorithmica 15, 1996):
+//!
+//! 1. Every facet shared by two cells is tested for local regularity under the new weights with the same predicate
+//!    the insertion uses ([`RegularTriangulation::in_conflict`]: the opposite vertex of one cell against the power
+//!    sphere of the other, perturbed weights, CGAL's coplanar rule on the hull), so the fixed point is the very
+//!    triangulation a fresh build gives. Facets between a finite and an infinite cell are always regular (the
+//!    points do not move, so the opposite vertex of the finite cell stays strictly inside); facets between two
+//!    infinite cells are tested like the others.
+//! 2. A non-regular facet `xyz` between cells `xyzd` and `xyze` is flipped according to where the segment `de`
+//!    crosses the plane of `xyz`, decided by the three exact orientations of `e` against the planes through `d`
+//!    and an edge of the facet (the vertex of `xyzd` replaced by `e`):
+//!    - all positive: `de` crosses the facet, the five points are in convex position: 2-3 flip;
+//!    - one negative (at `x`): `de` passes outside the edge `yz`; if that edge has degree 3 (the cell `yzde`
+//!      exists) a 3-2 flip, else the facet waits;
+//!    - two negative (at `x`, `y`): `z` lies inside the tetrahedron `xyde`; if its star is exactly the four cells
+//!      `xyzd, xyze, xzde, yzde`, a 4-1 flip removes it (it becomes hidden: redundant among these five points, so
+//!      redundant in the whole set), else the facet waits;
+//!    - a zero (a coplanar configuration, which would need a 4-4 or 2-2 flip): the facet waits.
+//!
+//!    Each new cell is a cell of `xyzd` with one vertex replaced by `e`, whose orientation is the sign just
+//!    computed, so every new cell is positive without another predicate. The new cells' facets are queued. For the
+//!    new weights a flip replaces the upper of the two triangulations of five lifted points by the lower one, so
+//!    the lifted surface only goes down and flips cannot cycle (a step limit guards anyway).
+//! 3. When the queue is empty every facet that waited is tested again; if one is still not regular (flipping got
+//!    stuck: possible in 3D, Edelsbrunner and Shah prove flipping only for a point insertion, not for a weight
+//!    change) we fall back to a fresh build in the old insertion order. Otherwise every facet is locally regular,
+//!    so the triangulation is the regular triangulation of its vertex set.
+//! 4. The points hidden before are inserted by [`RegularTriangulation::insert`] (Bowyer–Watson into a regular
+//!    triangulation gives the regular triangulation of the larger set, whatever the order; a point still hidden
+//!    stays so, and a vertex whose star is swallowed becomes hidden), then `settle_vertices` fixes the per-vertex
+//!    records.
+//!
+//! With the symbolic weight perturbation no five lifted points of a tetrahedron and a fifth point are
+//! cohyperplanar, so the regular triangulation is unique and the result is identical to a fresh build's: same
+//! finite tetrahedra, same hidden points. Nothing is decided by anything but the exact predicates.
+//!
+//! Duplicates are resolved by weight (the heaviest copy is the vertex): if a new weight changes which copy wins,
+//! the old insertion order lacks the new winner, so that case is rebuilt from scratch with a new order.
+
+use super::error::TriangulationError;
+use super::regular::{PointStatus, RegularTriangulation};
+use super::tds::{face_key, NO_CELL};
+use monge_predicates::Sign;
+
+/// Why [`RegularTriangulation::with_weights_stats`] built afresh instead of repairing the old triangulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// Among points with equal coordinates another one now has the largest weight (the kept copy changes):
+    /// rebuilt with a new insertion order.
+    DuplicateWinner,
+    /// A facet stayed not locally regular with none of the handled flips (2-3, 3-2, 4-1 between finite cells)
+    /// possible: rebuilt in the old insertion order.
+    Unflippable,
+    /// More flips than the step limit (a safeguard: flips cannot cycle): rebuilt in the old insertion order.
+    StepLimit,
+}
+
+/// What [`RegularTriangulation::with_weights_stats`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReweightStats {
+    /// Facets of the old triangulation not locally regular under the new weights.
+    pub non_regular: usize,
+    /// 2-3 flips (a facet replaced by an edge).
+    pub flips_23: usize,
+    /// 3-2 flips (an edge of degree 3 replaced by a facet).
+    pub flips_32: usize,
+    /// 4-1 flips (a vertex of degree 4 removed: it became hidden).
+    pub flips_41: usize,
+    /// Points hidden before, inserted again.
+    pub reinserted: usize,
+    /// Of those, how many became vertices.
+    pub unhidden: usize,
+    /// `Some(reason)` when the repair gave up and the result is a fresh build; `None` for the warm path.
+    pub fallback: Option<Fallback>,
+}
+
+/// A queued facet: a cell and the index of the vertex opposite the facet.
+type Facet = (u32, u8);
+
+impl RegularTriangulation {
+    /// [`with_weights`](Self::with_weights), also reporting how the result was obtained: the flips of the warm
+    /// start, or why it fell back to a fresh build.
+    ///
+    /// ```
+    /// use monge_geometry::triangulation::RegularTriangulation;
+    /// let points: Vec<[f64; 3]> = (0..200u32)
+    ///     .map(|i| [(i * 37 % 101) as f64 / 101.0, (i * 53 % 103) as f64 / 103.0, (i * 71 % 107) as f64 / 107.0])
+    ///     .collect();
+    /// let t = RegularTriangulation::new(&points, None).unwrap();
+    /// let w: Vec<f64> = (0..200).map(|i| 1e-4 * (i % 7) as f64).collect();
+    /// let (warm, stats) = t.with_weights_stats(&w).unwrap();
+    /// assert_eq!(stats.fallback, None);
+    /// let fresh = RegularTriangulation::new(&points, Some(&w)).unwrap();
+    /// assert_eq!(warm.finite_tets(), fresh.finite_tets());
+    /// assert_eq!(warm.hidden(), fresh.hidden());
+    /// ```
+    pub fn with_weights_stats(&self, weights: &[f64]) -> Result<(Self, ReweightStats), TriangulationError> {
+        let n = self.points.len();
+        if weights.len() != n {
+            return Err(TriangulationError::WeightCount { points: n, weights: weights.len() });
+        }
+        if let Some(index) = weights.iter().position(|w| !w.is_finite()) {
+            return Err(TriangulationError::NonFinite { index });
+        }
+        let mut stats = ReweightStats::default();
+        if !self.duplicate_winners_kept(weights) {
+            stats.fallback = Some(Fallback::DuplicateWinner);
+            return Ok((Self::build(&self.points, Some(weights), None, &mut |_| {})?, stats));
+        }
+        let mut t = self.clone();
+        t.weights.copy_from_slice(weights);
+        for (q, &w) in t.weighted.iter_mut().zip(weights) {
+            q[3] = w;
+        }
+        match t.repair(&mut stats) {
+            Ok(()) => Ok((t, stats)),
+            Err(reason) => {
+                drop(t);
+                stats.fallback = Some(reason);
+                Ok((Self::build(&self.points, Some(weights), Some(&self.order), &mut |_| {})?, stats))
+            }
+        }
+    }
+
+    /// Whether every duplicate's winner still wins under `weights` (heavier weight, ties to the smaller index, in
+    /// the total order the construction sorts by).
+    fn duplicate_winners_kept(&self, weights: &[f64]) -> bool {
+        self.status.iter().enumerate().all(|(i, s)| match *s {
+            PointStatus::Duplicate(w) => match weights[w as usize].total_cmp(&weights[i]) {
+                std::cmp::Ordering::Greater => true,
+                std::cmp::Ordering::Equal => (w as usize) < i,
+                std::cmp::Ordering::Less => false,
+            },
+            _ => true,
+        })
+    }
+
+    /// Repair the topology (weights already replaced) into the regular triangulation of the new weights.
+    fn repair(&mut self, stats: &mut ReweightStats) -> Result<(), Fallback> {
+        // Positions in the insertion order of the points hidden before (Hidden, not Duplicate), for step 4.
+        let hidden: Vec<usize> =
+            (0..self.order.len()).filter(|&k| self.status[self.order[k] as usize] == PointStatus::Hidden).collect();
+
+        let mut queue = self.non_regular_facets();
+        stats.non_regular = queue.len();
+        let mut waiting: Vec<Facet> = Vec::new();
+        let limit = 8 * self.tds.live_cells() + 1024;
+        let mut flips = 0usize;
+        while let Some((c, i)) = queue.pop() {
+            if !self.tds.alive[c as usize] || self.facet_regular(c, i as usize) {
+                continue;
+            }
+            if flips >= limit {
+                return Err(Fallback::StepLimit);
+            }
+            if self.flip(c, i as usize, &mut queue, stats) {
+                flips += 1;
+            } else {
+                waiting.push((c, i));
+            }
+        }
+        // A facet that waited and is still there unchanged would have been queued again had a cell of it changed.
+        for &(c, i) in &waiting {
+            if self.tds.alive[c as usize] && !self.facet_regular(c, i as usize) {
+                return Err(Fallback::Unflippable);
+            }
+        }
+
+        let mut hint = self.any_cell();
+        for k in hidden {
+            if k > 0 {
+                let before = self.order[k - 1];
+                let c = self.vertex_cell[before as usize];
+                if self.status[before as usize] == PointStatus::Vertex
+                    && c != NO_CELL
+                    && self.tds.alive[c as usize]
+                    && self.tds.cells[c as usize].v.contains(&before)
+                {
+                    hint = c;
+                }
+            }
+            stats.reinserted += 1;
+            if let Some(c) = self.insert(self.order[k], hint) {
+                stats.unhidden += 1;
+                hint = c;
+            }
+        }
+        self.settle_vertices();
+        Ok(())
+    }
+
+    /// The facets not locally regular under the current weights, each once.
+    fn non_regular_facets(&self) -> Vec<Facet> {
+        let mut out = Vec::new();
+        for c in 0..self.tds.capacity() as u32 {
+            if !self.tds.alive[c as usize] {
+                continue;
+            }
+            let cell = &self.tds.cells[c as usize];
+            let infinite = self.tds.is_infinite(c);
+            for i in 0..4 {
+                let n = cell.n[i];
+                // Each facet once, from its smaller cell; finite-infinite facets are always regular.
+                if n < c || self.tds.is_infinite(n) != infinite {
+                    continue;
+                }
+                if !self.facet_regular(c, i) {
+                    out.push((c, i as u8));
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether facet `i` (opposite vertex `i`) of the live cell `c` is locally regular: neither cell's opposite
+    /// vertex in conflict with the other cell, by the insertion's predicate.
+    fn facet_regular(&self, c: u32, i: usize) -> bool {
+        let n = self.tds.cells[c as usize].n[i];
+        let (ci, ni) = (self.tds.is_infinite(c), self.tds.is_infinite(n));
+        if ci != ni {
+            // The finite cell's opposite vertex is strictly inside the hull facet (points never move), and the
+            // infinite vertex is in conflict with no finite cell.
+            return true;
+        }
+        let j = self.tds.index_of_neighbor(n, c).expect("mutual neighbours");
+        let e = self.tds.cells[n as usize].v[j];
+        if !ci {
+            // The perturbed power test is one determinant's sign: the test is the same from either side.
+            !self.in_conflict(c, e)
+        } else {
+            let d = self.tds.cells[c as usize].v[i];
+            !self.in_conflict(c, e) && !self.in_conflict(n, d)
+        }
+    }
+
+    /// Flip the non-regular facet `i` of the finite cell `c1` (its neighbour there finite too) if one of the
+    /// handled flips applies (module documentation); returns whether it flipped.
+    fn flip(&mut self, c1: u32, i: usize, queue: &mut Vec<Facet>, stats: &mut ReweightStats) -> bool {
+        let tds = &self.tds;
+        let v = tds.cells[c1 as usize].v;
+        let c2 = tds.cells[c1 as usize].n[i];
+        if tds.is_infinite(c1) || tds.is_infinite(c2) {
+            return false;
+        }
+        let j = tds.index_of_neighbor(c2, c1).expect("mutual neighbours");
+        let e = tds.cells[c2 as usize].v[j];
+        let pe = self.p(e);
+        // Sign at facet position m: is e on the same side as v[m] of the plane through d and the other two?
+        let mut negative = [0usize; 3];
+        let mut positive = [0usize; 3];
+        let (mut nn, mut np) = (0, 0);
+        for m in (0..4).filter(|&m| m != i) {
+            match self.orientation_replacing(c1, m, pe) {
+                Sign::Zero => return false,
+                Sign::Negative => {
+                    negative[nn] = m;
+                    nn += 1;
+                }
+                Sign::Positive => {
+                    positive[np] = m;
+                    np += 1;
+                }
+            }
+        }
+        // The cell of c1 opposite facet position m, if it is finite and its vertex across is e.
+        let across_to_e = |m: usize| {
+            let c = tds.cells[c1 as usize].n[m];
+            let k = tds.index_of_neighbor(c, c1).expect("mutual neighbours");
+            (!tds.is_infinite(c) && tds.cells[c as usize].v[k] == e).then_some(c)
+        };
+        let replaced = |m: usize| {
+            let mut w = v;
+            w[m] = e;
+            w
+        };
+        match nn {
+            0 => {
+                let new = [replaced(positive[0]), replaced(positive[1]), replaced(positive[2])];
+                self.replace(&[c1, c2], &new, queue);
+                stats.flips_23 += 1;
+            }
+            1 => {
+                let Some(c3) = across_to_e(negative[0]) else { return false };
+                let new = [replaced(positive[0]), replaced(positive[1])];
+                self.replace(&[c1, c2, c3], &new, queue);
+                stats.flips_32 += 1;
+            }
+            2 => {
+                let (Some(c3), Some(c4)) = (across_to_e(negative[0]), across_to_e(negative[1])) else { return false };
+                let z = v[positive[0]];
+                self.replace(&[c1, c2, c3, c4], &[replaced(positive[0])], queue);
+                self.status[z as usize] = PointStatus::Hidden;
+                self.vertex_cell[z as usize] = NO_CELL;
+                stats.flips_41 += 1;
+            }
+            // e beyond all three planes through d would put it on d's side of the facet.
+            _ => return false,
+        }
+        true
+    }
+
+    /// Replace the cells `old` (a connected set) by cells with the vertices `new` (positively oriented, covering
+    /// the same region), linking them to each other and to the cells around, and queue their facets.
+    fn replace(&mut self, old: &[u32], new: &[[u32; 4]], queue: &mut Vec<Facet>) {
+        // The outer faces of the old cells: (sorted vertices, the cell across, its face index).
+        let mut outer = [([0u32; 3], 0u32, 0usize); 8];
+        let mut count = 0;
+        for &c in old {
+            let cell = self.tds.cells[c as usize];
+            for k in 0..4 {
+                let n = cell.n[k];
+                if !old.contains(&n) {
+                    let j = self.tds.index_of_neighbor(n, c).expect("mutual neighbours");
+                    outer[count] = (face_key(cell.v, k), n, j);
+                    count += 1;
+                }
+            }
+        }
+        for &c in old {
+            self.tds.delete(c);
+        }
+        let mut created = [NO_CELL; 3];
+        for (a, &w) in new.iter().enumerate() {
+            created[a] = self.tds.create(w);
+        }
+        for (a, &w) in new.iter().enumerate() {
+            for k in 0..4 {
+                let key = face_key(w, k);
+                if let Some(&(_, n, j)) = outer[..count].iter().find(|o| o.0 == key) {
+                    self.tds.link(created[a], k, n, j);
+                    continue;
+                }
+                for (b, &u) in new.iter().enumerate().skip(a + 1) {
+                    if let Some(l) = (0..4).find(|&l| face_key(u, l) == key) {
+                        self.tds.link(created[a], k, created[b], l);
+                    }
+                }
+            }
+        }
+        for (a, &w) in new.iter().enumerate() {
+            let c = created[a];
+            for k in 0..4 {
+                self.vertex_cell[w[k] as usize] = c;
+                queue.push((c, k as u8));
+                // An infinite neighbour's facets with other infinite cells depend on the finite cell across its hull
+                // facet when a point is coplanar with it (the coplanar rule): test them again.
+                let n = self.tds.cells[c as usize].n[k];
+                if self.tds.is_infinite(n) {
+                    queue.extend((0..4).map(|l| (n, l as u8)));
+                }
+            }
+        }
+    }
+}
