@@ -44,8 +44,8 @@
 
 use super::error::TriangulationError;
 use super::regular::{PointStatus, RegularTriangulation};
-use super::tds::{face_key, NO_CELL};
-use monge_predicates::Sign;
+use super::tds::{face_key, INFINITE, NO_CELL};
+use monge_predicates::{power_insphere_weight_sos, Sign};
 
 /// Why [`RegularTriangulation::with_weights_stats`] built afresh instead of repairing the old triangulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -195,22 +195,55 @@ impl RegularTriangulation {
     }
 
     /// The facets not locally regular under the current weights, each once.
+    ///
+    /// The scan is bound by loading the neighbour across each facet (a cache miss, the cell array being tens of
+    /// megabytes), so it runs in blocks of cells: first only the loads, collecting the vertex across each facet
+    /// (independent loads the processor overlaps), then the predicates on what was collected.
     fn non_regular_facets(&self) -> Vec<Facet> {
+        const BLOCK: u32 = 256;
         let mut out = Vec::new();
-        for c in 0..self.tds.capacity() as u32 {
-            if !self.tds.alive[c as usize] {
-                continue;
-            }
-            let cell = &self.tds.cells[c as usize];
-            let infinite = self.tds.is_infinite(c);
-            for i in 0..4 {
-                let n = cell.n[i];
-                // Each facet once, from its smaller cell; finite-infinite facets are always regular.
-                if n < c || self.tds.is_infinite(n) != infinite {
+        let cells = &self.tds.cells;
+        let mut across = vec![(0u32, 0u8, 0u32); 4 * BLOCK as usize];
+        let capacity = self.tds.capacity() as u32;
+        for start in (0..capacity).step_by(BLOCK as usize) {
+            let mut count = 0;
+            for c in start..capacity.min(start + BLOCK) {
+                if !self.tds.alive[c as usize] {
                     continue;
                 }
-                if !self.facet_regular(c, i) {
-                    out.push((c, i as u8));
+                let cell = &cells[c as usize];
+                if cell.v.contains(&INFINITE) {
+                    for i in 0..4 {
+                        let n = cell.n[i];
+                        if n > c && self.tds.is_infinite(n) && !self.facet_regular(c, i) {
+                            out.push((c, i as u8));
+                        }
+                    }
+                    continue;
+                }
+                // Each facet once, from the smaller handle; finite-infinite facets are always regular (their vertex
+                // across is the infinite one, skipped below). Written without branches on the loaded cell, so that
+                // the loads of one block overlap.
+                for i in 0..4 {
+                    let n = cell.n[i];
+                    let other = &cells[n as usize];
+                    let j = usize::from(other.n[1] == c)
+                        + 2 * usize::from(other.n[2] == c)
+                        + 3 * usize::from(other.n[3] == c);
+                    across[count] = (c, i as u8, other.v[j]);
+                    count += usize::from(n > c);
+                }
+            }
+            for &(c, i, e) in &across[..count] {
+                if e == INFINITE {
+                    continue;
+                }
+                let v = cells[c as usize].v;
+                // The test `in_conflict` makes for a finite cell.
+                let w = |k: usize| self.wp(v[k]);
+                let ids = [v[0], v[1], v[2], v[3], e];
+                if power_insphere_weight_sos(w(0), w(1), w(2), w(3), self.wp(e), ids) == Sign::Negative {
+                    out.push((c, i));
                 }
             }
         }
@@ -305,10 +338,11 @@ impl RegularTriangulation {
     }
 
     /// Replace the cells `old` (a connected set) by cells with the vertices `new` (positively oriented, covering
-    /// the same region), linking them to each other and to the cells around, and queue their facets.
+    /// the same region: the lower triangulation of the same five points), linking them to each other and to the
+    /// cells around, and queue the facets shared with the cells around (those between new cells are regular).
     fn replace(&mut self, old: &[u32], new: &[[u32; 4]], queue: &mut Vec<Facet>) {
         // The outer faces of the old cells: (sorted vertices, the cell across, its face index).
-        let mut outer = [([0u32; 3], 0u32, 0usize); 8];
+        let mut outer = [([0u32; 3], 0u32, 0usize); 6];
         let mut count = 0;
         for &c in old {
             let cell = self.tds.cells[c as usize];
@@ -325,33 +359,31 @@ impl RegularTriangulation {
             self.tds.delete(c);
         }
         let mut created = [NO_CELL; 3];
+        let mut keys = [[[0u32; 3]; 4]; 3];
         for (a, &w) in new.iter().enumerate() {
             created[a] = self.tds.create(w);
-        }
-        for (a, &w) in new.iter().enumerate() {
             for k in 0..4 {
-                let key = face_key(w, k);
-                if let Some(&(_, n, j)) = outer[..count].iter().find(|o| o.0 == key) {
-                    self.tds.link(created[a], k, n, j);
-                    continue;
-                }
-                for (b, &u) in new.iter().enumerate().skip(a + 1) {
-                    if let Some(l) = (0..4).find(|&l| face_key(u, l) == key) {
-                        self.tds.link(created[a], k, created[b], l);
-                    }
-                }
+                keys[a][k] = face_key(w, k);
+                self.vertex_cell[w[k] as usize] = created[a];
             }
         }
-        for (a, &w) in new.iter().enumerate() {
-            let c = created[a];
+        for a in 0..new.len() {
             for k in 0..4 {
-                self.vertex_cell[w[k] as usize] = c;
-                queue.push((c, k as u8));
-                // An infinite neighbour's facets with other infinite cells depend on the finite cell across its hull
-                // facet when a point is coplanar with it (the coplanar rule): test them again.
-                let n = self.tds.cells[c as usize].n[k];
-                if self.tds.is_infinite(n) {
-                    queue.extend((0..4).map(|l| (n, l as u8)));
+                let key = keys[a][k];
+                if let Some(&(_, n, j)) = outer[..count].iter().find(|o| o.0 == key) {
+                    self.tds.link(created[a], k, n, j);
+                    queue.push((created[a], k as u8));
+                    // An infinite neighbour's facets with other infinite cells depend on the finite cell across its
+                    // hull facet when a point is coplanar with it (the coplanar rule): test them again.
+                    if self.tds.is_infinite(n) {
+                        queue.extend((0..4).map(|l| (n, l as u8)));
+                    }
+                    continue;
+                }
+                for b in a + 1..new.len() {
+                    if let Some(l) = (0..4).find(|&l| keys[b][l] == key) {
+                        self.tds.link(created[a], k, created[b], l);
+                    }
                 }
             }
         }
