@@ -193,3 +193,25 @@ fn bad_weights_are_typed_errors() {
     w[42] = f64::NAN;
     assert_eq!(t.with_weights(&w).unwrap_err(), TriangulationError::NonFinite { index: 42 });
 }
+
+#[test]
+fn a_stuck_flip_is_repaired_by_a_local_rebuild() {
+    // The retriangulate example's input at n = 40000 with weights in [0, 1e-4) moved by 3e-4 * (u - 1/2): the first
+    // move gets the flips stuck once (a reflex edge of degree > 3 that no flip reaches), repaired by a local rebuild.
+    let n = 40_000;
+    let mut state = 0x1234_5678_9abc_def0u64;
+    let mut unit = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let points: Vec<[f64; 3]> = (0..n).map(|_| [unit(), unit(), unit()]).collect();
+    let w0: Vec<f64> = (0..n).map(|_| 1e-4 * unit()).collect();
+    let t0 = RegularTriangulation::new(&points, Some(&w0)).unwrap();
+    let w: Vec<f64> = w0.iter().map(|w| w + 3e-4 * (unit() - 0.5)).collect();
+    let stats = same_as_fresh(&t0, &w);
+    assert_eq!(stats.fallback, None, "{stats:?}");
+    assert!(stats.rebuilds >= 1, "{stats:?}");
+    assert!(stats.flips_41 > 0 && stats.unhidden > 0, "{stats:?}");
+}

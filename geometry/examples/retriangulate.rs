@@ -32,13 +32,14 @@ fn main() {
         let (b, stats) = t0.with_weights_stats(&w).expect("3D input");
         warm.push(s.elapsed().as_secs_f64());
         println!(
-            "  non-regular facets {}, flips 2-3 {} 3-2 {} 4-1 {}, hidden reinserted {} (unhidden {}), fallback {:?}",
+            "  non-regular facets {}, flips 2-3 {} 3-2 {} 4-1 {}, hidden reinserted {} (unhidden {}), rebuilds {}, fallback {:?}",
             stats.non_regular,
             stats.flips_23,
             stats.flips_32,
             stats.flips_41,
             stats.reinserted,
             stats.unhidden,
+            stats.rebuilds,
             stats.fallback
         );
         fallbacks += usize::from(stats.fallback.is_some());

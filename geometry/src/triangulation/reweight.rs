@@ -26,10 +26,16 @@
 //!    computed, so every new cell is positive without another predicate. The new cells' facets are queued. For the
 //!    new weights a flip replaces the upper of the two triangulations of five lifted points by the lower one, so
 //!    the lifted surface only goes down and flips cannot cycle (a step limit guards anyway).
-//! 3. When the queue is empty every facet that waited is tested again; if one is still not regular (flipping got
-//!    stuck: possible in 3D, Edelsbrunner and Shah prove flipping only for a point insertion, not for a weight
-//!    change) we fall back to a fresh build in the old insertion order. Otherwise every facet is locally regular,
-//!    so the triangulation is the regular triangulation of its vertex set.
+//! 3. When the queue is empty every facet that waited is tested again. One still not regular means the flips are
+//!    stuck (possible in 3D: Edelsbrunner and Shah prove flipping for a point insertion, not for a weight change;
+//!    it happens for weight moves larger than the weights themselves). Then the region around it (every finite
+//!    cell incident to a vertex within a few rings of the facet) is re-triangulated from scratch: the regular
+//!    triangulation of the region's vertices, built with their relative index order (same tie-breaking), whose
+//!    cells inside the region's boundary faces replace the region when all those faces are in it (a cell of the
+//!    global result whose vertices are in a subset is a cell of the subset's; and the new surface lies below the
+//!    old one, so the flips continue to go down). The region's faces are queued and flipping goes on; a few
+//!    rounds with growing regions, then a fresh build in the old insertion order. Otherwise every facet is
+//!    locally regular, so the triangulation is the regular triangulation of its vertex set.
 //! 4. The points hidden before are inserted by [`RegularTriangulation::insert`] (Bowyer–Watson into a regular
 //!    triangulation gives the regular triangulation of the larger set, whatever the order; a point still hidden
 //!    stays so, and a vertex whose star is swallowed becomes hidden), then `settle_vertices` fixes the per-vertex
@@ -38,6 +44,10 @@
 //! With the symbolic weight perturbation no five lifted points of a tetrahedron and a fifth point are
 //! cohyperplanar, so the regular triangulation is unique and the result is identical to a fresh build's: same
 //! finite tetrahedra, same hidden points. Nothing is decided by anything but the exact predicates.
+//!
+//! When the old triangulation has more than `MAX_NON_REGULAR_PER_VERTEX` non-regular facets per vertex under the
+//! new weights (weights moved by more than their own size), the flips would cost more than a fresh build, which is
+//! done instead.
 //!
 //! Duplicates are resolved by weight (the heaviest copy is the vertex): if a new weight changes which copy wins,
 //! the old insertion order lacks the new winner, so that case is rebuilt from scratch with a new order.
@@ -54,8 +64,11 @@ pub enum Fallback {
     /// rebuilt with a new insertion order.
     DuplicateWinner,
     /// A facet stayed not locally regular with none of the handled flips (2-3, 3-2, 4-1 between finite cells)
-    /// possible: rebuilt in the old insertion order.
+    /// possible, and no local rebuild around it either: rebuilt in the old insertion order.
     Unflippable,
+    /// So many facets are not regular under the new weights that the flips would cost more than a fresh build
+    /// (a measured threshold, not a correctness limit): rebuilt in the old insertion order.
+    TooManyChanges,
     /// More flips than the step limit (a safeguard: flips cannot cycle): rebuilt in the old insertion order.
     StepLimit,
 }
@@ -75,9 +88,18 @@ pub struct ReweightStats {
     pub reinserted: usize,
     /// Of those, how many became vertices.
     pub unhidden: usize,
+    /// Local rebuilds: regions around facets the flips could not repair, re-triangulated afresh.
+    pub rebuilds: usize,
     /// `Some(reason)` when the repair gave up and the result is a fresh build; `None` for the warm path.
     pub fallback: Option<Fallback>,
 }
+
+/// How many rounds of local rebuilds around stuck facets (each with one more ring of vertices) before giving up.
+const REBUILD_ROUNDS: usize = 3;
+
+/// Above this many non-regular facets per vertex the flips cost more than a fresh build (measured on 1e5
+/// uniform points: 1.3 per vertex re-triangulates in 0.46 of a fresh build, 2.2 in 0.7, 3.3 in 1.1).
+const MAX_NON_REGULAR_PER_VERTEX: f64 = 2.5;
 
 /// A queued facet: a cell and the index of the vertex opposite the facet.
 type Facet = (u32, u8);
@@ -148,26 +170,45 @@ impl RegularTriangulation {
 
         let mut queue = self.non_regular_facets();
         stats.non_regular = queue.len();
+        let vertices = self.status.iter().filter(|&&s| s == PointStatus::Vertex).count();
+        if queue.len() as f64 > MAX_NON_REGULAR_PER_VERTEX * vertices as f64 {
+            return Err(Fallback::TooManyChanges);
+        }
         let mut waiting: Vec<Facet> = Vec::new();
         let limit = 8 * self.tds.live_cells() + 1024;
         let mut flips = 0usize;
-        while let Some((c, i)) = queue.pop() {
-            if !self.tds.alive[c as usize] || self.facet_regular(c, i as usize) {
-                continue;
+        for round in 0..=REBUILD_ROUNDS {
+            while let Some((c, i)) = queue.pop() {
+                if !self.tds.alive[c as usize] || self.facet_regular(c, i as usize) {
+                    continue;
+                }
+                if flips >= limit {
+                    return Err(Fallback::StepLimit);
+                }
+                if self.flip(c, i as usize, &mut queue, stats) {
+                    flips += 1;
+                } else {
+                    waiting.push((c, i));
+                }
             }
-            if flips >= limit {
-                return Err(Fallback::StepLimit);
+            // A facet that waited and is still there unchanged would have been queued again had a cell of it
+            // changed: those still not regular are where the flips are stuck.
+            let mut stuck = std::mem::take(&mut waiting);
+            stuck.retain(|&(c, i)| self.tds.alive[c as usize] && !self.facet_regular(c, i as usize));
+            if stuck.is_empty() {
+                break;
             }
-            if self.flip(c, i as usize, &mut queue, stats) {
-                flips += 1;
-            } else {
-                waiting.push((c, i));
-            }
-        }
-        // A facet that waited and is still there unchanged would have been queued again had a cell of it changed.
-        for &(c, i) in &waiting {
-            if self.tds.alive[c as usize] && !self.facet_regular(c, i as usize) {
+            if round == REBUILD_ROUNDS {
                 return Err(Fallback::Unflippable);
+            }
+            for (c, i) in stuck {
+                // An earlier rebuild in this round may have repaired it already.
+                if self.tds.alive[c as usize] && !self.facet_regular(c, i as usize) {
+                    if !self.rebuild_around(c, i as usize, round + 1, &mut queue) {
+                        return Err(Fallback::Unflippable);
+                    }
+                    stats.rebuilds += 1;
+                }
             }
         }
 
@@ -333,6 +374,161 @@ impl RegularTriangulation {
             }
             // e beyond all three planes through d would put it on d's side of the facet.
             _ => return false,
+        }
+        true
+    }
+
+    /// Re-triangulate the region around the stuck facet `i` of cell `c` afresh: the region R is every cell
+    /// incident to a vertex within `rings` rings of the facet's two cells, and R is replaced by the cells inside
+    /// it of the regular triangulation of R's vertices, built from scratch with the same relative index order (so
+    /// the perturbation breaks ties the same way). A cell of the global regular triangulation with all vertices
+    /// in a subset is a cell of the subset's, so when R's boundary faces are all faces of the local triangulation
+    /// its cells inside them are what R must become (or lie below the old surface, which is all the flips need:
+    /// the lifted surface only goes down). The faces around R are queued. R holds finite cells only: a hull
+    /// facet of R is a hull facet of the local problem too. Returns `false` (nothing changed) when, even with two
+    /// more rings, R's boundary faces are not faces of the local triangulation.
+    fn rebuild_around(&mut self, c: u32, i: usize, rings: usize, queue: &mut Vec<Facet>) -> bool {
+        // A larger region when the boundary of a smaller one is not yet regular.
+        (rings..rings + 3).any(|r| self.try_rebuild_around(c, i, r, queue))
+    }
+
+    /// One try of [`rebuild_around`](Self::rebuild_around) with the given number of rings.
+    fn try_rebuild_around(&mut self, c: u32, i: usize, rings: usize, queue: &mut Vec<Facet>) -> bool {
+        use std::collections::{HashMap, HashSet};
+        let tds = &self.tds;
+        let n = tds.cells[c as usize].n[i];
+        let mut inner: HashSet<u32> = tds.cells[c as usize].v.iter().chain(&tds.cells[n as usize].v).copied().collect();
+        let mut region: HashSet<u32> = HashSet::new();
+        for ring in 0..=rings {
+            region.clear();
+            for &v in &inner {
+                if v != INFINITE && !self.star(v, &mut region) {
+                    return false;
+                }
+            }
+            if ring < rings {
+                inner = region.iter().flat_map(|&r| tds.cells[r as usize].v).collect();
+            }
+        }
+        // The local problem: R's vertices in increasing index order.
+        let mut ids: Vec<u32> = region.iter().flat_map(|&r| tds.cells[r as usize].v).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let points: Vec<[f64; 3]> = ids.iter().map(|&v| self.p(v)).collect();
+        let weights: Vec<f64> = ids.iter().map(|&v| self.weights[v as usize]).collect();
+        let Ok(local) = RegularTriangulation::new(&points, Some(&weights)) else { return false };
+        let global = |v: u32| if v == INFINITE { INFINITE } else { ids[v as usize] };
+        // R's boundary faces: sorted global vertices -> (cell of R, face index, cell across, its face index).
+        let mut boundary: HashMap<[u32; 3], (u32, usize, u32, usize)> = HashMap::new();
+        for &r in &region {
+            for k in 0..4 {
+                let out = tds.cells[r as usize].n[k];
+                if !region.contains(&out) {
+                    let j = tds.index_of_neighbor(out, r).expect("mutual neighbours");
+                    boundary.insert(face_key(tds.cells[r as usize].v, k), (r, k, out, j));
+                }
+            }
+        }
+        // Every face of the local triangulation, to find the boundary faces in it.
+        let mut faces: HashMap<[u32; 3], (u32, usize)> = HashMap::new();
+        for lc in local.tds.cells() {
+            let v = local.tds.cells[lc as usize].v.map(global);
+            for k in 0..4 {
+                let key = face_key(v, k);
+                if boundary.contains_key(&key) {
+                    // Keep the cell on R's side: its vertex across the face on the side of R's cell's.
+                    let (r, rk, _, _) = boundary[&key];
+                    if v[k] != INFINITE && self.orientation_replacing(r, rk, self.p(v[k])) == Sign::Positive {
+                        faces.insert(key, (lc, k));
+                    }
+                }
+            }
+        }
+        if faces.len() != boundary.len() {
+            return false;
+        }
+        // The local cells inside R: flood from the boundary faces inwards, never crossing them.
+        let mut inside: HashMap<u32, u32> = HashMap::new();
+        let mut stack: Vec<u32> = faces.values().map(|&(lc, _)| lc).collect();
+        while let Some(lc) = stack.pop() {
+            if inside.contains_key(&lc) {
+                continue;
+            }
+            if local.tds.is_infinite(lc) {
+                return false;
+            }
+            inside.insert(lc, NO_CELL);
+            let v = local.tds.cells[lc as usize].v.map(global);
+            for k in 0..4 {
+                if !boundary.contains_key(&face_key(v, k)) {
+                    stack.push(local.tds.cells[lc as usize].n[k]);
+                }
+            }
+        }
+        // The flooded cells are bounded by exactly R's boundary faces, from the inside, so they tile R.
+        if faces.values().any(|&(lc, k)| inside.contains_key(&local.tds.cells[lc as usize].n[k])) {
+            return false;
+        }
+        // Splice: R out, the local cells in (same points, so the same positive orientation).
+        for &r in &region {
+            self.tds.delete(r);
+        }
+        let cells: Vec<u32> = inside.keys().copied().collect();
+        for &lc in &cells {
+            let v = local.tds.cells[lc as usize].v.map(global);
+            let nc = self.tds.create(v);
+            inside.insert(lc, nc);
+            for x in v {
+                self.vertex_cell[x as usize] = nc;
+            }
+        }
+        for &lc in &cells {
+            let nc = inside[&lc];
+            let v = local.tds.cells[lc as usize].v.map(global);
+            for k in 0..4 {
+                if let Some(&(_, _, out, j)) = boundary.get(&face_key(v, k)) {
+                    self.tds.link(nc, k, out, j);
+                    queue.push((nc, k as u8));
+                    if self.tds.is_infinite(out) {
+                        queue.extend((0..4).map(|l| (out, l as u8)));
+                    }
+                } else {
+                    let ln = local.tds.cells[lc as usize].n[k];
+                    let lj = local.tds.index_of_neighbor(ln, lc).expect("mutual neighbours");
+                    self.tds.link(nc, k, inside[&ln], lj);
+                }
+            }
+        }
+        for (k, &v) in ids.iter().enumerate() {
+            if local.status(k as u32) != PointStatus::Vertex {
+                self.status[v as usize] = PointStatus::Hidden;
+                self.vertex_cell[v as usize] = NO_CELL;
+            }
+        }
+        true
+    }
+
+    /// Add the finite cells incident to vertex `v` to `region` (they are connected through faces at `v`, on the
+    /// hull too); `false` if its recorded cell is stale.
+    fn star(&self, v: u32, region: &mut std::collections::HashSet<u32>) -> bool {
+        let start = self.vertex_cell[v as usize];
+        if start == NO_CELL || !self.tds.alive[start as usize] || !self.tds.cells[start as usize].v.contains(&v) {
+            return false;
+        }
+        let mut seen = vec![start];
+        let mut stack = vec![start];
+        while let Some(c) = stack.pop() {
+            if self.tds.is_infinite(c) {
+                continue;
+            }
+            region.insert(c);
+            let cell = &self.tds.cells[c as usize];
+            for k in 0..4 {
+                if cell.v[k] != v && !seen.contains(&cell.n[k]) {
+                    seen.push(cell.n[k]);
+                    stack.push(cell.n[k]);
+                }
+            }
         }
         true
     }
