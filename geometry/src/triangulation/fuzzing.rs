@@ -3,7 +3,8 @@
 //! Bytes decode into a mode and small coordinates: modes snap points to a coarse lattice (many coplanar and
 //! cospherical subsets, coplanar hull faces), repeat points, put them on a sphere or a plane, or give them weights
 //! that hide some. The triangulation must either be built and pass the exact validity checker, or fail with the
-//! typed error for lower-dimensional input; it must never panic.
+//! typed error for lower-dimensional input; it must never panic. It is then re-triangulated with weights changed
+//! by the same bytes, which must give what a fresh build with those weights gives.
 
 use super::{RegularTriangulation, TriangulationError};
 
@@ -54,6 +55,24 @@ pub fn check(data: &[u8]) {
             // Rebuilding with the same weights through the reuse path gives the same result.
             let again = t.with_weights(t.weights()).expect("same input");
             assert_eq!(again.finite_tets(), t.finite_tets());
+            // New weights from the same bytes (each point's weight moved by its second byte; a fifth of them
+            // hidden hard), repaired from this triangulation: identical to a fresh build with them.
+            let moved: Vec<f64> = t
+                .weights()
+                .iter()
+                .zip(data[1..].chunks_exact(4))
+                .map(|(w, chunk)| match chunk[1] % 5 {
+                    0 => -4.0,
+                    k => w + f64::from(chunk[2] as i8) / 64.0 * f64::from(k),
+                })
+                .collect();
+            let warm = t.with_weights(&moved).expect("same input");
+            if let Err(e) = warm.check() {
+                panic!("invalid re-triangulation of {points:?} (weights {moved:?}): {e}");
+            }
+            let fresh = RegularTriangulation::new(&points, Some(&moved)).expect("same points");
+            assert_eq!(warm.finite_tets(), fresh.finite_tets(), "re-triangulation of {points:?} with {moved:?}");
+            assert_eq!(warm.hidden(), fresh.hidden(), "re-triangulation of {points:?} with {moved:?}");
         }
         Err(TriangulationError::Degenerate { .. }) => {}
         Err(e) => panic!("unexpected error {e} on {points:?}"),
