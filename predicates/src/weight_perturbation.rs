@@ -31,8 +31,28 @@ pub fn power_insphere_weight_sos(
     e: [f64; 4],
     ids: [u32; 5],
 ) -> Sign {
+    power_insphere_weight_sos_lazy(a, b, c, d, e, || ids)
+}
+
+/// [`power_insphere_weight_sos`] with the indices computed only on a tie, for callers to whom they cost lookups.
+///
+/// ```
+/// use monge_predicates::{power_insphere_weight_sos, power_insphere_weight_sos_lazy};
+/// let p = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]];
+/// let lazy = power_insphere_weight_sos_lazy(p[0], p[1], p[2], p[3], p[4], || [4, 3, 2, 1, 0]);
+/// assert_eq!(lazy, power_insphere_weight_sos(p[0], p[1], p[2], p[3], p[4], [4, 3, 2, 1, 0]));
+/// ```
+#[inline]
+pub fn power_insphere_weight_sos_lazy(
+    a: [f64; 4],
+    b: [f64; 4],
+    c: [f64; 4],
+    d: [f64; 4],
+    e: [f64; 4],
+    ids: impl FnOnce() -> [u32; 5],
+) -> Sign {
     match power_insphere(a, b, c, d, e) {
-        Sign::Zero => perturbed_tie(&[a, b, c, d, e], ids),
+        Sign::Zero => perturbed_tie(&[a, b, c, d, e], ids()),
         s => s,
     }
 }

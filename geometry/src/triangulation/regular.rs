@@ -13,7 +13,7 @@
 use super::error::TriangulationError;
 use super::order::brio_order;
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
-use monge_predicates::{orient3d, power_insphere, power_insphere_weight_sos, Sign};
+use monge_predicates::{orient3d, power_insphere_weight_sos_lazy, Sign};
 
 /// What became of an input point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -417,13 +417,9 @@ impl RegularTriangulation {
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
             let (a, b, c, d, e) = (self.wp(v[0]), self.wp(v[1]), self.wp(v[2]), self.wp(v[3]), self.wp(p));
-            let sign = match power_insphere(a, b, c, d, e) {
-                // Ties are broken by input index, so every build of the same input decides them alike.
-                Sign::Zero => {
-                    power_insphere_weight_sos(a, b, c, d, e, [v[0], v[1], v[2], v[3], p].map(|x| self.input(x)))
-                }
-                s => s,
-            };
+            // Ties are broken by input index, so every build of the same input decides them alike.
+            let ids = || [v[0], v[1], v[2], v[3], p].map(|x| self.input(x));
+            let sign = power_insphere_weight_sos_lazy(a, b, c, d, e, ids);
             sign == Sign::Negative
         }
     }

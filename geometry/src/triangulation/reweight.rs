@@ -55,7 +55,7 @@
 use super::error::TriangulationError;
 use super::regular::{PointStatus, RegularTriangulation};
 use super::tds::{face_key, INFINITE, NO_CELL};
-use monge_predicates::{power_insphere, power_insphere_weight_sos, Sign};
+use monge_predicates::{power_insphere_weight_sos_lazy, Sign};
 
 /// Why [`RegularTriangulation::with_weights_stats`] built afresh instead of repairing the old triangulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -284,13 +284,8 @@ impl RegularTriangulation {
                 // The test `in_conflict` makes for a finite cell (ties broken by input index).
                 let w = |x: u32| self.wp(x);
                 let (p0, p1, p2, p3, p4) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(e));
-                let sign = match power_insphere(p0, p1, p2, p3, p4) {
-                    Sign::Zero => {
-                        let ids = [v[0], v[1], v[2], v[3], e].map(|x| self.input(x));
-                        power_insphere_weight_sos(p0, p1, p2, p3, p4, ids)
-                    }
-                    s => s,
-                };
+                let ids = || [v[0], v[1], v[2], v[3], e].map(|x| self.input(x));
+                let sign = power_insphere_weight_sos_lazy(p0, p1, p2, p3, p4, ids);
                 if sign == Sign::Negative {
                     out.push((c, i));
                 }
