@@ -50,6 +50,7 @@
 // `is_multiple_of` is newer than the minimum supported Rust version.
 #![allow(unknown_lints, clippy::manual_is_multiple_of)]
 
+mod axis_plane;
 mod double_double;
 mod dyadic;
 pub mod exact;
@@ -89,11 +90,18 @@ macro_rules! debug_assert_finite {
 /// to the exact stage, whose native-integer path is cheap on it, since the double-double stage can only fail there:
 /// the `f64` filter is nearly exact on such input, so what it leaves undecided is (nearly) exactly degenerate.
 macro_rules! staged {
-    ($name:ident; $($arg:ident: $ty:ty),+) => {{
+    ($name:ident; $($arg:ident: $ty:ty),+) => {
+        staged!($name, first |$(_: $ty),+| None; $($arg: $ty),+)
+    };
+    ($name:ident, first $shortcut:expr; $($arg:ident: $ty:ty),+) => {{
         // The later stages run rarely: kept out of line so that the filter inlines into hot loops whole.
         #[cold]
         #[inline(never)]
         fn later_stages($($arg: $ty),+) -> Sign {
+            let shortcut: fn($($ty),+) -> Option<Sign> = $shortcut;
+            if let Some(sign) = shortcut($($arg),+) {
+                return sign;
+            }
             if short_mantissas(&[$(&$arg[..]),+]) {
                 exact::$name($($arg),+)
             } else {
@@ -207,5 +215,5 @@ pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sig
 #[inline]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    staged!(power_insphere; a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4])
+    staged!(power_insphere, first axis_plane::power_insphere_by_axis_plane; a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4])
 }

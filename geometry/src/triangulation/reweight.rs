@@ -97,6 +97,10 @@ pub struct ReweightStats {
 /// How many rounds of local rebuilds around stuck facets (each with one more ring of vertices) before giving up.
 const REBUILD_ROUNDS: usize = 3;
 
+/// The largest region a local rebuild takes on. A vertex can have a huge star (the far auxiliary sites around a
+/// planar site set are incident to nearly every cell), and a region that large is cheaper built afresh whole.
+const MAX_REBUILD_CELLS: usize = 4096;
+
 /// Above this many non-regular facets per vertex the flips cost more than a fresh build (measured on 1e5
 /// uniform points: 1.3 per vertex re-triangulates in 0.46 of a fresh build, 2.2 in 0.7, 3.3 in 1.1).
 const MAX_NON_REGULAR_PER_VERTEX: f64 = 2.5;
@@ -515,23 +519,25 @@ impl RegularTriangulation {
     }
 
     /// Add the finite cells incident to vertex `v` to `region` (they are connected through faces at `v`, on the
-    /// hull too); `false` if its recorded cell is stale.
+    /// hull too); `false` if its recorded cell is stale or the region would exceed [`MAX_REBUILD_CELLS`].
     fn star(&self, v: u32, region: &mut std::collections::HashSet<u32>) -> bool {
         let start = self.vertex_cell[v as usize];
         if start == NO_CELL || !self.tds.alive[start as usize] || !self.tds.cells[start as usize].v.contains(&v) {
             return false;
         }
-        let mut seen = vec![start];
+        let mut seen = std::collections::HashSet::from([start]);
         let mut stack = vec![start];
         while let Some(c) = stack.pop() {
             if self.tds.is_infinite(c) {
                 continue;
             }
             region.insert(c);
+            if region.len() > MAX_REBUILD_CELLS {
+                return false;
+            }
             let cell = &self.tds.cells[c as usize];
             for k in 0..4 {
-                if cell.v[k] != v && !seen.contains(&cell.n[k]) {
-                    seen.push(cell.n[k]);
+                if cell.v[k] != v && seen.insert(cell.n[k]) {
                     stack.push(cell.n[k]);
                 }
             }
