@@ -156,6 +156,11 @@ impl RegularTriangulation {
             scratch: Scratch { rng: 0x2545_f491_4f6c_dd1d, ..Scratch::default() },
         };
         let distinct = t.resolve_duplicates();
+        // Every distinct point starts as a vertex: the few found hidden are marked as they are met, and those hidden
+        // by later cavities at the end (`settle_vertices`), which saves a scattered write per insertion.
+        for s in t.status.iter_mut().filter(|s| **s == PointStatus::Hidden) {
+            *s = PointStatus::Vertex;
+        }
         t.order = match order {
             Some(o) => {
                 o.iter().copied().filter(|&i| !matches!(t.status[i as usize], PointStatus::Duplicate(_))).collect()
@@ -558,19 +563,20 @@ impl RegularTriangulation {
             if sc.pairs.len() < ids * ids {
                 sc.pairs.resize(ids * ids, EdgeSlot::default());
             }
+            let sink = self.tds.sink();
             for (&nc, &(_, i)) in sc.new_cells.iter().zip(&sc.boundary) {
                 let v = self.tds.cells[nc as usize].v;
                 for k in (0..4).filter(|&k| k != i) {
-                    // Face k of the new cell holds p and the two old vertices other than v[k].
+                    // Face k of the new cell holds p and the two old vertices other than v[k]. The second cell to
+                    // meet an edge links both; the first links itself to the sink, overwritten by the second.
+                    // Written without a branch on which one comes first: that is a coin toss the processor mispredicts.
                     let (x, y) = other_two(v, i, k);
                     let (a, b) = (id(x) as usize, id(y) as usize);
                     let slot = &mut sc.pairs[a.min(b) * ids + a.max(b)];
-                    if slot.generation == sc.generation {
-                        let (cell, face) = (slot.cell, slot.face as usize);
-                        self.tds.link(nc, k, cell, face);
-                    } else {
-                        *slot = EdgeSlot { generation: sc.generation, cell: nc, face: k as u32 };
-                    }
+                    let first = slot.generation != sc.generation;
+                    let (cell, face) = if first { (sink, 0) } else { (slot.cell, slot.face as usize) };
+                    *slot = EdgeSlot { generation: sc.generation, cell: nc, face: k as u32 };
+                    self.tds.link(nc, k, cell, face);
                 }
             }
         } else {
@@ -593,7 +599,6 @@ impl RegularTriangulation {
         for &c in &sc.cavity {
             self.tds.delete(c);
         }
-        self.status[self.order[p as usize] as usize] = PointStatus::Vertex;
         self.scratch = sc;
         first_new
     }
@@ -607,13 +612,13 @@ impl RegularTriangulation {
 /// The two vertices of `v` at positions other than `i` and `k`.
 #[inline]
 fn other_two(v: [u32; 4], i: usize, k: usize) -> (u32, u32) {
-    let mut out = [0u32; 2];
-    let mut n = 0;
-    for (j, &x) in v.iter().enumerate() {
-        if j != i && j != k {
-            out[n] = x;
-            n += 1;
-        }
-    }
-    (out[0], out[1])
+    // OTHER[i][k]: the two positions other than i and k (i != k), smaller first.
+    const OTHER: [[(usize, usize); 4]; 4] = [
+        [(2, 3), (2, 3), (1, 3), (1, 2)],
+        [(2, 3), (0, 3), (0, 3), (0, 2)],
+        [(1, 3), (0, 3), (0, 1), (0, 1)],
+        [(1, 2), (0, 2), (0, 1), (0, 1)],
+    ];
+    let (a, b) = OTHER[i][k];
+    (v[a], v[b])
 }

@@ -232,6 +232,8 @@ impl RegularTriangulation {
             }
             stats.reinserted += 1;
             if let Some(c) = self.insert(k as u32, hint) {
+                let input = self.input(k as u32);
+                self.status[input as usize] = PointStatus::Vertex;
                 stats.unhidden += 1;
                 hint = c;
             }

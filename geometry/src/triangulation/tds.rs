@@ -25,6 +25,8 @@ pub(crate) struct Tds {
     pub alive: Vec<bool>,
     free: Vec<u32>,
     live: usize,
+    /// A dead slot that is never handed out, for writes that must go somewhere harmless ([`Tds::sink`]).
+    sink: Option<u32>,
 }
 
 impl Tds {
@@ -41,6 +43,18 @@ impl Tds {
             self.alive.push(true);
             (self.cells.len() - 1) as u32
         }
+    }
+
+    /// A dead cell slot, never live and never reused, that branch-free code may write neighbours into.
+    pub fn sink(&mut self) -> u32 {
+        if let Some(s) = self.sink {
+            return s;
+        }
+        self.cells.push(Cell { v: [INFINITE; 4], n: [NO_CELL; 4] });
+        self.alive.push(false);
+        let s = (self.cells.len() - 1) as u32;
+        self.sink = Some(s);
+        s
     }
 
     /// Reserve room for `additional` more cells.
