@@ -2,13 +2,18 @@
 //!
 //! Insertion of a weighted point p: locate the cell containing p by a stochastic visibility walk (exact
 //! orientations), grow the conflict cavity from it, and star the cavity's boundary from p. Conflict is decided
-//! only by exact predicates: for a finite cell by [`power_insphere_weight_sos`] (ties broken by perturbing the
+//! only by exact predicates: for a finite cell by [`power_insphere_weight_sos_lazy`] (ties broken by perturbing the
 //! weights by input index, Devillers–Teillaud, so no answer is ever a tie and no orientation is perturbed); for an
 //! infinite cell by the exact orientation of p against its hull facet,
 //! and when p is exactly coplanar with that facet, by the finite cell across it (any sphere orthogonal to the facet's
 //! three weighted points cuts its plane in their power circle, so that is CGAL's coplanar rule, and it never creates
 //! a flat tetrahedron on the hull). A cavity that swallows every cell of a vertex removes that vertex: it becomes
 //! hidden, as does a point in conflict with no cell.
+//!
+//! Vertex handles are ranks in the insertion order (the weighted points are stored in that order), so the points a
+//! cavity reads are neighbours in memory as they are in space; the public accessors map them back to input indices.
+//! The star's new cells are linked to each other through a small table indexed by per-cavity vertex ids (by
+//! sorting, for the rare cavity with more than [`MAX_TABLE_IDS`] boundary vertices).
 
 use super::error::TriangulationError;
 use super::order::brio_order;
