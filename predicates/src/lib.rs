@@ -69,6 +69,7 @@ mod predicate;
 pub mod refined;
 mod ring;
 mod sign;
+mod small_integers;
 mod sos;
 mod stack_int;
 mod weight_perturbation;
@@ -150,7 +151,7 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
 #[inline]
 pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sign {
     debug_assert_finite!(a, b, c, d);
-    staged!(orient3d; a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3])
+    staged!(orient3d, first small_integers::orient3d; a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3])
 }
 
 /// In-circle test: `Positive` when d lies inside the circle through counter-clockwise a, b, c.
@@ -215,5 +216,6 @@ pub fn power_incircle(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Sig
 #[inline]
 pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Sign {
     debug_assert_finite!(a, b, c, d, e);
-    staged!(power_insphere, first axis_plane::power_insphere_by_axis_plane; a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4])
+    staged!(power_insphere, first |a, b, c, d, e| small_integers::power_insphere(a, b, c, d, e)
+        .or_else(|| axis_plane::power_insphere_by_axis_plane(a, b, c, d, e)); a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4])
 }
