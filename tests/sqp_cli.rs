@@ -56,7 +56,16 @@ fn npy_pair_json_report_and_outputs() {
     write_npy(&a, &[n, n], &gaussian(n, 0.45, 0.5, 0.15));
     write_npy(&b, &[n, n], &gaussian(n, 0.55, 0.5, 0.15));
     let out_dir = dir.join("out");
-    let args = ["sqp", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--json"];
+    let args = [
+        "sqp",
+        "--from",
+        a.to_str().unwrap(),
+        "--to",
+        b.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--json",
+    ];
     let out = monge(&args);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8(out.stdout).unwrap();
@@ -140,4 +149,51 @@ fn bad_inputs_fail_with_one_line() {
     std::fs::write(dir.join("d.npy"), b"not numpy").unwrap();
     let out = monge(&["sqp", "--from", dir.join("d.npy").to_str().unwrap(), "--to", a.to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("not a .npy"));
+}
+
+/// A NIfTI-1 `.nii` of float32 voxels (x fastest), written independently of the CLI's reader.
+fn write_nii_f32(path: &Path, dims: &[usize], values: &[f64]) {
+    let mut h = vec![0u8; 352];
+    h[0..4].copy_from_slice(&348i32.to_le_bytes());
+    h[40..42].copy_from_slice(&(dims.len() as i16).to_le_bytes());
+    for (k, &n) in dims.iter().enumerate() {
+        h[42 + 2 * k..44 + 2 * k].copy_from_slice(&(n as i16).to_le_bytes());
+    }
+    h[70..72].copy_from_slice(&16i16.to_le_bytes());
+    h[72..74].copy_from_slice(&32i16.to_le_bytes());
+    h[108..112].copy_from_slice(&352f32.to_le_bytes());
+    h[344..348].copy_from_slice(b"n+1\0");
+    for v in values {
+        h.extend_from_slice(&(*v as f32).to_le_bytes());
+    }
+    std::fs::write(path, h).unwrap();
+}
+
+#[test]
+fn nifti_volumes_in() {
+    let dir = tmp("nii");
+    let n = 6;
+    let blob = |c: f64| -> Vec<f64> {
+        (0..n * n * n)
+            .map(|k| {
+                let p = [k % n, k / n % n, k / (n * n)].map(|i| (i as f64 + 0.5) / n as f64);
+                0.2 + (-((p[0] - c).powi(2) + (p[1] - 0.5).powi(2) + (p[2] - 0.5).powi(2)) / 0.05).exp()
+            })
+            .collect()
+    };
+    let (a, b) = (dir.join("a.nii"), dir.join("b.nii"));
+    write_nii_f32(&a, &[n, n, n, 1], &blob(0.45));
+    write_nii_f32(&b, &[n, n, n, 1], &blob(0.55));
+    let out = monge(&["sqp", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["grid"], serde_json::json!([n, n, n]));
+    assert!(report["w2_squared"].as_f64().unwrap() > 0.0);
+    // A gzipped file is refused with a message naming the file and what to do.
+    let gz = dir.join("c.nii.gz");
+    std::fs::write(&gz, [0x1f, 0x8b, 8, 0, 0, 0]).unwrap();
+    let out = monge(&["sqp", "--from", gz.to_str().unwrap(), "--to", b.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("c.nii.gz") && err.contains("gunzip"), "{err}");
 }

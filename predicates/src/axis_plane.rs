@@ -19,7 +19,13 @@ use crate::{power_incircle, Sign};
 /// The sign of [`crate::power_insphere`] from the 2D power test when exactly one of `a, b, c, d` differs from `e`
 /// in some coordinate `c` (and the other three equal `e` there); `None` otherwise.
 #[inline]
-pub(crate) fn power_insphere_by_axis_plane(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Option<Sign> {
+pub(crate) fn power_insphere_by_axis_plane(
+    a: [f64; 4],
+    b: [f64; 4],
+    c: [f64; 4],
+    d: [f64; 4],
+    e: [f64; 4],
+) -> Option<Sign> {
     let rows = [a, b, c, d];
     for axis in 0..3 {
         let mut off = None;
@@ -90,7 +96,13 @@ mod tests {
         }
         assert_eq!(decided, 20_000);
         // Not applicable: no coordinate shared by four, or all five on the plane (the filter's zero column).
-        let generic = [[0.1, 0.2, 0.3, 0.0], [1.0, 0.0, 0.5, 0.0], [0.0, 1.0, 0.25, 0.0], [0.3, 0.3, 1.0, 0.0], [0.2, 0.1, 0.7, 0.0]];
+        let generic = [
+            [0.1, 0.2, 0.3, 0.0],
+            [1.0, 0.0, 0.5, 0.0],
+            [0.0, 1.0, 0.25, 0.0],
+            [0.3, 0.3, 1.0, 0.0],
+            [0.2, 0.1, 0.7, 0.0],
+        ];
         assert_eq!(power_insphere_by_axis_plane(generic[0], generic[1], generic[2], generic[3], generic[4]), None);
     }
 }

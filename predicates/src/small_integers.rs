@@ -85,8 +85,18 @@ mod tests {
             let p: [[f64; 4]; 5] = std::array::from_fn(|_| {
                 [offset + rng.int(m), rng.int(m), offset + rng.int(m), if case % 3 == 0 { 0.0 } else { rng.int(m * m) }]
             });
-            let o = orient3d([p[0][0], p[0][1], p[0][2]], [p[1][0], p[1][1], p[1][2]], [p[2][0], p[2][1], p[2][2]], [p[3][0], p[3][1], p[3][2]]);
-            let want = crate::exact::orient3d([p[0][0], p[0][1], p[0][2]], [p[1][0], p[1][1], p[1][2]], [p[2][0], p[2][1], p[2][2]], [p[3][0], p[3][1], p[3][2]]);
+            let o = orient3d(
+                [p[0][0], p[0][1], p[0][2]],
+                [p[1][0], p[1][1], p[1][2]],
+                [p[2][0], p[2][1], p[2][2]],
+                [p[3][0], p[3][1], p[3][2]],
+            );
+            let want = crate::exact::orient3d(
+                [p[0][0], p[0][1], p[0][2]],
+                [p[1][0], p[1][1], p[1][2]],
+                [p[2][0], p[2][1], p[2][2]],
+                [p[3][0], p[3][1], p[3][2]],
+            );
             assert_eq!(o, Some(want), "case {case}");
             zeros += usize::from(want == Sign::Zero);
             let s = power_insphere(p[0], p[1], p[2], p[3], p[4]);

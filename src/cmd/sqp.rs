@@ -2,7 +2,8 @@
 //! the inexact SQP method of Haber–Rehman–Tannenbaum ([`monge_transport::sqp`]).
 //!
 //! Inputs: PNG (8- or 16-bit grey, or colour averaged to grey), `.npy` float64/float32 arrays (2D or 3D, C order),
-//! or a directory of same-sized PNGs (a 3D stack, slices in file-name order). Values are cell-centred samples on
+//! NIfTI-1 `.nii` volumes ([`super::nifti`]), or a directory of same-sized PNGs (a 3D stack, slices in file-name
+//! order). Values are cell-centred samples on
 //! the unit square (cube); image row `r` is axis 1, column `c` axis 0; masses are normalised to 1.
 //!
 //! Outputs in `--out DIR`: `map.npy` (u at the nodes, shape `(d, ..nodes)`), `jacobian.npy`, `warped.npy` (the
@@ -19,7 +20,7 @@ use std::time::Instant;
 /// Arguments of `monge sqp`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Source density mu_0 (PNG, .npy, or a directory of PNG slices).
+    /// Source density mu_0 (PNG, .npy, NIfTI-1 .nii, or a directory of PNG slices).
     #[arg(long = "from")]
     pub from: PathBuf,
     /// Target density mu_1 (same grid as the source).
@@ -226,8 +227,14 @@ fn read_density(path: &Path) -> Result<Density, CliError> {
                 .map_err(|source| CliError::Io { path: path.display().to_string(), source })?;
             parse_npy(&bytes).map_err(|e| input_err(path, e))
         }
-        "nii" | "gz" => Err(input_err(path, "NIfTI is not supported; convert to .npy or a directory of PNG slices")),
-        _ => Err(input_err(path, "unknown input format (need .png, .npy or a directory of .png slices)")),
+        "nii" | "gz" => {
+            let mut bytes = Vec::new();
+            std::fs::File::open(path)
+                .and_then(|mut f| f.read_to_end(&mut bytes))
+                .map_err(|source| CliError::Io { path: path.display().to_string(), source })?;
+            super::nifti::parse_nifti(&bytes).map_err(|e| input_err(path, e))
+        }
+        _ => Err(input_err(path, "unknown input format (need .png, .npy, .nii or a directory of .png slices)")),
     }
 }
 

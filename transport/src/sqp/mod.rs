@@ -73,6 +73,7 @@
 //! assert!(r.w2_squared > 0.0 && r.displacement[nodes + mid].abs() < 1e-6);
 //! ```
 
+pub mod fuzzing;
 pub mod gmres;
 pub mod grid;
 pub mod mg;
