@@ -114,8 +114,9 @@ fn word(bytes: &[u8], at: usize) -> [u8; 4] {
     [bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]
 }
 
-/// A `.nii` file's bytes (little-endian float64 voxels, x fastest), for tests and for writing volumes out.
-pub fn write_nifti(dims: &[usize], values: &[f64]) -> Vec<u8> {
+/// A `.nii` file's bytes (little-endian float64 voxels, x fastest), for the tests.
+#[cfg(test)]
+fn write_nifti(dims: &[usize], values: &[f64]) -> Vec<u8> {
     let mut h = vec![0u8; 352];
     h[0..4].copy_from_slice(&348i32.to_le_bytes());
     h[40..42].copy_from_slice(&(dims.len() as i16).to_le_bytes());
