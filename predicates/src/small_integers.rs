@@ -20,16 +20,6 @@ fn integer(x: f64) -> bool {
     x.abs() <= 4_503_599_627_370_496.0 && x == x.trunc()
 }
 
-fn sign(x: f64) -> Sign {
-    if x > 0.0 {
-        Sign::Positive
-    } else if x < 0.0 {
-        Sign::Negative
-    } else {
-        Sign::Zero
-    }
-}
-
 /// The exact sign of [`crate::orient3d`] when the inputs are integers whose differences are at most `2^16`.
 pub(crate) fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Option<Sign> {
     const LIMIT: f64 = 65_536.0;
@@ -40,7 +30,7 @@ pub(crate) fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Op
     if t.iter().flatten().any(|x| x.abs() > LIMIT) {
         return None;
     }
-    Some(sign(det3(t.each_ref().map(|r| [&r[0], &r[1], &r[2]]))))
+    Some(Sign::of_f64(det3(t.each_ref().map(|r| [&r[0], &r[1], &r[2]]))))
 }
 
 /// The exact sign of [`crate::power_insphere`] when the inputs are integers whose coordinate differences are at most
@@ -56,7 +46,7 @@ pub(crate) fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4],
         return None;
     }
     let lift: [f64; 4] = t.map(|r| power_lift3(&r[0], &r[1], &r[2], &r[3]));
-    Some(sign(det4(std::array::from_fn(|i| [&t[i][0], &t[i][1], &t[i][2], &lift[i]]))))
+    Some(Sign::of_f64(det4(std::array::from_fn(|i| [&t[i][0], &t[i][1], &t[i][2], &lift[i]]))))
 }
 
 #[cfg(test)]
