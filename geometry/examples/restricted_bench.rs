@@ -96,5 +96,30 @@ fn run_small_volume(rng: &mut impl Rng) {
     let sites: Vec<[f64; 3]> = (0..1000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
     let d = LaguerreDiagram::new(&cube, &sites, &vec![0.0; sites.len()]).unwrap();
     let cells = d.integrate();
-    println!("small volume: {} tets, {} sites, mass {}", cube.len(), sites.len(), cells.mass.iter().sum::<f64>());
+    println!(
+        "small volume: {} tets, {} sites, mass {}, digest {:016x}",
+        cube.len(),
+        sites.len(),
+        cells.mass.iter().sum::<f64>(),
+        digest(&cells)
+    );
+}
+
+/// A hash of every bit of the integrals (to check that a change of the clipping code leaves the results unchanged).
+fn digest(cells: &monge_geometry::restricted::CellIntegrals) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |x: u64| {
+        h ^= x;
+        h = h.wrapping_mul(0x1000_0000_01b3);
+    };
+    for i in 0..cells.mass.len() {
+        eat(cells.mass[i].to_bits());
+        eat(cells.cost[i].to_bits());
+        cells.moment[i].iter().for_each(|c| eat(c.to_bits()));
+    }
+    for e in &cells.hessian {
+        eat(((e.i as u64) << 32) | e.j as u64);
+        eat(e.coefficient.to_bits());
+    }
+    h
 }
