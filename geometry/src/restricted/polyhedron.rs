@@ -26,16 +26,24 @@ pub(crate) fn site_of(p: Plane) -> Option<u32> {
     p.checked_sub(4)
 }
 
-/// A polyhedron vertex: its three planes (sorted) and constructed position.
+/// A polyhedron vertex: its three planes (sorted), constructed position and the three edges that leave it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Vertex {
     pub planes: [Plane; 3],
     pub pos: Point3,
+    /// `next[k]`: the vertex at the other end of the edge that leaves plane `planes[k]` (it lies on the other two).
+    next: [u32; 3],
+    /// An upper bound on the distance from the owner to the exact vertex ([`LaguerreFrame::distance_bound`]).
+    reach: f64,
     /// Index of its prepared symbolic form in the piece's arena.
     prepared: u32,
 }
 
 /// `Pow_owner ∩ tetrahedron`, clipped so far by some of the owner's bisectors.
+///
+/// The vertices carry their edges (the polyhedron is simple: three per vertex), so a clip is linear in the number
+/// of vertices, as in Geogram's `ConvexCell`: the edges from kept to removed vertices are the ones the bisector
+/// cuts, and the new vertices on the bisector are linked to each other through the plane they share besides it.
 pub(crate) struct Polyhedron<'a> {
     corners: [Point3; 4],
     sites: &'a Sites<'a>,
@@ -43,6 +51,12 @@ pub(crate) struct Polyhedron<'a> {
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
+    /// Per vertex, its index after the clip in progress (`u32::MAX` for a removed one).
+    remap: Vec<u32>,
+    /// The vertices created by the clip in progress.
+    fresh: Vec<Vertex>,
+    /// New vertices with an edge still to link: `(plane, vertex, slot)`.
+    open: Vec<(Plane, u32, u8)>,
     frame: LaguerreFrame,
     /// Prepared symbolic forms of the vertices, kept out of the vertices (which are copied while clipping).
     prepared: Vec<PreparedVertex>,
@@ -59,6 +73,9 @@ impl<'a> Polyhedron<'a> {
             vertices: Vec::new(),
             scratch: Vec::new(),
             signs: Vec::new(),
+            remap: Vec::new(),
+            fresh: Vec::new(),
+            open: Vec::new(),
             frame,
             prepared: Vec::new(),
         };
@@ -80,7 +97,8 @@ impl<'a> Polyhedron<'a> {
         self.vertices.clear();
         self.prepared.clear();
         for c in 0..4u32 {
-            // Corner c lies on the three facets other than its opposite one.
+            // Corner c lies on the three facets other than its opposite one; the edge leaving facet f goes to
+            // corner f (the one corner off that facet).
             let mut planes = [0; 3];
             let mut k = 0;
             for f in 0..4u32 {
@@ -89,18 +107,24 @@ impl<'a> Polyhedron<'a> {
                     k += 1;
                 }
             }
-            let v = self.vertex(planes, self.corners[c as usize]);
+            let v = Self::make_vertex(
+                &mut self.frame,
+                &mut self.prepared,
+                self.sites,
+                owner,
+                planes,
+                self.corners[c as usize],
+                planes,
+            );
             self.vertices.push(v);
         }
     }
 
-    /// An upper bound on the distance from `y` to every point of the piece (the largest rigorous bound on its
-    /// exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
+    /// An upper bound on the distance from the owner `y` to every point of the piece (the largest rigorous bound on
+    /// its exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
     pub fn radius_bound(&self, y: Point3) -> f64 {
-        self.vertices
-            .iter()
-            .map(|v| self.frame.distance_bound(&self.prepared[v.prepared as usize], y))
-            .fold(0.0, f64::max)
+        debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
+        self.vertices.iter().map(|v| v.reach).fold(0.0, f64::max)
     }
 
     /// The owner site.
@@ -108,20 +132,20 @@ impl<'a> Polyhedron<'a> {
         self.owner
     }
 
-    fn vertex(&mut self, planes: [Plane; 3], pos: Point3) -> Vertex {
-        Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos)
-    }
-
     fn make_vertex(
         frame: &mut LaguerreFrame,
         arena: &mut Vec<PreparedVertex>,
         sites: &Sites<'_>,
+        owner: u32,
         planes: [Plane; 3],
         pos: Point3,
+        next: [u32; 3],
     ) -> Vertex {
         let (face, nf, j, nj) = symbolic(sites, planes);
-        arena.push(frame.prepare(&face[..nf], &j[..nj]));
-        Vertex { planes, pos, prepared: arena.len() as u32 - 1 }
+        let prepared = frame.prepare(&face[..nf], &j[..nj]);
+        let reach = frame.distance_bound(&prepared, sites.points[owner as usize]);
+        arena.push(prepared);
+        Vertex { planes, pos, next, reach, prepared: arena.len() as u32 - 1 }
     }
 
     fn side(&mut self, k: usize, m: u32) -> Sign {
@@ -151,57 +175,79 @@ impl<'a> Polyhedron<'a> {
             self.vertices.clear();
             return Clip::Empty;
         }
-        self.scratch.clear();
-        for (k, v) in self.vertices.iter().enumerate() {
-            if self.signs[k] != Sign::Positive {
-                self.scratch.push(*v);
+        // Kept vertices first, in order, then the new ones in the order of their kept endpoints (and, for one kept
+        // vertex, of the removed endpoints).
+        self.remap.clear();
+        let mut kept = 0u32;
+        for &s in &self.signs {
+            if s == Sign::Positive {
+                self.remap.push(u32::MAX);
+            } else {
+                self.remap.push(kept);
+                kept += 1;
             }
         }
-        // Every edge from an inside vertex to an outside one (they share two planes) yields a vertex on the bisector.
-        let mut created: [([Plane; 3], Point3); 16] = [([0; 3], [0.0; 3]); 16];
-        let mut count = 0;
-        for (a, u) in self.vertices.iter().enumerate() {
+        self.scratch.clear();
+        self.fresh.clear();
+        self.open.clear();
+        let plane_m = bisector(m);
+        for a in 0..self.vertices.len() {
             if self.signs[a] == Sign::Positive {
                 continue;
             }
-            for (b, v) in self.vertices.iter().enumerate() {
-                if self.signs[b] != Sign::Positive {
-                    continue;
-                }
-                let mut shared = [0; 2];
-                let mut n = 0;
-                for p in u.planes {
-                    if v.planes.contains(&p) && n < 2 {
-                        shared[n] = p;
-                        n += 1;
-                    }
-                }
-                if n == 2 && u.planes.iter().filter(|p| v.planes.contains(p)).count() == 2 {
-                    let mut planes = [shared[0], shared[1], bisector(m)];
-                    planes.sort_unstable();
-                    let (su, sv) = (
-                        self.sites.power_difference(self.owner, m, u.pos),
-                        self.sites.power_difference(self.owner, m, v.pos),
-                    );
-                    let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
-                    let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
-                    if count == created.len() {
-                        // More new vertices than the buffer holds: flush (rare: a long cut through a big piece).
-                        for &(planes, pos) in &created {
-                            let w = Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos);
-                            self.scratch.push(w);
-                        }
-                        count = 0;
-                    }
-                    created[count] = (planes, pos);
-                    count += 1;
+            let u = self.vertices[a];
+            let mut w = u;
+            // The cut edges from u, by the index of their removed endpoint.
+            let mut cut = [(0u32, 0usize); 3];
+            let mut n = 0;
+            for (k, &b) in u.next.iter().enumerate() {
+                let r = self.remap[b as usize];
+                if r == u32::MAX {
+                    cut[n] = (b, k);
+                    n += 1;
+                } else {
+                    w.next[k] = r;
                 }
             }
-        }
-        for &(planes, pos) in &created[..count] {
-            let w = Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos);
+            cut[..n].sort_unstable();
+            for &(b, k) in &cut[..n] {
+                let v = self.vertices[b as usize];
+                let mut planes = [u.planes[(k + 1) % 3], u.planes[(k + 2) % 3], plane_m];
+                planes.sort_unstable();
+                let (su, sv) = (
+                    self.sites.power_difference(self.owner, m, u.pos),
+                    self.sites.power_difference(self.owner, m, v.pos),
+                );
+                let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
+                let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
+                let id = kept + self.fresh.len() as u32;
+                w.next[k] = id;
+                let slot_m = planes.iter().position(|&p| p == plane_m).expect("on the bisector");
+                let mut next = [u32::MAX; 3];
+                next[slot_m] = self.remap[a];
+                let created =
+                    Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, self.owner, planes, pos, next);
+                self.fresh.push(created);
+                // The two other edges of the new vertex run on the bisector, along the plane it shares besides it
+                // with its neighbour there (each plane meets the new face in one edge, so in two new vertices).
+                for slot in 0..3 {
+                    if slot == slot_m {
+                        continue;
+                    }
+                    let along = planes[3 - slot - slot_m];
+                    if let Some(at) = self.open.iter().position(|&(p, _, _)| p == along) {
+                        let (_, other, other_slot) = self.open.swap_remove(at);
+                        self.fresh[(id - kept) as usize].next[slot] = other;
+                        self.fresh[(other - kept) as usize].next[other_slot as usize] = id;
+                    } else {
+                        self.open.push((along, id, slot as u8));
+                    }
+                }
+            }
             self.scratch.push(w);
         }
+        debug_assert!(self.open.is_empty(), "the new face is a closed cycle");
+        self.scratch.extend_from_slice(&self.fresh);
         std::mem::swap(&mut self.vertices, &mut self.scratch);
         Clip::Cut
     }
@@ -211,62 +257,78 @@ impl<'a> Polyhedron<'a> {
         self.vertices.iter().flat_map(|v| v.planes.iter().filter_map(|&p| site_of(p)))
     }
 
-    /// The faces as cycles of vertex indices, with their planes. The cycle of a plane follows the edges (pairs of
-    /// vertices sharing that plane and one more), so it is combinatorial, not an angular sort.
+    /// The faces as cycles of vertex indices, with their planes, following the edges.
     pub fn faces(&self) -> Vec<(Plane, Vec<usize>)> {
         let (mut faces, mut order) = (Vec::new(), Vec::new());
         self.faces_into(&mut faces, &mut order);
         faces.iter().map(|&(p, a, b)| (p, order[a..b].to_vec())).collect()
     }
 
-    /// [`faces`](Self::faces) into reused buffers: face `f` is `(plane, start, end)` of its cycle in `order`.
+    /// [`faces`](Self::faces) into reused buffers: face `f` is `(plane, start, end)` of its cycle in `order`. Faces
+    /// come by increasing plane; each cycle starts at the face's first vertex and goes first to the smaller of its
+    /// two neighbours on the face.
     pub fn faces_into(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
         faces.clear();
         order.clear();
-        let mut planes: Vec<Plane> = Vec::with_capacity(32);
-        for v in &self.vertices {
+        // (plane, first vertex on it), as `faces` until sorted.
+        let mut planes: [(Plane, u32); 64] = [(0, 0); 64];
+        let mut n = 0;
+        for (k, v) in self.vertices.iter().enumerate() {
             for p in v.planes {
-                if !planes.contains(&p) {
-                    planes.push(p);
-                }
-            }
-        }
-        planes.sort_unstable();
-        let shares_edge = |a: usize, b: usize| {
-            self.vertices[a].planes.iter().filter(|p| self.vertices[b].planes.contains(p)).count() == 2
-        };
-        let mut on = [0usize; 64];
-        for plane in planes {
-            let mut n = 0;
-            for (k, v) in self.vertices.iter().enumerate() {
-                if v.planes.contains(&plane) && n < on.len() {
-                    on[n] = k;
+                if !planes[..n].iter().any(|x| x.0 == p) {
+                    if n == planes.len() {
+                        return self.faces_into_large(faces, order);
+                    }
+                    planes[n] = (p, k as u32);
                     n += 1;
                 }
             }
-            if n < 3 {
-                continue;
-            }
-            let start = order.len();
-            order.push(on[0]);
-            let mut previous = usize::MAX;
-            while order.len() - start < n {
-                let current = *order.last().expect("non-empty");
-                let cycle = &order[start + 1..];
-                let next = on[..n]
-                    .iter()
-                    .copied()
-                    .find(|&k| k != current && k != previous && !cycle.contains(&k) && shares_edge(k, current));
-                match next {
-                    Some(k) if k != on[0] => {
-                        previous = current;
-                        order.push(k);
-                    }
-                    _ => break,
-                }
-            }
-            faces.push((plane, start, order.len()));
         }
+        let planes = &mut planes[..n];
+        planes.sort_unstable();
+        for &(plane, first) in planes.iter() {
+            self.cycle(plane, first, faces, order);
+        }
+    }
+
+    /// [`faces_into`](Self::faces_into) for a polyhedron with more than 64 faces.
+    #[cold]
+    fn faces_into_large(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
+        let mut planes: Vec<(Plane, u32)> = Vec::new();
+        for (k, v) in self.vertices.iter().enumerate() {
+            for p in v.planes {
+                planes.push((p, k as u32));
+            }
+        }
+        planes.sort_unstable();
+        planes.dedup_by_key(|x| x.0);
+        faces.clear();
+        order.clear();
+        for &(plane, first) in &planes {
+            self.cycle(plane, first, faces, order);
+        }
+    }
+
+    /// Appends the cycle of the face on `plane` from its vertex `first`.
+    fn cycle(&self, plane: Plane, first: u32, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
+        // The two edges of a vertex on the face are those leaving its other two planes.
+        let neighbours = |k: u32| {
+            let v = &self.vertices[k as usize];
+            let s = v.planes.iter().position(|&p| p == plane).expect("on the face");
+            (v.next[(s + 1) % 3], v.next[(s + 2) % 3])
+        };
+        let start = order.len();
+        order.push(first as usize);
+        let (a, b) = neighbours(first);
+        let (mut previous, mut current) = (first, a.min(b));
+        while current != first {
+            order.push(current as usize);
+            let (a, b) = neighbours(current);
+            let next = if a == previous { b } else { a };
+            previous = current;
+            current = next;
+        }
+        faces.push((plane, start, order.len()));
     }
 }
 
