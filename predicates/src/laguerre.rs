@@ -114,6 +114,8 @@ pub struct LaguerreFrame {
     /// The sites whose rows are cached (searched linearly: a piece meets a few dozen sites at most).
     keys: Vec<u32>,
     rows: Vec<[Bounded; 4]>,
+    /// The owner's power distances to the corners, once a row needs them (`None` until then).
+    owner_power: Option<[Bounded; 4]>,
 }
 
 impl LaguerreFrame {
@@ -128,6 +130,7 @@ impl LaguerreFrame {
             owner,
             keys: Vec::with_capacity(32),
             rows: Vec::with_capacity(32),
+            owner_power: None,
         }
     }
 
@@ -144,19 +147,25 @@ impl LaguerreFrame {
         self.owner = owner;
         self.keys.clear();
         self.rows.clear();
+        self.owner_power = None;
     }
 
+    #[inline]
     fn row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
-        if let Some(at) = self.keys.iter().position(|&index| index == k.index) {
+        // Searched from the end: the site being tested, and the bisectors of the vertices it makes, are recent.
+        if let Some(at) = self.keys.iter().rposition(|&index| index == k.index) {
             return self.rows[at];
         }
-        let r = std::array::from_fn(|t| {
-            if t < self.count {
-                difference(self.corners[t], &self.owner, k)
-            } else {
-                Bounded::ZERO
-            }
+        self.new_row(k)
+    }
+
+    fn new_row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
+        let (corners, count, owner) = (self.corners, self.count, self.owner);
+        let own = *self.owner_power.get_or_insert_with(|| {
+            std::array::from_fn(|t| if t < count { power(corners[t], &owner) } else { Bounded::ZERO })
         });
+        // The same operations as `difference`, with the owner's half computed once.
+        let r = std::array::from_fn(|t| if t < count { own[t].sub(&power(corners[t], k)) } else { Bounded::ZERO });
         self.keys.push(k.index);
         self.rows.push(r);
         r
@@ -180,20 +189,31 @@ impl LaguerreFrame {
         }
         // Cofactor of entry (r, t) of the (r + 1) x (r + 1) matrix [S_J; S_m]: (-1)^(r + t) times the minor of S_J
         // without column t.
+        // Written out per size (the same operations as `determinant` of each minor, without building the minors).
+        let neg = |m: Bounded| Bounded::ZERO.sub(&m);
+        let e = |a: usize, col: usize| &rows[a][col];
         let mut cofactors = [Bounded::ZERO; 4];
-        for t in 0..=r {
-            let mut minor = [[Bounded::ZERO; 4]; 4];
-            for (a, row) in rows.iter().enumerate().take(r) {
-                let mut c = 0;
-                for (col, x) in row.iter().enumerate().take(r + 1) {
-                    if col != t {
-                        minor[a][c] = *x;
-                        c += 1;
-                    }
-                }
+        match r {
+            0 => cofactors[0] = Bounded::ONE,
+            1 => {
+                cofactors[0] = neg(rows[0][1]);
+                cofactors[1] = rows[0][0];
             }
-            let m = if r == 0 { Bounded::ONE } else { determinant(&minor, r) };
-            cofactors[t] = if (r + t) % 2 == 1 { Bounded::ZERO.sub(&m) } else { m };
+            2 => {
+                let m = |x: usize, y: usize| det2([[e(0, x), e(0, y)], [e(1, x), e(1, y)]]);
+                cofactors[0] = m(1, 2);
+                cofactors[1] = neg(m(0, 2));
+                cofactors[2] = m(0, 1);
+            }
+            _ => {
+                let m = |x: usize, y: usize, z: usize| {
+                    det3([[e(0, x), e(0, y), e(0, z)], [e(1, x), e(1, y), e(1, z)], [e(2, x), e(2, y), e(2, z)]])
+                };
+                cofactors[0] = neg(m(1, 2, 3));
+                cofactors[1] = m(0, 2, 3);
+                cofactors[2] = neg(m(0, 1, 3));
+                cofactors[3] = m(0, 1, 2);
+            }
         }
         let mut sum = Bounded::ZERO;
         for c in &cofactors[..=r] {
@@ -388,11 +408,14 @@ fn corner_filter(c: [f64; 3], owner: &LaguerreSite, test: &LaguerreSite) -> Opti
 /// `s_k(c) = (|c - y_i|^2 + psi_i) - (|c - y_k|^2 + psi_k)` with its error bound.
 #[inline(always)]
 fn difference(c: [f64; 3], i: &LaguerreSite, k: &LaguerreSite) -> Bounded {
-    let power = |s: &LaguerreSite| {
-        let d: [Bounded; 3] = std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
-        d[0].mul(&d[0]).add(&d[1].mul(&d[1])).add(&d[2].mul(&d[2])).add(&Bounded::exact(s.psi))
-    };
-    power(i).sub(&power(k))
+    power(c, i).sub(&power(c, k))
+}
+
+/// `|c - y_s|^2 + psi_s` with its error bound.
+#[inline(always)]
+fn power(c: [f64; 3], s: &LaguerreSite) -> Bounded {
+    let d: [Bounded; 3] = std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
+    d[0].mul(&d[0]).add(&d[1].mul(&d[1])).add(&d[2].mul(&d[2])).add(&Bounded::exact(s.psi))
 }
 
 /// The determinant of the leading `n x n` block of `rows` (`n <= 4`), in any ring.
