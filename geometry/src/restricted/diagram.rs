@@ -263,9 +263,20 @@ impl<'s> LaguerreDiagram<'s> {
                         let mut cut = false;
                         let y = self.points[i as usize];
                         let mut radius = corner_radius(&corners[..self.soup.corners_per_simplex()], y);
+                        // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
+                        let mut stale = false;
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
+                            }
+                            if stale {
+                                // The piece shrank: its own (rigorous) bounding ball may stop the loop earlier (only
+                                // computed when the looser ball does not).
+                                stale = false;
+                                radius = radius.min(polygon.radius_bound(y));
+                                if reach > radius {
+                                    break;
+                                }
                             }
                             if cut && polygon.simplex_inside(m) {
                                 continue;
@@ -277,8 +288,7 @@ impl<'s> LaguerreDiagram<'s> {
                                 }
                                 Clip::Cut => {
                                     cut = true;
-                                    // The piece shrank: its own (rigorous) bounding ball may stop the loop earlier.
-                                    radius = radius.min(polygon.radius_bound(y));
+                                    stale = true;
                                 }
                                 Clip::Untouched => {}
                             }
@@ -523,7 +533,7 @@ trait Clippable<'a> {
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
     fn simplex_inside(&self, m: u32) -> bool;
-    fn radius_bound(&self, y: Point3) -> f64;
+    fn radius_bound(&mut self, y: Point3) -> f64;
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
 }
 
@@ -543,7 +553,7 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         self.triangle_inside(m)
     }
-    fn radius_bound(&self, y: Point3) -> f64 {
+    fn radius_bound(&mut self, y: Point3) -> f64 {
         Polygon::radius_bound(self, y)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
@@ -567,7 +577,7 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         Polyhedron::simplex_inside(self, m)
     }
-    fn radius_bound(&self, y: Point3) -> f64 {
+    fn radius_bound(&mut self, y: Point3) -> f64 {
         Polyhedron::radius_bound(self, y)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {

@@ -33,11 +33,16 @@ pub(crate) struct Vertex {
     pub pos: Point3,
     /// `next[k]`: the vertex at the other end of the edge that leaves plane `planes[k]` (it lies on the other two).
     next: [u32; 3],
-    /// An upper bound on the distance from the owner to the exact vertex ([`LaguerreFrame::distance_bound`]).
+    /// An upper bound on the distance from the owner to the exact vertex ([`LaguerreFrame::distance_bound`]), NaN
+    /// until asked for.
     reach: f64,
-    /// Index of its prepared symbolic form in the piece's arena.
+    /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until a test or a bound needs it
+    /// (many vertices are clipped away, or end the piece, untested).
     prepared: u32,
 }
+
+/// The `prepared` index of a vertex not prepared yet.
+const UNPREPARED: u32 = u32::MAX;
 
 /// `Pow_owner ∩ tetrahedron`, clipped so far by some of the owner's bisectors.
 ///
@@ -107,24 +112,25 @@ impl<'a> Polyhedron<'a> {
                     k += 1;
                 }
             }
-            let v = Self::make_vertex(
-                &mut self.frame,
-                &mut self.prepared,
-                self.sites,
-                owner,
-                planes,
-                self.corners[c as usize],
-                planes,
-            );
+            let v =
+                Vertex { planes, pos: self.corners[c as usize], next: planes, reach: f64::NAN, prepared: UNPREPARED };
             self.vertices.push(v);
         }
     }
 
     /// An upper bound on the distance from the owner `y` to every point of the piece (the largest rigorous bound on
     /// its exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
-    pub fn radius_bound(&self, y: Point3) -> f64 {
+    pub fn radius_bound(&mut self, y: Point3) -> f64 {
         debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
-        self.vertices.iter().map(|v| v.reach).fold(0.0, f64::max)
+        let mut radius = 0.0f64;
+        for k in 0..self.vertices.len() {
+            if self.vertices[k].reach.is_nan() {
+                let at = self.prepared_index(k);
+                self.vertices[k].reach = self.frame.distance_bound(&self.prepared[at], y);
+            }
+            radius = radius.max(self.vertices[k].reach);
+        }
+        radius
     }
 
     /// The owner site.
@@ -132,25 +138,22 @@ impl<'a> Polyhedron<'a> {
         self.owner
     }
 
-    fn make_vertex(
-        frame: &mut LaguerreFrame,
-        arena: &mut Vec<PreparedVertex>,
-        sites: &Sites<'_>,
-        owner: u32,
-        planes: [Plane; 3],
-        pos: Point3,
-        next: [u32; 3],
-    ) -> Vertex {
-        let (face, nf, j, nj) = symbolic(sites, planes);
-        let prepared = frame.prepare(&face[..nf], &j[..nj]);
-        let reach = frame.distance_bound(&prepared, sites.points[owner as usize]);
-        arena.push(prepared);
-        Vertex { planes, pos, next, reach, prepared: arena.len() as u32 - 1 }
+    /// The arena index of vertex `k`'s prepared symbolic form, preparing it on first use.
+    #[inline]
+    fn prepared_index(&mut self, k: usize) -> usize {
+        let v = &mut self.vertices[k];
+        if v.prepared == UNPREPARED {
+            let (face, nf, j, nj) = symbolic(self.sites, v.planes);
+            self.prepared.push(self.frame.prepare(&face[..nf], &j[..nj]));
+            v.prepared = self.prepared.len() as u32 - 1;
+        }
+        v.prepared as usize
     }
 
     fn side(&mut self, k: usize, m: u32) -> Sign {
         let test = self.sites.site(m);
-        self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
+        let at = self.prepared_index(k);
+        self.frame.side_prepared(&self.prepared[at], test)
     }
 
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
@@ -225,9 +228,7 @@ impl<'a> Polyhedron<'a> {
                 let slot_m = planes.iter().position(|&p| p == plane_m).expect("on the bisector");
                 let mut next = [u32::MAX; 3];
                 next[slot_m] = self.remap[a];
-                let created =
-                    Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, self.owner, planes, pos, next);
-                self.fresh.push(created);
+                self.fresh.push(Vertex { planes, pos, next, reach: f64::NAN, prepared: UNPREPARED });
                 // The two other edges of the new vertex run on the bisector, along the plane it shares besides it
                 // with its neighbour there (each plane meets the new face in one edge, so in two new vertices).
                 for slot in 0..3 {
