@@ -238,6 +238,7 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut seen = Visited::default();
                 let mut start = None;
                 let mut piece: Option<C> = None;
+                let mut candidates: Vec<(f64, u32, f64)> = Vec::new();
                 for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
@@ -253,6 +254,14 @@ impl<'s> LaguerreDiagram<'s> {
                         }
                         None => piece.insert(C::new(corners, sites, seed)),
                     };
+                    let k = self.soup.corners_per_simplex();
+                    let mut centre = [0.0; 3];
+                    for corner in &corners[..k] {
+                        for a in 0..3 {
+                            centre[a] += corner[a] / k as f64;
+                        }
+                    }
+                    let ball = corner_radius(&corners[..k], centre);
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
@@ -262,20 +271,41 @@ impl<'s> LaguerreDiagram<'s> {
                         let mut empty = false;
                         let mut cut = false;
                         let y = self.points[i as usize];
-                        let mut radius = corner_radius(&corners[..self.soup.corners_per_simplex()], y);
-                        // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
-                        let mut stale = false;
+                        let mut radius = corner_radius(&corners[..k], y);
+                        // The bisectors that can meet the piece: near enough to the site, and not missing the
+                        // simplex's ball. They are clipped by, deepest first (from the centre's signed distance to
+                        // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
+                        candidates.clear();
+                        let psi_i = self.psi[i as usize];
+                        let (a, a_scale) = power_and_scale(centre, y, psi_i);
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
                             }
+                            let ym = self.points[m as usize];
+                            let (b, b_scale) = power_and_scale(centre, ym, self.psi[m as usize]);
+                            // h = pi_i - pi_m at the centre: affine with gradient 2 (y_m - y_i), negative on i's side.
+                            let h = a - b;
+                            let gradient = 2.0 * norm(sub(ym, y));
+                            if h + 1e-12 * (a_scale + b_scale) < -(gradient * ball * (1.0 + 1e-12)) {
+                                continue; // the whole ball is strictly on i's side
+                            }
+                            candidates.push((h / gradient, m, reach));
+                        }
+                        candidates.sort_unstable_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
+                        // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
+                        let mut stale = false;
+                        for &(_, m, reach) in candidates.iter() {
+                            if reach > radius {
+                                continue;
+                            }
                             if stale {
-                                // The piece shrank: its own (rigorous) bounding ball may stop the loop earlier (only
+                                // The piece shrank: its own (rigorous) bounding ball may exclude more bisectors (only
                                 // computed when the looser ball does not).
                                 stale = false;
                                 radius = radius.min(polygon.radius_bound(y));
                                 if reach > radius {
-                                    break;
+                                    continue;
                                 }
                             }
                             if cut && polygon.simplex_inside(m) {
@@ -608,6 +638,15 @@ fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
     let d = d2.sqrt();
     let t = (d2 + psi[m] - psi[i]) / (2.0 * d);
     t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d
+}
+
+/// `|x - y|^2 + psi` in floating point, and the sum of the magnitudes it is made of (its rounding error is a few
+/// units of roundoff of that).
+#[inline]
+fn power_and_scale(x: Point3, y: Point3, psi: f64) -> (f64, f64) {
+    let d = sub(x, y);
+    let q = dot(d, d);
+    (q + psi, q + psi.abs())
 }
 
 /// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
