@@ -116,7 +116,14 @@ pub struct LaguerreFrame {
     rows: Vec<[Bounded; 4]>,
     /// The owner's power distances to the corners, once a row needs them (`None` until then).
     owner_power: Option<[Bounded; 4]>,
+    /// Power distances of sites to the corners, kept for the whole simplex (a site is met by several owners): a
+    /// direct-mapped cache by site index, `(generation, index, powers)`; entries of older generations are empty.
+    powers: Vec<(u32, u32, [Bounded; 4])>,
+    generation: u32,
 }
+
+/// Slots of the per-simplex power cache (a power of two).
+const POWER_SLOTS: usize = 64;
 
 impl LaguerreFrame {
     /// A frame for the simplex with these corners (1 to 4) and this owner.
@@ -131,6 +138,8 @@ impl LaguerreFrame {
             keys: Vec::with_capacity(32),
             rows: Vec::with_capacity(32),
             owner_power: None,
+            powers: vec![(0, 0, [Bounded::ZERO; 4]); POWER_SLOTS],
+            generation: 1,
         }
     }
 
@@ -139,10 +148,16 @@ impl LaguerreFrame {
         assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
         self.corners[..corners.len()].copy_from_slice(corners);
         self.count = corners.len();
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.powers.iter_mut().for_each(|slot| slot.0 = 0);
+            self.generation = 1;
+        }
         self.reset(owner);
     }
 
-    /// The same simplex with a new owner.
+    /// The same simplex with a new owner (an index must stand for the same site until the next `set_simplex`:
+    /// site powers at the corners are kept).
     pub fn reset(&mut self, owner: LaguerreSite) {
         self.owner = owner;
         self.keys.clear();
@@ -160,15 +175,38 @@ impl LaguerreFrame {
     }
 
     fn new_row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
-        let (corners, count, owner) = (self.corners, self.count, self.owner);
-        let own = *self.owner_power.get_or_insert_with(|| {
-            std::array::from_fn(|t| if t < count { power(corners[t], &owner) } else { Bounded::ZERO })
-        });
-        // The same operations as `difference`, with the owner's half computed once.
-        let r = std::array::from_fn(|t| if t < count { own[t].sub(&power(corners[t], k)) } else { Bounded::ZERO });
+        let own = match self.owner_power {
+            Some(p) => p,
+            None => {
+                let owner = self.owner;
+                let p = self.powers_of(&owner);
+                self.owner_power = Some(p);
+                p
+            }
+        };
+        // The same operations as `difference`, with each site's half computed once per simplex.
+        let theirs = self.powers_of(k);
+        let mut r = [Bounded::ZERO; 4];
+        for t in 0..self.count {
+            r[t] = own[t].sub(&theirs[t]);
+        }
         self.keys.push(k.index);
         self.rows.push(r);
         r
+    }
+
+    /// The power distances of site `k` to the corners (cached for the simplex).
+    fn powers_of(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
+        let slot = &mut self.powers[k.index as usize % POWER_SLOTS];
+        if slot.0 == self.generation && slot.1 == k.index {
+            return slot.2;
+        }
+        let mut p = [Bounded::ZERO; 4];
+        for t in 0..self.count {
+            p[t] = power(self.corners[t], k);
+        }
+        *slot = (self.generation, k.index, p);
+        p
     }
 
     /// Prepares the vertex on the face numbered `face` at equal power from the owner and `bisectors`, for

@@ -213,14 +213,13 @@ impl<'a> Polyhedron<'a> {
                 }
             }
             cut[..n].sort_unstable();
+            let mut su = None;
             for &(b, k) in &cut[..n] {
                 let v = self.vertices[b as usize];
                 let mut planes = [u.planes[(k + 1) % 3], u.planes[(k + 2) % 3], plane_m];
                 planes.sort_unstable();
-                let (su, sv) = (
-                    self.sites.power_difference(self.owner, m, u.pos),
-                    self.sites.power_difference(self.owner, m, v.pos),
-                );
+                let su = *su.get_or_insert_with(|| self.sites.power_difference(self.owner, m, u.pos));
+                let sv = self.sites.power_difference(self.owner, m, v.pos);
                 let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
                 let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
                 let id = kept + self.fresh.len() as u32;
