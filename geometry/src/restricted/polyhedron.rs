@@ -332,6 +332,32 @@ impl<'a> Polyhedron<'a> {
     }
 }
 
+/// `integral of l_a l_b l_c / V` over a tetrahedron of volume `V`: `1/20`, `1/60` or `1/120` for one, two or three
+/// distinct indices.
+const MOMENT_WEIGHTS: [[[f64; 4]; 4]; 4] = {
+    let mut w = [[[0.0; 4]; 4]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 {
+            let mut c = 0;
+            while c < 4 {
+                w[a][b][c] = if a == b && b == c {
+                    1.0 / 20.0
+                } else if a == b || b == c || a == c {
+                    1.0 / 60.0
+                } else {
+                    1.0 / 120.0
+                };
+                c += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    w
+};
+
 /// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the tetrahedron `t` for the affine
 /// density with values `r` at its corners, exactly, from the moments of barycentric coordinates:
 /// `integral of l_a l_b l_c = V / 20, V / 60, V / 120` for one, two or three distinct indices.
@@ -354,14 +380,7 @@ pub(crate) fn tet_integrals(t: [Point3; 4], r: [f64; 4], y: Point3) -> (f64, Poi
         for b in 0..4 {
             let g = dot(d[a], d[b]);
             for (c, &rc) in r.iter().enumerate() {
-                let w = if a == b && b == c {
-                    1.0 / 20.0
-                } else if a == b || b == c || a == c {
-                    1.0 / 60.0
-                } else {
-                    1.0 / 120.0
-                };
-                cost += w * g * rc;
+                cost += MOMENT_WEIGHTS[a][b][c] * g * rc;
             }
         }
     }
