@@ -481,14 +481,11 @@ impl LaguerreDiagram<'_> {
         piece.faces_into(faces, order);
         for &(plane, a, b) in faces.iter() {
             let face = &order[a..b];
-            let mut points = [[0.0; 3]; 64];
-            for (slot, &k) in points.iter_mut().zip(face) {
-                *slot = v[k].pos;
-            }
-            let points = &points[..face.len()];
+            let point = |k: usize| v[face[k]].pos;
+            let n = face.len();
             if !face.contains(&0) {
-                for k in 1..points.len() - 1 {
-                    let tet = [apex, points[0], points[k], points[k + 1]];
+                for k in 1..n - 1 {
+                    let tet = [apex, point(0), point(k), point(k + 1)];
                     let rho = tet.map(|x| tet_density(&t, r, x));
                     let (m, c, q) = tet_integrals(tet, rho, y);
                     mass += m;
@@ -502,8 +499,8 @@ impl LaguerreDiagram<'_> {
                 if i < m {
                     let distance = norm(sub(y, self.points[m as usize]));
                     let mut weighted = 0.0;
-                    for k in 1..points.len() - 1 {
-                        let tri = [points[0], points[k], points[k + 1]];
+                    for k in 1..n - 1 {
+                        let tri = [point(0), point(k), point(k + 1)];
                         let centroid = std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
                         weighted += polygon_area(&tri) * tet_density(&t, r, centroid);
                     }
