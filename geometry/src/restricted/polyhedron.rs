@@ -6,7 +6,8 @@
 //! [`monge_predicates::laguerre_side`] is the face of the tetrahedron spanned by the corners no listed facet is
 //! opposite to (a corner, an edge, a triangle or the whole tetrahedron) and the listed bisectors. Under the symbolic
 //! perturbation no four planes meet at a point, so the polyhedron is simple: two vertices share an edge exactly when
-//! they share two planes, and clipping needs no other topology.
+//! they share two planes. Each vertex keeps its three edges (Geogram's `ConvexCell` keeps the same incidences), so
+//! a clip and the face cycles are linear in the number of vertices.
 
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
