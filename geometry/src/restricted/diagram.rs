@@ -299,17 +299,24 @@ impl<'s> LaguerreDiagram<'s> {
                             if reach > radius {
                                 continue;
                             }
-                            if stale {
-                                // The piece shrank: its own (rigorous) bounding ball may exclude more bisectors (only
-                                // computed when the looser ball does not).
-                                stale = false;
-                                radius = radius.min(polygon.radius_bound(y));
-                                if reach > radius {
+                            // Once cut, the piece may lie inside the half-space of a bisector that cuts the simplex,
+                            // or within a ball about the site that the bisector misses: the piece's own rigorous
+                            // bounding ball, tightened after each cut, or asked lazily (the cheaper test first).
+                            if C::LAZY_BOUNDS {
+                                if cut && (polygon.simplex_inside(m) || polygon.within(y, reach)) {
                                     continue;
                                 }
-                            }
-                            if cut && polygon.simplex_inside(m) {
-                                continue;
+                            } else {
+                                if stale {
+                                    stale = false;
+                                    radius = radius.min(polygon.radius_bound(y));
+                                    if reach > radius {
+                                        continue;
+                                    }
+                                }
+                                if cut && polygon.simplex_inside(m) {
+                                    continue;
+                                }
                             }
                             match polygon.clip(m) {
                                 Clip::Empty => {
@@ -560,7 +567,15 @@ trait Clippable<'a> {
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
     fn simplex_inside(&self, m: u32) -> bool;
+    /// Whether the loop asks [`within`](Self::within) per bisector instead of tightening
+    /// [`radius_bound`](Self::radius_bound) after each cut.
+    const LAZY_BOUNDS: bool;
+    /// An upper bound on the distance from `y` to the piece.
     fn radius_bound(&mut self, y: Point3) -> f64;
+    /// Whether the piece lies in the open ball of radius `r` about `y` (rigorously; `false` when unsure).
+    fn within(&mut self, y: Point3, r: f64) -> bool {
+        self.radius_bound(y) < r
+    }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
 }
 
@@ -580,6 +595,7 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         self.triangle_inside(m)
     }
+    const LAZY_BOUNDS: bool = false;
     fn radius_bound(&mut self, y: Point3) -> f64 {
         Polygon::radius_bound(self, y)
     }
@@ -604,8 +620,12 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         Polyhedron::simplex_inside(self, m)
     }
+    const LAZY_BOUNDS: bool = true;
     fn radius_bound(&mut self, y: Point3) -> f64 {
         Polyhedron::radius_bound(self, y)
+    }
+    fn within(&mut self, y: Point3, r: f64) -> bool {
+        Polyhedron::within(self, y, r)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         Polyhedron::bisector_sites(self)

@@ -134,6 +134,34 @@ impl<'a> Polyhedron<'a> {
         radius
     }
 
+    /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to the owner `y`, by
+    /// the vertices' rigorous distance bounds ([`LaguerreFrame::distance_bound`]). Bounds already known are
+    /// looked at first; the others are computed (and their vertices prepared) only while they can change the answer.
+    pub fn within(&mut self, y: Point3, r: f64) -> bool {
+        debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
+        let mut unknown = false;
+        for v in &self.vertices {
+            if v.reach.is_nan() {
+                unknown = true;
+            } else if !(v.reach < r) {
+                return false;
+            }
+        }
+        if unknown {
+            for k in 0..self.vertices.len() {
+                if self.vertices[k].reach.is_nan() {
+                    let at = self.prepared_index(k);
+                    let reach = self.frame.distance_bound(&self.prepared[at], y);
+                    self.vertices[k].reach = reach;
+                    if !(reach < r) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// The owner site.
     pub fn owner(&self) -> u32 {
         self.owner
