@@ -114,7 +114,16 @@ pub struct LaguerreFrame {
     /// The sites whose rows are cached (searched linearly: a piece meets a few dozen sites at most).
     keys: Vec<u32>,
     rows: Vec<[Bounded; 4]>,
+    /// The owner's power distances to the corners, once a row needs them (`None` until then).
+    owner_power: Option<[Bounded; 4]>,
+    /// Power distances of sites to the corners, kept for the whole simplex (a site is met by several owners): a
+    /// direct-mapped cache by site index, `(generation, index, powers)`; entries of older generations are empty.
+    powers: Vec<(u32, u32, [Bounded; 4])>,
+    generation: u32,
 }
+
+/// Slots of the per-simplex power cache (a power of two).
+const POWER_SLOTS: usize = 64;
 
 impl LaguerreFrame {
     /// A frame for the simplex with these corners (1 to 4) and this owner.
@@ -128,6 +137,9 @@ impl LaguerreFrame {
             owner,
             keys: Vec::with_capacity(32),
             rows: Vec::with_capacity(32),
+            owner_power: None,
+            powers: vec![(0, 0, [Bounded::ZERO; 4]); POWER_SLOTS],
+            generation: 1,
         }
     }
 
@@ -136,30 +148,65 @@ impl LaguerreFrame {
         assert!((1..=4).contains(&corners.len()), "LaguerreFrame: 1 to 4 corners");
         self.corners[..corners.len()].copy_from_slice(corners);
         self.count = corners.len();
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.powers.iter_mut().for_each(|slot| slot.0 = 0);
+            self.generation = 1;
+        }
         self.reset(owner);
     }
 
-    /// The same simplex with a new owner.
+    /// The same simplex with a new owner (an index must stand for the same site until the next `set_simplex`:
+    /// site powers at the corners are kept).
     pub fn reset(&mut self, owner: LaguerreSite) {
         self.owner = owner;
         self.keys.clear();
         self.rows.clear();
+        self.owner_power = None;
     }
 
+    #[inline]
     fn row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
-        if let Some(at) = self.keys.iter().position(|&index| index == k.index) {
+        // Searched from the end: the site being tested, and the bisectors of the vertices it makes, are recent.
+        if let Some(at) = self.keys.iter().rposition(|&index| index == k.index) {
             return self.rows[at];
         }
-        let r = std::array::from_fn(|t| {
-            if t < self.count {
-                difference(self.corners[t], &self.owner, k)
-            } else {
-                Bounded::ZERO
+        self.new_row(k)
+    }
+
+    fn new_row(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
+        let own = match self.owner_power {
+            Some(p) => p,
+            None => {
+                let owner = self.owner;
+                let p = self.powers_of(&owner);
+                self.owner_power = Some(p);
+                p
             }
-        });
+        };
+        // The same operations as `difference`, with each site's half computed once per simplex.
+        let theirs = self.powers_of(k);
+        let mut r = [Bounded::ZERO; 4];
+        for t in 0..self.count {
+            r[t] = own[t].sub(&theirs[t]);
+        }
         self.keys.push(k.index);
         self.rows.push(r);
         r
+    }
+
+    /// The power distances of site `k` to the corners (cached for the simplex).
+    fn powers_of(&mut self, k: &LaguerreSite) -> [Bounded; 4] {
+        let slot = &mut self.powers[k.index as usize % POWER_SLOTS];
+        if slot.0 == self.generation && slot.1 == k.index {
+            return slot.2;
+        }
+        let mut p = [Bounded::ZERO; 4];
+        for t in 0..self.count {
+            p[t] = power(self.corners[t], k);
+        }
+        *slot = (self.generation, k.index, p);
+        p
     }
 
     /// Prepares the vertex on the face numbered `face` at equal power from the owner and `bisectors`, for
@@ -180,20 +227,31 @@ impl LaguerreFrame {
         }
         // Cofactor of entry (r, t) of the (r + 1) x (r + 1) matrix [S_J; S_m]: (-1)^(r + t) times the minor of S_J
         // without column t.
+        // Written out per size (the same operations as `determinant` of each minor, without building the minors).
+        let neg = |m: Bounded| Bounded::ZERO.sub(&m);
+        let e = |a: usize, col: usize| &rows[a][col];
         let mut cofactors = [Bounded::ZERO; 4];
-        for t in 0..=r {
-            let mut minor = [[Bounded::ZERO; 4]; 4];
-            for (a, row) in rows.iter().enumerate().take(r) {
-                let mut c = 0;
-                for (col, x) in row.iter().enumerate().take(r + 1) {
-                    if col != t {
-                        minor[a][c] = *x;
-                        c += 1;
-                    }
-                }
+        match r {
+            0 => cofactors[0] = Bounded::ONE,
+            1 => {
+                cofactors[0] = neg(rows[0][1]);
+                cofactors[1] = rows[0][0];
             }
-            let m = if r == 0 { Bounded::ONE } else { determinant(&minor, r) };
-            cofactors[t] = if (r + t) % 2 == 1 { Bounded::ZERO.sub(&m) } else { m };
+            2 => {
+                let m = |x: usize, y: usize| det2([[e(0, x), e(0, y)], [e(1, x), e(1, y)]]);
+                cofactors[0] = m(1, 2);
+                cofactors[1] = neg(m(0, 2));
+                cofactors[2] = m(0, 1);
+            }
+            _ => {
+                let m = |x: usize, y: usize, z: usize| {
+                    det3([[e(0, x), e(0, y), e(0, z)], [e(1, x), e(1, y), e(1, z)], [e(2, x), e(2, y), e(2, z)]])
+                };
+                cofactors[0] = neg(m(1, 2, 3));
+                cofactors[1] = m(0, 2, 3);
+                cofactors[2] = neg(m(0, 1, 3));
+                cofactors[3] = m(0, 1, 2);
+            }
         }
         let mut sum = Bounded::ZERO;
         for c in &cofactors[..=r] {
@@ -388,11 +446,14 @@ fn corner_filter(c: [f64; 3], owner: &LaguerreSite, test: &LaguerreSite) -> Opti
 /// `s_k(c) = (|c - y_i|^2 + psi_i) - (|c - y_k|^2 + psi_k)` with its error bound.
 #[inline(always)]
 fn difference(c: [f64; 3], i: &LaguerreSite, k: &LaguerreSite) -> Bounded {
-    let power = |s: &LaguerreSite| {
-        let d: [Bounded; 3] = std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
-        d[0].mul(&d[0]).add(&d[1].mul(&d[1])).add(&d[2].mul(&d[2])).add(&Bounded::exact(s.psi))
-    };
-    power(i).sub(&power(k))
+    power(c, i).sub(&power(c, k))
+}
+
+/// `|c - y_s|^2 + psi_s` with its error bound.
+#[inline(always)]
+fn power(c: [f64; 3], s: &LaguerreSite) -> Bounded {
+    let d: [Bounded; 3] = std::array::from_fn(|a| Bounded::exact(c[a]).sub(&Bounded::exact(s.point[a])));
+    d[0].mul(&d[0]).add(&d[1].mul(&d[1])).add(&d[2].mul(&d[2])).add(&Bounded::exact(s.psi))
 }
 
 /// The determinant of the leading `n x n` block of `rows` (`n <= 4`), in any ring.

@@ -238,6 +238,7 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut seen = Visited::default();
                 let mut start = None;
                 let mut piece: Option<C> = None;
+                let mut candidates: Vec<(f64, u32, f64)> = Vec::new();
                 for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
@@ -253,6 +254,14 @@ impl<'s> LaguerreDiagram<'s> {
                         }
                         None => piece.insert(C::new(corners, sites, seed)),
                     };
+                    let k = self.soup.corners_per_simplex();
+                    let mut centre = [0.0; 3];
+                    for corner in &corners[..k] {
+                        for a in 0..3 {
+                            centre[a] += corner[a] / k as f64;
+                        }
+                    }
+                    let ball = corner_radius(&corners[..k], centre);
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
@@ -262,13 +271,52 @@ impl<'s> LaguerreDiagram<'s> {
                         let mut empty = false;
                         let mut cut = false;
                         let y = self.points[i as usize];
-                        let mut radius = corner_radius(&corners[..self.soup.corners_per_simplex()], y);
+                        let mut radius = corner_radius(&corners[..k], y);
+                        // The bisectors that can meet the piece: near enough to the site, and not missing the
+                        // simplex's ball. They are clipped by, deepest first (from the centre's signed distance to
+                        // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
+                        candidates.clear();
+                        let psi_i = self.psi[i as usize];
+                        let (a, a_scale) = power_and_scale(centre, y, psi_i);
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
                             }
-                            if cut && polygon.simplex_inside(m) {
+                            let ym = self.points[m as usize];
+                            let (b, b_scale) = power_and_scale(centre, ym, self.psi[m as usize]);
+                            // h = pi_i - pi_m at the centre: affine with gradient 2 (y_m - y_i), negative on i's side.
+                            let h = a - b;
+                            let gradient = 2.0 * norm(sub(ym, y));
+                            if h + 1e-12 * (a_scale + b_scale) < -(gradient * ball * (1.0 + 1e-12)) {
+                                continue; // the whole ball is strictly on i's side
+                            }
+                            candidates.push((h / gradient, m, reach));
+                        }
+                        candidates.sort_unstable_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
+                        // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
+                        let mut stale = false;
+                        for &(_, m, reach) in candidates.iter() {
+                            if reach > radius {
                                 continue;
+                            }
+                            // Once cut, the piece may lie inside the half-space of a bisector that cuts the simplex,
+                            // or within a ball about the site that the bisector misses: the piece's own rigorous
+                            // bounding ball, tightened after each cut, or asked lazily (the cheaper test first).
+                            if C::LAZY_BOUNDS {
+                                if cut && (polygon.simplex_inside(m) || polygon.within(y, reach)) {
+                                    continue;
+                                }
+                            } else {
+                                if stale {
+                                    stale = false;
+                                    radius = radius.min(polygon.radius_bound(y));
+                                    if reach > radius {
+                                        continue;
+                                    }
+                                }
+                                if cut && polygon.simplex_inside(m) {
+                                    continue;
+                                }
                             }
                             match polygon.clip(m) {
                                 Clip::Empty => {
@@ -277,8 +325,7 @@ impl<'s> LaguerreDiagram<'s> {
                                 }
                                 Clip::Cut => {
                                     cut = true;
-                                    // The piece shrank: its own (rigorous) bounding ball may stop the loop earlier.
-                                    radius = radius.min(polygon.radius_bound(y));
+                                    stale = true;
                                 }
                                 Clip::Untouched => {}
                             }
@@ -441,14 +488,11 @@ impl LaguerreDiagram<'_> {
         piece.faces_into(faces, order);
         for &(plane, a, b) in faces.iter() {
             let face = &order[a..b];
-            let mut points = [[0.0; 3]; 64];
-            for (slot, &k) in points.iter_mut().zip(face) {
-                *slot = v[k].pos;
-            }
-            let points = &points[..face.len()];
+            let point = |k: usize| v[face[k]].pos;
+            let n = face.len();
             if !face.contains(&0) {
-                for k in 1..points.len() - 1 {
-                    let tet = [apex, points[0], points[k], points[k + 1]];
+                for k in 1..n - 1 {
+                    let tet = [apex, point(0), point(k), point(k + 1)];
                     let rho = tet.map(|x| tet_density(&t, r, x));
                     let (m, c, q) = tet_integrals(tet, rho, y);
                     mass += m;
@@ -462,8 +506,8 @@ impl LaguerreDiagram<'_> {
                 if i < m {
                     let distance = norm(sub(y, self.points[m as usize]));
                     let mut weighted = 0.0;
-                    for k in 1..points.len() - 1 {
-                        let tri = [points[0], points[k], points[k + 1]];
+                    for k in 1..n - 1 {
+                        let tri = [point(0), point(k), point(k + 1)];
                         let centroid = std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
                         weighted += polygon_area(&tri) * tet_density(&t, r, centroid);
                     }
@@ -523,7 +567,15 @@ trait Clippable<'a> {
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
     fn simplex_inside(&self, m: u32) -> bool;
-    fn radius_bound(&self, y: Point3) -> f64;
+    /// Whether the loop asks [`within`](Self::within) per bisector instead of tightening
+    /// [`radius_bound`](Self::radius_bound) after each cut.
+    const LAZY_BOUNDS: bool;
+    /// An upper bound on the distance from `y` to the piece.
+    fn radius_bound(&mut self, y: Point3) -> f64;
+    /// Whether the piece lies in the open ball of radius `r` about `y` (rigorously; `false` when unsure).
+    fn within(&mut self, y: Point3, r: f64) -> bool {
+        self.radius_bound(y) < r
+    }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
 }
 
@@ -543,7 +595,8 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         self.triangle_inside(m)
     }
-    fn radius_bound(&self, y: Point3) -> f64 {
+    const LAZY_BOUNDS: bool = false;
+    fn radius_bound(&mut self, y: Point3) -> f64 {
         Polygon::radius_bound(self, y)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
@@ -567,8 +620,12 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         Polyhedron::simplex_inside(self, m)
     }
-    fn radius_bound(&self, y: Point3) -> f64 {
+    const LAZY_BOUNDS: bool = true;
+    fn radius_bound(&mut self, y: Point3) -> f64 {
         Polyhedron::radius_bound(self, y)
+    }
+    fn within(&mut self, y: Point3, r: f64) -> bool {
+        Polyhedron::within(self, y, r)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         Polyhedron::bisector_sites(self)
@@ -598,6 +655,15 @@ fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
     let d = d2.sqrt();
     let t = (d2 + psi[m] - psi[i]) / (2.0 * d);
     t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d
+}
+
+/// `|x - y|^2 + psi` in floating point, and the sum of the magnitudes it is made of (its rounding error is a few
+/// units of roundoff of that).
+#[inline]
+fn power_and_scale(x: Point3, y: Point3, psi: f64) -> (f64, f64) {
+    let d = sub(x, y);
+    let q = dot(d, d);
+    (q + psi, q + psi.abs())
 }
 
 /// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).

@@ -6,7 +6,8 @@
 //! [`monge_predicates::laguerre_side`] is the face of the tetrahedron spanned by the corners no listed facet is
 //! opposite to (a corner, an edge, a triangle or the whole tetrahedron) and the listed bisectors. Under the symbolic
 //! perturbation no four planes meet at a point, so the polyhedron is simple: two vertices share an edge exactly when
-//! they share two planes, and clipping needs no other topology.
+//! they share two planes. Each vertex keeps its three edges (Geogram's `ConvexCell` keeps the same incidences), so
+//! a clip and the face cycles are linear in the number of vertices.
 
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
@@ -26,16 +27,29 @@ pub(crate) fn site_of(p: Plane) -> Option<u32> {
     p.checked_sub(4)
 }
 
-/// A polyhedron vertex: its three planes (sorted) and constructed position.
+/// A polyhedron vertex: its three planes (sorted), constructed position and the three edges that leave it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Vertex {
     pub planes: [Plane; 3],
     pub pos: Point3,
-    /// Index of its prepared symbolic form in the piece's arena.
+    /// `next[k]`: the vertex at the other end of the edge that leaves plane `planes[k]` (it lies on the other two).
+    next: [u32; 3],
+    /// An upper bound on the distance from the owner to the exact vertex ([`LaguerreFrame::distance_bound`]), NaN
+    /// until asked for.
+    reach: f64,
+    /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until a test or a bound needs it
+    /// (many vertices are clipped away, or end the piece, untested).
     prepared: u32,
 }
 
+/// The `prepared` index of a vertex not prepared yet.
+const UNPREPARED: u32 = u32::MAX;
+
 /// `Pow_owner ∩ tetrahedron`, clipped so far by some of the owner's bisectors.
+///
+/// The vertices carry their edges (the polyhedron is simple: three per vertex), so a clip is linear in the number
+/// of vertices, as in Geogram's `ConvexCell`: the edges from kept to removed vertices are the ones the bisector
+/// cuts, and the new vertices on the bisector are linked to each other through the plane they share besides it.
 pub(crate) struct Polyhedron<'a> {
     corners: [Point3; 4],
     sites: &'a Sites<'a>,
@@ -43,6 +57,12 @@ pub(crate) struct Polyhedron<'a> {
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
+    /// Per vertex, its index after the clip in progress (`u32::MAX` for a removed one).
+    remap: Vec<u32>,
+    /// The vertices created by the clip in progress.
+    fresh: Vec<Vertex>,
+    /// New vertices with an edge still to link: `(plane, vertex, slot)`.
+    open: Vec<(Plane, u32, u8)>,
     frame: LaguerreFrame,
     /// Prepared symbolic forms of the vertices, kept out of the vertices (which are copied while clipping).
     prepared: Vec<PreparedVertex>,
@@ -59,6 +79,9 @@ impl<'a> Polyhedron<'a> {
             vertices: Vec::new(),
             scratch: Vec::new(),
             signs: Vec::new(),
+            remap: Vec::new(),
+            fresh: Vec::new(),
+            open: Vec::new(),
             frame,
             prepared: Vec::new(),
         };
@@ -80,7 +103,8 @@ impl<'a> Polyhedron<'a> {
         self.vertices.clear();
         self.prepared.clear();
         for c in 0..4u32 {
-            // Corner c lies on the three facets other than its opposite one.
+            // Corner c lies on the three facets other than its opposite one; the edge leaving facet f goes to
+            // corner f (the one corner off that facet).
             let mut planes = [0; 3];
             let mut k = 0;
             for f in 0..4u32 {
@@ -89,18 +113,53 @@ impl<'a> Polyhedron<'a> {
                     k += 1;
                 }
             }
-            let v = self.vertex(planes, self.corners[c as usize]);
+            let v =
+                Vertex { planes, pos: self.corners[c as usize], next: planes, reach: f64::NAN, prepared: UNPREPARED };
             self.vertices.push(v);
         }
     }
 
-    /// An upper bound on the distance from `y` to every point of the piece (the largest rigorous bound on its
-    /// exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
-    pub fn radius_bound(&self, y: Point3) -> f64 {
-        self.vertices
-            .iter()
-            .map(|v| self.frame.distance_bound(&self.prepared[v.prepared as usize], y))
-            .fold(0.0, f64::max)
+    /// An upper bound on the distance from the owner `y` to every point of the piece (the largest rigorous bound on
+    /// its exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
+    pub fn radius_bound(&mut self, y: Point3) -> f64 {
+        debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
+        let mut radius = 0.0f64;
+        for k in 0..self.vertices.len() {
+            if self.vertices[k].reach.is_nan() {
+                let at = self.prepared_index(k);
+                self.vertices[k].reach = self.frame.distance_bound(&self.prepared[at], y);
+            }
+            radius = radius.max(self.vertices[k].reach);
+        }
+        radius
+    }
+
+    /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to the owner `y`, by
+    /// the vertices' rigorous distance bounds ([`LaguerreFrame::distance_bound`]). Bounds already known are
+    /// looked at first; the others are computed (and their vertices prepared) only while they can change the answer.
+    pub fn within(&mut self, y: Point3, r: f64) -> bool {
+        debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
+        let mut unknown = false;
+        for v in &self.vertices {
+            if v.reach.is_nan() {
+                unknown = true;
+            } else if !(v.reach < r) {
+                return false;
+            }
+        }
+        if unknown {
+            for k in 0..self.vertices.len() {
+                if self.vertices[k].reach.is_nan() {
+                    let at = self.prepared_index(k);
+                    let reach = self.frame.distance_bound(&self.prepared[at], y);
+                    self.vertices[k].reach = reach;
+                    if !(reach < r) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
     }
 
     /// The owner site.
@@ -108,25 +167,22 @@ impl<'a> Polyhedron<'a> {
         self.owner
     }
 
-    fn vertex(&mut self, planes: [Plane; 3], pos: Point3) -> Vertex {
-        Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos)
-    }
-
-    fn make_vertex(
-        frame: &mut LaguerreFrame,
-        arena: &mut Vec<PreparedVertex>,
-        sites: &Sites<'_>,
-        planes: [Plane; 3],
-        pos: Point3,
-    ) -> Vertex {
-        let (face, nf, j, nj) = symbolic(sites, planes);
-        arena.push(frame.prepare(&face[..nf], &j[..nj]));
-        Vertex { planes, pos, prepared: arena.len() as u32 - 1 }
+    /// The arena index of vertex `k`'s prepared symbolic form, preparing it on first use.
+    #[inline]
+    fn prepared_index(&mut self, k: usize) -> usize {
+        let v = &mut self.vertices[k];
+        if v.prepared == UNPREPARED {
+            let (face, nf, j, nj) = symbolic(self.sites, v.planes);
+            self.prepared.push(self.frame.prepare(&face[..nf], &j[..nj]));
+            v.prepared = self.prepared.len() as u32 - 1;
+        }
+        v.prepared as usize
     }
 
     fn side(&mut self, k: usize, m: u32) -> Sign {
         let test = self.sites.site(m);
-        self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
+        let at = self.prepared_index(k);
+        self.frame.side_prepared(&self.prepared[at], test)
     }
 
     /// Whether the whole tetrahedron lies on the owner's side of the bisector (owner, m).
@@ -151,57 +207,76 @@ impl<'a> Polyhedron<'a> {
             self.vertices.clear();
             return Clip::Empty;
         }
-        self.scratch.clear();
-        for (k, v) in self.vertices.iter().enumerate() {
-            if self.signs[k] != Sign::Positive {
-                self.scratch.push(*v);
+        // Kept vertices first, in order, then the new ones in the order of their kept endpoints (and, for one kept
+        // vertex, of the removed endpoints).
+        self.remap.clear();
+        let mut kept = 0u32;
+        for &s in &self.signs {
+            if s == Sign::Positive {
+                self.remap.push(u32::MAX);
+            } else {
+                self.remap.push(kept);
+                kept += 1;
             }
         }
-        // Every edge from an inside vertex to an outside one (they share two planes) yields a vertex on the bisector.
-        let mut created: [([Plane; 3], Point3); 16] = [([0; 3], [0.0; 3]); 16];
-        let mut count = 0;
-        for (a, u) in self.vertices.iter().enumerate() {
+        self.scratch.clear();
+        self.fresh.clear();
+        self.open.clear();
+        let plane_m = bisector(m);
+        for a in 0..self.vertices.len() {
             if self.signs[a] == Sign::Positive {
                 continue;
             }
-            for (b, v) in self.vertices.iter().enumerate() {
-                if self.signs[b] != Sign::Positive {
-                    continue;
-                }
-                let mut shared = [0; 2];
-                let mut n = 0;
-                for p in u.planes {
-                    if v.planes.contains(&p) && n < 2 {
-                        shared[n] = p;
-                        n += 1;
-                    }
-                }
-                if n == 2 && u.planes.iter().filter(|p| v.planes.contains(p)).count() == 2 {
-                    let mut planes = [shared[0], shared[1], bisector(m)];
-                    planes.sort_unstable();
-                    let (su, sv) = (
-                        self.sites.power_difference(self.owner, m, u.pos),
-                        self.sites.power_difference(self.owner, m, v.pos),
-                    );
-                    let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
-                    let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
-                    if count == created.len() {
-                        // More new vertices than the buffer holds: flush (rare: a long cut through a big piece).
-                        for &(planes, pos) in &created {
-                            let w = Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos);
-                            self.scratch.push(w);
-                        }
-                        count = 0;
-                    }
-                    created[count] = (planes, pos);
-                    count += 1;
+            let u = self.vertices[a];
+            let mut w = u;
+            // The cut edges from u, by the index of their removed endpoint.
+            let mut cut = [(0u32, 0usize); 3];
+            let mut n = 0;
+            for (k, &b) in u.next.iter().enumerate() {
+                let r = self.remap[b as usize];
+                if r == u32::MAX {
+                    cut[n] = (b, k);
+                    n += 1;
+                } else {
+                    w.next[k] = r;
                 }
             }
-        }
-        for &(planes, pos) in &created[..count] {
-            let w = Self::make_vertex(&mut self.frame, &mut self.prepared, self.sites, planes, pos);
+            cut[..n].sort_unstable();
+            let mut su = None;
+            for &(b, k) in &cut[..n] {
+                let v = self.vertices[b as usize];
+                let mut planes = [u.planes[(k + 1) % 3], u.planes[(k + 2) % 3], plane_m];
+                planes.sort_unstable();
+                let su = *su.get_or_insert_with(|| self.sites.power_difference(self.owner, m, u.pos));
+                let sv = self.sites.power_difference(self.owner, m, v.pos);
+                let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
+                let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
+                let id = kept + self.fresh.len() as u32;
+                w.next[k] = id;
+                let slot_m = planes.iter().position(|&p| p == plane_m).expect("on the bisector");
+                let mut next = [u32::MAX; 3];
+                next[slot_m] = self.remap[a];
+                self.fresh.push(Vertex { planes, pos, next, reach: f64::NAN, prepared: UNPREPARED });
+                // The two other edges of the new vertex run on the bisector, along the plane it shares besides it
+                // with its neighbour there (each plane meets the new face in one edge, so in two new vertices).
+                for slot in 0..3 {
+                    if slot == slot_m {
+                        continue;
+                    }
+                    let along = planes[3 - slot - slot_m];
+                    if let Some(at) = self.open.iter().position(|&(p, _, _)| p == along) {
+                        let (_, other, other_slot) = self.open.swap_remove(at);
+                        self.fresh[(id - kept) as usize].next[slot] = other;
+                        self.fresh[(other - kept) as usize].next[other_slot as usize] = id;
+                    } else {
+                        self.open.push((along, id, slot as u8));
+                    }
+                }
+            }
             self.scratch.push(w);
         }
+        debug_assert!(self.open.is_empty(), "the new face is a closed cycle");
+        self.scratch.extend_from_slice(&self.fresh);
         std::mem::swap(&mut self.vertices, &mut self.scratch);
         Clip::Cut
     }
@@ -211,64 +286,106 @@ impl<'a> Polyhedron<'a> {
         self.vertices.iter().flat_map(|v| v.planes.iter().filter_map(|&p| site_of(p)))
     }
 
-    /// The faces as cycles of vertex indices, with their planes. The cycle of a plane follows the edges (pairs of
-    /// vertices sharing that plane and one more), so it is combinatorial, not an angular sort.
+    /// The faces as cycles of vertex indices, with their planes, following the edges.
     pub fn faces(&self) -> Vec<(Plane, Vec<usize>)> {
         let (mut faces, mut order) = (Vec::new(), Vec::new());
         self.faces_into(&mut faces, &mut order);
         faces.iter().map(|&(p, a, b)| (p, order[a..b].to_vec())).collect()
     }
 
-    /// [`faces`](Self::faces) into reused buffers: face `f` is `(plane, start, end)` of its cycle in `order`.
+    /// [`faces`](Self::faces) into reused buffers: face `f` is `(plane, start, end)` of its cycle in `order`. Faces
+    /// come by increasing plane; each cycle starts at the face's first vertex and goes first to the smaller of its
+    /// two neighbours on the face.
     pub fn faces_into(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
         faces.clear();
         order.clear();
-        let mut planes: Vec<Plane> = Vec::with_capacity(32);
-        for v in &self.vertices {
+        // (plane, first vertex on it), as `faces` until sorted.
+        let mut planes: [(Plane, u32); 64] = [(0, 0); 64];
+        let mut n = 0;
+        for (k, v) in self.vertices.iter().enumerate() {
             for p in v.planes {
-                if !planes.contains(&p) {
-                    planes.push(p);
-                }
-            }
-        }
-        planes.sort_unstable();
-        let shares_edge = |a: usize, b: usize| {
-            self.vertices[a].planes.iter().filter(|p| self.vertices[b].planes.contains(p)).count() == 2
-        };
-        let mut on = [0usize; 64];
-        for plane in planes {
-            let mut n = 0;
-            for (k, v) in self.vertices.iter().enumerate() {
-                if v.planes.contains(&plane) && n < on.len() {
-                    on[n] = k;
+                if !planes[..n].iter().any(|x| x.0 == p) {
+                    if n == planes.len() {
+                        return self.faces_into_large(faces, order);
+                    }
+                    planes[n] = (p, k as u32);
                     n += 1;
                 }
             }
-            if n < 3 {
-                continue;
-            }
-            let start = order.len();
-            order.push(on[0]);
-            let mut previous = usize::MAX;
-            while order.len() - start < n {
-                let current = *order.last().expect("non-empty");
-                let cycle = &order[start + 1..];
-                let next = on[..n]
-                    .iter()
-                    .copied()
-                    .find(|&k| k != current && k != previous && !cycle.contains(&k) && shares_edge(k, current));
-                match next {
-                    Some(k) if k != on[0] => {
-                        previous = current;
-                        order.push(k);
-                    }
-                    _ => break,
-                }
-            }
-            faces.push((plane, start, order.len()));
+        }
+        let planes = &mut planes[..n];
+        planes.sort_unstable();
+        for &(plane, first) in planes.iter() {
+            self.cycle(plane, first, faces, order);
         }
     }
+
+    /// [`faces_into`](Self::faces_into) for a polyhedron with more than 64 faces.
+    #[cold]
+    fn faces_into_large(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
+        let mut planes: Vec<(Plane, u32)> = Vec::new();
+        for (k, v) in self.vertices.iter().enumerate() {
+            for p in v.planes {
+                planes.push((p, k as u32));
+            }
+        }
+        planes.sort_unstable();
+        planes.dedup_by_key(|x| x.0);
+        faces.clear();
+        order.clear();
+        for &(plane, first) in &planes {
+            self.cycle(plane, first, faces, order);
+        }
+    }
+
+    /// Appends the cycle of the face on `plane` from its vertex `first`.
+    fn cycle(&self, plane: Plane, first: u32, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
+        // The two edges of a vertex on the face are those leaving its other two planes.
+        let neighbours = |k: u32| {
+            let v = &self.vertices[k as usize];
+            let s = v.planes.iter().position(|&p| p == plane).expect("on the face");
+            (v.next[(s + 1) % 3], v.next[(s + 2) % 3])
+        };
+        let start = order.len();
+        order.push(first as usize);
+        let (a, b) = neighbours(first);
+        let (mut previous, mut current) = (first, a.min(b));
+        while current != first {
+            order.push(current as usize);
+            let (a, b) = neighbours(current);
+            let next = if a == previous { b } else { a };
+            previous = current;
+            current = next;
+        }
+        faces.push((plane, start, order.len()));
+    }
 }
+
+/// `integral of l_a l_b l_c / V` over a tetrahedron of volume `V`: `1/20`, `1/60` or `1/120` for one, two or three
+/// distinct indices.
+const MOMENT_WEIGHTS: [[[f64; 4]; 4]; 4] = {
+    let mut w = [[[0.0; 4]; 4]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 {
+            let mut c = 0;
+            while c < 4 {
+                w[a][b][c] = if a == b && b == c {
+                    1.0 / 20.0
+                } else if a == b || b == c || a == c {
+                    1.0 / 60.0
+                } else {
+                    1.0 / 120.0
+                };
+                c += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    w
+};
 
 /// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the tetrahedron `t` for the affine
 /// density with values `r` at its corners, exactly, from the moments of barycentric coordinates:
@@ -292,14 +409,7 @@ pub(crate) fn tet_integrals(t: [Point3; 4], r: [f64; 4], y: Point3) -> (f64, Poi
         for b in 0..4 {
             let g = dot(d[a], d[b]);
             for (c, &rc) in r.iter().enumerate() {
-                let w = if a == b && b == c {
-                    1.0 / 20.0
-                } else if a == b || b == c || a == c {
-                    1.0 / 60.0
-                } else {
-                    1.0 / 120.0
-                };
-                cost += w * g * rc;
+                cost += MOMENT_WEIGHTS[a][b][c] * g * rc;
             }
         }
     }
