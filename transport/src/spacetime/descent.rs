@@ -72,7 +72,7 @@ impl Problem {
     }
 
     /// Mass outside the support and the per-component mass balance.
-    fn check_support(&self) -> Result<(), SpacetimeError> {
+    pub(crate) fn check_support(&self) -> Result<(), SpacetimeError> {
         let g = &self.grid;
         let ns = g.n_space();
         let last = (g.nt() - 1) * ns;
@@ -495,6 +495,17 @@ pub fn initial_field(p: &Problem, ps: &PoissonSolver, tol: f64) -> Result<(FaceF
 /// Solver B on the fixed support of `problem`: the Laplace initialisation, then projected descent with the
 /// Newton line search.
 pub fn solve_fixed_support(problem: &Problem, opts: &DescentOptions) -> Result<Solution, SpacetimeError> {
+    solve_fixed_support_from(problem, None, opts)
+}
+
+/// [`solve_fixed_support`] from a given feasible field `w0` (divergence free on the support, the end densities on
+/// the temporal faces, zero flux through `Gamma`) instead of the Laplace initialisation; `None` is that
+/// initialisation. The evolving-support solver warm-starts every stage this way.
+pub fn solve_fixed_support_from(
+    problem: &Problem,
+    w0: Option<FaceField>,
+    opts: &DescentOptions,
+) -> Result<Solution, SpacetimeError> {
     let start = Instant::now();
     if !(opts.tol >= 0.0) || !(opts.poisson_tol > 0.0) {
         return Err(SpacetimeError::BadParameter("tolerances must be positive".into()));
@@ -502,7 +513,15 @@ pub fn solve_fixed_support(problem: &Problem, opts: &DescentOptions) -> Result<S
     let g = &problem.grid;
     let s = &problem.support;
     let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
-    let (mut w, mut poisson_iterations) = initial_field(problem, &ps, opts.poisson_tol)?;
+    let (mut w, mut poisson_iterations) = match w0 {
+        Some(w) => {
+            if w.comps.len() != g.dims() || (0..g.dims()).any(|a| w.comps[a].len() != g.n_faces(a)) {
+                return Err(SpacetimeError::BadGrid("initial field does not match the grid".into()));
+            }
+            (w, 0)
+        }
+        None => initial_field(problem, &ps, opts.poisson_tol)?,
+    };
     let vol = g.cell_volume();
     let mut phi = vec![0.0; g.n_cells()];
     let mut log = Vec::new();

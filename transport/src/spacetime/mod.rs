@@ -49,8 +49,10 @@
 pub mod bb;
 pub mod density;
 pub mod descent;
+pub mod evolving;
 pub mod fuzzing;
 pub mod grid;
+pub mod levelset;
 pub mod output;
 pub mod poisson;
 

@@ -1,0 +1,536 @@
+//! Solver B with an evolving support: the joint descent on `W` and on the swept surface `Gamma` (paper, Sections
+//! 3.4.4 and 3.4.5), the support kept as the level set `Omega = {Psi < 0}` of [`levelset`](super::levelset).
+//!
+//! The loop, after the paper's recommendation to optimise `W` on the initial support first (Section 3.4.5):
+//!
+//! 1. **Initial support.** `Psi(t, x) = (1 - t) d_0(x) + t d_1(x)` with `d_i` the signed distance of the support of
+//!    `rho_i` (the linear interpolation of the two end curves), or the space-time convex hull of the two
+//!    supports; the end supports are always inside it at their time rows. Forbidden cells (Section 4.2) are never
+//!    in it, required cells always are.
+//! 2. **Field on the support.** The fixed-support descent of [`descent`](super::descent) (Neumann projection (27)),
+//!    warm-started from the previous field.
+//! 3. **Flux through `Gamma`.** The paper's Dirichlet update releases the zero-flux condition on `Gamma` so that
+//!    the descent step develops a flux `W . N` through the boundary, and moves `Gamma` where it does. Here the
+//!    released condition is posed one cell further out: the band `B` of cells sharing a face with the support
+//!    (and not forbidden) joins the domain with zero density, the descent runs on `Omega + B`, and the flux the
+//!    step sends through the old `Gamma` is the mass it leaves in the band cells. (Posing the Dirichlet data
+//!    `phi = -alpha` of (30)–(31) on `Gamma` itself does not give a usable speed: with `W . N = 0` the transport
+//!    equation (30) makes the tangential derivative of `phi` along `W` equal `W . V`, so the speed (36)
+//!    `W . (V - grad phi)` vanishes on `Gamma` before the step, to rounding.)
+//! 4. **Boundary velocity (36).** A band cell that now carries density grows the support (`F > 0`), a support
+//!    cell on `Gamma` left without density shrinks it (`F < 0`): the sign of the flux the step sent through that
+//!    stretch of `Gamma`. `Psi` is advanced by one cell width per iteration with Godunov's upwind scheme and
+//!    reinitialised as a signed distance, so the support moves as a surface (no isolated cells are added or
+//!    removed, and small protrusions do not break off, the point of Section 4.1).
+//! 5. The field is carried to the new support: faces of new cells start at zero; where cells left, their (small)
+//!    remaining flux is removed by one Neumann projection on the new support. The loop stops when the support is
+//!    unchanged, and a final fixed-support descent polishes the field.
+//!
+//! Adding cells never raises the optimal action (a larger feasible set), and cells leave only when empty, so the
+//! action of the fixed-support optima decreases along the loop; [`EvolvingSolution::history`] records it.
+
+use super::density::Density;
+use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution};
+use super::grid::{cell_average, divergence, gradient, FaceField, SpaceTimeGrid, Support};
+use super::levelset::{advance, reinitialise, signed_distance, LevelGrid};
+use super::poisson::{Lateral, PoissonSolver};
+use super::SpacetimeError;
+use std::time::Instant;
+
+/// How the initial support is chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitialSupport {
+    /// The linear interpolation `(1 - t) d_0 + t d_1` of the end supports' signed distances; when it is not one
+    /// balanced piece (end supports far apart compared with their size), the convex hull instead.
+    InterpolatedDistance,
+    /// The space-time convex hull of `supp rho_0 x {0}` and `supp rho_1 x {1}`.
+    ConvexHull,
+    /// A given support (it must contain the end supports at the first and last time rows).
+    Given(Support),
+}
+
+/// Options of [`solve_evolving`].
+#[derive(Clone, Debug)]
+pub struct EvolvingOptions {
+    /// Support updates at most.
+    pub max_updates: usize,
+    /// The fixed-support descent of each stage (its iteration limit is per stage).
+    pub stage: DescentOptions,
+    /// The final polish on the last support.
+    pub polish: DescentOptions,
+    /// The initial support.
+    pub initial: InitialSupport,
+    /// Space-time cells that may never be in the support (Section 4.2.1), `None` for none.
+    pub forbidden: Option<Vec<bool>>,
+    /// Space-time cells that must stay in the support, `None` for none.
+    pub required: Option<Vec<bool>>,
+    /// A band cell joins when its density exceeds this fraction of the mean density of the support; a boundary
+    /// cell leaves when its density is below it.
+    pub threshold: f64,
+}
+
+impl Default for EvolvingOptions {
+    fn default() -> Self {
+        EvolvingOptions {
+            max_updates: 40,
+            stage: DescentOptions { max_iter: 60, tol: 1e-3, ..Default::default() },
+            polish: DescentOptions::default(),
+            initial: InitialSupport::InterpolatedDistance,
+            forbidden: None,
+            required: None,
+            threshold: 0.02,
+        }
+    }
+}
+
+/// One support update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SupportUpdate {
+    /// Action of the field after the stage that decided this update.
+    pub action: f64,
+    /// Cells of the support after the update.
+    pub cells: usize,
+    /// Cells that joined.
+    pub added: usize,
+    /// Cells that left.
+    pub removed: usize,
+}
+
+/// The result of [`solve_evolving`].
+#[derive(Clone, Debug)]
+pub struct EvolvingSolution {
+    /// The field, its figures and the final support (`solution.support`).
+    pub solution: Solution,
+    /// The level set of the final support (negative inside), a signed distance, per cell.
+    pub psi: Vec<f64>,
+    /// The initial support.
+    pub initial_support: Support,
+    /// Which initial support was used (the fallback of [`InitialSupport::InterpolatedDistance`] shows here).
+    pub initial: InitialSupport,
+    /// One line per support update.
+    pub history: Vec<SupportUpdate>,
+}
+
+/// Solver B with the support evolving: optimal transport from `from` to `to` on `nt` time cells with the
+/// support found by the joint descent (module documentation).
+///
+/// ```
+/// use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
+/// use monge_transport::spacetime::Density;
+/// // An interval of half-width 0.1 moved by 0.25: the interpolated start is the exact (oblique) support here.
+/// let from = Density::ball(&[64], &[0.3], 0.1).unwrap();
+/// let to = Density::ball(&[64], &[0.55], 0.1).unwrap();
+/// let sol = solve_evolving(&from, &to, 16, &EvolvingOptions::default()).unwrap();
+/// assert!((sol.solution.w2_squared - 0.0625).abs() < 1e-3);
+/// ```
+pub fn solve_evolving(
+    from: &Density,
+    to: &Density,
+    nt: usize,
+    opts: &EvolvingOptions,
+) -> Result<EvolvingSolution, SpacetimeError> {
+    let start = Instant::now();
+    if !(opts.threshold > 0.0 && opts.threshold < 1.0) {
+        return Err(SpacetimeError::BadParameter(format!("threshold {} is not in (0, 1)", opts.threshold)));
+    }
+    // The problem on the full box gives the grid and the normalised end densities.
+    let boxed = Problem::new(from, to, nt, None)?;
+    let g = boxed.grid.clone();
+    let n = g.n_cells();
+    for (name, m) in [("forbidden", &opts.forbidden), ("required", &opts.required)] {
+        if let Some(m) = m {
+            if m.len() != n {
+                return Err(SpacetimeError::SizeMismatch {
+                    what: format!("{name} mask"),
+                    a: vec![m.len()],
+                    b: g.shape().to_vec(),
+                });
+            }
+        }
+    }
+    let pinned = Pins::new(&g, &boxed, opts)?;
+    let (mut psi, initial) = initial_level_set(&g, &boxed, &opts.initial, &pinned)?;
+    let mut support = pinned.apply(&psi);
+    let initial_support = support.clone();
+    let mut problem = Problem { support: support.clone(), ..boxed.clone() };
+    problem_check(&problem)?;
+    let stage0 = solve_fixed_support_from(&problem, None, &opts.stage)?;
+    let mut w = stage0.w;
+    let mut poisson_iterations = stage0.poisson_iterations;
+    let mut iterations = stage0.iterations;
+    let mut history = Vec::new();
+    let lg = LevelGrid { shape: g.shape(), h: g.spacing() };
+    let hmin = g.spacing().iter().cloned().fold(f64::INFINITY, f64::min);
+    let mut unchanged = 0;
+    for _ in 0..opts.max_updates {
+        // Release the zero-flux condition one band further out and descend there.
+        let (band, wp, start_field) = open_band(&g, &support, &pinned, &boxed, &w, opts.stage.poisson_tol)?;
+        let seeded: Vec<f64> = band.iter().map(|&c| cell_average(&g, &start_field, c, 0)).collect();
+        let start_w = start_field.clone();
+        let stage = solve_fixed_support_from(&wp, Some(start_field), &opts.stage)?;
+        poisson_iterations += stage.poisson_iterations;
+        iterations += stage.iterations;
+        // Boundary velocity: grow where the band took mass, shrink where Gamma is left empty.
+        let mean = mean_density(&g, &support, &stage.w);
+        let cut = opts.threshold * mean;
+        let mut speed = vec![0.0; n];
+        if std::env::var_os("MONGE_EVOLVING_DEBUG").is_some() {
+            let bmax = band.iter().map(|&c| cell_average(&g, &stage.w, c, 0)).fold(0.0, f64::max);
+            let grown =
+                band.iter().zip(&seeded).filter(|(&c, &r0)| cell_average(&g, &stage.w, c, 0) > GROWTH * r0).count();
+            eprintln!(
+                "stage: action {} band {} max band density / mean {} grown {grown} its {}",
+                stage.action,
+                band.len(),
+                bmax / mean,
+                stage.iterations
+            );
+        }
+        for (&c, &r0) in band.iter().zip(&seeded) {
+            // The descent pulled mass into this band cell (it would drain a cell the optimum leaves empty).
+            if cell_average(&g, &stage.w, c, 0) > GROWTH * r0 {
+                speed[c] = 1.0;
+            }
+        }
+        for c in boundary_cells(&g, &support) {
+            // Nearly empty and drained further by the stage (a cell still filling is left alone).
+            let (before, after) = (cell_average(&g, &start_w, c, 0), cell_average(&g, &stage.w, c, 0));
+            if !pinned.required[c] && after < cut && after * GROWTH < before.max(f64::MIN_POSITIVE) {
+                speed[c] = -1.0;
+            }
+        }
+        // The front crosses one cell per update where the speed is set (both sides of the front move it).
+        spread_speed(&g, &psi, &mut speed);
+        let dims = g.dims() as f64;
+        let tau = 0.5 * hmin / dims;
+        for _ in 0..(2.0 * dims).ceil() as usize {
+            advance(&lg, &mut psi, &speed, tau);
+        }
+        reinitialise(&lg, &mut psi);
+        pinned.clamp(&mut psi, hmin);
+        let next = pinned.apply(&psi);
+        let added = (0..n).filter(|&c| next.active[c] && !support.active[c]).count();
+        let removed = (0..n).filter(|&c| !next.active[c] && support.active[c]).count();
+        history.push(SupportUpdate { action: stage.action, cells: next.count(), added, removed });
+        if added == 0 && removed == 0 {
+            unchanged += 1;
+            w = restrict(&g, &support, &stage.w, &boxed)?;
+            if unchanged >= 2 {
+                break;
+            }
+            continue;
+        }
+        unchanged = 0;
+        let grows_only = (0..n).all(|c| next.active[c] || !support.active[c]);
+        match restrict(&g, &next, &stage.w, &boxed) {
+            Ok(r) => w = r,
+            // Removing the band cells left out (or the emptied ones) and re-projecting drove a density negative:
+            // start the new support from the field of the old one instead, exact when the support only grew.
+            Err(_) if grows_only => w = restrict_exact(&g, &next, &w, &boxed),
+            Err(_) => {
+                let mut grown = next.clone();
+                (0..n).for_each(|c| grown.active[c] |= support.active[c]);
+                w = restrict_exact(&g, &grown, &w, &boxed);
+                psi = signed_distance(&lg, &grown.active);
+                support = grown;
+                continue;
+            }
+        }
+        support = next;
+    }
+    problem.support = support.clone();
+    problem_check(&problem)?;
+    let mut sol = solve_fixed_support_from(&problem, Some(w), &opts.polish)?;
+    sol.iterations += iterations;
+    sol.poisson_iterations += poisson_iterations;
+    sol.seconds = start.elapsed().as_secs_f64();
+    // Psi of the final support, consistent with it cell by cell.
+    let psi =
+        if (0..n).all(|c| (psi[c] < 0.0) == support.active[c]) { psi } else { signed_distance(&lg, &support.active) };
+    Ok(EvolvingSolution { solution: sol, psi, initial_support, initial, history })
+}
+
+/// Which cells the support must and must not contain.
+struct Pins {
+    forbidden: Vec<bool>,
+    required: Vec<bool>,
+}
+
+impl Pins {
+    fn new(g: &SpaceTimeGrid, p: &Problem, opts: &EvolvingOptions) -> Result<Self, SpacetimeError> {
+        let n = g.n_cells();
+        let ns = g.n_space();
+        let forbidden = opts.forbidden.clone().unwrap_or_else(|| vec![false; n]);
+        let mut required = opts.required.clone().unwrap_or_else(|| vec![false; n]);
+        // The end densities sit on the first and last time rows.
+        let last = (g.nt() - 1) * ns;
+        for i in 0..ns {
+            if p.rho0[i] > 0.0 {
+                required[i] = true;
+            }
+            if p.rho1[i] > 0.0 {
+                required[last + i] = true;
+            }
+        }
+        if let Some(c) = (0..n).find(|&c| required[c] && forbidden[c]) {
+            return Err(SpacetimeError::BadParameter(format!(
+                "space-time cell {c} is both required (or carries an end density) and forbidden"
+            )));
+        }
+        Ok(Pins { forbidden, required })
+    }
+
+    /// The support of `psi` with the pins applied.
+    fn apply(&self, psi: &[f64]) -> Support {
+        Support {
+            active: psi.iter().enumerate().map(|(c, &p)| !self.forbidden[c] && (self.required[c] || p < 0.0)).collect(),
+        }
+    }
+
+    /// Keep `psi` negative on required and positive on forbidden cells.
+    fn clamp(&self, psi: &mut [f64], h: f64) {
+        for c in 0..psi.len() {
+            if self.required[c] {
+                psi[c] = psi[c].min(-0.5 * h);
+            } else if self.forbidden[c] {
+                psi[c] = psi[c].max(0.5 * h);
+            }
+        }
+    }
+}
+
+fn problem_check(p: &Problem) -> Result<(), SpacetimeError> {
+    p.check_support()
+}
+
+/// The initial level set and the choice actually used.
+fn initial_level_set(
+    g: &SpaceTimeGrid,
+    p: &Problem,
+    choice: &InitialSupport,
+    pins: &Pins,
+) -> Result<(Vec<f64>, InitialSupport), SpacetimeError> {
+    let lg = LevelGrid { shape: g.shape(), h: g.spacing() };
+    match choice {
+        InitialSupport::Given(s) => {
+            if s.active.len() != g.n_cells() {
+                return Err(SpacetimeError::SizeMismatch {
+                    what: "initial support".into(),
+                    a: vec![s.active.len()],
+                    b: g.shape().to_vec(),
+                });
+            }
+            Ok((signed_distance(&lg, &s.active), choice.clone()))
+        }
+        InitialSupport::ConvexHull => Ok((convex_hull_level_set(g, p), InitialSupport::ConvexHull)),
+        InitialSupport::InterpolatedDistance => {
+            let psi = interpolated_level_set(g, p);
+            let trial = Problem { support: pins.apply(&psi), ..p.clone() };
+            match problem_check(&trial) {
+                Ok(()) => Ok((psi, InitialSupport::InterpolatedDistance)),
+                Err(SpacetimeError::Unbalanced { .. }) | Err(SpacetimeError::EmptySupport) => {
+                    Ok((convex_hull_level_set(g, p), InitialSupport::ConvexHull))
+                }
+                Err(e) => Err(e),
+            }
+        }
+    }
+}
+
+/// `(1 - t) d_0(x) + t d_1(x)` at the cell centres.
+fn interpolated_level_set(g: &SpaceTimeGrid, p: &Problem) -> Vec<f64> {
+    let space = LevelGrid { shape: &g.shape()[1..], h: &g.spacing()[1..] };
+    let d0 = signed_distance(&space, &p.rho0.iter().map(|&r| r > 0.0).collect::<Vec<_>>());
+    let d1 = signed_distance(&space, &p.rho1.iter().map(|&r| r > 0.0).collect::<Vec<_>>());
+    let ns = g.n_space();
+    (0..g.n_cells())
+        .map(|c| {
+            let t = (g.coord(c, 0) as f64 + 0.5) / g.nt() as f64;
+            let i = c % ns;
+            (1.0 - t) * d0[i] + t * d1[i]
+        })
+        .collect()
+}
+
+/// The signed distance of the space-time convex hull of the two end supports (their cell squares), through
+/// support functions over a fixed set of directions: `x` is inside at time `t` when `u . x <= (1 - t) h_0(u) +
+/// t h_1(u)` for every direction `u`.
+fn convex_hull_level_set(g: &SpaceTimeGrid, p: &Problem) -> Vec<f64> {
+    let dims = g.space_dims();
+    let dirs = directions(dims);
+    let ns = g.n_space();
+    let hx = &g.spacing()[1..];
+    let space_centre = |i: usize| -> Vec<f64> {
+        let strides = super::grid::strides_of(&g.shape()[1..]);
+        (0..dims).map(|a| ((i / strides[a]) % g.shape()[a + 1]) as f64 * hx[a] + 0.5 * hx[a]).collect()
+    };
+    let support_fn = |rho: &[f64]| -> Vec<f64> {
+        dirs.iter()
+            .map(|u| {
+                (0..ns)
+                    .filter(|&i| rho[i] > 0.0)
+                    .map(|i| {
+                        let x = space_centre(i);
+                        (0..dims).map(|a| u[a] * x[a] + 0.5 * hx[a] * u[a].abs()).sum::<f64>()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect()
+    };
+    let (h0, h1) = (support_fn(&p.rho0), support_fn(&p.rho1));
+    let inside: Vec<bool> = (0..g.n_cells())
+        .map(|c| {
+            let t = (g.coord(c, 0) as f64 + 0.5) / g.nt() as f64;
+            let x = space_centre(c % ns);
+            dirs.iter().enumerate().all(|(k, u)| {
+                let ux: f64 = (0..dims).map(|a| u[a] * x[a]).sum();
+                ux <= (1.0 - t) * h0[k] + t * h1[k]
+            })
+        })
+        .collect();
+    signed_distance(&LevelGrid { shape: g.shape(), h: g.spacing() }, &inside)
+}
+
+/// Unit directions for the support functions: both signs in 1D, 64 on the circle, a 256-point Fibonacci sphere.
+fn directions(dims: usize) -> Vec<Vec<f64>> {
+    match dims {
+        1 => vec![vec![1.0], vec![-1.0]],
+        2 => (0..64)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 64.0;
+                vec![a.cos(), a.sin()]
+            })
+            .collect(),
+        _ => {
+            let m = 256;
+            let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+            (0..m)
+                .map(|k| {
+                    let z = 1.0 - 2.0 * (k as f64 + 0.5) / m as f64;
+                    let r = (1.0 - z * z).sqrt();
+                    let a = golden * k as f64;
+                    vec![r * a.cos(), r * a.sin(), z]
+                })
+                .collect()
+        }
+    }
+}
+
+/// A band cell joins the support when the stage multiplied its seeded density by at least this.
+const GROWTH: f64 = 4.0;
+
+/// Mass fraction of the Laplace field (32)–(33) mixed into the field when the band opens.
+const BAND_SEED: f64 = 1e-2;
+
+/// The support widened by its band, and a feasible start on it with a positive density in every band cell: the
+/// field `w` (zero in the band) mixed with `BAND_SEED` of the Laplace field of the wider support. A descent cannot
+/// start from `w` itself: the band cells sit at `rho = 0`, the edge of the feasible set, where every step that
+/// lowers a band density is refused. Band cells where the Laplace field's density is not positive are left out.
+fn open_band(
+    g: &SpaceTimeGrid,
+    support: &Support,
+    pins: &Pins,
+    boxed: &Problem,
+    w: &FaceField,
+    tol: f64,
+) -> Result<(Vec<usize>, Problem, FaceField), SpacetimeError> {
+    let mut band = band_of(g, support, pins);
+    loop {
+        let mut wider = support.clone();
+        band.iter().for_each(|&c| wider.active[c] = true);
+        let wp = Problem { support: wider, ..boxed.clone() };
+        let ps = PoissonSolver::new(g, &wp.support, Lateral::Neumann)?;
+        let (laplace, _) = super::descent::initial_field(&wp, &ps, tol)?;
+        let kept: Vec<usize> = band.iter().copied().filter(|&c| cell_average(g, &laplace, c, 0) > 0.0).collect();
+        if kept.len() == band.len() {
+            let mut start = restrict_exact(g, &wp.support, w, &wp);
+            for (x, y) in start.comps.iter_mut().zip(&laplace.comps) {
+                x.iter_mut().zip(y).for_each(|(x, y)| *x = (1.0 - BAND_SEED) * *x + BAND_SEED * y);
+            }
+            if super::descent::action(g, &wp.support, &start).is_finite() {
+                return Ok((band, wp, start));
+            }
+            // The mixture is not positive somewhere in the old support: open no band this time.
+            let wp = Problem { support: support.clone(), ..boxed.clone() };
+            return Ok((Vec::new(), wp, w.clone()));
+        }
+        band = kept;
+    }
+}
+
+/// The field on the faces of support `s` (the end densities on its temporal faces), unprojected: exact when `w`
+/// has no flux through the faces `s` drops.
+fn restrict_exact(g: &SpaceTimeGrid, s: &Support, w: &FaceField, p: &Problem) -> FaceField {
+    let mut out = Problem { support: s.clone(), ..p.clone() }.boundary_field();
+    for a in 0..g.dims() {
+        for f in 0..g.n_faces(a) {
+            if s.is_interior(g, f, a) {
+                out.comps[a][f] = w.comps[a][f];
+            }
+        }
+    }
+    out
+}
+
+/// The cells sharing a face with the support, neither in it nor forbidden.
+fn band_of(g: &SpaceTimeGrid, s: &Support, pins: &Pins) -> Vec<usize> {
+    (0..g.n_cells()).filter(|&c| !s.active[c] && !pins.forbidden[c] && neighbours(g, c).any(|m| s.active[m])).collect()
+}
+
+/// Support cells with a face on `Gamma` (a neighbour outside the support; the box faces do not count).
+fn boundary_cells(g: &SpaceTimeGrid, s: &Support) -> Vec<usize> {
+    (0..g.n_cells()).filter(|&c| s.active[c] && neighbours(g, c).any(|m| !s.active[m])).collect()
+}
+
+fn neighbours(g: &SpaceTimeGrid, c: usize) -> impl Iterator<Item = usize> + '_ {
+    (0..g.dims()).flat_map(move |a| {
+        let i = g.coord(c, a);
+        let st = g.strides()[a];
+        [(i > 0).then(|| c - st), (i + 1 < g.shape()[a]).then(|| c + st)].into_iter().flatten()
+    })
+}
+
+/// Carry the speed to the cells on the other side of the front, so that Godunov's scheme sees it on both sides
+/// (a growing band cell pushes its support neighbours' values down too, a shrinking boundary cell its outside
+/// neighbours' values up).
+fn spread_speed(g: &SpaceTimeGrid, psi: &[f64], speed: &mut [f64]) {
+    let src = speed.to_vec();
+    for c in 0..g.n_cells() {
+        if src[c] == 0.0 {
+            continue;
+        }
+        for m in neighbours(g, c) {
+            if (psi[m] < 0.0) != (psi[c] < 0.0) && speed[m] == 0.0 {
+                speed[m] = src[c];
+            }
+        }
+    }
+}
+
+/// Mean of the cell densities over the support.
+fn mean_density(g: &SpaceTimeGrid, s: &Support, w: &FaceField) -> f64 {
+    let cells: Vec<usize> = (0..g.n_cells()).filter(|&c| s.active[c]).collect();
+    cells.iter().map(|&c| cell_average(g, w, c, 0)).sum::<f64>() / cells.len().max(1) as f64
+}
+
+/// The field restricted to support `s` (faces of the support only, the end densities on the temporal faces),
+/// made divergence free again by one Neumann projection; an error when that leaves a cell with a non-positive
+/// density and moving mass.
+fn restrict(g: &SpaceTimeGrid, s: &Support, w: &FaceField, p: &Problem) -> Result<FaceField, SpacetimeError> {
+    let mut out = restrict_exact(g, s, w, p);
+    let mut div = vec![0.0; g.n_cells()];
+    divergence(g, s, &out, &mut div);
+    if div.iter().any(|&d| d != 0.0) {
+        let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
+        let mut phi = vec![0.0; g.n_cells()];
+        ps.solve(&div, &mut phi, 1e-12, 1000)?;
+        let mut gp = FaceField::zeros(g);
+        gradient(g, s, &phi, &mut gp);
+        out.axpy(1.0, &gp);
+    }
+    if super::descent::action(g, s, &out).is_finite() {
+        Ok(out)
+    } else {
+        Err(SpacetimeError::InfiniteAction)
+    }
+}
