@@ -1,60 +1,184 @@
-//! Solver B with an evolving support against closed forms.
+//! Solver B with an evolving support (`spacetime::evolving`) against closed forms and against Solver A.
+//!
+//! Figures measured when these tests were written (32 x 32 space cells, 6 or 8 time cells): the translation's
+//! support grows from the interpolated start, 264 cells off the oblique cylinder, to 8 off, and W2^2 from +8.2%
+//! (the start held fixed) to +0.015%; the dilation from +9.5% to +0.88% of the sampled closed form (Solver A on
+//! the box: +0.52%), with the cone cells missing from the support going from 124 to 20; the walled translation
+//! lands 0.17% above Solver A on the box minus the wall.
 
+use monge_transport::spacetime::bb::{solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem};
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions, InitialSupport};
-use monge_transport::spacetime::{Density, SpaceTimeGrid, Support};
+use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
 
 fn in_disk(x: &[f64], c: [f64; 2], r: f64) -> bool {
     (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r
 }
 
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+fn off(a: &Support, b: &Support) -> usize {
+    a.active.iter().zip(&b.active).filter(|(x, y)| x != y).count()
+}
+
+/// W2^2 of the fixed-support descent on `s`.
+fn fixed_w2(r0: &Density, r1: &Density, nt: usize, s: &Support) -> f64 {
+    solve_fixed_support(&Problem::new(r0, r1, nt, Some(s.clone())).unwrap(), &DescentOptions::default())
+        .unwrap()
+        .w2_squared
+}
+
+/// Second moment about the centroid (the sampled `E|x - m|^2`).
+fn spread(d: &Density) -> f64 {
+    let dv = d.cell_volume();
+    let n = d.shape.len();
+    let mut m = vec![0.0; n];
+    for i in 0..d.values.len() {
+        let x = d.centre(i);
+        for a in 0..n {
+            m[a] += d.values[i] * dv * x[a];
+        }
+    }
+    (0..d.values.len())
+        .map(|i| d.values[i] * dv * d.centre(i).iter().zip(&m).map(|(x, y)| (x - y) * (x - y)).sum::<f64>())
+        .sum()
+}
+
 #[test]
 fn translation_grows_the_interpolated_support_to_the_oblique_cylinder() {
     let (n, nt, r) = (32, 8, 0.2);
+    // One cell per time step, 0.25 in all: W2^2 = 0.0625 on the swept cylinder.
     let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
     let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
     let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
     let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
-    let cyl = Support::swept(&g, |j, x| in_disk(x, c(j), r));
-    let mut o = EvolvingOptions::default();
-    if let Ok(v) = std::env::var("STAGE") {
-        o.stage.max_iter = v.parse().unwrap();
-        o.stage.tol = 1e-6;
-    }
-    if let Ok(v) = std::env::var("THR") {
-        o.threshold = v.parse().unwrap();
-    }
-    let sol = solve_evolving(&r0, &r1, nt, &o).unwrap();
-    let diff = |s: &Support| (0..g.n_cells()).filter(|&k| s.active[k] != cyl.active[k]).count();
+    let cylinder = Support::swept(&g, |j, x| in_disk(x, c(j), r));
+    let sol = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap();
+    let start = fixed_w2(&r0, &r1, nt, &sol.initial_support);
+    let (off0, off1) = (off(&sol.initial_support, &cylinder), off(&sol.solution.support, &cylinder));
     eprintln!(
-        "initial {:?}: {} cells, {} off the cylinder ({} cells); final {} cells, {} off",
+        "translation: {:?} start {} cells, {off0} off the cylinder ({} cells), W2^2 {start} held fixed; evolved \
+         {} cells, {off1} off, W2^2 {} (exact 0.0625), {} updates, {:.2} s",
         sol.initial,
         sol.initial_support.count(),
-        diff(&sol.initial_support),
-        cyl.count(),
+        cylinder.count(),
         sol.solution.support.count(),
-        diff(&sol.solution.support)
+        sol.solution.w2_squared,
+        sol.history.len(),
+        sol.solution.seconds
     );
-    let missing = (0..g.n_cells()).filter(|&k| cyl.active[k] && !sol.solution.support.active[k]).count();
-    eprintln!("missing {missing}, extra {}", diff(&sol.solution.support) - missing);
-    for k in 0..nt {
-        let row: usize =
-            (0..n * n).filter(|&i| cyl.active[k * n * n + i] && !sol.solution.support.active[k * n * n + i]).count();
-        let ex: usize =
-            (0..n * n).filter(|&i| !cyl.active[k * n * n + i] && sol.solution.support.active[k * n * n + i]).count();
-        eprintln!("row {k}: missing {row} extra {ex}");
-    }
-    for h in &sol.history {
-        eprintln!("{h:?}");
-    }
-    let fixed_initial = solve_fixed_support(
-        &Problem::new(&r0, &r1, nt, Some(sol.initial_support.clone())).unwrap(),
-        &DescentOptions::default(),
+    assert_eq!(sol.initial, InitialSupport::InterpolatedDistance);
+    // The interpolated start is a lens, narrower than the disks at mid-time: the squeezed transport costs 8% more.
+    assert!(off0 > 200 && rel(start, 0.0625) > 0.05, "start {off0} off, W2^2 {start}");
+    assert!(off1 < 40, "{off1} cells off the cylinder");
+    assert!(rel(sol.solution.w2_squared, 0.0625) < 2e-3, "W2^2 {}", sol.solution.w2_squared);
+    assert!(sol.history.iter().map(|h| h.added).sum::<usize>() > 200);
+    assert!(sol.solution.continuity_residual < 1e-5);
+    assert_eq!(sol.solution.endpoint_mismatch, 0.0);
+    // Psi is a signed distance consistent with the support.
+    assert!((0..g.n_cells()).all(|k| (sol.psi[k] < 0.0) == sol.solution.support.active[k]));
+}
+
+#[test]
+fn dilation_grows_towards_the_truncated_cone() {
+    let (n, nt) = (32, 6);
+    let (ra, rb) = (0.15, 0.3);
+    let r0 = Density::ball(&[n, n], &[0.5, 0.5], ra).unwrap();
+    let r1 = Density::ball(&[n, n], &[0.5, 0.5], rb).unwrap();
+    // (R1 - R0)^2 d / (d + 2) for the sampled disks (sqrt(E|x|^2) plays R sqrt(d / (d + 2))).
+    let exact = (spread(&r1).sqrt() - spread(&r0).sqrt()).powi(2);
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let half = 0.5 / n as f64;
+    let cone = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], ra + (rb - ra) * x[0] + half));
+    let sol = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap();
+    let start = fixed_w2(&r0, &r1, nt, &sol.initial_support);
+    let (off0, off1) = (off(&sol.initial_support, &cone), off(&sol.solution.support, &cone));
+    eprintln!(
+        "dilation: start {off0} off the cone ({} cells), W2^2 {start} held fixed; evolved {off1} off, W2^2 {} \
+         (sampled exact {exact}), continuity {:e}, {:.2} s",
+        cone.count(),
+        sol.solution.w2_squared,
+        sol.solution.continuity_residual,
+        sol.solution.seconds
+    );
+    let missing = |s: &Support| (0..g.n_cells()).filter(|&k| cone.active[k] && !s.active[k]).count();
+    let (miss0, miss1) = (missing(&sol.initial_support), missing(&sol.solution.support));
+    eprintln!("dilation: cone cells missing {miss0} -> {miss1}; {:?}", sol.history);
+    assert!(rel(start, exact) > 0.05);
+    assert!(rel(sol.solution.w2_squared, exact) < 0.015, "W2^2 {} against {exact}", sol.solution.w2_squared);
+    assert!(miss1 * 4 < miss0, "{miss0} -> {miss1} cone cells missing");
+    assert!(sol.solution.continuity_residual < 1e-5);
+}
+
+#[test]
+fn a_wall_is_never_entered_and_solver_a_agrees() {
+    let (n, nt, r) = (32, 8, 0.12);
+    let r0 = Density::ball(&[n, n], &[0.5, 0.25], r).unwrap();
+    let r1 = Density::ball(&[n, n], &[0.5, 0.75], r).unwrap();
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    // A wall across half the path (x < 0.5, |y - 0.5| < 0.1) for 0.2 < t < 0.8: half the disk goes round its end.
+    let forbidden: Vec<bool> = (0..g.n_cells())
+        .map(|c| {
+            let x = g.centre(c);
+            (x[2] - 0.5).abs() < 0.1 && x[1] < 0.5 && (x[0] - 0.5).abs() < 0.3
+        })
+        .collect();
+    let opts = EvolvingOptions { forbidden: Some(forbidden.clone()), ..Default::default() };
+    let b = solve_evolving(&r0, &r1, nt, &opts).unwrap();
+    let allowed = Support { active: forbidden.iter().map(|&f| !f).collect() };
+    let a = solve_bb(
+        &Problem::new(&r0, &r1, nt, Some(allowed)).unwrap(),
+        &BbOptions { iterations: 800, ..Default::default() },
     )
     .unwrap();
+    // Solver A on the support B evolved to: B's field is (near) optimal on it.
+    let on_b = solve_bb(
+        &Problem::new(&r0, &r1, nt, Some(b.solution.support.clone())).unwrap(),
+        &BbOptions { iterations: 800, ..Default::default() },
+    )
+    .unwrap();
+    let entered = (0..g.n_cells()).filter(|&c| forbidden[c] && b.solution.support.active[c]).count();
     eprintln!(
-        "W2^2 on the initial support {}, evolving {} (exact 0.0625), {} iterations, {:.2} s",
-        fixed_initial.w2_squared, sol.solution.w2_squared, sol.solution.iterations, sol.solution.seconds
+        "wall: evolving W2^2 {} ({:.2} s), Solver A on the box minus the wall {} ({:.2} s), on B's support {}; free \
+         0.25",
+        b.solution.w2_squared, b.solution.seconds, a.w2_squared, a.seconds, on_b.w2_squared
     );
-    let _ = InitialSupport::ConvexHull;
+    assert_eq!(entered, 0);
+    assert!(b.solution.w2_squared > 0.26, "the detour must cost more than the straight 0.25");
+    assert!(rel(b.solution.w2_squared, a.w2_squared) < 5e-3, "B {} A {}", b.solution.w2_squared, a.w2_squared);
+    assert!(rel(b.solution.w2_squared, on_b.w2_squared) < 5e-3);
+    assert!(b.solution.continuity_residual < 1e-4);
+}
+
+#[test]
+fn the_result_does_not_depend_on_the_thread_count() {
+    let from = Density::ball(&[40], &[0.3], 0.1).unwrap();
+    let to = Density::ball(&[40], &[0.6], 0.15).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| solve_evolving(&from, &to, 10, &EvolvingOptions::default()).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.solution.w, two.solution.w);
+    assert_eq!(one.solution.support, two.solution.support);
+    assert_eq!(one.history, two.history);
+}
+
+#[test]
+fn bad_options_are_typed_errors() {
+    let from = Density::ball(&[16], &[0.3], 0.1).unwrap();
+    let to = Density::ball(&[16], &[0.6], 0.1).unwrap();
+    let bad_threshold = EvolvingOptions { threshold: 1.5, ..Default::default() };
+    assert!(matches!(solve_evolving(&from, &to, 4, &bad_threshold), Err(SpacetimeError::BadParameter(_))));
+    let short_mask = EvolvingOptions { forbidden: Some(vec![false; 3]), ..Default::default() };
+    assert!(matches!(solve_evolving(&from, &to, 4, &short_mask), Err(SpacetimeError::SizeMismatch { .. })));
+    // Forbidding a cell that carries the source density.
+    let mut forbidden = vec![false; 4 * 16];
+    forbidden[4] = true;
+    let conflict = EvolvingOptions { forbidden: Some(forbidden), ..Default::default() };
+    assert!(matches!(solve_evolving(&from, &to, 4, &conflict), Err(SpacetimeError::BadParameter(_))));
+    let other = Density::ball(&[8], &[0.5], 0.2).unwrap();
+    assert!(matches!(solve_evolving(&from, &other, 4, &Default::default()), Err(SpacetimeError::SizeMismatch { .. })));
 }

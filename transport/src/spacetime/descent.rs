@@ -223,6 +223,9 @@ pub struct DescentOptions {
     pub metric: Metric,
     /// Relative residual of each Poisson solve.
     pub poisson_tol: f64,
+    /// Largest cell divergence a step may leave, relative to the peak density; above it the field is projected
+    /// back onto the continuity equation (an unweighted Neumann solve).
+    pub continuity_tol: f64,
     /// Called after every iteration with `(iteration, action, relative stationarity)`.
     pub progress: Option<fn(usize, f64, f64)>,
 }
@@ -236,6 +239,7 @@ impl Default for DescentOptions {
             direction: Direction::ConjugateGradient,
             metric: Metric::Density,
             poisson_tol: 1e-9,
+            continuity_tol: 1e-10,
             progress: None,
         }
     }
@@ -356,7 +360,7 @@ pub fn action(g: &SpaceTimeGrid, s: &Support, w: &FaceField) -> f64 {
 }
 
 /// Cell averages `(rho, p_1, .., p_n)` per cell, component-major.
-fn averages(g: &SpaceTimeGrid, w: &FaceField) -> Vec<Vec<f64>> {
+pub(crate) fn averages(g: &SpaceTimeGrid, w: &FaceField) -> Vec<Vec<f64>> {
     (0..g.dims())
         .map(|a| {
             let mut out = vec![0.0; g.n_cells()];
@@ -413,7 +417,7 @@ fn project(
 
 /// Face weights of the density metric: the density on time faces, the mean of the two cell densities on space
 /// faces, floored at `1e-9` of the largest cell density.
-fn face_weights(g: &SpaceTimeGrid, s: &Support, w: &FaceField, avg: &[Vec<f64>]) -> FaceField {
+pub(crate) fn face_weights(g: &SpaceTimeGrid, s: &Support, w: &FaceField, avg: &[Vec<f64>]) -> FaceField {
     let rmax = avg[0].iter().fold(0.0f64, |m, &x| m.max(x));
     let floor = (1e-9 * rmax).max(f64::MIN_POSITIVE);
     let mut out = FaceField::zeros(g);
@@ -473,6 +477,30 @@ fn project_with(
             }
         }
     }
+    Ok(stats.iterations)
+}
+
+/// Project `w` back onto the divergence-free fields, `w + grad Phi` with `-div grad Phi = -div w` (Neumann, so the
+/// temporal fluxes are kept), when some cell's divergence exceeds `tol` times the field's peak density.
+/// Returns the CG iterations (0 when nothing was needed).
+pub(crate) fn restore_continuity(
+    g: &SpaceTimeGrid,
+    s: &Support,
+    ps: &PoissonSolver,
+    w: &mut FaceField,
+    tol: f64,
+) -> Result<usize, SpacetimeError> {
+    let mut div = vec![0.0; g.n_cells()];
+    divergence(g, s, w, &mut div);
+    let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs())).max(f64::MIN_POSITIVE);
+    if div.iter().all(|d| d.abs() <= tol * peak) {
+        return Ok(0);
+    }
+    let mut phi = vec![0.0; g.n_cells()];
+    let stats = ps.solve(&div, &mut phi, 1e-13, 1000)?;
+    let mut gp = FaceField::zeros(g);
+    gradient(g, s, &phi, &mut gp);
+    w.axpy(1.0, &gp);
     Ok(stats.iterations)
 }
 
@@ -579,6 +607,15 @@ pub fn solve_fixed_support_from(
         }
         let gamma = line_search(g, s, &avg, &d);
         w.axpy(gamma, &d);
+        // The projection's relative tolerance bounds the divergence of `d` relative to that of the gradient,
+        // which is huge where a nearly empty cell moves mass; a step along such a `d` would leave the continuity
+        // equation, so the field is projected back (an unweighted Neumann solve, well conditioned) when it has.
+        // (When the projection itself would leave a negative density, the step is kept as it is.)
+        let before_restore = w.clone();
+        poisson_iterations += restore_continuity(g, s, &ps, &mut w, opts.continuity_tol)?;
+        if !action(g, s, &w).is_finite() {
+            w = before_restore;
+        }
         let e_new = action(g, s, &w);
         if !e_new.is_finite() {
             return Err(SpacetimeError::InfiniteAction);

@@ -5,29 +5,33 @@
 //!
 //! 1. **Initial support.** `Psi(t, x) = (1 - t) d_0(x) + t d_1(x)` with `d_i` the signed distance of the support of
 //!    `rho_i` (the linear interpolation of the two end curves), or the space-time convex hull of the two
-//!    supports; the end supports are always inside it at their time rows. Forbidden cells (Section 4.2) are never
-//!    in it, required cells always are.
+//!    supports. The end supports are always in it at their time rows, forbidden cells (Section 4.2) never,
+//!    required cells always. A start cut in pieces by forbidden cells is widened layer by layer until every piece
+//!    carries equal masses; cells where the Laplace field (32)–(33) flows backwards in time leave it.
 //! 2. **Field on the support.** The fixed-support descent of [`descent`](super::descent) (Neumann projection (27)),
 //!    warm-started from the previous field.
-//! 3. **Flux through `Gamma`.** The paper's Dirichlet update releases the zero-flux condition on `Gamma` so that
-//!    the descent step develops a flux `W . N` through the boundary, and moves `Gamma` where it does. Here the
-//!    released condition is posed one cell further out: the band `B` of cells sharing a face with the support
-//!    (and not forbidden) joins the domain with zero density, the descent runs on `Omega + B`, and the flux the
-//!    step sends through the old `Gamma` is the mass it leaves in the band cells. (Posing the Dirichlet data
-//!    `phi = -alpha` of (30)–(31) on `Gamma` itself does not give a usable speed: with `W . N = 0` the transport
-//!    equation (30) makes the tangential derivative of `phi` along `W` equal `W . V`, so the speed (36)
-//!    `W . (V - grad phi)` vanishes on `Gamma` before the step, to rounding.)
-//! 4. **Boundary velocity (36).** A band cell that now carries density grows the support (`F > 0`), a support
-//!    cell on `Gamma` left without density shrinks it (`F < 0`): the sign of the flux the step sent through that
-//!    stretch of `Gamma`. `Psi` is advanced by one cell width per iteration with Godunov's upwind scheme and
-//!    reinitialised as a signed distance, so the support moves as a surface (no isolated cells are added or
-//!    removed, and small protrusions do not break off, the point of Section 4.1).
-//! 5. The field is carried to the new support: faces of new cells start at zero; where cells left, their (small)
-//!    remaining flux is removed by one Neumann projection on the new support. The loop stops when the support is
-//!    unchanged, and a final fixed-support descent polishes the field.
+//! 3. **Flux through `Gamma`.** The paper's Dirichlet update (30)–(31) releases the zero-flux condition on
+//!    `Gamma` so that the descent develops a flux `W . N` through it, and `Gamma` is then moved where it does.
+//!    Here the condition is released one cell further out: the band of cells sharing a face with the support
+//!    (and not forbidden) joins the domain, seeded with a small fraction of the domain's Laplace field (a descent
+//!    cannot move mass into an exactly empty cell, which sits on the edge `rho = 0` of the feasible set), and a
+//!    stage of the descent runs on it. The flux it sends through the old `Gamma` is the mass it moves into band
+//!    cells. Posing the Dirichlet data on `Gamma` itself gives no usable speed: with `W . N = 0`, the transport
+//!    equation (30) makes the tangential derivative of `phi = -alpha` along `W` equal `W . V`, so the speed (36)
+//!    `W . (V - grad phi)` vanishes on `Gamma` before the step.
+//! 4. **Boundary velocity (36).** `F > 0` (growth) on band cells whose density the stage multiplied (the descent
+//!    drains a band cell the optimum leaves empty), `F < 0` on cells of `Gamma` it emptied: the sign of the flux
+//!    through that stretch of `Gamma`. `Psi` is advanced by one cell width with Godunov's upwind scheme and
+//!    reinitialised as a signed distance, so the support moves as a surface (no isolated cells join or leave, and
+//!    small protrusions do not break off, the point of Section 4.1).
+//! 5. The stage's field is carried to the new support, the mass left in the band cells that did not join routed
+//!    back by one density-weighted Neumann projection (then an exact unweighted one). A support that stops moving
+//!    is tested again with a stage four times longer, then the loop ends and a last fixed-support descent polishes
+//!    the field, cells the mass has not reached being seeded first (or dropped, when nothing can reach them).
 //!
-//! Adding cells never raises the optimal action (a larger feasible set), and cells leave only when empty, so the
-//! action of the fixed-support optima decreases along the loop; [`EvolvingSolution::history`] records it.
+//! Adding cells never raises the optimal action (a larger feasible set) and cells leave only when empty;
+//! [`EvolvingSolution::history`] records the action of every stage. The stages are inexact (short descents), so
+//! that record need not decrease at every line.
 
 use super::density::Density;
 use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution};
@@ -73,7 +77,15 @@ impl Default for EvolvingOptions {
     fn default() -> Self {
         EvolvingOptions {
             max_updates: 40,
-            stage: DescentOptions { max_iter: 60, tol: 1e-3, ..Default::default() },
+            // Stages only have to show where mass wants to go: short, and with looser Poisson solves (the field
+            // is made exactly divergence free again at every support update and polished at the end).
+            stage: DescentOptions {
+                max_iter: 60,
+                tol: 1e-3,
+                poisson_tol: 1e-6,
+                continuity_tol: 1e-4,
+                ..Default::default()
+            },
             polish: DescentOptions::default(),
             initial: InitialSupport::InterpolatedDistance,
             forbidden: None,
@@ -150,52 +162,70 @@ pub fn solve_evolving(
     }
     let pinned = Pins::new(&g, &boxed, opts)?;
     let (mut psi, initial) = initial_level_set(&g, &boxed, &opts.initial, &pinned)?;
+    let lg = LevelGrid { shape: g.shape(), h: g.spacing() };
     let mut support = pinned.apply(&psi);
-    let initial_support = support.clone();
+    // A start cut in pieces by forbidden cells (or one whose pieces carry unequal masses) is widened cell layer by
+    // cell layer until every piece balances: the layers go round the obstacles.
     let mut problem = Problem { support: support.clone(), ..boxed.clone() };
-    problem_check(&problem)?;
-    let stage0 = solve_fixed_support_from(&problem, None, &opts.stage)?;
+    let mut widened = false;
+    while let Err(e) = problem_check(&problem) {
+        let band = band_of(&g, &support, &pinned);
+        if band.is_empty() || !matches!(e, SpacetimeError::Unbalanced { .. }) {
+            return Err(e);
+        }
+        band.iter().for_each(|&c| support.active[c] = true);
+        problem.support = support.clone();
+        widened = true;
+    }
+    // The Laplace field (32)–(33) can flow backwards in time near obstacles (a cell with a negative density and
+    // moving mass, an infinite action): such cells leave the start, and the evolution may take them back.
+    let start_field = loop {
+        let ps = PoissonSolver::new(&g, &support, Lateral::Neumann)?;
+        let (laplace, _) = super::descent::initial_field(&problem, &ps, opts.stage.poisson_tol)?;
+        let bad: Vec<usize> = (0..n)
+            .filter(|&c| support.active[c] && !pinned.required[c] && cell_average(&g, &laplace, c, 0) <= 0.0)
+            .collect();
+        if bad.is_empty() {
+            break laplace;
+        }
+        bad.iter().for_each(|&c| support.active[c] = false);
+        problem.support = support.clone();
+        problem_check(&problem)?;
+        widened = true;
+    };
+    if widened {
+        psi = signed_distance(&lg, &support.active);
+    }
+    let initial_support = support.clone();
+    let stage0 = solve_fixed_support_from(&problem, Some(start_field), &opts.stage)?;
     let mut w = stage0.w;
     let mut poisson_iterations = stage0.poisson_iterations;
     let mut iterations = stage0.iterations;
     let mut history = Vec::new();
-    let lg = LevelGrid { shape: g.shape(), h: g.spacing() };
     let hmin = g.spacing().iter().cloned().fold(f64::INFINITY, f64::min);
     let mut unchanged = 0;
     for _ in 0..opts.max_updates {
         // Release the zero-flux condition one band further out and descend there.
         let (band, wp, start_field) = open_band(&g, &support, &pinned, &boxed, &w, opts.stage.poisson_tol)?;
-        let seeded: Vec<f64> = band.iter().map(|&c| cell_average(&g, &start_field, c, 0)).collect();
-        let start_w = start_field.clone();
-        let stage = solve_fixed_support_from(&wp, Some(start_field), &opts.stage)?;
+        let seeded: Vec<f64> = (0..n).map(|c| cell_average(&g, &start_field, c, 0)).collect();
+        // A support that stopped moving is tested again with a longer stage: near the optimum, the mass the band
+        // should take arrives slowly.
+        let stage_opts = DescentOptions { max_iter: opts.stage.max_iter << (2 * unchanged), ..opts.stage.clone() };
+        let stage = solve_fixed_support_from(&wp, Some(start_field), &stage_opts)?;
         poisson_iterations += stage.poisson_iterations;
         iterations += stage.iterations;
-        // Boundary velocity: grow where the band took mass, shrink where Gamma is left empty.
-        let mean = mean_density(&g, &support, &stage.w);
-        let cut = opts.threshold * mean;
+        let after: Vec<f64> = (0..n).map(|c| cell_average(&g, &stage.w, c, 0)).collect();
+        // Boundary velocity: grow where the descent pulled mass into the band (it drains a band cell the optimum
+        // leaves empty), shrink where it emptied a cell on Gamma.
+        let cut = opts.threshold * mean_density(&g, &support, &stage.w);
         let mut speed = vec![0.0; n];
-        if std::env::var_os("MONGE_EVOLVING_DEBUG").is_some() {
-            let bmax = band.iter().map(|&c| cell_average(&g, &stage.w, c, 0)).fold(0.0, f64::max);
-            let grown =
-                band.iter().zip(&seeded).filter(|(&c, &r0)| cell_average(&g, &stage.w, c, 0) > GROWTH * r0).count();
-            eprintln!(
-                "stage: action {} band {} max band density / mean {} grown {grown} its {}",
-                stage.action,
-                band.len(),
-                bmax / mean,
-                stage.iterations
-            );
-        }
-        for (&c, &r0) in band.iter().zip(&seeded) {
-            // The descent pulled mass into this band cell (it would drain a cell the optimum leaves empty).
-            if cell_average(&g, &stage.w, c, 0) > GROWTH * r0 {
+        for &c in &band {
+            if after[c] > GROWTH * seeded[c] {
                 speed[c] = 1.0;
             }
         }
         for c in boundary_cells(&g, &support) {
-            // Nearly empty and drained further by the stage (a cell still filling is left alone).
-            let (before, after) = (cell_average(&g, &start_w, c, 0), cell_average(&g, &stage.w, c, 0));
-            if !pinned.required[c] && after < cut && after * GROWTH < before.max(f64::MIN_POSITIVE) {
+            if !pinned.required[c] && after[c] < cut && after[c] * GROWTH < seeded[c] {
                 speed[c] = -1.0;
             }
         }
@@ -212,32 +242,37 @@ pub fn solve_evolving(
         let added = (0..n).filter(|&c| next.active[c] && !support.active[c]).count();
         let removed = (0..n).filter(|&c| !next.active[c] && support.active[c]).count();
         history.push(SupportUpdate { action: stage.action, cells: next.count(), added, removed });
+        let target = if added == 0 && removed == 0 { support.clone() } else { next.clone() };
+        // The stage's field on the new support: the mass left in dropped band (or emptied) cells is routed back.
+        match restrict(&g, &target, &stage.w, &boxed) {
+            Ok(r) => {
+                w = r;
+                support = target;
+            }
+            Err(_) => {
+                // That drove a density negative: keep the previous field (exact on any superset of its support)
+                // and every cell it lives on.
+                let mut grown = target;
+                (0..n).for_each(|c| grown.active[c] |= support.active[c]);
+                w = restrict_exact(&g, &grown, &w, &boxed);
+                if grown != support {
+                    psi = signed_distance(&lg, &grown.active);
+                }
+                support = grown;
+            }
+        }
         if added == 0 && removed == 0 {
             unchanged += 1;
-            w = restrict(&g, &support, &stage.w, &boxed)?;
             if unchanged >= 2 {
                 break;
             }
-            continue;
+        } else {
+            unchanged = 0;
         }
-        unchanged = 0;
-        let grows_only = (0..n).all(|c| next.active[c] || !support.active[c]);
-        match restrict(&g, &next, &stage.w, &boxed) {
-            Ok(r) => w = r,
-            // Removing the band cells left out (or the emptied ones) and re-projecting drove a density negative:
-            // start the new support from the field of the old one instead, exact when the support only grew.
-            Err(_) if grows_only => w = restrict_exact(&g, &next, &w, &boxed),
-            Err(_) => {
-                let mut grown = next.clone();
-                (0..n).for_each(|c| grown.active[c] |= support.active[c]);
-                w = restrict_exact(&g, &grown, &w, &boxed);
-                psi = signed_distance(&lg, &grown.active);
-                support = grown;
-                continue;
-            }
-        }
-        support = next;
     }
+    // Cells the mass has not reached yet are seeded; those that cannot be (and carry nothing) leave.
+    let (final_support, w) = seeded(&g, support, &pinned, &boxed, &w, opts.polish.poisson_tol)?;
+    let support = final_support;
     problem.support = support.clone();
     problem_check(&problem)?;
     let mut sol = solve_fixed_support_from(&problem, Some(w), &opts.polish)?;
@@ -422,10 +457,8 @@ const GROWTH: f64 = 4.0;
 /// Mass fraction of the Laplace field (32)–(33) mixed into the field when the band opens.
 const BAND_SEED: f64 = 1e-2;
 
-/// The support widened by its band, and a feasible start on it with a positive density in every band cell: the
-/// field `w` (zero in the band) mixed with `BAND_SEED` of the Laplace field of the wider support. A descent cannot
-/// start from `w` itself: the band cells sit at `rho = 0`, the edge of the feasible set, where every step that
-/// lowers a band density is refused. Band cells where the Laplace field's density is not positive are left out.
+/// The domain of a stage: the support widened by its band, seeded by [`seeded`]. Returns the band cells kept, the
+/// stage's problem and its start.
 fn open_band(
     g: &SpaceTimeGrid,
     support: &Support,
@@ -434,27 +467,55 @@ fn open_band(
     w: &FaceField,
     tol: f64,
 ) -> Result<(Vec<usize>, Problem, FaceField), SpacetimeError> {
-    let mut band = band_of(g, support, pins);
+    let mut domain = support.clone();
+    band_of(g, support, pins).into_iter().for_each(|c| domain.active[c] = true);
+    let (domain, start) = seeded(g, domain, pins, boxed, w, tol)?;
+    let band = (0..g.n_cells()).filter(|&c| domain.active[c] && !support.active[c]).collect();
+    Ok((band, Problem { support: domain, ..boxed.clone() }, start))
+}
+
+/// A start with a positive density in every cell of `domain`: `w` (zero outside its own support) mixed with
+/// `BAND_SEED` of the Laplace field (32)–(33) of the domain. A descent cannot start from `w` itself when it leaves
+/// cells empty: they sit at `rho = 0`, the edge of the feasible set, where every step that lowers their density is
+/// refused, so they would stay empty. Empty cells where the Laplace field flows backwards in time (around
+/// obstacles) leave the domain and the Laplace field is taken again; when a cell that carries mass would be left
+/// non-positive, or the domain falls apart, the smallest domain tried so far that holds `w` is returned with `w`.
+fn seeded(
+    g: &SpaceTimeGrid,
+    mut domain: Support,
+    pins: &Pins,
+    boxed: &Problem,
+    w: &FaceField,
+    tol: f64,
+) -> Result<(Support, FaceField), SpacetimeError> {
+    let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let empty = |c: usize| !pins.required[c] && cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak);
+    let fallback = |domain: &Support| {
+        // The cells `w` lives on: every non-empty cell of the domain.
+        let held = Support { active: (0..g.n_cells()).map(|c| domain.active[c] && !empty(c)).collect() };
+        let wp = Problem { support: held.clone(), ..boxed.clone() };
+        (held, restrict_exact(g, &wp.support, w, &wp))
+    };
     loop {
-        let mut wider = support.clone();
-        band.iter().for_each(|&c| wider.active[c] = true);
-        let wp = Problem { support: wider, ..boxed.clone() };
+        let wp = Problem { support: domain.clone(), ..boxed.clone() };
+        if wp.check_support().is_err() {
+            return Ok(fallback(&domain));
+        }
         let ps = PoissonSolver::new(g, &wp.support, Lateral::Neumann)?;
         let (laplace, _) = super::descent::initial_field(&wp, &ps, tol)?;
-        let kept: Vec<usize> = band.iter().copied().filter(|&c| cell_average(g, &laplace, c, 0) > 0.0).collect();
-        if kept.len() == band.len() {
-            let mut start = restrict_exact(g, &wp.support, w, &wp);
-            for (x, y) in start.comps.iter_mut().zip(&laplace.comps) {
-                x.iter_mut().zip(y).for_each(|(x, y)| *x = (1.0 - BAND_SEED) * *x + BAND_SEED * y);
-            }
-            if super::descent::action(g, &wp.support, &start).is_finite() {
-                return Ok((band, wp, start));
-            }
-            // The mixture is not positive somewhere in the old support: open no band this time.
-            let wp = Problem { support: support.clone(), ..boxed.clone() };
-            return Ok((Vec::new(), wp, w.clone()));
+        let mut start = restrict_exact(g, &wp.support, w, &wp);
+        for (x, y) in start.comps.iter_mut().zip(&laplace.comps) {
+            x.iter_mut().zip(y).for_each(|(x, y)| *x = (1.0 - BAND_SEED) * *x + BAND_SEED * y);
         }
-        band = kept;
+        let bad: Vec<usize> =
+            (0..g.n_cells()).filter(|&c| domain.active[c] && cell_average(g, &start, c, 0) <= 0.0).collect();
+        if bad.is_empty() && super::descent::action(g, &domain, &start).is_finite() {
+            return Ok((domain, start));
+        }
+        if bad.is_empty() || !bad.iter().all(|&c| empty(c)) {
+            return Ok(fallback(&domain));
+        }
+        bad.iter().for_each(|&c| domain.active[c] = false);
     }
 }
 
@@ -490,6 +551,14 @@ fn neighbours(g: &SpaceTimeGrid, c: usize) -> impl Iterator<Item = usize> + '_ {
     })
 }
 
+/// The `2 d` faces of cell `c` as `(axis, face)`.
+fn cell_faces(g: &SpaceTimeGrid, c: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+    (0..g.dims()).flat_map(move |a| {
+        let lo = g.lower_face(c, a);
+        [(a, lo), (a, lo + g.strides()[a])]
+    })
+}
+
 /// Carry the speed to the cells on the other side of the front, so that Godunov's scheme sees it on both sides
 /// (a growing band cell pushes its support neighbours' values down too, a shrinking boundary cell its outside
 /// neighbours' values up).
@@ -521,12 +590,20 @@ fn restrict(g: &SpaceTimeGrid, s: &Support, w: &FaceField, p: &Problem) -> Resul
     let mut div = vec![0.0; g.n_cells()];
     divergence(g, s, &out, &mut div);
     if div.iter().any(|&d| d != 0.0) {
-        let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
+        // The correction `omega grad Phi` in the density metric: the mass left in the dropped cells is routed
+        // through the dense part of the support, not pushed through nearly empty cells (where any momentum costs
+        // an enormous action and stalls the next descent).
+        let omega = super::descent::face_weights(g, s, &out, &super::descent::averages(g, &out));
+        let ps = PoissonSolver::new_weighted(g, s, Lateral::Neumann, Some(&omega))?;
         let mut phi = vec![0.0; g.n_cells()];
-        ps.solve(&div, &mut phi, 1e-12, 1000)?;
+        ps.solve(&div, &mut phi, 1e-12, 2000)?;
         let mut gp = FaceField::zeros(g);
         gradient(g, s, &phi, &mut gp);
-        out.axpy(1.0, &gp);
+        for ((x, gpa), o) in out.comps.iter_mut().zip(&gp.comps).zip(&omega.comps) {
+            x.iter_mut().zip(gpa).zip(o).for_each(|((x, gpa), o)| *x += o * gpa);
+        }
+        // The weighted solve is less accurate on strong contrasts: finish with the unweighted one.
+        super::descent::restore_continuity(g, s, &PoissonSolver::new(g, s, Lateral::Neumann)?, &mut out, 1e-13)?;
     }
     if super::descent::action(g, s, &out).is_finite() {
         Ok(out)
