@@ -82,3 +82,47 @@ fn bad_inputs_give_one_line_errors() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn evolving_reports_its_support_and_fixed_keeps_the_box() {
+    let d = tmp("evolving");
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    disk_png(&a, 20, [0.5, 0.35], 0.2);
+    disk_png(&b, 20, [0.5, 0.65], 0.2);
+    let out = d.join("out");
+    let args = |method: &str| {
+        vec![
+            "spacetime".to_string(),
+            "--from".into(),
+            a.to_str().unwrap().into(),
+            "--to".into(),
+            b.to_str().unwrap().into(),
+            "--frames".into(),
+            "6".into(),
+            "--method".into(),
+            method.into(),
+            "--json".into(),
+        ]
+    };
+    let mut ev = args("evolving");
+    ev.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
+    let o = Command::new(env!("CARGO_BIN_EXE_monge")).args(&ev).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+    assert_eq!(v["method"], "evolving");
+    let (cells, initial) = (v["support_cells"].as_u64().unwrap(), v["initial_support_cells"].as_u64().unwrap());
+    assert!(cells > initial, "the lens-shaped start grows: {initial} -> {cells}");
+    assert!(v["support_updates"].as_u64().unwrap() >= 1);
+    assert!(v["continuity_residual"].as_f64().unwrap() < 1e-6);
+    // A shift of 6 cells of 20: W2^2 = 0.09 (the discrete optimum on the evolved support is within 2%).
+    let w2 = v["w2_squared"].as_f64().unwrap();
+    assert!((w2 - 0.09).abs() < 0.09 * 0.02, "W2^2 {w2}");
+    assert!(out.join("swept_surface.vtk").exists() && out.join("transport.gif").exists());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("support:"));
+    let o = Command::new(env!("CARGO_BIN_EXE_monge")).args(args("fixed")).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+    assert_eq!(v["method"], "fixed");
+    assert!(v.get("support_cells").is_none());
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -1,14 +1,16 @@
 //! `monge spacetime --from A --to B [--frames 64] [--support-constraint MASK] [--method bb|evolving] [--out DIR]
 //! [--json]`: dynamic (space-time) optimal transport between two grey images or `.npy` densities.
 //!
-//! `--method bb` is Solver A (Benamou–Brenier by proximal splitting, box support); `--method evolving` is
-//! Solver B (the paper's descent on the solenoidal field) on the support allowed by `--support-constraint` (a
-//! grey image of the space grid: white = allowed at all times; every cell allowed when absent). Solver B keeps the
-//! support fixed: the evolving-support (Dirichlet) stage of the paper is not implemented.
+//! `--method evolving` (the default) is Solver B, the paper's descent on the solenoidal field with the support
+//! evolving as a level set from the interpolated end supports; `--support-constraint` (a grey image of the space
+//! grid: white = allowed at all times) marks the rest forbidden. `--method fixed` is Solver B on the fixed support
+//! the constraint allows (the box when absent); `--method bb` is Solver A (Benamou–Brenier by proximal splitting)
+//! on that support.
 
 use super::CliError;
 use monge_transport::spacetime::bb::{solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem, Solution};
+use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
 use monge_transport::spacetime::output::{swept_surface, write_gif, write_png, write_surface};
 use monge_transport::spacetime::{Density, SpacetimeError, Support};
 use serde::Serialize;
@@ -20,7 +22,9 @@ use std::time::Instant;
 pub enum Method {
     /// Solver A: Benamou–Brenier, Douglas–Rachford proximal splitting on the staggered grid.
     Bb,
-    /// Solver B: descent on W with the Newton line search (fixed support).
+    /// Solver B: descent on W with the Newton line search, on the fixed allowed support.
+    Fixed,
+    /// Solver B with the support evolving (level set), the paper's joint descent.
     Evolving,
 }
 
@@ -42,7 +46,8 @@ pub struct Args {
     /// Solver.
     #[arg(long, value_enum, default_value_t = Method::Evolving)]
     pub method: Method,
-    /// Iterations (Douglas–Rachford iterations for bb, descent iterations for evolving).
+    /// Iterations (Douglas–Rachford iterations for bb; descent iterations for fixed; support updates for
+    /// evolving).
     #[arg(long)]
     pub iterations: Option<usize>,
     /// Write PNG frames, an animated GIF and the swept surface (VTK) here.
@@ -67,6 +72,13 @@ struct Report {
     seconds: f64,
     grid: Vec<usize>,
     method: &'static str,
+    /// Evolving only: cells of the final support, of the initial one, and the support updates made.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    support_cells: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    initial_support_cells: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    support_updates: Option<usize>,
 }
 
 fn input(e: SpacetimeError) -> CliError {
@@ -90,18 +102,24 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.frames == 0 {
         return Err(CliError::InvalidArgument("--frames must be at least 1".into()));
     }
-    let support = match &args.support_constraint {
+    let allowed: Option<Vec<bool>> = match &args.support_constraint {
         None => None,
         Some(p) => {
             let m = Density::read(p).map_err(input)?;
             if m.shape != a.shape {
-                return Err(CliError::Input(format!("{}: mask is {:?}, densities are {:?}", p.display(), m.shape, a.shape)));
+                return Err(CliError::Input(format!(
+                    "{}: mask is {:?}, densities are {:?}",
+                    p.display(),
+                    m.shape,
+                    a.shape
+                )));
             }
             let vmax = m.values.iter().cloned().fold(0.0, f64::max);
             let allowed: Vec<bool> = m.values.iter().map(|&v| v > 0.5 * vmax).collect();
-            Some(Support { active: (0..args.frames).flat_map(|_| allowed.iter().copied()).collect() })
+            Some((0..args.frames).flat_map(|_| allowed.iter().copied()).collect())
         }
     };
+    let support = allowed.as_ref().map(|active| Support { active: active.clone() });
     let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
     // Refuse to overwrite before computing.
     let names = ["frame_0000.png", "transport.gif", "swept_surface.vtk"];
@@ -120,20 +138,37 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("solving");
+    let mut evolved = None;
     let sol: Solution = match args.method {
         Method::Bb => {
             let opts = BbOptions { iterations: args.iterations.unwrap_or(1000), ..Default::default() };
             solve_bb(&problem, &opts)
         }
-        Method::Evolving => {
+        Method::Fixed => {
             let opts = DescentOptions { max_iter: args.iterations.unwrap_or(400), ..Default::default() };
             solve_fixed_support(&problem, &opts)
+        }
+        Method::Evolving => {
+            let mut opts = EvolvingOptions {
+                forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
+                ..Default::default()
+            };
+            if let Some(k) = args.iterations {
+                opts.max_updates = k;
+            }
+            solve_evolving(&a, &b, args.frames, &opts).map(|e| {
+                let sol = e.solution.clone();
+                evolved = Some(e);
+                sol
+            })
         }
     }
     .map_err(|e| CliError::Failed(e.to_string()))?;
     bar.finish_and_clear();
     if let Some(dir) = &args.out {
-        write_outputs(dir, &sol, &a.shape, args.force)?;
+        // The evolving solver's surface is its support's boundary; the others show where the density lives.
+        let surface = evolved.as_ref().map(|e| e.solution.support.active.clone());
+        write_outputs(dir, &sol, &a.shape, surface, args.force)?;
     }
     let report = Report {
         action: sol.action,
@@ -144,19 +179,47 @@ pub fn run(args: Args) -> Result<(), CliError> {
         stationarity: sol.stationarity,
         seconds: start.elapsed().as_secs_f64(),
         grid: sol.grid.shape().to_vec(),
-        method: if args.method == Method::Bb { "bb" } else { "evolving" },
+        method: match args.method {
+            Method::Bb => "bb",
+            Method::Fixed => "fixed",
+            Method::Evolving => "evolving",
+        },
+        support_cells: evolved.as_ref().map(|e| e.solution.support.count()),
+        initial_support_cells: evolved.as_ref().map(|e| e.initial_support.count()),
+        support_updates: evolved.as_ref().map(|e| e.history.len()),
     };
     eprintln!(
         "spacetime ({}): grid {:?}, action {:.6e}, W2^2 {:.6e}, {} iterations, continuity residual {:.2e}, {:.2} s",
-        report.method, report.grid, report.action, report.w2_squared, report.iterations, report.continuity_residual, report.seconds
+        report.method,
+        report.grid,
+        report.action,
+        report.w2_squared,
+        report.iterations,
+        report.continuity_residual,
+        report.seconds
     );
+    if let Some(e) = &evolved {
+        eprintln!(
+            "support: {} cells from {} ({:?} start) after {} updates",
+            e.solution.support.count(),
+            e.initial_support.count(),
+            e.initial,
+            e.history.len()
+        );
+    }
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     }
     Ok(())
 }
 
-fn write_outputs(dir: &std::path::Path, sol: &Solution, shape: &[usize], force: bool) -> Result<(), CliError> {
+fn write_outputs(
+    dir: &std::path::Path,
+    sol: &Solution,
+    shape: &[usize],
+    surface: Option<Vec<bool>>,
+    force: bool,
+) -> Result<(), CliError> {
     let out = |e: SpacetimeError| CliError::Failed(e.to_string());
     let nt = sol.grid.nt();
     let frames: Vec<Vec<f64>> = (0..=nt).map(|j| sol.density_at(j as f64 / nt as f64)).collect();
@@ -167,13 +230,15 @@ fn write_outputs(dir: &std::path::Path, sol: &Solution, shape: &[usize], force: 
             write_png(&dir.join(format!("frame_{j:04}.png")), rows, cols, f, vmax).map_err(out)?;
         }
         write_gif(&dir.join("transport.gif"), rows, cols, &frames, vmax, 8).map_err(out)?;
-        // The swept surface of the transported support: cells with density above 1% of the peak.
-        let inside: Vec<bool> = (0..sol.grid.n_cells())
-            .map(|c| {
-                sol.support.active[c]
-                    && monge_transport::spacetime::grid::cell_average(&sol.grid, &sol.w, c, 0) > 0.01 * vmax
-            })
-            .collect();
+        // The swept surface: the evolved support's boundary, or the cells with density above 1% of the peak.
+        let inside: Vec<bool> = surface.unwrap_or_else(|| {
+            (0..sol.grid.n_cells())
+                .map(|c| {
+                    sol.support.active[c]
+                        && monge_transport::spacetime::grid::cell_average(&sol.grid, &sol.w, c, 0) > 0.01 * vmax
+                })
+                .collect()
+        });
         if inside.iter().any(|&x| x) {
             let mesh = swept_surface(&sol.grid, &inside).map_err(out)?;
             write_surface(&dir.join("swept_surface.vtk"), mesh, force).map_err(out)?;
