@@ -1,6 +1,6 @@
 //! Issue 8 benchmark: space-time OT on grids.
 //!
-//! `cargo bench --bench spacetime [-- quick]` prints, for each case, the median wall time of its runs and the
+//! `cargo bench --bench spacetime [-- quick] [-- evolving]` prints, for each case, the median wall time of its runs and the
 //! quality figures:
 //!
 //! 1. Gaussian to Gaussian on a 32^3 space-time grid (32 time cells x 32 x 32): Solver A (Douglas–Rachford, PPO)
@@ -9,9 +9,13 @@
 //!    about 528 s in Octave on this machine (Octave is not installable here: the figure is quoted, not measured).
 //! 2. The paper's resolution, 64 time slices of 128 x 128: a disk translation on its oblique cylinder
 //!    (Solver B, exact answer) and a Gaussian pair on the box (Solver B, 10 descent iterations; time per iteration).
+//! 3. The evacuation example of Section 4.2.
+//! 4. The evolving support on a disk translation from the interpolated start (32^2 x 8, and 64^2 x 16 unless
+//!    `quick`), against the fixed-support descent on that start and on the exact cylinder.
 
 use monge_transport::spacetime::bb::{solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{reflected_problem, solve_fixed_support, DescentOptions, Problem, Solution};
+use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
 use monge_transport::spacetime::{Density, SpaceTimeGrid, Support};
 use std::time::Instant;
 
@@ -65,9 +69,52 @@ fn main() {
     let runs = if quick { 1 } else { 3 };
     println!("threads: {}", rayon::current_num_threads());
 
+    // 4. The evolving support (Solver B, joint descent) on a disk translation from the interpolated (lens-shaped)
+    // start, against the fixed-support descent held on that start and on the exact swept cylinder.
+    let sizes: &[(usize, usize)] = if quick { &[(32, 8)] } else { &[(32, 8), (64, 16)] };
+    for &(n, nt) in sizes {
+        let r = 0.2;
+        let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
+        let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
+        let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
+        let grid = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+        let cyl = Support::swept(&grid, |j, x| (x[0] - c(j)[0]).powi(2) + (x[1] - c(j)[1]).powi(2) < r * r);
+        let t = Instant::now();
+        let e = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap();
+        let te = t.elapsed().as_secs_f64();
+        let off = |s: &Support| s.active.iter().zip(&cyl.active).filter(|(a, b)| a != b).count();
+        let t = Instant::now();
+        let held = solve_fixed_support(
+            &Problem::new(&r0, &r1, nt, Some(e.initial_support.clone())).unwrap(),
+            &DescentOptions::default(),
+        )
+        .unwrap();
+        let th = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let on_cyl =
+            solve_fixed_support(&Problem::new(&r0, &r1, nt, Some(cyl.clone())).unwrap(), &DescentOptions::default())
+                .unwrap();
+        let tc = t.elapsed().as_secs_f64();
+        println!(
+            "evolving support, disk translation {nt}x{n}x{n}: {te:.2} s, {} updates, W2^2 {:+.3}% of 0.0625, support {} cells off the cylinder (start {}); fixed on the start {th:.2} s {:+.2}%; fixed on the exact cylinder {tc:.2} s {:+.4}% (time ratio evolving / fixed-on-cylinder {:.1})",
+            e.history.len(),
+            100.0 * (e.solution.w2_squared - 0.0625) / 0.0625,
+            off(&e.solution.support),
+            off(&e.initial_support),
+            100.0 * (held.w2_squared - 0.0625) / 0.0625,
+            100.0 * (on_cyl.w2_squared - 0.0625) / 0.0625,
+            te / tc
+        );
+    }
+
+    if std::env::args().any(|a| a == "evolving") {
+        return; // `-- evolving`: this section only
+    }
+
     // 1. Gaussians on 32^3.
     let n = 32;
-    let (m0, m1, s0, s1): ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) = ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
+    let (m0, m1, s0, s1): ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) =
+        ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
     let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
     let g0 = Density::gaussian(&[n, n], &m0, &s0).unwrap();
     let g1 = Density::gaussian(&[n, n], &m1, &s1).unwrap();
@@ -100,7 +147,8 @@ fn main() {
         let runs = if iters == 100 { runs } else { 1 };
         for _ in 0..runs {
             let t = Instant::now();
-            let b = solve_fixed_support(&p, &DescentOptions { max_iter: iters, tol: 0.0, ..Default::default() }).unwrap();
+            let b =
+                solve_fixed_support(&p, &DescentOptions { max_iter: iters, tol: 0.0, ..Default::default() }).unwrap();
             times.push(t.elapsed().as_secs_f64());
             last = Some(b);
         }
@@ -133,7 +181,8 @@ fn main() {
             let t = Instant::now();
             let b = solve_fixed_support(&p, &DescentOptions { max_iter: its, tol: 0.0, ..Default::default() }).unwrap();
             let mid = b.density_at(0.5);
-            let (k, peak) = mid.iter().enumerate().fold((0, 0.0), |(k, m), (i, &v)| if v > m { (i, v) } else { (k, m) });
+            let (k, peak) =
+                mid.iter().enumerate().fold((0, 0.0), |(k, m), (i, &v)| if v > m { (i, v) } else { (k, m) });
             println!(
                 "evacuation {name} ({n}^2 x {nt}, {its} its): {:.2} s, peak rise {:.2} at {:?} (paper units), W2^2(rho0, rho(1/2)) {:.3e}, stationarity {:.1e}",
                 t.elapsed().as_secs_f64(),

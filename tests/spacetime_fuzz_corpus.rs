@@ -1,5 +1,6 @@
-//! Replays the committed `spacetime_density` fuzz corpus through the fuzz target's check.
+//! Replays the committed `spacetime_density` and `spacetime_evolving` fuzz corpora through their targets' checks.
 
+use monge_transport::spacetime::Density;
 use std::path::Path;
 
 #[test]
@@ -35,4 +36,39 @@ fn corpus_files_decode_as_expected() {
     assert_eq!(g.values, vec![0.0, 1.0, 0.0, 1.0]);
     assert!(parse_png(&read("png_rgb")).unwrap_err().contains("grey"));
     assert_eq!(parse_png(&read("png_grey1")).unwrap().values.len(), 8);
+}
+
+#[test]
+fn spacetime_evolving_corpus() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/spacetime_evolving");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&path).unwrap() {
+        let file = entry.unwrap().path();
+        let data = std::fs::read(&file).unwrap();
+        let outcome = std::panic::catch_unwind(|| monge_transport::spacetime::fuzzing::check_evolving(&data));
+        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
+        count += 1;
+    }
+    assert!(count >= 10, "only {count} corpus files");
+}
+
+#[test]
+fn evolving_corpus_cases_do_what_their_names_say() {
+    use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions, InitialSupport};
+    use monge_transport::spacetime::SpacetimeError;
+    // Two single cells at the ends of an 8-cell line: the interpolated start is empty in the middle, so the
+    // convex hull is used, and W2^2 is the squared distance of the cell centres, 7/8 squared.
+    let mut a = vec![0.0; 8];
+    let mut b = vec![0.0; 8];
+    a[0] = 1.0;
+    b[7] = 1.0;
+    let (a, b) = (Density::from_values(vec![8], a).unwrap(), Density::from_values(vec![8], b).unwrap());
+    let sol = solve_evolving(&a, &b, 8, &EvolvingOptions::default()).unwrap();
+    assert_eq!(sol.initial, InitialSupport::ConvexHull);
+    assert!(sol.solution.w2_squared > 0.0 && sol.solution.continuity_residual < 1e-9);
+    // Forbidding the source's cell is refused, by name.
+    let mut forbidden = vec![false; 8];
+    forbidden[0] = true;
+    let o = EvolvingOptions { forbidden: Some(forbidden), ..Default::default() };
+    assert!(matches!(solve_evolving(&a, &b, 1, &o), Err(SpacetimeError::BadParameter(_))));
 }

@@ -67,11 +67,10 @@ pub fn reinitialise(grid: &LevelGrid, psi: &mut [f64]) {
         for a in 0..grid.shape.len() {
             let i = (c / strides[a]) % grid.shape[a];
             let mut da = f64::INFINITY;
-            for m in [(i + 1 < grid.shape[a]).then(|| c + strides[a]), (i > 0).then(|| c - strides[a])] {
-                if let Some(m) = m {
-                    if (psi[m] < 0.0) != (psi[c] < 0.0) {
-                        da = da.min(grid.h[a] * psi[c].abs() / (psi[c] - psi[m]).abs());
-                    }
+            let nbrs = [(i + 1 < grid.shape[a]).then(|| c + strides[a]), (i > 0).then(|| c - strides[a])];
+            for m in nbrs.into_iter().flatten() {
+                if (psi[m] < 0.0) != (psi[c] < 0.0) {
+                    da = da.min(grid.h[a] * psi[c].abs() / (psi[c] - psi[m]).abs());
                 }
             }
             if da.is_finite() {

@@ -16,9 +16,11 @@
 //!   reflection ([`descent::reflected_problem`]).
 //!   The default metric is density-weighted ([`descent::Metric::Density`], a variable-coefficient Neumann
 //!   projection); the paper's plain `L2` gradient is [`descent::Metric::Euclidean`].
-//!   **Not implemented**: the joint evolution of `W` and the support (the Dirichlet projection (30)–(31), the
-//!   boundary velocity (36), the level set `Psi` advected and reinitialised). Solver B keeps the support it is
-//!   given; on a box support where densities vanish it converges slowly (use Solver A there).
+//! - Solver B with an evolving support ([`evolving`]): the joint descent on `W` and on the support, kept as the
+//!   level set `Psi` ([`levelset`]: signed distance by fast sweeping, Godunov advection, reinitialisation), from
+//!   the interpolated end supports; the zero-flux condition on `Gamma` is released one cell further out and the
+//!   support grows where the descent moves mass there (the flux the paper's Dirichlet update creates), shrinks
+//!   where it empties `Gamma`. Forbidden and required space-time cells are respected throughout.
 //! - Solver A ([`bb`]): Benamou–Brenier on the same staggered grid by the Douglas–Rachford proximal splitting of
 //!   Papadakis, Peyré and Oudet (SIAM J. Imaging Sci. 7(1), 2014, Section 4, staggered grid), the reference.
 //!

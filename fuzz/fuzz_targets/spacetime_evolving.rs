@@ -1,0 +1,8 @@
+//! Arbitrary bytes as two tiny compact densities and a forbidden mask, through the evolving-support solver.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    monge_transport::spacetime::fuzzing::check_evolving(data);
+});
