@@ -7,29 +7,8 @@ use monge_transport::spacetime::bb::{solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Direction, Metric, Problem};
 use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
-
-/// Second moment about the centroid of a sampled density (unit mass): the discrete `E|x - m|^2`.
-fn spread(d: &Density) -> f64 {
-    let dv = d.cell_volume();
-    let n = d.shape.len();
-    let mut m = vec![0.0; n];
-    for i in 0..d.values.len() {
-        let x = d.centre(i);
-        for a in 0..n {
-            m[a] += d.values[i] * dv * x[a];
-        }
-    }
-    (0..d.values.len())
-        .map(|i| d.values[i] * dv * d.centre(i).iter().zip(&m).map(|(x, y)| (x - y) * (x - y)).sum::<f64>())
-        .sum()
-}
-
-fn in_disk(x: &[f64], c: [f64; 2], r: f64) -> bool {
-    (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r
-}
+mod spacetime_common;
+use spacetime_common::{in_disk, rel, spread};
 
 #[test]
 fn translation_of_a_disk_by_whole_cells_on_the_oblique_cylinder() {
@@ -44,7 +23,10 @@ fn translation_of_a_disk_by_whole_cells_on_the_oblique_cylinder() {
         let cyl = Support::swept(&g, |j, x| in_disk(x, c(j), r));
         let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
         let b = solve_fixed_support(&p, &DescentOptions::default()).unwrap();
-        eprintln!("translation (smooth {smooth}): W2^2 {} its {} continuity {:e}", b.w2_squared, b.iterations, b.continuity_residual);
+        eprintln!(
+            "translation (smooth {smooth}): W2^2 {} its {} continuity {:e}",
+            b.w2_squared, b.iterations, b.continuity_residual
+        );
         assert!(rel(b.w2_squared, 0.0625) < 1e-6, "W2^2 {}", b.w2_squared);
         assert!(b.continuity_residual < 1e-6);
         assert_eq!(b.endpoint_mismatch, 0.0);
@@ -95,7 +77,10 @@ fn dilation_of_a_uniform_disk() {
     let nominal = (rb - ra).powi(2) * 2.0 / 4.0;
     let p = Problem::new(&r0, &r1, nt, None).unwrap();
     let a = solve_bb(&p, &BbOptions { iterations: 300, ..Default::default() }).unwrap();
-    eprintln!("dilation (A): W2^2 {} sampled exact {exact} nominal {nominal}, coupling {:e}", a.w2_squared, a.stationarity);
+    eprintln!(
+        "dilation (A): W2^2 {} sampled exact {exact} nominal {nominal}, coupling {:e}",
+        a.w2_squared, a.stationarity
+    );
     // The 4.8-cell-radius sampled disk is 8% off the continuous formula; the solver is compared with the sampled one.
     assert!(rel(exact, nominal) < 0.1);
     assert!(rel(a.w2_squared, exact) < 0.05);
@@ -118,7 +103,10 @@ fn gaussian_to_gaussian_on_the_box_and_constant_slice_energy() {
     let a = solve_bb(&p, &BbOptions { iterations: 500, gamma: Some(1.0), ..Default::default() }).unwrap();
     let ke = a.slice_kinetic_energy();
     let (lo, hi) = ke.iter().fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
-    eprintln!("gaussians (A): W2^2 {} exact {exact}, slices in [{lo}, {hi}], coupling {:e}", a.w2_squared, a.stationarity);
+    eprintln!(
+        "gaussians (A): W2^2 {} exact {exact}, slices in [{lo}, {hi}], coupling {:e}",
+        a.w2_squared, a.stationarity
+    );
     assert!(rel(a.w2_squared, exact) < 0.03);
     assert!(rel(lo, exact) < 0.06 && rel(hi, exact) < 0.06);
     assert!(a.continuity_residual < 1e-5);
@@ -156,7 +144,12 @@ fn the_papers_steepest_descent_decreases_the_action() {
     let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
     let cyl = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.42));
     let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
-    let opts = DescentOptions { direction: Direction::Steepest, metric: Metric::Euclidean, max_iter: 60, ..Default::default() };
+    let opts = DescentOptions {
+        direction: Direction::Steepest,
+        metric: Metric::Euclidean,
+        max_iter: 60,
+        ..Default::default()
+    };
     let b = solve_fixed_support(&p, &opts).unwrap();
     assert!(b.log.len() > 5);
     for w in b.log.windows(2) {

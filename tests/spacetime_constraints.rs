@@ -3,9 +3,8 @@
 use monge_transport::spacetime::descent::{reflected_problem, solve_fixed_support, DescentOptions};
 use monge_transport::spacetime::{Density, SpacetimeError};
 
-fn in_disk(x: &[f64], c: [f64; 2], r: f64) -> bool {
-    (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r
-}
+mod spacetime_common;
+use spacetime_common::in_disk;
 
 #[test]
 fn evacuating_a_hole_keeps_mass_inside_the_disk_and_empties_the_hole() {

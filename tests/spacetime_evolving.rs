@@ -11,13 +11,8 @@ use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, P
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions, InitialSupport};
 use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
 
-fn in_disk(x: &[f64], c: [f64; 2], r: f64) -> bool {
-    (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
+mod spacetime_common;
+use spacetime_common::{in_disk, rel, spread};
 
 fn off(a: &Support, b: &Support) -> usize {
     a.active.iter().zip(&b.active).filter(|(x, y)| x != y).count()
@@ -28,22 +23,6 @@ fn fixed_w2(r0: &Density, r1: &Density, nt: usize, s: &Support) -> f64 {
     solve_fixed_support(&Problem::new(r0, r1, nt, Some(s.clone())).unwrap(), &DescentOptions::default())
         .unwrap()
         .w2_squared
-}
-
-/// Second moment about the centroid (the sampled `E|x - m|^2`).
-fn spread(d: &Density) -> f64 {
-    let dv = d.cell_volume();
-    let n = d.shape.len();
-    let mut m = vec![0.0; n];
-    for i in 0..d.values.len() {
-        let x = d.centre(i);
-        for a in 0..n {
-            m[a] += d.values[i] * dv * x[a];
-        }
-    }
-    (0..d.values.len())
-        .map(|i| d.values[i] * dv * d.centre(i).iter().zip(&m).map(|(x, y)| (x - y) * (x - y)).sum::<f64>())
-        .sum()
 }
 
 #[test]

@@ -3,18 +3,23 @@
 use monge_transport::spacetime::Density;
 use std::path::Path;
 
-#[test]
-fn spacetime_density_corpus() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/spacetime_density");
+/// Run `check` over every file of the committed corpus `name` (at least `min` files); no file may panic.
+fn replay(name: &str, min: usize, check: fn(&[u8])) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(name);
     let mut count = 0;
     for entry in std::fs::read_dir(&path).unwrap() {
         let file = entry.unwrap().path();
         let data = std::fs::read(&file).unwrap();
-        let outcome = std::panic::catch_unwind(|| monge_transport::spacetime::fuzzing::check(&data));
+        let outcome = std::panic::catch_unwind(|| check(&data));
         assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
         count += 1;
     }
-    assert!(count >= 20, "only {count} corpus files");
+    assert!(count >= min, "only {count} {name} corpus files");
+}
+
+#[test]
+fn spacetime_density_corpus() {
+    replay("spacetime_density", 20, monge_transport::spacetime::fuzzing::check);
 }
 
 #[test]
@@ -40,16 +45,7 @@ fn corpus_files_decode_as_expected() {
 
 #[test]
 fn spacetime_evolving_corpus() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/spacetime_evolving");
-    let mut count = 0;
-    for entry in std::fs::read_dir(&path).unwrap() {
-        let file = entry.unwrap().path();
-        let data = std::fs::read(&file).unwrap();
-        let outcome = std::panic::catch_unwind(|| monge_transport::spacetime::fuzzing::check_evolving(&data));
-        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
-        count += 1;
-    }
-    assert!(count >= 10, "only {count} corpus files");
+    replay("spacetime_evolving", 10, monge_transport::spacetime::fuzzing::check_evolving);
 }
 
 #[test]

@@ -68,8 +68,8 @@ pub struct EvolvingOptions {
     pub forbidden: Option<Vec<bool>>,
     /// Space-time cells that must stay in the support, `None` for none.
     pub required: Option<Vec<bool>>,
-    /// A band cell joins when its density exceeds this fraction of the mean density of the support; a boundary
-    /// cell leaves when its density is below it.
+    /// A cell on `Gamma` leaves the support when a stage drains it (divides its density by 4) below this fraction
+    /// of the support's mean density. (A band cell joins when a stage multiplies its seeded density by 4.)
     pub threshold: f64,
 }
 
