@@ -161,3 +161,26 @@ fn bad_options_are_typed_errors() {
     let other = Density::ball(&[8], &[0.5], 0.2).unwrap();
     assert!(matches!(solve_evolving(&from, &other, 4, &Default::default()), Err(SpacetimeError::SizeMismatch { .. })));
 }
+
+#[test]
+fn the_multilevel_start_refines_the_coarse_support() {
+    let (n, nt, r) = (32, 8, 0.2);
+    let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
+    let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
+    let cylinder = Support::swept(&g, |j, x| in_disk(x, c(j), r));
+    let sol = solve_evolving(&r0, &r1, nt, &EvolvingOptions { multilevel: true, ..Default::default() }).unwrap();
+    let missing = (0..g.n_cells()).filter(|&k| cylinder.active[k] && !sol.initial_support.active[k]).count();
+    eprintln!(
+        "multilevel: {} levels, start {} cells ({missing} cylinder cells missing), W2^2 {}",
+        sol.levels,
+        sol.initial_support.count(),
+        sol.solution.w2_squared
+    );
+    assert_eq!(sol.levels, 2);
+    assert_eq!(sol.initial, InitialSupport::InterpolatedDistance);
+    // The refined coarse support already holds nearly all of the cylinder (it overshoots by up to a coarse cell).
+    assert!(missing < 20, "{missing} cylinder cells missing from the refined start");
+    assert!(rel(sol.solution.w2_squared, 0.0625) < 1e-3, "W2^2 {}", sol.solution.w2_squared);
+}

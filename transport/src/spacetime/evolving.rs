@@ -71,6 +71,12 @@ pub struct EvolvingOptions {
     /// A cell on `Gamma` leaves the support when a stage drains it (divides its density by 4) below this fraction
     /// of the support's mean density. (A band cell joins when a stage multiplies its seeded density by 4.)
     pub threshold: f64,
+    /// Start from the support found on the grid coarsened by 2 along every axis (recursively, while the coarse
+    /// grid keeps at least `MULTILEVEL_MIN_SPACE` cells per space axis and 4 time cells, all sizes even). Off by
+    /// default: on the 16 x 64 x 64 disk translation it took 228 s instead of 349 s and reached W2^2 +0.27%
+    /// instead of +0.56%, but the refined start overshoots by a coarse cell and the loop then ran out of updates
+    /// without trimming it (3,820 cells off the cylinder instead of 616). Ignored with masks or a given start.
+    pub multilevel: bool,
 }
 
 impl Default for EvolvingOptions {
@@ -91,6 +97,7 @@ impl Default for EvolvingOptions {
             forbidden: None,
             required: None,
             threshold: 0.02,
+            multilevel: false,
         }
     }
 }
@@ -119,8 +126,10 @@ pub struct EvolvingSolution {
     pub initial_support: Support,
     /// Which initial support was used (the fallback of [`InitialSupport::InterpolatedDistance`] shows here).
     pub initial: InitialSupport,
-    /// One line per support update.
+    /// One line per support update (of this grid; the coarse levels' are not kept).
     pub history: Vec<SupportUpdate>,
+    /// Grids solved: 1, plus the coarse levels of the multilevel start.
+    pub levels: usize,
 }
 
 /// Solver B with the support evolving: optimal transport from `from` to `to` on `nt` time cells with the
@@ -161,7 +170,12 @@ pub fn solve_evolving(
         }
     }
     let pinned = Pins::new(&g, &boxed, opts)?;
-    let (mut psi, initial) = initial_level_set(&g, &boxed, &opts.initial, &pinned)?;
+    let coarse = coarse_support(from, to, nt, opts)?;
+    let levels = coarse.as_ref().map_or(1, |c| c.2 + 1);
+    let (mut psi, initial) = match coarse {
+        Some((s, initial, _)) => (signed_distance(&LevelGrid { shape: g.shape(), h: g.spacing() }, &s.active), initial),
+        None => initial_level_set(&g, &boxed, &opts.initial, &pinned)?,
+    };
     let lg = LevelGrid { shape: g.shape(), h: g.spacing() };
     let mut support = pinned.apply(&psi);
     // A start cut in pieces by forbidden cells (or one whose pieces carry unequal masses) is widened cell layer by
@@ -282,7 +296,54 @@ pub fn solve_evolving(
     // Psi of the final support, consistent with it cell by cell.
     let psi =
         if (0..n).all(|c| (psi[c] < 0.0) == support.active[c]) { psi } else { signed_distance(&lg, &support.active) };
-    Ok(EvolvingSolution { solution: sol, psi, initial_support, initial, history })
+    Ok(EvolvingSolution { solution: sol, psi, initial_support, initial, history, levels })
+}
+
+/// Coarse grids keep at least this many cells per space axis.
+const MULTILEVEL_MIN_SPACE: usize = 16;
+
+/// The support solved on the grid coarsened by 2 along every axis, refined back (a fine cell is in when its coarse
+/// parent is), with the coarsest level's initial support and the number of coarse levels; `None` when the
+/// multilevel start does not apply.
+fn coarse_support(
+    from: &Density,
+    to: &Density,
+    nt: usize,
+    opts: &EvolvingOptions,
+) -> Result<Option<(Support, InitialSupport, usize)>, SpacetimeError> {
+    let applies = opts.multilevel
+        && opts.initial != InitialSupport::ConvexHull
+        && !matches!(opts.initial, InitialSupport::Given(_))
+        && opts.forbidden.is_none()
+        && opts.required.is_none()
+        && nt % 2 == 0
+        && nt / 2 >= 4
+        && from.shape.iter().all(|&k| k % 2 == 0 && k / 2 >= MULTILEVEL_MIN_SPACE);
+    if !applies || from.shape != to.shape {
+        return Ok(None);
+    }
+    let coarse = |d: &Density| -> Result<Density, SpacetimeError> {
+        let shape: Vec<usize> = d.shape.iter().map(|&k| k / 2).collect();
+        let fine_strides = super::grid::strides_of(&d.shape);
+        let coarse_strides = super::grid::strides_of(&shape);
+        let mut values = vec![0.0; shape.iter().product()];
+        for (i, &v) in d.values.iter().enumerate() {
+            let ci: usize =
+                (0..shape.len()).map(|a| ((i / fine_strides[a]) % d.shape[a]) / 2 * coarse_strides[a]).sum();
+            values[ci] += v;
+        }
+        Density::from_values(shape, values)
+    };
+    let sol = solve_evolving(&coarse(from)?, &coarse(to)?, nt / 2, opts)?;
+    let cg = &sol.solution.grid;
+    let fine = SpaceTimeGrid::new(nt, &from.shape)?;
+    let active = (0..fine.n_cells())
+        .map(|c| {
+            let parent: usize = (0..fine.dims()).map(|a| fine.coord(c, a) / 2 * cg.strides()[a]).sum();
+            sol.solution.support.active[parent]
+        })
+        .collect();
+    Ok(Some((Support { active }, sol.initial, sol.levels)))
 }
 
 /// Which cells the support must and must not contain.
