@@ -11,7 +11,7 @@ use super::CliError;
 use monge_transport::spacetime::bb::{solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
-use monge_transport::spacetime::output::{swept_surface, write_gif, write_png, write_surface};
+use monge_transport::spacetime::output::{level_set_surface, swept_surface, write_gif, write_png, write_surface};
 use monge_transport::spacetime::{Density, SpacetimeError, Support};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -166,9 +166,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     .map_err(|e| CliError::Failed(e.to_string()))?;
     bar.finish_and_clear();
     if let Some(dir) = &args.out {
-        // The evolving solver's surface is its support's boundary; the others show where the density lives.
-        let surface = evolved.as_ref().map(|e| e.solution.support.active.clone());
-        write_outputs(dir, &sol, &a.shape, surface, args.force)?;
+        // The evolving solver's surface is the zero level set of its Psi; the others show where the density lives.
+        write_outputs(dir, &sol, &a.shape, evolved.as_ref().map(|e| e.psi.as_slice()), args.force)?;
     }
     let report = Report {
         action: sol.action,
@@ -217,7 +216,7 @@ fn write_outputs(
     dir: &std::path::Path,
     sol: &Solution,
     shape: &[usize],
-    surface: Option<Vec<bool>>,
+    psi: Option<&[f64]>,
     force: bool,
 ) -> Result<(), CliError> {
     let out = |e: SpacetimeError| CliError::Failed(e.to_string());
@@ -230,17 +229,21 @@ fn write_outputs(
             write_png(&dir.join(format!("frame_{j:04}.png")), rows, cols, f, vmax).map_err(out)?;
         }
         write_gif(&dir.join("transport.gif"), rows, cols, &frames, vmax, 8).map_err(out)?;
-        // The swept surface: the evolved support's boundary, or the cells with density above 1% of the peak.
-        let inside: Vec<bool> = surface.unwrap_or_else(|| {
-            (0..sol.grid.n_cells())
-                .map(|c| {
-                    sol.support.active[c]
-                        && monge_transport::spacetime::grid::cell_average(&sol.grid, &sol.w, c, 0) > 0.01 * vmax
-                })
-                .collect()
-        });
-        if inside.iter().any(|&x| x) {
-            let mesh = swept_surface(&sol.grid, &inside).map_err(out)?;
+        // The swept surface: the zero level set of the evolved support, or the boundary of the cells with density
+        // above 1% of the peak.
+        let mesh = match psi {
+            Some(psi) => Some(level_set_surface(&sol.grid, psi).map_err(out)?),
+            None => {
+                let inside: Vec<bool> = (0..sol.grid.n_cells())
+                    .map(|c| {
+                        sol.support.active[c]
+                            && monge_transport::spacetime::grid::cell_average(&sol.grid, &sol.w, c, 0) > 0.01 * vmax
+                    })
+                    .collect();
+                inside.iter().any(|&x| x).then(|| swept_surface(&sol.grid, &inside)).transpose().map_err(out)?
+            }
+        };
+        if let Some(mesh) = mesh.filter(|m| !m.triangles.is_empty()) {
             write_surface(&dir.join("swept_surface.vtk"), mesh, force).map_err(out)?;
         }
     }
