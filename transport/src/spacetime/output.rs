@@ -64,21 +64,23 @@ pub fn write_gif(
     Ok(())
 }
 
+/// Surfaces are written for 2 space dimensions, from one value per cell.
+fn check_surface_input(grid: &SpaceTimeGrid, len: usize, what: &str) -> Result<(), SpacetimeError> {
+    if grid.space_dims() != 2 {
+        return Err(SpacetimeError::BadParameter(format!("the surface of a {what} is written for 2 space dimensions")));
+    }
+    if len != grid.n_cells() {
+        return Err(SpacetimeError::SizeMismatch { what: what.into(), a: vec![len], b: grid.shape().to_vec() });
+    }
+    Ok(())
+}
+
 /// The lateral boundary `Gamma` of a set of space-time cells (n = 2: time x rows x cols) as a triangle mesh with
 /// coordinates `(x = col, y = row, z = t)` on the unit cube: every face between a cell of the set and a cell
 /// outside it (or the box side), except the temporal faces at `t = 0` and `t = 1`. Two triangles per face,
 /// consistently oriented outward.
 pub fn swept_surface(grid: &SpaceTimeGrid, inside: &[bool]) -> Result<TriMesh, SpacetimeError> {
-    if grid.space_dims() != 2 {
-        return Err(SpacetimeError::BadParameter("the swept surface is written for 2 space dimensions".into()));
-    }
-    if inside.len() != grid.n_cells() {
-        return Err(SpacetimeError::SizeMismatch {
-            what: "cell set".into(),
-            a: vec![inside.len()],
-            b: grid.shape().to_vec(),
-        });
-    }
+    check_surface_input(grid, inside.len(), "cell set")?;
     let sh = grid.shape();
     let mut verts: Vec<[f64; 3]> = Vec::new();
     let mut index: HashMap<[usize; 3], u32> = HashMap::new();
@@ -138,16 +140,7 @@ pub fn swept_surface(grid: &SpaceTimeGrid, inside: &[bool]) -> Result<TriMesh, S
 /// `(x = col, y = row, z = t)` on the unit cube like [`swept_surface`]; triangles face towards `psi > 0`. The
 /// surface spans the first to the last time row's centres.
 pub fn level_set_surface(grid: &SpaceTimeGrid, psi: &[f64]) -> Result<TriMesh, SpacetimeError> {
-    if grid.space_dims() != 2 {
-        return Err(SpacetimeError::BadParameter("the level-set surface is written for 2 space dimensions".into()));
-    }
-    if psi.len() != grid.n_cells() {
-        return Err(SpacetimeError::SizeMismatch {
-            what: "level set".into(),
-            a: vec![psi.len()],
-            b: grid.shape().to_vec(),
-        });
-    }
+    check_surface_input(grid, psi.len(), "level set")?;
     let sh = grid.shape();
     let st = grid.strides();
     let centre = |c: usize| -> [f64; 3] {
