@@ -184,3 +184,15 @@ fn the_multilevel_start_refines_the_coarse_support() {
     assert!(missing < 20, "{missing} cylinder cells missing from the refined start");
     assert!(rel(sol.solution.w2_squared, 0.0625) < 1e-3, "W2^2 {}", sol.solution.w2_squared);
 }
+
+#[test]
+fn a_ball_moves_in_three_space_dimensions() {
+    // A ball moved by 4 of 16 cells in 3D, 4 time cells: W2^2 = 0.0625 (measured +0.4%; 12^3 cells gave +5%).
+    let n = 16;
+    let from = Density::ball(&[n, n, n], &[0.5, 0.5, 0.375], 0.2).unwrap();
+    let to = Density::ball(&[n, n, n], &[0.5, 0.5, 0.625], 0.2).unwrap();
+    let sol = solve_evolving(&from, &to, 4, &EvolvingOptions::default()).unwrap();
+    eprintln!("3D: W2^2 {}, {} updates, {:.2} s", sol.solution.w2_squared, sol.history.len(), sol.solution.seconds);
+    assert!(rel(sol.solution.w2_squared, 0.0625) < 0.02, "W2^2 {}", sol.solution.w2_squared);
+    assert!(sol.solution.continuity_residual < 1e-6);
+}
