@@ -25,15 +25,22 @@ fn fixed_w2(r0: &Density, r1: &Density, nt: usize, s: &Support) -> f64 {
         .w2_squared
 }
 
-#[test]
-fn translation_grows_the_interpolated_support_to_the_oblique_cylinder() {
+/// A disk of radius 0.2 moved by 0.25, one cell per time step on 32^2 x 8 (W2^2 = 0.0625), and its swept
+/// cylinder: the grid, the two densities and the cylinder.
+fn translation() -> (SpaceTimeGrid, Density, Density, Support) {
     let (n, nt, r) = (32, 8, 0.2);
-    // One cell per time step, 0.25 in all: W2^2 = 0.0625 on the swept cylinder.
     let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
     let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
     let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
     let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
     let cylinder = Support::swept(&g, |j, x| in_disk(x, c(j), r));
+    (g, r0, r1, cylinder)
+}
+
+#[test]
+fn translation_grows_the_interpolated_support_to_the_oblique_cylinder() {
+    let (g, r0, r1, cylinder) = translation();
+    let nt = g.nt();
     let sol = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap();
     let start = fixed_w2(&r0, &r1, nt, &sol.initial_support);
     let (off0, off1) = (off(&sol.initial_support, &cylinder), off(&sol.solution.support, &cylinder));
@@ -164,12 +171,8 @@ fn bad_options_are_typed_errors() {
 
 #[test]
 fn the_multilevel_start_refines_the_coarse_support() {
-    let (n, nt, r) = (32, 8, 0.2);
-    let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
-    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
-    let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
-    let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
-    let cylinder = Support::swept(&g, |j, x| in_disk(x, c(j), r));
+    let (g, r0, r1, cylinder) = translation();
+    let nt = g.nt();
     let sol = solve_evolving(&r0, &r1, nt, &EvolvingOptions { multilevel: true, ..Default::default() }).unwrap();
     let missing = (0..g.n_cells()).filter(|&k| cylinder.active[k] && !sol.initial_support.active[k]).count();
     eprintln!(

@@ -482,26 +482,26 @@ fn project_with(
 
 /// Project `w` back onto the divergence-free fields, `w + grad Phi` with `-div grad Phi = -div w` (Neumann, so the
 /// temporal fluxes are kept), when some cell's divergence exceeds `tol` times the field's peak density.
-/// Returns the CG iterations (0 when nothing was needed).
+/// Returns the CG iterations and the correction added (`None` when nothing was needed), so a caller can undo it.
 pub(crate) fn restore_continuity(
     g: &SpaceTimeGrid,
     s: &Support,
     ps: &PoissonSolver,
     w: &mut FaceField,
     tol: f64,
-) -> Result<usize, SpacetimeError> {
+) -> Result<(usize, Option<FaceField>), SpacetimeError> {
     let mut div = vec![0.0; g.n_cells()];
     divergence(g, s, w, &mut div);
     let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs())).max(f64::MIN_POSITIVE);
     if div.iter().all(|d| d.abs() <= tol * peak) {
-        return Ok(0);
+        return Ok((0, None));
     }
     let mut phi = vec![0.0; g.n_cells()];
     let stats = ps.solve(&div, &mut phi, 1e-13, 1000)?;
     let mut gp = FaceField::zeros(g);
     gradient(g, s, &phi, &mut gp);
     w.axpy(1.0, &gp);
-    Ok(stats.iterations)
+    Ok((stats.iterations, Some(gp)))
 }
 
 /// The initial field of (32)–(33): the prescribed temporal fluxes plus `grad Phi`, `Delta Phi = 0` with Neumann
@@ -611,12 +611,13 @@ pub fn solve_fixed_support_from(
         // which is huge where a nearly empty cell moves mass; a step along such a `d` would leave the continuity
         // equation, so the field is projected back (an unweighted Neumann solve, well conditioned) when it has.
         // (When the projection itself would leave a negative density, the step is kept as it is.)
-        let before_restore = w.clone();
-        poisson_iterations += restore_continuity(g, s, &ps, &mut w, opts.continuity_tol)?;
-        if !action(g, s, &w).is_finite() {
-            w = before_restore;
+        let (cg, correction) = restore_continuity(g, s, &ps, &mut w, opts.continuity_tol)?;
+        poisson_iterations += cg;
+        let mut e_new = action(g, s, &w);
+        if let (false, Some(correction)) = (e_new.is_finite(), correction) {
+            w.axpy(-1.0, &correction);
+            e_new = action(g, s, &w);
         }
-        let e_new = action(g, s, &w);
         if !e_new.is_finite() {
             return Err(SpacetimeError::InfiniteAction);
         }

@@ -182,7 +182,7 @@ pub fn solve_evolving(
     // cell layer until every piece balances: the layers go round the obstacles.
     let mut problem = Problem { support: support.clone(), ..boxed.clone() };
     let mut widened = false;
-    while let Err(e) = problem_check(&problem) {
+    while let Err(e) = problem.check_support() {
         let band = band_of(&g, &support, &pinned);
         if band.is_empty() || !matches!(e, SpacetimeError::Unbalanced { .. }) {
             return Err(e);
@@ -204,7 +204,7 @@ pub fn solve_evolving(
         }
         bad.iter().for_each(|&c| support.active[c] = false);
         problem.support = support.clone();
-        problem_check(&problem)?;
+        problem.check_support()?;
         widened = true;
     };
     if widened {
@@ -288,7 +288,7 @@ pub fn solve_evolving(
     let (final_support, w) = seeded(&g, support, &pinned, &boxed, &w, opts.polish.poisson_tol)?;
     let support = final_support;
     problem.support = support.clone();
-    problem_check(&problem)?;
+    problem.check_support()?;
     let mut sol = solve_fixed_support_from(&problem, Some(w), &opts.polish)?;
     sol.iterations += iterations;
     sol.poisson_iterations += poisson_iterations;
@@ -312,8 +312,7 @@ fn coarse_support(
     opts: &EvolvingOptions,
 ) -> Result<Option<(Support, InitialSupport, usize)>, SpacetimeError> {
     let applies = opts.multilevel
-        && opts.initial != InitialSupport::ConvexHull
-        && !matches!(opts.initial, InitialSupport::Given(_))
+        && opts.initial == InitialSupport::InterpolatedDistance
         && opts.forbidden.is_none()
         && opts.required.is_none()
         && nt % 2 == 0
@@ -395,10 +394,6 @@ impl Pins {
     }
 }
 
-fn problem_check(p: &Problem) -> Result<(), SpacetimeError> {
-    p.check_support()
-}
-
 /// The initial level set and the choice actually used.
 fn initial_level_set(
     g: &SpaceTimeGrid,
@@ -422,7 +417,7 @@ fn initial_level_set(
         InitialSupport::InterpolatedDistance => {
             let psi = interpolated_level_set(g, p);
             let trial = Problem { support: pins.apply(&psi), ..p.clone() };
-            match problem_check(&trial) {
+            match trial.check_support() {
                 Ok(()) => Ok((psi, InitialSupport::InterpolatedDistance)),
                 Err(SpacetimeError::Unbalanced { .. }) | Err(SpacetimeError::EmptySupport) => {
                     Ok((convex_hull_level_set(g, p), InitialSupport::ConvexHull))
