@@ -16,6 +16,7 @@
 
 mod check;
 mod error;
+mod insertion;
 pub mod fuzzing;
 mod order;
 mod points_file;

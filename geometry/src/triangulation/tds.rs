@@ -3,6 +3,9 @@
 //! Cells are flat arrays of four vertex handles and four neighbour handles, neighbour `i` being across the face
 //! opposite vertex `i`. Handles are `u32` indices; [`INFINITE`] is the vertex at infinity that closes the hull, so
 //! every face has exactly two cells. Deleted cells go to a free list and are reused.
+//!
+//! The insertion algorithm (`insertion.rs`) reads and writes cells only through [`CellRead`] and [`CellWrite`], so
+//! the same code runs on the [`Tds`] itself (sequential) and on one thread's share of it (`parallel.rs`).
 
 /// The infinite vertex.
 pub const INFINITE: u32 = u32::MAX;
@@ -11,8 +14,9 @@ pub(crate) const NO_CELL: u32 = u32::MAX;
 
 /// One cell: its vertices and its neighbours (neighbour `i` across the face opposite vertex `i`), side by side so
 /// that a visit costs one cache line.
+/// `repr(C)`: the parallel build (`parallel.rs`) reads a cell as eight `u32`s, vertices first.
 #[derive(Clone, Copy, Debug)]
-#[repr(align(32))]
+#[repr(C, align(32))]
 pub(crate) struct Cell {
     pub v: [u32; 4],
     pub n: [u32; 4],
@@ -23,8 +27,8 @@ pub(crate) struct Cell {
 pub(crate) struct Tds {
     pub cells: Vec<Cell>,
     pub alive: Vec<bool>,
-    free: Vec<u32>,
-    live: usize,
+    pub(crate) free: Vec<u32>,
+    pub(crate) live: usize,
     /// A dead slot that is never handed out, for writes that must go somewhere harmless ([`Tds::sink`]).
     sink: Option<u32>,
 }
@@ -103,6 +107,80 @@ impl Tds {
     pub fn link(&mut self, a: u32, ia: usize, b: u32, ib: usize) {
         self.cells[a as usize].n[ia] = b;
         self.cells[b as usize].n[ib] = a;
+    }
+}
+
+/// Read access to cells, as the insertion algorithm needs it.
+pub(crate) trait CellRead {
+    /// The four vertices of cell `c`.
+    fn vertices(&self, c: u32) -> [u32; 4];
+    /// The neighbour of `c` across the face opposite vertex `i`.
+    fn neighbor(&self, c: u32, i: usize) -> u32;
+    /// Whether this store may modify cell `c` (always, except for one thread's share in a parallel build).
+    fn owns(&self, c: u32) -> bool;
+
+    /// Whether the cell has the infinite vertex.
+    #[inline]
+    fn is_infinite(&self, c: u32) -> bool {
+        self.vertices(c).contains(&INFINITE)
+    }
+
+    /// The index of `n` among the neighbours of `c`.
+    #[inline]
+    fn index_of(&self, c: u32, n: u32) -> Option<usize> {
+        (0..4).find(|&i| self.neighbor(c, i) == n)
+    }
+}
+
+/// Write access to cells, as the insertion algorithm needs it.
+pub(crate) trait CellWrite: CellRead {
+    /// A new cell with the given vertices (its neighbours are set by [`CellWrite::link`] before it is read).
+    fn create(&mut self, vertices: [u32; 4]) -> u32;
+    /// Give back a cell of the cavity.
+    fn delete(&mut self, c: u32);
+    /// How many more cells [`CellWrite::create`] can hand out.
+    fn room(&self) -> usize;
+    /// A cell slot that is never live, for writes that must go somewhere harmless.
+    fn sink(&mut self) -> u32;
+    /// Link `a` and `b` as neighbours across face `ia` of `a` and face `ib` of `b`.
+    fn link(&mut self, a: u32, ia: usize, b: u32, ib: usize);
+}
+
+impl CellRead for Tds {
+    #[inline]
+    fn vertices(&self, c: u32) -> [u32; 4] {
+        self.cells[c as usize].v
+    }
+    #[inline]
+    fn neighbor(&self, c: u32, i: usize) -> u32 {
+        self.cells[c as usize].n[i]
+    }
+    #[inline]
+    fn owns(&self, _c: u32) -> bool {
+        true
+    }
+}
+
+impl CellWrite for Tds {
+    #[inline]
+    fn create(&mut self, vertices: [u32; 4]) -> u32 {
+        Tds::create(self, vertices)
+    }
+    #[inline]
+    fn delete(&mut self, c: u32) {
+        Tds::delete(self, c)
+    }
+    #[inline]
+    fn room(&self) -> usize {
+        usize::MAX
+    }
+    #[inline]
+    fn sink(&mut self) -> u32 {
+        Tds::sink(self)
+    }
+    #[inline]
+    fn link(&mut self, a: u32, ia: usize, b: u32, ib: usize) {
+        Tds::link(self, a, ia, b, ib)
     }
 }
 
