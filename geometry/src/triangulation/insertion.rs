@@ -152,15 +152,15 @@ impl Points<'_> {
         orientation(q(0), q(1), q(2), q(3))
     }
 
-    /// Stochastic visibility walk from `start` (a cell the store owns) to the cell containing `p`. Deferred when
-    /// the walk would enter a cell the store does not own, or when it cycles (possible in regular triangulations
+    /// Stochastic visibility walk from `start` (a cell the store can read) to the cell containing `p`. Deferred
+    /// when the walk would enter a cell the store may not read, or when it cycles (possible in regular triangulations
     /// only with astronomically unlucky choices; the sequential caller then scans).
     pub fn locate(&self, s: &impl CellRead, p: [f64; 3], start: u32, rng: &mut u64) -> Result<Location, Deferred> {
         let mut c = start;
         if s.is_infinite(c) {
             let k = s.vertices(c).iter().position(|&v| v == INFINITE).expect("infinite cell");
             c = s.neighbor(c, k);
-            if !s.owns(c) {
+            if !s.readable(c) {
                 return Err(Deferred);
             }
         }
@@ -179,7 +179,7 @@ impl Points<'_> {
                     continue;
                 }
                 if self.orientation_replacing(s, c, i, p) == Sign::Negative {
-                    if !s.owns(n) {
+                    if !s.readable(n) {
                         return Err(Deferred);
                     }
                     if s.is_infinite(n) {
@@ -262,7 +262,7 @@ impl Points<'_> {
                 if seen.contains(&n) {
                     continue;
                 }
-                if !s.owns(n) {
+                if !s.readable(n) {
                     return Err(Deferred);
                 }
                 seen.push(n);
@@ -288,6 +288,9 @@ impl Points<'_> {
         seed: u32,
         p: u32,
     ) -> Result<u32, Deferred> {
+        if !s.owns(seed) {
+            return Err(Deferred);
+        }
         sc.generation += sc.step;
         debug_assert!(sc.generation < GENERATION_LIMIT);
         let (in_cavity, outside) = (2 * sc.generation, 2 * sc.generation + 1);
@@ -387,7 +390,8 @@ impl Points<'_> {
         for &c in &sc.cavity {
             s.delete(c);
         }
-        Ok(sc.new_cells[0])
+        // A finite cell, when there is one, is where the next walk starts without a step across the hull.
+        Ok(sc.new_cells.iter().copied().find(|&c| !s.is_infinite(c)).unwrap_or(sc.new_cells[0]))
     }
 }
 

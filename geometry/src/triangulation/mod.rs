@@ -16,9 +16,10 @@
 
 mod check;
 mod error;
-mod insertion;
 pub mod fuzzing;
+mod insertion;
 mod order;
+mod parallel;
 mod points_file;
 mod regular;
 mod reweight;
@@ -26,7 +27,7 @@ mod tds;
 
 pub use error::{TriangulationError, ValidityError};
 pub use points_file::{parse_points, read_points_file, PointsFileError, WeightedPoints};
-pub use regular::{PointStatus, RegularTriangulation};
+pub use regular::{BuildOptions, BuildStats, PointStatus, RegularTriangulation};
 pub use reweight::{Fallback, ReweightStats};
 pub use tds::INFINITE;
 

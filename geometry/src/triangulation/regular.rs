@@ -12,6 +12,7 @@ use super::error::TriangulationError;
 pub(crate) use super::insertion::{orientation, Location};
 use super::insertion::{Marks, Points, Work, GENERATION_LIMIT};
 use super::order::brio_order;
+use super::parallel::{brio_rounds, build_threads, PARALLEL_ROUND};
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
 use monge_predicates::Sign;
 
@@ -25,6 +26,20 @@ pub enum PointStatus {
     /// Hidden because another input point has the same coordinates and a larger weight (or the same weight and a
     /// smaller index): that point's index.
     Duplicate(u32),
+}
+
+/// Options of [`RegularTriangulation::new_with`].
+#[derive(Clone, Debug)]
+pub struct BuildOptions {
+    /// Insertion rounds with fewer points than this are inserted sequentially even when the rayon pool has several
+    /// threads (default 16384: below that, cutting a round into slabs costs more than it saves).
+    pub parallel_round: usize,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions { parallel_round: PARALLEL_ROUND }
+    }
 }
 
 /// A 3D regular (weighted Delaunay) triangulation of weighted points, with an infinite vertex closing the hull.
@@ -42,6 +57,21 @@ pub struct RegularTriangulation {
     /// The insertion order: the input index of each vertex handle (reused when only the weights change).
     pub(crate) order: Vec<u32>,
     pub(crate) scratch: Scratch,
+    pub(crate) stats: BuildStats,
+}
+
+/// How the points of a build were inserted ([`RegularTriangulation::build_stats`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BuildStats {
+    /// The threads of the rayon pool the build ran in.
+    pub threads: usize,
+    /// Points inserted (or found hidden) by the threads of parallel rounds.
+    pub in_parallel: usize,
+    /// Deferrals in parallel passes: a point is deferred when its insertion would touch cells of another thread's
+    /// slab, and retried in the next pass (slabs across another axis) or sequentially.
+    pub deferred: usize,
+    /// Points inserted sequentially: those of small rounds, and those still deferred after the parallel passes.
+    pub sequential: usize,
 }
 
 /// Insertion work space, reused across insertions.
@@ -84,7 +114,33 @@ impl RegularTriangulation {
     /// assert_eq!(t.hidden(), vec![4]);
     /// ```
     pub fn new(points: &[[f64; 3]], weights: Option<&[f64]>) -> Result<Self, TriangulationError> {
-        Self::build(points, weights, None, &mut |_| {})
+        Self::build(points, weights, None, PARALLEL_ROUND, &mut |_| {})
+    }
+
+    /// [`new`](Self::new) with build options: the parallel path on small inputs, for tests and fuzzing.
+    ///
+    /// The build uses the threads of the current rayon pool (run it inside `ThreadPool::install` to choose), and
+    /// the triangulation is the same for every thread count:
+    ///
+    /// ```
+    /// use monge_geometry::triangulation::{BuildOptions, RegularTriangulation};
+    /// let points: Vec<[f64; 3]> = (0..2000).map(|i| {
+    ///     let f = |k: u64| ((i as u64 * k) % 1009) as f64 / 1009.0;
+    ///     [f(389), f(631), f(877)]
+    /// }).collect();
+    /// let options = BuildOptions { parallel_round: 64 };
+    /// let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+    /// let parallel = pool.install(|| RegularTriangulation::new_with(&points, None, &options)).unwrap();
+    /// let sequential = RegularTriangulation::new(&points, None).unwrap();
+    /// assert_eq!(parallel.finite_tets(), sequential.finite_tets());
+    /// parallel.check().unwrap();
+    /// ```
+    pub fn new_with(
+        points: &[[f64; 3]],
+        weights: Option<&[f64]>,
+        options: &BuildOptions,
+    ) -> Result<Self, TriangulationError> {
+        Self::build(points, weights, None, options.parallel_round.max(1), &mut |_| {})
     }
 
     /// [`new`](Self::new), calling `progress(inserted)` every 65536 insertions (for progress bars).
@@ -93,7 +149,7 @@ impl RegularTriangulation {
         weights: Option<&[f64]>,
         progress: &mut dyn FnMut(usize),
     ) -> Result<Self, TriangulationError> {
-        Self::build(points, weights, None, progress)
+        Self::build(points, weights, None, PARALLEL_ROUND, progress)
     }
 
     /// The same points with new weights: the semi-discrete OT loop changes weights, never points, so this starts
@@ -108,6 +164,7 @@ impl RegularTriangulation {
         points: &[[f64; 3]],
         weights: Option<&[f64]>,
         order: Option<&[u32]>,
+        parallel_round: usize,
         progress: &mut dyn FnMut(usize),
     ) -> Result<Self, TriangulationError> {
         let n = points.len();
@@ -133,6 +190,7 @@ impl RegularTriangulation {
             status: vec![PointStatus::Hidden; n],
             order: Vec::new(),
             scratch: Scratch { work: Work::new(0, 1, 0x2545_f491_4f6c_dd1d), ..Scratch::default() },
+            stats: BuildStats::default(),
         };
         let distinct = t.resolve_duplicates();
         // Every distinct point starts as a vertex: the few found hidden are marked as they are met, and those hidden
@@ -153,22 +211,34 @@ impl RegularTriangulation {
             .map(|(p, w)| [p[0], p[1], p[2], w])
             .collect();
         t.vertex_cell = vec![NO_CELL; t.order.len()];
-        // About 6.7 finite cells per point for uniform input (and fewer with hidden points): reserving it up front
-        // avoids copying hundreds of megabytes as the cell array grows; untouched capacity costs no memory.
-        t.tds.reserve(t.order.len() * 27 / 4 + 64);
+        // About 6.7 finite cells per point for uniform input (and fewer with hidden points), and a parallel round
+        // hands each thread 7 per point of its slab: reserving that up front avoids copying hundreds of megabytes as
+        // the cell array grows; untouched capacity costs no memory.
+        let threads = build_threads();
+        t.stats.threads = threads;
+        let n = t.order.len();
+        t.tds.reserve(if threads > 1 { n * 7 + (threads + 1) * 4097 } else { n * 27 / 4 } + 64);
         let first = t.initial_simplex()?;
         let mut hint = t.vertex_cell[first[0] as usize];
-        for k in 0..t.order.len() {
-            if k % 65536 == 0 {
-                progress(k);
+        for round in brio_rounds(t.order.len()) {
+            if threads > 1 && round.len() >= parallel_round {
+                hint = t.insert_round_parallel(round.clone(), threads, &first, hint);
+            } else {
+                for k in round.clone() {
+                    if k % 65536 == 0 {
+                        progress(k);
+                    }
+                    let p = k as u32;
+                    if first.contains(&p) {
+                        continue;
+                    }
+                    t.stats.sequential += 1;
+                    if let Some(c) = t.insert(p, hint) {
+                        hint = c;
+                    }
+                }
             }
-            let p = k as u32;
-            if first.contains(&p) {
-                continue;
-            }
-            if let Some(c) = t.insert(p, hint) {
-                hint = c;
-            }
+            progress(round.end);
         }
         progress(t.order.len());
         t.settle_vertices();
@@ -398,6 +468,13 @@ impl RegularTriangulation {
 
     pub(crate) fn any_cell(&self) -> u32 {
         self.tds.cells().next().expect("a triangulation has cells")
+    }
+
+    /// How the points were inserted: on how many threads, and how many in parallel. The same
+    /// [`BuildStats`] for the same input and thread count; for a triangulation made by
+    /// [`with_weights`](Self::with_weights), those of the fresh build it fell back to, or all zero.
+    pub fn build_stats(&self) -> BuildStats {
+        self.stats
     }
 
     /// Number of live cells, infinite ones included.

@@ -53,6 +53,7 @@
 //! the old insertion order lacks the new winner, so that case is rebuilt from scratch with a new order.
 
 use super::error::TriangulationError;
+use super::parallel::PARALLEL_ROUND;
 use super::regular::{PointStatus, RegularTriangulation};
 use super::tds::{face_key, INFINITE, NO_CELL};
 use monge_predicates::{power_insphere_weight_sos_lazy, Sign};
@@ -136,9 +137,10 @@ impl RegularTriangulation {
         let mut stats = ReweightStats::default();
         if !self.duplicate_winners_kept(weights) {
             stats.fallback = Some(Fallback::DuplicateWinner);
-            return Ok((Self::build(&self.points, Some(weights), None, &mut |_| {})?, stats));
+            return Ok((Self::build(&self.points, Some(weights), None, PARALLEL_ROUND, &mut |_| {})?, stats));
         }
         let mut t = self.clone();
+        t.stats = Default::default();
         t.weights.copy_from_slice(weights);
         for (q, &input) in t.weighted.iter_mut().zip(&t.order) {
             q[3] = weights[input as usize];
@@ -148,7 +150,7 @@ impl RegularTriangulation {
             Err(reason) => {
                 drop(t);
                 stats.fallback = Some(reason);
-                Ok((Self::build(&self.points, Some(weights), Some(&self.order), &mut |_| {})?, stats))
+                Ok((Self::build(&self.points, Some(weights), Some(&self.order), PARALLEL_ROUND, &mut |_| {})?, stats))
             }
         }
     }

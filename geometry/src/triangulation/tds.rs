@@ -118,6 +118,9 @@ pub(crate) trait CellRead {
     fn neighbor(&self, c: u32, i: usize) -> u32;
     /// Whether this store may modify cell `c` (always, except for one thread's share in a parallel build).
     fn owns(&self, c: u32) -> bool;
+    /// Whether this store may read cell `c`: what it owns, and cells no thread may modify (always, except for
+    /// one thread's share in a parallel build).
+    fn readable(&self, c: u32) -> bool;
 
     /// Whether the cell has the infinite vertex.
     #[inline]
@@ -157,6 +160,10 @@ impl CellRead for Tds {
     }
     #[inline]
     fn owns(&self, _c: u32) -> bool {
+        true
+    }
+    #[inline]
+    fn readable(&self, _c: u32) -> bool {
         true
     }
 }
