@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `monge triangulate` against CGAL's Regular_triangulation_3 (benches/cgal/rt3.cpp: Epick, range insert) on the
 # same POINTS files: build seconds (the triangulation alone, as each program reports it), peak RSS of the whole
-# process (/usr/bin/time -v), medians over --reps runs, and whether the finite tet sets are identical.
+# process (/usr/bin/time -v), medians over --reps runs, and whether the finite tet sets are identical. monge runs
+# on 1 thread (against CGAL's sequential build) and on 2 (`--threads 2`, also against CGAL's sequential build).
 #
 #   benches/compare_triangulation.sh [--reps R] [--dir DIR] [--only u1e5,u1e6,w1e5,lattice50,sphere1e5]
 #                                    [--monge PATH]
@@ -140,12 +141,14 @@ for name in only:
     path = ensure(name)
     degenerate = inputs[name][1]
     print(f"== {name}", file=sys.stderr)
-    m_runs, c_runs = [], []
+    m_runs, p_runs, c_runs = [], [], []
     for rep in range(reps):
         # Alternate which goes first so that neither always runs on a cold page cache.
-        order = [("monge", m_runs), ("cgal", c_runs)] if rep % 2 == 0 else [("cgal", c_runs), ("monge", m_runs)]
+        order = [("monge", m_runs), ("monge2", p_runs), ("cgal", c_runs)]
+        order = order if rep % 2 == 0 else order[::-1]
         for who, runs in order:
-            cmd = [monge, "triangulate", path, "--json"] if who == "monge" else [cgal, path, "--json"]
+            threads = {"monge": "1", "monge2": "2"}.get(who)
+            cmd = [monge, "triangulate", path, "--threads", threads, "--json"] if threads else [cgal, path, "--json"]
             r = run(cmd)
             if r["rc"] != 0:
                 fail(f"{who} on {name}", r)
@@ -169,6 +172,7 @@ for name in only:
         print(m_out["stderr"][-2000:], file=sys.stderr)
         same, m_count = "n/a", count(m_out["summary"], "finite_tets", "tets", "n_tets")
     ms = statistics.median(r["seconds"] for r in m_runs)
+    ps = statistics.median(r["seconds"] for r in p_runs)
     cs = statistics.median(r["seconds"] for r in c_runs)
     mm = statistics.median(r["rss_kb"] for r in m_runs) / 1024
     cm = statistics.median(r["rss_kb"] for r in c_runs) / 1024
@@ -177,10 +181,12 @@ for name in only:
                  f"{'?' if m_hidden is None else m_hidden}/{c_out['summary']['hidden']}",
                  f"{m_count}/{c_out['summary']['finite_tets']}",
                  f"{ms:.3f}{'' if m_runs[0]['reported'] else '*'}", f"{cs:.3f}", f"{ms / cs:.2f}",
+                 f"{ps:.3f}", f"{ps / cs:.2f}",
                  f"{min(r['seconds'] for r in m_runs):.3f}/{min(r['seconds'] for r in c_runs):.3f}",
                  f"{mm:.0f}/{cm:.0f}", f"{mm / cm:.2f}", check, same])
 
-head = ["input", "points", "hidden m/c", "tets m/c", "monge s", "CGAL s", "ratio", "min s m/c", "RSS MB m/c",
+head = ["input", "points", "hidden m/c", "tets m/c", "monge s", "CGAL s", "ratio", "monge 2T s", "2T ratio",
+        "min s m/c", "RSS MB m/c",
         "RSS ratio", "monge --check", "tet sets"]
 w = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
 print("  ".join(h.ljust(w[i]) for i, h in enumerate(head)).rstrip())
@@ -188,5 +194,5 @@ for r in rows:
     print("  ".join(c.ljust(w[i]) for i, c in enumerate(r)).rstrip())
 print(f"medians over {reps} runs; seconds: the build as each program reports it (* = monge reported none: whole "
       f"process wall time); min: fastest run, the steadier figure on a loaded machine; RSS: peak of the whole "
-      f"process; ratio = monge / CGAL; load average at the end: {os.getloadavg()[0]:.1f}")
+      f"process (1 thread); ratio = monge / CGAL, 2T = monge on 2 threads / CGAL's sequential build; load average at the end: {os.getloadavg()[0]:.1f}")
 PY

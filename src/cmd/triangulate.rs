@@ -1,4 +1,5 @@
-//! `monge triangulate POINTS [-o TETS] [--check] [--json]`: the 3D regular triangulation of a POINTS file.
+//! `monge triangulate POINTS [-o TETS] [--check] [--threads N] [--json]`: the 3D regular triangulation of a POINTS
+//! file.
 
 use super::CliError;
 use monge_geometry::triangulation::{read_points_file, RegularTriangulation};
@@ -22,6 +23,9 @@ pub struct Args {
     /// Run the exact validity checker on the result.
     #[arg(long)]
     pub check: bool,
+    /// Threads for the construction (default: one per core). The triangulation is the same for every count.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
     /// Print one JSON object on stdout instead of the summary on stderr.
     #[arg(long)]
     pub json: bool,
@@ -34,6 +38,10 @@ struct Report {
     hidden: usize,
     tets: usize,
     seconds: f64,
+    threads: usize,
+    /// Points inserted by the threads of parallel rounds, and deferrals there (see `BuildStats`).
+    in_parallel: usize,
+    deferred: usize,
     check_seconds: Option<f64>,
     valid: Option<bool>,
 }
@@ -56,10 +64,18 @@ pub fn run(args: Args) -> Result<(), CliError> {
         indicatif::ProgressStyle::with_template("inserting {bar:40} {pos}/{len} points ({elapsed})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let t = RegularTriangulation::new_with_progress(&input.points, input.weights.as_deref(), &mut |k| {
-        bar.set_position(k as u64)
-    })
-    .map_err(|e| CliError::Input(format!("{}: {e}", args.points.display())))?;
+    let threads = args.threads.map_or_else(rayon::current_num_threads, usize::from);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::Failed(format!("cannot start {threads} threads: {e}")))?;
+    let t = pool
+        .install(|| {
+            RegularTriangulation::new_with_progress(&input.points, input.weights.as_deref(), &mut |k| {
+                bar.set_position(k as u64)
+            })
+        })
+        .map_err(|e| CliError::Input(format!("{}: {e}", args.points.display())))?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     drop(input.weights);
@@ -90,6 +106,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         hidden: t.hidden().len(),
         tets: t.finite_tets_unordered().count(),
         seconds,
+        threads,
+        in_parallel: t.build_stats().in_parallel,
+        deferred: t.build_stats().deferred,
         check_seconds,
         valid,
     };
@@ -97,12 +116,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         eprintln!(
-            "{} points: {} vertices, {} hidden, {} tetrahedra in {:.3} s{}",
+            "{} points: {} vertices, {} hidden, {} tetrahedra in {:.3} s on {} thread{}{}",
             report.n_points,
             report.vertices,
             report.hidden,
             report.tets,
             seconds,
+            threads,
+            if threads == 1 { "" } else { "s" },
             match (valid, check_seconds) {
                 (Some(v), Some(s)) => format!("; exact check {} ({s:.3} s)", if v { "passed" } else { "FAILED" }),
                 _ => String::new(),
