@@ -4,9 +4,17 @@
 //! cospherical subsets, coplanar hull faces), repeat points, put them on a sphere or a plane, or give them weights
 //! that hide some. The triangulation must either be built and pass the exact validity checker, or fail with the
 //! typed error for lower-dimensional input; it must never panic. It is then re-triangulated with weights changed
-//! by the same bytes, which must give what a fresh build with those weights gives.
+//! by the same bytes, which must give what a fresh build with those weights gives. Last, it is built again on 3
+//! threads with every round of 8 points or more cut into slabs (`parallel.rs`), which must give the same result.
 
-use super::{RegularTriangulation, TriangulationError};
+use super::{BuildOptions, RegularTriangulation, TriangulationError};
+use std::sync::OnceLock;
+
+/// The pool of the parallel rebuild, made once (a pool per input would spend the fuzzer's time starting threads).
+fn three_threads() -> &'static rayon::ThreadPool {
+    static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
+    POOL.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(3).build().expect("three threads"))
+}
 
 /// Decode `data` into points and weights (at most 200 points).
 pub fn decode(data: &[u8]) -> (Vec<[f64; 3]>, Option<Vec<f64>>) {
@@ -51,7 +59,21 @@ pub fn decode(data: &[u8]) -> (Vec<[f64; 3]>, Option<Vec<f64>>) {
 /// Build and check; panics (which the fuzzer reports) on an invalid triangulation or an unexpected error.
 pub fn check(data: &[u8]) {
     let (points, weights) = decode(data);
-    match RegularTriangulation::new(&points, weights.as_deref()) {
+    let built = RegularTriangulation::new(&points, weights.as_deref());
+    let options = BuildOptions { parallel_round: 8 };
+    let parallel = three_threads().install(|| RegularTriangulation::new_with(&points, weights.as_deref(), &options));
+    match (&built, &parallel) {
+        (Ok(t), Ok(p)) => {
+            if let Err(e) = p.check() {
+                panic!("invalid parallel triangulation of {points:?} (weights {weights:?}): {e}");
+            }
+            assert_eq!(p.finite_tets(), t.finite_tets(), "parallel build of {points:?} (weights {weights:?})");
+            assert_eq!(p.hidden(), t.hidden(), "parallel build of {points:?} (weights {weights:?})");
+        }
+        (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "the same error on 1 and 3 threads"),
+        _ => panic!("1 and 3 threads disagree on {points:?}: {:?} vs {:?}", built.is_ok(), parallel.is_ok()),
+    }
+    match built {
         Ok(t) => {
             if let Err(e) = t.check() {
                 panic!("invalid triangulation of {points:?} (weights {weights:?}): {e}");
