@@ -208,7 +208,10 @@ fn a_stuck_flip_is_repaired_by_a_local_rebuild() {
     };
     let points: Vec<[f64; 3]> = (0..n).map(|_| [unit(), unit(), unit()]).collect();
     let w0: Vec<f64> = (0..n).map(|_| 1e-4 * unit()).collect();
-    let t0 = RegularTriangulation::new(&points, Some(&w0)).unwrap();
+    // The flips run in cell storage order, which depends on the build's thread count (the triangulation does not):
+    // the stuck flip is met from the sequential build's storage.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let t0 = one.install(|| RegularTriangulation::new(&points, Some(&w0))).unwrap();
     let w: Vec<f64> = w0.iter().map(|w| w + 3e-4 * (unit() - 0.5)).collect();
     let stats = same_as_fresh(&t0, &w);
     assert_eq!(stats.fallback, None, "{stats:?}");

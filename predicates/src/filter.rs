@@ -144,3 +144,141 @@ pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f6
     let mw = column_max(&t, 4, 3);
     decide(PowerInsphere::value(&t), POWER_INSPHERE_BOUND, [mx, my, mz, mx * mx + my * my + mz * mz + mw], 3)
 }
+
+/// A static filter for [`crate::power_insphere`] on weighted points that all lie in one known box: the bound is
+/// computed once from the box, so a test costs the polynomial and two comparisons, without the column maxima.
+///
+/// It is the semi-static filter's bound with each column maximum replaced by the box's extent in that column:
+/// every translated entry `fl(p - q)` of points in the box is at most `fl(hi - lo)` in magnitude (rounding is
+/// monotone), the error model of `filter_bound.rs` bounds every intermediate by these maxima, and the bound grows
+/// with each of them. The same range guard applies, once, to the extents. It decides less often than the semi-static
+/// filter when the points of a test are much closer together than the box is wide; callers then run the full
+/// predicate.
+///
+/// ```
+/// use monge_predicates::{filter::PowerInsphereInBox, power_insphere, Sign};
+/// let f = PowerInsphereInBox::new([0.0; 4], [1.0, 1.0, 1.0, 0.0]);
+/// let (a, b, c, d) = ([0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]);
+/// let e = [0.2, 0.2, 0.2, 0.0];
+/// assert_eq!(f.sign(a, b, c, d, e), Some(power_insphere(a, b, c, d, e)));
+/// // A tie is never decided by a filter.
+/// assert_eq!(f.sign(a, b, c, d, [1.0, 1.0, 0.0, 0.0]), None);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct PowerInsphereInBox {
+    bound: f64,
+}
+
+impl PowerInsphereInBox {
+    /// The filter for points `[x, y, z, w]` with `lo[k] <= p[k] <= hi[k]` for every coordinate and the weight.
+    /// A box outside the range guard (or not finite, or flat in a coordinate) gives a filter that never decides.
+    pub fn new(lo: [f64; 4], hi: [f64; 4]) -> PowerInsphereInBox {
+        let m: [f64; 4] = std::array::from_fn(|k| hi[k] - lo[k]);
+        // The maxima the semi-static filter would guard: three coordinate columns and the lifted one.
+        let maxima = [m[0], m[1], m[2], m[0] * m[0] + m[1] * m[1] + m[2] * m[2] + m[3]];
+        let bound = if m[3] >= 0.0 && maxima.iter().all(|&x| x >= RANGE.0 && x <= RANGE.1) {
+            POWER_INSPHERE_BOUND * maxima[0] * maxima[1] * maxima[2] * maxima[3]
+        } else {
+            f64::INFINITY
+        };
+        PowerInsphereInBox { bound }
+    }
+
+    /// The filter for the weighted points of `points`; `None` for an empty set.
+    pub fn of(points: &[[f64; 4]]) -> Option<PowerInsphereInBox> {
+        let first = *points.first()?;
+        let (mut lo, mut hi) = (first, first);
+        for p in points {
+            for k in 0..4 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        Some(PowerInsphereInBox::new(lo, hi))
+    }
+
+    /// The sign of [`crate::power_insphere`] for five points of the box, if the static bound decides it.
+    #[inline(always)]
+    pub fn sign(&self, a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Option<Sign> {
+        let t: [f64; 16] = translate([a, b, c, d, e]);
+        let value = PowerInsphere::value(&t);
+        if value > self.bound {
+            Some(Sign::Positive)
+        } else if value < -self.bound {
+            Some(Sign::Negative)
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64 (the families module needs the `oracle` feature).
+    struct Rng(u64);
+    impl Rng {
+        fn next_u64(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let z = (self.0 ^ (self.0 >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            let z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn int(&mut self, lo: i64, hi: i64) -> i64 {
+            lo + (self.next_u64() % (hi - lo + 1) as u64) as i64
+        }
+    }
+
+    /// Whenever the static filter decides, it agrees with the exact stage: on generic points of a unit box, on
+    /// near-ties (cospherical integer points nudged by an ulp, or weights that nearly make a tie), and on tight
+    /// clusters in a wide box (where it should mostly decline).
+    #[test]
+    fn the_box_filter_agrees_with_the_exact_stage_when_it_decides() {
+        let mut r = Rng(11);
+        let (mut decided, mut total) = (0usize, 0usize);
+        let mut check = |f: &PowerInsphereInBox, p: [[f64; 4]; 5]| {
+            total += 1;
+            if let Some(s) = f.sign(p[0], p[1], p[2], p[3], p[4]) {
+                decided += 1;
+                assert_eq!(s, crate::exact::power_insphere(p[0], p[1], p[2], p[3], p[4]), "{p:?}");
+            }
+        };
+        let unit = PowerInsphereInBox::new([0.0; 4], [1.0, 1.0, 1.0, 1e-3]);
+        for _ in 0..20_000 {
+            let p: [[f64; 4]; 5] = std::array::from_fn(|_| [r.unit(), r.unit(), r.unit(), 1e-3 * r.unit()]);
+            check(&unit, p);
+        }
+        // Radius-13 cospherical integer points, one nudged by a few ulps or by a weight of the size of the error.
+        let sphere = [[3.0, 4.0, 12.0], [5.0, 12.0, 0.0], [-12.0, 0.0, 5.0], [0.0, -13.0, 0.0], [4.0, -3.0, -12.0]];
+        let wide = PowerInsphereInBox::new([-13.0, -13.0, -13.0, -1e-9], [13.0, 13.0, 13.0, 1e-9]);
+        for _ in 0..20_000 {
+            let mut p: [[f64; 4]; 5] = std::array::from_fn(|i| [sphere[i][0], sphere[i][1], sphere[i][2], 0.0]);
+            let k = (r.next_u64() % 5) as usize;
+            let c = (r.next_u64() % 3) as usize;
+            let ulps = r.int(-4, 4) as f64;
+            p[k][c] += ulps * f64::EPSILON * p[k][c].abs().max(1.0);
+            p[(k + 1) % 5][3] = 1e-9 * (2.0 * r.unit() - 1.0) * r.unit().powi(8);
+            check(&wide, p);
+        }
+        // A cluster of size 1e-6 in a box of size 1: the bound is far above the values, so it declines.
+        let mut cluster_decided = 0;
+        for _ in 0..2_000 {
+            let p: [[f64; 4]; 5] = std::array::from_fn(|_| [0.5 + 1e-6 * r.unit(), 0.5 + 1e-6 * r.unit(), 0.5, 0.0]);
+            cluster_decided += usize::from(unit.sign(p[0], p[1], p[2], p[3], p[4]).is_some());
+        }
+        assert_eq!(cluster_decided, 0);
+        assert!(decided > total / 2, "the filter decides most generic tests: {decided} of {total}");
+        // Out-of-range and flat boxes never decide.
+        let flat = PowerInsphereInBox::new([0.0; 4], [1.0, 1.0, 0.0, 0.0]);
+        let huge = PowerInsphereInBox::new([0.0; 4], [1e200, 1.0, 1.0, 0.0]);
+        let p = [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
+        for f in [flat, huge, PowerInsphereInBox::new([0.0; 4], [f64::NAN; 4])] {
+            assert_eq!(f.sign(p[0], p[1], p[2], p[3], [0.2, 0.2, 0.2, 0.0]), None);
+        }
+        assert!(PowerInsphereInBox::of(&[]).is_none());
+    }
+}

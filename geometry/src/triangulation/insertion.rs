@@ -18,6 +18,7 @@
 //! [`Tds`]: super::tds::Tds
 
 use super::tds::{CellRead, CellWrite, INFINITE, NO_CELL};
+use monge_predicates::filter::PowerInsphereInBox;
 use monge_predicates::{orient3d, power_insphere_weight_sos_lazy, Sign};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
 
@@ -40,11 +41,13 @@ pub(crate) enum Location {
     Outside(u32),
 }
 
-/// The weighted points, by vertex handle, and the input index of each handle (for tie breaking).
+/// The weighted points, by vertex handle, the input index of each handle (for tie breaking), and the static
+/// filter of their bounding box (every power test is between points of it).
 #[derive(Clone, Copy)]
 pub(crate) struct Points<'a> {
     pub weighted: &'a [[f64; 4]],
     pub order: &'a [u32],
+    pub filter: PowerInsphereInBox,
 }
 
 /// Per-cell and per-vertex marks, shared by all threads of a parallel build. Each thread tags them with its own
@@ -219,9 +222,16 @@ impl Points<'_> {
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
             let w = |x: u32| self.weighted[x as usize];
-            // Ties are broken by input index, so every build of the same input decides them alike.
-            let ids = || [v[0], v[1], v[2], v[3], p].map(|x| self.input(x));
-            power_insphere_weight_sos_lazy(w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(p), ids) == Sign::Negative
+            let (a, b, c, d, e) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(p));
+            // The box's static bound decides nearly every test of evenly spread points; the full predicate the
+            // rest. Ties are broken by input index, so every build of the same input decides them alike.
+            let sign = match self.filter.sign(a, b, c, d, e) {
+                Some(sign) => sign,
+                None => {
+                    power_insphere_weight_sos_lazy(a, b, c, d, e, || [v[0], v[1], v[2], v[3], p].map(|x| self.input(x)))
+                }
+            };
+            sign == Sign::Negative
         }
     }
 

@@ -244,7 +244,7 @@ impl RegularTriangulation {
         let sc = &mut self.scratch;
         sc.prepare(self.tds.cells.len(), self.weighted.len(), threads * (most + 2));
         let first = sc.work.generation;
-        let points = Points { weighted: &self.weighted, order: &self.order };
+        let points = Points { weighted: &self.weighted, order: &self.order, filter: self.filter };
         let marks = Marks::exclusive(&mut sc.stamp, &mut sc.local);
         let (words, alive) = (cell_words(&mut self.tds.cells), alive_flags(&mut self.tds.alive));
         let outcomes: Vec<Outcome> = lists

@@ -14,6 +14,7 @@ use super::insertion::{Marks, Points, Work, GENERATION_LIMIT};
 use super::order::brio_order;
 use super::parallel::{brio_rounds, build_threads, PARALLEL_ROUND};
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
+use monge_predicates::filter::PowerInsphereInBox;
 use monge_predicates::Sign;
 
 /// What became of an input point.
@@ -50,6 +51,8 @@ pub struct RegularTriangulation {
     /// `[x, y, z, w]` of each vertex handle. A handle is the point's rank in the insertion order, not its input
     /// index: consecutive insertions are close in space, so the predicates' reads then stay in cache too.
     pub(crate) weighted: Vec<[f64; 4]>,
+    /// The static power-test filter of `weighted`'s bounding box (see `insertion.rs`).
+    pub(crate) filter: PowerInsphereInBox,
     pub(crate) tds: Tds,
     /// Per vertex handle: a live cell incident to it while it is a vertex.
     pub(crate) vertex_cell: Vec<u32>,
@@ -185,6 +188,7 @@ impl RegularTriangulation {
             points: points.to_vec(),
             weights,
             weighted: Vec::new(),
+            filter: PowerInsphereInBox::new([0.0; 4], [0.0; 4]),
             tds: Tds::default(),
             vertex_cell: Vec::new(),
             status: vec![PointStatus::Hidden; n],
@@ -210,6 +214,7 @@ impl RegularTriangulation {
             .map(|&i| (points[i as usize], t.weights[i as usize]))
             .map(|(p, w)| [p[0], p[1], p[2], w])
             .collect();
+        t.filter = PowerInsphereInBox::of(&t.weighted).unwrap_or(t.filter);
         t.vertex_cell = vec![NO_CELL; t.order.len()];
         // About 6.7 finite cells per point for uniform input (and fewer with hidden points), and a parallel round
         // hands each thread 7 per point of its slab: reserving that up front avoids copying hundreds of megabytes as
@@ -315,7 +320,7 @@ impl RegularTriangulation {
     /// The weighted points by handle, as the insertion algorithm reads them.
     #[inline]
     pub(crate) fn view(&self) -> Points<'_> {
-        Points { weighted: &self.weighted, order: &self.order }
+        Points { weighted: &self.weighted, order: &self.order, filter: self.filter }
     }
 
     #[inline]
@@ -449,7 +454,7 @@ impl RegularTriangulation {
         let sc = &mut self.scratch;
         sc.prepare(self.tds.capacity() + 1, self.weighted.len(), 1);
         let located = {
-            let points = Points { weighted: &self.weighted, order: &self.order };
+            let points = Points { weighted: &self.weighted, order: &self.order, filter: self.filter };
             let marks = Marks::exclusive(&mut sc.stamp, &mut sc.local);
             points.insert(&mut self.tds, &marks, &mut sc.work, p, start)
         };
