@@ -4,6 +4,8 @@
 //! inside each round keeps consecutive points close, so the point-location walk from the previous insertion is
 //! short (CGAL's `spatial_sort` does the same: a multiscale split with ratio 1/8, Hilbert order in each part).
 
+use rayon::prelude::*;
+
 /// SplitMix64, for a deterministic shuffle.
 struct Rng(u64);
 
@@ -73,7 +75,8 @@ fn keys(points: &[[f64; 3]], subset: &[u32]) -> Vec<u64> {
     }
     let cells = f64::from((1u32 << BITS) - 1);
     subset
-        .iter()
+        .par_iter()
+        .with_min_len(4096)
         .map(|&i| {
             let p = points[i as usize];
             let q: [u32; 3] = std::array::from_fn(|c| {
@@ -92,7 +95,12 @@ fn keys(points: &[[f64; 3]], subset: &[u32]) -> Vec<u64> {
 fn hilbert_sort(points: &[[f64; 3]], part: &mut [u32]) {
     let k = keys(points, part);
     let mut tagged: Vec<(u64, u32)> = k.into_iter().zip(part.iter().copied()).collect();
-    tagged.sort_unstable();
+    // The pairs are distinct (indices are), so the parallel sort gives the sequential order exactly.
+    if tagged.len() > 1 << 15 {
+        tagged.par_sort_unstable();
+    } else {
+        tagged.sort_unstable();
+    }
     for (slot, (_, i)) in part.iter_mut().zip(tagged) {
         *slot = i;
     }
