@@ -93,8 +93,16 @@ pub(crate) fn column_max_by<T, const K: usize>(t: &[T; K], width: usize, c: usiz
 /// Rows `p_i - q` for the points before the last one, flattened row-major (`K = (P - 1) * D`).
 #[inline(always)]
 fn translate<const D: usize, const P: usize, const K: usize>(points: [[f64; D]; P]) -> [f64; K] {
+    // Nested loops with constant bounds unroll into plain subtractions; `array::from_fn` with `k / D` and `k % D`
+    // did not, and cost several times the arithmetic in the hot power test.
     let q = points[P - 1];
-    std::array::from_fn(|k| points[k / D][k % D] - q[k % D])
+    let mut t = [0.0; K];
+    for (i, p) in points[..P - 1].iter().enumerate() {
+        for c in 0..D {
+            t[i * D + c] = p[c] - q[c];
+        }
+    }
+    t
 }
 
 /// [`crate::orient2d`] if the filter can decide it.
@@ -145,10 +153,11 @@ pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f6
     decide(PowerInsphere::value(&t), POWER_INSPHERE_BOUND, [mx, my, mz, mx * mx + my * my + mz * mz + mw], 3)
 }
 
-/// A static filter for [`crate::power_insphere`] on weighted points that all lie in one known box: the bound is
-/// computed once from the box, so a test costs the polynomial and two comparisons, without the column maxima.
+/// Static filters for [`crate::power_insphere`] and [`crate::orient3d`] on points that all lie in one known box:
+/// the bounds are computed once from the box, so a test costs the polynomial and two comparisons, without the
+/// column maxima.
 ///
-/// It is the semi-static filter's bound with each column maximum replaced by the box's extent in that column:
+/// Each is the semi-static filter's bound with each column maximum replaced by the box's extent in that column:
 /// every translated entry `fl(p - q)` of points in the box is at most `fl(hi - lo)` in magnitude (rounding is
 /// monotone), the error model of `filter_bound.rs` bounds every intermediate by these maxima, and the bound grows
 /// with each of them. The same range guard applies, once, to the extents. It decides less often than the semi-static
@@ -156,36 +165,42 @@ pub fn power_insphere(a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f6
 /// predicate.
 ///
 /// ```
-/// use monge_predicates::{filter::PowerInsphereInBox, power_insphere, Sign};
-/// let f = PowerInsphereInBox::new([0.0; 4], [1.0, 1.0, 1.0, 0.0]);
+/// use monge_predicates::{filter::BoxFilter, orient3d, power_insphere, Sign};
+/// let f = BoxFilter::new([0.0; 4], [1.0, 1.0, 1.0, 0.0]);
 /// let (a, b, c, d) = ([0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]);
 /// let e = [0.2, 0.2, 0.2, 0.0];
-/// assert_eq!(f.sign(a, b, c, d, e), Some(power_insphere(a, b, c, d, e)));
+/// assert_eq!(f.power_insphere(a, b, c, d, e), Some(power_insphere(a, b, c, d, e)));
 /// // A tie is never decided by a filter.
-/// assert_eq!(f.sign(a, b, c, d, [1.0, 1.0, 0.0, 0.0]), None);
+/// assert_eq!(f.power_insphere(a, b, c, d, [1.0, 1.0, 0.0, 0.0]), None);
+/// let xyz = |p: [f64; 4]| [p[0], p[1], p[2]];
+/// assert_eq!(f.orient3d(xyz(a), xyz(b), xyz(c), xyz(d)), Some(orient3d(xyz(a), xyz(b), xyz(c), xyz(d))));
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct PowerInsphereInBox {
-    bound: f64,
+pub struct BoxFilter {
+    power: f64,
+    orient: f64,
 }
 
-impl PowerInsphereInBox {
-    /// The filter for points `[x, y, z, w]` with `lo[k] <= p[k] <= hi[k]` for every coordinate and the weight.
-    /// A box outside the range guard (or not finite, or flat in a coordinate) gives a filter that never decides.
-    pub fn new(lo: [f64; 4], hi: [f64; 4]) -> PowerInsphereInBox {
+impl BoxFilter {
+    /// The filters for points `[x, y, z, w]` with `lo[k] <= p[k] <= hi[k]` for every coordinate and the weight.
+    /// A box outside the range guard (or not finite, or flat in a coordinate) gives filters that never decide.
+    pub fn new(lo: [f64; 4], hi: [f64; 4]) -> BoxFilter {
         let m: [f64; 4] = std::array::from_fn(|k| hi[k] - lo[k]);
-        // The maxima the semi-static filter would guard: three coordinate columns and the lifted one.
+        let in_range = |x: &f64| *x >= RANGE.0 && *x <= RANGE.1;
+        // The maxima the semi-static power filter would guard: three coordinate columns and the lifted one.
         let maxima = [m[0], m[1], m[2], m[0] * m[0] + m[1] * m[1] + m[2] * m[2] + m[3]];
-        let bound = if m[3] >= 0.0 && maxima.iter().all(|&x| x >= RANGE.0 && x <= RANGE.1) {
+        let spatial = m[..3].iter().all(in_range);
+        let power = if m[3] >= 0.0 && maxima.iter().all(in_range) {
             POWER_INSPHERE_BOUND * maxima[0] * maxima[1] * maxima[2] * maxima[3]
         } else {
             f64::INFINITY
         };
-        PowerInsphereInBox { bound }
+        let orient = if spatial { ORIENT3D_BOUND * m[0] * m[1] * m[2] } else { f64::INFINITY };
+        BoxFilter { power, orient }
     }
 
-    /// The filter for the weighted points of `points`; `None` for an empty set.
-    pub fn of(points: &[[f64; 4]]) -> Option<PowerInsphereInBox> {
+    /// The filters for the weighted points of `points`; `None` for an empty set.
+    pub fn of(points: &[[f64; 4]]) -> Option<BoxFilter> {
         let first = *points.first()?;
         let (mut lo, mut hi) = (first, first);
         for p in points {
@@ -194,21 +209,33 @@ impl PowerInsphereInBox {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        Some(PowerInsphereInBox::new(lo, hi))
+        Some(BoxFilter::new(lo, hi))
     }
 
     /// The sign of [`crate::power_insphere`] for five points of the box, if the static bound decides it.
     #[inline(always)]
-    pub fn sign(&self, a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Option<Sign> {
+    pub fn power_insphere(&self, a: [f64; 4], b: [f64; 4], c: [f64; 4], d: [f64; 4], e: [f64; 4]) -> Option<Sign> {
         let t: [f64; 16] = translate([a, b, c, d, e]);
-        let value = PowerInsphere::value(&t);
-        if value > self.bound {
-            Some(Sign::Positive)
-        } else if value < -self.bound {
-            Some(Sign::Negative)
-        } else {
-            None
-        }
+        beyond(PowerInsphere::value(&t), self.power)
+    }
+
+    /// The sign of [`crate::orient3d`] for four points of the box, if the static bound decides it.
+    #[inline(always)]
+    pub fn orient3d(&self, a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> Option<Sign> {
+        let t: [f64; 9] = translate([a, b, c, d]);
+        beyond(Orient3d::value(&t), self.orient)
+    }
+}
+
+/// The sign of `value` when it is beyond `bound` in magnitude.
+#[inline(always)]
+fn beyond(value: f64, bound: f64) -> Option<Sign> {
+    if value > bound {
+        Some(Sign::Positive)
+    } else if value < -bound {
+        Some(Sign::Negative)
+    } else {
+        None
     }
 }
 
@@ -240,21 +267,21 @@ mod tests {
     fn the_box_filter_agrees_with_the_exact_stage_when_it_decides() {
         let mut r = Rng(11);
         let (mut decided, mut total) = (0usize, 0usize);
-        let mut check = |f: &PowerInsphereInBox, p: [[f64; 4]; 5]| {
+        let mut check = |f: &BoxFilter, p: [[f64; 4]; 5]| {
             total += 1;
-            if let Some(s) = f.sign(p[0], p[1], p[2], p[3], p[4]) {
+            if let Some(s) = f.power_insphere(p[0], p[1], p[2], p[3], p[4]) {
                 decided += 1;
                 assert_eq!(s, crate::exact::power_insphere(p[0], p[1], p[2], p[3], p[4]), "{p:?}");
             }
         };
-        let unit = PowerInsphereInBox::new([0.0; 4], [1.0, 1.0, 1.0, 1e-3]);
+        let unit = BoxFilter::new([0.0; 4], [1.0, 1.0, 1.0, 1e-3]);
         for _ in 0..20_000 {
             let p: [[f64; 4]; 5] = std::array::from_fn(|_| [r.unit(), r.unit(), r.unit(), 1e-3 * r.unit()]);
             check(&unit, p);
         }
         // Radius-13 cospherical integer points, one nudged by a few ulps or by a weight of the size of the error.
         let sphere = [[3.0, 4.0, 12.0], [5.0, 12.0, 0.0], [-12.0, 0.0, 5.0], [0.0, -13.0, 0.0], [4.0, -3.0, -12.0]];
-        let wide = PowerInsphereInBox::new([-13.0, -13.0, -13.0, -1e-9], [13.0, 13.0, 13.0, 1e-9]);
+        let wide = BoxFilter::new([-13.0, -13.0, -13.0, -1e-9], [13.0, 13.0, 13.0, 1e-9]);
         for _ in 0..20_000 {
             let mut p: [[f64; 4]; 5] = std::array::from_fn(|i| [sphere[i][0], sphere[i][1], sphere[i][2], 0.0]);
             let k = (r.next_u64() % 5) as usize;
@@ -268,17 +295,33 @@ mod tests {
         let mut cluster_decided = 0;
         for _ in 0..2_000 {
             let p: [[f64; 4]; 5] = std::array::from_fn(|_| [0.5 + 1e-6 * r.unit(), 0.5 + 1e-6 * r.unit(), 0.5, 0.0]);
-            cluster_decided += usize::from(unit.sign(p[0], p[1], p[2], p[3], p[4]).is_some());
+            cluster_decided += usize::from(unit.power_insphere(p[0], p[1], p[2], p[3], p[4]).is_some());
         }
         assert_eq!(cluster_decided, 0);
+        // Orientation: generic points, and points nudged off a common integer plane by an ulp or two.
+        for _ in 0..20_000 {
+            let generic: [[f64; 3]; 4] = std::array::from_fn(|_| [r.unit(), r.unit(), r.unit()]);
+            let mut flat: [[f64; 3]; 4] = std::array::from_fn(|_| {
+                let (x, y) = (r.unit(), r.unit());
+                [x, y, 0.25 + 0.5 * x - 0.25 * y]
+            });
+            flat[(r.next_u64() % 4) as usize][2] += r.int(-2, 2) as f64 * f64::EPSILON;
+            for p in [generic, flat] {
+                total += 1;
+                if let Some(s) = unit.orient3d(p[0], p[1], p[2], p[3]) {
+                    decided += 1;
+                    assert_eq!(s, crate::exact::orient3d(p[0], p[1], p[2], p[3]), "{p:?}");
+                }
+            }
+        }
         assert!(decided > total / 2, "the filter decides most generic tests: {decided} of {total}");
         // Out-of-range and flat boxes never decide.
-        let flat = PowerInsphereInBox::new([0.0; 4], [1.0, 1.0, 0.0, 0.0]);
-        let huge = PowerInsphereInBox::new([0.0; 4], [1e200, 1.0, 1.0, 0.0]);
+        let flat = BoxFilter::new([0.0; 4], [1.0, 1.0, 0.0, 0.0]);
+        let huge = BoxFilter::new([0.0; 4], [1e200, 1.0, 1.0, 0.0]);
         let p = [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
-        for f in [flat, huge, PowerInsphereInBox::new([0.0; 4], [f64::NAN; 4])] {
-            assert_eq!(f.sign(p[0], p[1], p[2], p[3], [0.2, 0.2, 0.2, 0.0]), None);
+        for f in [flat, huge, BoxFilter::new([0.0; 4], [f64::NAN; 4])] {
+            assert_eq!(f.power_insphere(p[0], p[1], p[2], p[3], [0.2, 0.2, 0.2, 0.0]), None);
         }
-        assert!(PowerInsphereInBox::of(&[]).is_none());
+        assert!(BoxFilter::of(&[]).is_none());
     }
 }

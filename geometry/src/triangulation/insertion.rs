@@ -18,7 +18,7 @@
 //! [`Tds`]: super::tds::Tds
 
 use super::tds::{CellRead, CellWrite, INFINITE, NO_CELL};
-use monge_predicates::filter::PowerInsphereInBox;
+use monge_predicates::filter::BoxFilter;
 use monge_predicates::{orient3d, power_insphere_weight_sos_lazy, Sign};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
 
@@ -42,12 +42,12 @@ pub(crate) enum Location {
 }
 
 /// The weighted points, by vertex handle, the input index of each handle (for tie breaking), and the static
-/// filter of their bounding box (every power test is between points of it).
+/// filters of their bounding box (every test is between points of it).
 #[derive(Clone, Copy)]
 pub(crate) struct Points<'a> {
     pub weighted: &'a [[f64; 4]],
     pub order: &'a [u32],
-    pub filter: PowerInsphereInBox,
+    pub filter: BoxFilter,
 }
 
 /// Per-cell and per-vertex marks, shared by all threads of a parallel build. Each thread tags them with its own
@@ -147,12 +147,17 @@ impl Points<'_> {
         }
     }
 
-    /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite).
+    /// Orientation of cell `c` with vertex `i` replaced by the point `p` (all other vertices finite). `p` must lie
+    /// in the points' bounding box, where the static filter's bound holds: callers pass input points only.
     #[inline]
     pub fn orientation_replacing(&self, s: &impl CellRead, c: u32, i: usize, p: [f64; 3]) -> Sign {
         let v = s.vertices(c);
         let q = |k: usize| if k == i { p } else { self.p(v[k]) };
-        orientation(q(0), q(1), q(2), q(3))
+        let (a, b, c, d) = (q(0), q(1), q(2), q(3));
+        match self.filter.orient3d(a, b, c, d) {
+            Some(sign) => -sign,
+            None => orientation(a, b, c, d),
+        }
     }
 
     /// Stochastic visibility walk from `start` (a cell the store can read) to the cell containing `p`. Deferred
@@ -225,7 +230,7 @@ impl Points<'_> {
             let (a, b, c, d, e) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(p));
             // The box's static bound decides nearly every test of evenly spread points; the full predicate the
             // rest. Ties are broken by input index, so every build of the same input decides them alike.
-            let sign = match self.filter.sign(a, b, c, d, e) {
+            let sign = match self.filter.power_insphere(a, b, c, d, e) {
                 Some(sign) => sign,
                 None => {
                     power_insphere_weight_sos_lazy(a, b, c, d, e, || [v[0], v[1], v[2], v[3], p].map(|x| self.input(x)))

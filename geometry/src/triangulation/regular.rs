@@ -14,7 +14,7 @@ use super::insertion::{Marks, Points, Work, GENERATION_LIMIT};
 use super::order::brio_order;
 use super::parallel::{brio_rounds, build_threads, PARALLEL_ROUND};
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
-use monge_predicates::filter::PowerInsphereInBox;
+use monge_predicates::filter::BoxFilter;
 use monge_predicates::Sign;
 
 /// What became of an input point.
@@ -52,7 +52,7 @@ pub struct RegularTriangulation {
     /// index: consecutive insertions are close in space, so the predicates' reads then stay in cache too.
     pub(crate) weighted: Vec<[f64; 4]>,
     /// The static power-test filter of `weighted`'s bounding box (see `insertion.rs`).
-    pub(crate) filter: PowerInsphereInBox,
+    pub(crate) filter: BoxFilter,
     pub(crate) tds: Tds,
     /// Per vertex handle: a live cell incident to it while it is a vertex.
     pub(crate) vertex_cell: Vec<u32>,
@@ -188,7 +188,7 @@ impl RegularTriangulation {
             points: points.to_vec(),
             weights,
             weighted: Vec::new(),
-            filter: PowerInsphereInBox::new([0.0; 4], [0.0; 4]),
+            filter: BoxFilter::new([0.0; 4], [0.0; 4]),
             tds: Tds::default(),
             vertex_cell: Vec::new(),
             status: vec![PointStatus::Hidden; n],
@@ -214,7 +214,7 @@ impl RegularTriangulation {
             .map(|&i| (points[i as usize], t.weights[i as usize]))
             .map(|(p, w)| [p[0], p[1], p[2], w])
             .collect();
-        t.filter = PowerInsphereInBox::of(&t.weighted).unwrap_or(t.filter);
+        t.filter = BoxFilter::of(&t.weighted).unwrap_or(t.filter);
         t.vertex_cell = vec![NO_CELL; t.order.len()];
         // About 6.7 finite cells per point for uniform input (and fewer with hidden points), and a parallel round
         // hands each thread 7 per point of its slab: reserving that up front avoids copying hundreds of megabytes as

@@ -56,7 +56,7 @@ use super::error::TriangulationError;
 use super::parallel::PARALLEL_ROUND;
 use super::regular::{PointStatus, RegularTriangulation};
 use super::tds::{face_key, INFINITE, NO_CELL};
-use monge_predicates::filter::PowerInsphereInBox;
+use monge_predicates::filter::BoxFilter;
 use monge_predicates::{power_insphere_weight_sos_lazy, Sign};
 
 /// Why [`RegularTriangulation::with_weights_stats`] built afresh instead of repairing the old triangulation.
@@ -146,7 +146,7 @@ impl RegularTriangulation {
         for (q, &input) in t.weighted.iter_mut().zip(&t.order) {
             q[3] = weights[input as usize];
         }
-        t.filter = PowerInsphereInBox::of(&t.weighted).unwrap_or(t.filter);
+        t.filter = BoxFilter::of(&t.weighted).unwrap_or(t.filter);
         match t.repair(&mut stats) {
             Ok(()) => Ok((t, stats)),
             Err(reason) => {
