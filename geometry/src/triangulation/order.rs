@@ -24,43 +24,46 @@ const BITS: u32 = 21;
 
 /// The index of a grid cell along the 3D Hilbert curve of order `BITS` (Skilling, "Programming the Hilbert curve",
 /// AIP Conf. Proc. 707, 2004: axes to transposed index, then bit interleaving).
+///
+/// Written without branches: the bit tests of Skilling's loops are coin tosses for scattered points, and their
+/// mispredictions cost more than the arithmetic. The tests check it against the branching form.
 fn hilbert_key(mut x: [u32; 3]) -> u64 {
     let m = 1u32 << (BITS - 1);
     let mut q = m;
     while q > 1 {
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            // Bit set: invert the low bits of x[0]; clear: exchange the low bits of x[0] and x[i].
+            let set = 0u32.wrapping_sub(u32::from(x[i] & q != 0));
+            let t = (x[0] ^ x[i]) & p & !set;
+            let x0 = x[0];
+            x[i] ^= t;
+            x[0] = x0 ^ (p & set) ^ t;
         }
         q >>= 1;
     }
-    for i in 1..3 {
-        x[i] ^= x[i - 1];
-    }
+    x[1] ^= x[0];
+    x[2] ^= x[1];
     let mut t = 0;
     let mut q = m;
     while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
+        t ^= (q - 1) & 0u32.wrapping_sub(u32::from(x[2] & q != 0));
         q >>= 1;
     }
-    for v in x.iter_mut() {
-        *v ^= t;
-    }
-    let mut key = 0u64;
-    for b in (0..BITS).rev() {
-        for v in x {
-            key = (key << 1) | u64::from((v >> b) & 1);
-        }
-    }
-    key
+    // Interleave, most significant bit first, x[0]'s bit before x[1]'s before x[2]'s.
+    let [a, b, c] = x.map(|v| spread_bits(v ^ t));
+    (a << 2) | (b << 1) | c
+}
+
+/// The low 21 bits of `v` moved to every third bit (bit k to bit 3k).
+fn spread_bits(v: u32) -> u64 {
+    let mut x = u64::from(v) & 0x1f_ffff;
+    x = (x | x << 32) & 0x001f_0000_0000_ffff;
+    x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+    x = (x | x << 2) & 0x1249_2492_4924_9249;
+    x
 }
 
 /// Hilbert keys of the points on a grid over their bounding box.
@@ -153,6 +156,58 @@ mod tests {
         for w in cells.windows(2) {
             let d: u32 = (0..3).map(|c| w[0].1[c].abs_diff(w[1].1[c])).sum();
             assert_eq!(d, 1, "{:?} -> {:?}", w[0], w[1]);
+        }
+    }
+
+    /// Skilling's algorithm as he writes it, with branches and a bit loop: the oracle for [`hilbert_key`].
+    fn branching_hilbert_key(mut x: [u32; 3]) -> u64 {
+        let m = 1u32 << (BITS - 1);
+        let mut q = m;
+        while q > 1 {
+            let p = q - 1;
+            for i in 0..3 {
+                if x[i] & q != 0 {
+                    x[0] ^= p;
+                } else {
+                    let t = (x[0] ^ x[i]) & p;
+                    x[0] ^= t;
+                    x[i] ^= t;
+                }
+            }
+            q >>= 1;
+        }
+        for i in 1..3 {
+            x[i] ^= x[i - 1];
+        }
+        let mut t = 0;
+        let mut q = m;
+        while q > 1 {
+            if x[2] & q != 0 {
+                t ^= q - 1;
+            }
+            q >>= 1;
+        }
+        for v in x.iter_mut() {
+            *v ^= t;
+        }
+        let mut key = 0u64;
+        for b in (0..BITS).rev() {
+            for v in x {
+                key = (key << 1) | u64::from((v >> b) & 1);
+            }
+        }
+        key
+    }
+
+    #[test]
+    fn branch_free_keys_equal_the_branching_form() {
+        let mut r = Rng(7);
+        for _ in 0..100_000 {
+            let x = [0, 1, 2].map(|_| (r.next() as u32) & ((1 << BITS) - 1));
+            assert_eq!(hilbert_key(x), branching_hilbert_key(x), "{x:?}");
+        }
+        for x in [[0, 0, 0], [(1 << BITS) - 1; 3], [1, 0, (1 << BITS) - 1]] {
+            assert_eq!(hilbert_key(x), branching_hilbert_key(x), "{x:?}");
         }
     }
 
