@@ -66,7 +66,11 @@ fn spread_bits(v: u32) -> u64 {
     x
 }
 
-/// Hilbert keys of the points on a grid over their bounding box.
+/// Hilbert keys of the points of `subset` on a grid over their bounding box, indexed by point (others get 0).
+///
+/// One key per point, computed in input order: the parts of the multiscale split are random subsets of the same
+/// points, so one grid serves them all, and reading the points in order (not in shuffled order) keeps the pass
+/// out of the memory latency it otherwise spends most of its time on.
 fn keys(points: &[[f64; 3]], subset: &[u32]) -> Vec<u64> {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -77,27 +81,27 @@ fn keys(points: &[[f64; 3]], subset: &[u32]) -> Vec<u64> {
         }
     }
     let cells = f64::from((1u32 << BITS) - 1);
-    subset
+    let scale: [f64; 3] = std::array::from_fn(|c| {
+        let extent = hi[c] - lo[c];
+        if extent > 0.0 && extent.is_finite() {
+            cells / extent
+        } else {
+            0.0
+        }
+    });
+    points
         .par_iter()
         .with_min_len(4096)
-        .map(|&i| {
-            let p = points[i as usize];
-            let q: [u32; 3] = std::array::from_fn(|c| {
-                let extent = hi[c] - lo[c];
-                if extent > 0.0 && extent.is_finite() {
-                    (((p[c] - lo[c]) / extent) * cells).clamp(0.0, cells) as u32
-                } else {
-                    0
-                }
-            });
+        .map(|p| {
+            // Points outside the subset's box (duplicates lost to an equal point, so inside it too) are clamped.
+            let q: [u32; 3] = std::array::from_fn(|c| ((p[c] - lo[c]) * scale[c]).clamp(0.0, cells) as u32);
             hilbert_key(q)
         })
         .collect()
 }
 
-fn hilbert_sort(points: &[[f64; 3]], part: &mut [u32]) {
-    let k = keys(points, part);
-    let mut tagged: Vec<(u64, u32)> = k.into_iter().zip(part.iter().copied()).collect();
+fn hilbert_sort(keys: &[u64], part: &mut [u32]) {
+    let mut tagged: Vec<(u64, u32)> = part.iter().map(|&i| (keys[i as usize], i)).collect();
     // The pairs are distinct (indices are), so the parallel sort gives the sequential order exactly.
     if tagged.len() > 1 << 15 {
         tagged.par_sort_unstable();
@@ -110,15 +114,15 @@ fn hilbert_sort(points: &[[f64; 3]], part: &mut [u32]) {
 }
 
 /// Multiscale split: the first eighth recursively, the rest in Hilbert order.
-fn multiscale(points: &[[f64; 3]], part: &mut [u32]) {
+fn multiscale(keys: &[u64], part: &mut [u32]) {
     const SMALL: usize = 64;
     if part.len() <= SMALL {
-        hilbert_sort(points, part);
+        hilbert_sort(keys, part);
         return;
     }
     let m = part.len() / 8;
-    multiscale(points, &mut part[..m]);
-    hilbert_sort(points, &mut part[m..]);
+    multiscale(keys, &mut part[..m]);
+    hilbert_sort(keys, &mut part[m..]);
 }
 
 /// The insertion order of the given point indices: shuffled with a fixed seed, then BRIO rounds in Hilbert order.
@@ -128,7 +132,8 @@ pub(crate) fn brio_order(points: &[[f64; 3]], mut subset: Vec<u32>, seed: u64) -
         let j = (rng.next() % (i as u64 + 1)) as usize;
         subset.swap(i, j);
     }
-    multiscale(points, &mut subset);
+    let keys = keys(points, &subset);
+    multiscale(&keys, &mut subset);
     subset
 }
 
