@@ -11,8 +11,12 @@
 //!   [`RegularTriangulation::check`], the exact validity checker.
 //! - New weights for the same points ([`RegularTriangulation::with_weights`]): the old triangulation repaired by
 //!   regular flips (`reweight.rs`), a fresh build only when the flips get stuck.
+//! - One insertion algorithm (`insertion.rs`: walk, conflict test, cavity, star) runs both on the whole
+//!   triangulation and, in large rounds on several threads, on each thread's slab of it (`parallel.rs`,
+//!   [`BuildOptions`], [`BuildStats`]); the triangulation is the same for every thread count.
 //! - Topology lives in `tds.rs` (flat arrays of `u32` handles, an infinite vertex); all geometry goes through
-//!   `monge_predicates`.
+//!   `monge_predicates`, whose static filters ([`monge_predicates::filter::BoxFilter`]) decide nearly every test of
+//!   evenly spread points.
 
 mod check;
 mod error;

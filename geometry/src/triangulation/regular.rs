@@ -16,6 +16,7 @@ use super::parallel::{brio_rounds, build_threads, PARALLEL_ROUND};
 use super::tds::{face_key, Tds, INFINITE, NO_CELL};
 use monge_predicates::filter::BoxFilter;
 use monge_predicates::Sign;
+use rayon::prelude::*;
 
 /// What became of an input point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -208,9 +209,11 @@ impl RegularTriangulation {
             }
             None => brio_order(points, distinct, 0x006d_6f6e_6765),
         };
+        // A gather in shuffled order, bound by memory latency: in parallel.
         t.weighted = t
             .order
-            .iter()
+            .par_iter()
+            .with_min_len(4096)
             .map(|&i| (points[i as usize], t.weights[i as usize]))
             .map(|(p, w)| [p[0], p[1], p[2], w])
             .collect();
