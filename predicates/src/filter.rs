@@ -227,9 +227,9 @@ impl BoxFilter {
     }
 }
 
-/// The sign of `value` when it is beyond `bound` in magnitude.
+/// The sign of `value` when it is beyond `bound` in magnitude (never for a NaN bound).
 #[inline(always)]
-fn beyond(value: f64, bound: f64) -> Option<Sign> {
+pub(crate) fn beyond(value: f64, bound: f64) -> Option<Sign> {
     if value > bound {
         Some(Sign::Positive)
     } else if value < -bound {

@@ -434,13 +434,7 @@ fn corner_filter(c: [f64; 3], owner: &LaguerreSite, test: &LaguerreSite) -> Opti
     let value = (a + owner.psi) - (b + test.psi);
     let bound = 16.0 * ROUNDOFF * (a + b + owner.psi.abs() + test.psi.abs()) + 64.0 * UNDERFLOW;
     // An infinite magnitude makes the bound infinite (or NaN): undecided.
-    if value > bound {
-        Some(Sign::Positive)
-    } else if value < -bound {
-        Some(Sign::Negative)
-    } else {
-        None
-    }
+    crate::filter::beyond(value, bound)
 }
 
 /// `s_k(c) = (|c - y_i|^2 + psi_i) - (|c - y_k|^2 + psi_k)` with its error bound.

@@ -234,8 +234,11 @@ impl RegularTriangulation {
             let free = shared_free.split_off(shared_free.len().saturating_sub(need));
             let base = self.tds.cells.len() as u32;
             let fresh = need - free.len() + 1;
-            self.tds.cells.resize(self.tds.cells.len() + fresh, Cell { v: [INFINITE; 4], n: [NO_CELL; 4] });
-            self.tds.alive.resize(self.tds.cells.len(), false);
+            // Hundreds of megabytes of new slots in the last round: filled (and their pages first touched) in
+            // parallel.
+            let dead = Cell { v: [INFINITE; 4], n: [NO_CELL; 4] };
+            self.tds.cells.par_extend(rayon::iter::repeat_n(dead, fresh));
+            self.tds.alive.par_extend(rayon::iter::repeat_n(false, fresh));
             slots.push((free, base + 1..base + fresh as u32, base));
         }
         self.tds.free = shared_free;
