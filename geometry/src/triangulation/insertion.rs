@@ -137,6 +137,17 @@ impl Points<'_> {
         [q[0], q[1], q[2]]
     }
 
+    /// The weighted point of finite vertex handle `v`, read without a bounds check: the predicates read five
+    /// points per test and the checks were a tenth of their cost.
+    #[inline(always)]
+    fn w(&self, v: u32) -> [f64; 4] {
+        // Every handle a cell holds is the rank of an inserted point, so it indexes `weighted` (the tests and the
+        // fuzz targets run with debug assertions, which check it).
+        debug_assert!((v as usize) < self.weighted.len(), "vertex handle {v} out of range");
+        // SAFETY: see above; the one caller, the finite branch of `in_conflict`, never passes `INFINITE`.
+        unsafe { *self.weighted.get_unchecked(v as usize) }
+    }
+
     /// The input index of vertex handle `v` ([`INFINITE`] stays itself).
     #[inline]
     pub fn input(&self, v: u32) -> u32 {
@@ -226,8 +237,7 @@ impl Points<'_> {
             }
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
-            let w = |x: u32| self.weighted[x as usize];
-            let (a, b, c, d, e) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(p));
+            let (a, b, c, d, e) = (self.w(v[0]), self.w(v[1]), self.w(v[2]), self.w(v[3]), self.w(p));
             // The box's static bound decides nearly every test of evenly spread points; the full predicate the
             // rest. Ties are broken by input index, so every build of the same input decides them alike.
             let sign = match self.filter.power_insphere(a, b, c, d, e) {
