@@ -493,7 +493,9 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         f[v as usize] = bres.positions[i];
     }
     let t_boundary = start.elapsed().as_secs_f64();
-    let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary).with_reuse_threshold(opts.factor_reuse_threshold);
+    let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary)
+        .with_reuse_threshold(opts.factor_reuse_threshold)
+        .with_coordinates(&p.mesh.vertices);
     let mut run = Run { p: &p, sys, history: Vec::new(), start, lu: bres.lu_fallbacks, pcg: 0 };
     let src = p.mesh.vertices.clone();
     let mut energy = run.vsem(&src, &mut f, opts.vsem_iterations, opts.tolerance, "vsem", true)?;
