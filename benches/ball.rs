@@ -2,9 +2,11 @@
 //! sparse-LU Python port of the authors' algorithm, about 4.4 s on this machine as quoted in the issue -- that port
 //! is not a package on any reachable registry, so its figure is quoted, not re-measured), and VOMT with the
 //! paper's practical setting (2 FISTA iterations of 5 VSEM iterations) on a large mesh given by `BALL_BIG`
-//! (a TetGen `.node` path; target: under 60 s for 700k tets).
+//! (a TetGen `.node` path; target: under 60 s for 700k tets). `benches/ball_big_mesh.sh` makes the 697k-tet mesh
+//! used for that target (TetGen `-pq1.2a14.5Y` from the shared maxplanck surface).
 //!
-//! Run: `cargo bench --bench ball` (env `BALL_RUNS`, default 5; `BALL_BIG=/path/mesh.node`).
+//! Run: `cargo bench --bench ball` (env `BALL_RUNS`, default 5; `BALL_BIG=/path/mesh.node`, `BALL_BIG_RUNS`,
+//! default 1).
 
 use monge_geometry::{io::read_mesh, mesh::Mesh, mesh::TetMesh};
 use monge_transport::volume::{map_to_ball, BallMethod, BallOptions};
@@ -64,13 +66,29 @@ fn main() {
         t_reuse.push(t.elapsed().as_secs_f64());
         pcg = r.pcg_solves;
     }
-    println!("  with factor reuse forced: median total {:.3} s ({pcg} of 6 interior solves by preconditioned CG)", median(t_reuse));
+    println!(
+        "  with factor reuse forced: median total {:.3} s ({pcg} of 6 interior solves by preconditioned CG)",
+        median(t_reuse)
+    );
     if let Ok(big) = std::env::var("BALL_BIG") {
+        let big_runs: usize = std::env::var("BALL_BIG_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(1).max(1);
         let m = load(&big);
-        let t = Instant::now();
-        let r = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, ..Default::default() }).unwrap();
-        let s = t.elapsed().as_secs_f64();
-        println!("{big}: VOMT practical (2 FISTA x 5 VSEM), {} tets, {} vertices: {s:.2} s [prepare {:.2}, boundary {:.2}, interior {:.2}; {} solves by preconditioned CG]", r.mesh.tets.len(), r.mesh.vertices.len(), r.timings[0], r.timings[1], r.timings[2], r.pcg_solves);
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..big_runs {
+            let t = Instant::now();
+            let r = map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, ..Default::default() }).unwrap();
+            let s = t.elapsed().as_secs_f64();
+            println!(
+                "  {big} run: {s:.2} s [prepare {:.2}, boundary {:.2}, interior {:.2}]",
+                r.timings[0], r.timings[1], r.timings[2]
+            );
+            times.push(s);
+            last = Some(r);
+        }
+        let r = last.unwrap();
+        let s = median(times);
+        println!("{big}: VOMT practical (2 FISTA x 5 VSEM), {} tets, {} vertices, {big_runs} runs: median {s:.2} s; {} solves by preconditioned CG, {} LU fallbacks", r.mesh.tets.len(), r.mesh.vertices.len(), r.pcg_solves, r.lu_fallbacks);
         println!(
             "  E_V {:.5}  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}; target 60 s: {}",
             r.energy,
