@@ -397,3 +397,24 @@ fn factor_reuse_with_preconditioned_cg_matches_direct_solves() {
         assert_eq!(direct.folded_tets, reuse.folded_tets);
     }
 }
+
+/// The same on a mesh large enough for the nested-dissection ordering and the split numeric factorization (the
+/// shared meshes use AMD and sequential factorizations). Needs a big mesh and about two minutes, so it is ignored by
+/// default: `benches/ball_big_mesh.sh DIR`, then
+/// `BALL_BIG=DIR/maxplanck.1.node cargo test --release --test ball_maps -- --ignored big_mesh`.
+#[test]
+#[ignore]
+fn big_mesh_vomt_does_not_depend_on_the_thread_count() {
+    let Ok(path) = std::env::var("BALL_BIG") else { return };
+    let m = match read_mesh(std::path::Path::new(&path)).unwrap() {
+        Mesh::Volume(m) => m,
+        _ => panic!("{path} is not a tet mesh"),
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| map_to_ball(&m, &BallOptions { method: BallMethod::Vomt, ..Default::default() }).unwrap())
+    };
+    let (a, b) = (run(1), run(3));
+    assert_eq!(a.positions, b.positions);
+    assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+}
