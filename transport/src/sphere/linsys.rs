@@ -17,8 +17,9 @@
 //! `nested_dissection`) gives the smaller Cholesky factor. The pattern is fixed, so the choice is made once, with
 //! the symbolic factorization. On the shared meshes (at most 10k interior vertices) AMD's factor is the smaller;
 //! on a 697k-tet mesh with 104k interior vertices (`benches/ball_big_mesh.sh`) AMD's has 135M entries, nested
-//! dissection's 77M, and one sequential numeric factorization took 9.3 s with AMD and about 3.5 s with nested
-//! dissection.
+//! dissection's 72M, with 3.4 times fewer factorization flops (sum of squared column counts, 3.6e11 vs 1.0e11);
+//! one sequential numeric factorization took 9.3 s with AMD and about 3.5 s with an earlier, 81M-entry version of
+//! the nested dissection.
 
 /// Systems up to this size fall back from Cholesky to a dense LU (see `factor_and_solve`).
 const DENSE_LU_LIMIT: usize = 2000;
@@ -445,9 +446,10 @@ fn amd_order_part(col_ptr: &[usize], row_idx: &[usize], ids: &[usize], local: &m
 
 /// A nested-dissection ordering (`fwd[new] = old`) of the symmetric pattern `(col_ptr, row_idx)` from vertex
 /// coordinates: each part is cut at the median along whichever coordinate axis gives the smallest separator, the
-/// vertices of one side of the cut that touch the other side (the smaller such set) form the separator, the two
-/// remaining sides are numbered first (recursively) and the separator last, so that eliminating one side never
-/// fills into the other. Parts of at most [`ND_LEAF`] vertices are ordered by AMD.
+/// vertices of one side of the cut that touch the other side (the smaller such set) form the separator, thinned of
+/// vertices that touch only one of the two remaining sides; the sides are numbered first (recursively) and the
+/// separator last, so that eliminating one side never fills into the other. Parts of at most [`ND_LEAF`] vertices
+/// are ordered by AMD.
 fn nested_dissection(col_ptr: &[usize], row_idx: &[usize], xyz: &[[f64; 3]]) -> Vec<usize> {
     let n = xyz.len();
     // Per vertex, the side it was put on by the latest cut through its part (fresh labels for every cut).
@@ -515,6 +517,29 @@ fn nested_dissection(col_ptr: &[usize], row_idx: &[usize], xyz: &[[f64; 3]]) -> 
                     a.push(v)
                 }
             }
+        }
+        // Thinning: a separator vertex with no neighbour on one side can join the other side without joining the
+        // two (on the 697k-tet mesh: 72M factor entries instead of 77M, about 9% fewer factorization flops).
+        {
+            let (la, lb) = (next, next + 1);
+            next += 2;
+            a.iter().for_each(|&v| label[v] = la);
+            b.iter().for_each(|&v| label[v] = lb);
+            let mut kept = Vec::with_capacity(sep.len());
+            for &v in &sep {
+                let ta = (col_ptr[v]..col_ptr[v + 1]).any(|k| label[row_idx[k]] == la);
+                let tb = (col_ptr[v]..col_ptr[v + 1]).any(|k| label[row_idx[k]] == lb);
+                if !tb {
+                    a.push(v);
+                    label[v] = la;
+                } else if !ta {
+                    b.push(v);
+                    label[v] = lb;
+                } else {
+                    kept.push(v);
+                }
+            }
+            sep = kept;
         }
         // Popped in the order a, b, separator.
         stack.push(Job::Emit(sep));
