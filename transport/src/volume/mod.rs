@@ -17,6 +17,12 @@
 //!   search (5.2b), FISTA (5.17), VSEM as the projection onto volume-preserving maps (boundary reset to `f_B`,
 //!   initial Laplacian `L_V(f_bar)`), optimal rotation (weighted Procrustes); stops when the cost rises. The
 //!   paper's practical setting is 2 FISTA iterations of 5 VSEM iterations.
+//! - Linear solves: every step is one sparse Cholesky solve of `L_V[I,I]` with the three coordinates as one
+//!   three-column right-hand side. The pattern is the same for every step, so its symbolic factorization is
+//!   computed once, with the fill-reducing ordering that gives the smaller factor of AMD and a nested dissection
+//!   by the source vertex positions (on a 697k-tet mesh the latter, with 54% of the entries and 29% of the flops
+//!   of AMD's factor); large factors are computed with their dense kernels split in two, in a way that does not
+//!   depend on the thread count.
 //! - Figures (Tables 6.1, 6.2): the local volume ratios `|f(tau)| / mu(tau)` after normalising both totals
 //!   (mean, std; the note's definition) and their inverses, the stretch factors `sigma` of (2.3), `E_V` (`2 pi` at the optimum, Remark 3.3), folded (non-positively oriented, decided
 //!   exactly) image tets, transport cost.
@@ -493,7 +499,9 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         f[v as usize] = bres.positions[i];
     }
     let t_boundary = start.elapsed().as_secs_f64();
-    let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary).with_reuse_threshold(opts.factor_reuse_threshold);
+    let sys = DirichletSystem::new(n, &p.te.edges, &p.is_boundary)
+        .with_reuse_threshold(opts.factor_reuse_threshold)
+        .with_coordinates(&p.mesh.vertices);
     let mut run = Run { p: &p, sys, history: Vec::new(), start, lu: bres.lu_fallbacks, pcg: 0 };
     let src = p.mesh.vertices.clone();
     let mut energy = run.vsem(&src, &mut f, opts.vsem_iterations, opts.tolerance, "vsem", true)?;
