@@ -52,7 +52,7 @@ pub struct RegularTriangulation {
     /// `[x, y, z, w]` of each vertex handle. A handle is the point's rank in the insertion order, not its input
     /// index: consecutive insertions are close in space, so the predicates' reads then stay in cache too.
     pub(crate) weighted: Vec<[f64; 4]>,
-    /// The static power-test filter of `weighted`'s bounding box (see `insertion.rs`).
+    /// The static filters of `weighted`'s bounding box (see `insertion.rs`).
     pub(crate) filter: BoxFilter,
     pub(crate) tds: Tds,
     /// Per vertex handle: a live cell incident to it while it is a vertex.
@@ -147,7 +147,8 @@ impl RegularTriangulation {
         Self::build(points, weights, None, options.parallel_round.max(1), &mut |_| {})
     }
 
-    /// [`new`](Self::new), calling `progress(inserted)` every 65536 insertions (for progress bars).
+    /// [`new`](Self::new), calling `progress(inserted)` as the build goes (for progress bars): every 65536
+    /// sequential insertions and at the end of every insertion round.
     pub fn new_with_progress(
         points: &[[f64; 3]],
         weights: Option<&[f64]>,
