@@ -23,6 +23,12 @@ fn monge(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_monge")).args(args).output().unwrap()
 }
 
+/// `monge spacetime --from A --to B --frames 6` and the rest of `args`.
+fn spacetime_6_frames(a: &Path, b: &Path, args: &[&str]) -> std::process::Output {
+    let head = ["spacetime", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--frames", "6"];
+    monge(&[&head[..], args].concat())
+}
+
 #[test]
 fn png_disk_translation_json_and_outputs() {
     let d = tmp("png");
@@ -31,22 +37,11 @@ fn png_disk_translation_json_and_outputs() {
     disk_png(&a, 24, [0.5, 0.375], 0.2);
     disk_png(&b, 24, [0.5, 0.625], 0.2);
     let out = d.join("out");
-    let o = monge(&[
-        "spacetime",
-        "--from",
-        a.to_str().unwrap(),
-        "--to",
-        b.to_str().unwrap(),
-        "--frames",
-        "6",
-        "--method",
-        "bb",
-        "--iterations",
-        "300",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
+    let o = spacetime_6_frames(
+        &a,
+        &b,
+        &["--method", "bb", "--iterations", "300", "--out", out.to_str().unwrap(), "--json"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8(o.stdout).unwrap();
     let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
@@ -59,17 +54,7 @@ fn png_disk_translation_json_and_outputs() {
     assert!(out.join("frame_0000.png").exists() && out.join("frame_0006.png").exists());
     assert!(out.join("transport.gif").exists() && out.join("swept_surface.vtk").exists());
     // A second run refuses to overwrite.
-    let o = monge(&[
-        "spacetime",
-        "--from",
-        a.to_str().unwrap(),
-        "--to",
-        b.to_str().unwrap(),
-        "--frames",
-        "6",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = spacetime_6_frames(&a, &b, &["--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
     // Solver B with a support constraint (a band of allowed rows, as .npy) runs and keeps the continuity equation.
@@ -78,18 +63,7 @@ fn png_disk_translation_json_and_outputs() {
         .map(|i| if ((i / 24) as f64 + 0.5) / 24.0 > 0.25 && ((i / 24) as f64 + 0.5) / 24.0 < 0.75 { 1.0 } else { 0.0 })
         .collect();
     write_npy(&mask, &[24, 24], &allowed).unwrap();
-    let o = monge(&[
-        "spacetime",
-        "--from",
-        a.to_str().unwrap(),
-        "--to",
-        b.to_str().unwrap(),
-        "--frames",
-        "6",
-        "--support-constraint",
-        mask.to_str().unwrap(),
-        "--json",
-    ]);
+    let o = spacetime_6_frames(&a, &b, &["--support-constraint", mask.to_str().unwrap(), "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
     assert!(v["continuity_residual"].as_f64().unwrap() < 1e-6);
