@@ -17,7 +17,7 @@
 //!
 //! [`Tds`]: super::tds::Tds
 
-use super::tds::{CellRead, CellWrite, INFINITE, NO_CELL};
+use super::tds::{prefetch, CellRead, CellWrite, INFINITE, NO_CELL};
 use monge_predicates::filter::BoxFilter;
 use monge_predicates::{orient3d, power_insphere_weight_sos_lazy, Sign};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
@@ -227,14 +227,11 @@ impl Points<'_> {
 
     /// Whether the power sphere of cell `c` is in conflict with vertex handle `p` (see the module documentation).
     /// It reads `c` and, for a hull cell coplanar with `p`, the finite cell across its facet.
+    #[inline(always)]
     pub fn in_conflict(&self, s: &impl CellRead, c: u32, p: u32) -> bool {
         let v = s.vertices(c);
         if let Some(k) = v.iter().position(|&x| x == INFINITE) {
-            match self.orientation_replacing(s, c, k, self.p(p)) {
-                Sign::Positive => true,
-                Sign::Negative => false,
-                Sign::Zero => self.in_conflict(s, s.neighbor(c, k), p),
-            }
+            self.in_conflict_infinite(s, c, k, p)
         } else {
             // For a positively oriented cell, conflict is a negative power_insphere (Shewchuk's sign convention).
             let (a, b, c, d, e) = (self.w(v[0]), self.w(v[1]), self.w(v[2]), self.w(v[3]), self.w(p));
@@ -247,6 +244,17 @@ impl Points<'_> {
                 }
             };
             sign == Sign::Negative
+        }
+    }
+
+    /// [`in_conflict`](Self::in_conflict) for a hull cell, whose vertex `k` is the infinite one (kept out of line:
+    /// the finite test is inlined into the cavity search, and hull cells are few).
+    #[inline(never)]
+    fn in_conflict_infinite(&self, s: &impl CellRead, c: u32, k: usize, p: u32) -> bool {
+        match self.orientation_replacing(s, c, k, self.p(p)) {
+            Sign::Positive => true,
+            Sign::Negative => false,
+            Sign::Zero => self.in_conflict(s, s.neighbor(c, k), p),
         }
     }
 
@@ -323,7 +331,17 @@ impl Points<'_> {
         sc.cavity.clear();
         sc.boundary.clear();
         sc.stack.clear();
+        // Each neighbour of a cavity cell costs a cell and a stamp from memory: they are asked for as soon as the
+        // cell joins the cavity, well before the search pops it and tests them.
+        let ahead = |c: u32| {
+            for i in 0..4 {
+                let n = s.neighbor(c, i);
+                s.prefetch(n);
+                prefetch(marks.stamp.as_ptr().wrapping_add(n as usize));
+            }
+        };
         stamp(seed).store(in_cavity, Relaxed);
+        ahead(seed);
         sc.stack.push(seed);
         sc.cavity.push(seed);
         while let Some(c) = sc.stack.pop() {
@@ -338,6 +356,7 @@ impl Points<'_> {
                         return Err(Deferred);
                     }
                     stamp(n).store(in_cavity, Relaxed);
+                    ahead(n);
                     sc.stack.push(n);
                     sc.cavity.push(n);
                 } else {

@@ -25,7 +25,7 @@
 
 use super::insertion::{Marks, Points, Work, GENERATION_LIMIT};
 use super::regular::{PointStatus, RegularTriangulation};
-use super::tds::{Cell, CellRead, CellWrite, INFINITE, NO_CELL};
+use super::tds::{prefetch, Cell, CellRead, CellWrite, INFINITE, NO_CELL};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed};
@@ -84,6 +84,10 @@ impl CellRead for Share<'_> {
     #[inline]
     fn neighbor(&self, c: u32, i: usize) -> u32 {
         self.words[8 * c as usize + 4 + i].load(Relaxed)
+    }
+    #[inline]
+    fn prefetch(&self, c: u32) {
+        prefetch(self.words.as_ptr().wrapping_add(8 * c as usize));
     }
     #[inline]
     fn owns(&self, c: u32) -> bool {

@@ -122,6 +122,10 @@ pub(crate) trait CellRead {
     /// one thread's share in a parallel build).
     fn readable(&self, c: u32) -> bool;
 
+    /// A hint that cell `c` (any handle, even [`NO_CELL`]) will be read soon; it changes no state.
+    #[inline]
+    fn prefetch(&self, _c: u32) {}
+
     /// Whether the cell has the infinite vertex.
     #[inline]
     fn is_infinite(&self, c: u32) -> bool {
@@ -166,6 +170,24 @@ impl CellRead for Tds {
     fn readable(&self, _c: u32) -> bool {
         true
     }
+    #[inline]
+    fn prefetch(&self, c: u32) {
+        prefetch(self.cells.as_ptr().wrapping_add(c as usize));
+    }
+}
+
+/// Ask the processor to start loading the cache line at `at` (no-op off x86-64). A hint only: any address is
+/// allowed, since a prefetch never faults and never changes memory.
+#[inline(always)]
+pub(crate) fn prefetch<T>(at: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `_mm_prefetch` reads nothing architecturally visible and cannot fault, whatever the address; SSE is
+    // part of the x86-64 baseline.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(at as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = at;
 }
 
 impl CellWrite for Tds {
