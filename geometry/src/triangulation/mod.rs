@@ -25,6 +25,7 @@ mod insertion;
 mod order;
 mod parallel;
 mod points_file;
+mod prefault;
 mod regular;
 mod reweight;
 mod tds;

@@ -10,6 +10,7 @@
 
 use super::error::TriangulationError;
 pub(crate) use super::insertion::{orientation, Location};
+use super::prefault;
 use super::insertion::{Marks, Points, Work, GENERATION_LIMIT};
 use super::order::brio_order;
 use super::parallel::{brio_rounds, build_threads, PARALLEL_ROUND};
@@ -227,6 +228,7 @@ impl RegularTriangulation {
         t.stats.threads = threads;
         let n = t.order.len();
         t.tds.reserve(if threads > 1 { n * 7 + (threads + 1) * 4097 } else { n * 27 / 4 } + 64);
+        prefault::populate(&t.tds.cells);
         let first = t.initial_simplex()?;
         let mut hint = t.vertex_cell[first[0] as usize];
         for round in brio_rounds(t.order.len()) {
