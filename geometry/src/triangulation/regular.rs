@@ -10,11 +10,11 @@
 
 use super::error::TriangulationError;
 pub(crate) use super::insertion::{orientation, Location};
-use super::prefault;
 use super::insertion::{Marks, Points, Work, GENERATION_LIMIT};
 use super::order::brio_order;
 use super::parallel::{brio_rounds, build_threads, PARALLEL_ROUND};
-use super::tds::{face_key, Tds, INFINITE, NO_CELL};
+use super::prefault;
+use super::tds::{face_key, prefetch, Tds, INFINITE, NO_CELL};
 use monge_predicates::filter::BoxFilter;
 use monge_predicates::Sign;
 use rayon::prelude::*;
@@ -228,7 +228,11 @@ impl RegularTriangulation {
         t.stats.threads = threads;
         let n = t.order.len();
         t.tds.reserve(if threads > 1 { n * 7 + (threads + 1) * 4097 } else { n * 27 / 4 } + 64);
-        prefault::populate(&t.tds.cells);
+        if threads == 1 {
+            // A parallel build first touches its rounds' new slots in parallel (`parallel.rs`); a sequential one
+            // would fault them in page by page.
+            prefault::populate(&t.tds.cells);
+        }
         let first = t.initial_simplex()?;
         let mut hint = t.vertex_cell[first[0] as usize];
         for round in brio_rounds(t.order.len()) {
@@ -260,46 +264,57 @@ impl RegularTriangulation {
     /// heavier weight wins, ties go to the smaller index. Returns the remaining indices.
     fn resolve_duplicates(&mut self) -> Vec<u32> {
         // One hash table over the coordinates, O(n): a sort by position cost more than the rest of the ordering.
+        // Its slots are scattered over megabytes, so each is prefetched a few points ahead, and each holds a
+        // fingerprint of its key beside the point index, so that a probe reads a stored point only on a likely match.
         let key = |p: [f64; 3]| p.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() }); // +0 and -0 are one point
         let n = self.points.len();
         let bits = (2 * n).next_power_of_two().max(16).trailing_zeros();
         let mask = (1usize << bits) - 1;
-        let home = |k: [u64; 3]| {
+        let hash = |k: [u64; 3]| {
             let h = (k[0].wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ k[1]).wrapping_mul(0xbf58_476d_1ce4_e5b9) ^ k[2];
-            (h.wrapping_mul(0x94d0_49bb_1331_11eb) >> (64 - bits)) as usize
+            h.wrapping_mul(0x94d0_49bb_1331_11eb)
         };
-        // Each slot ends up holding its position's winner: the heavier weight, then the smaller index.
-        let mut table = vec![u32::MAX; mask + 1];
-        let mut slot_of = vec![0u32; n];
+        let home = |h: u64| (h >> (64 - bits)) as usize;
+        const EMPTY: u64 = u64::MAX;
+        const AHEAD: usize = 8;
+        // Each slot ends up holding its position's winner (the heavier weight, then the smaller index) as
+        // `fingerprint << 32 | index`, the fingerprint being the hash's low half.
+        let mut table = vec![EMPTY; mask + 1];
+        // Points that met an equal one, with their slot (a first holder may appear more than once); rare.
+        let mut met: Vec<(u32, u32)> = Vec::new();
         for i in 0..n {
+            if let Some(p) = self.points.get(i + AHEAD) {
+                prefetch(table.as_ptr().wrapping_add(home(hash(key(*p)))));
+            }
             let k = key(self.points[i]);
-            let mut h = home(k);
+            let h = hash(k);
+            let print = h & 0xffff_ffff;
+            let mut slot = home(h);
             loop {
-                let held = table[h];
-                if held == u32::MAX {
-                    table[h] = i as u32;
+                let held = table[slot];
+                if held == EMPTY {
+                    table[slot] = print << 32 | i as u64;
                     break;
                 }
-                if key(self.points[held as usize]) == k {
-                    if self.weights[i] > self.weights[held as usize] {
-                        table[h] = i as u32;
+                let other = (held & 0xffff_ffff) as usize;
+                if held >> 32 == print && key(self.points[other]) == k {
+                    met.push((other as u32, slot as u32));
+                    met.push((i as u32, slot as u32));
+                    if self.weights[i] > self.weights[other] {
+                        table[slot] = print << 32 | i as u64;
                     }
                     break;
                 }
-                h = (h + 1) & mask;
-            }
-            slot_of[i] = h as u32;
-        }
-        let mut distinct = Vec::with_capacity(n);
-        for (i, &h) in slot_of.iter().enumerate() {
-            let winner = table[h as usize];
-            if winner as usize == i {
-                distinct.push(winner);
-            } else {
-                self.status[i] = PointStatus::Duplicate(winner);
+                slot = (slot + 1) & mask;
             }
         }
-        distinct
+        for &(i, slot) in &met {
+            let winner = (table[slot as usize] & 0xffff_ffff) as u32;
+            if winner != i {
+                self.status[i as usize] = PointStatus::Duplicate(winner);
+            }
+        }
+        (0..n as u32).filter(|&i| !matches!(self.status[i as usize], PointStatus::Duplicate(_))).collect()
     }
 
     /// Recompute, from the live cells, one incident cell per vertex and which inserted points were hidden by later
