@@ -12,7 +12,7 @@
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
+use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
 
 /// A plane: facet `f` of the tetrahedron (`f < 4`) or the bisector with site `m` (stored as `m + 4`).
 pub(crate) type Plane = u32;
@@ -34,9 +34,10 @@ pub(crate) struct Vertex {
     pub pos: Point3,
     /// `next[k]`: the vertex at the other end of the edge that leaves plane `planes[k]` (it lies on the other two).
     next: [u32; 3],
-    /// An upper bound on the distance from the owner to the exact vertex ([`LaguerreFrame::distance_bound`]), NaN
-    /// until asked for.
-    reach: f64,
+    /// A rigorous upper bound on the distance from `pos` to the exact (unperturbed) vertex, carried through the
+    /// clips by [`crossing`]: zero at the corners. Side tests try [`PointFilter`] with it first, and the piece's
+    /// bounding ball is made of these balls, so most vertices are never prepared.
+    error: f64,
     /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until a test or a bound needs it
     /// (many vertices are clipped away, or end the piece, untested).
     prepared: u32,
@@ -57,6 +58,8 @@ pub(crate) struct Polyhedron<'a> {
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
     signs: Vec<Sign>,
+    /// Per vertex, the filter's `(value, bound)` for the bisector of the clip in progress ([`PointFilter`]).
+    values: Vec<(f64, f64)>,
     /// Per vertex, its index after the clip in progress (`u32::MAX` for a removed one).
     remap: Vec<u32>,
     /// The vertices created by the clip in progress.
@@ -79,6 +82,7 @@ impl<'a> Polyhedron<'a> {
             vertices: Vec::new(),
             scratch: Vec::new(),
             signs: Vec::new(),
+            values: Vec::new(),
             remap: Vec::new(),
             fresh: Vec::new(),
             open: Vec::new(),
@@ -113,53 +117,32 @@ impl<'a> Polyhedron<'a> {
                     k += 1;
                 }
             }
-            let v =
-                Vertex { planes, pos: self.corners[c as usize], next: planes, reach: f64::NAN, prepared: UNPREPARED };
+            let v = Vertex { planes, pos: self.corners[c as usize], next: planes, error: 0.0, prepared: UNPREPARED };
             self.vertices.push(v);
         }
     }
 
-    /// An upper bound on the distance from the owner `y` to every point of the piece (the largest rigorous bound on
-    /// its exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
+    /// An upper bound on the distance from the owner `y` to every point of the piece: the exact vertices lie in
+    /// the balls of radius `error` about the constructed ones ([`reach`]), and the piece is their convex hull.
     pub fn radius_bound(&mut self, y: Point3) -> f64 {
         debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
-        let mut radius = 0.0f64;
-        for k in 0..self.vertices.len() {
-            if self.vertices[k].reach.is_nan() {
-                let at = self.prepared_index(k);
-                self.vertices[k].reach = self.frame.distance_bound(&self.prepared[at], y);
+        // `f64::max` would drop a NaN; no bound is NaN (errors are finite or infinite), but stay on the safe side.
+        self.vertices.iter().map(|v| reach(v, y)).fold(0.0, |r, x| {
+            if x >= r {
+                x
+            } else if x < r {
+                r
+            } else {
+                f64::INFINITY
             }
-            radius = radius.max(self.vertices[k].reach);
-        }
-        radius
+        })
     }
 
     /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to the owner `y`, by
-    /// the vertices' rigorous distance bounds ([`LaguerreFrame::distance_bound`]). Bounds already known are
-    /// looked at first; the others are computed (and their vertices prepared) only while they can change the answer.
+    /// the vertices' rigorous distance bounds ([`reach`]; a NaN bound answers `false`).
     pub fn within(&mut self, y: Point3, r: f64) -> bool {
         debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
-        let mut unknown = false;
-        for v in &self.vertices {
-            if v.reach.is_nan() {
-                unknown = true;
-            } else if !(v.reach < r) {
-                return false;
-            }
-        }
-        if unknown {
-            for k in 0..self.vertices.len() {
-                if self.vertices[k].reach.is_nan() {
-                    let at = self.prepared_index(k);
-                    let reach = self.frame.distance_bound(&self.prepared[at], y);
-                    self.vertices[k].reach = reach;
-                    if !(reach < r) {
-                        return false;
-                    }
-                }
-            }
-        }
-        true
+        self.vertices.iter().all(|v| reach(v, y) < r)
     }
 
     /// The owner site.
@@ -194,11 +177,23 @@ impl<'a> Polyhedron<'a> {
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
     pub fn clip(&mut self, m: u32) -> Clip {
         self.signs.clear();
+        self.values.clear();
+        let filter = PointFilter::new(self.sites.site(self.owner), self.sites.site(m));
         let mut outside = 0;
         for k in 0..self.vertices.len() {
-            let s = self.side(k, m);
+            let v = &self.vertices[k];
+            // The Cartesian filter first (a dot product); the prepared symbolic vertex only when it cannot tell.
+            let (value, bound) = filter.evaluate(v.pos, v.error);
+            let s = if value > bound {
+                Sign::Positive
+            } else if value < -bound {
+                Sign::Negative
+            } else {
+                self.side(k, m)
+            };
             outside += (s == Sign::Positive) as usize;
             self.signs.push(s);
+            self.values.push((value, bound));
         }
         if outside == 0 {
             return Clip::Untouched;
@@ -242,21 +237,17 @@ impl<'a> Polyhedron<'a> {
                 }
             }
             cut[..n].sort_unstable();
-            let mut su = None;
             for &(b, k) in &cut[..n] {
                 let v = self.vertices[b as usize];
                 let mut planes = [u.planes[(k + 1) % 3], u.planes[(k + 2) % 3], plane_m];
                 planes.sort_unstable();
-                let su = *su.get_or_insert_with(|| self.sites.power_difference(self.owner, m, u.pos));
-                let sv = self.sites.power_difference(self.owner, m, v.pos);
-                let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
-                let pos = std::array::from_fn(|c| u.pos[c] + t * (v.pos[c] - u.pos[c]));
+                let (pos, error) = crossing(&u, self.values[a], &v, self.values[b as usize]);
                 let id = kept + self.fresh.len() as u32;
                 w.next[k] = id;
                 let slot_m = planes.iter().position(|&p| p == plane_m).expect("on the bisector");
                 let mut next = [u32::MAX; 3];
                 next[slot_m] = self.remap[a];
-                self.fresh.push(Vertex { planes, pos, next, reach: f64::NAN, prepared: UNPREPARED });
+                self.fresh.push(Vertex { planes, pos, next, error, prepared: UNPREPARED });
                 // The two other edges of the new vertex run on the bisector, along the plane it shares besides it
                 // with its neighbour there (each plane meets the new face in one edge, so in two new vertices).
                 for slot in 0..3 {
@@ -361,6 +352,55 @@ impl<'a> Polyhedron<'a> {
     }
 }
 
+/// An upper bound on the distance from `y` to the exact vertex that `v` stands for: `|pos - y| + error`, the
+/// computed norm enlarged by `1 + 10^-12` (its relative rounding error is below `3 * 2^-53`) plus `10^-150` (squares
+/// that underflow lose at most `3 * 2^-1074` in all, whose square root is below `10^-161`).
+#[inline]
+fn reach(v: &Vertex, y: Point3) -> f64 {
+    let d = sub(v.pos, y);
+    (dot(d, d).sqrt() * (1.0 + 1e-12) + 1e-150 + v.error) * (1.0 + 1e-12)
+}
+
+/// The vertex where the bisector `s = 0` crosses the edge from a kept vertex `u` to a removed vertex `w`, with
+/// `(value, bound)` of `s` at each from [`PointFilter::evaluate`]: its position (computed as before this bound
+/// existed, so results do not depend on it) and a rigorous upper bound on its distance to the exact crossing.
+///
+/// ## The bound
+/// Let `u*`, `w*` be the exact endpoints (within `e_u`, `e_w` of `u`, `w`) and `a = -s(u*)`, `b = s(w*)`. The
+/// perturbed signs say `a >= 0` and `b >= 0` unperturbed, and `a + b > 0` (were both zero, the edge's line would lie
+/// in the unperturbed bisector, and the perturbed bisector would be parallel to it: no cut). The exact crossing is
+/// `x* = (1 - t*) u* + t* w*` with `t* = a / (a + b)`, increasing in `a` and decreasing in `b`, so from
+/// `a in [a_lo, a_hi] = [-s_u -+ bound_u] ∩ [0, inf)` and likewise for `b`, `t* in [a_lo / (a_lo + b_hi), a_hi /
+/// (a_hi + b_lo)]` (`[0, 1]` where a denominator is zero). These end points are computed with relative error below
+/// `3 * 2^-53`, hence absolute error below `3 * 2^-53` (they lie in `[0, 1]`); `4 * 2^-52` covers that and the
+/// rounding of `|t - t_end|`, so `|t - t*| <= dt`. Then, componentwise,
+/// `p - x* = r + (t - t*) (w - u) + (1 - t*) (u - u*) + t* (w - w*)`, where `r`, the rounding of
+/// `p = u + t (w - u)` (three operations), has `|r_c| <= 2^-53 (1 + 2^-53) |p_c| + (2 * 2^-53 + 2^-106) |w_c - u_c|`,
+/// so `|p - x*| <= max(e_u, e_w) + dt |w - u| + 2^-52 (|p|_1 + 2 |w - u|_1)`, with Euclidean norms bounded by `L1`
+/// norms; the sum is enlarged by `1 + 10^-10` for its own roundings. A non-finite input bound gives an infinite
+/// error (the vertex is then only ever decided by the exact predicate).
+#[inline]
+fn crossing(u: &Vertex, (su, bu): (f64, f64), w: &Vertex, (sw, bw): (f64, f64)) -> (Point3, f64) {
+    let t = if su != sw { (su / (su - sw)).clamp(0.0, 1.0) } else { 0.5 };
+    let pos: Point3 = std::array::from_fn(|c| u.pos[c] + t * (w.pos[c] - u.pos[c]));
+    if !(bu.is_finite() && bw.is_finite() && u.error.is_finite() && w.error.is_finite()) {
+        return (pos, f64::INFINITY);
+    }
+    let (a_lo, a_hi) = ((-su - bu).max(0.0), (-su + bu).max(0.0));
+    let (b_lo, b_hi) = ((sw - bw).max(0.0), (sw + bw).max(0.0));
+    let t_lo = if a_lo + b_hi > 0.0 { a_lo / (a_lo + b_hi) } else { 0.0 };
+    let t_hi = if a_hi + b_lo > 0.0 { a_hi / (a_hi + b_lo) } else { 1.0 };
+    let dt = (t - t_lo).max(t_hi - t).max(0.0) + 4.0 * f64::EPSILON;
+    let mut length = 0.0;
+    let mut size = 0.0;
+    for c in 0..3 {
+        length += (w.pos[c] - u.pos[c]).abs();
+        size += pos[c].abs();
+    }
+    let error = (u.error.max(w.error) + dt * length + f64::EPSILON * (size + 2.0 * length)) * (1.0 + 1e-10);
+    (pos, if error.is_finite() { error } else { f64::INFINITY })
+}
+
 /// `integral of l_a l_b l_c / V` over a tetrahedron of volume `V`: `1/20`, `1/60` or `1/120` for one, two or three
 /// distinct indices.
 const MOMENT_WEIGHTS: [[[f64; 4]; 4]; 4] = {
@@ -442,6 +482,112 @@ pub(crate) fn polygon_area(p: &[Point3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use num_rational::BigRational;
+    use num_traits::Zero;
+    use rand::{Rng, SeedableRng};
+
+    fn q(x: f64) -> BigRational {
+        BigRational::from_float(x).expect("finite")
+    }
+
+    /// The exact, unperturbed vertex on `planes`, in rationals: barycentric coordinates on its face of the
+    /// tetrahedron with `s_m = 0` for its bisectors (`s_m` is affine, so `sum l_t s_m(c_t) = 0`), by elimination.
+    fn exact_vertex(corners: &[Point3; 4], sites: &Sites<'_>, owner: u32, planes: [Plane; 3]) -> [BigRational; 3] {
+        let power = |x: &Point3, k: u32| -> BigRational {
+            let y = sites.points[k as usize];
+            let mut p = q(sites.psi[k as usize]);
+            for a in 0..3 {
+                let d = q(x[a]) - q(y[a]);
+                p += &d * &d;
+            }
+            p
+        };
+        let face: Vec<usize> = (0..4).filter(|&c| !planes.contains(&(c as u32))).collect();
+        let n = face.len();
+        let mut m: Vec<Vec<BigRational>> = Vec::new();
+        for &p in &planes {
+            if let Some(k) = site_of(p) {
+                let mut row: Vec<BigRational> =
+                    face.iter().map(|&c| power(&corners[c], owner) - power(&corners[c], k)).collect();
+                row.push(BigRational::zero());
+                m.push(row);
+            }
+        }
+        m.push(vec![q(1.0); n + 1]);
+        for col in 0..n {
+            let p = (col..n).find(|&r| !m[r][col].is_zero()).expect("the vertex exists");
+            m.swap(col, p);
+            for r in 0..n {
+                if r != col && !m[r][col].is_zero() {
+                    let f = &m[r][col] / &m[col][col];
+                    for c in col..=n {
+                        let v = &m[col][c] * &f;
+                        m[r][c] -= v;
+                    }
+                }
+            }
+        }
+        let mut x = [BigRational::zero(), BigRational::zero(), BigRational::zero()];
+        for t in 0..n {
+            let l = &m[t][n] / &m[t][t];
+            for a in 0..3 {
+                x[a] += &l * q(corners[face[t]][a]);
+            }
+        }
+        x
+    }
+
+    /// After every clip, each vertex's constructed position is within its `error` of the exact vertex, on random
+    /// input and on lattices (bisectors through corners and vertices, several planes through one point).
+    #[test]
+    fn vertex_errors_bound_the_distance_to_the_exact_vertices() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut checked, mut tight) = (0usize, 0usize);
+        for lattice in [false, true] {
+            for _ in 0..60 {
+                let x = |rng: &mut rand_chacha::ChaCha8Rng| {
+                    if lattice {
+                        rng.gen_range(0..5) as f64 * 0.25
+                    } else {
+                        rng.gen::<f64>()
+                    }
+                };
+                let corners: [Point3; 4] = std::array::from_fn(|_| [x(&mut rng), x(&mut rng), x(&mut rng)]);
+                if dot(cross(sub(corners[1], corners[0]), sub(corners[2], corners[0])), sub(corners[3], corners[0]))
+                    == 0.0
+                {
+                    continue;
+                }
+                let mut points: Vec<Point3> = Vec::new();
+                while points.len() < 14 {
+                    let p = [x(&mut rng), x(&mut rng), x(&mut rng)];
+                    if !points.contains(&p) {
+                        points.push(p);
+                    }
+                }
+                let psi: Vec<f64> =
+                    (0..points.len()).map(|_| if lattice { 0.0 } else { rng.gen::<f64>() * 0.01 }).collect();
+                let sites = Sites { points: &points, psi: &psi };
+                let mut piece = Polyhedron::new(corners, &sites, 0);
+                for m in 1..points.len() as u32 {
+                    if piece.clip(m) == Clip::Empty {
+                        break;
+                    }
+                    for v in &piece.vertices {
+                        if !v.error.is_finite() {
+                            continue;
+                        }
+                        let exact = exact_vertex(&corners, &sites, 0, v.planes);
+                        let d2: BigRational = (0..3).map(|a| (q(v.pos[a]) - &exact[a]).pow(2)).sum();
+                        assert!(d2 <= q(v.error).pow(2), "{:?}: error {} too small", v.planes, v.error);
+                        checked += 1;
+                        tight += (v.error < 1e-12) as usize;
+                    }
+                }
+            }
+        }
+        assert!(checked > 2000 && tight * 10 > checked * 9, "{checked} {tight}");
+    }
 
     #[test]
     fn tet_quadrature_is_exact() {
