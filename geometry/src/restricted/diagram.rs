@@ -526,7 +526,29 @@ impl LaguerreDiagram<'_> {
 #[derive(Default)]
 struct Visited {
     list: Vec<u32>,
-    set: std::collections::HashSet<u32>,
+    set: std::collections::HashSet<u32, std::hash::BuildHasherDefault<SiteHasher>>,
+}
+
+/// A multiplicative hash for site indices (SipHash's resistance to crafted keys buys nothing here and cost 3% of a
+/// large-simplex run). Only membership is asked of the set, so its iteration order never matters.
+#[derive(Default)]
+struct SiteHasher(u64);
+
+impl std::hash::Hasher for SiteHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+    }
+    fn write_u32(&mut self, x: u32) {
+        // Fibonacci hashing; the table takes its bucket from the high bits too (hashbrown uses the top 7 bits as
+        // tags and the low bits as the bucket), so mix both ends.
+        let h = (x as u64 ^ self.0).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.0 = h ^ (h >> 32);
+    }
 }
 
 impl Visited {

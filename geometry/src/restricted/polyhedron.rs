@@ -290,51 +290,50 @@ impl<'a> Polyhedron<'a> {
     pub fn faces_into(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
         faces.clear();
         order.clear();
-        // (plane, first vertex on it), as `faces` until sorted.
-        let mut planes: [(Plane, u32); 64] = [(0, 0); 64];
-        let mut n = 0;
+        // Per vertex, which of its three faces have been walked: each face is walked once, from the first vertex
+        // met on it, which is its lowest-numbered one (no search over the planes seen so far).
+        let mut walked = [0u8; 128];
+        if self.vertices.len() > walked.len() {
+            return self.faces_into_large(faces, order);
+        }
         for (k, v) in self.vertices.iter().enumerate() {
-            for p in v.planes {
-                if !planes[..n].iter().any(|x| x.0 == p) {
-                    if n == planes.len() {
-                        return self.faces_into_large(faces, order);
-                    }
-                    planes[n] = (p, k as u32);
-                    n += 1;
+            for s in 0..3 {
+                if walked[k] & (1 << s) == 0 {
+                    self.cycle(v.planes[s], k as u32, faces, order, &mut walked);
                 }
             }
         }
-        let planes = &mut planes[..n];
-        planes.sort_unstable();
-        for &(plane, first) in planes.iter() {
-            self.cycle(plane, first, faces, order);
-        }
+        faces.sort_unstable_by_key(|f| f.0);
     }
 
-    /// [`faces_into`](Self::faces_into) for a polyhedron with more than 64 faces.
+    /// [`faces_into`](Self::faces_into) for a polyhedron with more than 128 vertices.
     #[cold]
     fn faces_into_large(&self, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
-        let mut planes: Vec<(Plane, u32)> = Vec::new();
+        let mut walked = vec![0u8; self.vertices.len()];
         for (k, v) in self.vertices.iter().enumerate() {
-            for p in v.planes {
-                planes.push((p, k as u32));
+            for s in 0..3 {
+                if walked[k] & (1 << s) == 0 {
+                    self.cycle(v.planes[s], k as u32, faces, order, &mut walked);
+                }
             }
         }
-        planes.sort_unstable();
-        planes.dedup_by_key(|x| x.0);
-        faces.clear();
-        order.clear();
-        for &(plane, first) in &planes {
-            self.cycle(plane, first, faces, order);
-        }
+        faces.sort_unstable_by_key(|f| f.0);
     }
 
-    /// Appends the cycle of the face on `plane` from its vertex `first`.
-    fn cycle(&self, plane: Plane, first: u32, faces: &mut Vec<(Plane, usize, usize)>, order: &mut Vec<usize>) {
+    /// Appends the cycle of the face on `plane` from its vertex `first`, marking its vertices' slots walked.
+    fn cycle(
+        &self,
+        plane: Plane,
+        first: u32,
+        faces: &mut Vec<(Plane, usize, usize)>,
+        order: &mut Vec<usize>,
+        walked: &mut [u8],
+    ) {
         // The two edges of a vertex on the face are those leaving its other two planes.
-        let neighbours = |k: u32| {
+        let mut neighbours = |k: u32| {
             let v = &self.vertices[k as usize];
             let s = v.planes.iter().position(|&p| p == plane).expect("on the face");
+            walked[k as usize] |= 1 << s;
             (v.next[(s + 1) % 3], v.next[(s + 2) % 3])
         };
         let start = order.len();
