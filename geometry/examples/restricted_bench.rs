@@ -97,16 +97,18 @@ fn run_small_volume(rng: &mut impl Rng) {
     let d = LaguerreDiagram::new(&cube, &sites, &vec![0.0; sites.len()]).unwrap();
     let cells = d.integrate();
     println!(
-        "small volume: {} tets, {} sites, mass {}, digest {:016x}",
+        "small volume: {} tets, {} sites, mass {}, digest {:016x} (without costs {:016x})",
         cube.len(),
         sites.len(),
         cells.mass.iter().sum::<f64>(),
-        digest(&cells)
+        digest(&cells, true),
+        digest(&cells, false)
     );
 }
 
-/// A hash of every bit of the integrals (to check that a change of the clipping code leaves the results unchanged).
-fn digest(cells: &monge_geometry::restricted::CellIntegrals) -> u64 {
+/// A hash of every bit of the integrals (to check that a change of the clipping code leaves the results unchanged),
+/// with or without the costs (a change of the cost formula alone leaves the rest).
+fn digest(cells: &monge_geometry::restricted::CellIntegrals, with_costs: bool) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     let mut eat = |x: u64| {
         h ^= x;
@@ -114,7 +116,9 @@ fn digest(cells: &monge_geometry::restricted::CellIntegrals) -> u64 {
     };
     for i in 0..cells.mass.len() {
         eat(cells.mass[i].to_bits());
-        eat(cells.cost[i].to_bits());
+        if with_costs {
+            eat(cells.cost[i].to_bits());
+        }
         cells.moment[i].iter().for_each(|c| eat(c.to_bits()));
     }
     for e in &cells.hessian {
