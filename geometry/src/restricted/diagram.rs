@@ -484,6 +484,8 @@ impl LaguerreDiagram<'_> {
         let v = &piece.vertices;
         let apex = v[0].pos;
         let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+        // A uniform density is the same at every point (`tet_density` answers its corner value).
+        let uniform = r[1] == r[0] && r[2] == r[0] && r[3] == r[0];
         let (faces, order) = &mut out.face_buffers;
         piece.faces_into(faces, order);
         for &(plane, a, b) in faces.iter() {
@@ -493,7 +495,7 @@ impl LaguerreDiagram<'_> {
             if !face.contains(&0) {
                 for k in 1..n - 1 {
                     let tet = [apex, point(0), point(k), point(k + 1)];
-                    let rho = tet.map(|x| tet_density(&t, r, x));
+                    let rho = if uniform { r } else { tet.map(|x| tet_density(&t, r, x)) };
                     let (m, c, q) = tet_integrals(tet, rho, y);
                     mass += m;
                     cost += q;

@@ -400,35 +400,15 @@ fn crossing(u: &Vertex, (su, bu): (f64, f64), w: &Vertex, (sw, bw): (f64, f64)) 
     (pos, if error.is_finite() { error } else { f64::INFINITY })
 }
 
-/// `integral of l_a l_b l_c / V` over a tetrahedron of volume `V`: `1/20`, `1/60` or `1/120` for one, two or three
-/// distinct indices.
-const MOMENT_WEIGHTS: [[[f64; 4]; 4]; 4] = {
-    let mut w = [[[0.0; 4]; 4]; 4];
-    let mut a = 0;
-    while a < 4 {
-        let mut b = 0;
-        while b < 4 {
-            let mut c = 0;
-            while c < 4 {
-                w[a][b][c] = if a == b && b == c {
-                    1.0 / 20.0
-                } else if a == b || b == c || a == c {
-                    1.0 / 60.0
-                } else {
-                    1.0 / 120.0
-                };
-                c += 1;
-            }
-            b += 1;
-        }
-        a += 1;
-    }
-    w
-};
-
 /// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the tetrahedron `t` for the affine
 /// density with values `r` at its corners, exactly, from the moments of barycentric coordinates:
-/// `integral of l_a l_b l_c = V / 20, V / 60, V / 120` for one, two or three distinct indices.
+/// `integral of l_a l_b l_c = V (1 + [a = b] + [b = c] + [a = c] + 2 [a = b = c]) / 120` (`V / 20, V / 60, V / 120`
+/// for one, two or three distinct indices).
+///
+/// With `d_a = t_a - y`, `|x - y|^2 = sum_ab l_a l_b d_a . d_b`, so the cost is
+/// `sum_abc (d_a . d_b) r_c integral of l_a l_b l_c`, which the five terms of the weight sum to, with `D = sum d_a`,
+/// `R = sum r_c` and `S = sum |d_a|^2`: `V / 120 (R (|D|^2 + S) + 2 sum_a r_a (D . d_a + |d_a|^2))` (the 64-term
+/// sum, in closed form).
 pub(crate) fn tet_integrals(t: [Point3; 4], r: [f64; 4], y: Point3) -> (f64, Point3, f64) {
     let volume = dot(cross(sub(t[1], t[0]), sub(t[2], t[0])), sub(t[3], t[0])).abs() / 6.0;
     if volume == 0.0 {
@@ -443,16 +423,16 @@ pub(crate) fn tet_integrals(t: [Point3; 4], r: [f64; 4], y: Point3) -> (f64, Poi
         moment[a] = volume / 20.0 * (weighted + rsum * total);
     }
     let d: [Point3; 4] = std::array::from_fn(|v| sub(t[v], y));
-    let mut cost = 0.0;
+    let total: Point3 = std::array::from_fn(|a| d[0][a] + d[1][a] + d[2][a] + d[3][a]);
+    let mut squares = 0.0;
+    let mut corners = 0.0;
     for a in 0..4 {
-        for b in 0..4 {
-            let g = dot(d[a], d[b]);
-            for (c, &rc) in r.iter().enumerate() {
-                cost += MOMENT_WEIGHTS[a][b][c] * g * rc;
-            }
-        }
+        let q = dot(d[a], d[a]);
+        squares += q;
+        corners += r[a] * (dot(total, d[a]) + q);
     }
-    (mass, moment, cost * volume)
+    let cost = rsum * (dot(total, total) + squares) + 2.0 * corners;
+    (mass, moment, cost * volume / 120.0)
 }
 
 /// The affine density on a tetrahedron from its corner values, evaluated by barycentric coordinates.
@@ -586,6 +566,33 @@ mod tests {
             }
         }
         assert!(checked > 2000 && tight * 10 > checked * 9, "{checked} {tight}");
+    }
+
+    /// The closed-form cost is the 64-term sum over barycentric moments, to rounding.
+    #[test]
+    fn closed_form_cost_is_the_moment_sum() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        for _ in 0..1000 {
+            let t: [Point3; 4] = std::array::from_fn(|_| std::array::from_fn(|_| rng.gen::<f64>()));
+            let r: [f64; 4] = std::array::from_fn(|_| rng.gen::<f64>() + 0.5);
+            let y: Point3 = std::array::from_fn(|_| rng.gen::<f64>() * 2.0 - 0.5);
+            let (_, _, cost) = tet_integrals(t, r, y);
+            let volume = dot(cross(sub(t[1], t[0]), sub(t[2], t[0])), sub(t[3], t[0])).abs() / 6.0;
+            let d: [Point3; 4] = std::array::from_fn(|v| sub(t[v], y));
+            let mut sum = 0.0;
+            for a in 0..4 {
+                for b in 0..4 {
+                    for c in 0..4 {
+                        let w =
+                            (1 + (a == b) as u32 + (b == c) as u32 + (a == c) as u32 + 2 * (a == b && b == c) as u32)
+                                as f64
+                                / 120.0;
+                        sum += w * dot(d[a], d[b]) * r[c];
+                    }
+                }
+            }
+            assert!((cost - sum * volume).abs() <= 1e-13 * sum * volume, "{cost} {}", sum * volume);
+        }
     }
 
     #[test]
