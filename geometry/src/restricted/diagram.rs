@@ -238,7 +238,9 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut seen = Visited::default();
                 let mut start = None;
                 let mut piece: Option<C> = None;
-                let mut candidates: Vec<(f64, u32, f64)> = Vec::new();
+                // Candidates as sort keys (see `candidate_key`) and their reaches, by the index in the keys' low bits.
+                let mut candidates: Vec<u128> = Vec::new();
+                let mut reaches: Vec<f64> = Vec::new();
                 for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
@@ -276,6 +278,7 @@ impl<'s> LaguerreDiagram<'s> {
                         // simplex's ball. They are clipped by, deepest first (from the centre's signed distance to
                         // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
                         candidates.clear();
+                        reaches.clear();
                         let psi_i = self.psi[i as usize];
                         let (a, a_scale) = power_and_scale(centre, y, psi_i);
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
@@ -290,12 +293,14 @@ impl<'s> LaguerreDiagram<'s> {
                             if h + 1e-12 * (a_scale + b_scale) < -(gradient * ball * (1.0 + 1e-12)) {
                                 continue; // the whole ball is strictly on i's side
                             }
-                            candidates.push((h / gradient, m, reach));
+                            candidates.push(candidate_key(h / gradient, m, reaches.len()));
+                            reaches.push(reach);
                         }
-                        candidates.sort_unstable_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
+                        candidates.sort_unstable();
                         // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
                         let mut stale = false;
-                        for &(_, m, reach) in candidates.iter() {
+                        for &key in candidates.iter() {
+                            let (m, reach) = ((key >> 32) as u32, reaches[key as u32 as usize]);
                             if reach > radius {
                                 continue;
                             }
@@ -690,6 +695,17 @@ fn power_and_scale(x: Point3, y: Point3, psi: f64) -> (f64, f64) {
     (q + psi, q + psi.abs())
 }
 
+/// The sort key of a candidate bisector: by decreasing `depth` (in `f64::total_cmp`'s order), then by increasing
+/// site, as one integer (the index of the candidate rides in the low bits; sites are distinct, so it never decides).
+#[inline]
+fn candidate_key(depth: f64, m: u32, index: usize) -> u128 {
+    let bits = depth.to_bits() as i64;
+    // `total_cmp`'s trick: flip the magnitude bits of negative values, so signed integers order like the floats.
+    let ordered = bits ^ (((bits >> 63) as u64) >> 1) as i64;
+    let ascending = (ordered as u64) ^ (1 << 63);
+    ((!ascending as u128) << 64) | ((m as u128) << 32) | index as u128
+}
+
 /// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
 fn corner_radius(corners: &[Point3], y: Point3) -> f64 {
     let r2 = corners.iter().map(|&c| dot(sub(c, y), sub(c, y))).fold(0.0, f64::max);
@@ -749,4 +765,23 @@ fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (V
         all_psi.push(0.0);
     }
     (points, all_psi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sorting candidate keys orders by decreasing depth (`total_cmp`), then increasing site.
+    #[test]
+    fn candidate_keys_order_like_the_comparison() {
+        let depths = [0.0, -0.0, 1.5, -1.5, 1e-300, -1e-300, f64::INFINITY, f64::NEG_INFINITY, 3.0, -7.25, 1.5];
+        let mut pairs: Vec<(f64, u32)> = depths.iter().enumerate().map(|(k, &d)| (d, 100 - k as u32 % 3)).collect();
+        pairs.dedup();
+        let mut keys: Vec<u128> = pairs.iter().enumerate().map(|(k, &(d, m))| candidate_key(d, m, k)).collect();
+        keys.sort_unstable();
+        let by_key: Vec<(f64, u32)> = keys.iter().map(|&k| pairs[k as u32 as usize]).collect();
+        let mut by_comparison = pairs.clone();
+        by_comparison.sort_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
+        assert_eq!(format!("{by_key:?}"), format!("{by_comparison:?}"));
+    }
 }

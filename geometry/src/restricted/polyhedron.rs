@@ -57,7 +57,6 @@ pub(crate) struct Polyhedron<'a> {
     owner: u32,
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
-    signs: Vec<Sign>,
     /// Per vertex, the filter's `(value, bound)` for the bisector of the clip in progress ([`PointFilter`]).
     values: Vec<(f64, f64)>,
     /// Per vertex, its index after the clip in progress (`u32::MAX` for a removed one).
@@ -81,7 +80,6 @@ impl<'a> Polyhedron<'a> {
             owner,
             vertices: Vec::new(),
             scratch: Vec::new(),
-            signs: Vec::new(),
             values: Vec::new(),
             remap: Vec::new(),
             fresh: Vec::new(),
@@ -176,78 +174,79 @@ impl<'a> Polyhedron<'a> {
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
     pub fn clip(&mut self, m: u32) -> Clip {
-        self.signs.clear();
-        self.values.clear();
         let filter = PointFilter::new(self.sites.site(self.owner), self.sites.site(m));
-        let mut outside = 0;
-        for k in 0..self.vertices.len() {
+        let count = self.vertices.len();
+        // Per vertex: the filter's value and bound, and its index after the clip (`u32::MAX` when removed). Kept
+        // vertices come first, in order, then the new ones in the order of their kept endpoints (and, for one kept
+        // vertex, of the removed endpoints).
+        self.values.clear();
+        self.remap.clear();
+        let mut kept = 0u32;
+        for k in 0..count {
             let v = &self.vertices[k];
             // The Cartesian filter first (a dot product); the prepared symbolic vertex only when it cannot tell.
             let (value, bound) = filter.evaluate(v.pos, v.error);
-            let s = if value > bound {
-                Sign::Positive
+            let outside = if value > bound {
+                true
             } else if value < -bound {
-                Sign::Negative
+                false
             } else {
-                self.side(k, m)
+                self.side(k, m) == Sign::Positive
             };
-            outside += (s == Sign::Positive) as usize;
-            self.signs.push(s);
             self.values.push((value, bound));
+            self.remap.push(if outside { u32::MAX } else { kept });
+            kept += !outside as u32;
         }
-        if outside == 0 {
+        if kept as usize == count {
             return Clip::Untouched;
         }
-        if outside == self.vertices.len() {
+        if kept == 0 {
             self.vertices.clear();
             return Clip::Empty;
-        }
-        // Kept vertices first, in order, then the new ones in the order of their kept endpoints (and, for one kept
-        // vertex, of the removed endpoints).
-        self.remap.clear();
-        let mut kept = 0u32;
-        for &s in &self.signs {
-            if s == Sign::Positive {
-                self.remap.push(u32::MAX);
-            } else {
-                self.remap.push(kept);
-                kept += 1;
-            }
         }
         self.scratch.clear();
         self.fresh.clear();
         self.open.clear();
         let plane_m = bisector(m);
-        for a in 0..self.vertices.len() {
-            if self.signs[a] == Sign::Positive {
+        for a in 0..count {
+            let here = self.remap[a];
+            if here == u32::MAX {
                 continue;
             }
             let u = self.vertices[a];
-            let mut w = u;
+            let mut next = u.next;
             // The cut edges from u, by the index of their removed endpoint.
             let mut cut = [(0u32, 0usize); 3];
             let mut n = 0;
-            for (k, &b) in u.next.iter().enumerate() {
-                let r = self.remap[b as usize];
+            for k in 0..3 {
+                let r = self.remap[u.next[k] as usize];
                 if r == u32::MAX {
-                    cut[n] = (b, k);
+                    cut[n] = (u.next[k], k);
                     n += 1;
                 } else {
-                    w.next[k] = r;
+                    next[k] = r;
                 }
             }
-            cut[..n].sort_unstable();
+            sort3(&mut cut, n);
             for &(b, k) in &cut[..n] {
-                let v = self.vertices[b as usize];
-                let mut planes = [u.planes[(k + 1) % 3], u.planes[(k + 2) % 3], plane_m];
-                planes.sort_unstable();
-                let (pos, error) = crossing(&u, self.values[a], &v, self.values[b as usize]);
+                let v = &self.vertices[b as usize];
+                // The new vertex's planes, sorted: the two of u's that the edge runs on (in order) and the bisector.
+                let (p, q) = (
+                    u.planes[(k + 1) % 3].min(u.planes[(k + 2) % 3]),
+                    u.planes[(k + 1) % 3].max(u.planes[(k + 2) % 3]),
+                );
+                let (planes, slot_m) = if plane_m < p {
+                    ([plane_m, p, q], 0)
+                } else if plane_m < q {
+                    ([p, plane_m, q], 1)
+                } else {
+                    ([p, q, plane_m], 2)
+                };
+                let (pos, error) = crossing(&u, self.values[a], v, self.values[b as usize]);
                 let id = kept + self.fresh.len() as u32;
-                w.next[k] = id;
-                let slot_m = planes.iter().position(|&p| p == plane_m).expect("on the bisector");
-                let mut next = [u32::MAX; 3];
-                next[slot_m] = self.remap[a];
-                self.fresh.push(Vertex { planes, pos, next, error, prepared: UNPREPARED });
+                next[k] = id;
+                let mut links = [u32::MAX; 3];
+                links[slot_m] = here;
                 // The two other edges of the new vertex run on the bisector, along the plane it shares besides it
                 // with its neighbour there (each plane meets the new face in one edge, so in two new vertices).
                 for slot in 0..3 {
@@ -257,14 +256,15 @@ impl<'a> Polyhedron<'a> {
                     let along = planes[3 - slot - slot_m];
                     if let Some(at) = self.open.iter().position(|&(p, _, _)| p == along) {
                         let (_, other, other_slot) = self.open.swap_remove(at);
-                        self.fresh[(id - kept) as usize].next[slot] = other;
+                        links[slot] = other;
                         self.fresh[(other - kept) as usize].next[other_slot as usize] = id;
                     } else {
                         self.open.push((along, id, slot as u8));
                     }
                 }
+                self.fresh.push(Vertex { planes, pos, next: links, error, prepared: UNPREPARED });
             }
-            self.scratch.push(w);
+            self.scratch.push(Vertex { next, ..u });
         }
         debug_assert!(self.open.is_empty(), "the new face is a closed cycle");
         self.scratch.extend_from_slice(&self.fresh);
@@ -348,6 +348,22 @@ impl<'a> Polyhedron<'a> {
             current = next;
         }
         faces.push((plane, start, order.len()));
+    }
+}
+
+/// Sorts the first `n` (at most 3) entries (a sorting network: `sort_unstable` calls out for so few).
+#[inline(always)]
+fn sort3<T: Copy + Ord>(x: &mut [T; 3], n: usize) {
+    if n >= 2 && x[1] < x[0] {
+        x.swap(0, 1);
+    }
+    if n == 3 {
+        if x[2] < x[1] {
+            x.swap(1, 2);
+        }
+        if x[1] < x[0] {
+            x.swap(0, 1);
+        }
     }
 }
 
