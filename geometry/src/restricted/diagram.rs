@@ -10,8 +10,8 @@
 //! soups have coplanar sites) and no real site is on its hull. They are placed so far that their cells cannot reach
 //! the soup; they take part in the exact clipping anyway, so their placement never affects correctness.
 //!
-//! Work is split into fixed chunks of simplices processed in parallel and summed in chunk order, so the result is
-//! the same for any number of threads.
+//! Work is split into chunks of simplices (their size depends on the soup only) processed in parallel and summed in
+//! chunk order, so the result is the same for any number of threads.
 
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
@@ -24,8 +24,11 @@ use crate::triangulation::{PointStatus, RegularTriangulation, INFINITE};
 use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 
-/// Simplices per parallel work unit (fixed, so that sums do not depend on the thread count).
+/// Simplices per parallel work unit, at most (fixed, so that sums do not depend on the thread count).
 const CHUNK: usize = 256;
+/// Soups with fewer than `CHUNK * MIN_CHUNKS` simplices get smaller chunks, so that a few large simplices (the unit
+/// cube as 6 tetrahedra) still spread over the threads.
+const MIN_CHUNKS: usize = 64;
 /// Number of auxiliary far-away sites.
 const AUXILIARY: usize = 8;
 
@@ -229,7 +232,10 @@ impl<'s> LaguerreDiagram<'s> {
         visit: impl Fn(&mut T, usize, &C) + Sync,
     ) -> Vec<T> {
         let n = self.soup.len();
-        let chunks: Vec<usize> = (0..n.div_ceil(CHUNK)).collect();
+        // The chunk size depends on the soup only. The pieces come in the same order for any chunking (simplex by
+        // simplex, each walked from the exact owner of its first corner), so the sums do not depend on it either.
+        let chunk = (n / MIN_CHUNKS).clamp(1, CHUNK);
+        let chunks: Vec<usize> = (0..n.div_ceil(chunk)).collect();
         chunks
             .par_iter()
             .map(|&c| {
@@ -241,7 +247,7 @@ impl<'s> LaguerreDiagram<'s> {
                 // Candidates as sort keys (see `candidate_key`) and their reaches, by the index in the keys' low bits.
                 let mut candidates: Vec<u128> = Vec::new();
                 let mut reaches: Vec<f64> = Vec::new();
-                for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                for s in c * chunk..((c + 1) * chunk).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
                     }
