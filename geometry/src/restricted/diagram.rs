@@ -312,9 +312,10 @@ impl<'s> LaguerreDiagram<'s> {
                             }
                             // Once cut, the piece may lie inside the half-space of a bisector that cuts the simplex,
                             // or within a ball about the site that the bisector misses: the piece's own rigorous
-                            // bounding ball, tightened after each cut, or asked lazily (the cheaper test first).
+                            // bounding ball, tightened after each cut, or asked lazily (and first: it mostly fails at
+                            // the first vertex).
                             if C::LAZY_BOUNDS {
-                                if cut && (polygon.simplex_inside(m) || polygon.within(y, reach)) {
+                                if cut && (polygon.within(y, reach) || polygon.simplex_inside(m)) {
                                     continue;
                                 }
                             } else {
