@@ -61,8 +61,6 @@ pub(crate) struct Polyhedron<'a> {
     values: Vec<(f64, f64)>,
     /// Per vertex, its index after the clip in progress (`u32::MAX` for a removed one).
     remap: Vec<u32>,
-    /// The vertices created by the clip in progress.
-    fresh: Vec<Vertex>,
     /// New vertices with an edge still to link: `(plane, vertex, slot)`.
     open: Vec<(Plane, u32, u8)>,
     frame: LaguerreFrame,
@@ -82,7 +80,6 @@ impl<'a> Polyhedron<'a> {
             scratch: Vec::new(),
             values: Vec::new(),
             remap: Vec::new(),
-            fresh: Vec::new(),
             open: Vec::new(),
             frame,
             prepared: Vec::new(),
@@ -160,6 +157,9 @@ impl<'a> Polyhedron<'a> {
         v.prepared as usize
     }
 
+    /// The exact side test of vertex `k` (the filter's fallback: rare, kept out of the clip's loop).
+    #[cold]
+    #[inline(never)]
     fn side(&mut self, k: usize, m: u32) -> Sign {
         let test = self.sites.site(m);
         let at = self.prepared_index(k);
@@ -204,8 +204,9 @@ impl<'a> Polyhedron<'a> {
             self.vertices.clear();
             return Clip::Empty;
         }
+        // Kept vertices go to their new places, new ones after them.
         self.scratch.clear();
-        self.fresh.clear();
+        self.scratch.resize(kept as usize, self.vertices[0]);
         self.open.clear();
         let plane_m = bisector(m);
         for a in 0..count {
@@ -243,7 +244,7 @@ impl<'a> Polyhedron<'a> {
                     ([p, q, plane_m], 2)
                 };
                 let (pos, error) = crossing(&u, self.values[a], v, self.values[b as usize]);
-                let id = kept + self.fresh.len() as u32;
+                let id = self.scratch.len() as u32;
                 next[k] = id;
                 let mut links = [u32::MAX; 3];
                 links[slot_m] = here;
@@ -257,17 +258,16 @@ impl<'a> Polyhedron<'a> {
                     if let Some(at) = self.open.iter().position(|&(p, _, _)| p == along) {
                         let (_, other, other_slot) = self.open.swap_remove(at);
                         links[slot] = other;
-                        self.fresh[(other - kept) as usize].next[other_slot as usize] = id;
+                        self.scratch[other as usize].next[other_slot as usize] = id;
                     } else {
                         self.open.push((along, id, slot as u8));
                     }
                 }
-                self.fresh.push(Vertex { planes, pos, next: links, error, prepared: UNPREPARED });
+                self.scratch.push(Vertex { planes, pos, next: links, error, prepared: UNPREPARED });
             }
-            self.scratch.push(Vertex { next, ..u });
+            self.scratch[here as usize] = Vertex { next, ..u };
         }
         debug_assert!(self.open.is_empty(), "the new face is a closed cycle");
-        self.scratch.extend_from_slice(&self.fresh);
         std::mem::swap(&mut self.vertices, &mut self.scratch);
         Clip::Cut
     }
