@@ -38,8 +38,8 @@ pub(crate) struct Vertex {
     /// clips by [`crossing`]: zero at the corners. Side tests try [`PointFilter`] with it first, and the piece's
     /// bounding ball is made of these balls, so most vertices are never prepared.
     error: f64,
-    /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until a test or a bound needs it
-    /// (many vertices are clipped away, or end the piece, untested).
+    /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until an exact side test needs it
+    /// (when the Cartesian filter cannot decide; most vertices never need it).
     prepared: u32,
 }
 
