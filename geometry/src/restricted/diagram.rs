@@ -10,8 +10,8 @@
 //! soups have coplanar sites) and no real site is on its hull. They are placed so far that their cells cannot reach
 //! the soup; they take part in the exact clipping anyway, so their placement never affects correctness.
 //!
-//! Work is split into fixed chunks of simplices processed in parallel and summed in chunk order, so the result is
-//! the same for any number of threads.
+//! Work is split into chunks of simplices (their size depends on the soup only) processed in parallel and summed in
+//! chunk order, so the result is the same for any number of threads.
 
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
@@ -24,8 +24,11 @@ use crate::triangulation::{PointStatus, RegularTriangulation, INFINITE};
 use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 
-/// Simplices per parallel work unit (fixed, so that sums do not depend on the thread count).
+/// Simplices per parallel work unit, at most (fixed, so that sums do not depend on the thread count).
 const CHUNK: usize = 256;
+/// Soups with fewer than `CHUNK * MIN_CHUNKS` simplices get smaller chunks, so that a few large simplices (the unit
+/// cube as 6 tetrahedra) still spread over the threads.
+const MIN_CHUNKS: usize = 64;
 /// Number of auxiliary far-away sites.
 const AUXILIARY: usize = 8;
 
@@ -229,7 +232,10 @@ impl<'s> LaguerreDiagram<'s> {
         visit: impl Fn(&mut T, usize, &C) + Sync,
     ) -> Vec<T> {
         let n = self.soup.len();
-        let chunks: Vec<usize> = (0..n.div_ceil(CHUNK)).collect();
+        // The chunk size depends on the soup only. The pieces come in the same order for any chunking (simplex by
+        // simplex, each walked from the exact owner of its first corner), so the sums do not depend on it either.
+        let chunk = (n / MIN_CHUNKS).clamp(1, CHUNK);
+        let chunks: Vec<usize> = (0..n.div_ceil(chunk)).collect();
         chunks
             .par_iter()
             .map(|&c| {
@@ -238,8 +244,10 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut seen = Visited::default();
                 let mut start = None;
                 let mut piece: Option<C> = None;
-                let mut candidates: Vec<(f64, u32, f64)> = Vec::new();
-                for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                // Candidates as sort keys (see `candidate_key`) and their reaches, by the index in the keys' low bits.
+                let mut candidates: Vec<u128> = Vec::new();
+                let mut reaches: Vec<f64> = Vec::new();
+                for s in c * chunk..((c + 1) * chunk).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
                     }
@@ -276,6 +284,7 @@ impl<'s> LaguerreDiagram<'s> {
                         // simplex's ball. They are clipped by, deepest first (from the centre's signed distance to
                         // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
                         candidates.clear();
+                        reaches.clear();
                         let psi_i = self.psi[i as usize];
                         let (a, a_scale) = power_and_scale(centre, y, psi_i);
                         for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
@@ -290,20 +299,23 @@ impl<'s> LaguerreDiagram<'s> {
                             if h + 1e-12 * (a_scale + b_scale) < -(gradient * ball * (1.0 + 1e-12)) {
                                 continue; // the whole ball is strictly on i's side
                             }
-                            candidates.push((h / gradient, m, reach));
+                            candidates.push(candidate_key(h / gradient, m, reaches.len()));
+                            reaches.push(reach);
                         }
-                        candidates.sort_unstable_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
+                        candidates.sort_unstable();
                         // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
                         let mut stale = false;
-                        for &(_, m, reach) in candidates.iter() {
+                        for &key in candidates.iter() {
+                            let (m, reach) = ((key >> 32) as u32, reaches[key as u32 as usize]);
                             if reach > radius {
                                 continue;
                             }
                             // Once cut, the piece may lie inside the half-space of a bisector that cuts the simplex,
                             // or within a ball about the site that the bisector misses: the piece's own rigorous
-                            // bounding ball, tightened after each cut, or asked lazily (the cheaper test first).
+                            // bounding ball, tightened after each cut, or asked lazily (and first: it mostly fails at
+                            // the first vertex).
                             if C::LAZY_BOUNDS {
-                                if cut && (polygon.simplex_inside(m) || polygon.within(y, reach)) {
+                                if cut && (polygon.within(y, reach) || polygon.simplex_inside(m)) {
                                     continue;
                                 }
                             } else {
@@ -484,6 +496,8 @@ impl LaguerreDiagram<'_> {
         let v = &piece.vertices;
         let apex = v[0].pos;
         let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+        // A uniform density is the same at every point (`tet_density` answers its corner value).
+        let uniform = r[1] == r[0] && r[2] == r[0] && r[3] == r[0];
         let (faces, order) = &mut out.face_buffers;
         piece.faces_into(faces, order);
         for &(plane, a, b) in faces.iter() {
@@ -493,7 +507,7 @@ impl LaguerreDiagram<'_> {
             if !face.contains(&0) {
                 for k in 1..n - 1 {
                     let tet = [apex, point(0), point(k), point(k + 1)];
-                    let rho = tet.map(|x| tet_density(&t, r, x));
+                    let rho = if uniform { r } else { tet.map(|x| tet_density(&t, r, x)) };
                     let (m, c, q) = tet_integrals(tet, rho, y);
                     mass += m;
                     cost += q;
@@ -526,7 +540,29 @@ impl LaguerreDiagram<'_> {
 #[derive(Default)]
 struct Visited {
     list: Vec<u32>,
-    set: std::collections::HashSet<u32>,
+    set: std::collections::HashSet<u32, std::hash::BuildHasherDefault<SiteHasher>>,
+}
+
+/// A multiplicative hash for site indices (SipHash's resistance to crafted keys buys nothing here and cost 3% of a
+/// large-simplex run). Only membership is asked of the set, so its iteration order never matters.
+#[derive(Default)]
+struct SiteHasher(u64);
+
+impl std::hash::Hasher for SiteHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+    }
+    fn write_u32(&mut self, x: u32) {
+        // Fibonacci hashing; the table takes its bucket from the high bits too (hashbrown uses the top 7 bits as
+        // tags and the low bits as the bucket), so mix both ends.
+        let h = (x as u64 ^ self.0).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.0 = h ^ (h >> 32);
+    }
 }
 
 impl Visited {
@@ -666,6 +702,17 @@ fn power_and_scale(x: Point3, y: Point3, psi: f64) -> (f64, f64) {
     (q + psi, q + psi.abs())
 }
 
+/// The sort key of a candidate bisector: by decreasing `depth` (in `f64::total_cmp`'s order), then by increasing
+/// site, as one integer (the index of the candidate rides in the low bits; sites are distinct, so it never decides).
+#[inline]
+fn candidate_key(depth: f64, m: u32, index: usize) -> u128 {
+    let bits = depth.to_bits() as i64;
+    // `total_cmp`'s trick: flip the magnitude bits of negative values, so signed integers order like the floats.
+    let ordered = bits ^ (((bits >> 63) as u64) >> 1) as i64;
+    let ascending = (ordered as u64) ^ (1 << 63);
+    ((!ascending as u128) << 64) | ((m as u128) << 32) | index as u128
+}
+
 /// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
 fn corner_radius(corners: &[Point3], y: Point3) -> f64 {
     let r2 = corners.iter().map(|&c| dot(sub(c, y), sub(c, y))).fold(0.0, f64::max);
@@ -725,4 +772,23 @@ fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (V
         all_psi.push(0.0);
     }
     (points, all_psi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sorting candidate keys orders by decreasing depth (`total_cmp`), then increasing site.
+    #[test]
+    fn candidate_keys_order_like_the_comparison() {
+        let depths = [0.0, -0.0, 1.5, -1.5, 1e-300, -1e-300, f64::INFINITY, f64::NEG_INFINITY, 3.0, -7.25, 1.5];
+        let mut pairs: Vec<(f64, u32)> = depths.iter().enumerate().map(|(k, &d)| (d, 100 - k as u32 % 3)).collect();
+        pairs.dedup();
+        let mut keys: Vec<u128> = pairs.iter().enumerate().map(|(k, &(d, m))| candidate_key(d, m, k)).collect();
+        keys.sort_unstable();
+        let by_key: Vec<(f64, u32)> = keys.iter().map(|&k| pairs[k as u32 as usize]).collect();
+        let mut by_comparison = pairs.clone();
+        by_comparison.sort_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
+        assert_eq!(format!("{by_key:?}"), format!("{by_comparison:?}"));
+    }
 }
