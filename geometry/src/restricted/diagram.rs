@@ -92,7 +92,7 @@ impl<'s> LaguerreDiagram<'s> {
         validate(soup, sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
         let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
-        let triangulation = RegularTriangulation::new(&points, Some(&weights))?;
+        let triangulation = triangulate(soup, || RegularTriangulation::new(&points, Some(&weights)))?;
         Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation))
     }
 
@@ -107,7 +107,7 @@ impl<'s> LaguerreDiagram<'s> {
             return LaguerreDiagram::new(self.soup, sites, psi);
         }
         let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
-        let triangulation = self.triangulation.with_weights(&weights)?;
+        let triangulation = triangulate(self.soup, || self.triangulation.with_weights(&weights))?;
         Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation))
     }
 
@@ -751,6 +751,21 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
 /// psi_k`, and an auxiliary site at distance at least `h` from `c` has power at least `(h - r)^2`; `h = 2 (r +
 /// sqrt(B+)) + r + 1` exceeds that with room to spare. The half-size is rounded up to a power of two so that the
 /// corners are exact and stay put when the weights change a little.
+/// Runs a triangulation `build` for `soup`'s diagram. A planar soup's sites are coplanar and closed by the far
+/// auxiliary sites, so every cell has an auxiliary vertex and nearly every cavity reaches a cell the parallel
+/// build's slabs share: there a 2-thread build of 1e5 sites took 0.48 s against 0.34 s on one thread, so planar
+/// soups build on one thread (the cells that follow still use them all). The triangulation is the same either way.
+fn triangulate<T: Send>(soup: &SimplexSoup, build: impl FnOnce() -> T + Send) -> T {
+    static ONE_THREAD: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    if soup.kind() != SoupKind::Planar || rayon::current_num_threads() == 1 {
+        return build();
+    }
+    match ONE_THREAD.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok()) {
+        Some(pool) => pool.install(build),
+        None => build(),
+    }
+}
+
 fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (Vec<Point3>, Vec<f64>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in soup.vertices().iter().chain(sites) {
