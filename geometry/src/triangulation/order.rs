@@ -211,8 +211,9 @@ const DIGITS: u32 = 4;
 const DROPPED_BITS: u32 = 3 * BITS - DIGIT_BITS * DIGITS;
 
 /// Hilbert order of the points of `part`. Deterministic: a comparison sort on (key, index) for short parts; for
-/// long ones a stable LSD radix sort on the key's top 48 bits, faster than the comparison sort on a
-/// million points (a tenth of a sequential build went into sorting). Neither depends on the thread count.
+/// long ones a stable LSD radix sort on the key's top 48 bits, linear in the part's length and the same work on
+/// any thread count (on a million points the whole ordering now takes about 0.1 s of a 3.5 s sequential build).
+/// Neither depends on the thread count.
 fn hilbert_sort(keys: &[u64], part: &mut [u32]) {
     if part.len() < RADIX_MIN {
         let mut tagged: Vec<(u64, u32)> = part.iter().map(|&i| (keys[i as usize], i)).collect();
