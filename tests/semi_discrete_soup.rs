@@ -200,3 +200,19 @@ fn unit_cube_octants_from_random_weights() {
     }
     assert!((sol.transport_cost - 1.0 / 16.0).abs() < 1e-12);
 }
+
+#[test]
+fn the_default_solver_is_cg_for_volumes_and_cholesky_otherwise() {
+    // LinearSolver::Auto: the Newton log reports CG iterations exactly when the solve went by CG.
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let sites: Vec<[f64; 3]> = (0..200).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
+    let cube = SimplexSoup::unit_cube_grid(1);
+    let sol = solve(&SoupSource::new(&cube), &sites, None, &SolveOptions::default()).unwrap();
+    check_solution(&sol, 1e-6);
+    assert!(sol.newton_iterations() > 0 && sol.log[1..].iter().all(|l| l.cg_iterations.is_some()));
+    let flat: Vec<[f64; 3]> = sites.iter().map(|p| [p[0], p[1], 0.0]).collect();
+    let square = SimplexSoup::unit_square();
+    let sol = solve(&SoupSource::new(&square), &flat, None, &SolveOptions::default()).unwrap();
+    check_solution(&sol, 1e-6);
+    assert!(sol.newton_iterations() > 0 && sol.log[1..].iter().all(|l| l.cg_iterations.is_none()));
+}

@@ -200,9 +200,10 @@ pub fn parse_norm(s: &str) -> Result<ResidualNorm, String> {
 /// Parse `--solver`.
 pub fn parse_solver(s: &str) -> Result<LinearSolver, String> {
     match s {
+        "auto" => Ok(LinearSolver::Auto),
         "cholesky" => Ok(LinearSolver::Cholesky),
         "cg" => Ok(LinearSolver::Cg),
-        _ => Err(format!("{s}: expected cholesky or cg")),
+        _ => Err(format!("{s}: expected auto, cholesky or cg")),
     }
 }
 

@@ -32,8 +32,8 @@ pub struct Args {
     /// Stopping norm: l2 (Algorithm 1), max, max-relative.
     #[arg(long, default_value = "l2", value_parser = common::parse_norm)]
     pub norm: ResidualNorm,
-    /// Newton linear solver: cholesky or cg.
-    #[arg(long, default_value = "cholesky", value_parser = common::parse_solver)]
+    /// Newton linear solver: auto (CG for tet volumes, Cholesky otherwise), cholesky or cg.
+    #[arg(long, default_value = "auto", value_parser = common::parse_solver)]
     pub solver: LinearSolver,
     /// Newton iteration cap.
     #[arg(long, default_value_t = 200)]

@@ -4,14 +4,26 @@
 //! Two solvers: faer's sparse Cholesky on the system with one weight fixed (the reduced matrix is SPD when the
 //! adjacency graph is connected), and conjugate gradients with a Jacobi preconditioner on the consistent
 //! singular system. Both are sequential in their reductions, so the direction does not depend on the thread count.
+//!
+//! Which is faster depends on the graph's dimension (measured with `monge sdot`, Newton solves summed):
+//! - planar and surface cells form 2D graphs, whose Cholesky factors stay small, while Jacobi CG needs many
+//!   iterations: the unit square to 1e5 points took 1.65 s by Cholesky and 22.9 s by CG, the torus to 1e4 0.07 s
+//!   and 0.46 s;
+//! - volume cells form 3D graphs, whose factors fill in: the unit cube (6 tets) to 1e4 points took 0.50 s by
+//!   Cholesky and 0.25 s by CG, to 3e4 points 8.0 s and 2.5 s.
+//!
+//! [`LinearSolver::Auto`], the default, picks accordingly from [`super::CellOracle::volumetric`].
 
 use monge_geometry::restricted::Interface;
 
 /// Which linear solver computes the Newton direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum LinearSolver {
-    /// faer sparse Cholesky (AMD ordering) of the Laplacian with one row and column removed.
+    /// [`LinearSolver::Cg`] for volume sources, [`LinearSolver::Cholesky`] for the others (see the module
+    /// documentation for the measurements behind it).
     #[default]
+    Auto,
+    /// faer sparse Cholesky (AMD ordering) of the Laplacian with one row and column removed.
     Cholesky,
     /// Jacobi-preconditioned conjugate gradients on the full (singular, consistent) Laplacian system.
     Cg,
@@ -108,7 +120,8 @@ impl Laplacian {
             return Ok((vec![0.0], None));
         }
         let (mut v, its) = match solver {
-            LinearSolver::Cholesky => (self.cholesky(&b)?, None),
+            // The solver resolves `Auto` from its oracle before it gets here; alone, the direct solve is the safe one.
+            LinearSolver::Cholesky | LinearSolver::Auto => (self.cholesky(&b)?, None),
             LinearSolver::Cg => {
                 let (v, its) = self.cg(&b, cg_tol, cg_max_iterations)?;
                 (v, Some(its))
@@ -153,8 +166,9 @@ impl Laplacian {
             }
         }
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &triplets).map_err(|e| format!("{e:?}"))?;
-        let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
-            .map_err(|e| format!("symbolic factorisation: {e:?}"))?;
+        let symbolic =
+            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
+                .map_err(|e| format!("symbolic factorisation: {e:?}"))?;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = Par::Seq;
         let mut buf = MemBuffer::try_new(

@@ -29,6 +29,14 @@ pub trait CellOracle: Sync {
 
     /// A length scale of the support (its bounding-box diagonal), used to size the initial-weight perturbation.
     fn diameter(&self) -> f64;
+
+    /// Whether the support is a volume (tetrahedra), whose cell adjacency is a 3D graph: [`LinearSolver::Auto`]
+    /// then solves the Newton system by conjugate gradients rather than by a Cholesky factor.
+    ///
+    /// [`LinearSolver::Auto`]: super::LinearSolver::Auto
+    fn volumetric(&self) -> bool {
+        false
+    }
 }
 
 impl<T: CellOracle + ?Sized> CellOracle for &T {
@@ -47,5 +55,8 @@ impl<T: CellOracle + ?Sized> CellOracle for &T {
     }
     fn diameter(&self) -> f64 {
         (**self).diameter()
+    }
+    fn volumetric(&self) -> bool {
+        (**self).volumetric()
     }
 }

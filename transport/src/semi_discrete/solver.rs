@@ -25,7 +25,7 @@ pub struct SolveOptions {
     pub tol: f64,
     /// The stopping norm. Default [`ResidualNorm::L2`].
     pub norm: ResidualNorm,
-    /// The Newton linear solver. Default [`LinearSolver::Cholesky`].
+    /// The Newton linear solver. Default [`LinearSolver::Auto`].
     pub linear_solver: LinearSolver,
     /// Relative residual of the CG solve. Default `1e-10`.
     pub cg_tol: f64,
@@ -46,7 +46,7 @@ impl Default for SolveOptions {
         SolveOptions {
             tol: 1e-6,
             norm: ResidualNorm::L2,
-            linear_solver: LinearSolver::Cholesky,
+            linear_solver: LinearSolver::Auto,
             cg_tol: 1e-10,
             cg_max_iterations: 100_000,
             max_iterations: 200,
@@ -253,6 +253,11 @@ pub fn solve_with_progress<O: CellOracle>(
         }
     }
     let scale = oracle.diameter().max(f64::MIN_POSITIVE);
+    let linear_solver = match options.linear_solver {
+        LinearSolver::Auto if oracle.volumetric() => LinearSolver::Cg,
+        LinearSolver::Auto => LinearSolver::Cholesky,
+        chosen => chosen,
+    };
 
     // Proposition 25.
     let mut psi: Vec<f64> = match &options.initial_weights {
@@ -332,7 +337,7 @@ pub fn solve_with_progress<O: CellOracle>(
         }
         let rhs: Vec<f64> = g.iter().zip(&nu).map(|(a, b)| a - b).collect();
         let (v, cg_iterations) = lap
-            .solve(&rhs, options.linear_solver, options.cg_tol, options.cg_max_iterations)
+            .solve(&rhs, linear_solver, options.cg_tol, options.cg_max_iterations)
             .map_err(|message| SolveError::LinearSolve { iteration, message })?;
         let seconds_linear = t.elapsed().as_secs_f64();
 

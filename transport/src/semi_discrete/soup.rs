@@ -113,6 +113,10 @@ impl CellOracle for SoupSource<'_> {
     fn diameter(&self) -> f64 {
         self.diameter
     }
+
+    fn volumetric(&self) -> bool {
+        self.soup.kind() == SoupKind::Volume
+    }
 }
 
 /// Components of the soup's simplices joined through shared facets (vertices compared by coordinates), largest
