@@ -279,7 +279,7 @@ impl<'s> LaguerreDiagram<'s> {
                         let mut empty = false;
                         let mut cut = false;
                         let y = self.points[i as usize];
-                        let mut radius = corner_radius(&corners[..k], y);
+                        let radius = corner_radius(&corners[..k], y);
                         // The bisectors that can meet the piece: near enough to the site, and not missing the
                         // simplex's ball. They are clipped by, deepest first (from the centre's signed distance to
                         // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
@@ -303,8 +303,6 @@ impl<'s> LaguerreDiagram<'s> {
                             reaches.push(reach);
                         }
                         candidates.sort_unstable();
-                        // Whether the piece was cut since `radius` was last tightened (it still bounds the piece).
-                        let mut stale = false;
                         for &key in candidates.iter() {
                             let (m, reach) = ((key >> 32) as u32, reaches[key as u32 as usize]);
                             if reach > radius {
@@ -312,33 +310,17 @@ impl<'s> LaguerreDiagram<'s> {
                             }
                             // Once cut, the piece may lie inside the half-space of a bisector that cuts the simplex,
                             // or within a ball about the site that the bisector misses: the piece's own rigorous
-                            // bounding ball, tightened after each cut, or asked lazily (and first: it mostly fails at
-                            // the first vertex).
-                            if C::LAZY_BOUNDS {
-                                if cut && (polygon.within(y, reach) || polygon.simplex_inside(m)) {
-                                    continue;
-                                }
-                            } else {
-                                if stale {
-                                    stale = false;
-                                    radius = radius.min(polygon.radius_bound(y));
-                                    if reach > radius {
-                                        continue;
-                                    }
-                                }
-                                if cut && polygon.simplex_inside(m) {
-                                    continue;
-                                }
+                            // bounding ball, asked first (it mostly fails at the first vertex, and is cheaper than
+                            // tightening a radius after every cut, measured on both kinds of piece).
+                            if cut && (polygon.within(y, reach) || polygon.simplex_inside(m)) {
+                                continue;
                             }
                             match polygon.clip(m) {
                                 Clip::Empty => {
                                     empty = true;
                                     break;
                                 }
-                                Clip::Cut => {
-                                    cut = true;
-                                    stale = true;
-                                }
+                                Clip::Cut => cut = true,
                                 Clip::Untouched => {}
                             }
                         }
@@ -603,15 +585,8 @@ trait Clippable<'a> {
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
     fn simplex_inside(&self, m: u32) -> bool;
-    /// Whether the loop asks [`within`](Self::within) per bisector instead of tightening
-    /// [`radius_bound`](Self::radius_bound) after each cut.
-    const LAZY_BOUNDS: bool;
-    /// An upper bound on the distance from `y` to the piece.
-    fn radius_bound(&mut self, y: Point3) -> f64;
     /// Whether the piece lies in the open ball of radius `r` about `y` (rigorously; `false` when unsure).
-    fn within(&mut self, y: Point3, r: f64) -> bool {
-        self.radius_bound(y) < r
-    }
+    fn within(&mut self, y: Point3, r: f64) -> bool;
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
 }
 
@@ -631,9 +606,8 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     fn simplex_inside(&self, m: u32) -> bool {
         self.triangle_inside(m)
     }
-    const LAZY_BOUNDS: bool = false;
-    fn radius_bound(&mut self, y: Point3) -> f64 {
-        Polygon::radius_bound(self, y)
+    fn within(&mut self, y: Point3, r: f64) -> bool {
+        Polygon::within(self, y, r)
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         self.vertices.iter().filter_map(|v| if let Label::Bisector(m) = v.out { Some(m) } else { None })
@@ -655,10 +629,6 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
     }
     fn simplex_inside(&self, m: u32) -> bool {
         Polyhedron::simplex_inside(self, m)
-    }
-    const LAZY_BOUNDS: bool = true;
-    fn radius_bound(&mut self, y: Point3) -> f64 {
-        Polyhedron::radius_bound(self, y)
     }
     fn within(&mut self, y: Point3, r: f64) -> bool {
         Polyhedron::within(self, y, r)

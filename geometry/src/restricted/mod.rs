@@ -16,6 +16,7 @@
 //! assert!((total - soup.total_mass()).abs() <= 1e-12 * total);
 //! ```
 
+mod constructed;
 mod diagram;
 mod error;
 pub mod fuzzing;

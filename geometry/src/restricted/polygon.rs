@@ -4,12 +4,15 @@
 //! Every polygon edge carries the support it lies on: a side of the triangle or the bisector of the owner and
 //! another site. A vertex is the meeting point of its two edges' supports, so its symbolic form follows from the
 //! two labels: a triangle corner, a side ∩ one bisector, or the triangle ∩ two bisectors. Which side of a further
-//! bisector it lies on is decided by [`monge_predicates::laguerre_side`], exactly and with symbolic perturbation;
-//! the `f64` positions carried along are constructions for integration only.
+//! bisector it lies on is decided by [`monge_predicates::laguerre_side`], exactly and with symbolic perturbation.
+//! The `f64` positions carried along, with rigorous bounds on their distances to the exact vertices
+//! ([`super::constructed`]), let [`PointFilter`] decide most tests first; only the ones it cannot settle prepare the
+//! symbolic vertex.
 
+use super::constructed::{crossing, reach, Constructed};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
+use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
 
 /// The support of a polygon edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,15 +23,28 @@ pub(crate) enum Label {
     Bisector(u32),
 }
 
-/// A polygon vertex: its constructed position, the label of the edge that leaves it, and its symbolic form
-/// prepared for side tests.
+/// A polygon vertex: its constructed position, the label of the edge that leaves it (the edge that enters it is
+/// the previous vertex's), and its symbolic form once a side test needed it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Vertex {
     pub pos: Point3,
     pub out: Label,
-    /// Index of its prepared symbolic form in the piece's arena.
+    /// A rigorous upper bound on the distance from `pos` to the exact (unperturbed) vertex: zero at the corners,
+    /// carried through the clips by [`crossing`].
+    error: f64,
+    /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until an exact side test needs it.
     prepared: u32,
 }
+
+impl Vertex {
+    #[inline]
+    fn constructed(&self) -> Constructed {
+        Constructed { pos: self.pos, error: self.error }
+    }
+}
+
+/// The `prepared` index of a vertex not prepared yet.
+const UNPREPARED: u32 = u32::MAX;
 
 /// What one clip did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,16 +68,6 @@ impl Sites<'_> {
     pub fn site(&self, k: u32) -> LaguerreSite {
         LaguerreSite { point: self.points[k as usize], psi: self.psi[k as usize], index: k }
     }
-
-    /// `pi_i(x) - pi_m(x)` in floating point (for positions only).
-    #[inline]
-    pub fn power_difference(&self, i: u32, m: u32, x: Point3) -> f64 {
-        let p = |k: u32| {
-            let d = sub(x, self.points[k as usize]);
-            dot(d, d) + self.psi[k as usize]
-        };
-        p(i) - p(m)
-    }
 }
 
 /// `Lag_owner ∩ triangle`, clipped so far by some of the owner's bisectors.
@@ -71,7 +77,8 @@ pub(crate) struct Polygon<'a> {
     owner: u32,
     pub vertices: Vec<Vertex>,
     scratch: Vec<Vertex>,
-    signs: Vec<Sign>,
+    /// Per vertex, the filter's `(value, bound)` for the bisector of the clip in progress, and whether it is kept.
+    values: Vec<((f64, f64), bool)>,
     frame: LaguerreFrame,
     /// Prepared symbolic forms of the vertices, kept out of the vertices (which are copied while clipping).
     prepared: Vec<PreparedVertex>,
@@ -87,7 +94,7 @@ impl<'a> Polygon<'a> {
             owner,
             vertices: Vec::with_capacity(8),
             scratch: Vec::with_capacity(8),
-            signs: Vec::with_capacity(8),
+            values: Vec::with_capacity(8),
             frame,
             prepared: Vec::with_capacity(32),
         };
@@ -109,9 +116,8 @@ impl<'a> Polygon<'a> {
         self.vertices.clear();
         self.prepared.clear();
         for e in 0..3u8 {
-            self.prepared.push(self.frame.prepare(&[e], &[]));
-            let prepared = self.prepared.len() as u32 - 1;
-            self.vertices.push(Vertex { pos: self.corners[e as usize], out: Label::Side(e), prepared });
+            let pos = self.corners[e as usize];
+            self.vertices.push(Vertex { pos, out: Label::Side(e), error: 0.0, prepared: UNPREPARED });
         }
     }
 
@@ -130,20 +136,10 @@ impl<'a> Polygon<'a> {
         }
     }
 
-    fn vertex(&mut self, pos: Point3, incoming: Label, out: Label) -> Vertex {
-        let (face, nf, j, nj) = Self::symbolic(incoming, out);
-        let bisectors = [self.sites.site(j[0]), self.sites.site(j[1])];
-        self.prepared.push(self.frame.prepare(&face[..nf], &bisectors[..nj]));
-        Vertex { pos, out, prepared: self.prepared.len() as u32 - 1 }
-    }
-
-    /// An upper bound on the distance from `y` to every point of the piece (the largest rigorous bound on its
-    /// exact vertices' distances; see [`LaguerreFrame::distance_bound`]).
-    pub fn radius_bound(&self, y: Point3) -> f64 {
-        self.vertices
-            .iter()
-            .map(|v| self.frame.distance_bound(&self.prepared[v.prepared as usize], y))
-            .fold(0.0, f64::max)
+    /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to `y`: the exact
+    /// vertices lie in the balls of radius `error` about the constructed ones ([`reach`]; `false` when unsure).
+    pub fn within(&self, y: Point3, r: f64) -> bool {
+        self.vertices.iter().all(|v| reach(v.constructed(), y) < r)
     }
 
     /// The owner site.
@@ -151,8 +147,19 @@ impl<'a> Polygon<'a> {
         self.owner
     }
 
-    /// Which side of the bisector (owner, m) vertex `k` lies on.
+    /// The exact side test of vertex `k` against the bisector (owner, m), preparing its symbolic form on first
+    /// use (the filter's fallback: rare, kept out of the clip's loop).
+    #[cold]
+    #[inline(never)]
     fn side(&mut self, k: usize, m: u32) -> Sign {
+        let n = self.vertices.len();
+        if self.vertices[k].prepared == UNPREPARED {
+            let incoming = self.vertices[(k + n - 1) % n].out;
+            let (face, nf, j, nj) = Self::symbolic(incoming, self.vertices[k].out);
+            let bisectors = [self.sites.site(j[0]), self.sites.site(j[1])];
+            self.prepared.push(self.frame.prepare(&face[..nf], &bisectors[..nj]));
+            self.vertices[k].prepared = self.prepared.len() as u32 - 1;
+        }
         let test = self.sites.site(m);
         self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
     }
@@ -165,15 +172,25 @@ impl<'a> Polygon<'a> {
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
     pub fn clip(&mut self, m: u32) -> Clip {
+        let filter = PointFilter::new(self.sites.site(self.owner), self.sites.site(m));
         let n = self.vertices.len();
-        self.signs.clear();
+        self.values.clear();
         let mut outside = 0;
         for k in 0..n {
-            let s = self.side(k, m);
-            // Zero only for a vertex that cannot exist; keeping it is the harmless choice.
-            debug_assert_ne!(s, Sign::Zero, "symbolic vertex on a bisector");
-            outside += (s == Sign::Positive) as usize;
-            self.signs.push(s);
+            // The Cartesian filter first (a dot product); the symbolic vertex only when it cannot tell.
+            let (value, bound) = filter.evaluate(self.vertices[k].pos, self.vertices[k].error);
+            let out = if value > bound {
+                true
+            } else if value < -bound {
+                false
+            } else {
+                let s = self.side(k, m);
+                // Zero only for a vertex that cannot exist; keeping it is the harmless choice.
+                debug_assert_ne!(s, Sign::Zero, "symbolic vertex on a bisector");
+                s == Sign::Positive
+            };
+            outside += out as usize;
+            self.values.push(((value, bound), !out));
         }
         if outside == 0 {
             return Clip::Untouched;
@@ -184,31 +201,25 @@ impl<'a> Polygon<'a> {
         }
         self.scratch.clear();
         for k in 0..n {
-            let (u, v) = (self.vertices[k], self.vertices[(k + 1) % n]);
-            let (u_in, v_in) = (self.signs[k] != Sign::Positive, self.signs[(k + 1) % n] != Sign::Positive);
+            let next = (k + 1) % n;
+            let (u, v) = (self.vertices[k], self.vertices[next]);
+            let ((u_value, u_in), (v_value, v_in)) = (self.values[k], self.values[next]);
             if u_in {
                 self.scratch.push(u);
             }
             if u_in != v_in {
-                let pos = self.crossing(u.pos, v.pos, m);
-                // Leaving the half-space, the new edge runs along the bisector; re-entering, along u's edge.
-                let w = if u_in {
-                    self.vertex(pos, u.out, Label::Bisector(m))
+                // Leaving the half-space, the new edge runs along the bisector; re-entering, along u's edge. The
+                // crossing is constructed from the kept end.
+                let (c, out) = if u_in {
+                    (crossing(u.constructed(), u_value, v.constructed(), v_value), Label::Bisector(m))
                 } else {
-                    self.vertex(pos, Label::Bisector(m), u.out)
+                    (crossing(v.constructed(), v_value, u.constructed(), u_value), u.out)
                 };
-                self.scratch.push(w);
+                self.scratch.push(Vertex { pos: c.pos, out, error: c.error, prepared: UNPREPARED });
             }
         }
         std::mem::swap(&mut self.vertices, &mut self.scratch);
         Clip::Cut
-    }
-
-    /// Where the segment `[u, v]` meets the bisector (owner, m), constructed in floating point.
-    fn crossing(&self, u: Point3, v: Point3, m: u32) -> Point3 {
-        let (su, sv) = (self.sites.power_difference(self.owner, m, u), self.sites.power_difference(self.owner, m, v));
-        let t = if su != sv { (su / (su - sv)).clamp(0.0, 1.0) } else { 0.5 };
-        [u[0] + t * (v[0] - u[0]), u[1] + t * (v[1] - u[1]), u[2] + t * (v[2] - u[2])]
     }
 }
 
@@ -273,7 +284,71 @@ pub(crate) fn triangle_integrals(t: [Point3; 3], rho: &AffineDensity, y: Point3)
 
 #[cfg(test)]
 mod tests {
+    use super::super::constructed::oracle::{exact_vertex, holds};
     use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// After every clip, each vertex's constructed position is within its `error` of the exact vertex, and wherever
+    /// the Cartesian filter decides a side test it agrees with the exact predicate of the symbolic vertex; on random
+    /// triangles and sites, and on lattices (bisectors through corners and vertices, several through one point).
+    #[test]
+    fn vertex_errors_bound_the_distance_to_the_exact_vertices() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut checked, mut tight, mut decided) = (0usize, 0usize, 0usize);
+        for lattice in [false, true] {
+            for _ in 0..80 {
+                let x = |rng: &mut rand_chacha::ChaCha8Rng| {
+                    if lattice {
+                        rng.gen_range(0..5) as f64 * 0.25
+                    } else {
+                        rng.gen::<f64>()
+                    }
+                };
+                let corners: [Point3; 3] = std::array::from_fn(|_| [x(&mut rng), x(&mut rng), x(&mut rng)]);
+                if norm(cross(sub(corners[1], corners[0]), sub(corners[2], corners[0]))) == 0.0 {
+                    continue;
+                }
+                let mut points: Vec<Point3> = Vec::new();
+                while points.len() < 14 {
+                    let p = [x(&mut rng), x(&mut rng), x(&mut rng)];
+                    if !points.contains(&p) {
+                        points.push(p);
+                    }
+                }
+                let psi: Vec<f64> =
+                    (0..points.len()).map(|_| if lattice { 0.0 } else { rng.gen::<f64>() * 0.01 }).collect();
+                let sites = Sites { points: &points, psi: &psi };
+                let mut piece = Polygon::new(corners, &sites, 0);
+                for m in 1..points.len() as u32 {
+                    let filter = PointFilter::new(sites.site(0), sites.site(m));
+                    for k in 0..piece.vertices.len() {
+                        let v = piece.vertices[k];
+                        if let Some(sign) = filter.sign(v.pos, v.error) {
+                            assert_eq!(sign, piece.side(k, m), "vertex {k} against {m}");
+                            decided += 1;
+                        }
+                    }
+                    if piece.clip(m) == Clip::Empty {
+                        break;
+                    }
+                    let n = piece.vertices.len();
+                    for k in 0..n {
+                        let v = piece.vertices[k];
+                        if !v.error.is_finite() {
+                            continue;
+                        }
+                        let (face, nf, j, nj) = Polygon::symbolic(piece.vertices[(k + n - 1) % n].out, v.out);
+                        let face: Vec<Point3> = face[..nf].iter().map(|&c| corners[c as usize]).collect();
+                        let exact = exact_vertex(&face, &sites, 0, &j[..nj]);
+                        assert!(holds(v.constructed(), &exact), "{face:?} {j:?}: error {} too small", v.error);
+                        checked += 1;
+                        tight += (v.error < 1e-12) as usize;
+                    }
+                }
+            }
+        }
+        assert!(checked > 2000 && tight * 10 > checked * 9 && decided > 2000, "{checked} {tight} {decided}");
+    }
 
     #[test]
     fn quadrature_is_exact_for_affine_densities() {

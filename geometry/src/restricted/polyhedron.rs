@@ -9,6 +9,7 @@
 //! they share two planes. Each vertex keeps its three edges (Geogram's `ConvexCell` keeps the same incidences), so
 //! a clip and the face cycles are linear in the number of vertices.
 
+use super::constructed::{crossing, reach, Constructed};
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
@@ -41,6 +42,13 @@ pub(crate) struct Vertex {
     /// Index of its prepared symbolic form in the piece's arena, [`UNPREPARED`] until an exact side test needs it
     /// (when the Cartesian filter cannot decide; most vertices never need it).
     prepared: u32,
+}
+
+impl Vertex {
+    #[inline]
+    fn constructed(&self) -> Constructed {
+        Constructed { pos: self.pos, error: self.error }
+    }
 }
 
 /// The `prepared` index of a vertex not prepared yet.
@@ -117,27 +125,11 @@ impl<'a> Polyhedron<'a> {
         }
     }
 
-    /// An upper bound on the distance from the owner `y` to every point of the piece: the exact vertices lie in
-    /// the balls of radius `error` about the constructed ones ([`reach`]), and the piece is their convex hull.
-    pub fn radius_bound(&mut self, y: Point3) -> f64 {
-        debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
-        // `f64::max` would drop a NaN; no bound is NaN (errors are finite or infinite), but stay on the safe side.
-        self.vertices.iter().map(|v| reach(v, y)).fold(0.0, |r, x| {
-            if x >= r {
-                x
-            } else if x < r {
-                r
-            } else {
-                f64::INFINITY
-            }
-        })
-    }
-
     /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to the owner `y`, by
     /// the vertices' rigorous distance bounds ([`reach`]; a NaN bound answers `false`).
     pub fn within(&mut self, y: Point3, r: f64) -> bool {
         debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
-        self.vertices.iter().all(|v| reach(v, y) < r)
+        self.vertices.iter().all(|v| reach(v.constructed(), y) < r)
     }
 
     /// The owner site.
@@ -243,7 +235,8 @@ impl<'a> Polyhedron<'a> {
                 } else {
                     ([p, q, plane_m], 2)
                 };
-                let (pos, error) = crossing(&u, self.values[a], v, self.values[b as usize]);
+                let Constructed { pos, error } =
+                    crossing(u.constructed(), self.values[a], v.constructed(), self.values[b as usize]);
                 let id = self.scratch.len() as u32;
                 next[k] = id;
                 let mut links = [u32::MAX; 3];
@@ -367,55 +360,6 @@ fn sort3<T: Copy + Ord>(x: &mut [T; 3], n: usize) {
     }
 }
 
-/// An upper bound on the distance from `y` to the exact vertex that `v` stands for: `|pos - y| + error`, the
-/// computed norm enlarged by `1 + 10^-12` (its relative rounding error is below `3 * 2^-53`) plus `10^-150` (squares
-/// that underflow lose at most `3 * 2^-1074` in all, whose square root is below `10^-161`).
-#[inline]
-fn reach(v: &Vertex, y: Point3) -> f64 {
-    let d = sub(v.pos, y);
-    (dot(d, d).sqrt() * (1.0 + 1e-12) + 1e-150 + v.error) * (1.0 + 1e-12)
-}
-
-/// The vertex where the bisector `s = 0` crosses the edge from a kept vertex `u` to a removed vertex `w`, with
-/// `(value, bound)` of `s` at each from [`PointFilter::evaluate`]: its position (computed as before this bound
-/// existed, so results do not depend on it) and a rigorous upper bound on its distance to the exact crossing.
-///
-/// ## The bound
-/// Let `u*`, `w*` be the exact endpoints (within `e_u`, `e_w` of `u`, `w`) and `a = -s(u*)`, `b = s(w*)`. The
-/// perturbed signs say `a >= 0` and `b >= 0` unperturbed, and `a + b > 0` (were both zero, the edge's line would lie
-/// in the unperturbed bisector, and the perturbed bisector would be parallel to it: no cut). The exact crossing is
-/// `x* = (1 - t*) u* + t* w*` with `t* = a / (a + b)`, increasing in `a` and decreasing in `b`, so from
-/// `a in [a_lo, a_hi] = [-s_u -+ bound_u] ∩ [0, inf)` and likewise for `b`, `t* in [a_lo / (a_lo + b_hi), a_hi /
-/// (a_hi + b_lo)]` (`[0, 1]` where a denominator is zero). These end points are computed with relative error below
-/// `3 * 2^-53`, hence absolute error below `3 * 2^-53` (they lie in `[0, 1]`); `4 * 2^-52` covers that and the
-/// rounding of `|t - t_end|`, so `|t - t*| <= dt`. Then, componentwise,
-/// `p - x* = r + (t - t*) (w - u) + (1 - t*) (u - u*) + t* (w - w*)`, where `r`, the rounding of
-/// `p = u + t (w - u)` (three operations), has `|r_c| <= 2^-53 (1 + 2^-53) |p_c| + (2 * 2^-53 + 2^-106) |w_c - u_c|`,
-/// so `|p - x*| <= max(e_u, e_w) + dt |w - u| + 2^-52 (|p|_1 + 2 |w - u|_1)`, with Euclidean norms bounded by `L1`
-/// norms; the sum is enlarged by `1 + 10^-10` for its own roundings. A non-finite input bound gives an infinite
-/// error (the vertex is then only ever decided by the exact predicate).
-#[inline]
-fn crossing(u: &Vertex, (su, bu): (f64, f64), w: &Vertex, (sw, bw): (f64, f64)) -> (Point3, f64) {
-    let t = if su != sw { (su / (su - sw)).clamp(0.0, 1.0) } else { 0.5 };
-    let pos: Point3 = std::array::from_fn(|c| u.pos[c] + t * (w.pos[c] - u.pos[c]));
-    if !(bu.is_finite() && bw.is_finite() && u.error.is_finite() && w.error.is_finite()) {
-        return (pos, f64::INFINITY);
-    }
-    let (a_lo, a_hi) = ((-su - bu).max(0.0), (-su + bu).max(0.0));
-    let (b_lo, b_hi) = ((sw - bw).max(0.0), (sw + bw).max(0.0));
-    let t_lo = if a_lo + b_hi > 0.0 { a_lo / (a_lo + b_hi) } else { 0.0 };
-    let t_hi = if a_hi + b_lo > 0.0 { a_hi / (a_hi + b_lo) } else { 1.0 };
-    let dt = (t - t_lo).max(t_hi - t).max(0.0) + 4.0 * f64::EPSILON;
-    let mut length = 0.0;
-    let mut size = 0.0;
-    for c in 0..3 {
-        length += (w.pos[c] - u.pos[c]).abs();
-        size += pos[c].abs();
-    }
-    let error = (u.error.max(w.error) + dt * length + f64::EPSILON * (size + 2.0 * length)) * (1.0 + 1e-10);
-    (pos, if error.is_finite() { error } else { f64::INFINITY })
-}
-
 /// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the tetrahedron `t` for the affine
 /// density with values `r` at its corners, exactly, from the moments of barycentric coordinates:
 /// `integral of l_a l_b l_c = V (1 + [a = b] + [b = c] + [a = c] + 2 [a = b = c]) / 120` (`V / 20, V / 60, V / 120`
@@ -476,61 +420,9 @@ pub(crate) fn polygon_area(p: &[Point3]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::constructed::oracle::{exact_vertex, holds};
     use super::*;
-    use num_rational::BigRational;
-    use num_traits::Zero;
     use rand::{Rng, SeedableRng};
-
-    fn q(x: f64) -> BigRational {
-        BigRational::from_float(x).expect("finite")
-    }
-
-    /// The exact, unperturbed vertex on `planes`, in rationals: barycentric coordinates on its face of the
-    /// tetrahedron with `s_m = 0` for its bisectors (`s_m` is affine, so `sum l_t s_m(c_t) = 0`), by elimination.
-    fn exact_vertex(corners: &[Point3; 4], sites: &Sites<'_>, owner: u32, planes: [Plane; 3]) -> [BigRational; 3] {
-        let power = |x: &Point3, k: u32| -> BigRational {
-            let y = sites.points[k as usize];
-            let mut p = q(sites.psi[k as usize]);
-            for a in 0..3 {
-                let d = q(x[a]) - q(y[a]);
-                p += &d * &d;
-            }
-            p
-        };
-        let face: Vec<usize> = (0..4).filter(|&c| !planes.contains(&(c as u32))).collect();
-        let n = face.len();
-        let mut m: Vec<Vec<BigRational>> = Vec::new();
-        for &p in &planes {
-            if let Some(k) = site_of(p) {
-                let mut row: Vec<BigRational> =
-                    face.iter().map(|&c| power(&corners[c], owner) - power(&corners[c], k)).collect();
-                row.push(BigRational::zero());
-                m.push(row);
-            }
-        }
-        m.push(vec![q(1.0); n + 1]);
-        for col in 0..n {
-            let p = (col..n).find(|&r| !m[r][col].is_zero()).expect("the vertex exists");
-            m.swap(col, p);
-            for r in 0..n {
-                if r != col && !m[r][col].is_zero() {
-                    let f = &m[r][col] / &m[col][col];
-                    for c in col..=n {
-                        let v = &m[col][c] * &f;
-                        m[r][c] -= v;
-                    }
-                }
-            }
-        }
-        let mut x = [BigRational::zero(), BigRational::zero(), BigRational::zero()];
-        for t in 0..n {
-            let l = &m[t][n] / &m[t][t];
-            for a in 0..3 {
-                x[a] += &l * q(corners[face[t]][a]);
-            }
-        }
-        x
-    }
 
     /// After every clip, each vertex's constructed position is within its `error` of the exact vertex, on random
     /// input and on lattices (bisectors through corners and vertices, several planes through one point).
@@ -572,9 +464,11 @@ mod tests {
                         if !v.error.is_finite() {
                             continue;
                         }
-                        let exact = exact_vertex(&corners, &sites, 0, v.planes);
-                        let d2: BigRational = (0..3).map(|a| (q(v.pos[a]) - &exact[a]).pow(2)).sum();
-                        assert!(d2 <= q(v.error).pow(2), "{:?}: error {} too small", v.planes, v.error);
+                        let face: Vec<Point3> =
+                            (0..4).filter(|&c| !v.planes.contains(&c)).map(|c| corners[c as usize]).collect();
+                        let bisectors: Vec<u32> = v.planes.iter().filter_map(|&p| site_of(p)).collect();
+                        let exact = exact_vertex(&face, &sites, 0, &bisectors);
+                        assert!(holds(v.constructed(), &exact), "{:?}: error {} too small", v.planes, v.error);
                         checked += 1;
                         tight += (v.error < 1e-12) as usize;
                     }

@@ -1,0 +1,134 @@
+//! Piece vertices constructed in `f64`, each with a rigorous bound on its distance to the exact (unperturbed)
+//! symbolic vertex it stands for.
+//!
+//! The bounds let the clipping loops decide most side tests from the constructed position alone
+//! ([`monge_predicates::PointFilter`]: a dot product instead of the symbolic vertex's cofactors), and make the
+//! piece's bounding ball about its owner (the balls of radius `error` about the vertices hold the exact ones, and
+//! the piece is their convex hull). The decisions stay those of [`monge_predicates::laguerre_side`]: a test the
+//! bound cannot settle goes to the exact predicate. Positions are the same with or without the bounds.
+
+use super::soup::{dot, sub};
+use crate::mesh::Point3;
+
+/// A constructed vertex: its position and a rigorous upper bound on its distance to the exact vertex (zero for a
+/// simplex corner, infinite when no bound is known).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Constructed {
+    pub pos: Point3,
+    pub error: f64,
+}
+
+/// An upper bound on the distance from `y` to the exact vertex that `v` stands for: `|pos - y| + error`, the
+/// computed norm enlarged by `1 + 10^-12` (its relative rounding error is below `3 * 2^-53`) plus `10^-150` (squares
+/// that underflow lose at most `3 * 2^-1074` in all, whose square root is below `10^-161`).
+#[inline]
+pub(crate) fn reach(v: Constructed, y: Point3) -> f64 {
+    let d = sub(v.pos, y);
+    (dot(d, d).sqrt() * (1.0 + 1e-12) + 1e-150 + v.error) * (1.0 + 1e-12)
+}
+
+/// The vertex where the bisector `s = 0` crosses the edge from a kept vertex `u` to a removed vertex `w`, with
+/// `(value, bound)` of `s` at each from [`monge_predicates::PointFilter::evaluate`]: its position (computed as
+/// before this bound existed, so results do not depend on it) and a rigorous upper bound on its distance to the
+/// exact crossing.
+///
+/// ## The bound
+/// Let `u*`, `w*` be the exact endpoints (within `e_u`, `e_w` of `u`, `w`) and `a = -s(u*)`, `b = s(w*)`. The
+/// perturbed signs say `a >= 0` and `b >= 0` unperturbed, and `a + b > 0` (were both zero, the edge's line would lie
+/// in the unperturbed bisector, and the perturbed bisector would be parallel to it: no cut). The exact crossing is
+/// `x* = (1 - t*) u* + t* w*` with `t* = a / (a + b)`, increasing in `a` and decreasing in `b`, so from
+/// `a in [a_lo, a_hi] = [-s_u -+ bound_u] ∩ [0, inf)` and likewise for `b`, `t* in [a_lo / (a_lo + b_hi), a_hi /
+/// (a_hi + b_lo)]` (`[0, 1]` where a denominator is zero). These end points are computed with relative error below
+/// `3 * 2^-53`, hence absolute error below `3 * 2^-53` (they lie in `[0, 1]`); `4 * 2^-52` covers that and the
+/// rounding of `|t - t_end|`, so `|t - t*| <= dt`. Then, componentwise,
+/// `p - x* = r + (t - t*) (w - u) + (1 - t*) (u - u*) + t* (w - w*)`, where `r`, the rounding of
+/// `p = u + t (w - u)` (three operations), has `|r_c| <= 2^-53 (1 + 2^-53) |p_c| + (2 * 2^-53 + 2^-106) |w_c - u_c|`,
+/// so `|p - x*| <= max(e_u, e_w) + dt |w - u| + 2^-52 (|p|_1 + 2 |w - u|_1)`, with Euclidean norms bounded by `L1`
+/// norms; the sum is enlarged by `1 + 10^-10` for its own roundings. A non-finite input bound gives an infinite
+/// error (the vertex is then only ever decided by the exact predicate).
+#[inline]
+pub(crate) fn crossing(u: Constructed, (su, bu): (f64, f64), w: Constructed, (sw, bw): (f64, f64)) -> Constructed {
+    let t = if su != sw { (su / (su - sw)).clamp(0.0, 1.0) } else { 0.5 };
+    let pos: Point3 = std::array::from_fn(|c| u.pos[c] + t * (w.pos[c] - u.pos[c]));
+    if !(bu.is_finite() && bw.is_finite() && u.error.is_finite() && w.error.is_finite()) {
+        return Constructed { pos, error: f64::INFINITY };
+    }
+    let (a_lo, a_hi) = ((-su - bu).max(0.0), (-su + bu).max(0.0));
+    let (b_lo, b_hi) = ((sw - bw).max(0.0), (sw + bw).max(0.0));
+    let t_lo = if a_lo + b_hi > 0.0 { a_lo / (a_lo + b_hi) } else { 0.0 };
+    let t_hi = if a_hi + b_lo > 0.0 { a_hi / (a_hi + b_lo) } else { 1.0 };
+    let dt = (t - t_lo).max(t_hi - t).max(0.0) + 4.0 * f64::EPSILON;
+    let mut length = 0.0;
+    let mut size = 0.0;
+    for c in 0..3 {
+        length += (w.pos[c] - u.pos[c]).abs();
+        size += pos[c].abs();
+    }
+    let error = (u.error.max(w.error) + dt * length + f64::EPSILON * (size + 2.0 * length)) * (1.0 + 1e-10);
+    Constructed { pos, error: if error.is_finite() { error } else { f64::INFINITY } }
+}
+
+/// The exact oracle of the tests of both kinds of piece.
+#[cfg(test)]
+pub(crate) mod oracle {
+    use super::super::polygon::Sites;
+    use super::Constructed;
+    use crate::mesh::Point3;
+    use num_rational::BigRational;
+    use num_traits::Zero;
+
+    pub fn q(x: f64) -> BigRational {
+        BigRational::from_float(x).expect("finite")
+    }
+
+    /// The exact, unperturbed point of the face spanned by `face` where `owner` is at equal power distance from each
+    /// of `bisectors`, in rationals: barycentric coordinates `l` on the face with `sum l_t s_m(c_t) = 0` for each
+    /// bisector (`s_m = pi_owner - pi_m` is affine) and `sum l_t = 1`, by elimination.
+    pub fn exact_vertex(face: &[Point3], sites: &Sites<'_>, owner: u32, bisectors: &[u32]) -> [BigRational; 3] {
+        let power = |x: &Point3, k: u32| -> BigRational {
+            let y = sites.points[k as usize];
+            let mut p = q(sites.psi[k as usize]);
+            for a in 0..3 {
+                let d = q(x[a]) - q(y[a]);
+                p += &d * &d;
+            }
+            p
+        };
+        let n = face.len();
+        assert_eq!(bisectors.len() + 1, n);
+        let mut m: Vec<Vec<BigRational>> = Vec::new();
+        for &k in bisectors {
+            let mut row: Vec<BigRational> = face.iter().map(|c| power(c, owner) - power(c, k)).collect();
+            row.push(BigRational::zero());
+            m.push(row);
+        }
+        m.push(vec![q(1.0); n + 1]);
+        for col in 0..n {
+            let p = (col..n).find(|&r| !m[r][col].is_zero()).expect("the vertex exists");
+            m.swap(col, p);
+            for r in 0..n {
+                if r != col && !m[r][col].is_zero() {
+                    let f = &m[r][col] / &m[col][col];
+                    for c in col..=n {
+                        let v = &m[col][c] * &f;
+                        m[r][c] -= v;
+                    }
+                }
+            }
+        }
+        let mut x = [BigRational::zero(), BigRational::zero(), BigRational::zero()];
+        for t in 0..n {
+            let l = &m[t][n] / &m[t][t];
+            for a in 0..3 {
+                x[a] += &l * q(face[t][a]);
+            }
+        }
+        x
+    }
+
+    /// Whether `v.pos` is within `v.error` of `exact`, exactly.
+    pub fn holds(v: Constructed, exact: &[BigRational; 3]) -> bool {
+        let d2: BigRational = (0..3).map(|a| (q(v.pos[a]) - &exact[a]).pow(2)).sum();
+        d2 <= q(v.error).pow(2)
+    }
+}
