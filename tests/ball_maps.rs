@@ -156,7 +156,8 @@ fn affine_images_of_balls_map_back_with_small_stretch_std() {
     // Bounds are the measured figures rounded up (std / E_V over its optimum): icosphere_ball 0.0036 / 1.00001,
     // ellipsoid_ball 0.045 / 1.0016, the affine image of icosphere_ball 0.174 / 1.027 -- it has only 20
     // interior vertices, so nearly every tet touches the boundary, whose area-preserving (SEM) map is not the
-    // restriction of a volume-preserving map of an ellipsoid: not "near 0".
+    // restriction of a volume-preserving map of an ellipsoid: not "near 0" on this mesh. Refined, it tends to 0
+    // (`affine_images_of_refined_balls_tend_to_volume_preserving_maps`).
     let cases = [
         ("icosphere_ball", ico.clone(), 0.005, 1.0001),
         ("ellipsoid_ball", tets("ellipsoid_ball"), 0.05, 1.002),
@@ -417,4 +418,63 @@ fn big_mesh_vomt_does_not_depend_on_the_thread_count() {
     let (a, b) = (run(1), run(3));
     assert_eq!(a.positions, b.positions);
     assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+}
+
+/// Bey's red refinement: every tet split into 8 by its edge midpoints (the inner octahedron along one diagonal),
+/// positively oriented like its parent.
+fn refine(m: &TetMesh) -> TetMesh {
+    let mut vertices = m.vertices.clone();
+    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut midpoint = |a: u32, b: u32, vertices: &mut Vec<[f64; 3]>| -> u32 {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            let (p, q) = (vertices[a as usize], vertices[b as usize]);
+            vertices.push([(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0]);
+            vertices.len() as u32 - 1
+        })
+    };
+    let mut out = Vec::new();
+    for &[a, b, c, d] in &m.tets {
+        let [ab, ac, ad, bc, bd, cd] =
+            [(a, b), (a, c), (a, d), (b, c), (b, d), (c, d)].map(|(x, y)| midpoint(x, y, &mut vertices));
+        for mut t in [
+            [a, ab, ac, ad],
+            [ab, b, bc, bd],
+            [ac, bc, c, cd],
+            [ad, bd, cd, d],
+            [ac, bd, ab, bc],
+            [ac, bd, bc, cd],
+            [ac, bd, cd, ad],
+            [ac, bd, ad, ab],
+        ] {
+            if vol(t.map(|v| vertices[v as usize])) < 0.0 {
+                t.swap(0, 1);
+            }
+            out.push(t);
+        }
+    }
+    TetMesh::new(vertices, out).unwrap()
+}
+
+/// The affine image of `icosphere_ball` keeps a stretch std of 0.174 (above), because its SEM boundary map is not the
+/// restriction of a volume-preserving map of the ellipsoid and its 20 interior vertices cannot make up for it. As
+/// the same ball is refined (Bey's 1:8 split), the affine image's map gets closer to volume-preserving: measured std
+/// 0.174, 0.097, 0.054 for 0, 1, 2 refinements (0.033 for 3, 264k tets, about a minute: not run here), `E_V` over
+/// its optimum 1.027, 1.0082, 1.0024.
+#[test]
+fn affine_images_of_refined_balls_tend_to_volume_preserving_maps() {
+    let long = BallOptions { vsem_iterations: 40, tolerance: 1e-9, ..Default::default() };
+    let a = [[1.6, 0.3, 0.0], [0.0, 1.0, 0.2], [0.1, 0.0, 0.5]];
+    let mut m = tets("icosphere_ball");
+    let mut stds = Vec::new();
+    for level in 0..3 {
+        let r = map_to_ball(&affine(&m, a), &long).unwrap();
+        let ratio = r.energy / r.energy_optimum;
+        eprintln!("refinement {level}: {} tets, std {:.5}, E_V / optimum {ratio:.6}", m.tets.len(), r.stretch_std);
+        assert_eq!(r.folded_tets, 0, "refinement {level}");
+        assert!(ratio >= 1.0 && ratio <= [1.03, 1.009, 1.003][level], "refinement {level}: E_V / optimum {ratio}");
+        stds.push(r.stretch_std);
+        m = refine(&m);
+    }
+    assert!(stds.windows(2).all(|w| w[1] * 1.6 < w[0]), "std does not fall with refinement: {stds:?}");
+    assert!(stds[2] < 0.06, "{stds:?}");
 }
