@@ -76,6 +76,36 @@ pub(crate) mod oracle {
     use crate::mesh::Point3;
     use num_rational::BigRational;
     use num_traits::Zero;
+    use rand::Rng;
+
+    /// A random coordinate: uniform in `[0, 1)`, or on the lattice `{0, 1/4, .., 1}` (bisectors through corners and
+    /// vertices, several through one point).
+    pub fn coordinate(rng: &mut impl Rng, lattice: bool) -> f64 {
+        if lattice {
+            rng.gen_range(0..5) as f64 * 0.25
+        } else {
+            rng.gen::<f64>()
+        }
+    }
+
+    /// `N` random points, the first `n` of them distinct sites, with small random weights (zero on the lattice).
+    pub fn random_case<const N: usize>(
+        rng: &mut impl Rng,
+        lattice: bool,
+        n: usize,
+    ) -> ([Point3; N], Vec<Point3>, Vec<f64>) {
+        let point = |rng: &mut _| -> Point3 { std::array::from_fn(|_| coordinate(rng, lattice)) };
+        let corners: [Point3; N] = std::array::from_fn(|_| point(rng));
+        let mut points: Vec<Point3> = Vec::new();
+        while points.len() < n {
+            let p = point(rng);
+            if !points.contains(&p) {
+                points.push(p);
+            }
+        }
+        let psi = (0..n).map(|_| if lattice { 0.0 } else { rng.gen::<f64>() * 0.01 }).collect();
+        (corners, points, psi)
+    }
 
     pub fn q(x: f64) -> BigRational {
         BigRational::from_float(x).expect("finite")

@@ -284,9 +284,9 @@ pub(crate) fn triangle_integrals(t: [Point3; 3], rho: &AffineDensity, y: Point3)
 
 #[cfg(test)]
 mod tests {
-    use super::super::constructed::oracle::{exact_vertex, holds};
+    use super::super::constructed::oracle::{exact_vertex, holds, random_case};
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
 
     /// After every clip, each vertex's constructed position is within its `error` of the exact vertex, and wherever
     /// the Cartesian filter decides a side test it agrees with the exact predicate of the symbolic vertex; on random
@@ -297,26 +297,10 @@ mod tests {
         let (mut checked, mut tight, mut decided) = (0usize, 0usize, 0usize);
         for lattice in [false, true] {
             for _ in 0..80 {
-                let x = |rng: &mut rand_chacha::ChaCha8Rng| {
-                    if lattice {
-                        rng.gen_range(0..5) as f64 * 0.25
-                    } else {
-                        rng.gen::<f64>()
-                    }
-                };
-                let corners: [Point3; 3] = std::array::from_fn(|_| [x(&mut rng), x(&mut rng), x(&mut rng)]);
+                let (corners, points, psi) = random_case::<3>(&mut rng, lattice, 14);
                 if norm(cross(sub(corners[1], corners[0]), sub(corners[2], corners[0]))) == 0.0 {
                     continue;
                 }
-                let mut points: Vec<Point3> = Vec::new();
-                while points.len() < 14 {
-                    let p = [x(&mut rng), x(&mut rng), x(&mut rng)];
-                    if !points.contains(&p) {
-                        points.push(p);
-                    }
-                }
-                let psi: Vec<f64> =
-                    (0..points.len()).map(|_| if lattice { 0.0 } else { rng.gen::<f64>() * 0.01 }).collect();
                 let sites = Sites { points: &points, psi: &psi };
                 let mut piece = Polygon::new(corners, &sites, 0);
                 for m in 1..points.len() as u32 {

@@ -420,7 +420,7 @@ pub(crate) fn polygon_area(p: &[Point3]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::constructed::oracle::{exact_vertex, holds};
+    use super::super::constructed::oracle::{exact_vertex, holds, random_case};
     use super::*;
     use rand::{Rng, SeedableRng};
 
@@ -432,28 +432,12 @@ mod tests {
         let (mut checked, mut tight) = (0usize, 0usize);
         for lattice in [false, true] {
             for _ in 0..60 {
-                let x = |rng: &mut rand_chacha::ChaCha8Rng| {
-                    if lattice {
-                        rng.gen_range(0..5) as f64 * 0.25
-                    } else {
-                        rng.gen::<f64>()
-                    }
-                };
-                let corners: [Point3; 4] = std::array::from_fn(|_| [x(&mut rng), x(&mut rng), x(&mut rng)]);
+                let (corners, points, psi) = random_case::<4>(&mut rng, lattice, 14);
                 if dot(cross(sub(corners[1], corners[0]), sub(corners[2], corners[0])), sub(corners[3], corners[0]))
                     == 0.0
                 {
                     continue;
                 }
-                let mut points: Vec<Point3> = Vec::new();
-                while points.len() < 14 {
-                    let p = [x(&mut rng), x(&mut rng), x(&mut rng)];
-                    if !points.contains(&p) {
-                        points.push(p);
-                    }
-                }
-                let psi: Vec<f64> =
-                    (0..points.len()).map(|_| if lattice { 0.0 } else { rng.gen::<f64>() * 0.01 }).collect();
                 let sites = Sites { points: &points, psi: &psi };
                 let mut piece = Polyhedron::new(corners, &sites, 0);
                 for m in 1..points.len() as u32 {
