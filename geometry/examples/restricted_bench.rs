@@ -1,7 +1,8 @@
 //! Times one full evaluation of the restricted Laguerre cells (masses, centroids, Hessian): the surface
 //! case (a ~100k-triangle torus, 10k sites near it) and volume case (a ~100k-tet cube, 10k sites), median of 5.
 //!
-//! `cargo run --release -p monge-geometry --example restricted_bench`
+//! `cargo run --release -p monge-geometry --example restricted_bench [-- --volume | --cube=K]` (`--cube=K`: the
+//! volume case on the unit cube as 6 K^3 tets instead)
 
 use monge_geometry::mesh::TriMesh;
 use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
@@ -42,6 +43,14 @@ fn time(label: &str, soup: &SimplexSoup, sites: &[[f64; 3]]) {
 
 fn main() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    if let Some(k) = std::env::args().find_map(|a| a.strip_prefix("--cube=").and_then(|k| k.parse::<usize>().ok())) {
+        // The unit cube as 6 k^3 tets (1: six tets, each holding ~1700 sites' cells), 10k sites.
+        let cube = SimplexSoup::unit_cube_grid(k.max(1));
+        let sites: Vec<[f64; 3]> = (0..10_000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
+        time(&format!("volume (cube, 6 * {k}^3 tets)"), &cube, &sites);
+        count(&cube, &sites);
+        return;
+    }
     if std::env::args().any(|a| a == "--small-volume") {
         run_small_volume(&mut rng);
         return;
