@@ -216,3 +216,28 @@ fn the_default_solver_is_cg_for_volumes_and_cholesky_otherwise() {
     check_solution(&sol, 1e-6);
     assert!(sol.newton_iterations() > 0 && sol.log[1..].iter().all(|l| l.cg_iterations.is_none()));
 }
+
+#[test]
+fn inexact_newton_reaches_the_exact_newton_solution_with_fewer_cg_iterations() {
+    // The default CG forcing (`cg_forcing` 0.01) against every system solved to `cg_tol` (forcing 0): the same
+    // weights to the tolerance's order, no more Newton iterations, fewer CG iterations in all.
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let sites: Vec<[f64; 3]> = (0..2000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
+    let cube = SimplexSoup::unit_cube_grid(1);
+    let source = SoupSource::new(&cube);
+    let run = |forcing: f64| {
+        let options = SolveOptions { tol: 1e-9, cg_forcing: forcing, ..Default::default() };
+        let sol = solve(&source, &sites, None, &options).unwrap();
+        check_solution(&sol, 1e-9);
+        let cg: usize = sol.log.iter().filter_map(|l| l.cg_iterations).sum();
+        println!("forcing {forcing}: {} Newton iterations, {cg} CG iterations", sol.newton_iterations());
+        (sol, cg)
+    };
+    let (exact, exact_cg) = run(0.0);
+    let (inexact, inexact_cg) = run(0.01);
+    assert!(inexact.newton_iterations() <= exact.newton_iterations());
+    assert!(inexact_cg * 3 < exact_cg * 2, "CG iterations {inexact_cg} vs {exact_cg}");
+    let worst = exact.psi.iter().zip(&inexact.psi).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let scale = exact.psi.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    assert!(worst <= 1e-6 * scale, "weights differ by {worst} (scale {scale})");
+}
