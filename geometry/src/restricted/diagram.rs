@@ -310,8 +310,8 @@ impl<'s> LaguerreDiagram<'s> {
                             }
                             // Once cut, the piece may lie inside the half-space of a bisector that cuts the simplex,
                             // or within a ball about the site that the bisector misses: the piece's own rigorous
-                            // bounding ball, asked first (it mostly fails at the first vertex, and is cheaper than
-                            // tightening a radius after every cut, measured on both kinds of piece).
+                            // bounding ball, asked first (it mostly fails at the first vertex; tightening a radius
+                            // after every cut instead measured slower on polyhedra and no faster on polygons).
                             if cut && (polygon.within(y, reach) || polygon.simplex_inside(m)) {
                                 continue;
                             }
