@@ -190,6 +190,10 @@ fn affine_images_of_balls_map_back_with_small_stretch_std() {
     }
 }
 
+/// Figures 6.4-6.5 ask for FISTA to reach, within 35 iterations, the cost of 200 plain projected-gradient steps.
+/// Here the plain method stops by Algorithm 5.1's own rule (the cost rose) after 2 accepted steps on this mesh
+/// (2-4 on spot_18k and david_head_80k, 30 on spot_18k with 40 VSEM iterations per projection), so this is a weak
+/// form of that check: FISTA's final cost is at most the plain method's final cost.
 #[test]
 fn vomt_cost_decreases_and_fista_beats_200_projected_gradient_steps() {
     let m = tets("ellipsoid_ball");
