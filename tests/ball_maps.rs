@@ -193,7 +193,10 @@ fn affine_images_of_balls_map_back_with_small_stretch_std() {
 /// Figures 6.4-6.5 ask for FISTA to reach, within 35 iterations, the cost of 200 plain projected-gradient steps.
 /// Here the plain method stops by Algorithm 5.1's own rule (the cost rose) after 2 accepted steps on this mesh
 /// (2-4 on spot_18k and david_head_80k, 30 on spot_18k with 40 VSEM iterations per projection), so this is a weak
-/// form of that check: FISTA's final cost is at most the plain method's final cost.
+/// form of that check: FISTA's final cost is at most the plain method's final cost. Without the rule
+/// (`stop_on_rise: false`, the `vomt_curves` example), neither curve keeps falling: the VSEM projection pulls every
+/// iterate back towards its own fixed point, and on spot_18k FISTA's best cost in 200 iterations (0.9180) stays
+/// above the plain method's 200th (0.9119); see `vomt_without_the_stopping_rule_runs_every_step_and_keeps_the_best`.
 #[test]
 fn vomt_cost_decreases_and_fista_beats_200_projected_gradient_steps() {
     let m = tets("ellipsoid_ball");
@@ -231,6 +234,32 @@ fn vomt_cost_decreases_and_fista_beats_200_projected_gradient_steps() {
         fista.transport_cost,
         pg.transport_cost
     );
+}
+
+/// The curve mode of Figures 6.4-6.5: every outer iteration runs and is logged, and the map returned is the
+/// cheapest one met. On this mesh the plain projected gradient's cost first falls (0.1147 -> 0.1098 in 2 steps),
+/// then rises to the fixed point of the projection (0.11365), so the cheapest map is not the last one.
+#[test]
+fn vomt_without_the_stopping_rule_runs_every_step_and_keeps_the_best() {
+    let m = tets("ellipsoid_ball");
+    for fista in [false, true] {
+        let opts = BallOptions {
+            method: BallMethod::Vomt,
+            fista,
+            vomt_iterations: 30,
+            stop_on_rise: false,
+            ..Default::default()
+        };
+        let r = map_to_ball(&m, &opts).unwrap();
+        let costs: Vec<f64> = r.history.iter().filter(|h| h.stage == "vomt").map(|h| h.transport_cost).collect();
+        assert_eq!(costs.len(), 31, "fista {fista}: {costs:?}");
+        let best = costs.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!((r.transport_cost - best).abs() <= 1e-12 * best, "fista {fista}: {} vs {best}", r.transport_cost);
+        // The cheapest map is not the last: the curve rises after its first steps.
+        assert!(costs[30] > best * 1.01, "fista {fista}: {costs:?}");
+        let ruled = map_to_ball(&m, &BallOptions { stop_on_rise: true, ..opts.clone() }).unwrap();
+        assert!(r.transport_cost <= ruled.transport_cost * (1.0 + 1e-12), "fista {fista}");
+    }
 }
 
 /// `n^3` unit cubes at the integer points `cells`, each split into the 6 Kuhn tets, positively oriented.

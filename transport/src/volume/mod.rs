@@ -144,6 +144,10 @@ pub struct BallOptions {
     pub vomt_iterations: usize,
     /// FISTA (5.17) in VOMT; otherwise the plain projected gradient (5.2).
     pub fista: bool,
+    /// Stop VOMT at the first step whose projected map does not lower the cost, Algorithm 5.1's rule (default).
+    /// `false` runs all `vomt_iterations` from each projected map, logs every cost, and returns the cheapest map
+    /// met: the cost-against-iteration curves of the paper's Figures 6.4-6.5.
+    pub stop_on_rise: bool,
     /// Remove tets with all four vertices on the boundary first.
     pub remove_boundary_tets: bool,
     /// Per-tet masses (mass-preserving variant); `None`: the tet volumes.
@@ -166,6 +170,7 @@ impl Default for BallOptions {
             vsem_iterations: 5,
             vomt_iterations: 2,
             fista: true,
+            stop_on_rise: true,
             remove_boundary_tets: true,
             masses: None,
             tolerance: 0.0,
@@ -555,6 +560,7 @@ fn vomt(run: &mut Run<'_>, f: &mut Vec<P3>, opts: &BallOptions, mut energy: f64)
     }
     let mut c = cost(p, f);
     run.record("vomt", 0, f, energy);
+    let mut best = if opts.stop_on_rise { (c, energy, Vec::new()) } else { (c, energy, f.clone()) };
     let mut hat_prev = f.clone();
     let mut lambda = 1.0f64;
     for it in 1..=opts.vomt_iterations {
@@ -581,13 +587,25 @@ fn vomt(run: &mut Run<'_>, f: &mut Vec<P3>, opts: &BallOptions, mut energy: f64)
             *q = rotate(&r, *q);
         }
         let c_new = cost(p, &g);
-        if !(c_new < c) {
-            break;
+        if opts.stop_on_rise {
+            if !(c_new < c) {
+                break;
+            }
+            c = c_new;
+            energy = e;
+            *f = g;
+            run.record("vomt", it, f, energy);
+        } else {
+            // The curve mode: go on from every projected map, and hand back the cheapest.
+            run.record("vomt", it, &g, e);
+            if c_new < best.0 {
+                best = (c_new, e, g.clone());
+            }
+            *f = g;
         }
-        c = c_new;
-        energy = e;
-        *f = g;
-        run.record("vomt", it, f, energy);
+    }
+    if !opts.stop_on_rise {
+        (_, energy, *f) = best;
     }
     Ok(energy)
 }
