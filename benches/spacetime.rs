@@ -1,6 +1,6 @@
 //! Issue 8 benchmark: space-time OT on grids.
 //!
-//! `cargo bench --bench spacetime [-- quick] [-- evolving]` prints, for each case, the median wall time of its runs and the
+//! `cargo bench --bench spacetime [-- quick] [-- evolving | gaussian]` prints, for each case, the median wall time of its runs and the
 //! quality figures:
 //!
 //! 1. Gaussian to Gaussian on a 32^3 space-time grid (32 time cells x 32 x 32): Solver A (Douglas–Rachford, PPO)
@@ -71,7 +71,14 @@ fn main() {
 
     // 4. The evolving support (Solver B, joint descent) on a disk translation from the interpolated (lens-shaped)
     // start, against the fixed-support descent held on that start and on the exact swept cylinder.
-    let sizes: &[(usize, usize)] = if quick { &[(32, 8)] } else { &[(32, 8), (64, 16)] };
+    let gaussian_only = std::env::args().any(|a| a == "gaussian");
+    let sizes: &[(usize, usize)] = if gaussian_only {
+        &[]
+    } else if quick {
+        &[(32, 8)]
+    } else {
+        &[(32, 8), (64, 16)]
+    };
     for &(n, nt) in sizes {
         let r = 0.2;
         let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
@@ -119,10 +126,11 @@ fn main() {
     let g0 = Density::gaussian(&[n, n], &m0, &s0).unwrap();
     let g1 = Density::gaussian(&[n, n], &m1, &s1).unwrap();
     let p = Problem::new(&g0, &g1, 32, None).unwrap();
-    for iters in [300usize, 1000] {
+    // 500-600 iterations reach the issue's 0.64% density error.
+    for iters in [300usize, 500, 600, 1000] {
         let mut times = Vec::new();
         let mut last = None;
-        let runs = if iters == 300 { runs } else { 1 };
+        let runs = if iters == 1000 { 1 } else { runs };
         for _ in 0..runs {
             let t = Instant::now();
             let a = solve_bb(&p, &BbOptions { iterations: iters, ..Default::default() }).unwrap();
@@ -140,6 +148,9 @@ fn main() {
             a.continuity_residual,
             PPO_OCTAVE_SECONDS / med
         );
+    }
+    if gaussian_only {
+        return; // `-- gaussian`: Solver A on the Gaussians only
     }
     for iters in [100usize, 400] {
         let mut times = Vec::new();

@@ -113,6 +113,24 @@ fn gaussian_to_gaussian_on_the_box_and_constant_slice_energy() {
     assert_eq!(a.endpoint_mismatch, 0.0);
 }
 
+/// Solver A's parallel passes (the per-cell proximal map, the line sweeps, the transform Poisson solve) give the
+/// same bits for any thread count: 16 x 32 x 32 cells is above their parallel threshold.
+#[test]
+fn solver_a_does_not_depend_on_the_thread_count() {
+    let n = 32;
+    let g0 = Density::gaussian(&[n, n], &[0.4, 0.4], &[0.07, 0.09]).unwrap();
+    let g1 = Density::gaussian(&[n, n], &[0.6, 0.55], &[0.09, 0.06]).unwrap();
+    let p = Problem::new(&g0, &g1, 16, None).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| solve_bb(&p, &BbOptions { iterations: 40, ..Default::default() }).unwrap())
+    };
+    let (a, b) = (run(1), run(3));
+    assert_eq!(a.w2_squared.to_bits(), b.w2_squared.to_bits());
+    assert_eq!(a.w.comps, b.w.comps);
+    assert!(a.continuity_residual < 1e-9, "{}", a.continuity_residual);
+}
+
 #[test]
 fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
     // A Gaussian-like bump moved and dilated inside a fixed convex support (a disk cylinder).

@@ -1,6 +1,7 @@
-//! The masked-grid Poisson solvers (multigrid-preconditioned CG) against faer's sparse Cholesky.
+//! The masked-grid Poisson solvers (multigrid-preconditioned CG, and the transform solve of the whole box) against
+//! faer's sparse Cholesky.
 
-use monge_transport::spacetime::grid::{SpaceTimeGrid, Support};
+use monge_transport::spacetime::grid::{FaceField, SpaceTimeGrid, Support};
 use monge_transport::spacetime::poisson::{dirichlet_rhs, Lateral, PoissonSolver};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -37,7 +38,8 @@ fn multigrid_cg_matches_faer_neumann_and_dirichlet() {
         let ps = PoissonSolver::new(&g, &s, lateral).unwrap();
         assert!(ps.n_levels() >= 2);
         assert_eq!(ps.is_singular(), lateral == Lateral::Neumann);
-        let mut b: Vec<f64> = (0..g.n_cells()).map(|c| if s.active[c] { rng.gen_range(-1.0..1.0) } else { 0.0 }).collect();
+        let mut b: Vec<f64> =
+            (0..g.n_cells()).map(|c| if s.active[c] { rng.gen_range(-1.0..1.0) } else { 0.0 }).collect();
         if lateral == Lateral::Dirichlet {
             let gdata: Vec<f64> = (0..g.n_cells()).map(|c| g.centre(c)[1]).collect();
             dirichlet_rhs(&g, &s, &gdata, &mut b);
@@ -47,7 +49,11 @@ fn multigrid_cg_matches_faer_neumann_and_dirichlet() {
         let direct = ps.direct_solve(&b).unwrap();
         let err = x.iter().zip(&direct).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let scale = direct.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        eprintln!("{lateral:?}: {} CG iterations, {} levels, max diff {err:e} (scale {scale:e})", st.iterations, ps.n_levels());
+        eprintln!(
+            "{lateral:?}: {} CG iterations, {} levels, max diff {err:e} (scale {scale:e})",
+            st.iterations,
+            ps.n_levels()
+        );
         assert!(err <= 1e-8 * scale, "{lateral:?}: MG-PCG differs from faer by {err}");
         assert!(residual(&ps, &x, &b) < 1e-10);
         // The preconditioner earns its keep: far fewer iterations than unknowns.
@@ -55,21 +61,34 @@ fn multigrid_cg_matches_faer_neumann_and_dirichlet() {
     }
 }
 
+/// On the whole box with Neumann faces the operator is separable and `solve` takes the discrete cosine transform
+/// path; the same operator given as unit face weights goes through multigrid-preconditioned CG. Both against faer.
 #[test]
-fn multigrid_cg_on_the_full_box_with_anisotropic_spacing() {
-    // 8 time cells x 32 x 32: dt = 4 dx.
-    let g = SpaceTimeGrid::new(8, &[32, 32]).unwrap();
-    let s = Support::full(&g);
-    let ps = PoissonSolver::new(&g, &s, Lateral::Neumann).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let b: Vec<f64> = (0..g.n_cells()).map(|_| rng.gen_range(-1.0..1.0)).collect();
-    let mut x = vec![0.0; g.n_cells()];
-    let st = ps.solve(&b, &mut x, 1e-10, 300).unwrap();
-    let direct = ps.direct_solve(&b).unwrap();
-    let err = x.iter().zip(&direct).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    let scale = direct.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    eprintln!("box: {} iterations, diff {err:e}", st.iterations);
-    assert!(err <= 1e-7 * scale);
+fn full_box_is_solved_exactly_by_transforms_and_by_multigrid_cg() {
+    // 8 time cells x 32 x 32 (dt = 4 dx), an odd 2D grid, and a 3D one with a single-cell axis.
+    for (nt, space) in [(8, vec![32, 32]), (7, vec![13]), (5, vec![6, 1, 9])] {
+        let g = SpaceTimeGrid::new(nt, &space).unwrap();
+        let s = Support::full(&g);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let b: Vec<f64> = (0..g.n_cells()).map(|_| rng.gen_range(-1.0..1.0)).collect();
+        let spectral = PoissonSolver::new(&g, &s, Lateral::Neumann).unwrap();
+        let direct = spectral.direct_solve(&b).unwrap();
+        let scale = direct.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let diff = |x: &[f64]| x.iter().zip(&direct).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let mut x = vec![1.0; g.n_cells()]; // the initial guess plays no part in an exact solve
+        let st = spectral.solve(&b, &mut x, 1e-10, 300).unwrap();
+        eprintln!("{nt} x {space:?}: transforms diff {:e}, residual {:e}", diff(&x), st.relative_residual);
+        assert_eq!(st.iterations, 1);
+        assert!(diff(&x) <= 1e-11 * scale, "{nt} x {space:?}: transforms differ from faer by {}", diff(&x));
+        assert!(residual(&spectral, &x, &b) < 1e-12 && st.relative_residual < 1e-12);
+        assert!(x.iter().sum::<f64>().abs() <= 1e-12 * scale * x.len() as f64, "not zero-mean");
+        let ones = FaceField { comps: (0..g.dims()).map(|a| vec![1.0; g.n_faces(a)]).collect() };
+        let mg = PoissonSolver::new_weighted(&g, &s, Lateral::Neumann, Some(&ones)).unwrap();
+        let mut y = vec![0.0; g.n_cells()];
+        let st = mg.solve(&b, &mut y, 1e-10, 300).unwrap();
+        eprintln!("{nt} x {space:?}: {} CG iterations, diff {:e}", st.iterations, diff(&y));
+        assert!(diff(&y) <= 1e-7 * scale);
+    }
 }
 
 #[test]
@@ -77,6 +96,19 @@ fn poisson_solution_is_the_same_for_any_thread_count() {
     let (g, s) = masked(16, 48);
     let ps = PoissonSolver::new(&g, &s, Lateral::Neumann).unwrap();
     let b: Vec<f64> = (0..g.n_cells()).map(|c| if s.active[c] { (c as f64 * 0.37).sin() } else { 0.0 }).collect();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut x = vec![0.0; g.n_cells()];
+            ps.solve(&b, &mut x, 1e-10, 300).unwrap();
+            x
+        })
+    };
+    assert_eq!(run(1), run(3));
+    // The transform path on the whole box (large enough for its parallel passes).
+    let g = SpaceTimeGrid::new(16, &[48, 48]).unwrap();
+    let ps = PoissonSolver::new(&g, &Support::full(&g), Lateral::Neumann).unwrap();
+    let b: Vec<f64> = (0..g.n_cells()).map(|c| (c as f64 * 0.37).sin()).collect();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {

@@ -22,9 +22,10 @@
 //! The discrete problem is the one Solver B ([`super::descent`]) minimises, so both must agree.
 
 use super::descent::{finish, IterationLog, Problem, Solution};
-use super::grid::{cell_average, divergence, gradient, par_fill, FaceField, SpaceTimeGrid, Support};
+use super::grid::{cell_average, divergence, gradient, par_fill, FaceField, SpaceTimeGrid, Support, PAR_MIN};
 use super::poisson::{Lateral, PoissonSolver};
 use super::SpacetimeError;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Options of [`solve_bb`].
@@ -82,42 +83,47 @@ pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, Spaceti
         // w = prox_G1(z).
         wu.clone_from(&zu);
         pit += project_affine(g, s, &ps, &bd, &mut wu, &mut phi, opts.poisson_tol)?;
-        for c in 0..n {
-            let mut mz = [0.0; 3];
-            for a in 1..d {
-                mz[a - 1] = zv[a][c];
-            }
-            let (r, m) = prox_j(zv[0][c], mz, gamma);
-            if s.active[c] {
-                wv[0][c] = r;
-                for (a, ma) in (1..d).zip(m) {
-                    wv[a][c] = ma;
+        // Cell by cell (independent, so the same for any thread count).
+        let prox: Vec<(f64, [f64; 3])> = (0..n)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|c| {
+                if !s.active[c] {
+                    return (0.0, [0.0; 3]);
                 }
-            } else {
-                for comp in wv.iter_mut() {
-                    comp[c] = 0.0;
+                let mut mz = [0.0; 3];
+                for a in 1..d {
+                    mz[a - 1] = zv[a][c];
                 }
-            }
+                prox_j(zv[0][c], mz, gamma)
+            })
+            .collect();
+        par_fill(&mut wv[0], |c, w| *w = prox[c].0);
+        for a in 1..d {
+            par_fill(&mut wv[a], |c, w| *w = prox[c].1[a - 1]);
         }
         // y = prox_G2(2 w - z).
         let mut ru = wu.clone();
         for (r, z) in ru.comps.iter_mut().zip(&zu.comps) {
-            r.iter_mut().zip(z).for_each(|(r, z)| *r = 2.0 * *r - z);
+            par_fill(r, |i, r| *r = 2.0 * *r - z[i]);
         }
-        let rv: Vec<Vec<f64>> =
-            wv.iter().zip(&zv).map(|(w, z)| w.iter().zip(z).map(|(w, z)| 2.0 * w - z).collect()).collect();
+        let rv: Vec<Vec<f64>> = wv
+            .iter()
+            .zip(&zv)
+            .map(|(w, z)| {
+                let mut r = vec![0.0; n];
+                par_fill(&mut r, |i, r| *r = 2.0 * w[i] - z[i]);
+                r
+            })
+            .collect();
         let yu = project_coupling(g, &ru, &rv);
         let yv = interp(g, &yu);
         let al = opts.alpha;
         for a in 0..d {
-            let (z, y, w) = (&mut zu.comps[a], &yu.comps[a], &wu.comps[a]);
-            for i in 0..z.len() {
-                z[i] += al * (y[i] - w[i]);
-            }
-            let (z, y, w) = (&mut zv[a], &yv[a], &wv[a]);
-            for i in 0..n {
-                z[i] += al * (y[i] - w[i]);
-            }
+            let (y, w) = (&yu.comps[a], &wu.comps[a]);
+            par_fill(&mut zu.comps[a], |i, z| *z += al * (y[i] - w[i]));
+            let (y, w) = (&yv[a], &wv[a]);
+            par_fill(&mut zv[a], |i, z| *z += al * (y[i] - w[i]));
         }
         iters = k + 1;
         if k % 10 == 9 || k + 1 == opts.iterations {
@@ -126,7 +132,13 @@ pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, Spaceti
             coupling = (vol
                 * (0..d).map(|a| iu[a].iter().zip(&wv[a]).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()).sum::<f64>())
             .sqrt();
-            log.push(IterationLog { iteration: k, action: act, stationarity: coupling, step: 0.0, poisson_iterations: 0 });
+            log.push(IterationLog {
+                iteration: k,
+                action: act,
+                stationarity: coupling,
+                step: 0.0,
+                poisson_iterations: 0,
+            });
             if let Some(cb) = opts.progress {
                 cb(k, act, coupling);
             }
@@ -172,7 +184,9 @@ pub fn prox_j(r: f64, m: [f64; 3], gamma: f64) -> (f64, [f64; 3]) {
         }
         return (0.0, [0.0; 3]);
     }
-    let mut hi = lo + 1.0;
+    // One Newton step from `lo` overshoots the root (f is convex there): a tight upper bracket.
+    let slope = (lo + gamma) * (3.0 * lo + gamma - 2.0 * r);
+    let mut hi = if slope > 0.0 { lo - f(lo) / slope } else { lo + 1.0 };
     while f(hi) < 0.0 {
         hi = lo + 2.0 * (hi - lo);
     }
@@ -249,34 +263,47 @@ fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>]) -> FaceFie
         let na = g.shape()[a];
         let st = g.strides()[a];
         let va = &v[a];
-        // rhs = U + I^T V.
-        let comp = &mut out.comps[a];
-        for c in 0..g.n_cells() {
-            let lo = g.lower_face(c, a);
-            comp[lo] += 0.5 * va[c];
-            comp[lo + st] += 0.5 * va[c];
+        // The matrix is the same on every line: diagonal 1 + 1/4 at the ends and 1 + 1/2 inside, off-diagonal
+        // 1/4. Its Thomas coefficients are computed once; a block of `na + 1` face rows of `st` faces each is
+        // swept row by row, all `st` lines at once.
+        let off = 0.25;
+        let diag = |j: usize| if j == 0 || j == na { 1.25 } else { 1.5 };
+        let (mut cp, mut inv) = (vec![0.0; na + 1], vec![0.0; na + 1]);
+        inv[0] = 1.0 / diag(0);
+        cp[0] = off * inv[0];
+        for j in 1..=na {
+            inv[j] = 1.0 / (diag(j) - off * cp[j - 1]);
+            cp[j] = off * inv[j];
         }
         let block = (na + 1) * st;
-        let mut cp = vec![0.0; na + 1];
-        let mut dp = vec![0.0; na + 1];
-        for q in 0..comp.len() / block {
-            for r in 0..st {
-                let idx = |j: usize| q * block + j * st + r;
-                // Matrix: diag 1 + 1/4 (ends) or 1 + 1/2, off-diagonal 1/4.
-                let diag = |j: usize| if j == 0 || j == na { 1.25 } else { 1.5 };
-                let off = 0.25;
-                cp[0] = off / diag(0);
-                dp[0] = comp[idx(0)] / diag(0);
-                for j in 1..=na {
-                    let m = diag(j) - off * cp[j - 1];
-                    cp[j] = off / m;
-                    dp[j] = (comp[idx(j)] - off * dp[j - 1]) / m;
+        let sweep = |q: usize, blk: &mut [f64]| {
+            // rhs = U + I^T V: face row j takes half of the cell rows j - 1 and j.
+            let cells = &va[q * na * st..(q + 1) * na * st];
+            for j in 0..=na {
+                let row = &mut blk[j * st..(j + 1) * st];
+                if j > 0 {
+                    row.iter_mut().zip(&cells[(j - 1) * st..j * st]).for_each(|(f, c)| *f += 0.5 * c);
                 }
-                comp[idx(na)] = dp[na];
-                for j in (0..na).rev() {
-                    comp[idx(j)] = dp[j] - cp[j] * comp[idx(j + 1)];
+                if j < na {
+                    row.iter_mut().zip(&cells[j * st..(j + 1) * st]).for_each(|(f, c)| *f += 0.5 * c);
                 }
             }
+            blk[..st].iter_mut().for_each(|x| *x *= inv[0]);
+            for j in 1..=na {
+                let (done, rest) = blk.split_at_mut(j * st);
+                let prev = &done[(j - 1) * st..];
+                rest[..st].iter_mut().zip(prev).for_each(|(x, p)| *x = (*x - off * p) * inv[j]);
+            }
+            for j in (0..na).rev() {
+                let (head, next) = blk.split_at_mut((j + 1) * st);
+                head[j * st..].iter_mut().zip(&next[..st]).for_each(|(x, n)| *x -= cp[j] * n);
+            }
+        };
+        let comp = &mut out.comps[a];
+        if comp.len() < PAR_MIN {
+            comp.chunks_mut(block).enumerate().for_each(|(q, blk)| sweep(q, blk));
+        } else {
+            comp.par_chunks_mut(block).enumerate().for_each(|(q, blk)| sweep(q, blk));
         }
     }
     out

@@ -7,7 +7,8 @@
 //! - the solenoidal field `W = (rho, p)` of equation (13) with `div W = 0` (14) and the flux conditions (15),
 //!   the action `int W . V` with the extended velocity `V = (-|v|^2 / 2, v)` of (16)–(17);
 //! - the Helmholtz projections (22)–(24), (27) and (31) as Poisson problems on the masked grid, solved by
-//!   multigrid-preconditioned conjugate gradients ([`poisson`]);
+//!   multigrid-preconditioned conjugate gradients ([`poisson`]), or exactly by discrete cosine transforms when
+//!   the support is the whole box with Neumann conditions;
 //! - Solver B ([`descent`]): the initial field by the Neumann Laplace problem (32)–(33), then descent on `W`
 //!   with the fixed-support Neumann projection (Section 3.4.3) and the Newton line search of Section 3.4.5 /
 //!   Appendix 5.3 (steepest descent as in the paper, or Polak–Ribière conjugate directions in the same
@@ -57,6 +58,7 @@ pub mod grid;
 pub mod levelset;
 pub mod output;
 pub mod poisson;
+mod spectral;
 
 pub use density::Density;
 pub use descent::{solve_fixed_support, DescentOptions, Problem, Solution};

@@ -17,9 +17,12 @@
 //! coarsening by aggregation of 2 cells per axis (the coarse operator is `P^T A P` for piecewise-constant `P`,
 //! which on a masked grid keeps the mask, the Neumann/Dirichlet conditions and the anisotropy `dt != dx` without
 //! special cases), damped Jacobi smoothing before and after, a dense Cholesky factorisation on the coarsest level.
+//! When the support is the whole box, the condition Neumann and the operator unweighted, the operator is separable
+//! and [`PoissonSolver::solve`] solves it exactly by discrete cosine transforms instead (`spectral.rs`).
 //! With feature `oracle`, [`PoissonSolver::direct_solve`] solves the same system by faer's sparse Cholesky.
 
 use super::grid::{dot, par_fill, strides_of, FaceField, SpaceTimeGrid, Support};
+use super::spectral::SpectralNeumann;
 use super::SpacetimeError;
 
 /// The condition on the swept surface `Gamma` (the temporal faces are always Neumann).
@@ -57,9 +60,7 @@ impl Level {
     fn with_lower(shape: Vec<usize>, strides: Vec<usize>, n: usize, coef: Vec<Vec<f64>>, diag: Vec<f64>) -> Level {
         let lower = (0..shape.len())
             .map(|a| {
-                (0..n)
-                    .map(|c| if (c / strides[a]) % shape[a] > 0 { coef[a][c - strides[a]] } else { 0.0 })
-                    .collect()
+                (0..n).map(|c| if (c / strides[a]) % shape[a] > 0 { coef[a][c - strides[a]] } else { 0.0 }).collect()
             })
             .collect();
         Level { shape, strides, n, coef, diag, lower }
@@ -158,6 +159,8 @@ pub struct PoissonSolver {
     omega: f64,
     /// Jacobi sweeps before and after the coarse correction.
     sweeps: usize,
+    /// The exact transform solve, when the operator is separable (the whole box, Neumann all round, unweighted).
+    spectral: Option<SpectralNeumann>,
 }
 
 const COARSEST: usize = 600;
@@ -207,11 +210,8 @@ impl PoissonSolver {
                 for up in [false, true] {
                     let face = grid.lower_face(c, a) + if up { strides[a] } else { 0 };
                     let k = weights.map_or(k0, |w| k0 * w.comps[a][face]);
-                    let nb = if up {
-                        (i + 1 < shape[a]).then(|| c + strides[a])
-                    } else {
-                        (i > 0).then(|| c - strides[a])
-                    };
+                    let nb =
+                        if up { (i + 1 < shape[a]).then(|| c + strides[a]) } else { (i > 0).then(|| c - strides[a]) };
                     match nb {
                         Some(m) if support.active[m] => {
                             s += k;
@@ -247,7 +247,9 @@ impl PoissonSolver {
         let coarsest = levels.last().expect("at least one level");
         let coarse_floating = level_floating(coarsest);
         let coarse_chol = dense_cholesky(coarsest, &coarse_floating)?;
-        Ok(PoissonSolver { levels, parents, floating, coarse_chol, coarse_floating, omega: 0.8, sweeps: 2 })
+        let separable = weights.is_none() && lateral == Lateral::Neumann && n > 1 && support.count() == n;
+        let spectral = separable.then(|| SpectralNeumann::new(grid.shape(), grid.strides(), grid.spacing()));
+        Ok(PoissonSolver { levels, parents, floating, coarse_chol, coarse_floating, omega: 0.8, sweeps: 2, spectral })
     }
 
     /// Number of multigrid levels.
@@ -287,6 +289,8 @@ impl PoissonSolver {
 
     /// Solve `A x = b` by multigrid-preconditioned CG from the initial guess in `x`, to `||r|| <= tol ||b||`.
     /// For a singular operator `b` is first projected onto the range (the caller checks consistency).
+    /// A separable operator (the whole box, Neumann, unweighted) is solved exactly by transforms instead, whatever
+    /// `x` held: the stats then report 1 iteration and the residual actually reached.
     pub fn solve(&self, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Result<SolveStats, SpacetimeError> {
         let n = self.levels[0].n;
         if b.len() != n || x.len() != n {
@@ -306,6 +310,13 @@ impl PoissonSolver {
             return Ok(SolveStats { iterations: 0, relative_residual: 0.0 });
         }
         let mut r = vec![0.0; n];
+        if let Some(spectral) = &self.spectral {
+            spectral.solve(&b, x);
+            self.project_range(x);
+            self.apply(x, &mut r);
+            let rel = (0..n).map(|i| (b[i] - r[i]).powi(2)).sum::<f64>().sqrt() / bnorm;
+            return Ok(SolveStats { iterations: 1, relative_residual: rel });
+        }
         self.apply(x, &mut r);
         for i in 0..n {
             r[i] = b[i] - r[i];

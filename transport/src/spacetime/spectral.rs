@@ -1,0 +1,104 @@
+//! The exact solve of the Poisson problem of [`super::poisson`] when it is separable: every cell of the box is
+//! active and every boundary face carries the Neumann condition (Solver A and the fixed-support projections on
+//! the whole box, the Gaussian cases).
+//!
+//! The cell-centred Neumann Laplacian along one axis of `n` cells of width `h` has the DCT-II vectors
+//! `cos(pi k (i + 1/2) / n)` as eigenvectors, with eigenvalues `(2 - 2 cos(pi k / n)) / h^2`; on the box the
+//! operator is the sum over the axes, so a DCT-II along every axis diagonalises it. A solve is one forward and
+//! one inverse transform (rustdct, `O(N log N)`) and a division; the constant mode (eigenvalue 0) is set to zero,
+//! which is the zero-mean solution the multigrid-preconditioned CG returns for this singular operator.
+//!
+//! Every line along an axis is transformed on its own, so the result is the same for any thread count.
+
+use super::grid::{par_fill, PAR_MIN};
+use rayon::prelude::*;
+use rustdct::{DctPlanner, TransformType2And3};
+use std::sync::Arc;
+
+/// The separable Neumann Poisson operator of a full box, ready for many right-hand sides.
+#[derive(Clone)]
+pub(crate) struct SpectralNeumann {
+    shape: Vec<usize>,
+    strides: Vec<usize>,
+    plans: Vec<Arc<dyn TransformType2And3<f64>>>,
+    /// `1 / lambda` per cell index in the transformed layout (0 for the constant mode), times the inverse
+    /// transform's normalisation `prod_a 2 / n_a`.
+    inverse_eigenvalues: Vec<f64>,
+}
+
+impl std::fmt::Debug for SpectralNeumann {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpectralNeumann").field("shape", &self.shape).finish()
+    }
+}
+
+impl SpectralNeumann {
+    /// The operator `sum_a` (cell-centred second difference along `a`) / `spacing[a]^2` with Neumann faces all
+    /// round, on the box of the given shape and strides.
+    pub(crate) fn new(shape: &[usize], strides: &[usize], spacing: &[f64]) -> SpectralNeumann {
+        let mut planner = DctPlanner::new();
+        let plans = shape.iter().map(|&n| planner.plan_dct2(n)).collect();
+        let d = shape.len();
+        let n: usize = shape.iter().product();
+        let axis_eigen: Vec<Vec<f64>> = (0..d)
+            .map(|a| {
+                (0..shape[a])
+                    .map(|k| {
+                        let s = (std::f64::consts::PI * k as f64 / (2.0 * shape[a] as f64)).sin();
+                        4.0 * s * s / (spacing[a] * spacing[a])
+                    })
+                    .collect()
+            })
+            .collect();
+        let scale: f64 = shape.iter().map(|&m| 2.0 / m as f64).product();
+        let inverse_eigenvalues = (0..n)
+            .map(|c| {
+                let lambda: f64 = (0..d).map(|a| axis_eigen[a][(c / strides[a]) % shape[a]]).sum();
+                if lambda > 0.0 {
+                    scale / lambda
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        SpectralNeumann { shape: shape.to_vec(), strides: strides.to_vec(), plans, inverse_eigenvalues }
+    }
+
+    /// `x = A^+ b`: the zero-mean solution of `A x = b - mean(b)`.
+    pub(crate) fn solve(&self, b: &[f64], x: &mut [f64]) {
+        x.copy_from_slice(b);
+        let mut lines = vec![0.0; x.len()];
+        for a in 0..self.shape.len() {
+            self.along(a, x, &mut lines, |plan, line| plan.process_dct2(line));
+        }
+        par_fill(x, |c, v| *v *= self.inverse_eigenvalues[c]);
+        for a in 0..self.shape.len() {
+            self.along(a, x, &mut lines, |plan, line| plan.process_dct3(line));
+        }
+    }
+
+    /// Applies `op` to every line of `x` along axis `a`, through `lines` (the lines laid end to end).
+    fn along<F>(&self, a: usize, x: &mut [f64], lines: &mut [f64], op: F)
+    where
+        F: Fn(&dyn TransformType2And3<f64>, &mut [f64]) + Sync,
+    {
+        let (n, s) = (self.shape[a], self.strides[a]);
+        // Cell `q s n + i s + r` (r < s, i < n) is entry `i` of line `q s + r`.
+        let line_entry = |c: usize| {
+            let (q, rest) = (c / (s * n), c % (s * n));
+            (q * s + rest % s) * n + rest / s
+        };
+        let cell_of = |e: usize| {
+            let (line, i) = (e / n, e % n);
+            (line / s) * s * n + i * s + line % s
+        };
+        par_fill(lines, |e, v| *v = x[cell_of(e)]);
+        let plan = &*self.plans[a];
+        if lines.len() < PAR_MIN {
+            lines.chunks_mut(n).for_each(|line| op(plan, line));
+        } else {
+            lines.par_chunks_mut(n).for_each(|line| op(plan, line));
+        }
+        par_fill(x, |c, v| *v = lines[line_entry(c)]);
+    }
+}
