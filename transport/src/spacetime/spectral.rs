@@ -69,36 +69,55 @@ impl SpectralNeumann {
         x.copy_from_slice(b);
         let mut lines = vec![0.0; x.len()];
         for a in 0..self.shape.len() {
-            self.along(a, x, &mut lines, |plan, line| plan.process_dct2(line));
+            self.along(a, x, &mut lines, |plan, line, scratch| plan.process_dct2_with_scratch(line, scratch));
         }
         par_fill(x, |c, v| *v *= self.inverse_eigenvalues[c]);
         for a in 0..self.shape.len() {
-            self.along(a, x, &mut lines, |plan, line| plan.process_dct3(line));
+            self.along(a, x, &mut lines, |plan, line, scratch| plan.process_dct3_with_scratch(line, scratch));
         }
     }
 
     /// Applies `op` to every line of `x` along axis `a`, through `lines` (the lines laid end to end).
     fn along<F>(&self, a: usize, x: &mut [f64], lines: &mut [f64], op: F)
     where
-        F: Fn(&dyn TransformType2And3<f64>, &mut [f64]) + Sync,
+        F: Fn(&dyn TransformType2And3<f64>, &mut [f64], &mut [f64]) + Sync,
     {
         let (n, s) = (self.shape[a], self.strides[a]);
-        // Cell `q s n + i s + r` (r < s, i < n) is entry `i` of line `q s + r`.
-        let line_entry = |c: usize| {
-            let (q, rest) = (c / (s * n), c % (s * n));
-            (q * s + rest % s) * n + rest / s
-        };
-        let cell_of = |e: usize| {
-            let (line, i) = (e / n, e % n);
-            (line / s) * s * n + i * s + line % s
-        };
-        par_fill(lines, |e, v| *v = x[cell_of(e)]);
         let plan = &*self.plans[a];
-        if lines.len() < PAR_MIN {
-            lines.chunks_mut(n).for_each(|line| op(plan, line));
-        } else {
-            lines.par_chunks_mut(n).for_each(|line| op(plan, line));
+        let par = x.len() >= PAR_MIN;
+        // The scratch is the transform's working memory only: its contents never reach the result.
+        let scratch = || vec![0.0; plan.get_scratch_len()];
+        let each = |data: &mut [f64]| {
+            if par {
+                data.par_chunks_mut(n).for_each_init(scratch, |sc, line| op(plan, line, sc));
+            } else {
+                let mut sc = scratch();
+                data.chunks_mut(n).for_each(|line| op(plan, line, &mut sc));
+            }
+        };
+        if s == 1 {
+            each(x); // the lines are contiguous already
+            return;
         }
-        par_fill(x, |c, v| *v = lines[line_entry(c)]);
+        // A block of `n s` cells (`i s + r`, i < n, r < s) holds `s` lines: transposed to `r n + i` and back.
+        let block = n * s;
+        let transpose = |from: &[f64], to: &mut [f64], rows: usize, cols: usize| {
+            for i in 0..rows {
+                for r in 0..cols {
+                    to[r * rows + i] = from[i * cols + r];
+                }
+            }
+        };
+        if par {
+            lines.par_chunks_mut(block).zip(x.par_chunks(block)).for_each(|(l, xb)| transpose(xb, l, n, s));
+        } else {
+            lines.chunks_mut(block).zip(x.chunks(block)).for_each(|(l, xb)| transpose(xb, l, n, s));
+        }
+        each(lines);
+        if par {
+            x.par_chunks_mut(block).zip(lines.par_chunks(block)).for_each(|(xb, l)| transpose(l, xb, s, n));
+        } else {
+            x.chunks_mut(block).zip(lines.chunks(block)).for_each(|(xb, l)| transpose(l, xb, s, n));
+        }
     }
 }
