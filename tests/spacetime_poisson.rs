@@ -93,31 +93,24 @@ fn full_box_is_solved_exactly_by_transforms_and_by_multigrid_cg() {
 
 #[test]
 fn poisson_solution_is_the_same_for_any_thread_count() {
+    let solve_with = |ps: &PoissonSolver, b: &[f64], threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut x = vec![0.0; b.len()];
+            ps.solve(b, &mut x, 1e-10, 300).unwrap();
+            x
+        })
+    };
+    // Multigrid CG on a masked support, then the transform path on the whole box (both large enough for their
+    // parallel passes).
     let (g, s) = masked(16, 48);
-    let ps = PoissonSolver::new(&g, &s, Lateral::Neumann).unwrap();
-    let b: Vec<f64> = (0..g.n_cells()).map(|c| if s.active[c] { (c as f64 * 0.37).sin() } else { 0.0 }).collect();
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| {
-            let mut x = vec![0.0; g.n_cells()];
-            ps.solve(&b, &mut x, 1e-10, 300).unwrap();
-            x
-        })
-    };
-    assert_eq!(run(1), run(3));
-    // The transform path on the whole box (large enough for its parallel passes).
-    let g = SpaceTimeGrid::new(16, &[48, 48]).unwrap();
-    let ps = PoissonSolver::new(&g, &Support::full(&g), Lateral::Neumann).unwrap();
-    let b: Vec<f64> = (0..g.n_cells()).map(|c| (c as f64 * 0.37).sin()).collect();
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| {
-            let mut x = vec![0.0; g.n_cells()];
-            ps.solve(&b, &mut x, 1e-10, 300).unwrap();
-            x
-        })
-    };
-    assert_eq!(run(1), run(3));
+    let full = Support::full(&g);
+    for support in [&s, &full] {
+        let ps = PoissonSolver::new(&g, support, Lateral::Neumann).unwrap();
+        let b: Vec<f64> =
+            (0..g.n_cells()).map(|c| if support.active[c] { (c as f64 * 0.37).sin() } else { 0.0 }).collect();
+        assert_eq!(solve_with(&ps, &b, 1), solve_with(&ps, &b, 3));
+    }
 }
 
 #[test]
