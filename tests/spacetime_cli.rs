@@ -135,3 +135,43 @@ fn evolving_reports_its_support_and_fixed_keeps_the_box() {
     assert!(v.get("support_cells").is_none());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `--support-constraint` as a space-time `.npy` (frames first), and its shape error.
+#[test]
+fn space_time_masks() {
+    let d = tmp("masks");
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    let (n, frames) = (16, 4);
+    disk_png(&a, n, [0.5, 0.35], 0.2);
+    disk_png(&b, n, [0.5, 0.65], 0.2);
+    let run = |extra: &[&str]| {
+        let head = ["spacetime", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--frames", "4"];
+        monge(&[&head[..], extra, &["--json"]].concat())
+    };
+    let json = |o: &std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap()
+    };
+    // Solver A on a fixed support: the box less a wall across the path at time 2 only (the end disks overlap its
+    // columns, so no space mask can express it). The mass goes round the wall, which costs action.
+    let wall = |c: usize| c / (n * n) == 2 && (6..10).contains(&(c % n)) && (c % (n * n)) / n < 10;
+    let st: Vec<f64> = (0..frames * n * n).map(|c| if wall(c) { 0.0 } else { 1.0 }).collect();
+    let st_mask = d.join("allowed_st.npy");
+    write_npy(&st_mask, &[frames, n, n], &st).unwrap();
+    let w2 = |extra: &[&str]| {
+        let v = json(&run(&[&["--method", "bb", "--iterations", "300"][..], extra].concat()));
+        assert!(v["continuity_residual"].as_f64().unwrap() < 1e-4, "{extra:?}: {v}");
+        v["w2_squared"].as_f64().unwrap()
+    };
+    let (free, walled) = (w2(&[]), w2(&["--support-constraint", st_mask.to_str().unwrap()]));
+    eprintln!("W2^2: box {free}, wall at time 2 {walled}");
+    assert!((free - 0.0886).abs() < 0.002 && walled > 1.2 * free, "box {free}, wall at time 2 {walled}");
+    // A mask of neither shape names both grids, in one line.
+    let wrong = d.join("wrong.npy");
+    write_npy(&wrong, &[frames + 1, n, n], &vec![1.0; (frames + 1) * n * n]).unwrap();
+    let o = run(&["--support-constraint", wrong.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("space-time grid [4, 16, 16]"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

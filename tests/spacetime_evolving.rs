@@ -199,3 +199,24 @@ fn a_ball_moves_in_three_space_dimensions() {
     assert!(rel(sol.solution.w2_squared, 0.0625) < 0.02, "W2^2 {}", sol.solution.w2_squared);
     assert!(sol.solution.continuity_residual < 1e-6);
 }
+
+/// Required regions (Section 4.2, `EvolvingOptions::required`) do not work yet, so this test is ignored: it states
+/// what they should do. A 3 x 3 block required at t = 1/2 beside the path of a translated disk (16^2 x 4) makes
+/// the start field's density non-positive there, and the solve fails with `InfiniteAction`; the same block in a
+/// far corner, cut off from the mass, is kept but stalls the descent (2 updates, W2^2 0.123 against 0.0886
+/// without it). A required cell starts empty, like a band cell, but unlike band cells it is never seeded.
+#[test]
+#[ignore = "required regions are not seeded with mass yet (see the doc comment)"]
+fn required_regions_stay_in_the_support_and_cost_action() {
+    let (n, nt) = (16usize, 4usize);
+    let r0 = Density::ball(&[n, n], &[0.5, 0.35], 0.2).unwrap();
+    let r1 = Density::ball(&[n, n], &[0.5, 0.65], 0.2).unwrap();
+    let free = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap().solution.w2_squared;
+    let required: Vec<bool> = (0..nt * n * n)
+        .map(|c| c / (n * n) == 2 && (7..10).contains(&((c % (n * n)) / n)) && (12..15).contains(&(c % n)))
+        .collect();
+    let e = solve_evolving(&r0, &r1, nt, &EvolvingOptions { required: Some(required.clone()), ..Default::default() })
+        .unwrap();
+    assert!(required.iter().zip(&e.solution.support.active).all(|(r, a)| !r || *a));
+    assert!(e.solution.w2_squared >= free);
+}

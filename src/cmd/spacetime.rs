@@ -3,7 +3,7 @@
 //!
 //! `--method evolving` (the default) is Solver B, the paper's descent on the solenoidal field with the support
 //! evolving as a level set from the interpolated end supports; `--support-constraint` (a grey image of the space
-//! grid: white = allowed at all times) marks the rest forbidden. `--method fixed` is Solver B on the fixed support
+//! grid: white = allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden. `--method fixed` is Solver B on the fixed support
 //! the constraint allows (the box when absent); `--method bb` is Solver A (Benamou–Brenier by proximal splitting)
 //! on that support.
 
@@ -40,7 +40,8 @@ pub struct Args {
     /// Number of time slices (time cells).
     #[arg(long, default_value_t = 64)]
     pub frames: usize,
-    /// Allowed region (grey image or .npy of the space grid; > 0.5 allowed).
+    /// Allowed region (> half the mask's peak is allowed): a grey image or .npy of the space grid (the same at
+    /// every time), or a .npy of the space-time grid (frames first, then the space axes).
     #[arg(long = "support-constraint")]
     pub support_constraint: Option<PathBuf>,
     /// Solver.
@@ -85,6 +86,26 @@ fn input(e: SpacetimeError) -> CliError {
     CliError::Input(e.to_string())
 }
 
+/// A mask over the space-time grid (time first): a space mask is repeated at every time; a mask with one more
+/// leading axis of `frames` entries is taken as it is. Cells above half the mask's peak are set.
+fn read_mask(path: &std::path::Path, space: &[usize], frames: usize) -> Result<Vec<bool>, CliError> {
+    let m = Density::read(path).map_err(input)?;
+    let vmax = m.values.iter().cloned().fold(0.0, f64::max);
+    let set: Vec<bool> = m.values.iter().map(|&v| v > 0.5 * vmax).collect();
+    if m.shape == space {
+        Ok((0..frames).flat_map(|_| set.iter().copied()).collect())
+    } else if m.shape.len() == space.len() + 1 && m.shape[0] == frames && m.shape[1..] == *space {
+        Ok(set)
+    } else {
+        Err(CliError::Input(format!(
+            "{}: mask is {:?}; expected the space grid {space:?} or the space-time grid {:?}",
+            path.display(),
+            m.shape,
+            [&[frames][..], space].concat()
+        )))
+    }
+}
+
 /// Run `monge spacetime`.
 pub fn run(args: Args) -> Result<(), CliError> {
     let start = Instant::now();
@@ -102,23 +123,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.frames == 0 {
         return Err(CliError::InvalidArgument("--frames must be at least 1".into()));
     }
-    let allowed: Option<Vec<bool>> = match &args.support_constraint {
-        None => None,
-        Some(p) => {
-            let m = Density::read(p).map_err(input)?;
-            if m.shape != a.shape {
-                return Err(CliError::Input(format!(
-                    "{}: mask is {:?}, densities are {:?}",
-                    p.display(),
-                    m.shape,
-                    a.shape
-                )));
-            }
-            let vmax = m.values.iter().cloned().fold(0.0, f64::max);
-            let allowed: Vec<bool> = m.values.iter().map(|&v| v > 0.5 * vmax).collect();
-            Some((0..args.frames).flat_map(|_| allowed.iter().copied()).collect())
-        }
-    };
+    let allowed = args.support_constraint.as_deref().map(|p| read_mask(p, &a.shape, args.frames)).transpose()?;
     let support = allowed.as_ref().map(|active| Support { active: active.clone() });
     let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
     // Refuse to overwrite before computing.

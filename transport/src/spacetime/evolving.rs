@@ -66,7 +66,10 @@ pub struct EvolvingOptions {
     pub initial: InitialSupport,
     /// Space-time cells that may never be in the support (Section 4.2.1), `None` for none.
     pub forbidden: Option<Vec<bool>>,
-    /// Space-time cells that must stay in the support, `None` for none.
+    /// Space-time cells that must stay in the support, `None` for none. **Not working yet** for cells the start
+    /// field leaves empty: they are never seeded with mass, so a block beside the path fails with
+    /// [`SpacetimeError::InfiniteAction`] and one cut off from the mass stalls the descent (the ignored test
+    /// `required_regions_stay_in_the_support_and_cost_action`). The end supports are pinned this way and work.
     pub required: Option<Vec<bool>>,
     /// A cell on `Gamma` leaves the support when a stage drains it (divides its density by 4) below this fraction
     /// of the support's mean density. (A band cell joins when a stage multiplies its seeded density by 4.)
