@@ -136,7 +136,7 @@ fn evolving_reports_its_support_and_fixed_keeps_the_box() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// `--support-constraint` as a space-time `.npy` (frames first), and its shape error.
+/// `--support-constraint` as a space-time `.npy` (frames first), `--required`, and the shape error.
 #[test]
 fn space_time_masks() {
     let d = tmp("masks");
@@ -166,6 +166,18 @@ fn space_time_masks() {
     let (free, walled) = (w2(&[]), w2(&["--support-constraint", st_mask.to_str().unwrap()]));
     eprintln!("W2^2: box {free}, wall at time 2 {walled}");
     assert!((free - 0.0886).abs() < 0.002 && walled > 1.2 * free, "box {free}, wall at time 2 {walled}");
+    // `--required` (evolving): a 3 x 3 block at t = 1/2 cut off from the mass joins the support and costs nothing.
+    let req: Vec<f64> = (0..frames * n * n)
+        .map(|c| if c / (n * n) == 2 && (c % (n * n)) / n >= 13 && c % n >= 13 { 1.0 } else { 0.0 })
+        .collect();
+    let req_mask = d.join("required.npy");
+    write_npy(&req_mask, &[frames, n, n], &req).unwrap();
+    let (plain, kept) = (json(&run(&[])), json(&run(&["--required", req_mask.to_str().unwrap()])));
+    let cells = |v: &serde_json::Value| v["support_cells"].as_u64().unwrap();
+    assert_eq!(cells(&kept), cells(&plain) + 9, "{plain} {kept}");
+    assert!((kept["w2_squared"].as_f64().unwrap() - plain["w2_squared"].as_f64().unwrap()).abs() < 1e-12);
+    let o = run(&["--method", "bb", "--required", req_mask.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("evolving only"));
     // A mask of neither shape names both grids, in one line.
     let wrong = d.join("wrong.npy");
     write_npy(&wrong, &[frames + 1, n, n], &vec![1.0; (frames + 1) * n * n]).unwrap();

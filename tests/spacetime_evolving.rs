@@ -200,23 +200,39 @@ fn a_ball_moves_in_three_space_dimensions() {
     assert!(sol.solution.continuity_residual < 1e-6);
 }
 
-/// Required regions (Section 4.2, `EvolvingOptions::required`) do not work yet, so this test is ignored: it states
-/// what they should do. A 3 x 3 block required at t = 1/2 beside the path of a translated disk (16^2 x 4) makes
-/// the start field's density non-positive there, and the solve fails with `InfiniteAction`; the same block in a
-/// far corner, cut off from the mass, is kept but stalls the descent (2 updates, W2^2 0.123 against 0.0886
-/// without it). A required cell starts empty, like a band cell, but unlike band cells it is never seeded.
+/// Required regions (Section 4.2, `EvolvingOptions::required`): cells the support must keep, whether or not
+/// mass goes there. A 3 x 3 block at t = 1/2 on a translated disk's path (16^2 x 4), beside it, and cut off from
+/// it in a far corner: the block stays in the support every time; on the path it carries mass, off the path it
+/// stays empty, and the cost barely moves (the optimum is free to leave it empty). Before required cells were kept
+/// out of the descents while empty, the block beside the path failed with `InfiniteAction` and the far one stalled
+/// the descent at W2^2 0.123 (+39%).
 #[test]
-#[ignore = "required regions are not seeded with mass yet (see the doc comment)"]
-fn required_regions_stay_in_the_support_and_cost_action() {
+fn required_regions_stay_in_the_support() {
     let (n, nt) = (16usize, 4usize);
     let r0 = Density::ball(&[n, n], &[0.5, 0.35], 0.2).unwrap();
     let r1 = Density::ball(&[n, n], &[0.5, 0.65], 0.2).unwrap();
     let free = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap().solution.w2_squared;
-    let required: Vec<bool> = (0..nt * n * n)
-        .map(|c| c / (n * n) == 2 && (7..10).contains(&((c % (n * n)) / n)) && (12..15).contains(&(c % n)))
-        .collect();
-    let e = solve_evolving(&r0, &r1, nt, &EvolvingOptions { required: Some(required.clone()), ..Default::default() })
-        .unwrap();
-    assert!(required.iter().zip(&e.solution.support.active).all(|(r, a)| !r || *a));
-    assert!(e.solution.w2_squared >= free);
+    for (name, rows, cols, carries, within) in [
+        ("on the path", 7..10, 7..10, true, 1e-4),
+        ("beside it", 7..10, 12..15, false, 0.03),
+        ("far", 13..16, 13..16, false, 1e-9),
+    ] {
+        let required: Vec<bool> = (0..nt * n * n)
+            .map(|c| c / (n * n) == 2 && rows.contains(&((c % (n * n)) / n)) && cols.contains(&(c % n)))
+            .collect();
+        let opts = EvolvingOptions { required: Some(required.clone()), ..Default::default() };
+        let e = solve_evolving(&r0, &r1, nt, &opts).unwrap();
+        let s = &e.solution;
+        assert!(required.iter().zip(&s.support.active).all(|(r, a)| !r || *a), "{name}: a required cell left");
+        let mass: f64 =
+            (0..nt * n * n).filter(|&c| required[c]).map(|c| s.w.comps[0][c] + s.w.comps[0][c + n * n]).sum();
+        eprintln!("{name}: W2^2 {} (free {free}), density there {mass:e}, {} updates", s.w2_squared, e.history.len());
+        assert_eq!(mass > 0.0, carries, "{name}: density {mass}");
+        assert!(s.continuity_residual < 1e-8, "{name}: continuity {}", s.continuity_residual);
+        assert!(
+            s.w2_squared >= free * (1.0 - 1e-4) && rel(s.w2_squared, free) <= within,
+            "{name}: W2^2 {} vs {free}",
+            s.w2_squared
+        );
+    }
 }

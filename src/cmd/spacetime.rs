@@ -1,9 +1,11 @@
-//! `monge spacetime --from A --to B [--frames 64] [--support-constraint MASK] [--method bb|evolving] [--out DIR]
-//! [--json]`: dynamic (space-time) optimal transport between two grey images or `.npy` densities.
+//! `monge spacetime --from A --to B [--frames 64] [--support-constraint MASK] [--required MASK]
+//! [--method bb|fixed|evolving] [--out DIR] [--json]`: dynamic (space-time) optimal transport between two grey
+//! images or `.npy` densities.
 //!
 //! `--method evolving` (the default) is Solver B, the paper's descent on the solenoidal field with the support
 //! evolving as a level set from the interpolated end supports; `--support-constraint` (a grey image of the space
-//! grid: white = allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden. `--method fixed` is Solver B on the fixed support
+//! grid: white = allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden,
+//! and `--required` (the same forms) marks cells the support must keep. `--method fixed` is Solver B on the fixed support
 //! the constraint allows (the box when absent); `--method bb` is Solver A (Benamou–Brenier by proximal splitting)
 //! on that support.
 
@@ -44,6 +46,9 @@ pub struct Args {
     /// every time), or a .npy of the space-time grid (frames first, then the space axes).
     #[arg(long = "support-constraint")]
     pub support_constraint: Option<PathBuf>,
+    /// Region the support must keep (evolving only), in the same forms as --support-constraint.
+    #[arg(long)]
+    pub required: Option<PathBuf>,
     /// Solver.
     #[arg(long, value_enum, default_value_t = Method::Evolving)]
     pub method: Method,
@@ -124,6 +129,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return Err(CliError::InvalidArgument("--frames must be at least 1".into()));
     }
     let allowed = args.support_constraint.as_deref().map(|p| read_mask(p, &a.shape, args.frames)).transpose()?;
+    let required = args.required.as_deref().map(|p| read_mask(p, &a.shape, args.frames)).transpose()?;
+    if required.is_some() && args.method != Method::Evolving {
+        return Err(CliError::InvalidArgument(
+            "--required applies to --method evolving only (the other methods keep the allowed support fixed)".into(),
+        ));
+    }
     let support = allowed.as_ref().map(|active| Support { active: active.clone() });
     let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
     // Refuse to overwrite before computing.
@@ -156,6 +167,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Method::Evolving => {
             let mut opts = EvolvingOptions {
                 forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
+                required,
                 ..Default::default()
             };
             if let Some(k) = args.iterations {

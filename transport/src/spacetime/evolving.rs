@@ -66,10 +66,10 @@ pub struct EvolvingOptions {
     pub initial: InitialSupport,
     /// Space-time cells that may never be in the support (Section 4.2.1), `None` for none.
     pub forbidden: Option<Vec<bool>>,
-    /// Space-time cells that must stay in the support, `None` for none. **Not working yet** for cells the start
-    /// field leaves empty: they are never seeded with mass, so a block beside the path fails with
-    /// [`SpacetimeError::InfiniteAction`] and one cut off from the mass stalls the descent (the ignored test
-    /// `required_regions_stay_in_the_support_and_cost_action`). The end supports are pinned this way and work.
+    /// Space-time cells that must stay in the support, `None` for none. The support keeps them; mass goes there
+    /// only where the descent takes it. Those outside the interpolated start, or where the start field would flow
+    /// backwards in time, start empty, and a descent leaves out the ones still empty (at `rho = 0` every step that
+    /// moves mass next to them would be refused).
     pub required: Option<Vec<bool>>,
     /// A cell on `Gamma` leaves the support when a stage drains it (divides its density by 4) below this fraction
     /// of the support's mean density. (A band cell joins when a stage multiplies its seeded density by 4.)
@@ -196,25 +196,34 @@ pub fn solve_evolving(
     }
     // The Laplace field (32)–(33) can flow backwards in time near obstacles (a cell with a negative density and
     // moving mass, an infinite action): such cells leave the start, and the evolution may take them back.
+    // Required cells outside the interpolated support, and those the Laplace field would leave non-positive, stay
+    // in the support but empty, outside the flow (see `seeded`).
+    let asked = |c: usize| opts.required.as_ref().map_or(false, |r| r[c]);
+    let mut flow = Support { active: (0..n).map(|c| support.active[c] && !(asked(c) && psi[c] >= 0.0)).collect() };
     let start_field = loop {
-        let ps = PoissonSolver::new(&g, &support, Lateral::Neumann)?;
-        let (laplace, _) = super::descent::initial_field(&problem, &ps, opts.stage.poisson_tol)?;
-        let bad: Vec<usize> = (0..n)
-            .filter(|&c| support.active[c] && !pinned.required[c] && cell_average(&g, &laplace, c, 0) <= 0.0)
-            .collect();
+        let fp = Problem { support: flow.clone(), ..boxed.clone() };
+        let ps = PoissonSolver::new(&g, &flow, Lateral::Neumann)?;
+        let (laplace, _) = super::descent::initial_field(&fp, &ps, opts.stage.poisson_tol)?;
+        let bad: Vec<usize> = (0..n).filter(|&c| flow.active[c] && cell_average(&g, &laplace, c, 0) <= 0.0).collect();
         if bad.is_empty() {
             break laplace;
         }
-        bad.iter().for_each(|&c| support.active[c] = false);
+        for &c in &bad {
+            flow.active[c] = false;
+            if !pinned.required[c] {
+                support.active[c] = false;
+                widened = true;
+            }
+        }
+        Problem { support: flow.clone(), ..boxed.clone() }.check_support()?;
         problem.support = support.clone();
-        problem.check_support()?;
-        widened = true;
     };
     if widened {
         psi = signed_distance(&lg, &support.active);
     }
     let initial_support = support.clone();
-    let stage0 = solve_fixed_support_from(&problem, Some(start_field), &opts.stage)?;
+    let stage0 =
+        solve_fixed_support_from(&flowing(&g, &problem, &start_field, &asked), Some(start_field), &opts.stage)?;
     let mut w = stage0.w;
     let mut poisson_iterations = stage0.poisson_iterations;
     let mut iterations = stage0.iterations;
@@ -228,7 +237,7 @@ pub fn solve_evolving(
         // A support that stopped moving is tested again with a longer stage: near the optimum, the mass the band
         // should take arrives slowly.
         let stage_opts = DescentOptions { max_iter: opts.stage.max_iter << (2 * unchanged), ..opts.stage.clone() };
-        let stage = solve_fixed_support_from(&wp, Some(start_field), &stage_opts)?;
+        let stage = solve_fixed_support_from(&flowing(&g, &wp, &start_field, &asked), Some(start_field), &stage_opts)?;
         poisson_iterations += stage.poisson_iterations;
         iterations += stage.iterations;
         let after: Vec<f64> = (0..n).map(|c| cell_average(&g, &stage.w, c, 0)).collect();
@@ -292,7 +301,8 @@ pub fn solve_evolving(
     let support = final_support;
     problem.support = support.clone();
     problem.check_support()?;
-    let mut sol = solve_fixed_support_from(&problem, Some(w), &opts.polish)?;
+    let mut sol = solve_fixed_support_from(&flowing(&g, &problem, &w, &asked), Some(w), &opts.polish)?;
+    sol.support = problem.support.clone();
     sol.iterations += iterations;
     sol.poisson_iterations += poisson_iterations;
     sol.seconds = start.elapsed().as_secs_f64();
@@ -555,8 +565,13 @@ fn seeded(
         let wp = Problem { support: held.clone(), ..boxed.clone() };
         (held, restrict_exact(g, &wp.support, w, &wp))
     };
+    // Required cells `w` leaves empty are kept in the domain but left out of the seeding flow: the Laplace field
+    // need not reach them (cut off from the mass it is zero there; beside the path it can flow backwards in
+    // time), and they stay empty, with no flux through their faces, until a stage moves mass in.
+    let pocket = |c: usize| pins.required[c] && cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak);
     loop {
-        let wp = Problem { support: domain.clone(), ..boxed.clone() };
+        let flow = Support { active: (0..g.n_cells()).map(|c| domain.active[c] && !pocket(c)).collect() };
+        let wp = Problem { support: flow.clone(), ..boxed.clone() };
         if wp.check_support().is_err() {
             return Ok(fallback(&domain));
         }
@@ -567,7 +582,7 @@ fn seeded(
             x.iter_mut().zip(y).for_each(|(x, y)| *x = (1.0 - BAND_SEED) * *x + BAND_SEED * y);
         }
         let bad: Vec<usize> =
-            (0..g.n_cells()).filter(|&c| domain.active[c] && cell_average(g, &start, c, 0) <= 0.0).collect();
+            (0..g.n_cells()).filter(|&c| flow.active[c] && cell_average(g, &start, c, 0) <= 0.0).collect();
         if bad.is_empty() && super::descent::action(g, &domain, &start).is_finite() {
             return Ok((domain, start));
         }
@@ -576,6 +591,15 @@ fn seeded(
         }
         bad.iter().for_each(|&c| domain.active[c] = false);
     }
+}
+
+/// `p` with the required cells `w` leaves empty taken out of its support for a descent: in it they would sit at
+/// `rho = 0`, the edge of the feasible set, where every step that moves mass next to them is refused.
+fn flowing(g: &SpaceTimeGrid, p: &Problem, w: &FaceField, asked: &dyn Fn(usize) -> bool) -> Problem {
+    let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let empty = |c: usize| cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak);
+    let active = (0..g.n_cells()).map(|c| p.support.active[c] && !(asked(c) && empty(c))).collect();
+    Problem { support: Support { active }, ..p.clone() }
 }
 
 /// The field on the faces of support `s` (the end densities on its temporal faces), unprojected: exact when `w`
