@@ -204,13 +204,16 @@ pub fn solve_evolving(
         let fp = Problem { support: flow.clone(), ..boxed.clone() };
         let ps = PoissonSolver::new(&g, &flow, Lateral::Neumann)?;
         let (laplace, _) = super::descent::initial_field(&fp, &ps, opts.stage.poisson_tol)?;
-        let bad: Vec<usize> = (0..n).filter(|&c| flow.active[c] && cell_average(&g, &laplace, c, 0) <= 0.0).collect();
+        // (Cells pinned by the end densities stay, as before: they carry mass.)
+        let bad: Vec<usize> = (0..n)
+            .filter(|&c| flow.active[c] && (asked(c) || !pinned.required[c]) && cell_average(&g, &laplace, c, 0) <= 0.0)
+            .collect();
         if bad.is_empty() {
             break laplace;
         }
         for &c in &bad {
             flow.active[c] = false;
-            if !pinned.required[c] {
+            if !asked(c) {
                 support.active[c] = false;
                 widened = true;
             }
