@@ -560,8 +560,8 @@ fn seeded(
     w: &FaceField,
     tol: f64,
 ) -> Result<(Support, FaceField), SpacetimeError> {
-    let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let empty = |c: usize| !pins.required[c] && cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak);
+    let holds_nothing = empty_cells(g, w);
+    let empty = |c: usize| !pins.required[c] && holds_nothing(c);
     let fallback = |domain: &Support| {
         // The cells `w` lives on: every non-empty cell of the domain.
         let held = Support { active: (0..g.n_cells()).map(|c| domain.active[c] && !empty(c)).collect() };
@@ -571,7 +571,7 @@ fn seeded(
     // Required cells `w` leaves empty are kept in the domain but left out of the seeding flow: the Laplace field
     // need not reach them (cut off from the mass it is zero there; beside the path it can flow backwards in
     // time), and they stay empty, with no flux through their faces, until a stage moves mass in.
-    let pocket = |c: usize| pins.required[c] && cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak);
+    let pocket = |c: usize| pins.required[c] && holds_nothing(c);
     loop {
         let flow = Support { active: (0..g.n_cells()).map(|c| domain.active[c] && !pocket(c)).collect() };
         let wp = Problem { support: flow.clone(), ..boxed.clone() };
@@ -596,11 +596,16 @@ fn seeded(
     }
 }
 
+/// Whether `w` carries nothing through any face of a cell (every flux within 1e-14 of its peak density).
+fn empty_cells<'a>(g: &'a SpaceTimeGrid, w: &'a FaceField) -> impl Fn(usize) -> bool + 'a {
+    let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    move |c| cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak)
+}
+
 /// `p` with the required cells `w` leaves empty taken out of its support for a descent: in it they would sit at
 /// `rho = 0`, the edge of the feasible set, where every step that moves mass next to them is refused.
 fn flowing(g: &SpaceTimeGrid, p: &Problem, w: &FaceField, asked: &dyn Fn(usize) -> bool) -> Problem {
-    let peak = w.comps[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let empty = |c: usize| cell_faces(g, c).all(|(a, f)| w.comps[a][f].abs() <= 1e-14 * peak);
+    let empty = empty_cells(g, w);
     let active = (0..g.n_cells()).map(|c| p.support.active[c] && !(asked(c) && empty(c))).collect();
     Problem { support: Support { active }, ..p.clone() }
 }
