@@ -78,7 +78,7 @@ mod width;
 pub use laguerre::{laguerre_corner_side, laguerre_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex};
 pub use sign::Sign;
 pub use sos::{incircle_sos, insphere_sos, orient2d_sos, orient3d_sos, power_incircle_sos, power_insphere_sos};
-pub use weight_perturbation::{power_insphere_weight_sos, power_insphere_weight_sos_lazy};
+pub use weight_perturbation::{power_incircle_laguerre_sos, power_insphere_weight_sos, power_insphere_weight_sos_lazy};
 
 macro_rules! debug_assert_finite {
     ($($p:expr),*) => {

@@ -8,8 +8,12 @@
 //! `∂/∂w_i = (-1)^i orient3d(the other four points, in order)`; so a tie is broken by the first non-zero of these
 //! orientations, taken by decreasing index. It is `Zero` only if all five points are coplanar, which never happens
 //! for the vertices of a tetrahedron and a fifth point.
+//!
+//! [`power_incircle_laguerre_sos`] is the planar power test under the perturbation of the Laguerre side tests
+//! ([`crate::laguerre_side`]): `psi_k + ε^(k+1)`, that is the weight `w_k = -psi_k` lowered, the smallest index
+//! most. A planar regular triangulation built on it is exactly dual to the clipped cells, ties included.
 
-use crate::{orient3d, power_insphere, Sign};
+use crate::{orient2d, orient3d, power_incircle, power_insphere, Sign};
 
 /// [`power_insphere`] with ties broken by perturbing the weights by index (Devillers–Teillaud): never `Zero`
 /// unless the five points are coplanar, and equal to the unperturbed sign whenever that is not `Zero`.
@@ -74,6 +78,51 @@ fn perturbed_tie(points: &[[f64; 4]; 5], ids: [u32; 5]) -> Sign {
     Sign::Zero
 }
 
+/// [`power_incircle`] (weighted points `[x, y, w]`, `Positive` for a conflict with the power circle of
+/// counter-clockwise `a, b, c`) with ties broken by the Laguerre perturbation `w_k - ε^(k+1)` of the weight of the
+/// point with index `ids[k]`: never `Zero` unless the four points are collinear, which never happens for the
+/// corners of a triangle and a fourth point, and equal to the unperturbed sign whenever that is not `Zero`.
+///
+/// The determinant of rows `(x, y, x^2 + y^2 - w, 1)` is linear in each weight with derivative
+/// `(-1)^(k+1) orient2d(the other three, in order)` for the `k`-th argument, so a tie is the sign of minus the
+/// first non-zero derivative taken by increasing index.
+///
+/// ```
+/// use monge_predicates::{power_incircle, power_incircle_laguerre_sos, Sign};
+/// // Four cocircular points with zero weights: a tie, broken consistently by index.
+/// let p = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
+/// assert_eq!(power_incircle(p[0], p[1], p[2], p[3]), Sign::Zero);
+/// // The first index is perturbed most: lowering the weight of the circle's point 0 pushes d inside.
+/// assert_eq!(power_incircle_laguerre_sos(p[0], p[1], p[2], p[3], [0, 1, 2, 3]), Sign::Positive);
+/// // Lowering d's own weight first pushes it out.
+/// assert_eq!(power_incircle_laguerre_sos(p[0], p[1], p[2], p[3], [1, 2, 3, 0]), Sign::Negative);
+/// ```
+#[inline]
+pub fn power_incircle_laguerre_sos(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3], ids: [u32; 4]) -> Sign {
+    match power_incircle(a, b, c, d) {
+        Sign::Zero => planar_tie(&[a, b, c, d], ids),
+        s => s,
+    }
+}
+
+#[cold]
+fn planar_tie(points: &[[f64; 3]; 4], ids: [u32; 4]) -> Sign {
+    let mut order = [0usize, 1, 2, 3];
+    order.sort_unstable_by_key(|&i| ids[i]);
+    for i in order {
+        let mut rest = [[0.0; 2]; 3];
+        for (slot, j) in rest.iter_mut().zip((0..4).filter(|&j| j != i)) {
+            *slot = [points[j][0], points[j][1]];
+        }
+        let o = orient2d(rest[0], rest[1], rest[2]);
+        if o != Sign::Zero {
+            // d/dw_i has the sign (-1)^(i+1) o, and the weight goes down.
+            return if i % 2 == 1 { -o } else { o };
+        }
+    }
+    Sign::Zero
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,5 +167,27 @@ mod tests {
         assert_ne!(s, Sign::Zero);
         assert_eq!(power_insphere_weight_sos(t[1], t[0], t[2], t[3], e, [1, 0, 2, 4, 7]), -s);
         assert_eq!(power_insphere_weight_sos(t[1], t[2], t[0], t[3], e, [1, 2, 0, 4, 7]), s);
+    }
+
+    #[test]
+    fn the_planar_tie_break_is_the_sign_of_a_small_weight_decrease() {
+        // Cocircular integer points (radius 5) with zero weights: lower one weight by 2^-30 at a time (exact) and
+        // compare with the perturbation, which lowers the smallest index first.
+        let p: [[f64; 3]; 4] = [[3.0, 4.0, 0.0], [-4.0, 3.0, 0.0], [-3.0, -4.0, 0.0], [5.0, 0.0, 0.0]];
+        assert_eq!(power_incircle(p[0], p[1], p[2], p[3]), Sign::Zero);
+        for i in 0..4 {
+            let mut q = p;
+            q[i][2] -= 2f64.powi(-30);
+            let lowered = power_incircle(q[0], q[1], q[2], q[3]);
+            assert_ne!(lowered, Sign::Zero);
+            let mut ids = [10, 11, 12, 13];
+            ids[i] = 0;
+            assert_eq!(power_incircle_laguerre_sos(p[0], p[1], p[2], p[3], ids), lowered, "point {i}");
+        }
+        // Collinear points stay tied; a transposition of the circle's points flips the sign.
+        let line = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 1.0], [3.0, 0.0, 0.0]];
+        assert_eq!(power_incircle_laguerre_sos(line[0], line[1], line[2], line[3], [0, 1, 2, 3]), Sign::Zero);
+        let s = power_incircle_laguerre_sos(p[0], p[1], p[2], p[3], [3, 1, 2, 0]);
+        assert_eq!(power_incircle_laguerre_sos(p[1], p[0], p[2], p[3], [1, 3, 2, 0]), -s);
     }
 }

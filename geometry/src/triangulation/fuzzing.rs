@@ -1,4 +1,5 @@
-//! The check the triangulation fuzz target runs, shared with its corpus-replay test.
+//! The checks the triangulation fuzz targets run (3D: [`check`]; planar: [`check_planar`]), shared with their
+//! corpus-replay tests.
 //!
 //! Bytes decode into a mode and small coordinates: modes snap points to a coarse lattice (many coplanar and
 //! cospherical subsets, coplanar hull faces), repeat points, put them on a sphere or a plane, or give them weights
@@ -103,4 +104,105 @@ pub fn check(data: &[u8]) {
         Err(TriangulationError::Degenerate { .. }) => {}
         Err(e) => panic!("unexpected error {e} on {points:?}"),
     }
+}
+
+/// Decode `data` into planar points and weights for [`check_planar`] (at most 200 points, coordinates in
+/// `[-128, 127]`, so the corners at `±256` enclose them): a coarse lattice (cocircular and collinear subsets), fine
+/// values with repeats of earlier points, points on two lines, or the lattice with weights that hide some.
+pub fn decode_planar(data: &[u8]) -> (Vec<[f64; 2]>, Vec<f64>) {
+    let Some((&mode, rest)) = data.split_first() else { return (Vec::new(), Vec::new()) };
+    let mut points: Vec<[f64; 2]> = Vec::new();
+    let mut weights = Vec::new();
+    for chunk in rest.chunks_exact(4).take(200) {
+        let c = |k: usize| f64::from(chunk[k] as i8);
+        let p = match mode % 4 {
+            0 => [c(0) % 4.0, c(1) % 4.0],
+            1 if chunk[3] % 4 == 0 && !points.is_empty() => points[chunk[3] as usize % points.len()],
+            1 => [c(0) / 7.0, c(1) / 3.0],
+            2 => {
+                let t = c(0) / 8.0;
+                if chunk[1] & 1 == 0 {
+                    [t, t / 2.0]
+                } else {
+                    [t, 3.0 - t]
+                }
+            }
+            _ => [c(0) % 5.0, c(1) % 5.0],
+        };
+        points.push(p);
+        weights.push(if mode % 4 == 3 || mode & 0x80 != 0 { f64::from(chunk[2] % 8) / 4.0 } else { 0.0 });
+    }
+    (points, weights)
+}
+
+/// Build the planar triangulation of [`decode_planar`]'s points inside corners at `±256` and check it: the exact
+/// checker, a brute-force comparison for up to 12 points (a triangle is regular exactly when no other point is in
+/// conflict with its power circle), and a reweighting by the same bytes against a fresh build. Panics (which the
+/// fuzzer reports) on any disagreement.
+pub fn check_planar(data: &[u8]) {
+    use super::{PlanarTriangulation, PointStatus};
+    use monge_predicates::{orient2d, power_incircle_laguerre_sos, Sign};
+    let (inner, inner_weights) = decode_planar(data);
+    let corners = [[-256.0, -256.0], [256.0, -256.0], [256.0, 256.0], [-256.0, 256.0]];
+    let points: Vec<[f64; 2]> = corners.iter().chain(&inner).copied().collect();
+    let weights: Vec<f64> = [0.0; 4].iter().chain(&inner_weights).copied().collect();
+    let t = PlanarTriangulation::new(&points, &weights, [0, 1, 2, 3]).expect("enclosed finite points");
+    if let Err(e) = t.check() {
+        panic!("invalid planar triangulation of {inner:?} (weights {inner_weights:?}): {e}");
+    }
+    let canonical = |v: [u32; 3]| {
+        let k = (0..3).min_by_key(|&k| v[k]).expect("three corners");
+        [v[k], v[(k + 1) % 3], v[(k + 2) % 3]]
+    };
+    let sorted = |t: &PlanarTriangulation| {
+        let mut v: Vec<[u32; 3]> = t.triangles().map(canonical).collect();
+        v.sort_unstable();
+        v
+    };
+    if inner.len() <= 12 {
+        let n = points.len() as u32;
+        let w = |i: u32| [points[i as usize][0], points[i as usize][1], weights[i as usize]];
+        let mut expected = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in j + 1..n {
+                    let v = match orient2d(points[i as usize], points[j as usize], points[k as usize]) {
+                        Sign::Positive => [i, j, k],
+                        Sign::Negative => [i, k, j],
+                        Sign::Zero => continue,
+                    };
+                    let ids = |l: u32| [v[0], v[1], v[2], l];
+                    if (0..n)
+                        .filter(|l| !v.contains(l))
+                        .all(|l| power_incircle_laguerre_sos(w(v[0]), w(v[1]), w(v[2]), w(l), ids(l)) == Sign::Negative)
+                    {
+                        expected.push(canonical(v));
+                    }
+                }
+            }
+        }
+        expected.sort_unstable();
+        assert_eq!(sorted(&t), expected, "planar triangulation of {inner:?} (weights {inner_weights:?})");
+        for i in 0..n {
+            let used = expected.iter().any(|v| v.contains(&i));
+            assert_eq!(t.status(i) == PointStatus::Vertex, used, "status of point {i} of {inner:?}");
+        }
+    }
+    // New weights from the same bytes: each point's weight moved by its second byte, a fifth of them lowered hard.
+    let moved: Vec<f64> = [0.0; 4]
+        .into_iter()
+        .chain(inner_weights.iter().zip(data.get(1..).unwrap_or_default().chunks_exact(4)).map(
+            |(w, chunk)| match chunk[1] % 5 {
+                0 => -4.0,
+                k => w + f64::from(chunk[2] as i8) / 64.0 * f64::from(k),
+            },
+        ))
+        .collect();
+    let again = t.with_weights(&moved).expect("finite weights");
+    if let Err(e) = again.check() {
+        panic!("invalid planar re-triangulation of {inner:?} (weights {moved:?}): {e}");
+    }
+    let fresh = PlanarTriangulation::new(&points, &moved, [0, 1, 2, 3]).expect("same points");
+    assert_eq!(sorted(&again), sorted(&fresh), "planar re-triangulation of {inner:?} with {moved:?}");
+    assert_eq!(again.hidden(), fresh.hidden());
 }

@@ -24,6 +24,7 @@ pub mod fuzzing;
 mod insertion;
 mod order;
 mod parallel;
+mod planar;
 mod points_file;
 mod prefault;
 mod regular;
@@ -31,6 +32,7 @@ mod reweight;
 mod tds;
 
 pub use error::{TriangulationError, ValidityError};
+pub use planar::{PlanarTriangulation, PlanarTriangulationError, PlanarValidityError};
 pub use points_file::{parse_points, read_points_file, PointsFileError, WeightedPoints};
 pub use regular::{BuildOptions, BuildStats, PointStatus, RegularTriangulation};
 pub use reweight::{Fallback, ReweightStats};
