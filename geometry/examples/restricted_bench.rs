@@ -1,8 +1,8 @@
 //! Times one full evaluation of the restricted Laguerre cells (masses, centroids, Hessian): the issue's surface
 //! case (a ~100k-triangle torus, 10k sites near it) and volume case (a ~100k-tet cube, 10k sites), median of 5.
 //!
-//! `cargo run --release -p monge-geometry --example restricted_bench [-- --volume | --cube=K]` (`--cube=K`: the
-//! volume case on the unit cube as 6 K^3 tets instead)
+//! `cargo run --release -p monge-geometry --example restricted_bench [-- --volume | --cube=K | --square=K]` (`--cube=K`:
+//! the volume case on the unit cube as 6 K^3 tets instead; `--square=K`: the unit square as 2 K^2 triangles, 10^5 sites)
 
 use monge_geometry::mesh::TriMesh;
 use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
@@ -49,6 +49,13 @@ fn main() {
         let sites: Vec<[f64; 3]> = (0..10_000).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
         time(&format!("volume (cube, 6 * {k}^3 tets)"), &cube, &sites);
         count(&cube, &sites);
+        return;
+    }
+    if let Some(k) = std::env::args().find_map(|a| a.strip_prefix("--square=").and_then(|k| k.parse::<usize>().ok())) {
+        // The planar case of issue 6: the unit square as 2 k^2 triangles, 10^5 sites.
+        let square = square_grid(k.max(1));
+        let sites: Vec<[f64; 3]> = (0..100_000).map(|_| [rng.gen(), rng.gen(), 0.0]).collect();
+        time(&format!("planar (square, 2 * {k}^2 triangles)"), &square, &sites);
         return;
     }
     if std::env::args().any(|a| a == "--small-volume") {
@@ -135,4 +142,18 @@ fn digest(cells: &monge_geometry::restricted::CellIntegrals, with_costs: bool) -
         eat(e.coefficient.to_bits());
     }
     h
+}
+
+/// The unit square as a `k x k` grid of squares, two planar triangles each.
+fn square_grid(k: usize) -> SimplexSoup {
+    let id = |i: usize, j: usize| (j * (k + 1) + i) as u32;
+    let vertices = (0..=k).flat_map(|j| (0..=k).map(move |i| [i as f64 / k as f64, j as f64 / k as f64])).collect();
+    let mut triangles = Vec::with_capacity(2 * k * k);
+    for j in 0..k {
+        for i in 0..k {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    SimplexSoup::planar(vertices, triangles).expect("valid grid")
 }

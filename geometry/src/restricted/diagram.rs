@@ -6,9 +6,12 @@
 //! piece of the simplex is known. Decisions are exact ([`monge_predicates::laguerre_side`], one symbolic
 //! perturbation `psi_k + eps^(k+1)` for all of them); integration uses constructed `f64` points.
 //!
-//! Eight far-away auxiliary sites (zero weight) surround everything, so the triangulation is never flat (planar
-//! soups have coplanar sites) and no real site is on its hull. They are placed so far that their cells cannot reach
-//! the soup; they take part in the exact clipping anyway, so their placement never affects correctness.
+//! The neighbours come from the regular triangulation of the sites: in space, the 3D one
+//! ([`RegularTriangulation`]); for a planar soup, whose sites lie in its plane, the planar one
+//! ([`PlanarTriangulation`], perturbed exactly as the clipping is). Far-away auxiliary sites (zero weight) surround
+//! everything, so that no real site is on the hull: eight at the corners of a cube, or four at the corners of a
+//! square in the plane of a planar soup. They are placed so far that their cells cannot reach the soup; they take
+//! part in the exact clipping anyway, so their placement never affects correctness.
 //!
 //! Work is split into chunks of simplices (their size depends on the soup only) processed in parallel and summed in
 //! chunk order, so the result is the same for any number of threads.
@@ -20,7 +23,7 @@ use super::polyhedron::{polygon_area, site_of, tet_density, tet_integrals, Polyh
 use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
-use crate::triangulation::{PointStatus, RegularTriangulation, INFINITE};
+use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation, INFINITE};
 use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 
@@ -29,8 +32,63 @@ const CHUNK: usize = 256;
 /// Soups with fewer than `CHUNK * MIN_CHUNKS` simplices get smaller chunks, so that a few large simplices (the unit
 /// cube as 6 tetrahedra) still spread over the threads.
 const MIN_CHUNKS: usize = 64;
-/// Number of auxiliary far-away sites.
-const AUXILIARY: usize = 8;
+/// Number of auxiliary far-away sites: the corners of a cube, or of a square in the plane of a planar soup.
+fn auxiliary_count(kind: SoupKind) -> usize {
+    if kind == SoupKind::Planar {
+        4
+    } else {
+        8
+    }
+}
+
+/// The regular triangulation the neighbours come from.
+enum Dual {
+    Space(RegularTriangulation),
+    Plane(PlanarTriangulation),
+}
+
+impl Dual {
+    fn build(soup: &SimplexSoup, points: &[Point3], psi: &[f64]) -> Result<Dual, RestrictedError> {
+        let weights: Vec<f64> = psi.iter().map(|p| -p).collect();
+        if soup.kind() == SoupKind::Planar {
+            let real = (points.len() - 4) as u32;
+            let plane: Vec<[f64; 2]> = points.iter().map(|p| [p[0], p[1]]).collect();
+            let corners = [real, real + 1, real + 3, real + 2]; // counter-clockwise (see `with_auxiliary_sites`)
+            return Ok(Dual::Plane(PlanarTriangulation::new(&plane, &weights, corners)?));
+        }
+        Ok(Dual::Space(RegularTriangulation::new(points, Some(&weights))?))
+    }
+
+    fn with_weights(&self, psi: &[f64]) -> Result<Dual, RestrictedError> {
+        let weights: Vec<f64> = psi.iter().map(|p| -p).collect();
+        Ok(match self {
+            Dual::Space(t) => Dual::Space(t.with_weights(&weights)?),
+            Dual::Plane(t) => Dual::Plane(t.with_weights(&weights)?),
+        })
+    }
+
+    /// Calls `f` on every cell (tetrahedron or triangle) as its vertices ([`INFINITE`] included in space).
+    fn for_each_cell(&self, mut f: impl FnMut(&[u32])) {
+        match self {
+            Dual::Space(t) => t.cells().for_each(|c| f(&c)),
+            Dual::Plane(t) => t.triangles().for_each(|c| f(&c)),
+        }
+    }
+
+    fn status(&self, i: u32) -> PointStatus {
+        match self {
+            Dual::Space(t) => t.status(i),
+            Dual::Plane(t) => t.status(i),
+        }
+    }
+
+    fn hidden(&self) -> Vec<u32> {
+        match self {
+            Dual::Space(t) => t.hidden(),
+            Dual::Plane(t) => t.hidden(),
+        }
+    }
+}
 
 /// One piece `Lag_owner ∩ sigma` as geometry, for pictures and remeshing.
 #[derive(Clone, Debug, PartialEq)]
@@ -75,7 +133,7 @@ pub struct LaguerreDiagram<'s> {
     points: Vec<Point3>,
     psi: Vec<f64>,
     real: usize,
-    triangulation: RegularTriangulation,
+    triangulation: Dual,
     offsets: Vec<u32>,
     /// Each site's neighbours, sorted by `reach` (ascending).
     neighbours: Vec<u32>,
@@ -91,8 +149,7 @@ impl<'s> LaguerreDiagram<'s> {
     pub fn new(soup: &'s SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
         validate(soup, sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
-        let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
-        let triangulation = triangulate(soup, || RegularTriangulation::new(&points, Some(&weights)))?;
+        let triangulation = Dual::build(soup, &points, &all_psi)?;
         Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation))
     }
 
@@ -106,8 +163,7 @@ impl<'s> LaguerreDiagram<'s> {
             // The auxiliary sites moved (weights changed a lot): start afresh.
             return LaguerreDiagram::new(self.soup, sites, psi);
         }
-        let weights: Vec<f64> = all_psi.iter().map(|p| -p).collect();
-        let triangulation = triangulate(self.soup, || self.triangulation.with_weights(&weights))?;
+        let triangulation = self.triangulation.with_weights(&all_psi)?;
         Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation))
     }
 
@@ -116,57 +172,73 @@ impl<'s> LaguerreDiagram<'s> {
         points: Vec<Point3>,
         psi: Vec<f64>,
         real: usize,
-        triangulation: RegularTriangulation,
+        triangulation: Dual,
     ) -> LaguerreDiagram<'s> {
         // Neighbour lists straight from the cells: each finite vertex pair of a cell, both ways, bucketed per vertex
-        // (three slots per incident cell bound a vertex's entries), then each short list sorted and deduplicated.
+        // (a slot per other corner of each incident cell bounds a vertex's entries), then each short list sorted and
+        // deduplicated.
         let n = points.len();
         let mut count = vec![0u32; n + 1];
-        for v in triangulation.cells() {
-            for &a in &v {
+        triangulation.for_each_cell(|v| {
+            for &a in v {
                 if a != INFINITE {
-                    count[a as usize + 1] += 3;
+                    count[a as usize + 1] += v.len() as u32 - 1;
                 }
             }
-        }
+        });
         for i in 0..n {
             count[i + 1] += count[i];
         }
         let mut fill = count.clone();
         let mut slots = vec![u32::MAX; count[n] as usize];
-        for v in triangulation.cells() {
-            for a in 0..4 {
-                if v[a] == INFINITE {
+        triangulation.for_each_cell(|v| {
+            for (a, &va) in v.iter().enumerate() {
+                if va == INFINITE {
                     continue;
                 }
-                for b in 0..4 {
-                    if b != a && v[b] != INFINITE {
-                        slots[fill[v[a] as usize] as usize] = v[b];
-                        fill[v[a] as usize] += 1;
+                for (b, &vb) in v.iter().enumerate() {
+                    if b != a && vb != INFINITE {
+                        slots[fill[va as usize] as usize] = vb;
+                        fill[va as usize] += 1;
                     }
                 }
             }
-        }
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut neighbours = Vec::new();
-        let mut reach = Vec::new();
-        offsets.push(0u32);
-        let mut row: Vec<(f64, u32)> = Vec::new();
-        for i in 0..n {
-            let list = &mut slots[count[i] as usize..fill[i] as usize];
-            list.sort_unstable();
-            row.clear();
-            let mut last = u32::MAX;
-            for &m in list.iter() {
-                if m != last {
-                    row.push((bisector_reach(&points, &psi, i as u32, m), m));
-                    last = m;
+        });
+        // Each vertex's list deduplicated and sorted by reach, in parallel over fixed blocks of vertices (each list
+        // depends on its vertex alone, so the result does not depend on the thread count).
+        const BLOCK: usize = 4096;
+        let blocks: Vec<(Vec<u32>, Vec<f64>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let (mut ids, mut reaches, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
+                let mut row: Vec<(f64, u32)> = Vec::new();
+                let mut list: Vec<u32> = Vec::new();
+                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    list.clear();
+                    list.extend_from_slice(&slots[count[i] as usize..fill[i] as usize]);
+                    list.sort_unstable();
+                    list.dedup();
+                    row.clear();
+                    row.extend(list.iter().map(|&m| (bisector_reach(&points, &psi, i as u32, m), m)));
+                    row.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    ids.extend(row.iter().map(|x| x.1));
+                    reaches.extend(row.iter().map(|x| x.0));
+                    lengths.push(row.len() as u32);
                 }
+                (ids, reaches, lengths)
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0u32);
+        let total: usize = blocks.iter().map(|b| b.0.len()).sum();
+        let (mut neighbours, mut reach) = (Vec::with_capacity(total), Vec::with_capacity(total));
+        for (ids, reaches, lengths) in blocks {
+            for l in lengths {
+                let last = *offsets.last().expect("starts with 0");
+                offsets.push(last + l);
             }
-            row.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            neighbours.extend(row.iter().map(|x| x.1));
-            reach.extend(row.iter().map(|x| x.0));
-            offsets.push(neighbours.len() as u32);
+            neighbours.extend(ids);
+            reach.extend(reaches);
         }
         let index_ids: Vec<u32> =
             (0..real as u32).filter(|&i| triangulation.status(i) == PointStatus::Vertex).collect();
@@ -715,27 +787,13 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
     Ok(())
 }
 
-/// The sites followed by eight auxiliary ones at the corners of a cube far enough that their cells miss the soup.
+/// The sites followed by eight auxiliary ones at the corners of a cube far enough that their cells miss the soup (for
+/// a planar soup: four at the corners of a square in its plane, which also encloses every site).
 ///
 /// For `x` within distance `r` of the centre `c`, some real site `k` has `pi_k(x) <= B = min_k (|y_k - c| + r)^2 +
 /// psi_k`, and an auxiliary site at distance at least `h` from `c` has power at least `(h - r)^2`; `h = 2 (r +
 /// sqrt(B+)) + r + 1` exceeds that with room to spare. The half-size is rounded up to a power of two so that the
 /// corners are exact and stay put when the weights change a little.
-/// Runs a triangulation `build` for `soup`'s diagram. A planar soup's sites are coplanar and closed by the far
-/// auxiliary sites, so every cell has an auxiliary vertex and nearly every cavity reaches a cell the parallel
-/// build's slabs share: there a 2-thread build of 1e5 sites took 0.48 s against 0.34 s on one thread, so planar
-/// soups build on one thread (the cells that follow still use them all). The triangulation is the same either way.
-fn triangulate<T: Send>(soup: &SimplexSoup, build: impl FnOnce() -> T + Send) -> T {
-    static ONE_THREAD: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
-    if soup.kind() != SoupKind::Planar || rayon::current_num_threads() == 1 {
-        return build();
-    }
-    match ONE_THREAD.get_or_init(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok()) {
-        Some(pool) => pool.install(build),
-        None => build(),
-    }
-}
-
 fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (Vec<Point3>, Vec<f64>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in soup.vertices().iter().chain(sites) {
@@ -748,12 +806,18 @@ fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (V
     let r = soup.vertices().iter().map(|p| norm(sub(*p, centre))).fold(0.0, f64::max);
     let bound =
         sites.iter().zip(psi).map(|(y, p)| (norm(sub(*y, centre)) + r).powi(2) + p).fold(f64::INFINITY, f64::min);
-    let h = 2.0 * (r + bound.max(0.0).sqrt()) + r + 1.0;
+    let mut h = 2.0 * (r + bound.max(0.0).sqrt()) + r + 1.0;
+    let planar = soup.kind() == SoupKind::Planar;
+    if planar {
+        // The planar triangulation has no vertex at infinity: its corners must enclose every site too.
+        h = h.max(2.0 * (0..2).map(|a| hi[a] - lo[a]).fold(0.0, f64::max) + 2.0);
+    }
     let h = 2f64.powi(h.log2().ceil() as i32);
     let mut points = sites.to_vec();
     let mut all_psi = psi.to_vec();
-    for k in 0..AUXILIARY {
-        points.push(std::array::from_fn(|a| centre[a] + if (k >> a) & 1 == 1 { h } else { -h }));
+    for k in 0..auxiliary_count(soup.kind()) {
+        let corner = |a: usize| centre[a] + if (k >> a) & 1 == 1 { h } else { -h };
+        points.push(if planar { [corner(0), corner(1), 0.0] } else { std::array::from_fn(corner) });
         all_psi.push(0.0);
     }
     (points, all_psi)

@@ -1,6 +1,6 @@
 //! Typed errors of the restricted Laguerre cells.
 
-use crate::triangulation::TriangulationError;
+use crate::triangulation::{PlanarTriangulationError, TriangulationError};
 use thiserror::Error;
 
 /// Why restricted Laguerre cells could not be computed.
@@ -79,4 +79,8 @@ pub enum RestrictedError {
     /// The regular triangulation of the sites failed.
     #[error("regular triangulation of the sites: {0}")]
     Triangulation(#[from] TriangulationError),
+    /// The planar regular triangulation of the sites failed (a planar soup; its corners enclose every site by
+    /// construction, so this reports an internal inconsistency rather than bad input).
+    #[error("planar regular triangulation of the sites: {0}")]
+    PlanarTriangulation(#[from] PlanarTriangulationError),
 }
