@@ -5,7 +5,7 @@
 use super::ot_common::{self as common, OutDir};
 use super::CliError;
 use monge_transport::semi_discrete::{
-    solve_with_progress, LinearSolver, ResidualNorm, Solution, SolveError, SolveOptions, SoupSource,
+    solve_with_progress, IterationLog, LinearSolver, ResidualNorm, Solution, SolveError, SolveOptions, SoupSource,
 };
 use serde::Serialize;
 use std::path::PathBuf;
@@ -80,6 +80,8 @@ pub struct Report {
     pub perturbed_sites: usize,
     /// Files written.
     pub files: Vec<String>,
+    /// The per-iteration log (iteration 0 is the start, after any perturbation of empty cells).
+    pub history: Vec<IterationLog>,
 }
 
 /// Summaries and files of one solve, shared with the other subcommands.
@@ -100,6 +102,7 @@ pub fn report(sol: &Solution, n_simplices: usize, files: Vec<String>) -> Report 
         partition_error: sol.partition_error,
         perturbed_sites: sol.perturbed_sites,
         files,
+        history: sol.log.clone(),
     }
 }
 

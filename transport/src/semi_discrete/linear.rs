@@ -23,10 +23,26 @@ pub enum LinearSolver {
     /// documentation for the measurements behind it).
     #[default]
     Auto,
-    /// faer sparse Cholesky (AMD ordering) of the Laplacian with one row and column removed.
+    /// faer sparse Cholesky (AMD ordering) of the Laplacian with one row and column removed; the symbolic
+    /// factorisation is reused while the cells' adjacency stays the same.
     Cholesky,
     /// Jacobi-preconditioned conjugate gradients on the full (singular, consistent) Laplacian system.
     Cg,
+}
+
+/// What the direct solves of one Newton loop share: the last symbolic factorisation (AMD order, elimination tree,
+/// supernodes) with the pattern it was made for, reused when the cells' adjacency did not change, as in most steps
+/// near convergence.
+#[derive(Default)]
+pub(crate) struct DirectCache {
+    symbolic: Option<CachedSymbolic>,
+}
+
+struct CachedSymbolic {
+    fix: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
 }
 
 /// The Laplacian `L = -DG` in compressed rows, scaled by `1 / scale`.
@@ -112,6 +128,7 @@ impl Laplacian {
         solver: LinearSolver,
         cg_tol: f64,
         cg_max_iterations: usize,
+        cache: &mut DirectCache,
     ) -> Result<(Vec<f64>, Option<usize>), String> {
         let n = self.n;
         let mean = b.iter().sum::<f64>() / n as f64;
@@ -121,7 +138,7 @@ impl Laplacian {
         }
         let (mut v, its) = match solver {
             // The solver resolves `Auto` from its oracle before it gets here; alone, the direct solve is the safe one.
-            LinearSolver::Cholesky | LinearSolver::Auto => (self.cholesky(&b)?, None),
+            LinearSolver::Cholesky | LinearSolver::Auto => (self.cholesky(&b, cache)?, None),
             LinearSolver::Cg => {
                 let (v, its) = self.cg(&b, cg_tol, cg_max_iterations)?;
                 (v, Some(its))
@@ -137,11 +154,11 @@ impl Laplacian {
         Ok((v, its))
     }
 
-    fn cholesky(&self, b: &[f64]) -> Result<Vec<f64>, String> {
+    fn cholesky(&self, b: &[f64], cache: &mut DirectCache) -> Result<Vec<f64>, String> {
         use faer::dyn_stack::{MemBuffer, MemStack};
         use faer::linalg::cholesky::llt::factor::LltRegularization;
         use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
-        use faer::sparse::{SparseColMat, Triplet};
+        use faer::sparse::{SparseColMat, SymbolicSparseColMat};
         use faer::{Conj, Par, Side};
 
         let n = self.n;
@@ -149,27 +166,53 @@ impl Laplacian {
         let fix = (0..n).max_by(|&a, &c| self.diag[a].total_cmp(&self.diag[c])).unwrap_or(0);
         let map = |k: usize| if k < fix { k } else { k - 1 };
         let m = n - 1;
-        let mut triplets = Vec::with_capacity(m + self.col.len() / 2);
-        for i in 0..n {
-            if i == fix {
-                continue;
-            }
-            let ri = map(i);
-            triplets.push(Triplet::new(ri, ri, self.diag[i]));
-            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
-                let j = self.col[k] as usize;
-                if j == fix || j > i {
-                    continue;
+        // The lower triangle by columns: column map(j) holds the diagonal, then the rows map(i) for neighbours
+        // i > j, sorted.
+        let mut col_ptr = Vec::with_capacity(m + 1);
+        let mut row_idx = Vec::with_capacity(m + self.col.len() / 2);
+        let mut values = Vec::with_capacity(m + self.col.len() / 2);
+        let mut column: Vec<(usize, f64)> = Vec::new();
+        col_ptr.push(0);
+        for j in (0..n).filter(|&j| j != fix) {
+            column.clear();
+            column.push((map(j), self.diag[j]));
+            for k in self.row_ptr[j]..self.row_ptr[j + 1] {
+                let i = self.col[k] as usize;
+                if i > j && i != fix {
+                    column.push((map(i), -self.val[k]));
                 }
-                // Lower triangle: row ri > column map(j).
-                triplets.push(Triplet::new(ri, map(j), -self.val[k]));
             }
+            column.sort_unstable_by_key(|e| e.0);
+            // A pair of sites can share several interfaces (pieces in several simplices): one entry, summed in order.
+            for &(r, v) in column.iter() {
+                if row_idx.len() > col_ptr[col_ptr.len() - 1] && row_idx[row_idx.len() - 1] == r {
+                    *values.last_mut().expect("an entry") += v;
+                } else {
+                    row_idx.push(r);
+                    values.push(v);
+                }
+            }
+            col_ptr.push(row_idx.len());
         }
-        let a = SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &triplets).map_err(|e| format!("{e:?}"))?;
-        let symbolic =
-            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
-                .map_err(|e| format!("symbolic factorisation: {e:?}"))?;
-        let mut values = vec![0.0f64; symbolic.len_val()];
+        if cache.symbolic.as_ref().is_none_or(|c| c.fix != fix || c.col_ptr != col_ptr || c.row_idx != row_idx) {
+            // A new pattern: a new AMD order. (Reusing the first step's order measured badly: on the unit square to
+            // 1e5 points the next step's factor had 9x the entries, as a few new adjacencies join distant subtrees
+            // of the elimination tree.)
+            let symbolic_matrix = SymbolicSparseColMat::new_checked(m, m, col_ptr.clone(), None, row_idx.clone());
+            let symbolic = factorize_symbolic_cholesky(
+                symbolic_matrix.as_ref(),
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                Default::default(),
+            )
+            .map_err(|e| format!("symbolic factorisation: {e:?}"))?;
+            cache.symbolic = Some(CachedSymbolic { fix, col_ptr, row_idx, symbolic });
+        }
+        let cached = cache.symbolic.as_ref().expect("just made");
+        let symbolic = &cached.symbolic;
+        let pattern = SymbolicSparseColMat::new_checked(m, m, cached.col_ptr.clone(), None, cached.row_idx.clone());
+        let a = SparseColMat::new(pattern, values);
+        let mut factor = vec![0.0f64; symbolic.len_val()];
         let par = Par::Seq;
         let mut buf = MemBuffer::try_new(
             symbolic
@@ -180,7 +223,7 @@ impl Laplacian {
         let stack = MemStack::new(&mut buf);
         let llt = symbolic
             .factorize_numeric_llt::<f64>(
-                &mut values,
+                &mut factor,
                 a.as_ref(),
                 Side::Lower,
                 LltRegularization::default(),

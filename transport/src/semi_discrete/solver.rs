@@ -1,7 +1,7 @@
 //! Algorithm 1 of the simplex-soup paper: damped Newton with the Kitagawa–Mérigot–Thibert step rule.
 
 use super::error::SolveError;
-use super::linear::{Laplacian, LinearSolver};
+use super::linear::{DirectCache, Laplacian, LinearSolver};
 use super::oracle::CellOracle;
 use monge_geometry::restricted::CellIntegrals;
 use std::time::Instant;
@@ -329,6 +329,7 @@ pub fn solve_with_progress<O: CellOracle>(
 
     let nu_l2 = nu.iter().map(|x| x * x).sum::<f64>().sqrt();
     let mut iteration = 0;
+    let mut direct = DirectCache::default();
     while res.in_norm(options.norm) > options.tol {
         iteration += 1;
         if iteration > options.max_iterations {
@@ -355,7 +356,7 @@ pub fn solve_with_progress<O: CellOracle>(
         for cg_tol in [inexact, options.cg_tol] {
             let t = Instant::now();
             let (v, its) = lap
-                .solve(&rhs, linear_solver, cg_tol, options.cg_max_iterations)
+                .solve(&rhs, linear_solver, cg_tol, options.cg_max_iterations, &mut direct)
                 .map_err(|message| SolveError::LinearSolve { iteration, message })?;
             seconds_linear += t.elapsed().as_secs_f64();
             cg_iterations = its.map(|k| k + cg_iterations.unwrap_or(0));
