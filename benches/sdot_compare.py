@@ -3,7 +3,7 @@
 
 Cases: the unit square to N uniform random points (N = 1e5, 1e6 by default), tolerance 1e-6 relative on every
 cell mass (sdot: absolute tol 1e-6/N on masses normalised to 1; monge: --norm max-relative --tol 1e-6), and
-the unit cube to N = 1e4, 1e5 (6 K^3 tets), and the built-in torus with 10k noisy samples (monge only: sdot's
+the unit cube to N = 1e4, 1e5 (as 6 tets), and the built-in torus with 10k noisy samples (monge only: sdot's
 surface type was impractically slow beyond a few thousand triangles, see ../shared/notes/peers.md).
 
 Prints medians over --repeats runs and the ratio sdot / monge. Usage (from the repository root, after
@@ -77,12 +77,15 @@ def main():
         reps = 1 if n >= 1_000_000 or (case == "cube" and n >= 100_000) else args.repeats
         m_wall, m_solve, m_it, m_res = [], [], [], []
         for _ in range(reps):
-            # The unit square cut into 2 K^2 planar triangles, about 12 sites per triangle (the same measure; the
-            # restricted-cell loop is per simplex, and two huge triangles serialise it).
+            # The same measure as sdot's Box, cut into simplices: the unit square as 2 K^2 planar triangles with
+            # about 500 sites per triangle, the unit cube as its 6 Kuhn tetrahedra. Fewer simplices mean fewer
+            # pieces to clip (a cell crossing a simplex side is clipped once per simplex); measured on 1e5 sites,
+            # the square took 3.3 s as 200 triangles and 3.8 s as 8450, the cube 9.2 s as 6 tets and 13.8 s as
+            # 13182. Two triangles would leave one of the 2 cores idle in the per-simplex loop.
             if case == "square":
-                spec = f"builtin:square:{max(1, round((n / 24) ** 0.5))}"
-            else:  # the unit cube as 6 K^3 tets, about 8 sites per tet
-                spec = f"builtin:cube:{max(1, round((n / 48) ** (1 / 3)))}"
+                spec = f"builtin:square:{max(2, round((n / 1000) ** 0.5))}"
+            else:
+                spec = "builtin:cube:1"
             wall, r = monge_sdot(spec, path, ["--norm", "max-relative", "--tol", "1e-6"])
             m_wall.append(wall); m_solve.append(r["seconds"]); m_it.append(r["newton_iterations"])
             m_res.append(r["residual_max_relative"])

@@ -1,10 +1,10 @@
-//! The planar regular triangulation against a brute-force oracle (a triangle is regular exactly when no other point
-//! is in conflict with its power circle, under the same perturbation), on random and degenerate weighted sets:
-//! cocircular grids, collinear rows, duplicates, mostly hidden sets. Large sets are checked by the exact checker, and
-//! a reweighting against a fresh build.
+//! The planar regular triangulation against a brute-force oracle (`fuzzing::planar_brute_force`: a triangle is
+//! regular exactly when no other point is in conflict with its power circle, under the same perturbation), on
+//! random and degenerate weighted sets: cocircular grids, collinear rows, duplicates, mostly hidden sets. Large sets
+//! are checked by the exact checker, and a reweighting against a fresh build.
 
-use monge_geometry::triangulation::{PlanarTriangulation, PlanarTriangulationError, PointStatus};
-use monge_predicates::{orient2d, power_incircle_laguerre_sos, Sign};
+use monge_geometry::triangulation::fuzzing::{planar_brute_force, sorted_triangles};
+use monge_geometry::triangulation::{PlanarTriangulation, PointStatus, TriangulationError};
 use rand::{Rng, SeedableRng};
 
 const CORNERS: [[f64; 2]; 4] = [[-64.0, -64.0], [64.0, -64.0], [64.0, 64.0], [-64.0, 64.0]];
@@ -16,46 +16,12 @@ fn with_corners(inner: &[[f64; 2]], inner_weights: &[f64]) -> (Vec<[f64; 2]>, Ve
     (points, weights)
 }
 
-/// Canonical form: rotated so that the smallest index comes first (the orientation is kept).
-fn canonical(t: [u32; 3]) -> [u32; 3] {
-    let k = (0..3).min_by_key(|&k| t[k]).expect("three corners");
-    [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
-}
-
-/// Every counter-clockwise triple with no other point in conflict with its power circle.
-fn brute_force(points: &[[f64; 2]], weights: &[f64]) -> Vec<[u32; 3]> {
-    let n = points.len() as u32;
-    let w = |i: u32| [points[i as usize][0], points[i as usize][1], weights[i as usize]];
-    let mut out = Vec::new();
-    for i in 0..n {
-        for j in i + 1..n {
-            for k in j + 1..n {
-                let t = match orient2d(points[i as usize], points[j as usize], points[k as usize]) {
-                    Sign::Positive => [i, j, k],
-                    Sign::Negative => [i, k, j],
-                    Sign::Zero => continue,
-                };
-                let empty = (0..n).filter(|l| !t.contains(l)).all(|l| {
-                    power_incircle_laguerre_sos(w(t[0]), w(t[1]), w(t[2]), w(l), [t[0], t[1], t[2], l])
-                        == Sign::Negative
-                });
-                if empty {
-                    out.push(canonical(t));
-                }
-            }
-        }
-    }
-    out.sort_unstable();
-    out
-}
-
 fn compare(label: &str, inner: &[[f64; 2]], inner_weights: &[f64]) -> PlanarTriangulation {
     let (points, weights) = with_corners(inner, inner_weights);
     let t = PlanarTriangulation::new(&points, &weights, [0, 1, 2, 3]).expect("enclosed points");
     t.check().unwrap_or_else(|e| panic!("{label}: {e}"));
-    let mut got: Vec<[u32; 3]> = t.triangles().map(canonical).collect();
-    got.sort_unstable();
-    assert_eq!(got, brute_force(&points, &weights), "{label}");
+    let got = sorted_triangles(&t);
+    assert_eq!(got, planar_brute_force(&points, &weights), "{label}");
     for i in 0..points.len() as u32 {
         let used = got.iter().any(|tri| tri.contains(&i));
         assert_eq!(t.status(i) == PointStatus::Vertex, used, "{label}: point {i}");
@@ -123,12 +89,7 @@ fn large_sets_are_valid_and_reweighting_equals_a_fresh_build() {
         let again = t.with_weights(&w).unwrap();
         again.check().unwrap();
         let fresh = PlanarTriangulation::new(&points, &w, [0, 1, 2, 3]).unwrap();
-        let sorted = |t: &PlanarTriangulation| {
-            let mut v: Vec<[u32; 3]> = t.triangles().map(canonical).collect();
-            v.sort_unstable();
-            v
-        };
-        assert_eq!(sorted(&again), sorted(&fresh));
+        assert_eq!(sorted_triangles(&again), sorted_triangles(&fresh));
         assert_eq!(again.hidden(), fresh.hidden());
         assert!(!fresh.hidden().is_empty() || scale < 1e-4, "large weights hide points");
     }
@@ -139,36 +100,36 @@ fn bad_input_is_a_typed_error() {
     let (points, weights) = with_corners(&[[0.0, 0.0], [70.0, 0.0]], &[0.0, 0.0]);
     assert_eq!(
         PlanarTriangulation::new(&points, &weights, [0, 1, 2, 3]).unwrap_err(),
-        PlanarTriangulationError::NotEnclosed { index: 5, position: [70.0, 0.0] }
+        TriangulationError::NotEnclosed { index: 5, position: [70.0, 0.0] }
     );
     let (points, weights) = with_corners(&[[0.0, 0.0], [64.0, 0.0]], &[0.0, 0.0]);
     assert!(matches!(
         PlanarTriangulation::new(&points, &weights, [0, 1, 2, 3]),
-        Err(PlanarTriangulationError::NotEnclosed { index: 5, .. })
+        Err(TriangulationError::NotEnclosed { index: 5, .. })
     ));
     let (points, weights) = with_corners(&[[0.0, 0.0]], &[0.0]);
     assert_eq!(
         PlanarTriangulation::new(&points, &weights, [0, 3, 2, 1]).unwrap_err(),
-        PlanarTriangulationError::CornersNotConvex { corners: [0, 3, 2, 1] }
+        TriangulationError::CornersNotConvex { corners: [0, 3, 2, 1] }
     );
     assert!(matches!(
         PlanarTriangulation::new(&points, &weights, [0, 1, 2, 2]),
-        Err(PlanarTriangulationError::BadCorner { corner: 2, .. })
+        Err(TriangulationError::BadCorner { corner: 2, .. })
     ));
     assert!(matches!(
         PlanarTriangulation::new(&points, &weights, [0, 1, 2, 9]),
-        Err(PlanarTriangulationError::BadCorner { corner: 9, .. })
+        Err(TriangulationError::BadCorner { corner: 9, .. })
     ));
     assert_eq!(
         PlanarTriangulation::new(&points, &weights[..4], [0, 1, 2, 3]).unwrap_err(),
-        PlanarTriangulationError::WeightCount { points: 5, weights: 4 }
+        TriangulationError::WeightCount { points: 5, weights: 4 }
     );
     let mut bad = weights.clone();
     bad[4] = f64::NAN;
     assert_eq!(
         PlanarTriangulation::new(&points, &bad, [0, 1, 2, 3]).unwrap_err(),
-        PlanarTriangulationError::NonFinite { index: 4 }
+        TriangulationError::NonFinite { index: 4 }
     );
     let t = PlanarTriangulation::new(&points, &weights, [0, 1, 2, 3]).unwrap();
-    assert_eq!(t.with_weights(&bad).unwrap_err(), PlanarTriangulationError::NonFinite { index: 4 });
+    assert_eq!(t.with_weights(&bad).unwrap_err(), TriangulationError::NonFinite { index: 4 });
 }

@@ -1,6 +1,6 @@
 //! Typed errors of the restricted Laguerre cells.
 
-use crate::triangulation::{PlanarTriangulationError, TriangulationError};
+use crate::triangulation::TriangulationError;
 use thiserror::Error;
 
 /// Why restricted Laguerre cells could not be computed.
@@ -76,11 +76,8 @@ pub enum RestrictedError {
         /// Its third coordinate.
         z: f64,
     },
-    /// The regular triangulation of the sites failed.
+    /// The regular triangulation of the sites failed (for a planar soup, whose corners enclose every site by
+    /// construction, this would report an internal inconsistency rather than bad input).
     #[error("regular triangulation of the sites: {0}")]
     Triangulation(#[from] TriangulationError),
-    /// The planar regular triangulation of the sites failed (a planar soup; its corners enclose every site by
-    /// construction, so this reports an internal inconsistency rather than bad input).
-    #[error("planar regular triangulation of the sites: {0}")]
-    PlanarTriangulation(#[from] PlanarTriangulationError),
 }

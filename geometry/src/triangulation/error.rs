@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-/// Why a regular triangulation could not be built.
+/// Why a regular triangulation (3D, or planar: [`crate::triangulation::PlanarTriangulation`]) could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TriangulationError {
     /// A coordinate or weight is NaN or infinite.
@@ -29,6 +29,28 @@ pub enum TriangulationError {
         dimension: usize,
         /// Number of distinct points.
         distinct: usize,
+    },
+    /// A corner index of a planar triangulation is out of range or repeated.
+    #[error("corner index {corner} is out of range or repeated ({points} points)")]
+    BadCorner {
+        /// The offending index.
+        corner: u32,
+        /// Number of points.
+        points: usize,
+    },
+    /// The corners of a planar triangulation are not a strictly convex quadrilateral in counter-clockwise order.
+    #[error("the corners {corners:?} are not a strictly convex counter-clockwise quadrilateral")]
+    CornersNotConvex {
+        /// The corner indices.
+        corners: [u32; 4],
+    },
+    /// A point of a planar triangulation is not strictly inside the quadrilateral of its corners.
+    #[error("point {index} at {position:?} is not strictly inside the corners' quadrilateral")]
+    NotEnclosed {
+        /// The input index of the point.
+        index: usize,
+        /// Its coordinates.
+        position: [f64; 2],
     },
 }
 

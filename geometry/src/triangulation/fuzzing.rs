@@ -8,7 +8,8 @@
 //! by the same bytes, which must give what a fresh build with those weights gives. Last, it is built again on 3
 //! threads with every round of 8 points or more cut into slabs (`parallel.rs`), which must give the same result.
 
-use super::{BuildOptions, RegularTriangulation, TriangulationError};
+use super::{BuildOptions, PlanarTriangulation, PointStatus, RegularTriangulation, TriangulationError};
+use monge_predicates::{orient2d, power_incircle_laguerre_sos, Sign};
 use std::sync::OnceLock;
 
 /// The pool of the parallel rebuild, made once (a pool per input would spend the fuzzer's time starting threads).
@@ -106,6 +107,49 @@ pub fn check(data: &[u8]) {
     }
 }
 
+/// A triangle rotated so that its smallest index comes first (the orientation is kept).
+pub fn canonical_triangle(v: [u32; 3]) -> [u32; 3] {
+    let k = (0..3).min_by_key(|&k| v[k]).expect("three corners");
+    [v[k], v[(k + 1) % 3], v[(k + 2) % 3]]
+}
+
+/// The triangles of `t` in canonical form, sorted.
+pub fn sorted_triangles(t: &PlanarTriangulation) -> Vec<[u32; 3]> {
+    let mut v: Vec<[u32; 3]> = t.triangles().map(canonical_triangle).collect();
+    v.sort_unstable();
+    v
+}
+
+/// The planar regular triangulation by brute force, as [`sorted_triangles`] lists it: every counter-clockwise
+/// triple with no other point in conflict with its power circle (under the perturbation of
+/// [`power_incircle_laguerre_sos`]; generic, so these triangles are exactly those of the regular triangulation).
+/// `O(n^4)`: for a few dozen points.
+pub fn planar_brute_force(points: &[[f64; 2]], weights: &[f64]) -> Vec<[u32; 3]> {
+    let n = points.len() as u32;
+    let w = |i: u32| [points[i as usize][0], points[i as usize][1], weights[i as usize]];
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                let v = match orient2d(points[i as usize], points[j as usize], points[k as usize]) {
+                    Sign::Positive => [i, j, k],
+                    Sign::Negative => [i, k, j],
+                    Sign::Zero => continue,
+                };
+                let ids = |l: u32| [v[0], v[1], v[2], l];
+                if (0..n)
+                    .filter(|l| !v.contains(l))
+                    .all(|l| power_incircle_laguerre_sos(w(v[0]), w(v[1]), w(v[2]), w(l), ids(l)) == Sign::Negative)
+                {
+                    out.push(canonical_triangle(v));
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
 /// Decode `data` into planar points and weights for [`check_planar`] (at most 200 points, coordinates in
 /// `[-128, 127]`, so the corners at `±256` enclose them): a coarse lattice (cocircular and collinear subsets), fine
 /// values with repeats of earlier points, points on two lines, or the lattice with weights that hide some.
@@ -140,8 +184,6 @@ pub fn decode_planar(data: &[u8]) -> (Vec<[f64; 2]>, Vec<f64>) {
 /// conflict with its power circle), and a reweighting by the same bytes against a fresh build. Panics (which the
 /// fuzzer reports) on any disagreement.
 pub fn check_planar(data: &[u8]) {
-    use super::{PlanarTriangulation, PointStatus};
-    use monge_predicates::{orient2d, power_incircle_laguerre_sos, Sign};
     let (inner, inner_weights) = decode_planar(data);
     let corners = [[-256.0, -256.0], [256.0, -256.0], [256.0, 256.0], [-256.0, 256.0]];
     let points: Vec<[f64; 2]> = corners.iter().chain(&inner).copied().collect();
@@ -150,40 +192,10 @@ pub fn check_planar(data: &[u8]) {
     if let Err(e) = t.check() {
         panic!("invalid planar triangulation of {inner:?} (weights {inner_weights:?}): {e}");
     }
-    let canonical = |v: [u32; 3]| {
-        let k = (0..3).min_by_key(|&k| v[k]).expect("three corners");
-        [v[k], v[(k + 1) % 3], v[(k + 2) % 3]]
-    };
-    let sorted = |t: &PlanarTriangulation| {
-        let mut v: Vec<[u32; 3]> = t.triangles().map(canonical).collect();
-        v.sort_unstable();
-        v
-    };
     if inner.len() <= 12 {
-        let n = points.len() as u32;
-        let w = |i: u32| [points[i as usize][0], points[i as usize][1], weights[i as usize]];
-        let mut expected = Vec::new();
-        for i in 0..n {
-            for j in i + 1..n {
-                for k in j + 1..n {
-                    let v = match orient2d(points[i as usize], points[j as usize], points[k as usize]) {
-                        Sign::Positive => [i, j, k],
-                        Sign::Negative => [i, k, j],
-                        Sign::Zero => continue,
-                    };
-                    let ids = |l: u32| [v[0], v[1], v[2], l];
-                    if (0..n)
-                        .filter(|l| !v.contains(l))
-                        .all(|l| power_incircle_laguerre_sos(w(v[0]), w(v[1]), w(v[2]), w(l), ids(l)) == Sign::Negative)
-                    {
-                        expected.push(canonical(v));
-                    }
-                }
-            }
-        }
-        expected.sort_unstable();
-        assert_eq!(sorted(&t), expected, "planar triangulation of {inner:?} (weights {inner_weights:?})");
-        for i in 0..n {
+        let expected = planar_brute_force(&points, &weights);
+        assert_eq!(sorted_triangles(&t), expected, "planar triangulation of {inner:?} (weights {inner_weights:?})");
+        for i in 0..points.len() as u32 {
             let used = expected.iter().any(|v| v.contains(&i));
             assert_eq!(t.status(i) == PointStatus::Vertex, used, "status of point {i} of {inner:?}");
         }
@@ -203,6 +215,10 @@ pub fn check_planar(data: &[u8]) {
         panic!("invalid planar re-triangulation of {inner:?} (weights {moved:?}): {e}");
     }
     let fresh = PlanarTriangulation::new(&points, &moved, [0, 1, 2, 3]).expect("same points");
-    assert_eq!(sorted(&again), sorted(&fresh), "planar re-triangulation of {inner:?} with {moved:?}");
+    assert_eq!(
+        sorted_triangles(&again),
+        sorted_triangles(&fresh),
+        "planar re-triangulation of {inner:?} with {moved:?}"
+    );
     assert_eq!(again.hidden(), fresh.hidden());
 }

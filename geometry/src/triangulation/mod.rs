@@ -32,7 +32,7 @@ mod reweight;
 mod tds;
 
 pub use error::{TriangulationError, ValidityError};
-pub use planar::{PlanarTriangulation, PlanarTriangulationError, PlanarValidityError};
+pub use planar::{PlanarTriangulation, PlanarValidityError};
 pub use points_file::{parse_points, read_points_file, PointsFileError, WeightedPoints};
 pub use regular::{BuildOptions, BuildStats, PointStatus, RegularTriangulation};
 pub use reweight::{Fallback, ReweightStats};

@@ -17,6 +17,7 @@
 //! Points are inserted in BRIO rounds along a Hilbert curve (the order of the 3D triangulation); a new weight vector
 //! is triangulated again in the same order, which skips the sort.
 
+use super::error::TriangulationError;
 use super::order::brio_order;
 use super::regular::PointStatus;
 use monge_predicates::{orient2d, power_incircle_laguerre_sos, Sign};
@@ -24,50 +25,6 @@ use thiserror::Error;
 
 /// No triangle: an outer side of the enclosing quadrilateral, or a deleted slot.
 const NONE: u32 = u32::MAX;
-
-/// Why a [`PlanarTriangulation`] could not be built.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum PlanarTriangulationError {
-    /// A coordinate or weight is NaN or infinite.
-    #[error("point {index} has a non-finite coordinate or weight")]
-    NonFinite {
-        /// The input index of the point.
-        index: usize,
-    },
-    /// The weight slice does not have one weight per point.
-    #[error("{weights} weights given for {points} points")]
-    WeightCount {
-        /// Number of points.
-        points: usize,
-        /// Number of weights.
-        weights: usize,
-    },
-    /// More points than `u32` handles can address.
-    #[error("{0} points: at most 4294967294 are supported")]
-    TooManyPoints(usize),
-    /// A corner index is out of range or repeated.
-    #[error("corner index {corner} is out of range or repeated ({points} points)")]
-    BadCorner {
-        /// The offending index.
-        corner: u32,
-        /// Number of points.
-        points: usize,
-    },
-    /// The corners are not a strictly convex quadrilateral in counter-clockwise order.
-    #[error("the corners {corners:?} are not a strictly convex counter-clockwise quadrilateral")]
-    CornersNotConvex {
-        /// The corner indices.
-        corners: [u32; 4],
-    },
-    /// A point is not strictly inside the quadrilateral of the corners.
-    #[error("point {index} at {position:?} is not strictly inside the corners' quadrilateral")]
-    NotEnclosed {
-        /// The input index of the point.
-        index: usize,
-        /// Its coordinates.
-        position: [f64; 2],
-    },
-}
 
 /// A violated invariant found by [`PlanarTriangulation::check`].
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -145,7 +102,7 @@ struct Scratch {
 impl PlanarTriangulation {
     /// The regular triangulation of `points` with weights `weights`, enclosed by the points `corners` (given
     /// counter-clockwise; every other point must lie strictly inside their quadrilateral).
-    pub fn new(points: &[[f64; 2]], weights: &[f64], corners: [u32; 4]) -> Result<Self, PlanarTriangulationError> {
+    pub fn new(points: &[[f64; 2]], weights: &[f64], corners: [u32; 4]) -> Result<Self, TriangulationError> {
         let weighted = validate(points, weights, corners)?;
         let inner: Vec<u32> = (0..points.len() as u32).filter(|i| !corners.contains(i)).collect();
         let lifted: Vec<[f64; 3]> = points.iter().map(|p| [p[0], p[1], 0.0]).collect();
@@ -154,12 +111,12 @@ impl PlanarTriangulation {
     }
 
     /// The same points with new weights, inserted in the same order (no new sort).
-    pub fn with_weights(&self, weights: &[f64]) -> Result<Self, PlanarTriangulationError> {
+    pub fn with_weights(&self, weights: &[f64]) -> Result<Self, TriangulationError> {
         if weights.len() != self.weighted.len() {
-            return Err(PlanarTriangulationError::WeightCount { points: self.weighted.len(), weights: weights.len() });
+            return Err(TriangulationError::WeightCount { points: self.weighted.len(), weights: weights.len() });
         }
         if let Some(index) = weights.iter().position(|w| !w.is_finite()) {
-            return Err(PlanarTriangulationError::NonFinite { index });
+            return Err(TriangulationError::NonFinite { index });
         }
         let weighted = self.weighted.iter().zip(weights).map(|(p, &w)| [p[0], p[1], w]).collect();
         Ok(Self::build(weighted, self.corners, self.order.clone()))
@@ -431,36 +388,32 @@ fn doubled_area(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-fn validate(
-    points: &[[f64; 2]],
-    weights: &[f64],
-    corners: [u32; 4],
-) -> Result<Vec<[f64; 3]>, PlanarTriangulationError> {
+fn validate(points: &[[f64; 2]], weights: &[f64], corners: [u32; 4]) -> Result<Vec<[f64; 3]>, TriangulationError> {
     let n = points.len();
     if weights.len() != n {
-        return Err(PlanarTriangulationError::WeightCount { points: n, weights: weights.len() });
+        return Err(TriangulationError::WeightCount { points: n, weights: weights.len() });
     }
     if n >= NONE as usize {
-        return Err(PlanarTriangulationError::TooManyPoints(n));
+        return Err(TriangulationError::TooManyPoints(n));
     }
     if let Some(index) = (0..n).find(|&i| points[i].iter().chain([&weights[i]]).any(|x| !x.is_finite())) {
-        return Err(PlanarTriangulationError::NonFinite { index });
+        return Err(TriangulationError::NonFinite { index });
     }
     for (k, &c) in corners.iter().enumerate() {
         if c as usize >= n || corners[..k].contains(&c) {
-            return Err(PlanarTriangulationError::BadCorner { corner: c, points: n });
+            return Err(TriangulationError::BadCorner { corner: c, points: n });
         }
     }
     let q = corners.map(|c| points[c as usize]);
     if (0..4).any(|k| orient2d(q[k], q[(k + 1) % 4], q[(k + 2) % 4]) != Sign::Positive) {
-        return Err(PlanarTriangulationError::CornersNotConvex { corners });
+        return Err(TriangulationError::CornersNotConvex { corners });
     }
     for (index, &p) in points.iter().enumerate() {
         if corners.contains(&(index as u32)) {
             continue;
         }
         if (0..4).any(|k| orient2d(q[k], q[(k + 1) % 4], p) != Sign::Positive) {
-            return Err(PlanarTriangulationError::NotEnclosed { index, position: p });
+            return Err(TriangulationError::NotEnclosed { index, position: p });
         }
     }
     Ok(points.iter().zip(weights).map(|(p, &w)| [p[0], p[1], w]).collect())
