@@ -85,15 +85,7 @@ pub fn check(data: &[u8]) {
             assert_eq!(again.finite_tets(), t.finite_tets());
             // New weights from the same bytes (each point's weight moved by its second byte; a fifth of them
             // hidden hard), repaired from this triangulation: identical to a fresh build with them.
-            let moved: Vec<f64> = t
-                .weights()
-                .iter()
-                .zip(data[1..].chunks_exact(4))
-                .map(|(w, chunk)| match chunk[1] % 5 {
-                    0 => -4.0,
-                    k => w + f64::from(chunk[2] as i8) / 64.0 * f64::from(k),
-                })
-                .collect();
+            let moved = moved_weights(t.weights(), data);
             let warm = t.with_weights(&moved).expect("same input");
             if let Err(e) = warm.check() {
                 panic!("invalid re-triangulation of {points:?} (weights {moved:?}): {e}");
@@ -105,6 +97,19 @@ pub fn check(data: &[u8]) {
         Err(TriangulationError::Degenerate { .. }) => {}
         Err(e) => panic!("unexpected error {e} on {points:?}"),
     }
+}
+
+/// New weights from the bytes that made the points (both layouts spend 4 bytes a point after the mode byte): each
+/// weight moved by the point's third byte times its second modulo 5, or lowered hard to -4 when that is 0.
+fn moved_weights(weights: &[f64], data: &[u8]) -> Vec<f64> {
+    weights
+        .iter()
+        .zip(data.get(1..).unwrap_or_default().chunks_exact(4))
+        .map(|(w, chunk)| match chunk[1] % 5 {
+            0 => -4.0,
+            k => w + f64::from(chunk[2] as i8) / 64.0 * f64::from(k),
+        })
+        .collect()
 }
 
 /// A triangle rotated so that its smallest index comes first (the orientation is kept).
@@ -201,15 +206,7 @@ pub fn check_planar(data: &[u8]) {
         }
     }
     // New weights from the same bytes: each point's weight moved by its second byte, a fifth of them lowered hard.
-    let moved: Vec<f64> = [0.0; 4]
-        .into_iter()
-        .chain(inner_weights.iter().zip(data.get(1..).unwrap_or_default().chunks_exact(4)).map(
-            |(w, chunk)| match chunk[1] % 5 {
-                0 => -4.0,
-                k => w + f64::from(chunk[2] as i8) / 64.0 * f64::from(k),
-            },
-        ))
-        .collect();
+    let moved: Vec<f64> = [0.0; 4].into_iter().chain(moved_weights(&inner_weights, data)).collect();
     let again = t.with_weights(&moved).expect("finite weights");
     if let Err(e) = again.check() {
         panic!("invalid planar re-triangulation of {inner:?} (weights {moved:?}): {e}");
