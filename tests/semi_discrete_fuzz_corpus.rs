@@ -30,3 +30,17 @@ fn semi_discrete_random_inputs() {
         assert!(outcome.is_ok(), "case {case}: {data:?}");
     }
 }
+
+#[test]
+fn semi_discrete_multigrid_corpus() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/semi_discrete_multigrid");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).expect("corpus directory") {
+        let file = entry.expect("entry").path();
+        let data = std::fs::read(&file).expect("corpus file");
+        let outcome = std::panic::catch_unwind(|| monge_transport::semi_discrete::fuzzing::check_multigrid(&data));
+        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
+        count += 1;
+    }
+    assert!(count >= 7, "only {count} corpus files");
+}

@@ -166,7 +166,7 @@ fn regular_grid_on_the_square_has_equal_weights_and_square_cells() {
     // From random initial weights, to check the solver and not only Proposition 25 (which is exact here).
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let init: Vec<f64> = (0..k * k).map(|_| rng.gen_range(-0.3 * h * h..0.3 * h * h)).collect();
-    for solver in [LinearSolver::Cholesky, LinearSolver::Cg] {
+    for solver in [LinearSolver::Cholesky, LinearSolver::Cg, LinearSolver::Amg] {
         let opts = SolveOptions { tol: 1e-12, initial_weights: Some(init.clone()), linear_solver: solver, ..Default::default() };
         let sol = solve(&sq, &sites, None, &opts).unwrap();
         println!("grid {k}x{k} {solver:?}: {} Newton iterations", sol.newton_iterations());
@@ -209,7 +209,7 @@ fn random_problems_converge_with_both_linear_solvers() {
     let sites = random_sites(&mut rng, n, [0.0, 0.0, -0.5], [2.0, 1.0, 0.5]);
     let masses: Vec<f64> = (0..n).map(|_| rng.gen_range(0.2..1.0)).collect();
     let mut psis = Vec::new();
-    for solver in [LinearSolver::Cholesky, LinearSolver::Cg] {
+    for solver in [LinearSolver::Cholesky, LinearSolver::Cg, LinearSolver::Amg] {
         for norm in [ResidualNorm::L2, ResidualNorm::MaxRelative] {
             let opts = SolveOptions { tol: 1e-9, linear_solver: solver, norm, ..Default::default() };
             let sol = solve(&poly, &sites, Some(&masses), &opts).unwrap();
@@ -265,7 +265,7 @@ fn the_result_does_not_depend_on_the_thread_count() {
             solve(&sq, &sites, None, &opts).unwrap().psi
         })
     };
-    for solver in [LinearSolver::Cholesky, LinearSolver::Cg] {
+    for solver in [LinearSolver::Cholesky, LinearSolver::Cg, LinearSolver::Amg] {
         assert_eq!(run(1, solver), run(3, solver));
     }
 }

@@ -39,7 +39,7 @@ fn unit_square_regular_grid_has_equal_weights_and_square_cells() {
     let sites: Vec<[f64; 3]> = (0..k * k).map(|i| [((i % k) as f64 + 0.5) * h, ((i / k) as f64 + 0.5) * h, 0.0]).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let init: Vec<f64> = (0..k * k).map(|_| rng.gen_range(-0.3 * h * h..0.3 * h * h)).collect();
-    for solver in [LinearSolver::Cholesky, LinearSolver::Cg] {
+    for solver in [LinearSolver::Cholesky, LinearSolver::Cg, LinearSolver::Amg] {
         let opts = SolveOptions { tol: 1e-12, initial_weights: Some(init.clone()), linear_solver: solver, ..Default::default() };
         let sol = solve(&source, &sites, None, &opts).unwrap();
         print_log(&format!("square grid {solver:?}"), &sol);
@@ -240,4 +240,39 @@ fn inexact_newton_reaches_the_exact_newton_solution_with_fewer_cg_iterations() {
     let worst = exact.psi.iter().zip(&inexact.psi).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     let scale = exact.psi.iter().map(|x| x.abs()).fold(0.0, f64::max);
     assert!(worst <= 1e-6 * scale, "weights differ by {worst} (scale {scale})");
+}
+
+#[test]
+fn the_solution_comes_back_in_the_callers_order() {
+    // The solver hands the oracle its sites in Hilbert order; everything it returns must be in the caller's order:
+    // the integrals at the returned weights, recomputed here with the caller's numbering, match it entry by entry
+    // (masses, moments, costs, and the Hessian's pairs and coefficients).
+    use monge_transport::semi_discrete::CellOracle;
+    let soup = SimplexSoup::unit_square();
+    let source = SoupSource::new(&soup);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let sites: Vec<[f64; 3]> = (0..400).map(|_| [rng.gen(), rng.gen(), 0.0]).collect();
+    let masses: Vec<f64> = (0..400).map(|i| 1.0 + (i % 7) as f64).collect();
+    let sol = solve(&source, &sites, Some(&masses), &SolveOptions { tol: 1e-12, ..Default::default() }).unwrap();
+    check_solution(&sol, 1e-12);
+    let total: f64 = masses.iter().sum();
+    for i in 0..400 {
+        assert!((sol.target_masses[i] - masses[i] / total).abs() < 1e-15);
+        assert!((sol.masses[i] - masses[i] / total).abs() < 1e-12, "site {i}");
+    }
+    let again = source.integrate(&sites, &sol.psi).unwrap();
+    assert_eq!(again.hessian.len(), sol.integrals.hessian.len());
+    // The returned weights are shifted to zero mean after the solve, so the recomputed cells round differently:
+    // compare on the scale of the largest coefficient.
+    let largest = again.hessian.iter().fold(0.0f64, |m, e| m.max(e.coefficient));
+    for (a, b) in again.hessian.iter().zip(&sol.integrals.hessian) {
+        assert_eq!((a.i, a.j), (b.i, b.j));
+        assert!((a.coefficient - b.coefficient).abs() <= 1e-9 * largest, "{a:?} against {b:?}");
+    }
+    for i in 0..400 {
+        assert!((again.mass[i] - sol.integrals.mass[i]).abs() < 1e-15);
+        assert!((again.cost[i] - sol.integrals.cost[i]).abs() < 1e-15);
+        let centroid = again.centroid(i).unwrap();
+        assert!((0..3).all(|a| (centroid[a] - sol.centroids[i][a]).abs() < 1e-12));
+    }
 }

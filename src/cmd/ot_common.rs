@@ -203,7 +203,8 @@ pub fn parse_solver(s: &str) -> Result<LinearSolver, String> {
         "auto" => Ok(LinearSolver::Auto),
         "cholesky" => Ok(LinearSolver::Cholesky),
         "cg" => Ok(LinearSolver::Cg),
-        _ => Err(format!("{s}: expected auto, cholesky or cg")),
+        "amg" => Ok(LinearSolver::Amg),
+        _ => Err(format!("{s}: expected auto, cholesky, cg or amg")),
     }
 }
 

@@ -39,7 +39,8 @@ pub struct Args {
     /// Gaussian noise (per coordinate) added to the initial samples.
     #[arg(long, default_value_t = 0.0)]
     pub noise: f64,
-    /// Newton linear solver: auto (CG for tet volumes, Cholesky otherwise), cholesky or cg.
+    /// Newton linear solver: auto (multigrid CG from 50,000 points, else CG for tet volumes and Cholesky
+    /// otherwise), cholesky, cg or amg.
     #[arg(long, default_value = "auto", value_parser = common::parse_solver)]
     pub solver: LinearSolver,
     /// Output directory (default: `monge-quantize`, or `monge-quantize-2`, `-3`, ... if that exists, so that a

@@ -32,6 +32,7 @@ mod reweight;
 mod tds;
 
 pub use error::{TriangulationError, ValidityError};
+pub use order::hilbert_order;
 pub use planar::{PlanarTriangulation, PlanarValidityError};
 pub use points_file::{parse_points, read_points_file, PointsFileError, WeightedPoints};
 pub use regular::{BuildOptions, BuildStats, PointStatus, RegularTriangulation};

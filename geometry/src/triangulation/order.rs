@@ -268,6 +268,31 @@ fn multiscale(keys: &[u64], part: &mut [u32]) {
     hilbert_sort(keys, &mut part[m..]);
 }
 
+/// The indices of `points` in Hilbert-curve order over their bounding box (16 bits per axis; points in one grid
+/// cell keep their index order). Consecutive points of the order are close in space, so arrays indexed in this
+/// order are read with few cache misses by any computation that visits spatial neighbours together. Deterministic,
+/// and the same on any thread count.
+///
+/// ```
+/// use monge_geometry::triangulation::hilbert_order;
+/// let points = [[0.9, 0.9, 0.0], [0.1, 0.1, 0.0], [0.9, 0.1, 0.0], [0.1, 0.9, 0.0]];
+/// let order = hilbert_order(&points);
+/// let mut sorted = order.clone();
+/// sorted.sort();
+/// assert_eq!(sorted, vec![0, 1, 2, 3]); // a permutation
+/// // A Hilbert curve visits the four quadrants one after another, each next to the last: no diagonal jump.
+/// for w in order.windows(2) {
+///     let (a, b) = (points[w[0] as usize], points[w[1] as usize]);
+///     assert!((a[0] - b[0]).abs() + (a[1] - b[1]).abs() < 1.0);
+/// }
+/// ```
+pub fn hilbert_order(points: &[[f64; 3]]) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..points.len() as u32).collect();
+    let keys = keys(points, &order);
+    hilbert_sort(&keys, &mut order);
+    order
+}
+
 /// The insertion order of the given point indices: shuffled with a fixed seed, then BRIO rounds in Hilbert order.
 pub(crate) fn brio_order(points: &[[f64; 3]], mut subset: Vec<u32>, seed: u64) -> Vec<u32> {
     let mut rng = Rng(seed);

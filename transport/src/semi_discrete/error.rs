@@ -75,14 +75,16 @@ pub enum SolveError {
     #[error("cell computation failed: {0}")]
     Cells(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// The cells' adjacency graph is disconnected, so the Newton system is singular.
-    #[error("Newton iteration {iteration}: the cells form {components} disconnected groups (site {example} is cut off from site 0)")]
+    #[error("Newton iteration {iteration}: the cells form {components} disconnected groups (site {example} is cut off from site {connected})")]
     DisconnectedCells {
         /// The iteration.
         iteration: usize,
         /// The number of connected groups of cells.
         components: usize,
-        /// A site not connected to site 0.
+        /// A site not connected to site `connected`.
         example: usize,
+        /// A site in another group than `example`.
+        connected: usize,
     },
     /// The linear solve of the Newton system failed.
     #[error("Newton iteration {iteration}: linear solve failed: {message}")]

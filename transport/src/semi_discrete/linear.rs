@@ -1,26 +1,35 @@
 //! The Newton system of Algorithm 1: `L v = G(psi) - nu` on `{cst}⊥`, with `L = -DG(psi)` the weighted graph
 //! Laplacian of the cells' adjacency (`L_ij = -coefficient(i, j)`, `L_ii = sum_j coefficient(i, j)`).
 //!
-//! Two solvers: faer's sparse Cholesky on the system with one weight fixed (the reduced matrix is SPD when the
-//! adjacency graph is connected), and conjugate gradients with a Jacobi preconditioner on the consistent
-//! singular system. Both are sequential in their reductions, so the direction does not depend on the thread count.
+//! Three solvers: faer's sparse Cholesky on the system with one weight fixed (the reduced matrix is SPD when the
+//! adjacency graph is connected), and conjugate gradients on the consistent singular system, preconditioned by
+//! Jacobi or by smoothed-aggregation multigrid ([`super::amg`], in a breadth-first numbering of the graph). All
+//! are sequential in their reductions or sum fixed blocks in order, so the direction does not depend on the thread
+//! count.
 //!
-//! Which is faster depends on the graph's dimension (measured with `monge sdot`, Newton solves summed):
+//! Which is faster depends on the graph's dimension and size (measured with `monge sdot`, Newton solves summed):
 //! - planar and surface cells form 2D graphs, whose Cholesky factors stay small, while Jacobi CG needs many
 //!   iterations: the unit square to 1e5 points took 1.65 s by Cholesky and 22.9 s by CG, the torus to 1e4 0.07 s
 //!   and 0.46 s;
 //! - volume cells form 3D graphs, whose factors fill in: the unit cube (6 tets) to 1e4 points took 0.50 s by
-//!   Cholesky and 0.25 s by CG, to 3e4 points 8.0 s and 2.5 s.
+//!   Cholesky and 0.25 s by CG, to 3e4 points 8.0 s and 2.5 s;
+//! - multigrid needs 5-15 CG iterations per Newton step on either, against 70-270 for Jacobi on the cube. Its
+//!   setup costs as much as a direct solve on 1e4 points (square 0.12 s either way, torus 0.14 s against 0.12 s,
+//!   cube 0.18 s against Jacobi's 0.14 s), but it grows linearly: on 1e5 points the square took 1.1 s against
+//!   Cholesky's 1.75 s, the cube 1.56 s against Jacobi's 1.90 s, and on 1e6 points the square 11.2 s against
+//!   Cholesky's 37 s.
 //!
-//! [`LinearSolver::Auto`], the default, picks accordingly from [`super::CellOracle::volumetric`].
+//! [`LinearSolver::Auto`], the default, picks multigrid from 50,000 sites on, below that Cholesky for planar and
+//! surface sources and Jacobi CG for volumes ([`super::CellOracle::volumetric`]).
 
+use super::amg::{pcg, Amg, Csr};
 use monge_geometry::restricted::Interface;
 
 /// Which linear solver computes the Newton direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum LinearSolver {
-    /// [`LinearSolver::Cg`] for volume sources, [`LinearSolver::Cholesky`] for the others (see the module
-    /// documentation for the measurements behind it).
+    /// [`LinearSolver::Amg`] from 50,000 sites on; below, [`LinearSolver::Cg`] for volume sources and
+    /// [`LinearSolver::Cholesky`] for the others (see the module documentation for the measurements behind it).
     #[default]
     Auto,
     /// faer sparse Cholesky (AMD ordering) of the Laplacian with one row and column removed; the symbolic
@@ -28,6 +37,9 @@ pub enum LinearSolver {
     Cholesky,
     /// Jacobi-preconditioned conjugate gradients on the full (singular, consistent) Laplacian system.
     Cg,
+    /// Conjugate gradients on the full system, preconditioned by one V-cycle of smoothed-aggregation algebraic
+    /// multigrid (see [`super::amg`]), whose hierarchy is built for each Newton matrix.
+    Amg,
 }
 
 /// What the direct solves of one Newton loop share: the last symbolic factorisation (AMD order, elimination tree,
@@ -109,6 +121,82 @@ impl Laplacian {
         (count, label.iter().position(|&l| l != 0))
     }
 
+    /// A breadth-first (Cuthill–McKee) order of the adjacency graph, every component in turn: `order[new] = old`.
+    /// Sites come in the input's order, often random in space; in this order the neighbours of a row are a few
+    /// rings away, so the products of the multigrid solve read the vectors from cache (on the unit square to 1e6
+    /// points the input order made the solve memory-bound).
+    fn breadth_first_order(&self) -> Vec<u32> {
+        let mut order = Vec::with_capacity(self.n);
+        let mut placed = vec![false; self.n];
+        for s in 0..self.n {
+            if placed[s] {
+                continue;
+            }
+            placed[s] = true;
+            let mut head = order.len();
+            order.push(s as u32);
+            while head < order.len() {
+                let u = order[head] as usize;
+                head += 1;
+                for k in self.row_ptr[u]..self.row_ptr[u + 1] {
+                    let v = self.col[k] as usize;
+                    if !placed[v] {
+                        placed[v] = true;
+                        order.push(v as u32);
+                    }
+                }
+            }
+        }
+        order
+    }
+
+    /// The matrix renumbered by `order` (`order[new] = old`) with its diagonal in the rows, each row sorted by
+    /// column with repeated pairs summed.
+    pub(crate) fn renumbered(&self, order: &[u32]) -> Csr {
+        let mut new_of = vec![0u32; self.n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of[old as usize] = new as u32;
+        }
+        let mut row_ptr = Vec::with_capacity(self.n + 1);
+        let mut col = Vec::with_capacity(self.n + self.col.len());
+        let mut val = Vec::with_capacity(self.n + self.col.len());
+        let mut row: Vec<(u32, f64)> = Vec::new();
+        row_ptr.push(0);
+        for (new, &old) in order.iter().enumerate() {
+            let old = old as usize;
+            row.clear();
+            row.push((new as u32, self.diag[old]));
+            row.extend(
+                (self.row_ptr[old]..self.row_ptr[old + 1]).map(|k| (new_of[self.col[k] as usize], -self.val[k])),
+            );
+            row.sort_unstable_by_key(|e| e.0);
+            let start = col.len();
+            for &(c, v) in &row {
+                if col.len() > start && col[col.len() - 1] == c {
+                    *val.last_mut().expect("an entry") += v;
+                } else {
+                    col.push(c);
+                    val.push(v);
+                }
+            }
+            row_ptr.push(col.len());
+        }
+        Csr { n: self.n, row_ptr, col, val }
+    }
+
+    /// AMG-preconditioned CG in the breadth-first numbering.
+    fn amg_cg(&self, b: &[f64], tol: f64, max_iterations: usize) -> Result<(Vec<f64>, usize), String> {
+        let order = self.breadth_first_order();
+        let hierarchy = Amg::new(self.renumbered(&order));
+        let renumbered: Vec<f64> = order.iter().map(|&old| b[old as usize]).collect();
+        let (x, its) = pcg(hierarchy.matrix(), &hierarchy, &renumbered, tol, max_iterations)?;
+        let mut v = vec![0.0; self.n];
+        for (new, &old) in order.iter().enumerate() {
+            v[old as usize] = x[new];
+        }
+        Ok((v, its))
+    }
+
     /// `y = L x`.
     fn apply(&self, x: &[f64], y: &mut [f64]) {
         use rayon::prelude::*;
@@ -141,6 +229,10 @@ impl Laplacian {
             LinearSolver::Cholesky | LinearSolver::Auto => (self.cholesky(&b, cache)?, None),
             LinearSolver::Cg => {
                 let (v, its) = self.cg(&b, cg_tol, cg_max_iterations)?;
+                (v, Some(its))
+            }
+            LinearSolver::Amg => {
+                let (v, its) = self.amg_cg(&b, cg_tol, cg_max_iterations)?;
                 (v, Some(its))
             }
         };

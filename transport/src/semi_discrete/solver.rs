@@ -4,6 +4,7 @@ use super::error::SolveError;
 use super::linear::{DirectCache, Laplacian, LinearSolver};
 use super::oracle::CellOracle;
 use monge_geometry::restricted::CellIntegrals;
+use monge_geometry::triangulation::hilbert_order;
 use std::time::Instant;
 
 /// The norm of `G(psi) - nu` compared with the tolerance.
@@ -17,6 +18,10 @@ pub enum ResidualNorm {
     /// The largest relative mass error `max_i |G_i - nu_i| / nu_i` (the peers' criterion).
     MaxRelative,
 }
+
+/// From this many sites on, [`LinearSolver::Auto`] is [`LinearSolver::Amg`] (see the `linear` module's
+/// measurements).
+const AMG_FROM: usize = 50_000;
 
 /// Options of [`solve`].
 #[derive(Clone, Debug)]
@@ -238,6 +243,11 @@ pub fn solve<O: CellOracle>(
 }
 
 /// [`solve`], calling `progress` after every iteration (iteration 0 included).
+///
+/// The oracle sees the sites in Hilbert order ([`hilbert_order`]), not in the caller's: cells that are neighbours
+/// in space are then neighbours in every per-site array, which on a million uniform random points in the unit
+/// square cut the solve from 56 s to 35 s (cache misses in the cells and in the Newton solve). The solution and the
+/// errors are given back in the caller's order.
 pub fn solve_with_progress<O: CellOracle>(
     oracle: &O,
     sites: &[[f64; 3]],
@@ -251,6 +261,83 @@ pub fn solve_with_progress<O: CellOracle>(
     }
     let nu = normalized_targets(sites, masses)?;
     let n = sites.len();
+    if let Some(w) = &options.initial_weights {
+        if w.len() != n {
+            return Err(SolveError::InvalidOption(format!("{} initial weights for {n} points", w.len())));
+        }
+        if let Some(index) = w.iter().position(|x| !x.is_finite()) {
+            return Err(SolveError::NonFinite { what: "initial weight", index });
+        }
+    }
+    let order = hilbert_order(sites);
+    let sorted_sites: Vec<[f64; 3]> = order.iter().map(|&i| sites[i as usize]).collect();
+    let sorted_nu: Vec<f64> = order.iter().map(|&i| nu[i as usize]).collect();
+    let initial: Option<Vec<f64>> =
+        options.initial_weights.as_ref().map(|w| order.iter().map(|&i| w[i as usize]).collect());
+    let original = |i: usize| order[i] as usize;
+    let mut solution =
+        solve_sorted(oracle, &sorted_sites, sorted_nu, initial, &order, options, progress).map_err(|e| match e {
+            SolveError::DisconnectedCells { iteration, components, example, connected } => {
+                SolveError::DisconnectedCells {
+                    iteration,
+                    components,
+                    example: original(example),
+                    connected: original(connected),
+                }
+            }
+            SolveError::InseparableTargets { sites } => {
+                let mut sites: Vec<usize> = sites.into_iter().map(original).collect();
+                sites.sort_unstable();
+                SolveError::InseparableTargets { sites }
+            }
+            other => other,
+        })?;
+    solution.unsort(&order);
+    solution.seconds = start.elapsed().as_secs_f64();
+    Ok(solution)
+}
+
+impl Solution {
+    /// Renumbers a solution of the sites in `order` (`order[k]` is the caller's index of site `k`) back to the
+    /// caller's numbering.
+    fn unsort(&mut self, order: &[u32]) {
+        fn back<T: Copy + Default>(sorted: &[T], order: &[u32]) -> Vec<T> {
+            let mut out = vec![T::default(); sorted.len()];
+            for (k, &i) in order.iter().enumerate() {
+                out[i as usize] = sorted[k];
+            }
+            out
+        }
+        self.psi = back(&self.psi, order);
+        self.target_masses = back(&self.target_masses, order);
+        self.masses = back(&self.masses, order);
+        self.centroids = back(&self.centroids, order);
+        let cells = &mut self.integrals;
+        cells.mass = back(&cells.mass, order);
+        cells.moment = back(&cells.moment, order);
+        cells.cost = back(&cells.cost, order);
+        for e in cells.hessian.iter_mut() {
+            let (i, j) = (order[e.i as usize], order[e.j as usize]);
+            (e.i, e.j) = (i.min(j), i.max(j));
+        }
+        cells.hessian.sort_unstable_by_key(|e| (e.i, e.j));
+    }
+}
+
+/// Algorithm 1 on sites in Hilbert order with their normalised masses `nu` and initial weights; `order[k]` is the
+/// caller's index of site `k` (the per-site hash of the empty-cell perturbation reads it, so the perturbation
+/// follows the caller's sites, not their order).
+fn solve_sorted<O: CellOracle>(
+    oracle: &O,
+    sites: &[[f64; 3]],
+    nu: Vec<f64>,
+    initial_weights: Option<Vec<f64>>,
+    order: &[u32],
+    options: &SolveOptions,
+    progress: &mut dyn FnMut(&IterationLog),
+) -> Result<Solution, SolveError> {
+    let start = Instant::now();
+    let n = sites.len();
     let total = oracle.total_mass();
     if !(total > 0.0 && total.is_finite()) {
         return Err(SolveError::EmptySource(total));
@@ -262,22 +349,15 @@ pub fn solve_with_progress<O: CellOracle>(
     }
     let scale = oracle.diameter().max(f64::MIN_POSITIVE);
     let linear_solver = match options.linear_solver {
+        LinearSolver::Auto if n >= AMG_FROM => LinearSolver::Amg,
         LinearSolver::Auto if oracle.volumetric() => LinearSolver::Cg,
         LinearSolver::Auto => LinearSolver::Cholesky,
         chosen => chosen,
     };
 
     // Proposition 25.
-    let mut psi: Vec<f64> = match &options.initial_weights {
-        Some(w) => {
-            if w.len() != n {
-                return Err(SolveError::InvalidOption(format!("{} initial weights for {n} points", w.len())));
-            }
-            if let Some(index) = w.iter().position(|x| !x.is_finite()) {
-                return Err(SolveError::NonFinite { what: "initial weight", index });
-            }
-            w.clone()
-        }
+    let mut psi: Vec<f64> = match initial_weights {
+        Some(w) => w,
         None => sites.iter().map(|&p| -oracle.squared_distance_to_support(p)).collect(),
     };
     let mut seconds_cells = 0.0;
@@ -300,7 +380,7 @@ pub fn solve_with_progress<O: CellOracle>(
             return Err(SolveError::InseparableTargets { sites: empty });
         }
         for &i in &empty {
-            let factor = 0.5 + unit_hash(i as u64, round as u64);
+            let factor = 0.5 + unit_hash(u64::from(order[i]), round as u64);
             let next = if lowered[i] == 0.0 { 1e-10 * scale * scale * factor } else { 2.0 * lowered[i] * factor };
             psi[i] -= next - lowered[i];
             lowered[i] = next;
@@ -328,6 +408,10 @@ pub fn solve_with_progress<O: CellOracle>(
     progress(&log[0]);
 
     let nu_l2 = nu.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let target_l2 = match options.norm {
+        ResidualNorm::L2 | ResidualNorm::Max => options.tol,
+        ResidualNorm::MaxRelative => options.tol * nu.iter().fold(f64::INFINITY, |m, &x| m.min(x)),
+    };
     let mut iteration = 0;
     let mut direct = DirectCache::default();
     while res.in_norm(options.norm) > options.tol {
@@ -343,7 +427,8 @@ pub fn solve_with_progress<O: CellOracle>(
         let lap = Laplacian::new(n, &cells.hessian, total);
         let (components, example) = lap.components();
         if components > 1 {
-            return Err(SolveError::DisconnectedCells { iteration, components, example: example.unwrap_or(0) });
+            let example = example.unwrap_or(0);
+            return Err(SolveError::DisconnectedCells { iteration, components, example, connected: 0 });
         }
         let rhs: Vec<f64> = g.iter().zip(&nu).map(|(a, b)| a - b).collect();
         let mut seconds_linear = t.elapsed().as_secs_f64();
@@ -352,7 +437,11 @@ pub fn solve_with_progress<O: CellOracle>(
         let mut cg_iterations = None;
         // An inexact direction that no damping accepts is solved again to `cg_tol`, Algorithm 1's own direction (a
         // direct solve is exact already).
-        let inexact = options.cg_tol.max(options.cg_forcing.min(res.l2 / nu_l2));
+        // Nor more accurately than the stopping test needs: a full step along a direction with relative residual r
+        // leaves about r |G - nu|_2 of mass error (to first order), and a tenth of the tolerance in l2 bounds every
+        // norm of the test (the max norm is at most the l2 one; a relative error at most it over the least target).
+        let enough = 0.1 * target_l2 / res.l2;
+        let inexact = options.cg_tol.max(options.cg_forcing.min((res.l2 / nu_l2).max(enough)));
         for cg_tol in [inexact, options.cg_tol] {
             let t = Instant::now();
             let (v, its) = lap
