@@ -26,6 +26,7 @@ use crate::mesh::Point3;
 use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation, INFINITE};
 use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Simplices per parallel work unit, at most (fixed, so that sums do not depend on the thread count).
 const CHUNK: usize = 256;
@@ -140,8 +141,8 @@ pub struct LaguerreDiagram<'s> {
     /// Per neighbour entry: a lower bound on the distance from the site to its bisector with that neighbour.
     reach: Vec<f64>,
     /// Non-hidden real sites, to start walks from.
-    index: PointIndex,
-    index_ids: Vec<u32>,
+    index: Arc<PointIndex>,
+    index_ids: Arc<Vec<u32>>,
 }
 
 impl<'s> LaguerreDiagram<'s> {
@@ -150,7 +151,7 @@ impl<'s> LaguerreDiagram<'s> {
         validate(soup, sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
         let triangulation = Dual::build(soup, &points, &all_psi)?;
-        Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation))
+        Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation, None))
     }
 
     /// The same sites with new weights, reusing the triangulation's insertion order (the OT loop changes only
@@ -164,7 +165,8 @@ impl<'s> LaguerreDiagram<'s> {
             return LaguerreDiagram::new(self.soup, sites, psi);
         }
         let triangulation = self.triangulation.with_weights(&all_psi)?;
-        Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation))
+        let previous = Some((&self.index, &self.index_ids));
+        Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation, previous))
     }
 
     fn assemble(
@@ -173,6 +175,7 @@ impl<'s> LaguerreDiagram<'s> {
         psi: Vec<f64>,
         real: usize,
         triangulation: Dual,
+        previous: Option<(&Arc<PointIndex>, &Arc<Vec<u32>>)>,
     ) -> LaguerreDiagram<'s> {
         // Neighbour lists straight from the cells: each finite vertex pair of a cell, both ways, bucketed per vertex
         // (a slot per other corner of each incident cell bounds a vertex's entries), then each short list sorted and
@@ -242,8 +245,15 @@ impl<'s> LaguerreDiagram<'s> {
         }
         let index_ids: Vec<u32> =
             (0..real as u32).filter(|&i| triangulation.status(i) == PointStatus::Vertex).collect();
-        let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
-        let index = PointIndex::new(&index_points);
+        // The sites do not move between weights: the last index serves while the same sites are vertices (as in
+        // most Newton steps), and building it anew took a tenth of an evaluation on the unit square to 1e5 points.
+        let (index, index_ids) = match previous {
+            Some((index, ids)) if **ids == index_ids => (Arc::clone(index), Arc::clone(ids)),
+            _ => {
+                let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
+                (Arc::new(PointIndex::new(&index_points)), Arc::new(index_ids))
+            }
+        };
         LaguerreDiagram { soup, points, psi, real, triangulation, offsets, neighbours, reach, index, index_ids }
     }
 

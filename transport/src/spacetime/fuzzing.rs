@@ -22,9 +22,10 @@ pub fn check(data: &[u8]) {
 }
 
 /// The check of the `spacetime_evolving` fuzz target: bytes as two tiny compactly supported densities (1D or 2D,
-/// 2 to 8 cells per axis, 1 to 5 time cells) and an optional forbidden space-time mask; the evolving-support
-/// solver, on a short budget, must return a finite result that keeps the continuity equation and never enters a
-/// forbidden cell, or a typed error, and never panic.
+/// 2 to 8 cells per axis, 1 to 5 time cells), an optional forbidden and an optional required space-time mask; the
+/// evolving-support solver, on a short budget, must return a finite result that keeps the continuity equation,
+/// never enters a forbidden cell and keeps every required one, or a typed error (a cell both forbidden and
+/// required is one), and never panic.
 pub fn check_evolving(data: &[u8]) {
     use super::evolving::{solve_evolving, EvolvingOptions};
     if data.len() < 3 {
@@ -44,10 +45,20 @@ pub fn check_evolving(data: &[u8]) {
     else {
         return;
     };
+    // After the densities: the forbidden mask's bits, then the required mask's (each `nt * ns` bits, whole bytes).
+    let cells = nt * ns;
     let mask_bytes = &rest[(2 * ns).min(rest.len())..];
-    let forbidden: Option<Vec<bool>> = (!mask_bytes.is_empty())
-        .then(|| (0..nt * ns).map(|k| mask_bytes.get(k / 8).is_some_and(|m| m >> (k % 8) & 1 == 1)).collect());
-    let mut opts = EvolvingOptions { max_updates: 3, forbidden: forbidden.clone(), ..Default::default() };
+    let mask = |bytes: &[u8]| -> Option<Vec<bool>> {
+        (!bytes.is_empty()).then(|| (0..cells).map(|k| bytes.get(k / 8).is_some_and(|m| m >> (k % 8) & 1 == 1)).collect())
+    };
+    let forbidden = mask(mask_bytes);
+    let required = mask(&mask_bytes[cells.div_ceil(8).min(mask_bytes.len())..]);
+    let mut opts = EvolvingOptions {
+        max_updates: 3,
+        forbidden: forbidden.clone(),
+        required: required.clone(),
+        ..Default::default()
+    };
     opts.stage.max_iter = 5;
     opts.polish.max_iter = 5;
     if let Ok(sol) = solve_evolving(&a, &b, nt, &opts) {
@@ -56,6 +67,9 @@ pub fn check_evolving(data: &[u8]) {
         assert!(s.continuity_residual < 1e-6, "continuity residual {}", s.continuity_residual);
         if let Some(f) = &forbidden {
             assert!(f.iter().zip(&s.support.active).all(|(f, a)| !(f & a)), "a forbidden cell is in the support");
+        }
+        if let Some(r) = &required {
+            assert!(r.iter().zip(&s.support.active).all(|(r, a)| !r | a), "a required cell is not in the support");
         }
         assert!(sol.psi.iter().zip(&s.support.active).all(|(p, a)| (*p < 0.0) == *a));
     }
