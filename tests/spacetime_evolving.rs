@@ -236,3 +236,29 @@ fn required_regions_stay_in_the_support() {
         );
     }
 }
+
+/// Found by the `spacetime_evolving` fuzz target once it drew required masks (its corpus keeps the input): a 1D
+/// bump moving right over 5 time cells, two cells required at t = 1/2 on its path. The support evolves down to a
+/// thin path whose only cells at t = 1/2 are the required ones, which the solver keeps empty and outside the flow;
+/// the field it returned broke the continuity equation (residual 5.16). It now returns a typed error instead, and
+/// the same problem without the requirement still solves. (Not fixed: the support update should keep a flowing
+/// path around required cells it cannot fill.)
+#[test]
+fn required_cells_that_cut_the_flow_are_a_typed_error() {
+    let a: Vec<f64> = [0.0, 0.0, 200.0, 200.0, 0.0, 0.0, 0.0, 0.0].iter().map(|x| x / 255.0).collect();
+    let b: Vec<f64> = [0.0, 0.0, 0.0, 0.0, 91.0, 200.0, 0.0, 0.0].iter().map(|x| x / 255.0).collect();
+    let (a, b) = (Density::from_values(vec![8], a).unwrap(), Density::from_values(vec![8], b).unwrap());
+    let mut required = vec![false; 5 * 8];
+    required[2 * 8 + 3] = true;
+    required[2 * 8 + 4] = true;
+    let mut opts = EvolvingOptions { max_updates: 3, ..Default::default() };
+    opts.stage.max_iter = 5;
+    opts.polish.max_iter = 5;
+    let free = solve_evolving(&a, &b, 5, &opts).unwrap();
+    assert!(free.solution.continuity_residual < 1e-12);
+    opts.required = Some(required);
+    match solve_evolving(&a, &b, 5, &opts) {
+        Err(SpacetimeError::BrokenFlow { residual }) => assert!(residual > 1.0, "{residual}"),
+        other => panic!("expected BrokenFlow, got {:?}", other.map(|s| s.solution.continuity_residual)),
+    }
+}

@@ -65,15 +65,16 @@ pub fn check(data: &[u8]) {
 /// contract is broken: a solution it returns must meet its tolerance (checked here with an independent product),
 /// must have zero mean, and must be the same bits on 1 and 3 threads.
 ///
-/// Layout: bytes 0-1: vertex count `2 + u16 % 3000`; byte 2: shape (0: a path, 1: a path with chords, 2: a star
-/// with a path through its leaves, 3: a ladder); then per edge a weight byte (`2^(b / 16 - 8)`: eight decades)
-/// and, for chords, two bytes choosing the far end; the right-hand side from the same bytes, shifted to zero mean.
+/// Layout: bytes 0-1: vertex count `2 + u16 % 1200` (above the coarsest size, so levels are built); byte 2: shape
+/// (0: a path, 1: a path with chords, 2: a star with a path through its leaves, 3: a ladder); then per edge a
+/// weight byte (`2^(b / 16 - 8)`: eight decades) and, for chords, two bytes choosing the far end; the right-hand
+/// side from the same bytes, shifted to zero mean.
 pub fn check_multigrid(data: &[u8]) {
     use super::amg::dot;
     if data.len() < 4 {
         return;
     }
-    let n = 2 + usize::from(u16::from_le_bytes([data[0], data[1]])) % 3000;
+    let n = 2 + usize::from(u16::from_le_bytes([data[0], data[1]])) % 1200;
     let shape = data[2] % 4;
     let mut bytes = data[3..].iter().copied().cycle();
     let mut next = || bytes.next().unwrap_or(0);

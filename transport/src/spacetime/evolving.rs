@@ -305,6 +305,12 @@ pub fn solve_evolving(
     problem.support = support.clone();
     problem.check_support()?;
     let mut sol = solve_fixed_support_from(&flowing(&g, &problem, &w, &asked), Some(w), &opts.polish)?;
+    // Required cells left empty are outside the flow; where they are all the support has at some time, the flow
+    // is cut and no field on it keeps the continuity equation (found by the fuzz target). Say so rather than
+    // return that field.
+    if !(sol.continuity_residual <= BROKEN_FLOW) {
+        return Err(SpacetimeError::BrokenFlow { residual: sol.continuity_residual });
+    }
     sol.support = problem.support.clone();
     sol.iterations += iterations;
     sol.poisson_iterations += poisson_iterations;
@@ -314,6 +320,10 @@ pub fn solve_evolving(
         if (0..n).all(|c| (psi[c] < 0.0) == support.active[c]) { psi } else { signed_distance(&lg, &support.active) };
     Ok(EvolvingSolution { solution: sol, psi, initial_support, initial, history, levels })
 }
+
+/// A final continuity residual above this (normalised masses; the projections leave about 1e-14) means the flow
+/// was cut.
+const BROKEN_FLOW: f64 = 1e-8;
 
 /// Coarse grids keep at least this many cells per space axis.
 const MULTILEVEL_MIN_SPACE: usize = 16;

@@ -49,7 +49,8 @@ pub fn check_evolving(data: &[u8]) {
     let cells = nt * ns;
     let mask_bytes = &rest[(2 * ns).min(rest.len())..];
     let mask = |bytes: &[u8]| -> Option<Vec<bool>> {
-        (!bytes.is_empty()).then(|| (0..cells).map(|k| bytes.get(k / 8).is_some_and(|m| m >> (k % 8) & 1 == 1)).collect())
+        let bit = |k: usize| bytes.get(k / 8).is_some_and(|m| m >> (k % 8) & 1 == 1);
+        (!bytes.is_empty()).then(|| (0..cells).map(bit).collect())
     };
     let forbidden = mask(mask_bytes);
     let required = mask(&mask_bytes[cells.div_ceil(8).min(mask_bytes.len())..]);

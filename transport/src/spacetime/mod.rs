@@ -160,4 +160,11 @@ pub enum SpacetimeError {
     /// The direct (faer) oracle failed.
     #[error("direct solver: {0}")]
     Oracle(String),
+    /// The evolving-support solver ended on a support through which the flow cannot pass: required cells it
+    /// keeps empty cut the support in time, so the field breaks the continuity equation there.
+    #[error("the evolved support does not carry the flow (continuity residual {residual:e}): required cells kept empty cut it")]
+    BrokenFlow {
+        /// The continuity residual `|d_t rho + div m|` of the field it ended with.
+        residual: f64,
+    },
 }
