@@ -396,55 +396,15 @@ impl Coarsest {
     }
 }
 
-/// `x · y`, summed over fixed blocks in order (the same bits for any thread count).
-pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let partial: Vec<f64> = x
-        .par_chunks(ROWS_PER_TASK)
-        .zip(y.par_chunks(ROWS_PER_TASK))
-        .map(|(a, b)| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>())
-        .collect();
-    partial.iter().sum()
-}
-
-/// Solves the consistent system `A x = b` (`A` a connected graph Laplacian, `b` summing to zero) by CG
-/// preconditioned with one V-cycle of `amg`, to `|b - A x| <= tol |b|`; returns `x` and the iteration count.
-pub(crate) fn pcg(a: &Csr, amg: &Amg, b: &[f64], tol: f64, max_iterations: usize) -> Result<(Vec<f64>, usize), String> {
-    let n = a.n;
-    let bnorm = dot(b, b).sqrt();
-    let mut x = vec![0.0; n];
-    if bnorm == 0.0 {
-        return Ok((x, 0));
-    }
-    let mut r = b.to_vec();
-    let mut z = vec![0.0; n];
-    amg.precondition(&r, &mut z);
-    let mut p = z.clone();
-    let mut ap = vec![0.0; n];
-    let mut rz = dot(&r, &z);
-    for it in 1..=max_iterations {
-        a.apply(&p, &mut ap);
-        let pap = dot(&p, &ap);
-        if !(pap > 0.0) || !(rz > 0.0) {
-            return Err(format!("AMG-CG breakdown at iteration {it} (p·Ap = {pap:e}, r·z = {rz:e})"));
-        }
-        let alpha = rz / pap;
-        x.par_iter_mut().with_min_len(ROWS_PER_TASK).zip(&p).for_each(|(xi, pi)| *xi += alpha * pi);
-        r.par_iter_mut().with_min_len(ROWS_PER_TASK).zip(&ap).for_each(|(ri, api)| *ri -= alpha * api);
-        if dot(&r, &r).sqrt() <= tol * bnorm {
-            return Ok((x, it));
-        }
-        amg.precondition(&r, &mut z);
-        let rz_new = dot(&r, &z);
-        let beta = rz_new / rz;
-        rz = rz_new;
-        p.par_iter_mut().with_min_len(ROWS_PER_TASK).zip(&z).for_each(|(pi, zi)| *pi = zi + beta * *pi);
-    }
-    Err(format!("AMG-CG did not reach relative residual {tol:e} in {max_iterations} iterations"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::semi_discrete::linear::conjugate_gradients;
+    use crate::spacetime::grid::dot;
+
+    fn pcg(a: &Csr, amg: &Amg, b: &[f64], tol: f64, max: usize) -> Result<(Vec<f64>, usize), String> {
+        conjugate_gradients(|x, y| a.apply(x, y), |r, z| amg.precondition(r, z), b, tol, max)
+    }
 
     /// The Laplacian of a graph given by weighted edges.
     fn laplacian(n: usize, edges: &[(usize, usize, f64)]) -> Csr {

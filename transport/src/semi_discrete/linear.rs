@@ -22,8 +22,10 @@
 //! [`LinearSolver::Auto`], the default, picks multigrid from 50,000 sites on, below that Cholesky for planar and
 //! surface sources and Jacobi CG for volumes ([`super::CellOracle::volumetric`]).
 
-use super::amg::{pcg, Amg, Csr};
+use super::amg::{Amg, Csr};
+use crate::spacetime::grid::dot;
 use monge_geometry::restricted::Interface;
+use rayon::prelude::*;
 
 /// Which linear solver computes the Newton direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -189,7 +191,13 @@ impl Laplacian {
         let order = self.breadth_first_order();
         let hierarchy = Amg::new(self.renumbered(&order));
         let renumbered: Vec<f64> = order.iter().map(|&old| b[old as usize]).collect();
-        let (x, its) = pcg(hierarchy.matrix(), &hierarchy, &renumbered, tol, max_iterations)?;
+        let (x, its) = conjugate_gradients(
+            |x, y| hierarchy.matrix().apply(x, y),
+            |r, z| hierarchy.precondition(r, z),
+            &renumbered,
+            tol,
+            max_iterations,
+        )?;
         let mut v = vec![0.0; self.n];
         for (new, &old) in order.iter().enumerate() {
             v[old as usize] = x[new];
@@ -199,7 +207,6 @@ impl Laplacian {
 
     /// `y = L x`.
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        use rayon::prelude::*;
         y.par_iter_mut().with_min_len(4096).enumerate().for_each(|(i, yi)| {
             let mut s = self.diag[i] * x[i];
             for k in self.row_ptr[i]..self.row_ptr[i + 1] {
@@ -336,46 +343,56 @@ impl Laplacian {
     }
 
     fn cg(&self, b: &[f64], tol: f64, max_iterations: usize) -> Result<(Vec<f64>, usize), String> {
-        let n = self.n;
-        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
         let inv: Vec<f64> = self.diag.iter().map(|&d| if d > 0.0 { 1.0 / d } else { 0.0 }).collect();
         if inv.iter().any(|&x| x == 0.0) {
             return Err("a cell has no neighbours (zero Hessian row)".into());
         }
-        let bnorm = dot(b, b).sqrt();
-        let mut x = vec![0.0; n];
-        if bnorm == 0.0 {
-            return Ok((x, 0));
-        }
-        let mut r = b.to_vec();
-        let mut z: Vec<f64> = r.iter().zip(&inv).map(|(a, b)| a * b).collect();
-        let mut p = z.clone();
-        let mut ap = vec![0.0; n];
-        let mut rz = dot(&r, &z);
-        for it in 1..=max_iterations {
-            self.apply(&p, &mut ap);
-            let pap = dot(&p, &ap);
-            if !(pap > 0.0) {
-                return Err(format!("CG breakdown at iteration {it} (p·Lp = {pap:e})"));
-            }
-            let alpha = rz / pap;
-            for k in 0..n {
-                x[k] += alpha * p[k];
-                r[k] -= alpha * ap[k];
-            }
-            if dot(&r, &r).sqrt() <= tol * bnorm {
-                return Ok((x, it));
-            }
-            for k in 0..n {
-                z[k] = r[k] * inv[k];
-            }
-            let rz_new = dot(&r, &z);
-            let beta = rz_new / rz;
-            rz = rz_new;
-            for k in 0..n {
-                p[k] = z[k] + beta * p[k];
-            }
-        }
-        Err(format!("CG did not reach relative residual {tol:e} in {max_iterations} iterations"))
+        let jacobi = |r: &[f64], z: &mut [f64]| z.iter_mut().zip(r).zip(&inv).for_each(|((z, r), d)| *z = r * d);
+        conjugate_gradients(|x, y| self.apply(x, y), jacobi, b, tol, max_iterations)
     }
+}
+
+/// Preconditioned conjugate gradients on `A x = b` (`A` symmetric positive semi-definite, `b` in its range, the
+/// preconditioner symmetric positive definite there), from zero to `|b - A x| <= tol |b|`; returns `x` and the
+/// iteration count. The dot products sum fixed blocks in order and the updates are elementwise, so the iterates
+/// do not depend on the thread count.
+pub(crate) fn conjugate_gradients(
+    apply: impl Fn(&[f64], &mut [f64]),
+    precondition: impl Fn(&[f64], &mut [f64]),
+    b: &[f64],
+    tol: f64,
+    max_iterations: usize,
+) -> Result<(Vec<f64>, usize), String> {
+    const ROWS: usize = 4096;
+    let n = b.len();
+    let bnorm = dot(b, b).sqrt();
+    let mut x = vec![0.0; n];
+    if bnorm == 0.0 {
+        return Ok((x, 0));
+    }
+    let mut r = b.to_vec();
+    let mut z = vec![0.0; n];
+    precondition(&r, &mut z);
+    let mut p = z.clone();
+    let mut ap = vec![0.0; n];
+    let mut rz = dot(&r, &z);
+    for it in 1..=max_iterations {
+        apply(&p, &mut ap);
+        let pap = dot(&p, &ap);
+        if !(pap > 0.0) || !(rz > 0.0) {
+            return Err(format!("CG breakdown at iteration {it} (p·Lp = {pap:e}, r·z = {rz:e})"));
+        }
+        let alpha = rz / pap;
+        x.par_iter_mut().with_min_len(ROWS).zip(&p).for_each(|(xi, pi)| *xi += alpha * pi);
+        r.par_iter_mut().with_min_len(ROWS).zip(&ap).for_each(|(ri, api)| *ri -= alpha * api);
+        if dot(&r, &r).sqrt() <= tol * bnorm {
+            return Ok((x, it));
+        }
+        precondition(&r, &mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        p.par_iter_mut().with_min_len(ROWS).zip(&z).for_each(|(pi, zi)| *pi = zi + beta * *pi);
+    }
+    Err(format!("CG did not reach relative residual {tol:e} in {max_iterations} iterations"))
 }
