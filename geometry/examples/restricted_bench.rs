@@ -1,11 +1,13 @@
 //! Times one full evaluation of the restricted Laguerre cells (masses, centroids, Hessian): the issue's surface
 //! case (a ~100k-triangle torus, 10k sites near it) and volume case (a ~100k-tet cube, 10k sites), median of 5.
 //!
-//! `cargo run --release -p monge-geometry --example restricted_bench [-- --volume | --cube=K | --square=K]` (`--cube=K`:
+//! `cargo run --release -p monge-geometry --example restricted_bench [-- --volume | --cube=K | --square=K |
+//! --interior=N]` (`--interior=N`: N sites in the six-tet cube, the interior shortcut against clipping; `--cube=K`:
 //! the volume case on the unit cube as 6 K^3 tets instead; `--square=K`: the unit square as 2 K^2 triangles, 10^5 sites)
 
 use monge_geometry::mesh::TriMesh;
 use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
+use monge_geometry::triangulation::hilbert_order;
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
@@ -41,8 +43,55 @@ fn time(label: &str, soup: &SimplexSoup, sites: &[[f64; 3]]) {
     );
 }
 
+/// The unit cube as its 6 tets with `n` random sites in Hilbert order (as the OT solver sorts them): the cells
+/// integrated with the interior shortcut and by clipping every cell, alternated, median of 5 each, and the largest
+/// difference between the two.
+fn interior_against_clipping(n: usize, rng: &mut impl Rng) {
+    let cube = SimplexSoup::unit_cube();
+    let raw: Vec<[f64; 3]> = (0..n).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
+    let sites: Vec<[f64; 3]> = hilbert_order(&raw).iter().map(|&k| raw[k as usize]).collect();
+    let psi = vec![0.0; n];
+    let mut d = LaguerreDiagram::new(&cube, &sites, &psi).unwrap();
+    let mut rebuild = Vec::new();
+    for k in 0..5 {
+        // Weights as a Newton step leaves them: small changes that flip some of the triangulation.
+        let moved: Vec<f64> = (0..n).map(|i| 1e-6 * (((i * 7919 + k) % 101) as f64 / 101.0)).collect();
+        let t0 = Instant::now();
+        d = d.with_weights(&moved).unwrap();
+        rebuild.push(t0.elapsed().as_secs_f64());
+    }
+    println!("new weights (triangulation repaired, neighbour lists, power centres): {:.3} s", median(rebuild));
+    let (mut fast, mut slow) = (Vec::new(), Vec::new());
+    let (mut a, mut b) = (d.integrate(), d.integrate_by_clipping());
+    for _ in 0..5 {
+        let t0 = Instant::now();
+        a = d.integrate();
+        let t1 = Instant::now();
+        if std::env::var_os("ONLY_INTERIOR").is_none() {
+            b = d.integrate_by_clipping();
+        }
+        let t2 = Instant::now();
+        fast.push((t1 - t0).as_secs_f64());
+        slow.push((t2 - t1).as_secs_f64());
+    }
+    let mass = a.mass.iter().zip(&b.mass).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    println!(
+        "cube, 6 tets, {n} sites: interior shortcut {:.3} s, clipping {:.3} s, ratio {:.2} (median of 5); max mass \
+         difference {mass:.2e}, Hessian entries {} vs {}",
+        median(fast.clone()),
+        median(slow.clone()),
+        median(slow) / median(fast),
+        a.hessian.len(),
+        b.hessian.len()
+    );
+}
+
 fn main() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    if let Some(n) = std::env::args().find_map(|a| a.strip_prefix("--interior=").and_then(|k| k.parse().ok())) {
+        interior_against_clipping(n, &mut rng);
+        return;
+    }
     if let Some(k) = std::env::args().find_map(|a| a.strip_prefix("--cube=").and_then(|k| k.parse::<usize>().ok())) {
         // The unit cube as 6 k^3 tets (1: six tets, each holding ~1700 sites' cells), 10k sites.
         let cube = SimplexSoup::unit_cube_grid(k.max(1));

@@ -40,8 +40,9 @@
 //! assert_eq!(insphere_sos(b, a, c, d, e, [1, 0, 2, 3, 4]), -s);
 //! ```
 //!
-//! [`power_insphere_weight_sos`] perturbs the weights only (Devillers–Teillaud), which keeps orientations exact:
-//! regular triangulations use it, so that no flat tetrahedron appears on a planar hull face.
+//! [`power_insphere_laguerre_sos`] perturbs the weights only (Devillers–Teillaud), which keeps orientations exact:
+//! regular triangulations use it, so that no flat tetrahedron appears on a planar hull face; its perturbation is the
+//! Laguerre side tests' one, so that the triangulation is dual to the clipped cells.
 //!
 //! The `oracle` feature adds `oracle` (exact rationals, independent code) and `families` (degenerate input
 //! generators) for tests, fuzzing and benchmarks.
@@ -78,7 +79,7 @@ mod width;
 pub use laguerre::{laguerre_corner_side, laguerre_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex};
 pub use sign::Sign;
 pub use sos::{incircle_sos, insphere_sos, orient2d_sos, orient3d_sos, power_incircle_sos, power_insphere_sos};
-pub use weight_perturbation::{power_incircle_laguerre_sos, power_insphere_weight_sos, power_insphere_weight_sos_lazy};
+pub use weight_perturbation::{power_incircle_laguerre_sos, power_insphere_laguerre_sos, power_insphere_laguerre_sos_lazy};
 
 macro_rules! debug_assert_finite {
     ($($p:expr),*) => {

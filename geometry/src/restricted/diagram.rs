@@ -16,6 +16,7 @@
 //! Work is split into chunks of simplices (their size depends on the soup only) processed in parallel and summed in
 //! chunk order, so the result is the same for any number of threads.
 
+use super::direct::{integrate_interior, DualCells, Inside, Scratch as InteriorScratch};
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
 use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
@@ -143,6 +144,9 @@ pub struct LaguerreDiagram<'s> {
     /// Non-hidden real sites, to start walks from.
     index: Arc<PointIndex>,
     index_ids: Arc<Vec<u32>>,
+    /// For a volume soup: the triangulation's tetrahedra and power centres, to integrate the cells that lie inside
+    /// one tetrahedron of the soup without clipping ([`super::direct`]).
+    dual_cells: Option<DualCells>,
 }
 
 impl<'s> LaguerreDiagram<'s> {
@@ -254,7 +258,23 @@ impl<'s> LaguerreDiagram<'s> {
                 (Arc::new(PointIndex::new(&index_points)), Arc::new(index_ids))
             }
         };
-        LaguerreDiagram { soup, points, psi, real, triangulation, offsets, neighbours, reach, index, index_ids }
+        let dual_cells = match &triangulation {
+            Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi)),
+            Dual::Plane(_) => None,
+        };
+        LaguerreDiagram {
+            soup,
+            points,
+            psi,
+            real,
+            triangulation,
+            offsets,
+            neighbours,
+            reach,
+            index,
+            index_ids,
+            dual_cells,
+        }
     }
 
     /// The number of (real) sites.
@@ -306,11 +326,13 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     /// Visits every piece of every simplex: `visit(simplex, piece)` on the clipped piece of each owner, in a
-    /// fixed order. Runs the chunks in parallel and returns their outputs in chunk order.
+    /// fixed order, unless `whole(simplex, owner)` took the owner's cell as a whole (it lies inside the simplex)
+    /// first. Runs the chunks in parallel and returns their outputs in chunk order.
     fn for_each_piece<'d, C: Clippable<'d>, T: Send>(
         &'d self,
         sites: &'d Sites<'d>,
         make: impl Fn() -> T + Sync,
+        whole: impl Fn(&mut T, usize, u32) -> bool + Sync,
         visit: impl Fn(&mut T, usize, &C) + Sync,
     ) -> Vec<T> {
         let n = self.soup.len();
@@ -357,6 +379,15 @@ impl<'s> LaguerreDiagram<'s> {
                     queue.push(seed);
                     seen.insert(seed);
                     while let Some(i) = queue.pop() {
+                        if whole(&mut out, s, i) {
+                            // The cell lies inside the simplex: its neighbours are all the triangulation's.
+                            for &m in self.neighbours_of(i) {
+                                if seen.insert(m) {
+                                    queue.push(m);
+                                }
+                            }
+                            continue;
+                        }
                         polygon.reset(i);
                         let mut empty = false;
                         let mut cut = false;
@@ -423,19 +454,40 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     /// Per-site mass, first moment and transport cost, and the Hessian's off-diagonal coefficients (formula (3.4)).
+    ///
+    /// In a volume soup, the cells certified inside one tetrahedron are integrated from the triangulation's power
+    /// centres ([`super::direct`]); the others are clipped.
     pub fn integrate(&self) -> CellIntegrals {
+        self.integrate_with(true).0
+    }
+
+    /// [`integrate`](Self::integrate) with every cell clipped, none taken whole from the triangulation: the oracle
+    /// of the interior shortcut, for tests and fuzzing. The results agree to rounding.
+    pub fn integrate_by_clipping(&self) -> CellIntegrals {
+        self.integrate_with(false).0
+    }
+
+    /// The integrals, and how many cells were taken whole from the triangulation.
+    pub(crate) fn integrate_with(&self, interior: bool) -> (CellIntegrals, usize) {
         let sites = self.sites();
         let parts = if self.soup.kind() == SoupKind::Volume {
-            self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polyhedron<'_>| {
-                self.integrate_polyhedron(out, s, piece)
-            })
+            self.for_each_piece(
+                &sites,
+                Partial::default,
+                |out, s, i| interior && self.integrate_whole_cell(out, s, i),
+                |out, s, piece: &Polyhedron<'_>| self.integrate_polyhedron(out, s, piece),
+            )
         } else {
-            self.for_each_piece(&sites, Partial::default, |out, s, piece: &Polygon<'_>| {
-                self.integrate_polygon(out, s, piece)
-            })
+            self.for_each_piece(
+                &sites,
+                Partial::default,
+                |_, _, _| false,
+                |out, s, piece: &Polygon<'_>| self.integrate_polygon(out, s, piece),
+            )
         };
         let mut result = CellIntegrals::zeros(self.real);
         let mut interfaces = Vec::new();
+        let whole = parts.iter().map(|p| p.whole).sum();
         for part in parts {
             for (i, m, c, q) in part.cells {
                 let i = i as usize;
@@ -458,26 +510,29 @@ impl<'s> LaguerreDiagram<'s> {
                 _ => result.hessian.push(Interface { i, j, coefficient: c }),
             }
         }
-        result
+        (result, whole)
     }
 
     /// The pieces as polygons with their owners, and the dual triangles (for pictures and remeshing).
     pub fn pieces(&self) -> Pieces {
         let sites = self.sites();
         if self.soup.kind() == SoupKind::Volume {
-            let parts = self.for_each_piece(&sites, Vec::new, |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
-                let faces = piece
-                    .faces()
-                    .into_iter()
-                    .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
-                    .collect();
-                out.push(Piece { simplex: s as u32, owner: piece.owner(), faces });
-            });
+            let never = |_: &mut Vec<Piece>, _, _| false;
+            let parts =
+                self.for_each_piece(&sites, Vec::new, never, |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
+                    let faces = piece
+                        .faces()
+                        .into_iter()
+                        .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
+                        .collect();
+                    out.push(Piece { simplex: s as u32, owner: piece.owner(), faces });
+                });
             return Pieces { pieces: parts.into_iter().flatten().collect(), dual_triangles: Vec::new() };
         }
         let parts = self.for_each_piece(
             &sites,
             || (Vec::new(), Vec::new()),
+            |_, _, _| false,
             |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon: &Polygon<'_>| {
                 let i = polygon.owner();
                 let v = &polygon.vertices;
@@ -514,6 +569,33 @@ impl<'s> LaguerreDiagram<'s> {
 }
 
 impl LaguerreDiagram<'_> {
+    /// Integrates site `i`'s whole cell when it is certified inside tetrahedron `s`; whether it was.
+    fn integrate_whole_cell(&self, out: &mut Partial, s: usize, i: u32) -> bool {
+        let Some(dual) = &self.dual_cells else {
+            return false;
+        };
+        if i as usize >= self.real {
+            return false;
+        }
+        let corners = self.soup.corners(s);
+        let Partial { cells, interfaces, inside, interior_scratch, whole, .. } = out;
+        if inside.as_ref().map(|x| x.0) != Some(s) {
+            *inside = Some((s, Inside::new(&corners)));
+        }
+        let Some(Some(facets)) = inside.as_ref().map(|x| &x.1) else {
+            return false;
+        };
+        let rho = self.soup.corner_densities(s);
+        match integrate_interior(dual, facets, &corners, rho, &self.points, i, interior_scratch, interfaces) {
+            Some(cell) => {
+                cells.push((i, cell.mass, cell.moment, cell.cost));
+                *whole += 1;
+                true
+            }
+            None => false,
+        }
+    }
+
     fn integrate_polygon(&self, out: &mut Partial, s: usize, polygon: &Polygon<'_>) {
         let corners = self.soup.corners(s);
         let t = [corners[0], corners[1], corners[2]];
@@ -658,6 +740,11 @@ struct Partial {
     interfaces: Vec<(u32, u32, f64)>,
     /// Reused buffers for the faces of polyhedral pieces.
     face_buffers: (Vec<(u32, usize, usize)>, Vec<usize>),
+    /// The facets of the last simplex asked about whole cells (`None` inside: too flat to test), and buffers.
+    inside: Option<(usize, Option<Inside>)>,
+    interior_scratch: InteriorScratch,
+    /// How many cells were taken whole.
+    whole: usize,
 }
 
 /// What the clipping loop needs from a piece: a polygon in a triangle or a polyhedron in a tetrahedron.

@@ -3,9 +3,10 @@
 //! Bytes decode into a small soup (triangles in space, tetrahedra, or planar triangles) and sites, all snapped to
 //! a coarse lattice so that bisectors pass through soup vertices, along edges and faces, and sites sit on the soup;
 //! weights are lattice values too. Duplicated sites must give the typed error; otherwise the cells must partition
-//! every simplex (masses sum to the soup's mass), be non-negative, and nothing may panic.
+//! every simplex (masses sum to the soup's mass), be non-negative, and nothing may panic. In a volume soup, the
+//! cells taken whole from the triangulation must integrate as clipping them does.
 
-use super::{integrate, RestrictedError, SimplexSoup};
+use super::{LaguerreDiagram, RestrictedError, SimplexSoup, SoupKind};
 use crate::mesh::{TetMesh, TriMesh};
 
 /// Decode `data` into a soup and sites with weights (at most 12 simplices and 24 sites).
@@ -59,7 +60,18 @@ pub fn check(data: &[u8]) {
     let Some((soup, sites, psi)) = decode(data) else {
         return;
     };
-    match integrate(&soup, &sites, &psi) {
+    match LaguerreDiagram::new(&soup, &sites, &psi).map(|d| {
+        let cells = d.integrate();
+        if soup.kind() == SoupKind::Volume {
+            let clipped = d.integrate_by_clipping();
+            let scale = soup.total_mass().max(1.0);
+            for i in 0..sites.len() {
+                assert!((cells.mass[i] - clipped.mass[i]).abs() <= 1e-12 * scale, "whole cell {i}: mass");
+                assert!((cells.cost[i] - clipped.cost[i]).abs() <= 1e-12 * scale * 16.0, "whole cell {i}: cost");
+            }
+        }
+        cells
+    }) {
         Ok(cells) => {
             let total: f64 = cells.mass.iter().sum();
             let expected = soup.total_mass();

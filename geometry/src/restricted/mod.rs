@@ -18,6 +18,7 @@
 
 mod constructed;
 mod diagram;
+mod direct;
 mod error;
 pub mod fuzzing;
 mod integrals;

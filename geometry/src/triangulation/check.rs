@@ -10,7 +10,7 @@
 use super::error::ValidityError;
 use super::regular::{Location, PointStatus, RegularTriangulation};
 use super::tds::{face_key, INFINITE, NO_CELL};
-use monge_predicates::{power_insphere, power_insphere_weight_sos, Sign};
+use monge_predicates::{power_insphere, power_insphere_laguerre_sos, Sign};
 
 impl RegularTriangulation {
     /// Check every invariant exactly; the first violation found is returned.
@@ -67,7 +67,7 @@ impl RegularTriangulation {
             let w = |k: usize| self.wp(v[k]);
             let exact = power_insphere(w(0), w(1), w(2), w(3), self.wp(o));
             let ids = [v[0], v[1], v[2], v[3], o].map(|x| self.input(x));
-            let perturbed = power_insphere_weight_sos(w(0), w(1), w(2), w(3), self.wp(o), ids);
+            let perturbed = power_insphere_laguerre_sos(w(0), w(1), w(2), w(3), self.wp(o), ids);
             if exact == Sign::Negative || perturbed == Sign::Negative {
                 return Err(ValidityError::NotLocallyRegular { tet: self.input_cell(v), opposite: self.input(o) });
             }

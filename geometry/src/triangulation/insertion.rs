@@ -5,9 +5,9 @@
 //! insertion would have to enter or change makes it answer [`Deferred`] before anything is modified; the sequential
 //! store owns every cell, so there the answer never comes and the checks fold away.
 //!
-//! Conflict is decided only by exact predicates: for a finite cell by [`power_insphere_weight_sos_lazy`] (ties
-//! broken by perturbing the weights by input index, Devillers–Teillaud, so no answer is ever a tie and no
-//! orientation is perturbed); for an infinite cell by the exact orientation of p against its hull facet, and when p
+//! Conflict is decided only by exact predicates: for a finite cell by [`power_insphere_laguerre_sos_lazy`] (ties
+//! broken by lowering the weights by input index, the smallest most, as the Laguerre side tests do, so no answer is
+//! ever a tie and no orientation is perturbed); for an infinite cell by the exact orientation of p against its hull facet, and when p
 //! is exactly coplanar with that facet, by the finite cell across it (any sphere orthogonal to the facet's three
 //! weighted points cuts its plane in their power circle, so that is CGAL's coplanar rule, and it never creates a
 //! flat tetrahedron on the hull).
@@ -19,7 +19,7 @@
 
 use super::tds::{prefetch, CellRead, CellWrite, INFINITE, NO_CELL};
 use monge_predicates::filter::BoxFilter;
-use monge_predicates::{orient3d, power_insphere_weight_sos_lazy, Sign};
+use monge_predicates::{orient3d, power_insphere_laguerre_sos_lazy, Sign};
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
 
 /// Sign of `det[b - a, c - a, d - a]`: `Positive` for a positively oriented tetrahedron (CGAL's orientation;
@@ -240,7 +240,7 @@ impl Points<'_> {
             let sign = match self.filter.power_insphere(a, b, c, d, e) {
                 Some(sign) => sign,
                 None => {
-                    power_insphere_weight_sos_lazy(a, b, c, d, e, || [v[0], v[1], v[2], v[3], p].map(|x| self.input(x)))
+                    power_insphere_laguerre_sos_lazy(a, b, c, d, e, || [v[0], v[1], v[2], v[3], p].map(|x| self.input(x)))
                 }
             };
             sign == Sign::Negative

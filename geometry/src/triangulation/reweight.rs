@@ -57,7 +57,7 @@ use super::parallel::PARALLEL_ROUND;
 use super::regular::{PointStatus, RegularTriangulation};
 use super::tds::{face_key, INFINITE, NO_CELL};
 use monge_predicates::filter::BoxFilter;
-use monge_predicates::{power_insphere_weight_sos_lazy, Sign};
+use monge_predicates::{power_insphere_laguerre_sos_lazy, Sign};
 
 /// Why [`RegularTriangulation::with_weights_stats`] built afresh instead of repairing the old triangulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -295,7 +295,7 @@ impl RegularTriangulation {
                 let w = |x: u32| self.wp(x);
                 let (p0, p1, p2, p3, p4) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(e));
                 let ids = || [v[0], v[1], v[2], v[3], e].map(|x| self.input(x));
-                let sign = power_insphere_weight_sos_lazy(p0, p1, p2, p3, p4, ids);
+                let sign = power_insphere_laguerre_sos_lazy(p0, p1, p2, p3, p4, ids);
                 if sign == Sign::Negative {
                     out.push((c, i));
                 }

@@ -1,0 +1,470 @@
+//! Laguerre cells that lie strictly inside one tetrahedron of a volume soup, integrated straight from the regular
+//! triangulation instead of by clipping.
+//!
+//! A site's Laguerre cell is the convex hull of the power centres of its incident tetrahedra in the regular
+//! triangulation, and its facet with a neighbour `j` is the polygon of the power centres of the tetrahedra around the
+//! edge `ij`, in their cyclic order (the dual of the triangulation; simplex-soup paper, Section 6.1, Remark on
+//! interior cells; Geogram's `RestrictedVoronoiDiagram` clips every cell instead). When every one of those centres is
+//! certified strictly inside a tetrahedron `tau` of the soup, the cell is certified inside `tau`, so `Lag_i ∩ K` is
+//! the whole cell and no bisector needs clipping: its mass, moment, cost and Hessian coefficients (formula (3.4)) come
+//! from the centres directly. On a unit cube cut into six tetrahedra with 1e5 sites, about two cells in three are
+//! interior.
+//!
+//! The certification is rigorous: each centre carries a bound on its distance to the exact one
+//! ([`power_centre`]), and the side tests against the tetrahedron's facets account for their own rounding. A test it
+//! cannot settle only sends the cell back to the clipping loop, so nothing here decides the combinatorics; the pieces
+//! found are exactly those of [`monge_predicates::laguerre_side`] (a cell strictly inside `tau` meets no other simplex
+//! under any perturbation).
+
+use super::constructed::{power_centre, Constructed};
+use super::polyhedron::{polygon_area, tet_density, tet_integrals};
+use super::soup::{cross, dot, norm, sub};
+use crate::mesh::Point3;
+use crate::triangulation::INFINITE;
+use rayon::prelude::*;
+
+/// The tetrahedra of the regular triangulation, their power centres, and the tetrahedra around each site.
+pub(crate) struct DualCells {
+    tets: Vec<[u32; 4]>,
+    /// Per tetrahedron, its power centre with an error bound (infinite for an infinite tetrahedron).
+    centres: Vec<Constructed>,
+    /// `incident[offsets[i]..offsets[i + 1]]`: the tetrahedra (indices into `tets`) with site `i` as a vertex.
+    offsets: Vec<u32>,
+    incident: Vec<u32>,
+}
+
+impl DualCells {
+    /// From the triangulation's cells (four vertices each, [`INFINITE`] for the vertex at infinity) over `points`
+    /// with weights `psi`.
+    pub fn new(cells: Vec<[u32; 4]>, points: &[Point3], psi: &[f64]) -> DualCells {
+        let n = points.len();
+        let cells = by_smallest_vertex(cells, n);
+        let centres: Vec<Constructed> = cells
+            .par_iter()
+            .with_min_len(4096)
+            .map(|v| {
+                if v.contains(&INFINITE) {
+                    return Constructed { pos: [f64::NAN; 3], error: f64::INFINITY };
+                }
+                power_centre(v.map(|k| points[k as usize]), v.map(|k| psi[k as usize]))
+            })
+            .collect();
+        let mut offsets = vec![0u32; n + 1];
+        for v in &cells {
+            for &k in v.iter().filter(|&&k| k != INFINITE) {
+                offsets[k as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut incident = vec![0u32; offsets[n] as usize];
+        for (t, v) in cells.iter().enumerate() {
+            for &k in v.iter().filter(|&&k| k != INFINITE) {
+                incident[fill[k as usize] as usize] = t as u32;
+                fill[k as usize] += 1;
+            }
+        }
+        DualCells { tets: cells, centres, offsets, incident }
+    }
+
+    fn incident_to(&self, i: u32) -> &[u32] {
+        &self.incident[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    }
+}
+
+/// The tetrahedra ordered by their smallest vertex (a stable counting sort). With the sites in a spatially coherent
+/// order (the solver sorts them along a Hilbert curve), a site's tetrahedra then lie near each other in memory;
+/// fetching them in the triangulation's storage order took a third of the time spent on interior cells, and a
+/// comparison sort took as long as it saved.
+fn by_smallest_vertex(cells: Vec<[u32; 4]>, n: usize) -> Vec<[u32; 4]> {
+    let smallest = |v: &[u32; 4]| v.iter().copied().min().expect("four vertices") as usize;
+    let mut start = vec![0u32; n + 1];
+    for v in &cells {
+        start[smallest(v).min(n - 1) + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut sorted = vec![[0u32; 4]; cells.len()];
+    for v in &cells {
+        let at = &mut start[smallest(v).min(n - 1)];
+        sorted[*at as usize] = *v;
+        *at += 1;
+    }
+    sorted
+}
+
+/// The facet planes of one tetrahedron of the soup, for rigorous strict-inside tests of constructed points.
+pub(crate) struct Inside {
+    /// Per facet: a point on it, its (unnormalised, inward) normal, and the magnitudes the normal is made of.
+    facets: [(Point3, Point3, Point3); 4],
+}
+
+/// `2^-53`, the unit roundoff.
+const U: f64 = f64::EPSILON / 2.0;
+
+impl Inside {
+    /// The facets of the tetrahedron with `corners`; `None` when its orientation cannot be told in `f64` (such a
+    /// flat tetrahedron is left to the clipping loop).
+    pub fn new(corners: &[Point3; 4]) -> Option<Inside> {
+        let mut facets = [([0.0; 3], [0.0; 3], [0.0; 3]); 4];
+        for (f, facet) in facets.iter_mut().enumerate() {
+            let [a, b, c] = [(f + 1) % 4, (f + 2) % 4, (f + 3) % 4].map(|k| corners[k]);
+            let (e1, e2) = (sub(b, a), sub(c, a));
+            let normal = cross(e1, e2);
+            let magnitude = magnitude_of_cross(e1, e2);
+            // Orient it towards the opposite corner, which must be certainly off the plane.
+            let (value, bound) = side(corners[f], (a, normal, magnitude), 0.0);
+            if !(value.abs() > bound) {
+                return None;
+            }
+            let sign = value.signum();
+            *facet = (a, normal.map(|x| x * sign), magnitude);
+        }
+        Some(Inside { facets })
+    }
+
+    /// Whether the exact point that `p` stands for (within `p.error`) lies strictly inside the tetrahedron.
+    #[inline]
+    pub fn contains(&self, p: Constructed) -> bool {
+        self.facets.iter().all(|&facet| {
+            let (value, bound) = side(p.pos, facet, p.error);
+            value > bound
+        })
+    }
+}
+
+/// The magnitudes `|a_j| |b_k| + |a_k| |b_j|` the components of `a x b` are made of.
+fn magnitude_of_cross(a: Point3, b: Point3) -> Point3 {
+    let (a, b) = (a.map(f64::abs), b.map(f64::abs));
+    [a[1] * b[2] + a[2] * b[1], a[2] * b[0] + a[0] * b[2], a[0] * b[1] + a[1] * b[0]]
+}
+
+/// `n . (x - a)` for a facet `(a, n, |n|-magnitudes)` computed from exact corners, and a bound on its distance to the
+/// exact `n* . (x* - a)` for any exact `x*` within `error` of `x`: `|n*| error` plus the rounding, below `16 * 2^-53`
+/// of the magnitudes (the normal's components are within `4 * 2^-53` of theirs, the product and sums add four);
+/// `|n*|_2 <= |n|_2 + 4 * 2^-53 |magnitudes|_2`, and the factor `1 + 10^-10` covers the bound's own roundings.
+#[inline]
+fn side(x: Point3, (a, n, magnitude): (Point3, Point3, Point3), error: f64) -> (f64, f64) {
+    let d = sub(x, a);
+    let value = dot(n, d);
+    let scale = dot(magnitude, d.map(f64::abs));
+    let length = norm(n) + 4.0 * U * norm(magnitude);
+    let bound = (16.0 * U * scale + length * error) * (1.0 + 1e-10);
+    (value, if bound.is_finite() { bound } else { f64::INFINITY })
+}
+
+/// Reused buffers of [`integrate_interior`].
+#[derive(Default)]
+pub(crate) struct Scratch {
+    /// Per incident tetrahedron and other vertex `j` of it: `(j, the two others, the tetrahedron)`.
+    edges: Vec<(u32, u32, u32, u32)>,
+    polygon: Vec<Point3>,
+    ring: Vec<u32>,
+}
+
+/// What [`integrate_interior`] found for a cell certified inside its tetrahedron.
+pub(crate) struct Interior {
+    pub mass: f64,
+    pub moment: Point3,
+    pub cost: f64,
+}
+
+/// The integrals of site `i`'s whole Laguerre cell when it is certified strictly inside the soup's tetrahedron
+/// `corners` (with corner densities `rho`), `None` otherwise. The coefficients `(i, j, c)` of the neighbours `j > i`
+/// are appended to `interfaces`, with the same formula as for clipped pieces.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_interior(
+    dual: &DualCells,
+    inside: &Inside,
+    corners: &[Point3; 4],
+    rho: [f64; 4],
+    points: &[Point3],
+    i: u32,
+    scratch: &mut Scratch,
+    interfaces: &mut Vec<(u32, u32, f64)>,
+) -> Option<Interior> {
+    let incident = dual.incident_to(i);
+    if incident.is_empty() || !incident.iter().all(|&t| inside.contains(dual.centres[t as usize])) {
+        return None;
+    }
+    scratch.edges.clear();
+    for &t in incident {
+        let v = dual.tets[t as usize];
+        let at = v.iter().position(|&k| k == i).expect("incident");
+        let others = [v[(at + 1) % 4], v[(at + 2) % 4], v[(at + 3) % 4]];
+        for k in 0..3 {
+            let (a, b) = (others[(k + 1) % 3], others[(k + 2) % 3]);
+            scratch.edges.push((others[k], a.min(b), a.max(b), t));
+        }
+    }
+    scratch.edges.sort_unstable();
+    let y = points[i as usize];
+    let apex_tet = incident[0];
+    let apex = dual.centres[apex_tet as usize].pos;
+    let uniform = rho[1] == rho[0] && rho[2] == rho[0] && rho[3] == rho[0];
+    let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+    let first_interface = interfaces.len();
+    let mut start = 0;
+    while start < scratch.edges.len() {
+        let j = scratch.edges[start].0;
+        let end = start + scratch.edges[start..].iter().take_while(|e| e.0 == j).count();
+        // The tetrahedra around the edge ij, in cyclic order: consecutive ones share a triangle (i, j, k).
+        if !ring(&scratch.edges[start..end], &mut scratch.ring) {
+            interfaces.truncate(first_interface);
+            return None;
+        }
+        scratch.polygon.clear();
+        scratch.polygon.extend(scratch.ring.iter().map(|&t| dual.centres[t as usize].pos));
+        let polygon = &scratch.polygon;
+        let n = polygon.len();
+        if !scratch.ring.contains(&apex_tet) {
+            for k in 1..n - 1 {
+                let tet = [apex, polygon[0], polygon[k], polygon[k + 1]];
+                let r = if uniform { rho } else { tet.map(|x| tet_density(corners, rho, x)) };
+                let (m, c, q) = tet_integrals(tet, r, y);
+                mass += m;
+                cost += q;
+                for a in 0..3 {
+                    moment[a] += c[a];
+                }
+            }
+        }
+        if i < j {
+            let distance = norm(sub(y, points[j as usize]));
+            let mut weighted = 0.0;
+            for k in 1..n - 1 {
+                let tri = [polygon[0], polygon[k], polygon[k + 1]];
+                let centroid = std::array::from_fn(|a| (tri[0][a] + tri[1][a] + tri[2][a]) / 3.0);
+                weighted += polygon_area(&tri) * tet_density(corners, rho, centroid);
+            }
+            if weighted > 0.0 {
+                interfaces.push((i, j, weighted / (2.0 * distance)));
+            }
+        }
+        start = end;
+    }
+    Some(Interior { mass, moment, cost })
+}
+
+/// Orders the tetrahedra around one edge (`(j, k, l, t)`: tetrahedron `t` has the edge's other vertices `k < l`)
+/// into a cycle in which consecutive ones share a vertex; `false` when they do not form one cycle.
+fn ring(around: &[(u32, u32, u32, u32)], order: &mut Vec<u32>) -> bool {
+    order.clear();
+    let m = around.len();
+    if m < 3 {
+        return false;
+    }
+    if m > 64 {
+        return false;
+    }
+    let mut used = 1u64;
+    let mut towards = around[0].2;
+    order.push(around[0].3);
+    for _ in 1..m {
+        let Some(next) = (0..m).find(|&e| used & (1 << e) == 0 && (around[e].1 == towards || around[e].2 == towards))
+        else {
+            return false;
+        };
+        towards = if around[next].1 == towards { around[next].2 } else { around[next].1 };
+        used |= 1 << next;
+        order.push(around[next].3);
+    }
+    // The cycle closes back on the first tetrahedron's other vertex.
+    towards == around[0].1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::constructed::oracle::{exact_vertex, holds, q};
+    use super::super::diagram::LaguerreDiagram;
+    use super::super::integrals::CellIntegrals;
+    use super::super::polygon::Sites;
+    use super::super::soup::SimplexSoup;
+    use super::*;
+    use crate::mesh::TetMesh;
+    use num_traits::Zero;
+    use rand::{Rng, SeedableRng};
+    use std::collections::BTreeMap;
+
+    /// The power centre's error bound holds against the exact centre (rationals), on random sites, near-flat
+    /// tetrahedra and lattice sites, and is not vacuous: small for well-shaped tetrahedra.
+    #[test]
+    fn power_centre_bounds_hold_exactly() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let reference = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let (mut checked, mut tight) = (0, 0);
+        for case in 0..400 {
+            let mut y: [Point3; 4] = std::array::from_fn(|_| [rng.gen(), rng.gen(), rng.gen()]);
+            if case % 4 == 1 {
+                // Nearly flat: the last site a tiny distance off the plane of the others.
+                let t = [rng.gen::<f64>(), rng.gen::<f64>()];
+                let h = 10f64.powi(-rng.gen_range(3..15));
+                y[3] = std::array::from_fn(|a| y[0][a] + t[0] * (y[1][a] - y[0][a]) + t[1] * (y[2][a] - y[0][a]));
+                y[3][2] += h;
+            }
+            if case % 4 == 2 {
+                y = std::array::from_fn(|_| std::array::from_fn(|_| rng.gen_range(0..9) as f64 * 0.125 + 3.0));
+            }
+            let psi: [f64; 4] = std::array::from_fn(|_| rng.gen::<f64>() * 0.05);
+            let c = power_centre(y, psi);
+            let points = y.to_vec();
+            let sites = Sites { points: &points, psi: &psi };
+            let flat = {
+                let d = |k: usize| [q(y[k][0]) - q(y[0][0]), q(y[k][1]) - q(y[0][1]), q(y[k][2]) - q(y[0][2])];
+                let (a, b, e) = (d(1), d(2), d(3));
+                let det = &a[0] * (&b[1] * &e[2] - &b[2] * &e[1]) - &a[1] * (&b[0] * &e[2] - &b[2] * &e[0])
+                    + &a[2] * (&b[0] * &e[1] - &b[1] * &e[0]);
+                det.is_zero()
+            };
+            if flat {
+                assert!(c.error.is_infinite(), "a flat tetrahedron has no centre");
+                continue;
+            }
+            if c.error.is_infinite() {
+                continue;
+            }
+            let exact = exact_vertex(&reference, &sites, 0, &[1, 2, 3]);
+            assert!(holds(c, &exact), "case {case}: {y:?} {psi:?} -> {c:?}");
+            checked += 1;
+            if case % 4 == 0 && c.error < 1e-12 {
+                tight += 1;
+            }
+        }
+        assert!(checked > 250 && tight > 80, "{checked} checked, {tight} tight");
+    }
+
+    fn compare(label: &str, a: &CellIntegrals, b: &CellIntegrals) {
+        let scale = a.mass.iter().sum::<f64>();
+        for i in 0..a.mass.len() {
+            assert!(
+                (a.mass[i] - b.mass[i]).abs() <= 1e-13 * scale,
+                "{label}: mass {i}: {} vs {}",
+                a.mass[i],
+                b.mass[i]
+            );
+            assert!((a.cost[i] - b.cost[i]).abs() <= 1e-13 * scale, "{label}: cost {i}");
+            for k in 0..3 {
+                assert!((a.moment[i][k] - b.moment[i][k]).abs() <= 1e-13 * scale, "{label}: moment {i}");
+            }
+        }
+        // Degenerate configurations may give zero-area facets to one and not the other: only those may differ.
+        let entries = |c: &CellIntegrals| -> BTreeMap<(u32, u32), f64> {
+            c.hessian.iter().map(|e| ((e.i, e.j), e.coefficient)).collect()
+        };
+        let (ea, eb) = (entries(a), entries(b));
+        let largest = ea.values().fold(0.0f64, |m, &c| m.max(c));
+        for key in ea.keys().chain(eb.keys()) {
+            let (x, y) = (ea.get(key).copied().unwrap_or(0.0), eb.get(key).copied().unwrap_or(0.0));
+            assert!((x - y).abs() <= 1e-12 * largest, "{label}: Hessian {key:?}: {x} vs {y}");
+        }
+    }
+
+    /// Cells taken whole from the triangulation integrate to what clipping them gives, on random sites (with random
+    /// weights, an affine density, and in a single tetrahedron) and on a lattice, whose cells are cubes with eight
+    /// co-spherical sites at every vertex; and the shortcut is actually taken for most of them.
+    #[test]
+    fn whole_cells_agree_with_clipping() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let cube = SimplexSoup::unit_cube();
+        let one_tet = SimplexSoup::from_tet_mesh(
+            &TetMesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], vec![[0, 1, 2, 3]])
+                .unwrap(),
+        )
+        .unwrap();
+        let affine =
+            cube.clone().with_density(cube.vertices().iter().map(|p| 1.0 + p[0] + 2.0 * p[2]).collect()).unwrap();
+        let random = |rng: &mut rand_chacha::ChaCha8Rng, n: usize, tet: bool| -> Vec<Point3> {
+            (0..n)
+                .map(|_| loop {
+                    let p: Point3 = [rng.gen(), rng.gen(), rng.gen()];
+                    if !tet || p[0] + p[1] + p[2] < 1.0 {
+                        break p;
+                    }
+                })
+                .collect()
+        };
+        let lattice: Vec<Point3> = (0..512)
+            .map(|k| {
+                [
+                    (k % 8) as f64 / 8.0 + 1.0 / 16.0,
+                    ((k / 8) % 8) as f64 / 8.0 + 1.0 / 16.0,
+                    (k / 64) as f64 / 8.0 + 1.0 / 16.0,
+                ]
+            })
+            .collect();
+        let sites = random(&mut rng, 3000, false);
+        let weights: Vec<f64> = (0..3000).map(|_| rng.gen::<f64>() * 1e-4).collect();
+        let cases: Vec<(&str, &SimplexSoup, Vec<Point3>, Vec<f64>)> = vec![
+            ("random", &cube, sites.clone(), vec![0.0; 3000]),
+            ("weighted", &cube, sites.clone(), weights),
+            ("affine density", &affine, sites, vec![0.0; 3000]),
+            ("one tetrahedron", &one_tet, random(&mut rng, 2000, true), vec![0.0; 2000]),
+            ("lattice", &cube, lattice, vec![0.0; 512]),
+        ];
+        for (label, soup, sites, psi) in cases {
+            let d = LaguerreDiagram::new(soup, &sites, &psi).unwrap();
+            let (fast, whole) = d.integrate_with(true);
+            let (slow, none) = d.integrate_with(false);
+            assert_eq!(none, 0);
+            // On the lattice, cells touching the cube's diagonal planes (where its six tetrahedra meet) are not
+            // strictly inside one: 24 of the 512 are.
+            let enough = if label == "lattice" { 24 } else { sites.len() / 3 };
+            assert!(whole >= enough, "{label}: only {whole} of {} cells taken whole", sites.len());
+            compare(label, &fast, &slow);
+            if label == "lattice" {
+                for m in &fast.mass {
+                    assert!((m - 1.0 / 512.0).abs() < 1e-15, "{label}: {m}");
+                }
+            }
+        }
+    }
+
+    /// The fuzz corpus's seed `whole_cell_in_one_tet` (a site whose heavier weight shrinks its cube-shaped cell
+    /// inside the soup's one tetrahedron, among its six face neighbours) takes the shortcut, so the fuzz target
+    /// starts from a case that exercises it.
+    #[test]
+    fn the_fuzz_seed_takes_a_cell_whole() {
+        let seed = [
+            1, 0, 0, 0, 0, 4, 0, 0, 0, 4, 0, 0, 0, 4, 1, 1, 1, 3, 0, 1, 1, 2, 2, 1, 1, 2, 1, 0, 1, 2, 1, 2, 1, 2, 1, 1,
+            0, 2, 1, 1, 2, 2, 2, 2, 2, 2, 0, 0, 0, 2,
+        ];
+        let (soup, sites, psi) = super::super::fuzzing::decode(&seed).unwrap();
+        let d = LaguerreDiagram::new(&soup, &sites, &psi).unwrap();
+        let ((fast, whole), (slow, _)) = (d.integrate_with(true), d.integrate_with(false));
+        assert_eq!(whole, 1);
+        // The shrunk cell: a cube of side 1/4.
+        assert!((fast.mass[0] - 1.0 / 64.0).abs() < 1e-15, "{}", fast.mass[0]);
+        compare("seed", &fast, &slow);
+    }
+
+    /// A point certified inside is inside, exactly; points on a facet or a hair outside are never certified.
+    #[test]
+    fn inside_tests_are_certain() {
+        let corners = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let inside = Inside::new(&corners).unwrap();
+        let at = |p: Point3, error: f64| inside.contains(Constructed { pos: p, error });
+        assert!(at([0.25, 0.25, 0.25], 0.0));
+        // 0.25 / sqrt(3) = 0.144 from the slanted facet.
+        assert!(at([0.25, 0.25, 0.25], 0.14));
+        assert!(!at([0.25, 0.25, 0.25], 0.15));
+        assert!(!at([0.5, 0.5, 0.0], 0.0));
+        assert!(!at([0.5, 0.5, 1e-300], 1e-300));
+        assert!(!at([1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0], 0.0), "on the slanted facet (1/3 rounds below, but not enough)");
+        assert!(!at([0.2, 0.2, 0.2], f64::INFINITY));
+        assert!(!at([f64::NAN, 0.2, 0.2], 0.0));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        for _ in 0..20000 {
+            let p: Point3 =
+                std::array::from_fn(|_| rng.gen_range(0..65) as f64 / 64.0 * 0.5 + rng.gen::<f64>() * 1e-15);
+            if at(p, 0.0) {
+                let s = q(p[0]) + q(p[1]) + q(p[2]);
+                assert!(p.iter().all(|&x| x > 0.0) && s < q(1.0), "{p:?}");
+            }
+        }
+        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.5, 0.0]];
+        assert!(Inside::new(&flat).is_none());
+    }
+}
