@@ -77,6 +77,37 @@ impl Dual {
         }
     }
 
+    /// Per vertex, the other corners of its cells (with repeats): `slots[count[i]..fill[i]]` for vertex `i`.
+    fn vertex_pairs(&self, n: usize) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+        let mut count = vec![0u32; n + 1];
+        self.for_each_cell(|v| {
+            for &a in v {
+                if a != INFINITE {
+                    count[a as usize + 1] += v.len() as u32 - 1;
+                }
+            }
+        });
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut slots = vec![u32::MAX; count[n] as usize];
+        self.for_each_cell(|v| {
+            for (a, &va) in v.iter().enumerate() {
+                if va == INFINITE {
+                    continue;
+                }
+                for (b, &vb) in v.iter().enumerate() {
+                    if b != a && vb != INFINITE {
+                        slots[fill[va as usize] as usize] = vb;
+                        fill[va as usize] += 1;
+                    }
+                }
+            }
+        });
+        (count, fill, slots)
+    }
+
     fn status(&self, i: u32) -> PointStatus {
         match self {
             Dual::Space(t) => t.status(i),
@@ -181,36 +212,22 @@ impl<'s> LaguerreDiagram<'s> {
         triangulation: Dual,
         previous: Option<(&Arc<PointIndex>, &Arc<Vec<u32>>)>,
     ) -> LaguerreDiagram<'s> {
-        // Neighbour lists straight from the cells: each finite vertex pair of a cell, both ways, bucketed per vertex
-        // (a slot per other corner of each incident cell bounds a vertex's entries), then each short list sorted and
-        // deduplicated.
         let n = points.len();
-        let mut count = vec![0u32; n + 1];
-        triangulation.for_each_cell(|v| {
-            for &a in v {
-                if a != INFINITE {
-                    count[a as usize + 1] += v.len() as u32 - 1;
-                }
-            }
-        });
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut fill = count.clone();
-        let mut slots = vec![u32::MAX; count[n] as usize];
-        triangulation.for_each_cell(|v| {
-            for (a, &va) in v.iter().enumerate() {
-                if va == INFINITE {
-                    continue;
-                }
-                for (b, &vb) in v.iter().enumerate() {
-                    if b != a && vb != INFINITE {
-                        slots[fill[va as usize] as usize] = vb;
-                        fill[va as usize] += 1;
-                    }
-                }
-            }
-        });
+        // In space, the tetrahedra around each site (kept for the cells taken whole) give its neighbours too; in the
+        // plane, each finite vertex pair of a triangle, both ways, bucketed per vertex (a slot per other corner of
+        // each incident triangle bounds a vertex's entries).
+        let dual_cells = match &triangulation {
+            Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi)),
+            Dual::Plane(_) => None,
+        };
+        let (count, fill, slots) = match &dual_cells {
+            Some(_) => (Vec::new(), Vec::new(), Vec::new()),
+            None => triangulation.vertex_pairs(n),
+        };
+        let gather = |i: usize, list: &mut Vec<u32>| match &dual_cells {
+            Some(cells) => cells.other_vertices(i as u32, list),
+            None => list.extend_from_slice(&slots[count[i] as usize..fill[i] as usize]),
+        };
         // Each vertex's list deduplicated and sorted by reach, in parallel over fixed blocks of vertices (each list
         // depends on its vertex alone, so the result does not depend on the thread count).
         const BLOCK: usize = 4096;
@@ -222,7 +239,7 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut list: Vec<u32> = Vec::new();
                 for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
                     list.clear();
-                    list.extend_from_slice(&slots[count[i] as usize..fill[i] as usize]);
+                    gather(i, &mut list);
                     list.sort_unstable();
                     list.dedup();
                     row.clear();
@@ -257,10 +274,6 @@ impl<'s> LaguerreDiagram<'s> {
                 let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
                 (Arc::new(PointIndex::new(&index_points)), Arc::new(index_ids))
             }
-        };
-        let dual_cells = match &triangulation {
-            Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi)),
-            Dual::Plane(_) => None,
         };
         LaguerreDiagram {
             soup,

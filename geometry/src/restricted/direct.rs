@@ -69,6 +69,13 @@ impl DualCells {
         DualCells { tets: cells, centres, offsets, incident }
     }
 
+    /// Appends the other vertices of the tetrahedra around site `i` (with repeats, without [`INFINITE`]).
+    pub fn other_vertices(&self, i: u32, list: &mut Vec<u32>) {
+        for &t in self.incident_to(i) {
+            list.extend(self.tets[t as usize].iter().copied().filter(|&k| k != i && k != INFINITE));
+        }
+    }
+
     fn incident_to(&self, i: u32) -> &[u32] {
         &self.incident[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
     }
@@ -98,8 +105,17 @@ fn by_smallest_vertex(cells: Vec<[u32; 4]>, n: usize) -> Vec<[u32; 4]> {
 
 /// The facet planes of one tetrahedron of the soup, for rigorous strict-inside tests of constructed points.
 pub(crate) struct Inside {
-    /// Per facet: a point on it, its (unnormalised, inward) normal, and the magnitudes the normal is made of.
-    facets: [(Point3, Point3, Point3); 4],
+    facets: [Facet; 4],
+}
+
+/// A facet plane of a soup tetrahedron: a point on it, its (unnormalised, inward) normal, the magnitudes the
+/// normal's components are made of, and a bound on the exact normal's length.
+#[derive(Clone, Copy)]
+struct Facet {
+    at: Point3,
+    normal: Point3,
+    magnitude: Point3,
+    length: f64,
 }
 
 /// `2^-53`, the unit roundoff.
@@ -109,19 +125,21 @@ impl Inside {
     /// The facets of the tetrahedron with `corners`; `None` when its orientation cannot be told in `f64` (such a
     /// flat tetrahedron is left to the clipping loop).
     pub fn new(corners: &[Point3; 4]) -> Option<Inside> {
-        let mut facets = [([0.0; 3], [0.0; 3], [0.0; 3]); 4];
+        let mut facets = [Facet { at: [0.0; 3], normal: [0.0; 3], magnitude: [0.0; 3], length: 0.0 }; 4];
         for (f, facet) in facets.iter_mut().enumerate() {
             let [a, b, c] = [(f + 1) % 4, (f + 2) % 4, (f + 3) % 4].map(|k| corners[k]);
             let (e1, e2) = (sub(b, a), sub(c, a));
             let normal = cross(e1, e2);
             let magnitude = magnitude_of_cross(e1, e2);
+            // `|n*|_2 <= |n|_2 + 4 * 2^-53 |magnitudes|_2` (see `side`).
+            let length = norm(normal) + 4.0 * U * norm(magnitude);
+            *facet = Facet { at: a, normal, magnitude, length };
             // Orient it towards the opposite corner, which must be certainly off the plane.
-            let (value, bound) = side(corners[f], (a, normal, magnitude), 0.0);
+            let (value, bound) = side(corners[f], facet, 0.0);
             if !(value.abs() > bound) {
                 return None;
             }
-            let sign = value.signum();
-            *facet = (a, normal.map(|x| x * sign), magnitude);
+            facet.normal = normal.map(|x| x * value.signum());
         }
         Some(Inside { facets })
     }
@@ -129,7 +147,7 @@ impl Inside {
     /// Whether the exact point that `p` stands for (within `p.error`) lies strictly inside the tetrahedron.
     #[inline]
     pub fn contains(&self, p: Constructed) -> bool {
-        self.facets.iter().all(|&facet| {
+        self.facets.iter().all(|facet| {
             let (value, bound) = side(p.pos, facet, p.error);
             value > bound
         })
@@ -142,25 +160,29 @@ fn magnitude_of_cross(a: Point3, b: Point3) -> Point3 {
     [a[1] * b[2] + a[2] * b[1], a[2] * b[0] + a[0] * b[2], a[0] * b[1] + a[1] * b[0]]
 }
 
-/// `n . (x - a)` for a facet `(a, n, |n|-magnitudes)` computed from exact corners, and a bound on its distance to the
-/// exact `n* . (x* - a)` for any exact `x*` within `error` of `x`: `|n*| error` plus the rounding, below `16 * 2^-53`
-/// of the magnitudes (the normal's components are within `4 * 2^-53` of theirs, the product and sums add four);
-/// `|n*|_2 <= |n|_2 + 4 * 2^-53 |magnitudes|_2`, and the factor `1 + 10^-10` covers the bound's own roundings.
+/// `n . (x - a)` for a facet computed from exact corners, and a bound on its distance to the exact `n* . (x* - a)`
+/// for any exact `x*` within `error` of `x`: `|n*| error` plus the rounding, below `16 * 2^-53` of the magnitudes
+/// (the normal's components are within `4 * 2^-53` of theirs, the product and sums add four); `|n*|_2 <= |n|_2 + 4 *
+/// 2^-53 |magnitudes|_2`, and the factor `1 + 10^-10` covers the bound's own roundings.
 #[inline]
-fn side(x: Point3, (a, n, magnitude): (Point3, Point3, Point3), error: f64) -> (f64, f64) {
-    let d = sub(x, a);
-    let value = dot(n, d);
-    let scale = dot(magnitude, d.map(f64::abs));
-    let length = norm(n) + 4.0 * U * norm(magnitude);
-    let bound = (16.0 * U * scale + length * error) * (1.0 + 1e-10);
+fn side(x: Point3, facet: &Facet, error: f64) -> (f64, f64) {
+    let d = sub(x, facet.at);
+    let value = dot(facet.normal, d);
+    let scale = dot(facet.magnitude, d.map(f64::abs));
+    let bound = (16.0 * U * scale + facet.length * error) * (1.0 + 1e-10);
     (value, if bound.is_finite() { bound } else { f64::INFINITY })
 }
 
 /// Reused buffers of [`integrate_interior`].
 #[derive(Default)]
 pub(crate) struct Scratch {
-    /// Per incident tetrahedron and other vertex `j` of it: `(j, the two others, the tetrahedron)`.
-    edges: Vec<(u32, u32, u32, u32)>,
+    /// Per incident tetrahedron (its place `p` among the site's) and other vertex `j` of it (the `k`-th): the key
+    /// `j << 32 | 3 p + k`, sorted to group the tetrahedra around each edge; `pairs[3 p + k]` are the two others.
+    edges: Vec<u64>,
+    pairs: Vec<(u32, u32)>,
+    around: Vec<(u32, u32, u32)>,
+    /// The power centres of the site's tetrahedra, in their order around it (fetched once: they are scattered).
+    centres: Vec<Point3>,
     polygon: Vec<Point3>,
     ring: Vec<u32>,
 }
@@ -187,40 +209,57 @@ pub(crate) fn integrate_interior(
     interfaces: &mut Vec<(u32, u32, f64)>,
 ) -> Option<Interior> {
     let incident = dual.incident_to(i);
-    if incident.is_empty() || !incident.iter().all(|&t| inside.contains(dual.centres[t as usize])) {
+    if incident.is_empty() {
         return None;
     }
-    scratch.edges.clear();
+    scratch.centres.clear();
     for &t in incident {
+        let centre = dual.centres[t as usize];
+        if !inside.contains(centre) {
+            return None;
+        }
+        scratch.centres.push(centre.pos);
+    }
+    scratch.edges.clear();
+    scratch.pairs.clear();
+    for (place, &t) in incident.iter().enumerate() {
         let v = dual.tets[t as usize];
         let at = v.iter().position(|&k| k == i).expect("incident");
         let others = [v[(at + 1) % 4], v[(at + 2) % 4], v[(at + 3) % 4]];
         for k in 0..3 {
             let (a, b) = (others[(k + 1) % 3], others[(k + 2) % 3]);
-            scratch.edges.push((others[k], a.min(b), a.max(b), t));
+            scratch.edges.push((others[k] as u64) << 32 | (3 * place + k) as u64);
+            scratch.pairs.push((a.min(b), a.max(b)));
         }
     }
+    // Integer keys sort several times faster than tuples (a fifth of this function's time went to the sort).
     scratch.edges.sort_unstable();
     let y = points[i as usize];
-    let apex_tet = incident[0];
-    let apex = dual.centres[apex_tet as usize].pos;
+    let apex_place = 0;
+    let apex = scratch.centres[apex_place as usize];
     let uniform = rho[1] == rho[0] && rho[2] == rho[0] && rho[3] == rho[0];
     let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
     let first_interface = interfaces.len();
     let mut start = 0;
     while start < scratch.edges.len() {
-        let j = scratch.edges[start].0;
-        let end = start + scratch.edges[start..].iter().take_while(|e| e.0 == j).count();
+        let j = (scratch.edges[start] >> 32) as u32;
+        let end = start + scratch.edges[start..].iter().take_while(|&&e| (e >> 32) as u32 == j).count();
+        scratch.around.clear();
+        for &e in &scratch.edges[start..end] {
+            let slot = e as u32;
+            let (a, b) = scratch.pairs[slot as usize];
+            scratch.around.push((a, b, slot / 3));
+        }
         // The tetrahedra around the edge ij, in cyclic order: consecutive ones share a triangle (i, j, k).
-        if !ring(&scratch.edges[start..end], &mut scratch.ring) {
+        if !ring(&scratch.around, &mut scratch.ring) {
             interfaces.truncate(first_interface);
             return None;
         }
         scratch.polygon.clear();
-        scratch.polygon.extend(scratch.ring.iter().map(|&t| dual.centres[t as usize].pos));
+        scratch.polygon.extend(scratch.ring.iter().map(|&place| scratch.centres[place as usize]));
         let polygon = &scratch.polygon;
         let n = polygon.len();
-        if !scratch.ring.contains(&apex_tet) {
+        if !scratch.ring.contains(&apex_place) {
             for k in 1..n - 1 {
                 let tet = [apex, polygon[0], polygon[k], polygon[k + 1]];
                 let r = if uniform { rho } else { tet.map(|x| tet_density(corners, rho, x)) };
@@ -249,31 +288,28 @@ pub(crate) fn integrate_interior(
     Some(Interior { mass, moment, cost })
 }
 
-/// Orders the tetrahedra around one edge (`(j, k, l, t)`: tetrahedron `t` has the edge's other vertices `k < l`)
-/// into a cycle in which consecutive ones share a vertex; `false` when they do not form one cycle.
-fn ring(around: &[(u32, u32, u32, u32)], order: &mut Vec<u32>) -> bool {
+/// Orders the tetrahedra around one edge (`(k, l, t)`: tetrahedron `t` has the edge's other vertices `k < l`) into a
+/// cycle in which consecutive ones share a vertex; `false` when they do not form one cycle.
+fn ring(around: &[(u32, u32, u32)], order: &mut Vec<u32>) -> bool {
     order.clear();
     let m = around.len();
-    if m < 3 {
-        return false;
-    }
-    if m > 64 {
+    if !(3..=64).contains(&m) {
         return false;
     }
     let mut used = 1u64;
-    let mut towards = around[0].2;
-    order.push(around[0].3);
+    let mut towards = around[0].1;
+    order.push(around[0].2);
     for _ in 1..m {
-        let Some(next) = (0..m).find(|&e| used & (1 << e) == 0 && (around[e].1 == towards || around[e].2 == towards))
+        let Some(next) = (0..m).find(|&e| used & (1 << e) == 0 && (around[e].0 == towards || around[e].1 == towards))
         else {
             return false;
         };
-        towards = if around[next].1 == towards { around[next].2 } else { around[next].1 };
+        towards = if around[next].0 == towards { around[next].1 } else { around[next].0 };
         used |= 1 << next;
-        order.push(around[next].3);
+        order.push(around[next].2);
     }
     // The cycle closes back on the first tetrahedron's other vertex.
-    towards == around[0].1
+    towards == around[0].0
 }
 
 #[cfg(test)]
