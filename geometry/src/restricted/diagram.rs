@@ -16,7 +16,7 @@
 //! Work is split into chunks of simplices (their size depends on the soup only) processed in parallel and summed in
 //! chunk order, so the result is the same for any number of threads.
 
-use super::direct::{integrate_interior, DualCells, Inside, Scratch as InteriorScratch};
+use super::direct::{cell_vertices, integrate_interior, CellVertex, DualCells, Inside, Scratch as InteriorScratch};
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
 use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
@@ -340,20 +340,23 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// Visits every piece of every simplex: `visit(simplex, piece)` on the clipped piece of each owner, in a
     /// fixed order, unless `whole(simplex, owner)` took the owner's cell as a whole (it lies inside the simplex)
-    /// first. Runs the chunks in parallel and returns their outputs in chunk order.
+    /// first. With `cells`, a volume piece is the owner's whole cell from the triangulation clipped by the
+    /// simplex's facets where that can be decided without the exact predicates, else the simplex clipped by the
+    /// owner's bisectors. Runs the chunks in parallel and returns their outputs in chunk order.
     fn for_each_piece<'d, C: Clippable<'d>, T: Send>(
         &'d self,
         sites: &'d Sites<'d>,
+        cells: bool,
         make: impl Fn() -> T + Sync,
         whole: impl Fn(&mut T, usize, u32) -> bool + Sync,
         visit: impl Fn(&mut T, usize, &C) + Sync,
-    ) -> Vec<T> {
+    ) -> (Vec<T>, usize) {
         let n = self.soup.len();
         // The chunk size depends on the soup only. The pieces come in the same order for any chunking (simplex by
         // simplex, each walked from the exact owner of its first corner), so the sums do not depend on it either.
         let chunk = (n / MIN_CHUNKS).clamp(1, CHUNK);
         let chunks: Vec<usize> = (0..n.div_ceil(chunk)).collect();
-        chunks
+        let parts = chunks
             .par_iter()
             .map(|&c| {
                 let mut out = make();
@@ -364,6 +367,8 @@ impl<'s> LaguerreDiagram<'s> {
                 // Candidates as sort keys (see `candidate_key`) and their reaches, by the index in the keys' low bits.
                 let mut candidates: Vec<u128> = Vec::new();
                 let mut reaches: Vec<f64> = Vec::new();
+                let mut cell_scratch = InteriorScratch::default();
+                let mut from_cells = 0;
                 for s in c * chunk..((c + 1) * chunk).min(n) {
                     if self.soup.measure(s) == 0.0 {
                         continue; // zero-area (zero-volume) simplices carry no mass
@@ -387,6 +392,8 @@ impl<'s> LaguerreDiagram<'s> {
                         }
                     }
                     let ball = corner_radius(&corners[..k], centre);
+                    // Whole cells clipped by the simplex's facets instead, where the triangulation gives them.
+                    let inside = if cells && self.dual_cells.is_some() { Inside::new(&corners) } else { None };
                     queue.clear();
                     seen.clear();
                     queue.push(seed);
@@ -400,6 +407,26 @@ impl<'s> LaguerreDiagram<'s> {
                                 }
                             }
                             continue;
+                        }
+                        if let (Some(dual), Some(inside)) = (&self.dual_cells, &inside) {
+                            let loaded = match cell_vertices(dual, i, &mut cell_scratch) {
+                                Some(vertices) => polygon.load_cell(i, vertices, inside),
+                                None => None,
+                            };
+                            match loaded {
+                                Some(Clip::Empty) => continue,
+                                Some(_) => {
+                                    from_cells += 1;
+                                    visit(&mut out, s, polygon);
+                                    for m in polygon.bisector_sites() {
+                                        if seen.insert(m) {
+                                            queue.push(m);
+                                        }
+                                    }
+                                    continue;
+                                }
+                                None => {}
+                            }
                         }
                         polygon.reset(i);
                         let mut empty = false;
@@ -461,9 +488,10 @@ impl<'s> LaguerreDiagram<'s> {
                         }
                     }
                 }
-                out
+                (out, from_cells)
             })
-            .collect()
+            .unzip::<T, usize, Vec<T>, Vec<usize>>();
+        (parts.0, parts.1.iter().sum())
     }
 
     /// Per-site mass, first moment and transport cost, and the Hessian's off-diagonal coefficients (formula (3.4)).
@@ -480,12 +508,14 @@ impl<'s> LaguerreDiagram<'s> {
         self.integrate_with(false).0
     }
 
-    /// The integrals, and how many cells were taken whole from the triangulation.
-    pub(crate) fn integrate_with(&self, interior: bool) -> (CellIntegrals, usize) {
+    /// The integrals, how many cells were taken whole from the triangulation and how many pieces were clipped from
+    /// its cells.
+    pub(crate) fn integrate_with(&self, interior: bool) -> (CellIntegrals, usize, usize) {
         let sites = self.sites();
-        let parts = if self.soup.kind() == SoupKind::Volume {
+        let (parts, from_cells) = if self.soup.kind() == SoupKind::Volume {
             self.for_each_piece(
                 &sites,
+                interior,
                 Partial::default,
                 |out, s, i| interior && self.integrate_whole_cell(out, s, i),
                 |out, s, piece: &Polyhedron<'_>| self.integrate_polyhedron(out, s, piece),
@@ -493,6 +523,7 @@ impl<'s> LaguerreDiagram<'s> {
         } else {
             self.for_each_piece(
                 &sites,
+                false,
                 Partial::default,
                 |_, _, _| false,
                 |out, s, piece: &Polygon<'_>| self.integrate_polygon(out, s, piece),
@@ -523,7 +554,7 @@ impl<'s> LaguerreDiagram<'s> {
                 _ => result.hessian.push(Interface { i, j, coefficient: c }),
             }
         }
-        (result, whole)
+        (result, whole, from_cells)
     }
 
     /// The pieces as polygons with their owners, and the dual triangles (for pictures and remeshing).
@@ -531,19 +562,25 @@ impl<'s> LaguerreDiagram<'s> {
         let sites = self.sites();
         if self.soup.kind() == SoupKind::Volume {
             let never = |_: &mut Vec<Piece>, _, _| false;
-            let parts =
-                self.for_each_piece(&sites, Vec::new, never, |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
+            let (parts, _) = self.for_each_piece(
+                &sites,
+                false,
+                Vec::new,
+                never,
+                |out: &mut Vec<Piece>, s, piece: &Polyhedron<'_>| {
                     let faces = piece
                         .faces()
                         .into_iter()
                         .map(|(_, f)| f.iter().map(|&k| piece.vertices[k].pos).collect())
                         .collect();
                     out.push(Piece { simplex: s as u32, owner: piece.owner(), faces });
-                });
+                },
+            );
             return Pieces { pieces: parts.into_iter().flatten().collect(), dual_triangles: Vec::new() };
         }
-        let parts = self.for_each_piece(
+        let (parts, _) = self.for_each_piece(
             &sites,
+            false,
             || (Vec::new(), Vec::new()),
             |_, _, _| false,
             |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon: &Polygon<'_>| {
@@ -770,6 +807,9 @@ trait Clippable<'a> {
     /// Whether the piece lies in the open ball of radius `r` about `y` (rigorously; `false` when unsure).
     fn within(&mut self, y: Point3, r: f64) -> bool;
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_;
+    /// Loads `owner`'s whole cell and clips it by the simplex (see [`Polyhedron::load_cell`]); `None` when it cannot
+    /// (always for polygons).
+    fn load_cell(&mut self, owner: u32, vertices: &[CellVertex], inside: &Inside) -> Option<Clip>;
 }
 
 impl<'a> Clippable<'a> for Polygon<'a> {
@@ -794,6 +834,9 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         self.vertices.iter().filter_map(|v| if let Label::Bisector(m) = v.out { Some(m) } else { None })
     }
+    fn load_cell(&mut self, _: u32, _: &[CellVertex], _: &Inside) -> Option<Clip> {
+        None
+    }
 }
 
 impl<'a> Clippable<'a> for Polyhedron<'a> {
@@ -817,6 +860,9 @@ impl<'a> Clippable<'a> for Polyhedron<'a> {
     }
     fn bisector_sites(&self) -> impl Iterator<Item = u32> + '_ {
         Polyhedron::bisector_sites(self)
+    }
+    fn load_cell(&mut self, owner: u32, vertices: &[CellVertex], inside: &Inside) -> Option<Clip> {
+        Polyhedron::load_cell(self, owner, vertices, inside)
     }
 }
 

@@ -144,6 +144,13 @@ impl Inside {
         Some(Inside { facets })
     }
 
+    /// `n . (x - a)` for facet `f` (positive inside) and a bound on its distance to the exact value at any exact
+    /// point within `error` of `x`: the sign is certain when the value exceeds the bound in magnitude.
+    #[inline]
+    pub fn side(&self, f: usize, x: Point3, error: f64) -> (f64, f64) {
+        side(x, &self.facets[f], error)
+    }
+
     /// Whether the exact point that `p` stands for (within `p.error`) lies strictly inside the tetrahedron.
     #[inline]
     pub fn contains(&self, p: Constructed) -> bool {
@@ -173,7 +180,73 @@ fn side(x: Point3, facet: &Facet, error: f64) -> (f64, f64) {
     (value, if bound.is_finite() { bound } else { f64::INFINITY })
 }
 
-/// Reused buffers of [`integrate_interior`].
+/// A vertex of a whole Laguerre cell, for [`super::polyhedron::Polyhedron::load_cell`]: the power centre of one
+/// tetrahedron `(i, a, b, c)` around the site, on the bisector planes of `a < b < c` (`planes`, as the polyhedron
+/// numbers them), with its error bound; `next[k]`: the vertex across the edge that leaves `planes[k]`, the centre of
+/// the tetrahedron on the other side of the triangle of `i` and the two other sites.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CellVertex {
+    pub planes: [u32; 3],
+    pub pos: Point3,
+    pub error: f64,
+    pub next: [u32; 3],
+}
+
+/// Site `i`'s whole Laguerre cell as polyhedron vertices, one per tetrahedron around it (in [`DualCells`]' order);
+/// `None` when a centre has no error bound or the tetrahedra around the site do not close up.
+pub(crate) fn cell_vertices<'s>(dual: &DualCells, i: u32, scratch: &'s mut Scratch) -> Option<&'s [CellVertex]> {
+    let incident = dual.incident_to(i);
+    scratch.cell.clear();
+    scratch.edges.clear();
+    for &t in incident {
+        let centre = dual.centres[t as usize];
+        if !centre.error.is_finite() {
+            return None;
+        }
+        let v = dual.tets[t as usize];
+        let mut others = [0u32; 3];
+        let mut n = 0;
+        for &k in &v {
+            if k != i {
+                others[n] = k;
+                n += 1;
+            }
+        }
+        others.sort_unstable();
+        scratch.cell.push(CellVertex {
+            planes: others.map(|k| k + 4),
+            pos: centre.pos,
+            error: centre.error,
+            next: [0; 3],
+        });
+        // The edge leaving the plane of others[k] runs on the other two bisectors: across the triangle of i and them.
+        for k in 0..3 {
+            let (a, b) = (others[(k + 1) % 3], others[(k + 2) % 3]);
+            scratch.edges.push((a.min(b) as u64) << 32 | a.max(b) as u64);
+        }
+    }
+    // Match the two tetrahedra on each triangle: sort (triangle, slot) keys, then consecutive equal triangles pair up.
+    scratch.keys.clear();
+    scratch
+        .keys
+        .extend(scratch.edges.iter().zip(0u32..).map(|(&triangle, slot)| (triangle as u128) << 32 | slot as u128));
+    scratch.keys.sort_unstable();
+    if scratch.keys.len() % 2 == 1 {
+        return None;
+    }
+    for pair in scratch.keys.chunks_exact(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if a >> 32 != b >> 32 {
+            return None;
+        }
+        let (sa, sb) = (a as u32 as usize, b as u32 as usize);
+        scratch.cell[sa / 3].next[sa % 3] = (sb / 3) as u32;
+        scratch.cell[sb / 3].next[sb % 3] = (sa / 3) as u32;
+    }
+    Some(&scratch.cell)
+}
+
+/// Reused buffers of [`integrate_interior`] and [`cell_vertices`].
 #[derive(Default)]
 pub(crate) struct Scratch {
     /// Per incident tetrahedron (its place `p` among the site's) and other vertex `j` of it (the `k`-th): the key
@@ -185,6 +258,8 @@ pub(crate) struct Scratch {
     centres: Vec<Point3>,
     polygon: Vec<Point3>,
     ring: Vec<u32>,
+    cell: Vec<CellVertex>,
+    keys: Vec<u128>,
 }
 
 /// What [`integrate_interior`] found for a cell certified inside its tetrahedron.
@@ -442,13 +517,15 @@ mod tests {
         ];
         for (label, soup, sites, psi) in cases {
             let d = LaguerreDiagram::new(soup, &sites, &psi).unwrap();
-            let (fast, whole) = d.integrate_with(true);
-            let (slow, none) = d.integrate_with(false);
-            assert_eq!(none, 0);
+            let (fast, whole, from_cells) = d.integrate_with(true);
+            let (slow, none, none_from_cells) = d.integrate_with(false);
+            assert_eq!((none, none_from_cells), (0, 0));
+            assert!(label == "lattice" || from_cells > 0, "{label}: no piece clipped from a whole cell");
             // On the lattice, cells touching the cube's diagonal planes (where its six tetrahedra meet) are not
             // strictly inside one: 24 of the 512 are.
             let enough = if label == "lattice" { 24 } else { sites.len() / 3 };
             assert!(whole >= enough, "{label}: only {whole} of {} cells taken whole", sites.len());
+            eprintln!("{label}: {whole} cells taken whole, {from_cells} pieces clipped from whole cells");
             compare(label, &fast, &slow);
             if label == "lattice" {
                 for m in &fast.mass {
@@ -469,7 +546,7 @@ mod tests {
         ];
         let (soup, sites, psi) = super::super::fuzzing::decode(&seed).unwrap();
         let d = LaguerreDiagram::new(&soup, &sites, &psi).unwrap();
-        let ((fast, whole), (slow, _)) = (d.integrate_with(true), d.integrate_with(false));
+        let ((fast, whole, _), (slow, _, _)) = (d.integrate_with(true), d.integrate_with(false));
         assert_eq!(whole, 1);
         // The shrunk cell: a cube of side 1/4.
         assert!((fast.mass[0] - 1.0 / 64.0).abs() < 1e-15, "{}", fast.mass[0]);

@@ -10,6 +10,7 @@
 //! a clip and the face cycles are linear in the number of vertices.
 
 use super::constructed::{crossing, reach, Constructed};
+use super::direct::{CellVertex, Inside};
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
@@ -189,6 +190,56 @@ impl<'a> Polyhedron<'a> {
             self.remap.push(if outside { u32::MAX } else { kept });
             kept += !outside as u32;
         }
+        self.cut(bisector(m), kept)
+    }
+
+    /// Replaces the polyhedron by site `owner`'s whole Laguerre cell (`vertices`: three bisector planes each,
+    /// their edges, constructed positions with error bounds) and clips it by the tetrahedron's four facets, whose
+    /// planes `inside` holds. `None` when a vertex cannot be placed with certainty on one side of a facet (the
+    /// caller clips the tetrahedron instead, where the exact predicates decide); otherwise the piece
+    /// `Lag_owner ∩ tau`, exactly as clipping the tetrahedron by the cell's bisectors gives it (the triangulation
+    /// is dual to the perturbed diagram, and every decision here is certain without perturbation).
+    pub fn load_cell(&mut self, owner: u32, vertices: &[CellVertex], inside: &Inside) -> Option<Clip> {
+        self.owner = owner;
+        self.frame.reset(self.sites.site(owner));
+        self.prepared.clear();
+        self.vertices.clear();
+        self.vertices.extend(vertices.iter().map(|v| Vertex {
+            planes: v.planes,
+            pos: v.pos,
+            next: v.next,
+            error: v.error,
+            prepared: UNPREPARED,
+        }));
+        let mut result = Clip::Untouched;
+        for f in 0..4u32 {
+            self.values.clear();
+            self.remap.clear();
+            let mut kept = 0u32;
+            for v in &self.vertices {
+                // `side` is positive inside; the crossing wants the kept side negative, as a bisector's.
+                let (value, bound) = inside.side(f as usize, v.pos, v.error);
+                if value.abs() <= bound {
+                    return None;
+                }
+                let outside = value < 0.0;
+                self.values.push((-value, bound));
+                self.remap.push(if outside { u32::MAX } else { kept });
+                kept += !outside as u32;
+            }
+            match self.cut(f, kept) {
+                Clip::Empty => return Some(Clip::Empty),
+                Clip::Cut => result = Clip::Cut,
+                Clip::Untouched => {}
+            }
+        }
+        Some(result)
+    }
+
+    /// Cuts by `plane`, with each vertex's `(value, bound)` in `values` (negative on the kept side) and its index
+    /// after the cut in `remap` (`u32::MAX` when removed); `kept` vertices stay.
+    fn cut(&mut self, plane_m: Plane, kept: u32) -> Clip {
+        let count = self.vertices.len();
         if kept as usize == count {
             return Clip::Untouched;
         }
@@ -200,7 +251,6 @@ impl<'a> Polyhedron<'a> {
         self.scratch.clear();
         self.scratch.resize(kept as usize, self.vertices[0]);
         self.open.clear();
-        let plane_m = bisector(m);
         for a in 0..count {
             let here = self.remap[a];
             if here == u32::MAX {

@@ -58,6 +58,7 @@ use super::regular::{PointStatus, RegularTriangulation};
 use super::tds::{face_key, INFINITE, NO_CELL};
 use monge_predicates::filter::BoxFilter;
 use monge_predicates::{power_insphere_laguerre_sos_lazy, Sign};
+use rayon::prelude::*;
 
 /// Why [`RegularTriangulation::with_weights_stats`] built afresh instead of repairing the old triangulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -252,56 +253,71 @@ impl RegularTriangulation {
     /// megabytes), so it runs in blocks of cells: first only the loads, collecting the vertex across each facet
     /// (independent loads the processor overlaps), then the predicates on what was collected.
     fn non_regular_facets(&self) -> Vec<Facet> {
+        // Blocks of cells scanned in parallel (the scan took a tenth of an evaluation of the restricted cells on the
+        // unit cube to 1e5 points), their facets concatenated in block order: the same list for any thread count.
         const BLOCK: u32 = 256;
-        let mut out = Vec::new();
-        let cells = &self.tds.cells;
-        let mut across = vec![(0u32, 0u8, 0u32); 4 * BLOCK as usize];
+        const BLOCKS_PER_TASK: u32 = 64;
         let capacity = self.tds.capacity() as u32;
-        for start in (0..capacity).step_by(BLOCK as usize) {
-            let mut count = 0;
-            for c in start..capacity.min(start + BLOCK) {
-                if !self.tds.alive[c as usize] {
-                    continue;
+        let span = BLOCK * BLOCKS_PER_TASK;
+        let parts: Vec<Vec<Facet>> = (0..capacity.div_ceil(span))
+            .into_par_iter()
+            .map(|task| {
+                let mut out = Vec::new();
+                let mut across = vec![(0u32, 0u8, 0u32); 4 * BLOCK as usize];
+                let end = capacity.min((task + 1) * span);
+                for start in (task * span..end).step_by(BLOCK as usize) {
+                    self.scan_block(start, end.min(start + BLOCK), &mut across, &mut out);
                 }
-                let cell = &cells[c as usize];
-                if cell.v.contains(&INFINITE) {
-                    for i in 0..4 {
-                        let n = cell.n[i];
-                        if n > c && self.tds.is_infinite(n) && !self.facet_regular(c, i) {
-                            out.push((c, i as u8));
-                        }
-                    }
-                    continue;
-                }
-                // Each facet once, from the smaller handle; finite-infinite facets are always regular (their vertex
-                // across is the infinite one, skipped below). Written without branches on the loaded cell, so that
-                // the loads of one block overlap.
+                out
+            })
+            .collect();
+        parts.concat()
+    }
+
+    /// The non-regular facets of the live cells `start..end` (at most `BLOCK`), each once, appended to `out`.
+    fn scan_block(&self, start: u32, end: u32, across: &mut [(u32, u8, u32)], out: &mut Vec<Facet>) {
+        let cells = &self.tds.cells;
+        let mut count = 0;
+        for c in start..end {
+            if !self.tds.alive[c as usize] {
+                continue;
+            }
+            let cell = &cells[c as usize];
+            if cell.v.contains(&INFINITE) {
                 for i in 0..4 {
                     let n = cell.n[i];
-                    let other = &cells[n as usize];
-                    let j = usize::from(other.n[1] == c)
-                        + 2 * usize::from(other.n[2] == c)
-                        + 3 * usize::from(other.n[3] == c);
-                    across[count] = (c, i as u8, other.v[j]);
-                    count += usize::from(n > c);
+                    if n > c && self.tds.is_infinite(n) && !self.facet_regular(c, i) {
+                        out.push((c, i as u8));
+                    }
                 }
+                continue;
             }
-            for &(c, i, e) in &across[..count] {
-                if e == INFINITE {
-                    continue;
-                }
-                let v = cells[c as usize].v;
-                // The test `in_conflict` makes for a finite cell (ties broken by input index).
-                let w = |x: u32| self.wp(x);
-                let (p0, p1, p2, p3, p4) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(e));
-                let ids = || [v[0], v[1], v[2], v[3], e].map(|x| self.input(x));
-                let sign = power_insphere_laguerre_sos_lazy(p0, p1, p2, p3, p4, ids);
-                if sign == Sign::Negative {
-                    out.push((c, i));
-                }
+            // Each facet once, from the smaller handle; finite-infinite facets are always regular (their vertex
+            // across is the infinite one, skipped below). Written without branches on the loaded cell, so that the
+            // loads of one block overlap.
+            for i in 0..4 {
+                let n = cell.n[i];
+                let other = &cells[n as usize];
+                let j =
+                    usize::from(other.n[1] == c) + 2 * usize::from(other.n[2] == c) + 3 * usize::from(other.n[3] == c);
+                across[count] = (c, i as u8, other.v[j]);
+                count += usize::from(n > c);
             }
         }
-        out
+        for &(c, i, e) in &across[..count] {
+            if e == INFINITE {
+                continue;
+            }
+            let v = cells[c as usize].v;
+            // The test `in_conflict` makes for a finite cell (ties broken by input index).
+            let w = |x: u32| self.wp(x);
+            let (p0, p1, p2, p3, p4) = (w(v[0]), w(v[1]), w(v[2]), w(v[3]), w(e));
+            let ids = || [v[0], v[1], v[2], v[3], e].map(|x| self.input(x));
+            let sign = power_insphere_laguerre_sos_lazy(p0, p1, p2, p3, p4, ids);
+            if sign == Sign::Negative {
+                out.push((c, i));
+            }
+        }
     }
 
     /// Whether facet `i` (opposite vertex `i`) of the live cell `c` is locally regular: neither cell's opposite
