@@ -1,20 +1,22 @@
-//! Laguerre cells that lie strictly inside one tetrahedron of a volume soup, integrated straight from the regular
-//! triangulation instead of by clipping.
+//! Laguerre cells of a volume soup taken from the regular triangulation instead of clipping a tetrahedron by every
+//! bisector of the owner (the per-simplex loop of the simplex-soup paper, Section 6.1, which Geogram's restricted
+//! Voronoi diagram and the clipping loop here follow).
 //!
 //! A site's Laguerre cell is the convex hull of the power centres of its incident tetrahedra in the regular
 //! triangulation, and its facet with a neighbour `j` is the polygon of the power centres of the tetrahedra around the
-//! edge `ij`, in their cyclic order (the dual of the triangulation; simplex-soup paper, Section 6.1, Remark on
-//! interior cells; Geogram's `RestrictedVoronoiDiagram` clips every cell instead). When every one of those centres is
-//! certified strictly inside a tetrahedron `tau` of the soup, the cell is certified inside `tau`, so `Lag_i ∩ K` is
-//! the whole cell and no bisector needs clipping: its mass, moment, cost and Hessian coefficients (formula (3.4)) come
-//! from the centres directly. On a unit cube cut into six tetrahedra with 1e5 sites, about two cells in three are
-//! interior.
+//! edge `ij`, in their cyclic order (the triangulation is the dual of the diagram, under the same perturbation).
+//! - When every one of those centres is certified strictly inside a tetrahedron `tau` of the soup, the cell is inside
+//!   `tau`, so `Lag_i ∩ K` is the whole cell: its mass, moment, cost and Hessian coefficients (formula (3.4)) come
+//!   from the centres directly ([`integrate_interior`]). On the unit cube cut into six tetrahedra with 1e5 sites,
+//!   three cells in four are.
+//! - Otherwise the whole cell, as a polyhedron with three bisector planes at each vertex ([`cell_vertices`]), is
+//!   clipped by the four facets of `tau` (`Polyhedron::load_cell`): four cuts instead of one per neighbour.
 //!
-//! The certification is rigorous: each centre carries a bound on its distance to the exact one
-//! ([`power_centre`]), and the side tests against the tetrahedron's facets account for their own rounding. A test it
-//! cannot settle only sends the cell back to the clipping loop, so nothing here decides the combinatorics; the pieces
-//! found are exactly those of [`monge_predicates::laguerre_side`] (a cell strictly inside `tau` meets no other simplex
-//! under any perturbation).
+//! Both are rigorous: each centre carries a bound on its distance to the exact one ([`power_centre`]), and the side
+//! tests against the tetrahedron's facets account for their own rounding. A test they cannot settle only sends the
+//! cell back to the clipping loop, where the exact predicates decide; so nothing here decides the combinatorics, and
+//! the pieces found are those of [`monge_predicates::laguerre_side`] (a decision that is certain without perturbation
+//! is the perturbed one too).
 
 use super::constructed::{power_centre, Constructed};
 use super::polyhedron::{polygon_area, tet_density, tet_integrals};
