@@ -4,8 +4,8 @@
 //! `cargo run --release -p monge-geometry --example restricted_bench [-- --volume | --cube=K | --square=K |
 //! --interior=N]` (`--interior=N`: N sites in the six-tet cube, cells from the triangulation against clipping every
 //! piece, and the time to take new weights; with `ONLY_INTERIOR=1` in the environment the clipping runs are left out,
-//! for profiling; `--cube=K`:
-//! the volume case on the unit cube as 6 K^3 tets instead; `--square=K`: the unit square as 2 K^2 triangles, 10^5 sites)
+//! for profiling; `--cube=K`: the volume case on the unit cube as 6 K^3 tets instead; `--square=K`: the unit square
+//! as 2 K^2 triangles, 10^5 sites)
 
 use monge_geometry::mesh::TriMesh;
 use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
