@@ -497,13 +497,14 @@ impl<'s> LaguerreDiagram<'s> {
     /// Per-site mass, first moment and transport cost, and the Hessian's off-diagonal coefficients (formula (3.4)).
     ///
     /// In a volume soup, the cells certified inside one tetrahedron are integrated from the triangulation's power
-    /// centres ([`super::direct`]); the others are clipped.
+    /// centres, and the others' pieces are mostly their whole cells clipped by the tetrahedra's facets
+    /// ([`super::direct`]); what cannot be certified is clipped bisector by bisector.
     pub fn integrate(&self) -> CellIntegrals {
         self.integrate_with(true).0
     }
 
-    /// [`integrate`](Self::integrate) with every cell clipped, none taken whole from the triangulation: the oracle
-    /// of the interior shortcut, for tests and fuzzing. The results agree to rounding.
+    /// [`integrate`](Self::integrate) with every piece clipped bisector by bisector, no cell taken from the
+    /// triangulation: the oracle of those shortcuts, for tests and fuzzing. The results agree to rounding.
     pub fn integrate_by_clipping(&self) -> CellIntegrals {
         self.integrate_with(false).0
     }
