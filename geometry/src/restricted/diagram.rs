@@ -217,7 +217,7 @@ impl<'s> LaguerreDiagram<'s> {
         // plane, each finite vertex pair of a triangle, both ways, bucketed per vertex (a slot per other corner of
         // each incident triangle bounds a vertex's entries).
         let dual_cells = match &triangulation {
-            Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi)),
+            Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi, soup.kind() == SoupKind::Volume)),
             Dual::Plane(_) => None,
         };
         let (count, fill, slots) = match &dual_cells {

@@ -37,20 +37,25 @@ pub(crate) struct DualCells {
 
 impl DualCells {
     /// From the triangulation's cells (four vertices each, [`INFINITE`] for the vertex at infinity) over `points`
-    /// with weights `psi`.
-    pub fn new(cells: Vec<[u32; 4]>, points: &[Point3], psi: &[f64]) -> DualCells {
+    /// with weights `psi`; the power centres only `with_centres` (a surface soup needs only the neighbours, and the
+    /// centres took a tenth of its evaluation on the torus).
+    pub fn new(cells: Vec<[u32; 4]>, points: &[Point3], psi: &[f64], with_centres: bool) -> DualCells {
         let n = points.len();
         let cells = by_smallest_vertex(cells, n);
-        let centres: Vec<Constructed> = cells
-            .par_iter()
-            .with_min_len(4096)
-            .map(|v| {
-                if v.contains(&INFINITE) {
-                    return Constructed { pos: [f64::NAN; 3], error: f64::INFINITY };
-                }
-                power_centre(v.map(|k| points[k as usize]), v.map(|k| psi[k as usize]))
-            })
-            .collect();
+        let centres: Vec<Constructed> = if !with_centres {
+            Vec::new()
+        } else {
+            cells
+                .par_iter()
+                .with_min_len(4096)
+                .map(|v| {
+                    if v.contains(&INFINITE) {
+                        return Constructed { pos: [f64::NAN; 3], error: f64::INFINITY };
+                    }
+                    power_centre(v.map(|k| points[k as usize]), v.map(|k| psi[k as usize]))
+                })
+                .collect()
+        };
         let mut offsets = vec![0u32; n + 1];
         for v in &cells {
             for &k in v.iter().filter(|&&k| k != INFINITE) {
@@ -197,6 +202,9 @@ pub(crate) struct CellVertex {
 /// Site `i`'s whole Laguerre cell as polyhedron vertices, one per tetrahedron around it (in [`DualCells`]' order);
 /// `None` when a centre has no error bound or the tetrahedra around the site do not close up.
 pub(crate) fn cell_vertices<'s>(dual: &DualCells, i: u32, scratch: &'s mut Scratch) -> Option<&'s [CellVertex]> {
+    if dual.centres.is_empty() {
+        return None;
+    }
     let incident = dual.incident_to(i);
     scratch.cell.clear();
     scratch.edges.clear();
@@ -286,7 +294,7 @@ pub(crate) fn integrate_interior(
     interfaces: &mut Vec<(u32, u32, f64)>,
 ) -> Option<Interior> {
     let incident = dual.incident_to(i);
-    if incident.is_empty() {
+    if incident.is_empty() || dual.centres.is_empty() {
         return None;
     }
     scratch.centres.clear();
