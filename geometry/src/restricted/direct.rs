@@ -202,10 +202,10 @@ pub(crate) struct CellVertex {
 /// Site `i`'s whole Laguerre cell as polyhedron vertices, one per tetrahedron around it (in [`DualCells`]' order);
 /// `None` when a centre has no error bound or the tetrahedra around the site do not close up.
 pub(crate) fn cell_vertices<'s>(dual: &DualCells, i: u32, scratch: &'s mut Scratch) -> Option<&'s [CellVertex]> {
-    if dual.centres.is_empty() {
-        return None;
-    }
     let incident = dual.incident_to(i);
+    if incident.is_empty() || dual.centres.is_empty() {
+        return None; // a hidden site (no cell), or a soup that needs no centres
+    }
     scratch.cell.clear();
     scratch.edges.clear();
     for &t in incident {
