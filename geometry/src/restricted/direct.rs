@@ -261,6 +261,7 @@ pub(crate) fn cell_vertices<'s>(dual: &DualCells, i: u32, scratch: &'s mut Scrat
 pub(crate) struct Scratch {
     /// Per incident tetrahedron (its place `p` among the site's) and other vertex `j` of it (the `k`-th): the key
     /// `j << 32 | 3 p + k`, sorted to group the tetrahedra around each edge; `pairs[3 p + k]` are the two others.
+    /// ([`cell_vertices`] keeps its triangles `a << 32 | b` here, and their sort keys in `keys`.)
     edges: Vec<u64>,
     pairs: Vec<(u32, u32)>,
     around: Vec<(u32, u32, u32)>,
