@@ -3,13 +3,14 @@
 //! samples (at most 16 Newton iterations, the paper's figure), larger noise, far samples, and typed errors.
 
 use monge_geometry::mesh::TriMesh;
-use monge_geometry::restricted::SimplexSoup;
+use monge_geometry::restricted::{CellIntegrals, RestrictedError, SimplexSoup};
 use monge_transport::applications::sampling::sample_surface;
 use monge_transport::semi_discrete::{
-    solve, solve_with_progress, LinearSolver, Solution, SolveError, SolveOptions, SoupSource,
+    solve, solve_with_progress, CellOracle, LinearSolver, Solution, SolveError, SolveOptions, SoupSource,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The checks every solve must pass: masses match the targets to the tolerance, the cells partition the soup.
 fn check_solution(sol: &Solution, tol: f64) {
@@ -274,5 +275,86 @@ fn the_solution_comes_back_in_the_callers_order() {
         assert!((again.cost[i] - sol.integrals.cost[i]).abs() < 1e-15);
         let centroid = again.centroid(i).unwrap();
         assert!((0..3).all(|a| (centroid[a] - sol.centroids[i][a]).abs() < 1e-12));
+    }
+}
+
+/// A soup source that only integrates: the trait's default `integrate_unless_empty` integrates every trial.
+struct IntegrateEveryTrial<'s>(SoupSource<'s>);
+
+impl CellOracle for IntegrateEveryTrial<'_> {
+    type Error = RestrictedError;
+    fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
+        self.0.integrate(sites, psi)
+    }
+    fn total_mass(&self) -> f64 {
+        self.0.total_mass()
+    }
+    fn squared_distance_to_support(&self, p: [f64; 3]) -> f64 {
+        self.0.squared_distance_to_support(p)
+    }
+    fn diameter(&self) -> f64 {
+        self.0.diameter()
+    }
+    fn volumetric(&self) -> bool {
+        self.0.volumetric()
+    }
+}
+
+/// Counts the trials refused without integrating (a site hidden under the trial weights).
+struct CountRefusals<'s>(SoupSource<'s>, AtomicUsize);
+
+impl CellOracle for CountRefusals<'_> {
+    type Error = RestrictedError;
+    fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
+        self.0.integrate(sites, psi)
+    }
+    fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, RestrictedError> {
+        let out = self.0.integrate_unless_empty(sites, psi)?;
+        if out.is_none() {
+            self.1.fetch_add(1, Ordering::Relaxed);
+        }
+        Ok(out)
+    }
+    fn total_mass(&self) -> f64 {
+        self.0.total_mass()
+    }
+    fn squared_distance_to_support(&self, p: [f64; 3]) -> f64 {
+        self.0.squared_distance_to_support(p)
+    }
+    fn diameter(&self) -> f64 {
+        self.0.diameter()
+    }
+    fn volumetric(&self) -> bool {
+        self.0.volumetric()
+    }
+}
+
+#[test]
+fn trials_with_hidden_sites_are_refused_without_changing_the_solution() {
+    // From psi0 = 0 (every point inside), the first full Newton step hides sites on the square and the cube alike.
+    let cases = [("square", SimplexSoup::unit_square(), 2, 3000, 5), ("cube", SimplexSoup::unit_cube(), 3, 2000, 6)];
+    for (name, soup, dim, n, seed) in cases {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let sites: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                let mut p = [0.0; 3];
+                p[..dim].iter_mut().for_each(|x| *x = rng.gen::<f64>());
+                p
+            })
+            .collect();
+        let options = SolveOptions { tol: 1e-9, ..Default::default() };
+        let counted = CountRefusals(SoupSource::new(&soup), AtomicUsize::new(0));
+        let fast = solve(&counted, &sites, None, &options).unwrap();
+        let plain = solve(&IntegrateEveryTrial(SoupSource::new(&soup)), &sites, None, &options).unwrap();
+        let refused = counted.1.load(Ordering::Relaxed);
+        println!("{name}: {refused} trials refused for a hidden site");
+        assert!(refused > 0, "{name}: the case should hide a site in some trial");
+        // The same decisions, so the same steps; the cells are the same, summed in another order at most.
+        let steps = |s: &Solution| s.log.iter().map(|l| l.step).collect::<Vec<_>>();
+        assert_eq!(steps(&fast), steps(&plain), "{name}");
+        for (a, b) in fast.psi.iter().zip(&plain.psi) {
+            assert!((a - b).abs() < 1e-12, "{name}: {a} vs {b}");
+        }
+        check_solution(&fast, 1e-9);
     }
 }

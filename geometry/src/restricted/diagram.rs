@@ -167,14 +167,14 @@ pub struct LaguerreDiagram<'s> {
     psi: Vec<f64>,
     real: usize,
     triangulation: Dual,
+    /// Each site's neighbours with a lower bound on the distance from the site to their bisector (its reach),
+    /// ascending: `by_reach[offsets[i]..offsets[i + 1]]` for site `i`. Left empty (both) when the lists are gathered
+    /// per site on demand instead ([`LaguerreDiagram::by_reach`]).
     offsets: Vec<u32>,
-    /// Each site's neighbours, sorted by `reach` (ascending).
-    neighbours: Vec<u32>,
-    /// Per neighbour entry: a lower bound on the distance from the site to its bisector with that neighbour.
-    reach: Vec<f64>,
-    /// Non-hidden real sites, to start walks from.
+    by_reach: Vec<(f64, u32)>,
+    /// The real sites, to start walks from: built once, since the sites do not move when the weights change (building
+    /// it anew took a tenth of an evaluation on the unit square to 1e5 points).
     index: Arc<PointIndex>,
-    index_ids: Arc<Vec<u32>>,
     /// For a volume soup: the triangulation's tetrahedra and power centres, to integrate the cells that lie inside
     /// one tetrahedron of the soup without clipping ([`super::direct`]).
     dual_cells: Option<DualCells>,
@@ -186,22 +186,38 @@ impl<'s> LaguerreDiagram<'s> {
         validate(soup, sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
         let triangulation = Dual::build(soup, &points, &all_psi)?;
-        Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation, None))
+        let index = Arc::new(PointIndex::new(sites));
+        Ok(Self::assemble(soup, points, all_psi, sites.len(), triangulation, index))
     }
 
     /// The same sites with new weights, reusing the triangulation's insertion order (the OT loop changes only
     /// weights).
     pub fn with_weights(&self, psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
+        Ok(self.reweighted(psi, false)?.expect("kept with hidden sites"))
+    }
+
+    /// [`with_weights`](Self::with_weights), or `None` when some site is hidden under the new weights, so that its
+    /// cell is empty. That is known from the triangulation, before the rest of the diagram is built (the damped
+    /// Newton steps of the OT solver are refused at once then).
+    pub fn with_weights_unless_hidden(&self, psi: &[f64]) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
+        self.reweighted(psi, true)
+    }
+
+    fn reweighted(&self, psi: &[f64], refuse_hidden: bool) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
         let sites = &self.points[..self.real];
-        validate(self.soup, sites, psi)?;
+        // The sites were checked by `new`; sorting them again for duplicates took a twentieth of an evaluation.
+        validate_weights(sites, psi)?;
         let (points, all_psi) = with_auxiliary_sites(self.soup, sites, psi);
-        if points[self.real..] != self.points[self.real..] {
+        let triangulation = if points[self.real..] != self.points[self.real..] {
             // The auxiliary sites moved (weights changed a lot): start afresh.
-            return LaguerreDiagram::new(self.soup, sites, psi);
+            Dual::build(self.soup, &points, &all_psi)?
+        } else {
+            self.triangulation.with_weights(&all_psi)?
+        };
+        if refuse_hidden && (0..self.real as u32).any(|i| triangulation.status(i) != PointStatus::Vertex) {
+            return Ok(None);
         }
-        let triangulation = self.triangulation.with_weights(&all_psi)?;
-        let previous = Some((&self.index, &self.index_ids));
-        Ok(Self::assemble(self.soup, points, all_psi, self.real, triangulation, previous))
+        Ok(Some(Self::assemble(self.soup, points, all_psi, self.real, triangulation, Arc::clone(&self.index))))
     }
 
     fn assemble(
@@ -210,7 +226,7 @@ impl<'s> LaguerreDiagram<'s> {
         psi: Vec<f64>,
         real: usize,
         triangulation: Dual,
-        previous: Option<(&Arc<PointIndex>, &Arc<Vec<u32>>)>,
+        index: Arc<PointIndex>,
     ) -> LaguerreDiagram<'s> {
         let n = points.len();
         // In space, the tetrahedra around each site (kept for the cells taken whole) give its neighbours too; in the
@@ -220,74 +236,50 @@ impl<'s> LaguerreDiagram<'s> {
             Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi, soup.kind() == SoupKind::Volume)),
             Dual::Plane(_) => None,
         };
-        let (count, fill, slots) = match &dual_cells {
-            Some(_) => (Vec::new(), Vec::new(), Vec::new()),
-            None => triangulation.vertex_pairs(n),
-        };
-        let gather = |i: usize, list: &mut Vec<u32>| match &dual_cells {
-            Some(cells) => cells.other_vertices(i as u32, list),
-            None => list.extend_from_slice(&slots[count[i] as usize..fill[i] as usize]),
-        };
-        // Each vertex's list deduplicated and sorted by reach, in parallel over fixed blocks of vertices (each list
-        // depends on its vertex alone, so the result does not depend on the thread count).
-        const BLOCK: usize = 4096;
-        let blocks: Vec<(Vec<u32>, Vec<f64>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let (mut ids, mut reaches, mut lengths) = (Vec::new(), Vec::new(), Vec::new());
-                let mut row: Vec<(f64, u32)> = Vec::new();
-                let mut list: Vec<u32> = Vec::new();
-                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    list.clear();
-                    gather(i, &mut list);
-                    list.sort_unstable();
-                    list.dedup();
-                    row.clear();
-                    row.extend(list.iter().map(|&m| (bisector_reach(&points, &psi, i as u32, m), m)));
-                    row.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                    ids.extend(row.iter().map(|x| x.1));
-                    reaches.extend(row.iter().map(|x| x.0));
-                    lengths.push(row.len() as u32);
+        // A volume soup with fewer simplices than sites takes most cells whole or from the triangulation, and asks the
+        // lists (for walks and clipping) of few sites: gathering them there on demand saved a seventh of an
+        // evaluation of the six-tet cube with 1e5 sites. Otherwise every site's list is asked, often many times.
+        let on_demand = matches!(&dual_cells, Some(d) if d.has_centres()) && soup.len() < real;
+        let (offsets, by_reach) = if on_demand {
+            (Vec::new(), Vec::new())
+        } else {
+            let (count, fill, slots) = match &dual_cells {
+                Some(_) => (Vec::new(), Vec::new(), Vec::new()),
+                None => triangulation.vertex_pairs(n),
+            };
+            let gather = |i: usize, list: &mut Vec<u32>| match &dual_cells {
+                Some(cells) => cells.other_vertices(i as u32, list),
+                None => list.extend_from_slice(&slots[count[i] as usize..fill[i] as usize]),
+            };
+            // In parallel over fixed blocks of vertices (each list depends on its vertex alone, so the result does not
+            // depend on the thread count).
+            const BLOCK: usize = 4096;
+            let blocks: Vec<(Vec<(f64, u32)>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+                .into_par_iter()
+                .map(|b| {
+                    let (mut rows, mut lengths) = (Vec::new(), Vec::new());
+                    let mut list: Vec<u32> = Vec::new();
+                    for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                        let before = rows.len();
+                        sorted_by_reach(&points, &psi, i as u32, |l| gather(i, l), &mut list, &mut rows);
+                        lengths.push((rows.len() - before) as u32);
+                    }
+                    (rows, lengths)
+                })
+                .collect();
+            let mut offsets = Vec::with_capacity(n + 1);
+            offsets.push(0u32);
+            let mut by_reach = Vec::with_capacity(blocks.iter().map(|b| b.0.len()).sum());
+            for (rows, lengths) in blocks {
+                for l in lengths {
+                    let last = *offsets.last().expect("starts with 0");
+                    offsets.push(last + l);
                 }
-                (ids, reaches, lengths)
-            })
-            .collect();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0u32);
-        let total: usize = blocks.iter().map(|b| b.0.len()).sum();
-        let (mut neighbours, mut reach) = (Vec::with_capacity(total), Vec::with_capacity(total));
-        for (ids, reaches, lengths) in blocks {
-            for l in lengths {
-                let last = *offsets.last().expect("starts with 0");
-                offsets.push(last + l);
+                by_reach.extend(rows);
             }
-            neighbours.extend(ids);
-            reach.extend(reaches);
-        }
-        let index_ids: Vec<u32> =
-            (0..real as u32).filter(|&i| triangulation.status(i) == PointStatus::Vertex).collect();
-        // The sites do not move between weights: the last index serves while the same sites are vertices (as in
-        // most Newton steps), and building it anew took a tenth of an evaluation on the unit square to 1e5 points.
-        let (index, index_ids) = match previous {
-            Some((index, ids)) if **ids == index_ids => (Arc::clone(index), Arc::clone(ids)),
-            _ => {
-                let index_points: Vec<Point3> = index_ids.iter().map(|&i| points[i as usize]).collect();
-                (Arc::new(PointIndex::new(&index_points)), Arc::new(index_ids))
-            }
+            (offsets, by_reach)
         };
-        LaguerreDiagram {
-            soup,
-            points,
-            psi,
-            real,
-            triangulation,
-            offsets,
-            neighbours,
-            reach,
-            index,
-            index_ids,
-            dual_cells,
-        }
+        LaguerreDiagram { soup, points, psi, real, triangulation, offsets, by_reach, index, dual_cells }
     }
 
     /// The number of (real) sites.
@@ -300,12 +292,23 @@ impl<'s> LaguerreDiagram<'s> {
         self.triangulation.hidden().into_iter().filter(|&i| (i as usize) < self.real).collect()
     }
 
-    fn neighbours_of(&self, i: u32) -> &[u32] {
-        &self.neighbours[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    /// Whether some site has no cell at all: hidden in the regular triangulation, or a duplicate of a heavier site.
+    /// Cheaper than [`hidden_sites`](Self::hidden_sites) and than integrating.
+    pub fn has_hidden_sites(&self) -> bool {
+        (0..self.real as u32).any(|i| self.triangulation.status(i) != PointStatus::Vertex)
     }
 
-    fn reach_of(&self, i: u32) -> &[f64] {
-        &self.reach[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
+    /// Site `i`'s neighbours in the triangulation as `(reach, neighbour)`, by ascending reach (see `by_reach`):
+    /// the stored list, or the one gathered into `scratch` from the tetrahedra around `i`.
+    fn by_reach<'a>(&'a self, i: u32, scratch: &'a mut ListScratch) -> &'a [(f64, u32)] {
+        if !self.offsets.is_empty() {
+            return &self.by_reach[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize];
+        }
+        let dual = self.dual_cells.as_ref().expect("lists are gathered on demand only from the tetrahedra");
+        let ListScratch { list, rows } = scratch;
+        rows.clear();
+        sorted_by_reach(&self.points, &self.psi, i, |l| dual.other_vertices(i, l), list, rows);
+        rows
     }
 
     fn sites(&self) -> Sites<'_> {
@@ -315,13 +318,13 @@ impl<'s> LaguerreDiagram<'s> {
     /// The site owning point `x` (a soup vertex), by a greedy walk from `start` on the triangulation: a site that
     /// does not own `x` has a neighbour closer to it in power distance, since its cell is bounded by its
     /// neighbours' bisectors.
-    fn owner_of(&self, x: Point3, start: u32, sites: &Sites<'_>) -> u32 {
+    fn owner_of(&self, x: Point3, start: u32, sites: &Sites<'_>, scratch: &mut ListScratch) -> u32 {
         let mut current = start;
         'walk: loop {
             let here = sites.site(current);
             // A neighbour can be closer to x only if its bisector is nearer to the site than x is.
             let radius = corner_radius(&[x], here.point);
-            for (&m, &reach) in self.neighbours_of(current).iter().zip(self.reach_of(current)) {
+            for &(reach, m) in self.by_reach(current, scratch) {
                 if reach > radius {
                     break;
                 }
@@ -335,7 +338,11 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     fn start_for(&self, x: Point3) -> u32 {
-        self.index.nearest(x).map(|(k, _)| self.index_ids[k as usize]).unwrap_or(0)
+        // The nearest site, unless it is hidden: then any vertex (a longer walk, for the first simplex of a chunk).
+        match self.index.nearest(x) {
+            Some((k, _)) if self.triangulation.status(k) == PointStatus::Vertex => k,
+            _ => (0..self.real as u32).find(|&k| self.triangulation.status(k) == PointStatus::Vertex).unwrap_or(0),
+        }
     }
 
     /// Visits every piece of every simplex: `visit(simplex, piece)` on the clipped piece of each owner, in a
@@ -348,7 +355,7 @@ impl<'s> LaguerreDiagram<'s> {
         sites: &'d Sites<'d>,
         cells: bool,
         make: impl Fn() -> T + Sync,
-        whole: impl Fn(&mut T, usize, u32) -> bool + Sync,
+        whole: impl Fn(&mut T, usize, u32, &mut Vec<u32>) -> bool + Sync,
         visit: impl Fn(&mut T, usize, &C) + Sync,
     ) -> (Vec<T>, usize) {
         let n = self.soup.len();
@@ -368,6 +375,8 @@ impl<'s> LaguerreDiagram<'s> {
                 let mut candidates: Vec<u128> = Vec::new();
                 let mut reaches: Vec<f64> = Vec::new();
                 let mut cell_scratch = InteriorScratch::default();
+                let mut lists = ListScratch::default();
+                let mut next: Vec<u32> = Vec::new();
                 let mut from_cells = 0;
                 for s in c * chunk..((c + 1) * chunk).min(n) {
                     if self.soup.measure(s) == 0.0 {
@@ -375,7 +384,7 @@ impl<'s> LaguerreDiagram<'s> {
                     }
                     let corners = self.soup.corners(s);
                     let first = start.unwrap_or_else(|| self.start_for(corners[0]));
-                    let seed = self.owner_of(corners[0], first, sites);
+                    let seed = self.owner_of(corners[0], first, sites, &mut lists);
                     start = Some(seed);
                     let polygon = match piece.as_mut() {
                         Some(p) => {
@@ -399,9 +408,10 @@ impl<'s> LaguerreDiagram<'s> {
                     queue.push(seed);
                     seen.insert(seed);
                     while let Some(i) = queue.pop() {
-                        if whole(&mut out, s, i) {
+                        next.clear();
+                        if whole(&mut out, s, i, &mut next) {
                             // The cell lies inside the simplex: its neighbours are all the triangulation's.
-                            for &m in self.neighbours_of(i) {
+                            for &m in &next {
                                 if seen.insert(m) {
                                     queue.push(m);
                                 }
@@ -440,7 +450,7 @@ impl<'s> LaguerreDiagram<'s> {
                         reaches.clear();
                         let psi_i = self.psi[i as usize];
                         let (a, a_scale) = power_and_scale(centre, y, psi_i);
-                        for (&m, &reach) in self.neighbours_of(i).iter().zip(self.reach_of(i)) {
+                        for &(reach, m) in self.by_reach(i, &mut lists) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
                             }
@@ -518,7 +528,7 @@ impl<'s> LaguerreDiagram<'s> {
                 &sites,
                 interior,
                 Partial::default,
-                |out, s, i| interior && self.integrate_whole_cell(out, s, i),
+                |out, s, i, next| interior && self.integrate_whole_cell(out, s, i, next),
                 |out, s, piece: &Polyhedron<'_>| self.integrate_polyhedron(out, s, piece),
             )
         } else {
@@ -526,13 +536,13 @@ impl<'s> LaguerreDiagram<'s> {
                 &sites,
                 false,
                 Partial::default,
-                |_, _, _| false,
+                |_, _, _, _| false,
                 |out, s, piece: &Polygon<'_>| self.integrate_polygon(out, s, piece),
             )
         };
         let mut result = CellIntegrals::zeros(self.real);
-        let mut interfaces = Vec::new();
         let whole = parts.iter().map(|p| p.whole).sum();
+        result.hessian = merge_interfaces(&parts, self.real);
         for part in parts {
             for (i, m, c, q) in part.cells {
                 let i = i as usize;
@@ -546,14 +556,6 @@ impl<'s> LaguerreDiagram<'s> {
                     result.moment[i][a] += c[a];
                 }
             }
-            interfaces.extend(part.interfaces.into_iter().filter(|&(_, m, _)| (m as usize) < self.real));
-        }
-        interfaces.sort_unstable_by_key(|&(i, j, _)| (i, j));
-        for (i, j, c) in interfaces {
-            match result.hessian.last_mut() {
-                Some(last) if last.i == i && last.j == j => last.coefficient += c,
-                _ => result.hessian.push(Interface { i, j, coefficient: c }),
-            }
         }
         (result, whole, from_cells)
     }
@@ -562,7 +564,7 @@ impl<'s> LaguerreDiagram<'s> {
     pub fn pieces(&self) -> Pieces {
         let sites = self.sites();
         if self.soup.kind() == SoupKind::Volume {
-            let never = |_: &mut Vec<Piece>, _, _| false;
+            let never = |_: &mut Vec<Piece>, _, _, _: &mut Vec<u32>| false;
             let (parts, _) = self.for_each_piece(
                 &sites,
                 false,
@@ -583,7 +585,7 @@ impl<'s> LaguerreDiagram<'s> {
             &sites,
             false,
             || (Vec::new(), Vec::new()),
-            |_, _, _| false,
+            |_, _, _, _| false,
             |out: &mut (Vec<Piece>, Vec<([u32; 3], u32)>), s, polygon: &Polygon<'_>| {
                 let i = polygon.owner();
                 let v = &polygon.vertices;
@@ -620,8 +622,9 @@ impl<'s> LaguerreDiagram<'s> {
 }
 
 impl LaguerreDiagram<'_> {
-    /// Integrates site `i`'s whole cell when it is certified inside tetrahedron `s`; whether it was.
-    fn integrate_whole_cell(&self, out: &mut Partial, s: usize, i: u32) -> bool {
+    /// Integrates site `i`'s whole cell when it is certified inside tetrahedron `s`; whether it was. Its neighbours
+    /// are then appended to `neighbours`.
+    fn integrate_whole_cell(&self, out: &mut Partial, s: usize, i: u32, neighbours: &mut Vec<u32>) -> bool {
         let Some(dual) = &self.dual_cells else {
             return false;
         };
@@ -637,7 +640,8 @@ impl LaguerreDiagram<'_> {
             return false;
         };
         let rho = self.soup.corner_densities(s);
-        match integrate_interior(dual, facets, &corners, rho, &self.points, i, interior_scratch, interfaces) {
+        match integrate_interior(dual, facets, &corners, rho, &self.points, i, interior_scratch, interfaces, neighbours)
+        {
             Some(cell) => {
                 cells.push((i, cell.mass, cell.moment, cell.cost));
                 *whole += 1;
@@ -883,6 +887,76 @@ pub fn pieces(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<Piece
 /// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
 /// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
 /// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
+/// The parts' interfaces `(i, j, c)` with `i < j < real`, summed per pair and sorted by `(i, j)`. They are bucketed
+/// by `i` in part order (a counting sort), then each bucket is sorted by `j` (stably) and summed, in parallel over
+/// fixed blocks of sites: each sum runs in part order whatever the number of threads. A comparison sort of all the
+/// entries took a twelfth of an evaluation of the six-tet cube with 1e5 sites, on one thread.
+fn merge_interfaces(parts: &[Partial], real: usize) -> Vec<Interface> {
+    let kept = || parts.iter().flat_map(|p| p.interfaces.iter()).filter(|e| (e.1 as usize) < real);
+    let mut start = vec![0usize; real + 1];
+    for &(i, _, _) in kept() {
+        start[i as usize + 1] += 1;
+    }
+    for i in 0..real {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut entries = vec![(0u32, 0.0f64); start[real]];
+    for &(i, j, c) in kept() {
+        entries[fill[i as usize]] = (j, c);
+        fill[i as usize] += 1;
+    }
+    const BLOCK: usize = 4096;
+    let blocks: Vec<Vec<Interface>> = (0..real.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let mut out = Vec::new();
+            let mut row: Vec<(u32, f64)> = Vec::new();
+            for i in b * BLOCK..((b + 1) * BLOCK).min(real) {
+                row.clear();
+                row.extend_from_slice(&entries[start[i]..start[i + 1]]);
+                row.sort_by_key(|e| e.0);
+                for &(j, c) in &row {
+                    match out.last_mut() {
+                        Some(Interface { i: li, j: lj, coefficient }) if *li == i as u32 && *lj == j => {
+                            *coefficient += c
+                        }
+                        _ => out.push(Interface { i: i as u32, j, coefficient: c }),
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    blocks.concat()
+}
+
+/// Buffers for the neighbour lists gathered on demand.
+#[derive(Default)]
+struct ListScratch {
+    list: Vec<u32>,
+    rows: Vec<(f64, u32)>,
+}
+
+/// Appends site `i`'s neighbours (those `gather` appends to a list, with repeats) to `rows` as `(reach, neighbour)`,
+/// deduplicated, by ascending reach then index.
+fn sorted_by_reach(
+    points: &[Point3],
+    psi: &[f64],
+    i: u32,
+    gather: impl FnOnce(&mut Vec<u32>),
+    list: &mut Vec<u32>,
+    rows: &mut Vec<(f64, u32)>,
+) {
+    list.clear();
+    gather(list);
+    list.sort_unstable();
+    list.dedup();
+    let start = rows.len();
+    rows.extend(list.iter().map(|&m| (bisector_reach(points, psi, i, m), m)));
+    rows[start..].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+}
+
 fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
     let (i, m) = (i as usize, m as usize);
     let delta = sub(points[m], points[i]);
@@ -922,10 +996,8 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
     if sites.is_empty() {
         return Err(RestrictedError::NoSites);
     }
-    if psi.len() != sites.len() {
-        return Err(RestrictedError::WeightCount { sites: sites.len(), weights: psi.len() });
-    }
-    if let Some(k) = (0..sites.len()).find(|&k| sites[k].iter().chain([&psi[k]]).any(|x| !x.is_finite())) {
+    validate_weights(sites, psi)?;
+    if let Some(k) = sites.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
         return Err(RestrictedError::NonFiniteSite { site: k });
     }
     if soup.kind() == SoupKind::Planar {
@@ -942,6 +1014,17 @@ fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), Res
         }
     }
     Ok(())
+}
+
+/// One finite weight per site.
+fn validate_weights(sites: &[Point3], psi: &[f64]) -> Result<(), RestrictedError> {
+    if psi.len() != sites.len() {
+        return Err(RestrictedError::WeightCount { sites: sites.len(), weights: psi.len() });
+    }
+    match psi.iter().position(|x| !x.is_finite()) {
+        Some(k) => Err(RestrictedError::NonFiniteSite { site: k }),
+        None => Ok(()),
+    }
 }
 
 /// The sites followed by eight auxiliary ones at the corners of a cube far enough that their cells miss the soup (for
@@ -996,5 +1079,26 @@ mod tests {
         let mut by_comparison = pairs.clone();
         by_comparison.sort_by(|p, q| q.0.total_cmp(&p.0).then(p.1.cmp(&q.1)));
         assert_eq!(format!("{by_key:?}"), format!("{by_comparison:?}"));
+    }
+
+    /// A weight raised past its neighbours' hides the middle site: the reweighting refuses exactly then.
+    #[test]
+    fn reweighting_refuses_hidden_sites_only() {
+        for soup in [SimplexSoup::unit_square(), SimplexSoup::unit_cube()] {
+            let sites = [[0.2, 0.5, 0.5], [0.5, 0.5, 0.5], [0.8, 0.5, 0.5]].map(|p| match soup.kind() {
+                SoupKind::Planar => [p[0], p[1], 0.0],
+                _ => p,
+            });
+            let diagram = LaguerreDiagram::new(&soup, &sites, &[0.0; 3]).unwrap();
+            let kept = diagram.with_weights_unless_hidden(&[0.0, 0.05, 0.0]).unwrap().expect("nothing hidden");
+            assert_eq!(kept.integrate(), diagram.with_weights(&[0.0, 0.05, 0.0]).unwrap().integrate());
+            // Site 1 would need x >= 2.02 (its bisector with site 0) and x <= -1.02 (with site 2): no cell.
+            let hidden = [0.0, 1.0, 0.0];
+            assert!(diagram.with_weights_unless_hidden(&hidden).unwrap().is_none());
+            let all = diagram.with_weights(&hidden).unwrap();
+            assert_eq!(all.hidden_sites(), vec![1]);
+            assert!(all.has_hidden_sites());
+            assert_eq!(all.integrate().mass[1], 0.0);
+        }
     }
 }

@@ -83,6 +83,11 @@ impl DualCells {
         }
     }
 
+    /// Whether the power centres were computed (see [`DualCells::new`]).
+    pub fn has_centres(&self) -> bool {
+        !self.centres.is_empty()
+    }
+
     fn incident_to(&self, i: u32) -> &[u32] {
         &self.incident[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
     }
@@ -293,6 +298,7 @@ pub(crate) fn integrate_interior(
     i: u32,
     scratch: &mut Scratch,
     interfaces: &mut Vec<(u32, u32, f64)>,
+    neighbours: &mut Vec<u32>,
 ) -> Option<Interior> {
     let incident = dual.incident_to(i);
     if incident.is_empty() || dual.centres.is_empty() {
@@ -326,6 +332,7 @@ pub(crate) fn integrate_interior(
     let uniform = rho[1] == rho[0] && rho[2] == rho[0] && rho[3] == rho[0];
     let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
     let first_interface = interfaces.len();
+    let first_neighbour = neighbours.len();
     let mut start = 0;
     while start < scratch.edges.len() {
         let j = (scratch.edges[start] >> 32) as u32;
@@ -339,8 +346,10 @@ pub(crate) fn integrate_interior(
         // The tetrahedra around the edge ij, in cyclic order: consecutive ones share a triangle (i, j, k).
         if !ring(&scratch.around, &mut scratch.ring) {
             interfaces.truncate(first_interface);
+            neighbours.truncate(first_neighbour);
             return None;
         }
+        neighbours.push(j);
         scratch.polygon.clear();
         scratch.polygon.extend(scratch.ring.iter().map(|&place| scratch.centres[place as usize]));
         let polygon = &scratch.polygon;

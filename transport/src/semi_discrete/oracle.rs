@@ -15,6 +15,13 @@ pub trait CellOracle: Sync {
     /// Mass, first moment, cost and Hessian coefficients of every cell at weights `psi`.
     fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, Self::Error>;
 
+    /// [`CellOracle::integrate`], or `None` when some cell is empty, known without integrating (a site hidden in the
+    /// regular triangulation has no cell at all). The solver asks this of its trial steps: a trial with an empty
+    /// cell fails the damping test (`min_i G_i >= epsilon0 > 0`) whatever the other cells are.
+    fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, Self::Error> {
+        self.integrate(sites, psi).map(Some)
+    }
+
     /// The total mass of the source, `mu(K)`.
     fn total_mass(&self) -> f64;
 
@@ -43,6 +50,9 @@ impl<T: CellOracle + ?Sized> CellOracle for &T {
     type Error = T::Error;
     fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, Self::Error> {
         (**self).integrate(sites, psi)
+    }
+    fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, Self::Error> {
+        (**self).integrate_unless_empty(sites, psi)
     }
     fn total_mass(&self) -> f64 {
         (**self).total_mass()

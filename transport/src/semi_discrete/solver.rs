@@ -213,7 +213,11 @@ fn unit_hash(a: u64, b: u64) -> f64 {
 }
 
 fn integrate<O: CellOracle>(oracle: &O, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, SolveError> {
-    oracle.integrate(sites, psi).map_err(|e| SolveError::Cells(Box::new(e)))
+    oracle.integrate(sites, psi).map_err(cells_error)
+}
+
+fn cells_error<E: std::error::Error + Send + Sync + 'static>(e: E) -> SolveError {
+    SolveError::Cells(Box::new(e))
 }
 
 /// Solve the semi-discrete OT problem between the source `oracle` and the points `sites` with masses `masses`
@@ -453,8 +457,11 @@ fn solve_sorted<O: CellOracle>(
                 let step = 0.5f64.powi(l as i32);
                 let trial: Vec<f64> = psi.iter().zip(&v).map(|(p, d)| p + step * d).collect();
                 let t = Instant::now();
-                let trial_cells = integrate(oracle, sites, &trial)?;
+                let trial_cells = oracle.integrate_unless_empty(sites, &trial).map_err(cells_error)?;
                 seconds_cells += t.elapsed().as_secs_f64();
+                let Some(trial_cells) = trial_cells else {
+                    continue; // an empty cell: below epsilon0
+                };
                 let trial_g: Vec<f64> = trial_cells.mass.iter().map(|m| m / total).collect();
                 let trial_res = residual(&trial_g, &nu);
                 if trial_res.min_mass >= epsilon0 && trial_res.l2 <= (1.0 - 0.5 * step) * res.l2 {

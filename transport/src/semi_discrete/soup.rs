@@ -93,6 +93,24 @@ impl CellOracle for SoupSource<'_> {
         self.diagram(sites, psi, |d| d.integrate())
     }
 
+    fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, RestrictedError> {
+        {
+            // A refused trial keeps the last diagram: the next trial (a shorter step) starts from it.
+            let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some((s, old)) = cache.as_ref() {
+                if s.as_slice() == sites {
+                    let Some(diagram) = old.with_weights_unless_hidden(psi)? else {
+                        return Ok(None);
+                    };
+                    let out = diagram.integrate();
+                    *cache = Some((sites.to_vec(), diagram));
+                    return Ok(Some(out));
+                }
+            }
+        }
+        self.diagram(sites, psi, |d| if d.has_hidden_sites() { None } else { Some(d.integrate()) })
+    }
+
     fn total_mass(&self) -> f64 {
         self.soup.total_mass()
     }
