@@ -120,6 +120,48 @@ pub(crate) fn power_centre(y: [Point3; 4], psi: [f64; 4]) -> Constructed {
     Constructed { pos, error: if error.is_finite() { error } else { f64::INFINITY } }
 }
 
+/// The power centre of three weighted sites in the plane `z = 0` (a vertex of the planar Laguerre diagram, dual to a
+/// triangle of the planar regular triangulation), with a rigorous bound on its distance to the exact one; an
+/// infinite bound when the triangle is too flat for one.
+///
+/// ## The bound
+/// As for [`power_centre`], in two dimensions: `2 D* x* = r*` with rows `d_k* = y_k - y_0` and `r_k = |d_k|^2 + psi_k
+/// - psi_0`; the computed `x = adj(D) r / (2 det D)` leaves an exact residual `R* = 2 D* x - r*`, so `|x - x*| <=
+/// |adj D*|_F |R*| / (2 |det D*|)`. The entries of `adj D*` are those of `D*`, within `2^-53` of the computed `d_k`
+/// (one subtraction each; `8 * 2^-53` is used); the determinant is within `8 * 2^-53` of its permanent `|d_1x d_2y|
+/// + |d_1y d_2x|`; a residual within `16 * 2^-53` of `S_k = 2 |d_k| . |x| + |d_k|^2 + |psi_k| + |psi_0|` (it has
+/// fewer roundings than in three dimensions). The final sum `y_0 + x` adds `2^-53 |centre|` per coordinate; the
+/// bound is enlarged by `1 + 10^-10` for its own roundings.
+pub(crate) fn power_centre_planar(y: [Point3; 3], psi: [f64; 3]) -> Constructed {
+    const U: f64 = f64::EPSILON / 2.0;
+    let d: [[f64; 2]; 2] = std::array::from_fn(|k| [y[k + 1][0] - y[0][0], y[k + 1][1] - y[0][1]]);
+    let square = |v: [f64; 2]| v[0] * v[0] + v[1] * v[1];
+    let r: [f64; 2] = std::array::from_fn(|k| square(d[k]) + (psi[k + 1] - psi[0]));
+    let det = d[0][0] * d[1][1] - d[0][1] * d[1][0];
+    let det_error = 8.0 * U * ((d[0][0] * d[1][1]).abs() + (d[0][1] * d[1][0]).abs());
+    // Cramer's rule: x = (r_0 d_1y - r_1 d_0y, r_1 d_0x - r_0 d_1x) / (2 det).
+    let x = [(r[0] * d[1][1] - r[1] * d[0][1]) / (2.0 * det), (r[1] * d[0][0] - r[0] * d[1][0]) / (2.0 * det)];
+    let pos = [y[0][0] + x[0], y[0][1] + x[1], 0.0];
+    let separated = det.abs() - det_error;
+    if !(separated > 0.0) || !pos.iter().all(|p| p.is_finite()) {
+        return Constructed { pos, error: f64::INFINITY };
+    }
+    let mut residual2 = 0.0;
+    for k in 0..2 {
+        let residual = 2.0 * (d[k][0] * x[0] + d[k][1] * x[1]) - square(d[k]) - psi[k + 1] + psi[0];
+        let scale = 2.0 * (d[k][0].abs() * x[0].abs() + d[k][1].abs() * x[1].abs())
+            + square(d[k])
+            + psi[k + 1].abs()
+            + psi[0].abs();
+        let bound = residual.abs() + 16.0 * U * scale;
+        residual2 += bound * bound;
+    }
+    let frobenius2: f64 = d.iter().flatten().map(|e| (e.abs() * (1.0 + 8.0 * U)).powi(2)).sum();
+    let size = pos[0].abs() + pos[1].abs();
+    let error = ((frobenius2.sqrt() * residual2.sqrt()) / (2.0 * separated) + U * size) * (1.0 + 1e-10);
+    Constructed { pos, error: if error.is_finite() { error } else { f64::INFINITY } }
+}
+
 /// The exact oracle of the tests of both kinds of piece.
 #[cfg(test)]
 pub(crate) mod oracle {

@@ -19,12 +19,13 @@
 use super::direct::{cell_vertices, integrate_interior, CellVertex, DualCells, Inside, Scratch as InteriorScratch};
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
+use super::planar_cells::{integrate_interior_polygon, InsideTriangle, PolygonScratch};
 use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
 use super::polyhedron::{polygon_area, site_of, tet_density, tet_integrals, Polyhedron};
 use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
-use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation, INFINITE};
+use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation};
 use monge_predicates::{laguerre_corner_side, Sign};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -67,45 +68,6 @@ impl Dual {
             Dual::Space(t) => Dual::Space(t.with_weights(&weights)?),
             Dual::Plane(t) => Dual::Plane(t.with_weights(&weights)?),
         })
-    }
-
-    /// Calls `f` on every cell (tetrahedron or triangle) as its vertices ([`INFINITE`] included in space).
-    fn for_each_cell(&self, mut f: impl FnMut(&[u32])) {
-        match self {
-            Dual::Space(t) => t.cells().for_each(|c| f(&c)),
-            Dual::Plane(t) => t.triangles().for_each(|c| f(&c)),
-        }
-    }
-
-    /// Per vertex, the other corners of its cells (with repeats): `slots[count[i]..fill[i]]` for vertex `i`.
-    fn vertex_pairs(&self, n: usize) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
-        let mut count = vec![0u32; n + 1];
-        self.for_each_cell(|v| {
-            for &a in v {
-                if a != INFINITE {
-                    count[a as usize + 1] += v.len() as u32 - 1;
-                }
-            }
-        });
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut fill = count.clone();
-        let mut slots = vec![u32::MAX; count[n] as usize];
-        self.for_each_cell(|v| {
-            for (a, &va) in v.iter().enumerate() {
-                if va == INFINITE {
-                    continue;
-                }
-                for (b, &vb) in v.iter().enumerate() {
-                    if b != a && vb != INFINITE {
-                        slots[fill[va as usize] as usize] = vb;
-                        fill[va as usize] += 1;
-                    }
-                }
-            }
-        });
-        (count, fill, slots)
     }
 
     fn status(&self, i: u32) -> PointStatus {
@@ -178,6 +140,9 @@ pub struct LaguerreDiagram<'s> {
     /// For a volume soup: the triangulation's tetrahedra and power centres, to integrate the cells that lie inside
     /// one tetrahedron of the soup without clipping ([`super::direct`]).
     dual_cells: Option<DualCells>,
+    /// For a planar soup: the planar triangulation's triangles and power centres, likewise
+    /// ([`super::planar_cells`]).
+    planar_cells: Option<DualCells<3>>,
 }
 
 impl<'s> LaguerreDiagram<'s> {
@@ -232,25 +197,21 @@ impl<'s> LaguerreDiagram<'s> {
         // In space, the tetrahedra around each site (kept for the cells taken whole) give its neighbours too; in the
         // plane, each finite vertex pair of a triangle, both ways, bucketed per vertex (a slot per other corner of
         // each incident triangle bounds a vertex's entries).
-        let dual_cells = match &triangulation {
-            Dual::Space(t) => Some(DualCells::new(t.cells().collect(), &points, &psi, soup.kind() == SoupKind::Volume)),
-            Dual::Plane(_) => None,
+        let (dual_cells, planar_cells) = match &triangulation {
+            Dual::Space(t) => {
+                (Some(DualCells::new(t.cells().collect(), &points, &psi, soup.kind() == SoupKind::Volume)), None)
+            }
+            Dual::Plane(t) => (None, Some(DualCells::<3>::new(t.triangles().collect(), &points, &psi, true))),
         };
-        // A volume soup with fewer simplices than sites takes most cells whole or from the triangulation, and asks the
-        // lists (for walks and clipping) of few sites: gathering them there on demand saved a seventh of an
-        // evaluation of the six-tet cube with 1e5 sites. Otherwise every site's list is asked, often many times.
-        let on_demand = matches!(&dual_cells, Some(d) if d.has_centres()) && soup.len() < real;
+        // A volume or planar soup with fewer simplices than sites takes most cells whole or from the triangulation,
+        // and asks the lists (for walks and clipping) of few sites: gathering them there on demand saved a seventh of
+        // an evaluation of the six-tet cube with 1e5 sites. Otherwise every site's list is asked, often many times.
+        let whole_cells = matches!(&dual_cells, Some(d) if d.has_centres()) || planar_cells.is_some();
+        let on_demand = whole_cells && soup.len() < real;
         let (offsets, by_reach) = if on_demand {
             (Vec::new(), Vec::new())
         } else {
-            let (count, fill, slots) = match &dual_cells {
-                Some(_) => (Vec::new(), Vec::new(), Vec::new()),
-                None => triangulation.vertex_pairs(n),
-            };
-            let gather = |i: usize, list: &mut Vec<u32>| match &dual_cells {
-                Some(cells) => cells.other_vertices(i as u32, list),
-                None => list.extend_from_slice(&slots[count[i] as usize..fill[i] as usize]),
-            };
+            let gather = |i: usize, list: &mut Vec<u32>| other_vertices(&dual_cells, &planar_cells, i as u32, list);
             // In parallel over fixed blocks of vertices (each list depends on its vertex alone, so the result does not
             // depend on the thread count).
             const BLOCK: usize = 4096;
@@ -279,7 +240,7 @@ impl<'s> LaguerreDiagram<'s> {
             }
             (offsets, by_reach)
         };
-        LaguerreDiagram { soup, points, psi, real, triangulation, offsets, by_reach, index, dual_cells }
+        LaguerreDiagram { soup, points, psi, real, triangulation, offsets, by_reach, index, dual_cells, planar_cells }
     }
 
     /// The number of (real) sites.
@@ -304,10 +265,10 @@ impl<'s> LaguerreDiagram<'s> {
         if !self.offsets.is_empty() {
             return &self.by_reach[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize];
         }
-        let dual = self.dual_cells.as_ref().expect("lists are gathered on demand only from the tetrahedra");
         let ListScratch { list, rows } = scratch;
         rows.clear();
-        sorted_by_reach(&self.points, &self.psi, i, |l| dual.other_vertices(i, l), list, rows);
+        let gather = |l: &mut Vec<u32>| other_vertices(&self.dual_cells, &self.planar_cells, i, l);
+        sorted_by_reach(&self.points, &self.psi, i, gather, list, rows);
         rows
     }
 
@@ -536,7 +497,7 @@ impl<'s> LaguerreDiagram<'s> {
                 &sites,
                 false,
                 Partial::default,
-                |_, _, _, _| false,
+                |out, s, i, next| interior && self.integrate_whole_polygon(out, s, i, next),
                 |out, s, piece: &Polygon<'_>| self.integrate_polygon(out, s, piece),
             )
         };
@@ -642,6 +603,37 @@ impl LaguerreDiagram<'_> {
         let rho = self.soup.corner_densities(s);
         match integrate_interior(dual, facets, &corners, rho, &self.points, i, interior_scratch, interfaces, neighbours)
         {
+            Some(cell) => {
+                cells.push((i, cell.mass, cell.moment, cell.cost));
+                *whole += 1;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Integrates site `i`'s whole cell when it is certified inside the planar triangle `s`; whether it was. Its
+    /// neighbours are then appended to `neighbours`.
+    fn integrate_whole_polygon(&self, out: &mut Partial, s: usize, i: u32, neighbours: &mut Vec<u32>) -> bool {
+        let Some(dual) = &self.planar_cells else {
+            return false;
+        };
+        if i as usize >= self.real {
+            return false;
+        }
+        let Partial { cells, interfaces, inside_triangle, polygon_scratch, whole, .. } = out;
+        if inside_triangle.as_ref().map(|x| x.0) != Some(s) {
+            let c = self.soup.corners(s);
+            let d = self.soup.corner_densities(s);
+            let t = [c[0], c[1], c[2]];
+            let edges = InsideTriangle::new(&t).map(|e| (e, AffineDensity::on_triangle(&t, [d[0], d[1], d[2]])));
+            *inside_triangle = Some((s, edges));
+        }
+        let Some(Some((edges, rho))) = inside_triangle.as_ref().map(|x| &x.1) else {
+            return false;
+        };
+        let scratch = polygon_scratch;
+        match integrate_interior_polygon(dual, edges, rho, &self.points, i, scratch, interfaces, neighbours) {
             Some(cell) => {
                 cells.push((i, cell.mass, cell.moment, cell.cost));
                 *whole += 1;
@@ -798,6 +790,9 @@ struct Partial {
     /// The facets of the last simplex asked about whole cells (`None` inside: too flat to test), and buffers.
     inside: Option<(usize, Option<Inside>)>,
     interior_scratch: InteriorScratch,
+    /// Likewise for a planar triangle, with its density.
+    inside_triangle: Option<(usize, Option<(InsideTriangle, AffineDensity)>)>,
+    polygon_scratch: PolygonScratch,
     /// How many cells were taken whole.
     whole: usize,
 }
@@ -929,6 +924,15 @@ fn merge_interfaces(parts: &[Partial], real: usize) -> Vec<Interface> {
         })
         .collect();
     blocks.concat()
+}
+
+/// Appends site `i`'s neighbours in the triangulation (with repeats) from the cells around it.
+fn other_vertices(space: &Option<DualCells>, plane: &Option<DualCells<3>>, i: u32, list: &mut Vec<u32>) {
+    match (space, plane) {
+        (Some(cells), _) => cells.other_vertices(i, list),
+        (None, Some(cells)) => cells.other_vertices(i, list),
+        (None, None) => unreachable!("a diagram has the cells of its triangulation"),
+    }
 }
 
 /// Buffers for the neighbour lists gathered on demand.

@@ -18,16 +18,17 @@
 //! the pieces found are those of [`monge_predicates::laguerre_side`] (a decision that is certain without perturbation
 //! is the perturbed one too).
 
-use super::constructed::{power_centre, Constructed};
+use super::constructed::{power_centre, power_centre_planar, Constructed};
 use super::polyhedron::{polygon_area, tet_density, tet_integrals};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
 use crate::triangulation::INFINITE;
 use rayon::prelude::*;
 
-/// The tetrahedra of the regular triangulation, their power centres, and the tetrahedra around each site.
-pub(crate) struct DualCells {
-    tets: Vec<[u32; 4]>,
+/// The cells of the regular triangulation (tetrahedra, `N = 4`; triangles of the planar one, `N = 3`), their power
+/// centres, and the cells around each site.
+pub(crate) struct DualCells<const N: usize = 4> {
+    tets: Vec<[u32; N]>,
     /// Per tetrahedron, its power centre with an error bound (infinite for an infinite tetrahedron).
     centres: Vec<Constructed>,
     /// `incident[offsets[i]..offsets[i + 1]]`: the tetrahedra (indices into `tets`) with site `i` as a vertex.
@@ -35,11 +36,11 @@ pub(crate) struct DualCells {
     incident: Vec<u32>,
 }
 
-impl DualCells {
-    /// From the triangulation's cells (four vertices each, [`INFINITE`] for the vertex at infinity) over `points`
-    /// with weights `psi`; the power centres only `with_centres` (a surface soup needs only the neighbours, and the
+impl<const N: usize> DualCells<N> {
+    /// From the triangulation's cells (`N` vertices each, [`INFINITE`] for the vertex at infinity) over `points` with
+    /// weights `psi`; the power centres only `with_centres` (a surface soup needs only the neighbours, and the
     /// centres took a tenth of its evaluation on the torus).
-    pub fn new(cells: Vec<[u32; 4]>, points: &[Point3], psi: &[f64], with_centres: bool) -> DualCells {
+    pub fn new(cells: Vec<[u32; N]>, points: &[Point3], psi: &[f64], with_centres: bool) -> DualCells<N> {
         let n = points.len();
         let cells = by_smallest_vertex(cells, n);
         let centres: Vec<Constructed> = if !with_centres {
@@ -52,7 +53,13 @@ impl DualCells {
                     if v.contains(&INFINITE) {
                         return Constructed { pos: [f64::NAN; 3], error: f64::INFINITY };
                     }
-                    power_centre(v.map(|k| points[k as usize]), v.map(|k| psi[k as usize]))
+                    let y = |k: usize| points[v[k] as usize];
+                    let w = |k: usize| psi[v[k] as usize];
+                    match N {
+                        4 => power_centre(std::array::from_fn(y), std::array::from_fn(w)),
+                        3 => power_centre_planar(std::array::from_fn(y), std::array::from_fn(w)),
+                        _ => unreachable!("cells are tetrahedra or triangles"),
+                    }
                 })
                 .collect()
         };
@@ -83,12 +90,22 @@ impl DualCells {
         }
     }
 
+    /// Cell `t`'s vertices.
+    pub fn cell(&self, t: u32) -> [u32; N] {
+        self.tets[t as usize]
+    }
+
+    /// Cell `t`'s power centre (with no bound for an infinite cell, or without [`DualCells::has_centres`]).
+    pub fn centre(&self, t: u32) -> Constructed {
+        self.centres.get(t as usize).copied().unwrap_or(Constructed { pos: [f64::NAN; 3], error: f64::INFINITY })
+    }
+
     /// Whether the power centres were computed (see [`DualCells::new`]).
     pub fn has_centres(&self) -> bool {
         !self.centres.is_empty()
     }
 
-    fn incident_to(&self, i: u32) -> &[u32] {
+    pub(crate) fn incident_to(&self, i: u32) -> &[u32] {
         &self.incident[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize]
     }
 }
@@ -97,8 +114,8 @@ impl DualCells {
 /// order (the solver sorts them along a Hilbert curve), a site's tetrahedra then lie near each other in memory;
 /// fetching them in the triangulation's storage order took a third of the time spent on interior cells, and a
 /// comparison sort took as long as it saved.
-fn by_smallest_vertex(cells: Vec<[u32; 4]>, n: usize) -> Vec<[u32; 4]> {
-    let smallest = |v: &[u32; 4]| v.iter().copied().min().expect("four vertices") as usize;
+fn by_smallest_vertex<const N: usize>(cells: Vec<[u32; N]>, n: usize) -> Vec<[u32; N]> {
+    let smallest = |v: &[u32; N]| v.iter().copied().min().expect("some vertices") as usize;
     let mut start = vec![0u32; n + 1];
     for v in &cells {
         start[smallest(v).min(n - 1) + 1] += 1;
@@ -106,7 +123,7 @@ fn by_smallest_vertex(cells: Vec<[u32; 4]>, n: usize) -> Vec<[u32; 4]> {
     for i in 0..n {
         start[i + 1] += start[i];
     }
-    let mut sorted = vec![[0u32; 4]; cells.len()];
+    let mut sorted = vec![[0u32; N]; cells.len()];
     for v in &cells {
         let at = &mut start[smallest(v).min(n - 1)];
         sorted[*at as usize] = *v;

@@ -62,7 +62,8 @@ pub fn check(data: &[u8]) {
     };
     match LaguerreDiagram::new(&soup, &sites, &psi).map(|d| {
         let cells = d.integrate();
-        if soup.kind() == SoupKind::Volume {
+        // Volume and planar soups take cells whole from the triangulation: clipping is their oracle.
+        if soup.kind() != SoupKind::Surface {
             let clipped = d.integrate_by_clipping();
             let scale = soup.total_mass().max(1.0);
             for i in 0..sites.len() {

@@ -22,6 +22,7 @@ mod direct;
 mod error;
 pub mod fuzzing;
 mod integrals;
+mod planar_cells;
 mod polygon;
 mod polyhedron;
 mod soup;
