@@ -77,15 +77,12 @@ def main():
         reps = 1 if n >= 1_000_000 or (case == "cube" and n >= 100_000) else args.repeats
         m_wall, m_solve, m_it, m_res = [], [], [], []
         for _ in range(reps):
-            # The same measure as sdot's Box, cut into simplices: the unit square as 2 K^2 planar triangles with
-            # about 500 sites per triangle, the unit cube as its 6 Kuhn tetrahedra. Fewer simplices mean fewer
-            # pieces to clip (a cell crossing a simplex side is clipped once per simplex); measured on 1e5 sites,
-            # the square took 3.3 s as 200 triangles and 3.8 s as 8450, the cube 9.2 s as 6 tets and 13.8 s as
-            # 13182. Two triangles would leave one of the 2 cores idle in the per-simplex loop.
-            if case == "square":
-                spec = f"builtin:square:{max(2, round((n / 1000) ** 0.5))}"
-            else:
-                spec = "builtin:cube:1"
+            # The same measure as sdot's Box, cut into simplices: the unit square as its 2 planar triangles, the
+            # unit cube as its 6 Kuhn tetrahedra. Cells strictly inside one simplex are integrated from the regular
+            # triangulation's power centres and the others clipped, so fewer simplices cost less: measured on 1e5
+            # sites, the square took 1.59 s as 2 triangles and 1.70 s as 200, the cube 9.2 s as 6 tets and 13.8 s as
+            # 13182 (before the cells were taken whole).
+            spec = "builtin:square" if case == "square" else "builtin:cube:1"
             wall, r = monge_sdot(spec, path, ["--norm", "max-relative", "--tol", "1e-6"])
             m_wall.append(wall); m_solve.append(r["seconds"]); m_it.append(r["newton_iterations"])
             m_res.append(r["residual_max_relative"])
