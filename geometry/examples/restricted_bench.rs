@@ -53,7 +53,9 @@ fn interior_against_clipping(n: usize, rng: &mut impl Rng) {
     let raw: Vec<[f64; 3]> = (0..n).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
     let sites: Vec<[f64; 3]> = hilbert_order(&raw).iter().map(|&k| raw[k as usize]).collect();
     let psi = vec![0.0; n];
+    let t0 = Instant::now();
     let mut d = LaguerreDiagram::new(&cube, &sites, &psi).unwrap();
+    println!("first diagram (triangulation built, neighbour lists, power centres): {:.3} s", t0.elapsed().as_secs_f64());
     let mut rebuild = Vec::new();
     for k in 0..5 {
         // Weights as a Newton step leaves them: small changes that flip some of the triangulation.

@@ -13,6 +13,11 @@
 //! square in the plane of a planar soup. They are placed so far that their cells cannot reach the soup; they take
 //! part in the exact clipping anyway, so their placement never affects correctness.
 //!
+//! Cells need not be clipped one simplex at a time where the triangulation gives them whole: in a volume soup
+//! ([`super::direct`]) and a planar one ([`super::planar_cells`]), a cell certified strictly inside one simplex is
+//! integrated from the triangulation's power centres, and in a volume soup a cell crossing the simplex is cut by its
+//! facets. The clipping loop is their oracle ([`LaguerreDiagram::integrate_by_clipping`]).
+//!
 //! Work is split into chunks of simplices (their size depends on the soup only) processed in parallel and summed in
 //! chunk order, so the result is the same for any number of threads.
 
@@ -469,7 +474,8 @@ impl<'s> LaguerreDiagram<'s> {
     ///
     /// In a volume soup, the cells certified inside one tetrahedron are integrated from the triangulation's power
     /// centres, and the others' pieces are mostly their whole cells clipped by the tetrahedra's facets
-    /// ([`super::direct`]); what cannot be certified is clipped bisector by bisector.
+    /// (module `restricted::direct`); in a planar soup, the cells certified inside one triangle likewise (module
+    /// `restricted::planar_cells`); what cannot be certified is clipped bisector by bisector.
     pub fn integrate(&self) -> CellIntegrals {
         self.integrate_with(true).0
     }
