@@ -151,6 +151,14 @@ fn sparse_rows(
             (lengths, col, val)
         })
         .collect();
+    concatenated(blocks, rows)
+}
+
+/// Compressed rows from consecutive blocks of `rows` rows in all, each as its row lengths, columns and values.
+pub(crate) fn concatenated(
+    blocks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)>,
+    rows: usize,
+) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
     let mut row_ptr = Vec::with_capacity(rows + 1);
     row_ptr.push(0);
     let total: usize = blocks.iter().map(|b| b.1.len()).sum();

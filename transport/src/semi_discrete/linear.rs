@@ -22,7 +22,7 @@
 //! [`LinearSolver::Auto`], the default, picks multigrid from 50,000 sites on, below that Cholesky for planar and
 //! surface sources and Jacobi CG for volumes ([`super::CellOracle::volumetric`]).
 
-use super::amg::{Amg, Csr};
+use super::amg::{concatenated, Amg, Csr};
 use crate::spacetime::grid::dot;
 use monge_geometry::restricted::Interface;
 use rayon::prelude::*;
@@ -153,36 +153,43 @@ impl Laplacian {
     }
 
     /// The matrix renumbered by `order` (`order[new] = old`) with its diagonal in the rows, each row sorted by
-    /// column with repeated pairs summed.
+    /// column with repeated pairs summed; in parallel over fixed blocks of rows, concatenated in order.
     pub(crate) fn renumbered(&self, order: &[u32]) -> Csr {
+        const BLOCK: usize = 4096;
         let mut new_of = vec![0u32; self.n];
         for (new, &old) in order.iter().enumerate() {
             new_of[old as usize] = new as u32;
         }
-        let mut row_ptr = Vec::with_capacity(self.n + 1);
-        let mut col = Vec::with_capacity(self.n + self.col.len());
-        let mut val = Vec::with_capacity(self.n + self.col.len());
-        let mut row: Vec<(u32, f64)> = Vec::new();
-        row_ptr.push(0);
-        for (new, &old) in order.iter().enumerate() {
-            let old = old as usize;
-            row.clear();
-            row.push((new as u32, self.diag[old]));
-            row.extend(
-                (self.row_ptr[old]..self.row_ptr[old + 1]).map(|k| (new_of[self.col[k] as usize], -self.val[k])),
-            );
-            row.sort_unstable_by_key(|e| e.0);
-            let start = col.len();
-            for &(c, v) in &row {
-                if col.len() > start && col[col.len() - 1] == c {
-                    *val.last_mut().expect("an entry") += v;
-                } else {
-                    col.push(c);
-                    val.push(v);
+        let blocks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)> = order
+            .par_chunks(BLOCK)
+            .enumerate()
+            .map(|(b, olds)| {
+                let (mut lengths, mut col, mut val) = (Vec::with_capacity(olds.len()), Vec::new(), Vec::new());
+                let mut row: Vec<(u32, f64)> = Vec::new();
+                for (k, &old) in olds.iter().enumerate() {
+                    let old = old as usize;
+                    row.clear();
+                    row.push(((b * BLOCK + k) as u32, self.diag[old]));
+                    row.extend(
+                        (self.row_ptr[old]..self.row_ptr[old + 1])
+                            .map(|e| (new_of[self.col[e] as usize], -self.val[e])),
+                    );
+                    row.sort_unstable_by_key(|e| e.0);
+                    let start = col.len();
+                    for &(c, v) in &row {
+                        if col.len() > start && col[col.len() - 1] == c {
+                            *val.last_mut().expect("an entry") += v;
+                        } else {
+                            col.push(c);
+                            val.push(v);
+                        }
+                    }
+                    lengths.push(col.len() - start);
                 }
-            }
-            row_ptr.push(col.len());
-        }
+                (lengths, col, val)
+            })
+            .collect();
+        let (row_ptr, col, val) = concatenated(blocks, self.n);
         Csr { n: self.n, row_ptr, col, val }
     }
 
