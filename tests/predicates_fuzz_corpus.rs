@@ -2,19 +2,11 @@
 //! same checks the fuzz targets run, so CI catches regressions without a fuzzer.
 
 use monge_predicates::fuzzing::{check, Target};
-use std::path::Path;
+
+mod common;
 
 fn replay(dir: &str, target: Target) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(dir);
-    let mut count = 0;
-    for entry in std::fs::read_dir(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())) {
-        let file = entry.expect("corpus entry").path();
-        let data = std::fs::read(&file).expect("corpus file");
-        let outcome = std::panic::catch_unwind(|| check(target, &data));
-        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
-        count += 1;
-    }
-    assert!(count >= 20, "{}: only {count} corpus files", path.display());
+    common::replay(dir, 20, |data| check(target, data));
 }
 
 #[test]

@@ -1,29 +1,15 @@
 //! Replays the semi-discrete fuzz corpus (seeds and any crash found, added there) through the fuzz check.
 
-use std::path::Path;
-
-/// Runs `check` on every file of `fuzz/corpus/NAME` (at least `min` of them); a panic is a regression.
-fn replay(name: &str, min: usize, check: fn(&[u8])) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(name);
-    let mut count = 0;
-    for entry in std::fs::read_dir(&dir).expect("corpus directory") {
-        let file = entry.expect("entry").path();
-        let data = std::fs::read(&file).expect("corpus file");
-        let outcome = std::panic::catch_unwind(|| check(&data));
-        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
-        count += 1;
-    }
-    assert!(count >= min, "only {count} corpus files in {name}");
-}
+mod common;
 
 #[test]
 fn semi_discrete_corpus() {
-    replay("semi_discrete", 20, monge_transport::semi_discrete::fuzzing::check);
+    common::replay("semi_discrete", 20, monge_transport::semi_discrete::fuzzing::check);
 }
 
 #[test]
 fn semi_discrete_multigrid_corpus() {
-    replay("semi_discrete_multigrid", 7, monge_transport::semi_discrete::fuzzing::check_multigrid);
+    common::replay("semi_discrete_multigrid", 7, monge_transport::semi_discrete::fuzzing::check_multigrid);
 }
 
 /// Random inputs through the fuzz check (a poor man's fuzzer for machines without cargo-fuzz): run with

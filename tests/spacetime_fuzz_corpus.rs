@@ -1,31 +1,18 @@
 //! Replays the committed `spacetime_density` and `spacetime_evolving` fuzz corpora through their targets' checks.
 
 use monge_transport::spacetime::Density;
-use std::path::Path;
 
-/// Run `check` over every file of the committed corpus `name` (at least `min` files); no file may panic.
-fn replay(name: &str, min: usize, check: fn(&[u8])) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(name);
-    let mut count = 0;
-    for entry in std::fs::read_dir(&path).unwrap() {
-        let file = entry.unwrap().path();
-        let data = std::fs::read(&file).unwrap();
-        let outcome = std::panic::catch_unwind(|| check(&data));
-        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
-        count += 1;
-    }
-    assert!(count >= min, "only {count} {name} corpus files");
-}
+mod common;
 
 #[test]
 fn spacetime_density_corpus() {
-    replay("spacetime_density", 20, monge_transport::spacetime::fuzzing::check);
+    common::replay("spacetime_density", 20, monge_transport::spacetime::fuzzing::check);
 }
 
 #[test]
 fn corpus_files_decode_as_expected() {
     use monge_transport::spacetime::density::{parse_npy, parse_png};
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/spacetime_density");
+    let dir = common::corpus_dir("spacetime_density");
     let read = |n: &str| std::fs::read(dir.join(n)).unwrap();
     let d = parse_npy(&read("npy_4x4")).unwrap();
     assert_eq!(d.shape, vec![4, 4]);
@@ -45,7 +32,7 @@ fn corpus_files_decode_as_expected() {
 
 #[test]
 fn spacetime_evolving_corpus() {
-    replay("spacetime_evolving", 10, monge_transport::spacetime::fuzzing::check_evolving);
+    common::replay("spacetime_evolving", 10, monge_transport::spacetime::fuzzing::check_evolving);
 }
 
 #[test]

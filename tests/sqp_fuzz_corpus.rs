@@ -2,23 +2,12 @@
 //! the cases it was written for (a solve, and each typed refusal).
 
 use monge_transport::sqp::{solve, SqpError, SqpOptions};
-use std::path::Path;
 
-fn corpus() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/sqp_grid")
-}
+mod common;
 
 #[test]
 fn sqp_grid_corpus() {
-    let mut count = 0;
-    for entry in std::fs::read_dir(corpus()).unwrap() {
-        let file = entry.unwrap().path();
-        let data = std::fs::read(&file).unwrap();
-        let outcome = std::panic::catch_unwind(|| monge_transport::sqp::fuzzing::check(&data));
-        assert!(outcome.is_ok(), "fuzz regression on {}", file.display());
-        count += 1;
-    }
-    assert!(count >= 12, "only {count} corpus files");
+    common::replay("sqp_grid", 12, monge_transport::sqp::fuzzing::check);
 }
 
 #[test]
