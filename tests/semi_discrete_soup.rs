@@ -278,54 +278,40 @@ fn the_solution_comes_back_in_the_callers_order() {
     }
 }
 
-/// A soup source that only integrates: the trait's default `integrate_unless_empty` integrates every trial.
-struct IntegrateEveryTrial<'s>(SoupSource<'s>);
-
-impl CellOracle for IntegrateEveryTrial<'_> {
-    type Error = RestrictedError;
-    fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
-        self.0.integrate(sites, psi)
-    }
-    fn total_mass(&self) -> f64 {
-        self.0.total_mass()
-    }
-    fn squared_distance_to_support(&self, p: [f64; 3]) -> f64 {
-        self.0.squared_distance_to_support(p)
-    }
-    fn diameter(&self) -> f64 {
-        self.0.diameter()
-    }
-    fn volumetric(&self) -> bool {
-        self.0.volumetric()
-    }
+/// A soup source that refuses trials with a hidden site (`shortcut`, counting them), or integrates every trial as
+/// the trait's default `integrate_unless_empty` does.
+struct Trials<'s> {
+    source: SoupSource<'s>,
+    shortcut: bool,
+    refused: AtomicUsize,
 }
 
-/// Counts the trials refused without integrating (a site hidden under the trial weights).
-struct CountRefusals<'s>(SoupSource<'s>, AtomicUsize);
-
-impl CellOracle for CountRefusals<'_> {
+impl CellOracle for Trials<'_> {
     type Error = RestrictedError;
     fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
-        self.0.integrate(sites, psi)
+        self.source.integrate(sites, psi)
     }
     fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, RestrictedError> {
-        let out = self.0.integrate_unless_empty(sites, psi)?;
+        if !self.shortcut {
+            return self.integrate(sites, psi).map(Some);
+        }
+        let out = self.source.integrate_unless_empty(sites, psi)?;
         if out.is_none() {
-            self.1.fetch_add(1, Ordering::Relaxed);
+            self.refused.fetch_add(1, Ordering::Relaxed);
         }
         Ok(out)
     }
     fn total_mass(&self) -> f64 {
-        self.0.total_mass()
+        self.source.total_mass()
     }
     fn squared_distance_to_support(&self, p: [f64; 3]) -> f64 {
-        self.0.squared_distance_to_support(p)
+        self.source.squared_distance_to_support(p)
     }
     fn diameter(&self) -> f64 {
-        self.0.diameter()
+        self.source.diameter()
     }
     fn volumetric(&self) -> bool {
-        self.0.volumetric()
+        self.source.volumetric()
     }
 }
 
@@ -343,10 +329,11 @@ fn trials_with_hidden_sites_are_refused_without_changing_the_solution() {
             })
             .collect();
         let options = SolveOptions { tol: 1e-9, ..Default::default() };
-        let counted = CountRefusals(SoupSource::new(&soup), AtomicUsize::new(0));
+        let trials = |shortcut| Trials { source: SoupSource::new(&soup), shortcut, refused: AtomicUsize::new(0) };
+        let counted = trials(true);
         let fast = solve(&counted, &sites, None, &options).unwrap();
-        let plain = solve(&IntegrateEveryTrial(SoupSource::new(&soup)), &sites, None, &options).unwrap();
-        let refused = counted.1.load(Ordering::Relaxed);
+        let plain = solve(&trials(false), &sites, None, &options).unwrap();
+        let refused = counted.refused.load(Ordering::Relaxed);
         println!("{name}: {refused} trials refused for a hidden site");
         assert!(refused > 0, "{name}: the case should hide a site in some trial");
         // The same decisions, so the same steps; the cells are the same, summed in another order at most.
