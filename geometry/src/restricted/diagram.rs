@@ -882,12 +882,6 @@ pub fn pieces(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<Piece
     Ok(LaguerreDiagram::new(soup, sites, psi)?.pieces())
 }
 
-/// A lower bound on the signed distance from site `i` to its bisector with `m`, `t = (d^2 + psi_m - psi_i) / (2 d)`
-/// with `d = |y_m - y_i|` (sites are distinct, so `d > 0`).
-///
-/// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
-/// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
-/// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
 /// The parts' interfaces `(i, j, c)` with `i < j < real`, summed per pair and sorted by `(i, j)`. They are bucketed
 /// by `i` in part order (a counting sort), then each bucket is sorted by `j` (stably) and summed, in parallel over
 /// fixed blocks of sites: each sum runs in part order whatever the number of threads. A comparison sort of all the
@@ -967,6 +961,12 @@ fn sorted_by_reach(
     rows[start..].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
 }
 
+/// A lower bound on the signed distance from site `i` to its bisector with `m`, `t = (d^2 + psi_m - psi_i) / (2 d)`
+/// with `d = |y_m - y_i|` (sites are distinct, so `d > 0`).
+///
+/// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
+/// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
+/// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
 fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
     let (i, m) = (i as usize, m as usize);
     let delta = sub(points[m], points[i]);
