@@ -8,7 +8,8 @@
 //! - When every one of those centres is certified strictly inside a tetrahedron `tau` of the soup, the cell is inside
 //!   `tau`, so `Lag_i ∩ K` is the whole cell: its mass, moment, cost and Hessian coefficients (formula (3.4)) come
 //!   from the centres directly ([`integrate_interior`]). On the unit cube cut into six tetrahedra with 1e5 sites,
-//!   three cells in four are.
+//!   three cells in four are. With a uniform density the cell is summed as cones from one of its vertices over its
+//!   facets, whose areas come from their known normals (`Cones`): 10% faster than a fan of tetrahedra there.
 //! - Otherwise the whole cell, as a polyhedron with three bisector planes at each vertex ([`cell_vertices`]), is
 //!   clipped by the four facets of `tau` (`Polyhedron::load_cell`): four cuts instead of one per neighbour.
 //!
@@ -289,6 +290,8 @@ pub(crate) struct Scratch {
     around: Vec<(u32, u32, u32)>,
     /// The power centres of the site's tetrahedra, in their order around it (fetched once: they are scattered).
     centres: Vec<Point3>,
+    /// With a uniform density: each centre minus the apex (the first), and its squared length.
+    relative: Vec<(Point3, f64)>,
     polygon: Vec<Point3>,
     ring: Vec<u32>,
     cell: Vec<CellVertex>,
@@ -300,6 +303,62 @@ pub(crate) struct Interior {
     pub mass: f64,
     pub moment: Point3,
     pub cost: f64,
+}
+
+/// A uniform cell's integrals about a vertex `a` of it (the apex), summed over the cones from `a` over its facets
+/// (the facets through `a` add nothing): the volume `V`, `M = ∫ (x - a)` and `S = ∫ |x - a|^2`. For the cone of
+/// height `h` over a facet `F`, `x = a + t (p - a)` with `p` in `F` has volume element `h t^2 dt dA`, so it adds
+/// `h/3 |F|`, `h/4 ∫_F (p - a)` and `h/5 ∫_F |p - a|^2`; on a triangle with corners `a + d_k`, `∫ (p - a) = |T| s / 3`
+/// and `∫ |p - a|^2 = |T| (Σ |d_k|^2 + |s|^2) / 12` with `s = Σ d_k`. The facet's areas come from its known normal
+/// (the direction between the sites), with no square root per triangle, and are the Hessian's coefficients too.
+#[derive(Default)]
+struct Cones {
+    volume: f64,
+    first: Point3,
+    second: f64,
+}
+
+impl Cones {
+    /// Adds the cone over the facet whose corners are the centres `ring` (places in `relative`: each centre minus
+    /// the apex, and its squared length) on the plane with unit `normal` pointing away from the cell; returns the
+    /// facet's area.
+    fn add_facet(&mut self, relative: &[(Point3, f64)], ring: &[u32], normal: Point3, apex: u32) -> f64 {
+        let (d0, q0) = relative[ring[0] as usize];
+        // Twice the triangles' signed areas, and their first and second moments about the apex (times 6 and 24).
+        let (mut area, mut first, mut second) = (0.0, [0.0; 3], 0.0);
+        for k in 1..ring.len() - 1 {
+            let (d1, q1) = relative[ring[k] as usize];
+            let (d2, q2) = relative[ring[k + 1] as usize];
+            let alpha = dot(cross(sub(d1, d0), sub(d2, d0)), normal);
+            let s: Point3 = std::array::from_fn(|a| d0[a] + d1[a] + d2[a]);
+            area += alpha;
+            for a in 0..3 {
+                first[a] += alpha * s[a];
+            }
+            second += alpha * (q0 + q1 + q2 + dot(s, s));
+        }
+        if !ring.contains(&apex) {
+            // The ring runs either way round: its orientation is the sign of the area. The apex is on the cell's side.
+            let height = dot(normal, d0) * area.signum();
+            self.volume += height * area / 6.0;
+            for a in 0..3 {
+                self.first[a] += height * first[a] / 24.0;
+            }
+            self.second += height * second / 120.0;
+        }
+        area.abs() / 2.0
+    }
+
+    /// Mass, moment and cost `∫ rho |x - y|^2` of the cell with uniform density `rho`, from its integrals about `a`.
+    fn integrals(&self, rho: f64, a: Point3, y: Point3) -> Interior {
+        let (v, m) = (self.volume, self.first);
+        let ay = sub(a, y);
+        Interior {
+            mass: rho * v,
+            moment: std::array::from_fn(|k| rho * (a[k] * v + m[k])),
+            cost: rho * (self.second + 2.0 * dot(ay, m) + dot(ay, ay) * v),
+        }
+    }
 }
 
 /// The integrals of site `i`'s whole Laguerre cell when it is certified strictly inside the soup's tetrahedron
@@ -347,7 +406,15 @@ pub(crate) fn integrate_interior(
     let apex_place = 0;
     let apex = scratch.centres[apex_place as usize];
     let uniform = rho[1] == rho[0] && rho[2] == rho[0] && rho[3] == rho[0];
+    if uniform {
+        scratch.relative.clear();
+        scratch.relative.extend(scratch.centres.iter().map(|&c| {
+            let d = sub(c, apex);
+            (d, dot(d, d))
+        }));
+    }
     let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+    let mut cones = Cones::default();
     let first_interface = interfaces.len();
     let first_neighbour = neighbours.len();
     let mut start = 0;
@@ -367,6 +434,16 @@ pub(crate) fn integrate_interior(
             return None;
         }
         neighbours.push(j);
+        if uniform {
+            let towards = sub(points[j as usize], y);
+            let distance = norm(towards);
+            let area = cones.add_facet(&scratch.relative, &scratch.ring, towards.map(|x| x / distance), apex_place);
+            if i < j && area > 0.0 {
+                interfaces.push((i, j, rho[0] * area / (2.0 * distance)));
+            }
+            start = end;
+            continue;
+        }
         scratch.polygon.clear();
         scratch.polygon.extend(scratch.ring.iter().map(|&place| scratch.centres[place as usize]));
         let polygon = &scratch.polygon;
@@ -374,7 +451,7 @@ pub(crate) fn integrate_interior(
         if !scratch.ring.contains(&apex_place) {
             for k in 1..n - 1 {
                 let tet = [apex, polygon[0], polygon[k], polygon[k + 1]];
-                let r = if uniform { rho } else { tet.map(|x| tet_density(corners, rho, x)) };
+                let r = tet.map(|x| tet_density(corners, rho, x));
                 let (m, c, q) = tet_integrals(tet, r, y);
                 mass += m;
                 cost += q;
@@ -396,6 +473,9 @@ pub(crate) fn integrate_interior(
             }
         }
         start = end;
+    }
+    if uniform {
+        return Some(cones.integrals(rho[0], apex, y));
     }
     Some(Interior { mass, moment, cost })
 }
@@ -487,15 +567,12 @@ mod tests {
     fn compare(label: &str, a: &CellIntegrals, b: &CellIntegrals) {
         let scale = a.mass.iter().sum::<f64>();
         for i in 0..a.mass.len() {
-            assert!(
-                (a.mass[i] - b.mass[i]).abs() <= 1e-13 * scale,
-                "{label}: mass {i}: {} vs {}",
-                a.mass[i],
-                b.mass[i]
-            );
-            assert!((a.cost[i] - b.cost[i]).abs() <= 1e-13 * scale, "{label}: cost {i}");
+            // Each cell to ten digits of its own (measured: 6e-12 at worst, on slivers), and tiny ones absolutely.
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-10 * y.abs() + 1e-15 * scale;
+            assert!(close(a.cost[i], b.cost[i]), "{label}: cost {i}: {} vs {}", a.cost[i], b.cost[i]);
+            assert!(close(a.mass[i], b.mass[i]), "{label}: mass {i}: {} vs {}", a.mass[i], b.mass[i]);
             for k in 0..3 {
-                assert!((a.moment[i][k] - b.moment[i][k]).abs() <= 1e-13 * scale, "{label}: moment {i}");
+                assert!(close(a.moment[i][k], b.moment[i][k]), "{label}: moment {i}");
             }
         }
         // Degenerate configurations may give zero-area facets to one and not the other: only those may differ.
@@ -545,9 +622,12 @@ mod tests {
             .collect();
         let sites = random(&mut rng, 3000, false);
         let weights: Vec<f64> = (0..3000).map(|_| rng.gen::<f64>() * 1e-4).collect();
+        // Weights large against the squared spacing (about 5e-3): many sites lie outside their own cells.
+        let heavy: Vec<f64> = (0..3000).map(|_| rng.gen::<f64>() * 4e-3).collect();
         let cases: Vec<(&str, &SimplexSoup, Vec<Point3>, Vec<f64>)> = vec![
             ("random", &cube, sites.clone(), vec![0.0; 3000]),
             ("weighted", &cube, sites.clone(), weights),
+            ("heavy weights", &cube, sites.clone(), heavy),
             ("affine density", &affine, sites, vec![0.0; 3000]),
             ("one tetrahedron", &one_tet, random(&mut rng, 2000, true), vec![0.0; 2000]),
             ("lattice", &cube, lattice, vec![0.0; 512]),
