@@ -219,19 +219,28 @@ impl<'s> LaguerreDiagram<'s> {
             let gather = |i: usize, list: &mut Vec<u32>| other_vertices(&dual_cells, &planar_cells, i as u32, list);
             // In parallel over fixed blocks of vertices (each list depends on its vertex alone, so the result does not
             // depend on the thread count).
-            const BLOCK: usize = 4096;
+            const BLOCK: usize = 1024;
             let blocks: Vec<(Vec<(f64, u32)>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
                 .into_par_iter()
-                .map(|b| {
-                    let (mut rows, mut lengths) = (Vec::new(), Vec::new());
-                    let mut list: Vec<u32> = Vec::new();
-                    for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                        let before = rows.len();
-                        sorted_by_reach(&points, &psi, i as u32, |l| gather(i, l), &mut list, &mut rows);
-                        lengths.push((rows.len() - before) as u32);
-                    }
-                    (rows, lengths)
-                })
+                .map_init(
+                    || vec![u32::MAX; n],
+                    |marks, b| {
+                        let (mut rows, mut lengths) = (Vec::new(), Vec::new());
+                        let mut list: Vec<u32> = Vec::new();
+                        for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                            let before = rows.len();
+                            let unique = |l: &mut Vec<u32>| {
+                                gather(i, l);
+                                // Each neighbour comes once per tetrahedron around both: marks drop the repeats in one
+                                // pass (sorting them took a tenth of the torus's solve).
+                                l.retain(|&m| std::mem::replace(&mut marks[m as usize], i as u32) != i as u32);
+                            };
+                            sorted_by_reach(&points, &psi, i as u32, unique, &mut list, &mut rows);
+                            lengths.push((rows.len() - before) as u32);
+                        }
+                        (rows, lengths)
+                    },
+                )
                 .collect();
             let mut offsets = Vec::with_capacity(n + 1);
             offsets.push(0u32);
@@ -272,7 +281,11 @@ impl<'s> LaguerreDiagram<'s> {
         }
         let ListScratch { list, rows } = scratch;
         rows.clear();
-        let gather = |l: &mut Vec<u32>| other_vertices(&self.dual_cells, &self.planar_cells, i, l);
+        let gather = |l: &mut Vec<u32>| {
+            other_vertices(&self.dual_cells, &self.planar_cells, i, l);
+            l.sort_unstable();
+            l.dedup();
+        };
         sorted_by_reach(&self.points, &self.psi, i, gather, list, rows);
         rows
     }
@@ -901,7 +914,7 @@ fn merge_interfaces(parts: &[Partial], real: usize) -> Vec<Interface> {
         entries[fill[i as usize]] = (j, c);
         fill[i as usize] += 1;
     }
-    const BLOCK: usize = 4096;
+    const BLOCK: usize = 1024;
     let blocks: Vec<Vec<Interface>> = (0..real.div_ceil(BLOCK))
         .into_par_iter()
         .map(|b| {
@@ -942,8 +955,8 @@ struct ListScratch {
     rows: Vec<(f64, u32)>,
 }
 
-/// Appends site `i`'s neighbours (those `gather` appends to a list, with repeats) to `rows` as `(reach, neighbour)`,
-/// deduplicated, by ascending reach then index.
+/// Appends site `i`'s neighbours (those `gather` appends to a list, each once) to `rows` as `(reach, neighbour)`, by
+/// ascending reach then index.
 fn sorted_by_reach(
     points: &[Point3],
     psi: &[f64],
@@ -954,8 +967,6 @@ fn sorted_by_reach(
 ) {
     list.clear();
     gather(list);
-    list.sort_unstable();
-    list.dedup();
     let start = rows.len();
     rows.extend(list.iter().map(|&m| (bisector_reach(points, psi, i, m), m)));
     rows[start..].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
