@@ -40,17 +40,36 @@ pub enum LinearSolver {
     /// Jacobi-preconditioned conjugate gradients on the full (singular, consistent) Laplacian system.
     Cg,
     /// Conjugate gradients on the full system, preconditioned by one V-cycle of smoothed-aggregation algebraic
-    /// multigrid (see [`super::amg`]), whose hierarchy is built for each Newton matrix.
+    /// multigrid (see [`super::amg`]), whose hierarchy is built for each Newton matrix, or kept from the last one
+    /// when the matrix hardly moved (near convergence).
     Amg,
 }
 
-/// What the direct solves of one Newton loop share: the last symbolic factorisation (AMD order, elimination tree,
+/// What the solves of one Newton loop share: the last symbolic factorisation (AMD order, elimination tree,
 /// supernodes) with the pattern it was made for, reused when the cells' adjacency did not change, as in most steps
-/// near convergence.
+/// near convergence; and the last multigrid hierarchy (see [`Laplacian::amg_cg`]).
 #[derive(Default)]
 pub(crate) struct DirectCache {
     symbolic: Option<CachedSymbolic>,
+    hierarchy: Option<CachedHierarchy>,
 }
+
+/// A multigrid hierarchy with the numbering it was built in, the diagonal of the matrix it was built for (in the
+/// Laplacian's own numbering), and the CG iterations its first solve took.
+struct CachedHierarchy {
+    order: Vec<u32>,
+    diag: Vec<f64>,
+    amg: Amg,
+    iterations: usize,
+}
+
+/// A hierarchy is kept for the next Newton matrix while its diagonal (the cells' total facet coefficients) moved by
+/// at most this fraction in the 2-norm. The preconditioner is then that of a nearby matrix, still symmetric positive
+/// definite on `{cst}⊥`, and CG runs on the new matrix, so the direction solves the same system to the same
+/// tolerance. On the unit cube to 1e5 points the last two Newton matrices moved by 0.9% and 0.04% (the earlier
+/// ones by 13-36%), and CG took 11 iterations with the kept hierarchy against 9 with a new one, whose setup costs
+/// about eight iterations.
+const REUSE_CHANGE: f64 = 0.05;
 
 struct CachedSymbolic {
     fix: usize,
@@ -193,13 +212,50 @@ impl Laplacian {
         Csr { n: self.n, row_ptr, col, val }
     }
 
-    /// AMG-preconditioned CG in the breadth-first numbering.
-    fn amg_cg(&self, b: &[f64], tol: f64, max_iterations: usize) -> Result<(Vec<f64>, usize), String> {
+    /// AMG-preconditioned CG in the breadth-first numbering. The last hierarchy is reused while the matrix stays
+    /// near the one it was built for (see [`REUSE_CHANGE`]); a reused one that needs more than twice its first
+    /// iteration count (plus five) is dropped for the next matrix, and one that does not converge is rebuilt at once.
+    fn amg_cg(
+        &self,
+        b: &[f64],
+        tol: f64,
+        max_iterations: usize,
+        cache: &mut Option<CachedHierarchy>,
+    ) -> Result<(Vec<f64>, usize), String> {
+        let near = |h: &CachedHierarchy| {
+            let (change, size) =
+                h.diag.iter().zip(&self.diag).fold((0.0, 0.0), |(c, s), (&a, &b)| (c + (a - b) * (a - b), s + a * a));
+            h.diag.len() == self.n && change <= REUSE_CHANGE * REUSE_CHANGE * size
+        };
+        if let Some(h) = cache.take().filter(near) {
+            let matrix = self.renumbered(&h.order);
+            if let Ok((v, its)) = self.amg_cg_with(&h.order, &matrix, &h.amg, b, tol, max_iterations) {
+                if its <= 2 * h.iterations + 5 {
+                    *cache = Some(h);
+                }
+                return Ok((v, its));
+            }
+        }
         let order = self.breadth_first_order();
-        let hierarchy = Amg::new(self.renumbered(&order));
+        let amg = Amg::new(self.renumbered(&order));
+        let (v, its) = self.amg_cg_with(&order, amg.matrix(), &amg, b, tol, max_iterations)?;
+        *cache = Some(CachedHierarchy { order, diag: self.diag.clone(), amg, iterations: its });
+        Ok((v, its))
+    }
+
+    /// CG on `matrix` (this Laplacian renumbered by `order`, `order[new] = old`) preconditioned by `hierarchy`.
+    fn amg_cg_with(
+        &self,
+        order: &[u32],
+        matrix: &Csr,
+        hierarchy: &Amg,
+        b: &[f64],
+        tol: f64,
+        max_iterations: usize,
+    ) -> Result<(Vec<f64>, usize), String> {
         let renumbered: Vec<f64> = order.iter().map(|&old| b[old as usize]).collect();
         let (x, its) = conjugate_gradients(
-            |x, y| hierarchy.matrix().apply(x, y),
+            |x, y| matrix.apply(x, y),
             |r, z| hierarchy.precondition(r, z),
             &renumbered,
             tol,
@@ -246,7 +302,7 @@ impl Laplacian {
                 (v, Some(its))
             }
             LinearSolver::Amg => {
-                let (v, its) = self.amg_cg(&b, cg_tol, cg_max_iterations)?;
+                let (v, its) = self.amg_cg(&b, cg_tol, cg_max_iterations, &mut cache.hierarchy)?;
                 (v, Some(its))
             }
         };
@@ -402,4 +458,67 @@ pub(crate) fn conjugate_gradients(
         p.par_iter_mut().with_min_len(ROWS).zip(&z).for_each(|(pi, zi)| *pi = zi + beta * *pi);
     }
     Err(format!("CG did not reach relative residual {tol:e} in {max_iterations} iterations"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Newton matrix of a `k x k` grid of cells whose facet coefficients are `1 + 9 h(e)` times `1 + stretch
+    /// g(e)`, for two fixed pseudo-random patterns `h` and `g` in `[0, 1)`.
+    fn grid(k: usize, stretch: f64) -> Laplacian {
+        let pattern = |e: usize, salt: usize| ((e * 2654435761 + salt) % 1000) as f64 / 1000.0;
+        let mut edges = Vec::new();
+        for y in 0..k {
+            for x in 0..k {
+                let i = (x + k * y) as u32;
+                for j in [(x + 1 < k).then(|| i + 1), (y + 1 < k).then(|| i + k as u32)].into_iter().flatten() {
+                    let e = edges.len();
+                    let c = (1.0 + 9.0 * pattern(e, 0)) * (1.0 + stretch * pattern(e, 17));
+                    edges.push(Interface { i, j, coefficient: c });
+                }
+            }
+        }
+        Laplacian::new(k * k, &edges, 1.0)
+    }
+
+    fn solve(lap: &Laplacian, b: &[f64], cache: &mut DirectCache) -> (Vec<f64>, usize) {
+        let (v, its) = lap.solve(b, LinearSolver::Amg, 1e-10, 500, cache).unwrap();
+        (v, its.unwrap())
+    }
+
+    /// Largest `|L v - b|` for `b` projected on `{cst}⊥`.
+    fn residual(lap: &Laplacian, v: &[f64], b: &[f64]) -> f64 {
+        let mean = b.iter().sum::<f64>() / b.len() as f64;
+        let mut lv = vec![0.0; lap.n];
+        lap.apply(v, &mut lv);
+        lv.iter().zip(b).map(|(x, y)| (x - (y - mean)).abs()).fold(0.0, f64::max)
+    }
+
+    /// A matrix within a percent of the last one is solved with the kept hierarchy, to the same tolerance as with a
+    /// new one; a matrix far from it gets a new hierarchy.
+    #[test]
+    fn a_kept_hierarchy_solves_nearby_matrices_only() {
+        let k = 60;
+        let b: Vec<f64> = (0..k * k).map(|i| ((i * 7919) % 101) as f64 / 101.0).collect();
+        let mut cache = DirectCache::default();
+        let first = grid(k, 0.0);
+        let (v, fresh_its) = solve(&first, &b, &mut cache);
+        assert!(residual(&first, &v, &b) < 1e-8);
+        let built = cache.hierarchy.as_ref().map(|h| h.diag.clone()).expect("a hierarchy kept");
+
+        let near = grid(k, 0.01);
+        let (v, its) = solve(&near, &b, &mut cache);
+        assert!(residual(&near, &v, &b) < 1e-8, "{}", residual(&near, &v, &b));
+        assert_eq!(cache.hierarchy.as_ref().map(|h| &h.diag), Some(&built), "the hierarchy was rebuilt");
+        let (exact, _) = solve(&near, &b, &mut DirectCache::default());
+        let gap = v.iter().zip(&exact).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(gap < 1e-6, "kept and new hierarchies' solutions differ by {gap:e}");
+        assert!(its <= fresh_its + 3, "{its} iterations with the kept hierarchy, {fresh_its} with a new one");
+
+        let far = grid(k, 1.0);
+        let (v, _) = solve(&far, &b, &mut cache);
+        assert!(residual(&far, &v, &b) < 1e-8);
+        assert_eq!(cache.hierarchy.as_ref().map(|h| &h.diag), Some(&far.diag), "a far matrix kept the old hierarchy");
+    }
 }
