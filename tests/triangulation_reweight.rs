@@ -218,3 +218,44 @@ fn a_stuck_flip_is_repaired_by_a_local_rebuild() {
     assert!(stats.rebuilds >= 1, "{stats:?}");
     assert!(stats.flips_41 > 0 && stats.unhidden > 0, "{stats:?}");
 }
+
+/// `with_weights_unless_hiding(w, keep)` refuses exactly when a fresh build under `w` hides one of the points
+/// `0..keep` (the repair stops at the first 4-1 flip that hides one), and otherwise gives the fresh build's
+/// triangulation: on the warm path with points hidden by 4-1 flips, after a change so large that it falls back to a
+/// fresh build, and with a small change that hides nothing.
+#[test]
+fn refusing_hidden_points_agrees_with_a_fresh_build() {
+    let n = 6000;
+    let points = random_points(n, 8);
+    let w0 = vec![0.0; n];
+    let t0 = RegularTriangulation::new(&points, Some(&w0)).unwrap();
+    let mut hiding = w0.clone();
+    for i in (0..n).step_by(97) {
+        hiding[i] = -2e-3;
+    }
+    let cases = [("4-1 flips", hiding), ("fresh build", random_weights(n, 3e-3, 7)), ("small", moved(&w0, 1e-6, 3))];
+    for (label, w) in cases {
+        let fresh = RegularTriangulation::new(&points, Some(&w)).unwrap();
+        let hidden = fresh.hidden();
+        let first_hidden = hidden.first().map_or(n, |&i| i as usize);
+        for keep in [0, first_hidden, first_hidden + 1, n] {
+            let kept = t0.with_weights_unless_hiding(&w, keep).unwrap();
+            let expect_refused = hidden.iter().any(|&i| (i as usize) < keep);
+            assert_eq!(
+                kept.is_none(),
+                expect_refused,
+                "{label}, keep {keep}: hidden {:?}",
+                &hidden[..hidden.len().min(5)]
+            );
+            if let Some(t) = kept {
+                assert_eq!(t.finite_tets(), fresh.finite_tets(), "{label}, keep {keep}");
+                assert_eq!(t.hidden(), hidden, "{label}, keep {keep}");
+            }
+        }
+        let stats = t0.with_weights_stats(&w).unwrap().1;
+        println!("{label}: {} hidden, {stats:?}", hidden.len());
+        if label == "4-1 flips" {
+            assert!(stats.flips_41 > 0 && stats.fallback.is_none(), "{stats:?}");
+        }
+    }
+}

@@ -67,12 +67,19 @@ impl Dual {
         Ok(Dual::Space(RegularTriangulation::new(points, Some(&weights))?))
     }
 
-    fn with_weights(&self, psi: &[f64]) -> Result<Dual, RestrictedError> {
+    /// The triangulation under new weights; with `keep > 0`, `None` as soon as one of the first `keep` points is
+    /// known to be hidden (in space, the repair stops at the flip that hides it).
+    fn with_weights(&self, psi: &[f64], keep: usize) -> Result<Option<Dual>, RestrictedError> {
         let weights: Vec<f64> = psi.iter().map(|p| -p).collect();
-        Ok(match self {
+        let dual = match self {
+            Dual::Space(t) if keep > 0 => match t.with_weights_unless_hiding(&weights, keep)? {
+                Some(t) => Dual::Space(t),
+                None => return Ok(None),
+            },
             Dual::Space(t) => Dual::Space(t.with_weights(&weights)?),
             Dual::Plane(t) => Dual::Plane(t.with_weights(&weights)?),
-        })
+        };
+        Ok(Some(dual))
     }
 
     fn status(&self, i: u32) -> PointStatus {
@@ -182,7 +189,10 @@ impl<'s> LaguerreDiagram<'s> {
             // The auxiliary sites moved (weights changed a lot): start afresh.
             Dual::build(self.soup, &points, &all_psi)?
         } else {
-            self.triangulation.with_weights(&all_psi)?
+            match self.triangulation.with_weights(&all_psi, if refuse_hidden { self.real } else { 0 })? {
+                Some(t) => t,
+                None => return Ok(None),
+            }
         };
         if refuse_hidden && (0..self.real as u32).any(|i| triangulation.status(i) != PointStatus::Vertex) {
             return Ok(None);

@@ -111,6 +111,24 @@ const MAX_NON_REGULAR_PER_VERTEX: f64 = 2.5;
 /// A queued facet: a cell and the index of the vertex opposite the facet.
 type Facet = (u32, u8);
 
+/// Why a repair stopped before the end.
+enum Stop {
+    /// Rebuild afresh, for this reason.
+    Fallback(Fallback),
+    /// A point the caller keeps was hidden ([`RegularTriangulation::with_weights_unless_hiding`]).
+    Hides,
+}
+
+/// What [`RegularTriangulation::flip`] did.
+enum Flip {
+    /// No handled flip applies.
+    Stuck,
+    /// A 2-3 or 3-2 flip.
+    Done,
+    /// A 4-1 flip, hiding the point with this input index.
+    Hid(u32),
+}
+
 impl RegularTriangulation {
     /// [`with_weights`](Self::with_weights), also reporting how the result was obtained: the flips of the warm
     /// start, or why it fell back to a fresh build.
@@ -129,6 +147,22 @@ impl RegularTriangulation {
     /// assert_eq!(warm.hidden(), fresh.hidden());
     /// ```
     pub fn with_weights_stats(&self, weights: &[f64]) -> Result<(Self, ReweightStats), TriangulationError> {
+        Ok(self.reweight(weights, 0)?.expect("nothing to refuse"))
+    }
+
+    /// [`with_weights`](Self::with_weights), or `None` as soon as one of the points `0..keep` (input indices) is
+    /// hidden under the new weights. The repair stops at the first flip that hides one: a 4-1 flip removes a vertex
+    /// lying above the lifted plane of the tetrahedron around it, which is above the lower hull of the lifted
+    /// points, so it is hidden in the regular triangulation too, whatever the other flips do.
+    pub fn with_weights_unless_hiding(&self, weights: &[f64], keep: usize) -> Result<Option<Self>, TriangulationError> {
+        let keep = keep.min(self.points.len());
+        Ok(self
+            .reweight(weights, keep)?
+            .map(|(t, _)| t)
+            .filter(|t| (0..keep).all(|i| t.status[i] == PointStatus::Vertex)))
+    }
+
+    fn reweight(&self, weights: &[f64], keep: usize) -> Result<Option<(Self, ReweightStats)>, TriangulationError> {
         let n = self.points.len();
         if weights.len() != n {
             return Err(TriangulationError::WeightCount { points: n, weights: weights.len() });
@@ -139,7 +173,7 @@ impl RegularTriangulation {
         let mut stats = ReweightStats::default();
         if !self.duplicate_winners_kept(weights) {
             stats.fallback = Some(Fallback::DuplicateWinner);
-            return Ok((Self::build(&self.points, Some(weights), None, PARALLEL_ROUND, &mut |_| {})?, stats));
+            return Ok(Some((Self::build(&self.points, Some(weights), None, PARALLEL_ROUND, &mut |_| {})?, stats)));
         }
         let mut t = self.clone();
         t.stats = Default::default();
@@ -148,12 +182,14 @@ impl RegularTriangulation {
             q[3] = weights[input as usize];
         }
         t.filter = BoxFilter::of(&t.weighted).unwrap_or(t.filter);
-        match t.repair(&mut stats) {
-            Ok(()) => Ok((t, stats)),
-            Err(reason) => {
+        match t.repair(&mut stats, keep) {
+            Ok(()) => Ok(Some((t, stats))),
+            Err(Stop::Hides) => Ok(None),
+            Err(Stop::Fallback(reason)) => {
                 drop(t);
                 stats.fallback = Some(reason);
-                Ok((Self::build(&self.points, Some(weights), Some(&self.order), PARALLEL_ROUND, &mut |_| {})?, stats))
+                let fresh = Self::build(&self.points, Some(weights), Some(&self.order), PARALLEL_ROUND, &mut |_| {})?;
+                Ok(Some((fresh, stats)))
             }
         }
     }
@@ -171,8 +207,9 @@ impl RegularTriangulation {
         })
     }
 
-    /// Repair the topology (weights already replaced) into the regular triangulation of the new weights.
-    fn repair(&mut self, stats: &mut ReweightStats) -> Result<(), Fallback> {
+    /// Repair the topology (weights already replaced) into the regular triangulation of the new weights; stops
+    /// when a flip hides one of the points `0..keep`.
+    fn repair(&mut self, stats: &mut ReweightStats, keep: usize) -> Result<(), Stop> {
         // Vertex handles (positions in the insertion order) of the points hidden before (Hidden, not Duplicate), for
         // step 4.
         let hidden: Vec<usize> =
@@ -182,7 +219,7 @@ impl RegularTriangulation {
         stats.non_regular = queue.len();
         let vertices = self.status.iter().filter(|&&s| s == PointStatus::Vertex).count();
         if queue.len() as f64 > MAX_NON_REGULAR_PER_VERTEX * vertices as f64 {
-            return Err(Fallback::TooManyChanges);
+            return Err(Stop::Fallback(Fallback::TooManyChanges));
         }
         let mut waiting: Vec<Facet> = Vec::new();
         let limit = 8 * self.tds.live_cells() + 1024;
@@ -193,12 +230,13 @@ impl RegularTriangulation {
                     continue;
                 }
                 if flips >= limit {
-                    return Err(Fallback::StepLimit);
+                    return Err(Stop::Fallback(Fallback::StepLimit));
                 }
-                if self.flip(c, i as usize, &mut queue, stats) {
-                    flips += 1;
-                } else {
-                    waiting.push((c, i));
+                match self.flip(c, i as usize, &mut queue, stats) {
+                    Flip::Done => flips += 1,
+                    Flip::Hid(input) if (input as usize) < keep => return Err(Stop::Hides),
+                    Flip::Hid(_) => flips += 1,
+                    Flip::Stuck => waiting.push((c, i)),
                 }
             }
             // A facet that waited and is still there unchanged would have been queued again had a cell of it
@@ -209,13 +247,13 @@ impl RegularTriangulation {
                 break;
             }
             if round == REBUILD_ROUNDS {
-                return Err(Fallback::Unflippable);
+                return Err(Stop::Fallback(Fallback::Unflippable));
             }
             for (c, i) in stuck {
                 // An earlier rebuild in this round may have repaired it already.
                 if self.tds.alive[c as usize] && !self.facet_regular(c, i as usize) {
                     if !self.rebuild_around(c, i as usize, round + 1, &mut queue) {
-                        return Err(Fallback::Unflippable);
+                        return Err(Stop::Fallback(Fallback::Unflippable));
                     }
                     stats.rebuilds += 1;
                 }
@@ -342,13 +380,13 @@ impl RegularTriangulation {
     }
 
     /// Flip the non-regular facet `i` of the finite cell `c1` (its neighbour there finite too) if one of the
-    /// handled flips applies (module documentation); returns whether it flipped.
-    fn flip(&mut self, c1: u32, i: usize, queue: &mut Vec<Facet>, stats: &mut ReweightStats) -> bool {
+    /// handled flips applies (module documentation); returns what it did.
+    fn flip(&mut self, c1: u32, i: usize, queue: &mut Vec<Facet>, stats: &mut ReweightStats) -> Flip {
         let tds = &self.tds;
         let v = tds.cells[c1 as usize].v;
         let c2 = tds.cells[c1 as usize].n[i];
         if tds.is_infinite(c1) || tds.is_infinite(c2) {
-            return false;
+            return Flip::Stuck;
         }
         let j = tds.index_of_neighbor(c2, c1).expect("mutual neighbours");
         let e = tds.cells[c2 as usize].v[j];
@@ -359,7 +397,7 @@ impl RegularTriangulation {
         let (mut nn, mut np) = (0, 0);
         for m in (0..4).filter(|&m| m != i) {
             match self.orientation_replacing(c1, m, pe) {
-                Sign::Zero => return false,
+                Sign::Zero => return Flip::Stuck,
                 Sign::Negative => {
                     negative[nn] = m;
                     nn += 1;
@@ -388,24 +426,27 @@ impl RegularTriangulation {
                 stats.flips_23 += 1;
             }
             1 => {
-                let Some(c3) = across_to_e(negative[0]) else { return false };
+                let Some(c3) = across_to_e(negative[0]) else { return Flip::Stuck };
                 let new = [replaced(positive[0]), replaced(positive[1])];
                 self.replace(&[c1, c2, c3], &new, queue);
                 stats.flips_32 += 1;
             }
             2 => {
-                let (Some(c3), Some(c4)) = (across_to_e(negative[0]), across_to_e(negative[1])) else { return false };
+                let (Some(c3), Some(c4)) = (across_to_e(negative[0]), across_to_e(negative[1])) else {
+                    return Flip::Stuck;
+                };
                 let z = v[positive[0]];
                 self.replace(&[c1, c2, c3, c4], &[replaced(positive[0])], queue);
                 let input = self.input(z);
                 self.status[input as usize] = PointStatus::Hidden;
                 self.vertex_cell[z as usize] = NO_CELL;
                 stats.flips_41 += 1;
+                return Flip::Hid(input);
             }
             // e beyond all three planes through d would put it on d's side of the facet.
-            _ => return false,
+            _ => return Flip::Stuck,
         }
-        true
+        Flip::Done
     }
 
     /// Re-triangulate the region around the stuck facet `i` of cell `c` afresh: the region R is every cell
