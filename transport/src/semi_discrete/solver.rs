@@ -5,6 +5,7 @@ use super::linear::{DirectCache, Laplacian, LinearSolver};
 use super::oracle::CellOracle;
 use monge_geometry::restricted::CellIntegrals;
 use monge_geometry::triangulation::hilbert_order;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// The norm of `G(psi) - nu` compared with the tolerance.
@@ -362,7 +363,8 @@ fn solve_sorted<O: CellOracle>(
     // Proposition 25.
     let mut psi: Vec<f64> = match initial_weights {
         Some(w) => w,
-        None => sites.iter().map(|&p| -oracle.squared_distance_to_support(p)).collect(),
+        // Independent closest-point queries, in parallel: serially they took 10 ms of the torus's first 0.15 s.
+        None => sites.par_iter().with_min_len(1024).map(|&p| -oracle.squared_distance_to_support(p)).collect(),
     };
     let mut seconds_cells = 0.0;
     let t = Instant::now();
