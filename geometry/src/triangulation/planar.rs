@@ -14,14 +14,17 @@
 //! - every power test is [`power_incircle_laguerre_sos`]: weights perturbed as `w_k - ε^(k+1)`, the perturbation
 //!   of the Laguerre side tests, so the triangulation is unique and exactly dual to the diagram they clip.
 //!
-//! Points are inserted in BRIO rounds along a Hilbert curve (the order of the 3D triangulation); a new weight vector
-//! is triangulated again in the same order, which skips the sort.
+//! Points are inserted in BRIO rounds along a Hilbert curve (the order of the 3D triangulation). A new weight vector
+//! is mostly taken by flips from the old triangulation (module `flips`), else triangulated again in the same order,
+//! which skips the sort.
 
 use super::error::TriangulationError;
 use super::order::brio_order;
 use super::regular::PointStatus;
 use monge_predicates::{orient2d, power_incircle_laguerre_sos, Sign};
 use thiserror::Error;
+
+mod flips;
 
 /// No triangle: an outer side of the enclosing quadrilateral, or a deleted slot.
 const NONE: u32 = u32::MAX;
@@ -110,7 +113,8 @@ impl PlanarTriangulation {
         Ok(Self::build(weighted, corners, order))
     }
 
-    /// The same points with new weights, inserted in the same order (no new sort).
+    /// The same points with new weights: repaired by flips from these, or inserted again in the same order (no new
+    /// sort) when the change is large.
     pub fn with_weights(&self, weights: &[f64]) -> Result<Self, TriangulationError> {
         if weights.len() != self.weighted.len() {
             return Err(TriangulationError::WeightCount { points: self.weighted.len(), weights: weights.len() });
@@ -118,8 +122,9 @@ impl PlanarTriangulation {
         if let Some(index) = weights.iter().position(|w| !w.is_finite()) {
             return Err(TriangulationError::NonFinite { index });
         }
-        let weighted = self.weighted.iter().zip(weights).map(|(p, &w)| [p[0], p[1], w]).collect();
-        Ok(Self::build(weighted, self.corners, self.order.clone()))
+        let weighted: Vec<[f64; 3]> = self.weighted.iter().zip(weights).map(|(p, &w)| [p[0], p[1], w]).collect();
+        // By flips from this triangulation where they suffice (module `flips`), else afresh in the same order.
+        Ok(self.repaired(&weighted).unwrap_or_else(|| Self::build(weighted, self.corners, self.order.clone())))
     }
 
     fn build(weighted: Vec<[f64; 3]>, corners: [u32; 4], order: Vec<u32>) -> Self {
