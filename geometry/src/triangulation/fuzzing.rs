@@ -93,6 +93,21 @@ pub fn check(data: &[u8]) {
             let fresh = RegularTriangulation::new(&points, Some(&moved)).expect("same points");
             assert_eq!(warm.finite_tets(), fresh.finite_tets(), "re-triangulation of {points:?} with {moved:?}");
             assert_eq!(warm.hidden(), fresh.hidden(), "re-triangulation of {points:?} with {moved:?}");
+            // Refusing hidden points (the repair stops at the first 4-1 flip hiding one of the first `keep`):
+            // refused exactly when the fresh build hides one, else the same triangulation.
+            let hidden = fresh.hidden();
+            for keep in [points.len(), points.len() / 2] {
+                let kept = t.with_weights_unless_hiding(&moved, keep).expect("same input");
+                let refused = hidden.iter().any(|&i| (i as usize) < keep);
+                assert_eq!(kept.is_none(), refused, "refusing points below {keep} hidden of {points:?} with {moved:?}");
+                if let Some(k) = kept {
+                    assert_eq!(
+                        k.finite_tets(),
+                        fresh.finite_tets(),
+                        "kept re-triangulation of {points:?} with {moved:?}"
+                    );
+                }
+            }
         }
         Err(TriangulationError::Degenerate { .. }) => {}
         Err(e) => panic!("unexpected error {e} on {points:?}"),
