@@ -242,7 +242,7 @@ impl<'s> LaguerreDiagram<'s> {
                             let unique = |l: &mut Vec<u32>| {
                                 gather(i, l);
                                 // Each neighbour comes once per tetrahedron around both: marks drop the repeats in one
-                                // pass (sorting them took a tenth of the torus's solve).
+                                // pass (sorting them took a twentieth of the torus's solve).
                                 l.retain(|&m| std::mem::replace(&mut marks[m as usize], i as u32) != i as u32);
                             };
                             sorted_by_reach(&points, &psi, i as u32, unique, &mut list, &mut rows);
