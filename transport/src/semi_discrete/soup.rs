@@ -61,28 +61,43 @@ impl<'s> SoupSource<'s> {
         self.triangles.closest_point(p).map(|c| c.point)
     }
 
+    /// `f` of the diagram at `psi`, from the cached diagram of the same sites when there is one (then kept for the
+    /// next call). With `refuse_hidden`, `None` as soon as some site is known to be hidden, and the cache is left as
+    /// it was: the next trial (a shorter step) starts from the last diagram again.
     fn diagram<T>(
         &self,
         sites: &[[f64; 3]],
         psi: &[f64],
+        refuse_hidden: bool,
         f: impl FnOnce(&LaguerreDiagram<'s>) -> T,
-    ) -> Result<T, RestrictedError> {
+    ) -> Result<Option<T>, RestrictedError> {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
-        let reuse = matches!(&*cache, Some((s, _)) if s.as_slice() == sites);
-        let diagram = if reuse {
-            let (_, old) = cache.as_ref().expect("checked");
-            old.with_weights(psi)?
-        } else {
-            LaguerreDiagram::new(self.soup, sites, psi)?
-        };
-        let out = f(&diagram);
-        *cache = Some((sites.to_vec(), diagram));
-        Ok(out)
+        match cache.as_mut() {
+            Some((s, old)) if s.as_slice() == sites => {
+                let diagram = if refuse_hidden {
+                    match old.with_weights_unless_hidden(psi)? {
+                        Some(d) => d,
+                        None => return Ok(None),
+                    }
+                } else {
+                    old.with_weights(psi)?
+                };
+                let out = f(&diagram);
+                *old = diagram;
+                Ok(Some(out))
+            }
+            _ => {
+                let diagram = LaguerreDiagram::new(self.soup, sites, psi)?;
+                let out = (!refuse_hidden || !diagram.has_hidden_sites()).then(|| f(&diagram));
+                *cache = Some((sites.to_vec(), diagram));
+                Ok(out)
+            }
+        }
     }
 
     /// The pieces of the restricted diagram at `psi` (polygons with owners, dual triangles).
     pub fn pieces(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Pieces, RestrictedError> {
-        self.diagram(sites, psi, |d| d.pieces())
+        Ok(self.diagram(sites, psi, false, |d| d.pieces())?.expect("nothing refused"))
     }
 }
 
@@ -90,25 +105,11 @@ impl CellOracle for SoupSource<'_> {
     type Error = RestrictedError;
 
     fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
-        self.diagram(sites, psi, |d| d.integrate())
+        Ok(self.diagram(sites, psi, false, |d| d.integrate())?.expect("nothing refused"))
     }
 
     fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, RestrictedError> {
-        {
-            // A refused trial keeps the last diagram: the next trial (a shorter step) starts from it.
-            let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
-            if let Some((s, old)) = cache.as_ref() {
-                if s.as_slice() == sites {
-                    let Some(diagram) = old.with_weights_unless_hidden(psi)? else {
-                        return Ok(None);
-                    };
-                    let out = diagram.integrate();
-                    *cache = Some((sites.to_vec(), diagram));
-                    return Ok(Some(out));
-                }
-            }
-        }
-        self.diagram(sites, psi, |d| if d.has_hidden_sites() { None } else { Some(d.integrate()) })
+        self.diagram(sites, psi, true, |d| d.integrate())
     }
 
     fn total_mass(&self) -> f64 {
