@@ -22,6 +22,7 @@
 use rayon::prelude::*;
 
 /// A square sparse matrix in compressed rows, diagonal included, column indices sorted within each row.
+#[derive(Clone)]
 pub(crate) struct Csr {
     pub n: usize,
     pub row_ptr: Vec<usize>,
@@ -155,10 +156,7 @@ fn sparse_rows(
 }
 
 /// Compressed rows from consecutive blocks of `rows` rows in all, each as its row lengths, columns and values.
-pub(crate) fn concatenated(
-    blocks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)>,
-    rows: usize,
-) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
+fn concatenated(blocks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)>, rows: usize) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
     let mut row_ptr = Vec::with_capacity(rows + 1);
     row_ptr.push(0);
     let total: usize = blocks.iter().map(|b| b.1.len()).sum();
@@ -311,11 +309,6 @@ impl Amg {
             a = coarse;
         }
         Amg { levels, coarsest: Coarsest::new(a) }
-    }
-
-    /// The matrix the hierarchy was built for.
-    pub fn matrix(&self) -> &Csr {
-        self.levels.first().map_or(&self.coarsest.a, |l| &l.a)
     }
 
     /// `z = M^-1 b`: one V-cycle from zero.

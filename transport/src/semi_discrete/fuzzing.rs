@@ -41,8 +41,14 @@ pub fn check(data: &[u8]) {
         SimplexSoup::from_tri_mesh(&mesh)
     };
     let Ok(soup) = soup else { return };
-    let sites: Vec<[f64; 3]> =
-        (0..ns).map(|_| { let x = coord(); let y = coord(); let z = if planar { 0.0 } else { coord() }; [x, y, z] }).collect();
+    let sites: Vec<[f64; 3]> = (0..ns)
+        .map(|_| {
+            let x = coord();
+            let y = coord();
+            let z = if planar { 0.0 } else { coord() };
+            [x, y, z]
+        })
+        .collect();
     let masses: Option<Vec<f64>> = weighted.then(|| (0..ns).map(|_| 0.25 + coord().abs()).collect());
     let source = SoupSource::new(&soup);
     let linear_solver = [LinearSolver::Auto, LinearSolver::Cholesky, LinearSolver::Cg, LinearSolver::Amg]
@@ -131,11 +137,10 @@ pub fn check_multigrid(data: &[u8]) {
     match (&one, &three) {
         (Ok((x, _)), Ok((y, _))) => {
             assert!(x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()), "depends on the thread count");
-            let a = laplacian.renumbered(&(0..n as u32).collect::<Vec<_>>());
             let mut ax = vec![0.0; n];
-            a.apply(x, &mut ax);
+            laplacian.apply(x, &mut ax);
             let r: Vec<f64> = ax.iter().zip(&b).map(|(p, q)| p - q).collect();
-            // The solve stops at `tol` on its own (renumbered, then un-numbered and mean-shifted) residual; allow
+            // The solve stops at `tol` on its own (then mean-shifted) residual; allow
             // the rounding of recomputing it.
             assert!(dot(&r, &r).sqrt() <= 10.0 * tol * dot(&b, &b).sqrt(), "residual above the tolerance");
             assert!(x.iter().sum::<f64>().abs() <= 1e-9 * x.iter().map(|v| v.abs()).sum::<f64>().max(1e-300));

@@ -3,7 +3,7 @@
 //!
 //! Three solvers: faer's sparse Cholesky on the system with one weight fixed (the reduced matrix is SPD when the
 //! adjacency graph is connected), and conjugate gradients on the consistent singular system, preconditioned by
-//! Jacobi or by smoothed-aggregation multigrid ([`super::amg`], in a breadth-first numbering of the graph). All
+//! Jacobi or by smoothed-aggregation multigrid ([`super::amg`], in the solver's Hilbert order of the sites). All
 //! are sequential in their reductions or sum fixed blocks in order, so the direction does not depend on the thread
 //! count.
 //!
@@ -22,7 +22,7 @@
 //! [`LinearSolver::Auto`], the default, picks multigrid from 50,000 sites on, below that Cholesky for planar and
 //! surface sources and Jacobi CG for volumes ([`super::CellOracle::volumetric`]).
 
-use super::amg::{concatenated, Amg, Csr};
+use super::amg::{Amg, Csr};
 use crate::spacetime::grid::dot;
 use monge_geometry::restricted::Interface;
 use rayon::prelude::*;
@@ -54,10 +54,8 @@ pub(crate) struct DirectCache {
     hierarchy: Option<CachedHierarchy>,
 }
 
-/// A multigrid hierarchy with the numbering it was built in, the diagonal of the matrix it was built for (in the
-/// Laplacian's own numbering), and the CG iterations its first solve took.
+/// A multigrid hierarchy, the diagonal of the matrix it was built for, and the CG iterations its first solve took.
 struct CachedHierarchy {
-    order: Vec<u32>,
     diag: Vec<f64>,
     amg: Amg,
     iterations: usize,
@@ -78,60 +76,113 @@ struct CachedSymbolic {
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
 }
 
-/// The Laplacian `L = -DG` in compressed rows, scaled by `1 / scale`.
+/// The Laplacian `L = -DG` in compressed rows, scaled by `1 / scale`: `matrix` holds `L` itself (diagonal included,
+/// columns sorted, one entry per pair), `diag` its diagonal.
 pub(crate) struct Laplacian {
     pub n: usize,
     pub diag: Vec<f64>,
-    pub row_ptr: Vec<usize>,
-    pub col: Vec<u32>,
-    pub val: Vec<f64>,
+    pub matrix: Csr,
 }
 
 impl Laplacian {
+    /// The Laplacian of the interfaces `hessian`. The restricted cells give them with `i < j`, one per pair, sorted
+    /// by `(i, j)`, in the solver's spatial (Hilbert) order of the sites; others are put in that form first.
+    ///
+    /// In that order the rows are assembled directly, with no renumbering: a breadth-first renumbering for the
+    /// multigrid products' locality, and the renumbered copy, took 40-60 ms per Newton step on the unit cube to 1e5
+    /// points, and the Hilbert order reads the vectors from cache as well (CG iterations per step within one of
+    /// those in the breadth-first order, on the cube and the unit square to 1e5 points).
     pub fn new(n: usize, hessian: &[Interface], scale: f64) -> Laplacian {
-        let mut count = vec![0usize; n + 1];
-        for e in hessian {
-            count[e.i as usize + 1] += 1;
-            count[e.j as usize + 1] += 1;
+        let canonical =
+            hessian.iter().all(|e| e.i < e.j) && hessian.windows(2).all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j));
+        let owned;
+        let edges: &[Interface] = if canonical {
+            hessian
+        } else {
+            owned = canonical_interfaces(hessian);
+            &owned
+        };
+        // Row i: its lower entries (k, i) with k < i, ascending k (the interfaces' order), the diagonal, then its
+        // upper entries (i, j), ascending j, which are contiguous in the interfaces.
+        let mut lower = vec![0u32; n];
+        let mut upper_start = vec![0usize; n + 1];
+        for e in edges {
+            lower[e.j as usize] += 1;
+            upper_start[e.i as usize + 1] += 1;
         }
-        for k in 0..n {
-            count[k + 1] += count[k];
+        for i in 0..n {
+            upper_start[i + 1] += upper_start[i];
         }
-        let row_ptr = count.clone();
-        let mut fill = count;
-        let mut col = vec![0u32; row_ptr[n]];
-        let mut val = vec![0.0; row_ptr[n]];
-        let mut diag = vec![0.0; n];
-        for e in hessian {
-            let c = e.coefficient / scale;
-            let (i, j) = (e.i as usize, e.j as usize);
-            col[fill[i]] = e.j;
-            val[fill[i]] = c;
-            fill[i] += 1;
-            col[fill[j]] = e.i;
-            val[fill[j]] = c;
-            fill[j] += 1;
-            diag[i] += c;
-            diag[j] += c;
+        let mut row_ptr = Vec::with_capacity(n + 1);
+        row_ptr.push(0usize);
+        for i in 0..n {
+            let upper = upper_start[i + 1] - upper_start[i];
+            row_ptr.push(row_ptr[i] + lower[i] as usize + 1 + upper);
         }
-        Laplacian { n, diag, row_ptr, col, val }
+        let total = row_ptr[n];
+        let mut col = vec![0u32; total];
+        let mut val = vec![0.0f64; total];
+        // The lower parts: a scatter in the interfaces' order (sequential; the rest runs over rows in parallel).
+        let mut fill: Vec<usize> = row_ptr[..n].to_vec();
+        for e in edges {
+            let at = &mut fill[e.j as usize];
+            col[*at] = e.i;
+            val[*at] = -(e.coefficient / scale);
+            *at += 1;
+        }
+        // The diagonal and upper parts, rows in fixed blocks; the diagonal sums the row's coefficients in column
+        // order (the interfaces' order for each site, as a sequential sum over them gives).
+        const BLOCK: usize = 4096;
+        let mut diag = vec![0.0f64; n];
+        let mut rows: Vec<(usize, &mut [u32], &mut [f64], &mut [f64])> = Vec::with_capacity(n.div_ceil(BLOCK));
+        let (mut col_rest, mut val_rest, mut diag_rest) = (&mut col[..], &mut val[..], &mut diag[..]);
+        for b in 0..n.div_ceil(BLOCK) {
+            let (first, last) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let len = row_ptr[last] - row_ptr[first];
+            let (c, c_rest) = std::mem::take(&mut col_rest).split_at_mut(len);
+            let (v, v_rest) = std::mem::take(&mut val_rest).split_at_mut(len);
+            let (d, d_rest) = std::mem::take(&mut diag_rest).split_at_mut(last - first);
+            rows.push((first, c, v, d));
+            (col_rest, val_rest, diag_rest) = (c_rest, v_rest, d_rest);
+        }
+        rows.into_par_iter().for_each(|(first, col, val, diag)| {
+            let base = row_ptr[first];
+            for (k, d) in diag.iter_mut().enumerate() {
+                let i = first + k;
+                let at = row_ptr[i] - base + lower[i] as usize;
+                let mut sum = -val[row_ptr[i] - base..at].iter().sum::<f64>();
+                let upper = &edges[upper_start[i]..upper_start[i + 1]];
+                for (q, e) in upper.iter().enumerate() {
+                    let c = e.coefficient / scale;
+                    col[at + 1 + q] = e.j;
+                    val[at + 1 + q] = -c;
+                    sum += c;
+                }
+                col[at] = i as u32;
+                val[at] = sum;
+                *d = sum;
+            }
+        });
+        Laplacian { n, diag, matrix: Csr { n, row_ptr, col, val } }
     }
 
     /// Connected components of the adjacency graph: (number of components, a vertex not reachable from 0).
     pub fn components(&self) -> (usize, Option<usize>) {
-        let mut label = vec![usize::MAX; self.n];
-        let mut count = 0;
+        let a = &self.matrix;
+        let mut label = vec![u32::MAX; self.n];
+        let mut count = 0u32;
         let mut stack = Vec::new();
         for s in 0..self.n {
-            if label[s] != usize::MAX {
+            if label[s] != u32::MAX {
                 continue;
             }
             label[s] = count;
             stack.push(s);
             while let Some(u) = stack.pop() {
-                for k in self.row_ptr[u]..self.row_ptr[u + 1] {
-                    let v = self.col[k] as usize;
-                    if label[v] == usize::MAX && self.val[k] > 0.0 {
+                for k in a.row_ptr[u]..a.row_ptr[u + 1] {
+                    let v = a.col[k] as usize;
+                    // A positive coefficient (a negative entry) ties the cells; the diagonal is labelled already.
+                    if label[v] == u32::MAX && a.val[k] < 0.0 {
                         label[v] = count;
                         stack.push(v);
                     }
@@ -139,82 +190,12 @@ impl Laplacian {
             }
             count += 1;
         }
-        (count, label.iter().position(|&l| l != 0))
+        (count as usize, label.iter().position(|&l| l != 0))
     }
 
-    /// A breadth-first (Cuthill–McKee) order of the adjacency graph, every component in turn: `order[new] = old`.
-    /// Sites come in the input's order, often random in space; in this order the neighbours of a row are a few
-    /// rings away, so the products of the multigrid solve read the vectors from cache (on the unit square to 1e6
-    /// points the input order made the solve memory-bound).
-    fn breadth_first_order(&self) -> Vec<u32> {
-        let mut order = Vec::with_capacity(self.n);
-        let mut placed = vec![false; self.n];
-        for s in 0..self.n {
-            if placed[s] {
-                continue;
-            }
-            placed[s] = true;
-            let mut head = order.len();
-            order.push(s as u32);
-            while head < order.len() {
-                let u = order[head] as usize;
-                head += 1;
-                for k in self.row_ptr[u]..self.row_ptr[u + 1] {
-                    let v = self.col[k] as usize;
-                    if !placed[v] {
-                        placed[v] = true;
-                        order.push(v as u32);
-                    }
-                }
-            }
-        }
-        order
-    }
-
-    /// The matrix renumbered by `order` (`order[new] = old`) with its diagonal in the rows, each row sorted by
-    /// column with repeated pairs summed; in parallel over fixed blocks of rows, concatenated in order.
-    pub(crate) fn renumbered(&self, order: &[u32]) -> Csr {
-        const BLOCK: usize = 4096;
-        let mut new_of = vec![0u32; self.n];
-        for (new, &old) in order.iter().enumerate() {
-            new_of[old as usize] = new as u32;
-        }
-        let blocks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)> = order
-            .par_chunks(BLOCK)
-            .enumerate()
-            .map(|(b, olds)| {
-                let (mut lengths, mut col, mut val) = (Vec::with_capacity(olds.len()), Vec::new(), Vec::new());
-                let mut row: Vec<(u32, f64)> = Vec::new();
-                for (k, &old) in olds.iter().enumerate() {
-                    let old = old as usize;
-                    row.clear();
-                    row.push(((b * BLOCK + k) as u32, self.diag[old]));
-                    row.extend(
-                        (self.row_ptr[old]..self.row_ptr[old + 1])
-                            .map(|e| (new_of[self.col[e] as usize], -self.val[e])),
-                    );
-                    row.sort_unstable_by_key(|e| e.0);
-                    let start = col.len();
-                    for &(c, v) in &row {
-                        if col.len() > start && col[col.len() - 1] == c {
-                            *val.last_mut().expect("an entry") += v;
-                        } else {
-                            col.push(c);
-                            val.push(v);
-                        }
-                    }
-                    lengths.push(col.len() - start);
-                }
-                (lengths, col, val)
-            })
-            .collect();
-        let (row_ptr, col, val) = concatenated(blocks, self.n);
-        Csr { n: self.n, row_ptr, col, val }
-    }
-
-    /// AMG-preconditioned CG in the breadth-first numbering. The last hierarchy is reused while the matrix stays
-    /// near the one it was built for (see [`REUSE_CHANGE`]); a reused one that needs more than twice its first
-    /// iteration count (plus five) is dropped for the next matrix, and one that does not converge is rebuilt at once.
+    /// AMG-preconditioned CG. The last hierarchy is reused while the matrix stays near the one it was built for (see
+    /// [`REUSE_CHANGE`]); a reused one that needs more than twice its first iteration count (plus five) is dropped
+    /// for the next matrix, and one that does not converge is rebuilt at once.
     fn amg_cg(
         &self,
         b: &[f64],
@@ -228,55 +209,33 @@ impl Laplacian {
             h.diag.len() == self.n && change <= REUSE_CHANGE * REUSE_CHANGE * size
         };
         if let Some(h) = cache.take().filter(near) {
-            let matrix = self.renumbered(&h.order);
-            if let Ok((v, its)) = self.amg_cg_with(&h.order, &matrix, &h.amg, b, tol, max_iterations) {
+            if let Ok((v, its)) = self.amg_cg_with(&h.amg, b, tol, max_iterations) {
                 if its <= 2 * h.iterations + 5 {
                     *cache = Some(h);
                 }
                 return Ok((v, its));
             }
         }
-        let order = self.breadth_first_order();
-        let amg = Amg::new(self.renumbered(&order));
-        let (v, its) = self.amg_cg_with(&order, amg.matrix(), &amg, b, tol, max_iterations)?;
-        *cache = Some(CachedHierarchy { order, diag: self.diag.clone(), amg, iterations: its });
+        let amg = Amg::new(self.matrix.clone());
+        let (v, its) = self.amg_cg_with(&amg, b, tol, max_iterations)?;
+        *cache = Some(CachedHierarchy { diag: self.diag.clone(), amg, iterations: its });
         Ok((v, its))
     }
 
-    /// CG on `matrix` (this Laplacian renumbered by `order`, `order[new] = old`) preconditioned by `hierarchy`.
+    /// CG on this Laplacian preconditioned by `hierarchy` (built for it or for a nearby matrix).
     fn amg_cg_with(
         &self,
-        order: &[u32],
-        matrix: &Csr,
         hierarchy: &Amg,
         b: &[f64],
         tol: f64,
         max_iterations: usize,
     ) -> Result<(Vec<f64>, usize), String> {
-        let renumbered: Vec<f64> = order.iter().map(|&old| b[old as usize]).collect();
-        let (x, its) = conjugate_gradients(
-            |x, y| matrix.apply(x, y),
-            |r, z| hierarchy.precondition(r, z),
-            &renumbered,
-            tol,
-            max_iterations,
-        )?;
-        let mut v = vec![0.0; self.n];
-        for (new, &old) in order.iter().enumerate() {
-            v[old as usize] = x[new];
-        }
-        Ok((v, its))
+        conjugate_gradients(|x, y| self.apply(x, y), |r, z| hierarchy.precondition(r, z), b, tol, max_iterations)
     }
 
     /// `y = L x`.
-    fn apply(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut().with_min_len(4096).enumerate().for_each(|(i, yi)| {
-            let mut s = self.diag[i] * x[i];
-            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
-                s -= self.val[k] * x[self.col[k] as usize];
-            }
-            *yi = s;
-        });
+    pub(crate) fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.matrix.apply(x, y);
     }
 
     /// Solve `L v = b` (b is projected on `{cst}⊥` first); returns `v` with zero mean and the CG iteration count.
@@ -328,30 +287,22 @@ impl Laplacian {
         let fix = (0..n).max_by(|&a, &c| self.diag[a].total_cmp(&self.diag[c])).unwrap_or(0);
         let map = |k: usize| if k < fix { k } else { k - 1 };
         let m = n - 1;
-        // The lower triangle by columns: column map(j) holds the diagonal, then the rows map(i) for neighbours
-        // i > j, sorted.
+        // The lower triangle by columns (L is symmetric: column j's lower part is row j's right part): column map(j)
+        // holds the diagonal, then the rows map(i) for neighbours i > j, sorted.
+        let a = &self.matrix;
         let mut col_ptr = Vec::with_capacity(m + 1);
-        let mut row_idx = Vec::with_capacity(m + self.col.len() / 2);
-        let mut values = Vec::with_capacity(m + self.col.len() / 2);
-        let mut column: Vec<(usize, f64)> = Vec::new();
+        let mut row_idx = Vec::with_capacity(m + a.col.len() / 2);
+        let mut values = Vec::with_capacity(m + a.col.len() / 2);
         col_ptr.push(0);
         for j in (0..n).filter(|&j| j != fix) {
-            column.clear();
-            column.push((map(j), self.diag[j]));
-            for k in self.row_ptr[j]..self.row_ptr[j + 1] {
-                let i = self.col[k] as usize;
+            // The row's entries right of the diagonal (rows are sorted, one entry per pair, and `map` is monotone).
+            row_idx.push(map(j));
+            values.push(self.diag[j]);
+            for k in a.row_ptr[j]..a.row_ptr[j + 1] {
+                let i = a.col[k] as usize;
                 if i > j && i != fix {
-                    column.push((map(i), -self.val[k]));
-                }
-            }
-            column.sort_unstable_by_key(|e| e.0);
-            // A pair of sites can share several interfaces (pieces in several simplices): one entry, summed in order.
-            for &(r, v) in column.iter() {
-                if row_idx.len() > col_ptr[col_ptr.len() - 1] && row_idx[row_idx.len() - 1] == r {
-                    *values.last_mut().expect("an entry") += v;
-                } else {
-                    row_idx.push(r);
-                    values.push(v);
+                    row_idx.push(map(i));
+                    values.push(a.val[k]);
                 }
             }
             col_ptr.push(row_idx.len());
@@ -413,6 +364,25 @@ impl Laplacian {
         let jacobi = |r: &[f64], z: &mut [f64]| z.iter_mut().zip(r).zip(&inv).for_each(|((z, r), d)| *z = r * d);
         conjugate_gradients(|x, y| self.apply(x, y), jacobi, b, tol, max_iterations)
     }
+}
+
+/// `hessian` with each pair as `i < j`, sorted by `(i, j)`, repeated pairs summed (in their given order) and
+/// `i == j` entries dropped (they add nothing to `L`).
+fn canonical_interfaces(hessian: &[Interface]) -> Vec<Interface> {
+    let mut entries: Vec<Interface> = hessian
+        .iter()
+        .filter(|e| e.i != e.j)
+        .map(|e| Interface { i: e.i.min(e.j), j: e.i.max(e.j), coefficient: e.coefficient })
+        .collect();
+    entries.sort_by_key(|e| (e.i, e.j)); // stable: repeats are summed in their given order
+    let mut out: Vec<Interface> = Vec::with_capacity(entries.len());
+    for e in entries {
+        match out.last_mut() {
+            Some(last) if (last.i, last.j) == (e.i, e.j) => last.coefficient += e.coefficient,
+            _ => out.push(e),
+        }
+    }
+    out
 }
 
 /// Preconditioned conjugate gradients on `A x = b` (`A` symmetric positive semi-definite, `b` in its range, the
@@ -493,6 +463,63 @@ mod tests {
         let mut lv = vec![0.0; lap.n];
         lap.apply(v, &mut lv);
         lv.iter().zip(b).map(|(x, y)| (x - (y - mean)).abs()).fold(0.0, f64::max)
+    }
+
+    /// The rows assembled from interfaces in any form (pairs either way round, repeated, self-pairs, unsorted) are
+    /// the Laplacian a dense assembly gives: sorted columns, one entry per pair, the diagonal in place; and from the
+    /// solver's canonical form (sorted, `i < j`, one per pair) the same.
+    #[test]
+    fn laplacian_rows_match_a_dense_assembly() {
+        let n = 37;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |m: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % m
+        };
+        let raw: Vec<Interface> = (0..300)
+            .map(|_| Interface {
+                i: next(n as u64) as u32,
+                j: next(n as u64) as u32,
+                coefficient: 0.5 + next(100) as f64,
+            })
+            .collect();
+        let mut dense = vec![vec![0.0f64; n]; n];
+        for e in &raw {
+            let (i, j, c) = (e.i as usize, e.j as usize, e.coefficient / 4.0);
+            if i != j {
+                dense[i][j] -= c;
+                dense[j][i] -= c;
+                dense[i][i] += c;
+                dense[j][j] += c;
+            }
+        }
+        let canonical = canonical_interfaces(&raw);
+        assert!(
+            canonical.windows(2).all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j)) && canonical.iter().all(|e| e.i < e.j)
+        );
+        for lap in [Laplacian::new(n, &raw, 4.0), Laplacian::new(n, &canonical, 4.0)] {
+            let a = &lap.matrix;
+            let mut seen = vec![vec![false; n]; n];
+            for i in 0..n {
+                let cols = &a.col[a.row_ptr[i]..a.row_ptr[i + 1]];
+                assert!(cols.windows(2).all(|w| w[0] < w[1]), "row {i} not sorted with one entry per column");
+                assert!(cols.contains(&(i as u32)), "row {i} has no diagonal");
+                for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+                    let j = a.col[k] as usize;
+                    seen[i][j] = true;
+                    assert!((a.val[k] - dense[i][j]).abs() <= 1e-13 * dense[i][i].abs(), "entry ({i}, {j})");
+                }
+                assert_eq!(
+                    lap.diag[i],
+                    a.val[a.row_ptr[i]..a.row_ptr[i + 1]][cols.binary_search(&(i as u32)).unwrap()]
+                );
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    assert!(seen[i][j] || dense[i][j] == 0.0, "entry ({i}, {j}) missing");
+                }
+            }
+        }
     }
 
     /// A matrix within a percent of the last one is solved with the kept hierarchy, to the same tolerance as with a
