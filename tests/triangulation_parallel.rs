@@ -60,10 +60,10 @@ fn default_options_split_large_rounds() {
     assert_eq!(parallel.finite_tets(), sequential.finite_tets());
     assert!(parallel.check().is_ok());
     let stats = parallel.build_stats();
-    // The first 12,500 points are inserted sequentially (rounds below 16384 points). Of the last round's 87,500,
-    // about an eighth are deferred by the cut across x (their cavities cross it), and most of those then go in
-    // parallel across y and z.
-    assert!(stats.in_parallel > 85_000 && stats.deferred < 15_000, "{stats:?}");
+    // The first 1,562 points are inserted sequentially (rounds below 4096 points). Of the last two rounds'
+    // 98,438, about a seventh are deferred by the cut across x (their cavities cross it), and most of those then
+    // go in parallel across y and z (measured: 96,633 in parallel, 14,520 deferred, 3,363 sequential).
+    assert!(stats.in_parallel > 95_000 && stats.deferred < 17_000, "{stats:?}");
     assert_eq!(stats.in_parallel + stats.sequential, p.len() - 4);
 }
 

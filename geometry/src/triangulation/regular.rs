@@ -35,7 +35,7 @@ pub enum PointStatus {
 #[derive(Clone, Debug)]
 pub struct BuildOptions {
     /// Insertion rounds with fewer points than this are inserted sequentially even when the rayon pool has several
-    /// threads (default 16384: below that, cutting a round into slabs costs more than it saves).
+    /// threads (default 4096: below that, cutting a round into slabs costs more than it saves).
     pub parallel_round: usize,
 }
 
