@@ -140,8 +140,8 @@ pub fn check_multigrid(data: &[u8]) {
             let mut ax = vec![0.0; n];
             laplacian.apply(x, &mut ax);
             let r: Vec<f64> = ax.iter().zip(&b).map(|(p, q)| p - q).collect();
-            // The solve stops at `tol` on its own (then mean-shifted) residual; allow
-            // the rounding of recomputing it.
+            // The solve stops at `tol` on its own residual (before the mean shift): allow the rounding of
+            // recomputing it.
             assert!(dot(&r, &r).sqrt() <= 10.0 * tol * dot(&b, &b).sqrt(), "residual above the tolerance");
             assert!(x.iter().sum::<f64>().abs() <= 1e-9 * x.iter().map(|v| v.abs()).sum::<f64>().max(1e-300));
         }
