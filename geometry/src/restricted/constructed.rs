@@ -18,13 +18,20 @@ pub(crate) struct Constructed {
     pub error: f64,
 }
 
-/// An upper bound on the distance from `y` to the exact vertex that `v` stands for: `|pos - y| + error`, the
-/// computed norm enlarged by `1 + 10^-12` (its relative rounding error is below `3 * 2^-53`) plus `10^-150` (squares
-/// that underflow lose at most `3 * 2^-1074` in all, whose square root is below `10^-161`).
+/// Whether the exact vertex that `v` stands for is nearer than `r` to `y` (`false` when unsure), without a square
+/// root.
+///
+/// The exact distance is at most `|pos - y| + error`, and `|pos - y|` at most the computed norm times `1 + 10^-12`
+/// (its relative rounding error is below `3 * 2^-53`) plus `10^-150` (squares that underflow lose at most
+/// `3 * 2^-1074` in all, whose square root is below `10^-161`). With `s = r (1 - 10^-11) - error - 10^-150`, `s > 0`
+/// and `|pos - y|^2 (1 + 10^-11) < s^2` give that bound below `s + error + 10^-150 < r` despite the roundings of `s`,
+/// of the square and of the products (a few units of roundoff each, where `error <= r`; beyond, `s < 0`). A
+/// non-finite value answers `false`.
 #[inline]
-pub(crate) fn reach(v: Constructed, y: Point3) -> f64 {
+pub(crate) fn nearer_than(v: Constructed, y: Point3, r: f64) -> bool {
     let d = sub(v.pos, y);
-    (dot(d, d).sqrt() * (1.0 + 1e-12) + 1e-150 + v.error) * (1.0 + 1e-12)
+    let s = r * (1.0 - 1e-11) - v.error - 1e-150;
+    s > 0.0 && dot(d, d) * (1.0 + 1e-11) < s * s
 }
 
 /// The vertex where the bisector `s = 0` crosses the edge from a kept vertex `u` to a removed vertex `w`, with

@@ -25,7 +25,7 @@ use super::direct::{cell_vertices, integrate_interior, CellVertex, DualCells, In
 use super::error::RestrictedError;
 use super::integrals::{CellIntegrals, Interface};
 use super::planar_cells::{integrate_interior_polygon, InsideTriangle, PolygonScratch};
-use super::polygon::{triangle_integrals, AffineDensity, Clip, Label, Polygon, Sites};
+use super::polygon::{triangle_integrals, uniform_polygon_integrals, AffineDensity, Clip, Label, Polygon, Sites};
 use super::polyhedron::{polygon_area, site_of, tet_density, tet_integrals, Polyhedron};
 use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
@@ -145,7 +145,7 @@ pub struct LaguerreDiagram<'s> {
     /// ascending: `by_reach[offsets[i]..offsets[i + 1]]` for site `i`. Left empty (both) when the lists are gathered
     /// per site on demand instead ([`LaguerreDiagram::by_reach`]).
     offsets: Vec<u32>,
-    by_reach: Vec<(f64, u32)>,
+    by_reach: Vec<Neighbour>,
     /// The real sites, to start walks from: built once, since the sites do not move when the weights change (building
     /// it anew took a tenth of an evaluation on the unit square to 1e5 points).
     index: Arc<PointIndex>,
@@ -230,7 +230,7 @@ impl<'s> LaguerreDiagram<'s> {
             // In parallel over fixed blocks of vertices (each list depends on its vertex alone, so the result does not
             // depend on the thread count).
             const BLOCK: usize = 1024;
-            let blocks: Vec<(Vec<(f64, u32)>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+            let blocks: Vec<(Vec<Neighbour>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
                 .into_par_iter()
                 .map_init(
                     || vec![u32::MAX; n],
@@ -285,7 +285,7 @@ impl<'s> LaguerreDiagram<'s> {
 
     /// Site `i`'s neighbours in the triangulation as `(reach, neighbour)`, by ascending reach (see `by_reach`):
     /// the stored list, or the one gathered into `scratch` from the tetrahedra around `i`.
-    fn by_reach<'a>(&'a self, i: u32, scratch: &'a mut ListScratch) -> &'a [(f64, u32)] {
+    fn by_reach<'a>(&'a self, i: u32, scratch: &'a mut ListScratch) -> &'a [Neighbour] {
         if !self.offsets.is_empty() {
             return &self.by_reach[self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize];
         }
@@ -313,7 +313,7 @@ impl<'s> LaguerreDiagram<'s> {
             let here = sites.site(current);
             // A neighbour can be closer to x only if its bisector is nearer to the site than x is.
             let radius = corner_radius(&[x], here.point);
-            for &(reach, m) in self.by_reach(current, scratch) {
+            for &Neighbour { reach, site: m, .. } in self.by_reach(current, scratch) {
                 if reach > radius {
                     break;
                 }
@@ -439,7 +439,7 @@ impl<'s> LaguerreDiagram<'s> {
                         reaches.clear();
                         let psi_i = self.psi[i as usize];
                         let (a, a_scale) = power_and_scale(centre, y, psi_i);
-                        for &(reach, m) in self.by_reach(i, &mut lists) {
+                        for &Neighbour { reach, site: m, gradient } in self.by_reach(i, &mut lists) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
                             }
@@ -447,7 +447,7 @@ impl<'s> LaguerreDiagram<'s> {
                             let (b, b_scale) = power_and_scale(centre, ym, self.psi[m as usize]);
                             // h = pi_i - pi_m at the centre: affine with gradient 2 (y_m - y_i), negative on i's side.
                             let h = a - b;
-                            let gradient = 2.0 * norm(sub(ym, y));
+                            let gradient = f64::from(gradient);
                             if h + 1e-12 * (a_scale + b_scale) < -(gradient * ball * (1.0 + 1e-12)) {
                                 continue; // the whole ball is strictly on i's side
                             }
@@ -680,18 +680,22 @@ impl LaguerreDiagram<'_> {
         let i = polygon.owner();
         let y = self.points[i as usize];
         let v = &polygon.vertices;
+        let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+        let nn = dot(normal, normal);
         let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
-        for k in 1..v.len().saturating_sub(1) {
-            let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
-            mass += m;
-            cost += q;
-            for a in 0..3 {
-                moment[a] += c[a];
+        if d[1] == d[0] && d[2] == d[0] {
+            (mass, moment, cost) = uniform_polygon_integrals(v, normal, nn.sqrt(), d[0], y);
+        } else {
+            for k in 1..v.len().saturating_sub(1) {
+                let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &rho, y);
+                mass += m;
+                cost += q;
+                for a in 0..3 {
+                    moment[a] += c[a];
+                }
             }
         }
         out.cells.push((i, mass, moment, cost));
-        let normal = cross(sub(t[1], t[0]), sub(t[2], t[0]));
-        let nn = dot(normal, normal);
         for k in 0..v.len() {
             if let Label::Bisector(m) = v[k].out {
                 if i < m {
@@ -962,7 +966,18 @@ fn other_vertices(space: &Option<DualCells>, plane: &Option<DualCells<3>>, i: u3
 #[derive(Default)]
 struct ListScratch {
     list: Vec<u32>,
-    rows: Vec<(f64, u32)>,
+    rows: Vec<Neighbour>,
+}
+
+/// A neighbour `site` of a site `i` in the triangulation: a lower bound on the distance from `y_i` to their bisector
+/// (its reach, [`bisector_reach`]), and the gradient `2 |y_site - y_i|` of the difference of their power distances
+/// as computed, rounded up to `f32` so that the record stays 16 bytes (the clipping loop's ball test, whose margin
+/// covers the rounding of the computed value, only needs a bound; it took a square root per neighbour without it).
+#[derive(Clone, Copy, Debug)]
+struct Neighbour {
+    reach: f64,
+    site: u32,
+    gradient: f32,
 }
 
 /// Appends site `i`'s neighbours (those `gather` appends to a list, each once) to `rows` as `(reach, neighbour)`, by
@@ -973,13 +988,16 @@ fn sorted_by_reach(
     i: u32,
     gather: impl FnOnce(&mut Vec<u32>),
     list: &mut Vec<u32>,
-    rows: &mut Vec<(f64, u32)>,
+    rows: &mut Vec<Neighbour>,
 ) {
     list.clear();
     gather(list);
     let start = rows.len();
-    rows.extend(list.iter().map(|&m| (bisector_reach(points, psi, i, m), m)));
-    rows[start..].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    rows.extend(list.iter().map(|&m| {
+        let (reach, distance) = bisector_reach(points, psi, i, m);
+        Neighbour { reach, site: m, gradient: f32_at_least(2.0 * distance) }
+    }));
+    rows[start..].sort_unstable_by(|a, b| a.reach.total_cmp(&b.reach).then(a.site.cmp(&b.site)));
 }
 
 /// A lower bound on the signed distance from site `i` to its bisector with `m`, `t = (d^2 + psi_m - psi_i) / (2 d)`
@@ -988,13 +1006,24 @@ fn sorted_by_reach(
 /// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
 /// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
 /// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
-fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> f64 {
+/// Also gives `d` as computed.
+fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> (f64, f64) {
     let (i, m) = (i as usize, m as usize);
     let delta = sub(points[m], points[i]);
     let d2 = dot(delta, delta);
     let d = d2.sqrt();
     let t = (d2 + psi[m] - psi[i]) / (2.0 * d);
-    t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d
+    (t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d, d)
+}
+
+/// The least `f32` not below `x` (infinite beyond the `f32` range).
+fn f32_at_least(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) >= x {
+        f
+    } else {
+        f.next_up()
+    }
 }
 
 /// `|x - y|^2 + psi` in floating point, and the sum of the magnitudes it is made of (its rounding error is a few

@@ -9,7 +9,7 @@
 //! ([`super::constructed`]), let [`PointFilter`] decide most tests first; only the ones it cannot settle prepare the
 //! symbolic vertex.
 
-use super::constructed::{crossing, reach, Constructed};
+use super::constructed::{crossing, nearer_than, Constructed};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
 use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
@@ -139,7 +139,7 @@ impl<'a> Polygon<'a> {
     /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to `y`: the exact
     /// vertices lie in the balls of radius `error` about the constructed ones ([`reach`]; `false` when unsure).
     pub fn within(&self, y: Point3, r: f64) -> bool {
-        self.vertices.iter().all(|v| reach(v.constructed(), y) < r)
+        self.vertices.iter().all(|v| nearer_than(v.constructed(), y, r))
     }
 
     /// The owner site.
@@ -282,6 +282,39 @@ pub(crate) fn triangle_integrals(t: [Point3; 3], rho: &AffineDensity, y: Point3)
     (mass, moment, cost)
 }
 
+/// `integral of rho`, `integral of rho x` and `integral of rho |x - y|^2` over the convex polygon `vertices` of a
+/// triangle with normal `normal` (of length `length`), counter-clockwise about it, for a uniform `rho`: the sums over
+/// the fan from the first vertex of the closed forms on a triangle `[a, b, c]` of area `A`, `A (a + b + c) / 3` and
+/// `A / 6 (a.a + b.b + c.c + a.b + b.c + c.a)` (corners relative to `y`), each area from the fan triangle's cross
+/// product along the normal (no square root per triangle, unlike [`triangle_integrals`]).
+pub(crate) fn uniform_polygon_integrals(
+    vertices: &[Vertex],
+    normal: Point3,
+    length: f64,
+    rho: f64,
+    y: Point3,
+) -> (f64, Point3, f64) {
+    let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+    if vertices.len() < 3 || !(length > 0.0) {
+        return (mass, moment, cost);
+    }
+    let first = vertices[0].pos;
+    let a = sub(first, y);
+    let aa = dot(a, a);
+    for k in 1..vertices.len() - 1 {
+        let (p, q) = (vertices[k].pos, vertices[k + 1].pos);
+        let (b, c) = (sub(p, y), sub(q, y));
+        // Non-negative for a convex polygon but for rounding; clamped like the unsigned area it replaces.
+        let area = (dot(cross(sub(b, a), sub(c, a)), normal) / (2.0 * length)).max(0.0);
+        mass += area;
+        for d in 0..3 {
+            moment[d] += area * (first[d] + p[d] + q[d]) / 3.0;
+        }
+        cost += area * (aa + dot(b, b) + dot(c, c) + dot(a, b) + dot(b, c) + dot(c, a)) / 6.0;
+    }
+    (rho * mass, moment.map(|m| rho * m), rho * cost)
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::constructed::oracle::{exact_vertex, holds, random_case};
@@ -332,6 +365,50 @@ mod tests {
             }
         }
         assert!(checked > 2000 && tight * 10 > checked * 9 && decided > 2000, "{checked} {tight} {decided}");
+    }
+
+    /// The closed forms for a uniform density agree with the cubic rule of `triangle_integrals` over the same fan, on
+    /// triangles clipped by random bisectors (convex polygons of 3 to 9 vertices, counter-clockwise about the normal).
+    #[test]
+    fn uniform_polygon_integrals_match_the_fan_quadrature() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut compared = 0;
+        for _ in 0..500 {
+            let (corners, points, psi) = random_case::<3>(&mut rng, false, 8);
+            let normal = cross(sub(corners[1], corners[0]), sub(corners[2], corners[0]));
+            if dot(normal, normal) < 1e-6 {
+                continue;
+            }
+            let sites = Sites { points: &points, psi: &psi };
+            let mut piece = Polygon::new(corners, &sites, 0);
+            for m in 1..points.len() as u32 {
+                if piece.clip(m) == Clip::Empty {
+                    break;
+                }
+            }
+            let v = &piece.vertices;
+            if v.len() < 3 {
+                continue;
+            }
+            let rho = 2.5;
+            let flat = AffineDensity::on_triangle(&corners, [rho; 3]);
+            let y = points[0];
+            let (mut mass, mut moment, mut cost) = (0.0, [0.0; 3], 0.0);
+            for k in 1..v.len() - 1 {
+                let (m, c, q) = triangle_integrals([v[0].pos, v[k].pos, v[k + 1].pos], &flat, y);
+                mass += m;
+                cost += q;
+                for a in 0..3 {
+                    moment[a] += c[a];
+                }
+            }
+            let (m, c, q) = uniform_polygon_integrals(v, normal, dot(normal, normal).sqrt(), rho, y);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+            assert!(close(m, mass) && close(q, cost), "{m} {mass} {q} {cost}");
+            assert!((0..3).all(|a| close(c[a], moment[a])), "{c:?} {moment:?}");
+            compared += (mass > 1e-6) as usize;
+        }
+        assert!(compared > 200, "{compared}");
     }
 
     #[test]

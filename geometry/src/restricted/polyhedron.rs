@@ -9,7 +9,7 @@
 //! they share two planes. Each vertex keeps its three edges (Geogram's `ConvexCell` keeps the same incidences), so
 //! a clip and the face cycles are linear in the number of vertices.
 
-use super::constructed::{crossing, reach, Constructed};
+use super::constructed::{crossing, nearer_than, Constructed};
 use super::direct::{CellVertex, Inside};
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
@@ -130,7 +130,7 @@ impl<'a> Polyhedron<'a> {
     /// the vertices' rigorous distance bounds ([`reach`]; a NaN bound answers `false`).
     pub fn within(&mut self, y: Point3, r: f64) -> bool {
         debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
-        self.vertices.iter().all(|v| reach(v.constructed(), y) < r)
+        self.vertices.iter().all(|v| nearer_than(v.constructed(), y, r))
     }
 
     /// The owner site.
