@@ -39,7 +39,7 @@ pub struct Args {
     /// Gaussian noise (per coordinate) added to the initial samples.
     #[arg(long, default_value_t = 0.0)]
     pub noise: f64,
-    /// Newton linear solver: auto (multigrid CG from 50,000 points, else CG for tet volumes and Cholesky
+    /// Newton linear solver: auto (multigrid CG from 10,000 points, else CG for tet volumes and Cholesky
     /// otherwise), cholesky, cg or amg.
     #[arg(long, default_value = "auto", value_parser = common::parse_solver)]
     pub solver: LinearSolver,

@@ -32,7 +32,7 @@ pub struct Args {
     /// Stopping norm: l2 (Algorithm 1), max, max-relative.
     #[arg(long, default_value = "l2", value_parser = common::parse_norm)]
     pub norm: ResidualNorm,
-    /// Newton linear solver: auto (multigrid CG from 50,000 points, else CG for tet volumes and Cholesky
+    /// Newton linear solver: auto (multigrid CG from 10,000 points, else CG for tet volumes and Cholesky
     /// otherwise), cholesky, cg or amg.
     #[arg(long, default_value = "auto", value_parser = common::parse_solver)]
     pub solver: LinearSolver,

@@ -13,13 +13,16 @@
 //!   and 0.46 s;
 //! - volume cells form 3D graphs, whose factors fill in: the unit cube (6 tets) to 1e4 points took 0.50 s by
 //!   Cholesky and 0.25 s by CG, to 3e4 points 8.0 s and 2.5 s;
-//! - multigrid needs 5-15 CG iterations per Newton step on either, against 70-270 for Jacobi on the cube. Its
-//!   setup costs as much as a direct solve on 1e4 points (square 0.12 s either way, torus 0.14 s against 0.12 s,
-//!   cube 0.18 s against Jacobi's 0.14 s), but it grows linearly: on 1e5 points the square took 1.1 s against
-//!   Cholesky's 1.75 s, the cube 1.56 s against Jacobi's 1.90 s, and on 1e6 points the square 11.2 s against
-//!   Cholesky's 37 s.
+//! - multigrid needs 5-15 CG iterations per Newton step on either, against 70-270 for Jacobi on the cube, and its
+//!   hierarchy is kept across steps near convergence. Its setup grows linearly: on 1e5 points the square took 1.1 s
+//!   against Cholesky's 1.75 s, the cube 1.56 s against Jacobi's 1.90 s, and on 1e6 points the square 11.2 s against
+//!   Cholesky's 37 s. From 1e4 points it is the fastest of the three (medians of 5-9 alternated runs, 2 threads):
+//!   the torus's 10k noisy samples 0.055 s against Cholesky's 0.09-0.13 s (solve 0.58 s against 0.70 s), the square
+//!   to 1e4 0.092 s against 0.114 s and to 3e4 0.28 s against 0.42 s, the cube to 1e4 0.118 s against Jacobi's
+//!   0.115 s and to 3e4 0.33 s against 0.39 s. Below, the three are within the noise of each other (square to 1e3
+//!   and 3e3, torus to 2e3).
 //!
-//! [`LinearSolver::Auto`], the default, picks multigrid from 50,000 sites on, below that Cholesky for planar and
+//! [`LinearSolver::Auto`], the default, picks multigrid from 10,000 sites on, below that Cholesky for planar and
 //! surface sources and Jacobi CG for volumes ([`super::CellOracle::volumetric`]).
 
 use super::amg::{Amg, Csr};
@@ -30,7 +33,7 @@ use rayon::prelude::*;
 /// Which linear solver computes the Newton direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum LinearSolver {
-    /// [`LinearSolver::Amg`] from 50,000 sites on; below, [`LinearSolver::Cg`] for volume sources and
+    /// [`LinearSolver::Amg`] from 10,000 sites on; below, [`LinearSolver::Cg`] for volume sources and
     /// [`LinearSolver::Cholesky`] for the others (see the module documentation for the measurements behind it).
     #[default]
     Auto,

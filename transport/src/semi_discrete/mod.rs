@@ -12,7 +12,7 @@
 //! - [`solve`] / [`solve_with_progress`]: Algorithm 1, with [`SolveOptions`] and a [`Solution`] holding the weights,
 //!   masses, centroids, `W2^2` and a per-iteration [`IterationLog`].
 //! - [`LinearSolver`]: faer sparse Cholesky, or CG preconditioned by Jacobi or by smoothed-aggregation multigrid,
-//!   for the Newton system (by default multigrid from 50,000 sites on, below that CG for volumes and Cholesky
+//!   for the Newton system (by default multigrid from 10,000 sites on, below that CG for volumes and Cholesky
 //!   otherwise).
 //! - [`SolveError`]: what cannot work (duplicate or non-finite targets, non-positive masses, a disconnected
 //!   support, targets that cannot be separated, a failed step).

@@ -22,7 +22,7 @@ pub enum ResidualNorm {
 
 /// From this many sites on, [`LinearSolver::Auto`] is [`LinearSolver::Amg`] (see the `linear` module's
 /// measurements).
-const AMG_FROM: usize = 50_000;
+const AMG_FROM: usize = 10_000;
 
 /// Options of [`solve`].
 #[derive(Clone, Debug)]
