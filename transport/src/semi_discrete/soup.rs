@@ -12,7 +12,7 @@ use super::oracle::CellOracle;
 use monge_geometry::bvh::{TetBvh, TriangleBvh};
 use monge_geometry::mesh::{TetMesh, TriMesh};
 use monge_geometry::restricted::{CellIntegrals, LaguerreDiagram, Pieces, RestrictedError, SimplexSoup, SoupKind};
-use std::collections::HashMap;
+use rayon::prelude::*;
 use std::sync::Mutex;
 
 /// A simplex soup with its BVH, ready for [`super::solve`].
@@ -140,20 +140,37 @@ impl CellOracle for SoupSource<'_> {
 
 /// Components of the soup's simplices joined through shared facets (vertices compared by coordinates), largest
 /// first. Zero-measure simplices are left out (they carry no mass).
+///
+/// Vertices are welded and facets matched by sorting, not hashing: with one hashed `Vec` per facet this took 6.2 ms
+/// of the torus's 0.5 s solve, sorted (the facets in parallel) 2.6 ms.
 pub fn facet_components(soup: &SimplexSoup) -> Vec<SupportComponent> {
     let n = soup.len();
     let k = soup.corners_per_simplex();
     let verts = soup.vertices();
-    // Weld vertices by coordinates.
-    let mut ids: HashMap<[u64; 3], u32> = HashMap::new();
-    let welded: Vec<u32> = verts
-        .iter()
-        .map(|p| {
-            let key = p.map(|x| (x + 0.0).to_bits());
-            let next = ids.len() as u32;
-            *ids.entry(key).or_insert(next)
-        })
-        .collect();
+    // Weld vertices by coordinates (`+ 0.0` makes -0 and 0 one key).
+    let key = |v: usize| verts[v].map(|x| (x + 0.0).to_bits());
+    let mut by_position: Vec<u32> = (0..verts.len() as u32).collect();
+    by_position.sort_unstable_by_key(|&v| (key(v as usize), v));
+    let mut welded = vec![0u32; verts.len()];
+    for (rank, w) in by_position.iter().enumerate() {
+        let same = rank > 0 && key(by_position[rank - 1] as usize) == key(*w as usize);
+        welded[*w as usize] = if same { welded[by_position[rank - 1] as usize] } else { *w };
+    }
+    let live: Vec<bool> = (0..n).map(|s| soup.measure(s) > 0.0).collect();
+    // Every facet of every live simplex as its sorted welded vertices (unused slots `u32::MAX`) and its simplex.
+    let mut facets: Vec<([u32; 3], u32)> = Vec::with_capacity(n * k);
+    for s in (0..n).filter(|&s| live[s]) {
+        let v = &soup.simplex(s)[..k];
+        for skip in 0..k {
+            let mut f = [u32::MAX; 3];
+            for (slot, c) in (0..k).filter(|&c| c != skip).enumerate() {
+                f[slot] = welded[v[c] as usize];
+            }
+            f.sort_unstable();
+            facets.push((f, s as u32));
+        }
+    }
+    facets.par_sort_unstable();
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut x: usize) -> usize {
         while parent[x] != x {
@@ -162,40 +179,131 @@ pub fn facet_components(soup: &SimplexSoup) -> Vec<SupportComponent> {
         }
         x
     }
-    let mut facet_owner: HashMap<Vec<u32>, usize> = HashMap::new();
-    let live: Vec<bool> = (0..n).map(|s| soup.measure(s) > 0.0).collect();
-    for s in 0..n {
-        if !live[s] {
-            continue;
-        }
-        let v: Vec<u32> = soup.simplex(s)[..k].iter().map(|&i| welded[i as usize]).collect();
-        for skip in 0..k {
-            let mut f: Vec<u32> = (0..k).filter(|&c| c != skip).map(|c| v[c]).collect();
-            f.sort_unstable();
-            match facet_owner.get(&f) {
-                Some(&o) => {
-                    let (a, b) = (find(&mut parent, o), find(&mut parent, s));
-                    if a != b {
-                        parent[a.max(b)] = a.min(b);
-                    }
-                }
-                None => {
-                    facet_owner.insert(f, s);
-                }
+    for w in facets.windows(2) {
+        if w[0].0 == w[1].0 {
+            let (a, b) = (find(&mut parent, w[0].1 as usize), find(&mut parent, w[1].1 as usize));
+            if a != b {
+                parent[a.max(b)] = a.min(b);
             }
         }
     }
-    let mut comps: HashMap<usize, SupportComponent> = HashMap::new();
-    for s in 0..n {
-        if !live[s] {
-            continue;
-        }
+    // Each root is its component's smallest simplex (unions keep the smaller root), so a component is first met at
+    // its root.
+    let mut index = vec![usize::MAX; n];
+    let mut out: Vec<SupportComponent> = Vec::new();
+    for s in (0..n).filter(|&s| live[s]) {
         let r = find(&mut parent, s);
-        let c = comps.entry(r).or_insert(SupportComponent { simplices: 0, mass: 0.0, first_simplex: s });
+        if index[r] == usize::MAX {
+            index[r] = out.len();
+            out.push(SupportComponent { simplices: 0, mass: 0.0, first_simplex: s });
+        }
+        let c = &mut out[index[r]];
         c.simplices += 1;
         c.mass += soup.simplex_mass(s);
     }
-    let mut out: Vec<SupportComponent> = comps.into_values().collect();
     out.sort_by(|a, b| b.simplices.cmp(&a.simplices).then(a.first_simplex.cmp(&b.first_simplex)));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The components by brute force: simplices joined when they share a facet, vertices compared by coordinates,
+    /// grown from the smallest unassigned simplex; sorted as `facet_components` sorts them.
+    fn brute_force(soup: &SimplexSoup) -> Vec<(usize, usize, f64)> {
+        let (n, k) = (soup.len(), soup.corners_per_simplex());
+        let corners = |s: usize| -> Vec<[u64; 3]> {
+            soup.simplex(s)[..k].iter().map(|&v| soup.vertices()[v as usize].map(|x| (x + 0.0).to_bits())).collect()
+        };
+        let share_facet = |a: usize, b: usize| {
+            let (ca, cb) = (corners(a), corners(b));
+            ca.iter().filter(|p| cb.contains(p)).count() >= k - 1
+        };
+        let live: Vec<bool> = (0..n).map(|s| soup.measure(s) > 0.0).collect();
+        let mut assigned = vec![false; n];
+        let mut out = Vec::new();
+        for first in 0..n {
+            if !live[first] || assigned[first] {
+                continue;
+            }
+            let (mut members, mut queue) = (vec![], vec![first]);
+            assigned[first] = true;
+            while let Some(s) = queue.pop() {
+                members.push(s);
+                for t in 0..n {
+                    if live[t] && !assigned[t] && share_facet(s, t) {
+                        assigned[t] = true;
+                        queue.push(t);
+                    }
+                }
+            }
+            members.sort_unstable();
+            out.push((members.len(), first, members.iter().map(|&s| soup.simplex_mass(s)).sum()));
+        }
+        out.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        out
+    }
+
+    /// Random triangles on a 4 x 4 lattice of positions, each vertex listed once per use (so that only welding by
+    /// coordinates joins them), some of them flat; and the same for tetrahedra on a 3 x 3 x 3 lattice.
+    #[test]
+    fn facet_components_match_a_brute_force_search() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut several = [0; 2];
+        for case in 0..60 {
+            let volume = case % 2 == 1;
+            let (k, side) = if volume { (4, 3) } else { (3, 4) };
+            let count = rng.gen_range(1..25);
+            let mut vertices = Vec::new();
+            let mut simplices = Vec::new();
+            for _ in 0..count {
+                let mut simplex = Vec::new();
+                for _ in 0..k {
+                    let mut p = [0.0; 3];
+                    for a in 0..if volume { 3 } else { 2 } {
+                        // Signed, so that -0 and 0 both occur (one point).
+                        let sign: f64 = if rng.gen() { 1.0 } else { -1.0 };
+                        p[a] = rng.gen_range(0..side) as f64 * sign;
+                    }
+                    simplex.push(vertices.len() as u32);
+                    vertices.push(p);
+                }
+                simplices.push(simplex);
+            }
+            let soup = if volume {
+                // Positively oriented (flat ones as they come).
+                let volume6 = |t: &[u32]| {
+                    let p = |i: usize| vertices[t[i] as usize];
+                    let d = |i: usize| [p(i)[0] - p(0)[0], p(i)[1] - p(0)[1], p(i)[2] - p(0)[2]];
+                    let (a, b, c) = (d(1), d(2), d(3));
+                    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                        + a[2] * (b[0] * c[1] - b[1] * c[0])
+                };
+                let tets = simplices
+                    .iter()
+                    .map(|s| if volume6(s) < 0.0 { [s[1], s[0], s[2], s[3]] } else { [s[0], s[1], s[2], s[3]] })
+                    .collect();
+                SimplexSoup::from_tet_mesh(&TetMesh { vertices, tets, ..Default::default() }).unwrap()
+            } else {
+                let triangles = simplices.iter().map(|s| [s[0], s[1], s[2]]).collect();
+                SimplexSoup::from_tri_mesh(&TriMesh { vertices, triangles, ..Default::default() }).unwrap()
+            };
+            let fast: Vec<(usize, usize, f64)> =
+                facet_components(&soup).iter().map(|c| (c.simplices, c.first_simplex, c.mass)).collect();
+            assert_eq!(fast, brute_force(&soup), "case {case}");
+            several[volume as usize] += (fast.len() > 1) as usize;
+        }
+        assert!(several[0] > 10 && several[1] > 10, "{several:?}");
+    }
+
+    #[test]
+    fn a_closed_torus_is_one_component() {
+        let soup = SimplexSoup::from_tri_mesh(&TriMesh::torus(40, 16)).unwrap();
+        let components = facet_components(&soup);
+        assert_eq!(components.len(), 1);
+        assert_eq!(components[0].simplices, soup.len());
+        assert_eq!(components[0].first_simplex, 0);
+    }
 }
