@@ -836,6 +836,8 @@ trait Clippable<'a> {
     fn set_simplex(&mut self, corners: [Point3; 4], owner: u32);
     fn reset(&mut self, owner: u32);
     fn clip(&mut self, m: u32) -> Clip;
+    /// Whether the whole simplex is known to lie on the owner's side of the bisector (owner, m), so that the clip by
+    /// it can be skipped (rigorously; `false` when unsure).
     fn simplex_inside(&self, m: u32) -> bool;
     /// Whether the piece lies in the open ball of radius `r` about `y` (rigorously; `false` when unsure).
     fn within(&mut self, y: Point3, r: f64) -> bool;
@@ -858,8 +860,11 @@ impl<'a> Clippable<'a> for Polygon<'a> {
     fn clip(&mut self, m: u32) -> Clip {
         Polygon::clip(self, m)
     }
-    fn simplex_inside(&self, m: u32) -> bool {
-        self.triangle_inside(m)
+    fn simplex_inside(&self, _: u32) -> bool {
+        // Never known before the clip: its test of the polygon's few vertices costs little more than one of the
+        // triangle's corners would, and the corners' test settled only a quarter of the bisectors it was asked about
+        // (on the torus; one evaluation took 7% less without it).
+        false
     }
     fn within(&mut self, y: Point3, r: f64) -> bool {
         Polygon::within(self, y, r)

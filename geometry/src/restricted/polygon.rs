@@ -12,7 +12,7 @@
 use super::constructed::{crossing, nearer_than, Constructed};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
+use monge_predicates::{LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
 
 /// The support of a polygon edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -162,12 +162,6 @@ impl<'a> Polygon<'a> {
         }
         let test = self.sites.site(m);
         self.frame.side_prepared(&self.prepared[self.vertices[k].prepared as usize], test)
-    }
-
-    /// Whether the whole triangle lies on the owner's side of the bisector (owner, m): then so does the polygon.
-    pub fn triangle_inside(&self, m: u32) -> bool {
-        let (owner, test) = (self.sites.site(self.owner), self.sites.site(m));
-        self.corners.iter().all(|&c| laguerre_corner_side(c, owner, test) != Sign::Positive)
     }
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
