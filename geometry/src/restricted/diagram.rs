@@ -283,7 +283,7 @@ impl<'s> LaguerreDiagram<'s> {
         (0..self.real as u32).any(|i| self.triangulation.status(i) != PointStatus::Vertex)
     }
 
-    /// Site `i`'s neighbours in the triangulation as `(reach, neighbour)`, by ascending reach (see `by_reach`):
+    /// Site `i`'s neighbours in the triangulation as [`Neighbour`]s, by ascending reach (see `by_reach`):
     /// the stored list, or the one gathered into `scratch` from the tetrahedra around `i`.
     fn by_reach<'a>(&'a self, i: u32, scratch: &'a mut ListScratch) -> &'a [Neighbour] {
         if !self.offsets.is_empty() {
@@ -985,7 +985,7 @@ struct Neighbour {
     gradient: f32,
 }
 
-/// Appends site `i`'s neighbours (those `gather` appends to a list, each once) to `rows` as `(reach, neighbour)`, by
+/// Appends site `i`'s neighbours (those `gather` appends to a list, each once) to `rows` as [`Neighbour`]s, by
 /// ascending reach then index.
 fn sorted_by_reach(
     points: &[Point3],

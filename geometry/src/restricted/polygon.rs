@@ -137,7 +137,7 @@ impl<'a> Polygon<'a> {
     }
 
     /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to `y`: the exact
-    /// vertices lie in the balls of radius `error` about the constructed ones ([`reach`]; `false` when unsure).
+    /// vertices lie in the balls of radius `error` about the constructed ones ([`nearer_than`]; `false` when unsure).
     pub fn within(&self, y: Point3, r: f64) -> bool {
         self.vertices.iter().all(|v| nearer_than(v.constructed(), y, r))
     }

@@ -127,7 +127,7 @@ impl<'a> Polyhedron<'a> {
     }
 
     /// Whether every exact vertex, hence the piece (their convex hull), is nearer than `r` to the owner `y`, by
-    /// the vertices' rigorous distance bounds ([`reach`]; a NaN bound answers `false`).
+    /// the vertices' rigorous distance bounds ([`nearer_than`]; a NaN bound answers `false`).
     pub fn within(&mut self, y: Point3, r: f64) -> bool {
         debug_assert!(y == self.sites.points[self.owner as usize], "the bounds are about the owner");
         self.vertices.iter().all(|v| nearer_than(v.constructed(), y, r))
