@@ -357,7 +357,7 @@ impl<'s> LaguerreDiagram<'s> {
             .map(|&c| {
                 let mut out = make();
                 let mut queue: Vec<u32> = Vec::new();
-                let mut seen = Visited::default();
+                let mut seen = Visited::new(self.points.len());
                 let mut start = None;
                 let mut piece: Option<C> = None;
                 // Candidates as sort keys (see `candidate_key`) and their reaches, by the index in the keys' low bits.
@@ -761,55 +761,62 @@ impl LaguerreDiagram<'_> {
     }
 }
 
-/// The sites already queued for one simplex: a short list, and a hash set once there are many (a large simplex
-/// can meet thousands of cells).
-#[derive(Default)]
+/// The sites already queued for one simplex: a short list, and once there are many (a large simplex can meet
+/// thousands of cells), a stamp per site, allocated on first need and kept for the chunk's later simplices (a hash
+/// set there took 2% of the unit cube's evaluation to 1e4 sites as six tetrahedra).
 struct Visited {
     list: Vec<u32>,
-    set: std::collections::HashSet<u32, std::hash::BuildHasherDefault<SiteHasher>>,
+    /// `stamps[m] == stamp` when `m` is in the set; empty until a walk outgrows the list.
+    stamps: Vec<u32>,
+    stamp: u32,
+    /// Whether this simplex's sites are in the stamps (the list outgrown).
+    stamped: bool,
+    /// The number of sites, auxiliary ones included.
+    sites: usize,
 }
 
-/// A multiplicative hash for site indices (SipHash's resistance to crafted keys buys nothing here and cost 3% of a
-/// large-simplex run). Only membership is asked of the set, so its iteration order never matters.
-#[derive(Default)]
-struct SiteHasher(u64);
-
-impl std::hash::Hasher for SiteHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(8) ^ b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        }
-    }
-    fn write_u32(&mut self, x: u32) {
-        // Fibonacci hashing; the table takes its bucket from the high bits too (hashbrown uses the top 7 bits as
-        // tags and the low bits as the bucket), so mix both ends.
-        let h = (x as u64 ^ self.0).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        self.0 = h ^ (h >> 32);
-    }
-}
+/// The largest walk kept in the list alone.
+const VISITED_LIST: usize = 32;
 
 impl Visited {
+    fn new(sites: usize) -> Visited {
+        Visited { list: Vec::with_capacity(VISITED_LIST), stamps: Vec::new(), stamp: 1, stamped: false, sites }
+    }
+
     fn clear(&mut self) {
         self.list.clear();
-        self.set.clear();
+        if self.stamped {
+            self.stamped = false;
+            self.stamp = self.stamp.wrapping_add(1);
+            if self.stamp == 0 {
+                self.stamps.fill(0);
+                self.stamp = 1;
+            }
+        }
     }
 
     /// Adds `m`; whether it was new.
     fn insert(&mut self, m: u32) -> bool {
-        if self.list.len() < 32 {
+        if !self.stamped {
             if self.list.contains(&m) {
                 return false;
             }
-            self.list.push(m);
-            return true;
+            if self.list.len() < VISITED_LIST {
+                self.list.push(m);
+                return true;
+            }
+            if self.stamps.is_empty() {
+                self.stamps = vec![0; self.sites];
+            }
+            for &k in &self.list {
+                self.stamps[k as usize] = self.stamp;
+            }
+            self.stamped = true;
         }
-        if self.set.is_empty() {
-            self.set.extend(self.list.iter().copied());
-        }
-        self.set.insert(m)
+        let slot = &mut self.stamps[m as usize];
+        let new = *slot != self.stamp;
+        *slot = self.stamp;
+        new
     }
 }
 
@@ -1131,6 +1138,31 @@ fn with_auxiliary_sites(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> (V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The visited set answers as a hash set does, through walks shorter and longer than its list, across clears
+    /// (stamps reused from one walk to the next) and across the wrap of the stamp counter.
+    #[test]
+    fn visited_sites_match_a_hash_set() {
+        let mut state = 7u64;
+        let mut next = |m: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % m
+        };
+        let mut seen = Visited::new(500);
+        for walk in 0..300 {
+            if walk == 200 {
+                seen.stamp = u32::MAX - 1; // the wrap, a few walks on
+            }
+            seen.clear();
+            let mut oracle = std::collections::HashSet::new();
+            let (length, range) = (next(200) as usize, 1 + next(500));
+            for _ in 0..length {
+                let m = next(range) as u32;
+                assert_eq!(seen.insert(m), oracle.insert(m), "walk {walk}");
+            }
+        }
+        assert!(!seen.stamps.is_empty() && seen.stamp < 200, "the stamps were used and wrapped");
+    }
 
     /// Sorting candidate keys orders by decreasing depth (`total_cmp`), then increasing site.
     #[test]
