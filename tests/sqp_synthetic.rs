@@ -4,7 +4,7 @@
 
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
-use monge_transport::sqp::{solve, Interpolation, SqpError, SqpOptions, SqpResult, Stabilisation};
+use monge_transport::sqp::{solve, Interpolation, LinearSolver, SqpError, SqpOptions, SqpResult, Stabilisation};
 
 const SIGMA: f64 = 0.1;
 
@@ -150,7 +150,26 @@ fn continuation_reaches_the_same_solution() {
 /// The paper's stabilisation gamma = h^2 with the multigrid Schur block recovers the same map.
 #[test]
 fn paper_stabilisation_recovers_the_map() {
-    let (r, err) = run(2, 16, 0.5, &SqpOptions { stabilisation: Stabilisation::Paper, ..SqpOptions::default() });
+    let opts = SqpOptions { stabilisation: Stabilisation::Paper, linear_solver: LinearSolver::Gmres, ..SqpOptions::default() };
+    let (r, err) = run(2, 16, 0.5, &opts);
     eprintln!("paper stabilisation, h=1/16: error {err:.3e}, SQP {}, GMRES {}", r.sqp_iterations, r.gmres_iterations);
     assert!(r.converged && err < 3.5e-3, "{err}");
+}
+
+/// The direct KKT solve (default) and the paper's GMRES step converge to the same discrete map, and the GMRES run
+/// reports its iterations while the direct one reports none.
+#[test]
+fn direct_and_gmres_steps_reach_the_same_map() {
+    let (direct, e1) = run(2, 32, 0.5, &SqpOptions::default());
+    let (iterative, e2) = run(2, 32, 0.5, &SqpOptions { linear_solver: LinearSolver::Gmres, ..SqpOptions::default() });
+    eprintln!(
+        "h=1/32: direct {} SQP, error {e1:.3e}; GMRES {} SQP, {} GMRES, error {e2:.3e}",
+        direct.sqp_iterations, iterative.sqp_iterations, iterative.gmres_iterations
+    );
+    assert!(direct.converged && iterative.converged);
+    assert_eq!(direct.gmres_iterations, 0);
+    assert!(iterative.gmres_iterations > 0);
+    let diff = direct.displacement.iter().zip(&iterative.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 1e-6, "the two solvers' maps differ by {diff}");
+    assert!(e1 < 7e-4 && e2 < 7e-4, "errors {e1} {e2}");
 }

@@ -11,7 +11,7 @@
 //! `warped.png` and `grid.svg` (the deformed grid). Existing files are not overwritten without `--force`.
 
 use super::CliError;
-use monge_transport::sqp::{solve_with_progress, Interpolation, SqpOptions, SqpResult};
+use monge_transport::sqp::{solve_with_progress, Interpolation, LinearSolver, SqpOptions, SqpResult};
 use serde::Serialize;
 use std::io::{BufReader, Read, Write};
 use std::path::{Path, PathBuf};
@@ -38,6 +38,13 @@ pub struct Args {
     /// Solve coarse-to-fine (multilevel start).
     #[arg(long)]
     pub multilevel: bool,
+    /// The coarsest grid of `--multilevel`, cells per axis (coarser grids than the densities resolve can stall).
+    #[arg(long, default_value_t = 8)]
+    pub min_multilevel_cells: usize,
+    /// The step's linear solve: `direct` (sparse L D L^T of the KKT system, default) or `gmres` (the paper's
+    /// preconditioned GMRES on the augmented system).
+    #[arg(long, default_value = "direct")]
+    pub solver: String,
     /// SQP iteration cap.
     #[arg(long, default_value_t = 100)]
     pub max_iterations: usize,
@@ -56,6 +63,7 @@ pub struct Args {
 struct Report {
     sqp_iterations: usize,
     gmres_iterations: usize,
+    linear_solver: &'static str,
     w2_squared: f64,
     curl_reduction: f64,
     min_jacobian: f64,
@@ -292,6 +300,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         "linear" => Interpolation::Linear,
         other => return Err(CliError::InvalidArgument(format!("--interpolation {other}: need cubic or linear"))),
     };
+    let linear_solver = match args.solver.as_str() {
+        "direct" => LinearSolver::Direct,
+        "gmres" => LinearSolver::Gmres,
+        other => return Err(CliError::InvalidArgument(format!("--solver {other}: need direct or gmres"))),
+    };
     if !(args.floor.is_finite() && args.floor >= 0.0) {
         return Err(CliError::InvalidArgument(format!("--floor {}: need a non-negative number", args.floor)));
     }
@@ -330,6 +343,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         beta: args.beta,
         interpolation,
         multilevel: args.multilevel,
+        min_multilevel_cells: args.min_multilevel_cells,
+        linear_solver,
         max_iterations: args.max_iterations,
         ..SqpOptions::default()
     };
@@ -379,6 +394,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let report = Report {
         sqp_iterations: r.sqp_iterations,
         gmres_iterations: r.gmres_iterations,
+        linear_solver: if linear_solver == LinearSolver::Direct { "direct" } else { "gmres" },
         w2_squared: r.w2_squared,
         curl_reduction: r.curl_reduction,
         min_jacobian: r.min_jacobian,

@@ -3,12 +3,12 @@
 //! [`SqpError`](super::SqpError), never a panic or a hang; a result must have a finite W2^2 and Jacobian.
 //!
 //! Byte layout: `[mode, nx, ny, nz, values..]`. `mode & 1` picks 3D, `mode & 2` the multilevel start, `mode & 4` the
-//! paper's stabilisation; each `n` is `2 + byte % 3` (a 2-cell axis is the smallest the solver takes; `nx = 0xff`
+//! paper's stabilisation, `mode & 8` the paper's GMRES step instead of the direct KKT solve; each `n` is `2 + byte % 3` (a 2-cell axis is the smallest the solver takes; `nx = 0xff`
 //! asks for a 1-cell axis, which must be refused). Values are one byte per cell, source then target, as
 //! `byte / 16`, with `0xff` read as NaN and `0xfe` as `-1` (to reach the non-finite and negative errors); missing
 //! bytes repeat the data cyclically, so short inputs still fill both grids.
 
-use super::{solve, SqpError, SqpOptions, Stabilisation};
+use super::{solve, LinearSolver, SqpError, SqpOptions, Stabilisation};
 
 /// Decode `data` and run the solve (see the module documentation).
 pub fn check(data: &[u8]) {
@@ -36,6 +36,7 @@ pub fn check(data: &[u8]) {
         max_backtracks: 6,
         multilevel: mode & 2 != 0,
         stabilisation: if mode & 4 != 0 { Stabilisation::Paper } else { Stabilisation::Scaled },
+        linear_solver: if mode & 8 != 0 { LinearSolver::Gmres } else { LinearSolver::Direct },
         ..SqpOptions::default()
     };
     match solve(&source, &target, &dims, &options) {
@@ -51,5 +52,7 @@ pub fn check(data: &[u8]) {
         | Err(SqpError::ZeroMass { .. })
         | Err(SqpError::LineSearchFailed { .. }) => {}
         Err(e @ SqpError::InvalidOption(_)) => panic!("the fuzz options are valid: {e}"),
+        // the KKT matrix is quasi-definite for every admissible input: a failed factorisation is a bug
+        Err(e @ SqpError::LinearSolveFailed { .. }) => panic!("{e}"),
     }
 }

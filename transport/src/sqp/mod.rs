@@ -30,7 +30,13 @@
 //!   cell (raw determinant `<= 0`) are rejected.
 //!
 //! ## The step (Section 4)
-//! Each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by right-preconditioned GMRES
+//! By default ([`LinearSolver::Direct`]) each SQP iteration solves the stabilised KKT system (4.2) exactly, by a
+//! sparse `L D L^T` factorisation under a nested-dissection order made once per grid (`direct.rs`): on 2D grids
+//! this is far faster than the iterative solve the paper describes, which follows and remains available as
+//! [`LinearSolver::Gmres`] (on the floored Gaussian pair at 128^2: 16 SQP iterations in 2.8 s against 49 s for the
+//! best GMRES configuration).
+//!
+//! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by right-preconditioned GMRES
 //! ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u` ([`SqpOptions::augmentation`], default 3; the
 //! paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
 //! ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly equivalent to (4.2): with the printed
@@ -73,6 +79,7 @@
 //! assert!(r.w2_squared > 0.0 && r.displacement[nodes + mid].abs() < 1e-6);
 //! ```
 
+mod direct;
 pub mod fuzzing;
 pub mod gmres;
 pub mod grid;
@@ -148,6 +155,14 @@ pub enum SqpError {
         /// The SQP iteration (1-based).
         iteration: usize,
     },
+    /// The direct factorisation of a step's KKT system failed (a non-finite entry, or a pivot of the wrong sign).
+    #[error("the KKT factorisation failed at SQP iteration {iteration}: {reason}")]
+    LinearSolveFailed {
+        /// The SQP iteration (1-based).
+        iteration: usize,
+        /// What the factorisation reported.
+        reason: String,
+    },
 }
 
 /// The pressure stabilisation `S = gamma (-Delta_h)` of (4.1) and the matching Schur-complement approximation.
@@ -164,6 +179,18 @@ pub enum Stabilisation {
     Scaled,
 }
 
+/// How the linear system of each SQP step is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LinearSolver {
+    /// The stabilised KKT system (4.2) factored as `L D L^T` by a sparse direct solver (faer), the fill-reducing
+    /// order computed once per grid. The step is exact (up to round-off), so [`SqpResult::gmres_iterations`] is 0.
+    #[default]
+    Direct,
+    /// The paper's inexact solve: right-preconditioned GMRES on the augmented system (4.3) with the block
+    /// preconditioner (4.4) and a multigrid V-cycle for `H_ag`.
+    Gmres,
+}
+
 /// Settings of [`solve`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct SqpOptions {
@@ -176,13 +203,18 @@ pub struct SqpOptions {
     pub exact_augmentation: bool,
     /// The stabilisation of (4.1) and the Schur approximation.
     pub stabilisation: Stabilisation,
+    /// Direct factorisation of the step's KKT system, or the paper's preconditioned GMRES.
+    pub linear_solver: LinearSolver,
     /// Weight `kappa` of the hourglass control `kappa beta/2 sum_cells V |G v|^2` (see the module docs; 0: none).
     pub hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
     pub interpolation: Interpolation,
     /// SQP iteration cap (the paper: 100).
     pub max_iterations: usize,
-    /// Stop when the accepted step moves no node by more than this (unit-box lengths) ...
+    /// Stop when the accepted step moves no node by more than this (unit-box lengths) ... (default 1e-7: the
+    /// Newton matrix leaves out the constraint's curvature, so the last steps shrink only linearly, by 0.4-0.5 per
+    /// iteration on the Gaussian benchmark pair; steps below 1e-7 changed neither W2^2 in its first ten digits nor
+    /// the constraint residual, already at round-off)
     pub step_tolerance: f64,
     /// ... and the stabilised constraint residual `|c - S p|_inf` relative to `max mu_0` is below this.
     pub constraint_tolerance: f64,
@@ -215,8 +247,9 @@ impl Default for SqpOptions {
             interpolation: Interpolation::Cubic,
             hourglass: 0.0,
             stabilisation: Stabilisation::Scaled,
+            linear_solver: LinearSolver::Direct,
             max_iterations: 100,
-            step_tolerance: 1e-9,
+            step_tolerance: 1e-7,
             constraint_tolerance: 1e-8,
             gmres_tolerance: 1e-1,
             gmres_restart: 60,

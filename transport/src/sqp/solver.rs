@@ -1,10 +1,11 @@
 //! The discrete problem of Sections 3–4 and the inexact SQP iteration that solves it.
 
+use super::direct::KktSolver;
 use super::gmres::gmres;
 use super::grid::{interpolate_with, Grid, Interpolation};
 use super::mg::{Centring, Multigrid};
 use super::sparse::Csr;
-use super::{IterationLog, SqpError, SqpOptions, SqpResult, Stabilisation};
+use super::{IterationLog, LinearSolver, SqpError, SqpOptions, SqpResult, Stabilisation};
 use rayon::prelude::*;
 
 /// Per-cell quantities at the current displacement.
@@ -322,11 +323,12 @@ pub(crate) fn sqp(
     // the -w c_u^T S term of the exactly equivalent augmented system (dropped in the paper's (4.3))
     let wx = if opts.exact_augmentation { w } else { 0.0 };
     // Schur approximation (I/w + S)^{-1}: constant over the iteration.
-    let schur_mg = match opts.stabilisation {
-        Stabilisation::Paper => {
+    // (only the GMRES step uses it)
+    let schur_mg = match (opts.linear_solver, opts.stabilisation) {
+        (LinearSolver::Gmres, Stabilisation::Paper) => {
             Some(Multigrid::new(grid, Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0), Centring::Cell, 2))
         }
-        Stabilisation::Scaled => None,
+        _ => None,
     };
     let h_base = disc.curl_t_curl.add(disc.beta, &Csr::identity(ndof), 0.0);
     let mut mass_diag = vec![0.0; ndof];
@@ -337,6 +339,7 @@ pub(crate) fn sqp(
     let h_fixed = h_base.add(1.0, &mass_csr, 1.0);
 
     let mut log = Vec::new();
+    let mut kkt: Option<KktSolver> = None;
     let mut gmres_total = 0usize;
     let mut ev = disc.eval(&v);
     let mut rho: f64 = 1.0;
@@ -358,64 +361,23 @@ pub(crate) fn sqp(
         let r1: Vec<f64> = (0..ndof).map(|q| -(grad_j[q] + btp[q]) * disc.free[q]).collect();
         let r2: Vec<f64> = (0..nc).map(|k| -(c[k] - sp[k])).collect();
         let constraint_res = inf(&r2) / disc.sqrt_v / f_inf;
-        // augmented operator A = H + w B^T B
-        let btb = bt.matmul(&b);
-        let a = h_fixed.add(1.0, &btb, w);
-        let a_mg = Multigrid::new(grid, a.clone(), Centring::Nodal, opts.smoothing_sweeps);
-        let n = ndof + nc;
-        let mut rhs = vec![0.0; n];
-        let mut tmp = vec![0.0; ndof];
-        bt.matvec(&r2, &mut tmp);
-        for q in 0..ndof {
-            rhs[q] = r1[q] + w * tmp[q] * disc.free[q];
-        }
-        rhs[ndof..].copy_from_slice(&r2);
-        let mut apply = |x: &[f64], y: &mut [f64]| {
-            let (x1, x2) = x.split_at(ndof);
-            let (y1, y2) = y.split_at_mut(ndof);
-            let mut s2 = vec![0.0; nc];
-            disc.stab.matvec(x2, &mut s2);
-            let z: Vec<f64> = (0..nc).map(|k| x2[k] - wx * s2[k]).collect();
-            a.matvec(x1, y1);
-            let mut t1 = vec![0.0; ndof];
-            bt.matvec(&z, &mut t1);
-            for q in 0..ndof {
-                y1[q] += t1[q] * disc.free[q];
+        let (step, gmres_its, gmres_rel) = if opts.linear_solver == LinearSolver::Direct {
+            if kkt.is_none() {
+                kkt = Some(KktSolver::new(grid, &h_fixed, &b, &disc.stab, &disc.free).map_err(|e| {
+                    SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 }
+                })?);
             }
-            b.matvec(x1, y2);
-            for k in 0..nc {
-                y2[k] -= s2[k];
-            }
+            let solver = kkt.as_mut().expect("just built");
+            let (dv, dp) = solver
+                .solve(&h_fixed, &b, &disc.stab, &r1, &r2)
+                .map_err(|e| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 })?;
+            let mut step = dv;
+            step.extend_from_slice(&dp);
+            (step, 0, 0.0)
+        } else {
+            gmres_step(disc, opts, w, wx, schur_mg.as_ref(), &h_fixed, &b, &bt, &r1, &r2, &mut first_rhs)
         };
-        let mut precond = |r: &[f64], z: &mut [f64]| {
-            let (r1, r2) = r.split_at(ndof);
-            let (z1, z2) = z.split_at_mut(ndof);
-            match &schur_mg {
-                Some(mg) => {
-                    mg.vcycle(r2, z2);
-                    z2.iter_mut().for_each(|x| *x = -*x);
-                }
-                None => z2.iter_mut().zip(r2).for_each(|(z, r)| *z = -w * r),
-            }
-            let mut s2 = vec![0.0; nc];
-            disc.stab.matvec(z2, &mut s2);
-            let zz: Vec<f64> = (0..nc).map(|k| z2[k] - wx * s2[k]).collect();
-            let mut t1 = vec![0.0; ndof];
-            bt.matvec(&zz, &mut t1);
-            let rr: Vec<f64> = (0..ndof).map(|q| (r1[q] - t1[q]) * disc.free[q]).collect();
-            a_mg.vcycle(&rr, z1);
-            for q in 0..ndof {
-                z1[q] *= disc.free[q];
-            }
-        };
-        let mut step = vec![0.0; n];
-        // forcing term: the given tolerance, tightened as the KKT residual falls (Eisenstat–Walker style), so that
-        // GMRES errors in directions the residual barely sees (nodal checkerboards) cannot sustain a cycle
-        let rnorm = rhs.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let r0 = *first_rhs.get_or_insert(rnorm);
-        let eta = opts.gmres_tolerance.min((rnorm / r0).max(1e-10));
-        let out = gmres(n, &rhs, &mut step, eta, opts.gmres_restart, opts.gmres_max_iterations, &mut apply, &mut precond);
-        gmres_total += out.iterations;
+        gmres_total += gmres_its;
         let (dv, dp) = step.split_at(ndof);
         // line search on phi = J + rho |c - S p_hat|_1
         let p_hat: Vec<f64> = (0..nc).map(|k| p[k] + dp[k]).collect();
@@ -461,8 +423,8 @@ pub(crate) fn sqp(
         let first = *curl_first.get_or_insert(curl);
         let entry = IterationLog {
             iteration: iterations,
-            gmres_iterations: out.iterations,
-            gmres_relative_residual: out.relative_residual,
+            gmres_iterations: gmres_its,
+            gmres_relative_residual: gmres_rel,
             step: alpha,
             step_inf,
             constraint_residual: constraint_res,
@@ -498,6 +460,85 @@ pub(crate) fn sqp(
         levels: Vec::new(),
         stages: Vec::new(),
     })
+}
+
+/// The paper's inexact step: GMRES on the augmented system (4.3) (with the `-w c_u^T S` term when `wx = w`),
+/// right-preconditioned by the block triangular (4.4). `first_rhs` keeps the first step's residual norm for the
+/// forcing term. Returns the step `(dv, dp)`, the GMRES iterations and the final relative residual.
+#[allow(clippy::too_many_arguments)]
+fn gmres_step(
+    disc: &Discrete,
+    opts: &SqpOptions,
+    w: f64,
+    wx: f64,
+    schur_mg: Option<&Multigrid>,
+    h_fixed: &Csr,
+    b: &Csr,
+    bt: &Csr,
+    r1: &[f64],
+    r2: &[f64],
+    first_rhs: &mut Option<f64>,
+) -> (Vec<f64>, usize, f64) {
+    let grid = &disc.grid;
+    let (ndof, nc) = (grid.dofs(), grid.cells());
+    // augmented operator A = H + w B^T B
+    let btb = bt.matmul(b);
+    let a = h_fixed.add(1.0, &btb, w);
+    let a_mg = Multigrid::new(grid, a.clone(), Centring::Nodal, opts.smoothing_sweeps);
+    let n = ndof + nc;
+    let mut rhs = vec![0.0; n];
+    let mut tmp = vec![0.0; ndof];
+    bt.matvec(&r2, &mut tmp);
+    for q in 0..ndof {
+        rhs[q] = r1[q] + w * tmp[q] * disc.free[q];
+    }
+    rhs[ndof..].copy_from_slice(&r2);
+    let mut apply = |x: &[f64], y: &mut [f64]| {
+        let (x1, x2) = x.split_at(ndof);
+        let (y1, y2) = y.split_at_mut(ndof);
+        let mut s2 = vec![0.0; nc];
+        disc.stab.matvec(x2, &mut s2);
+        let z: Vec<f64> = (0..nc).map(|k| x2[k] - wx * s2[k]).collect();
+        a.matvec(x1, y1);
+        let mut t1 = vec![0.0; ndof];
+        bt.matvec(&z, &mut t1);
+        for q in 0..ndof {
+            y1[q] += t1[q] * disc.free[q];
+        }
+        b.matvec(x1, y2);
+        for k in 0..nc {
+            y2[k] -= s2[k];
+        }
+    };
+    let mut precond = |r: &[f64], z: &mut [f64]| {
+        let (r1, r2) = r.split_at(ndof);
+        let (z1, z2) = z.split_at_mut(ndof);
+        match &schur_mg {
+            Some(mg) => {
+                mg.vcycle(r2, z2);
+                z2.iter_mut().for_each(|x| *x = -*x);
+            }
+            None => z2.iter_mut().zip(r2).for_each(|(z, r)| *z = -w * r),
+        }
+        let mut s2 = vec![0.0; nc];
+        disc.stab.matvec(z2, &mut s2);
+        let zz: Vec<f64> = (0..nc).map(|k| z2[k] - wx * s2[k]).collect();
+        let mut t1 = vec![0.0; ndof];
+        bt.matvec(&zz, &mut t1);
+        let rr: Vec<f64> = (0..ndof).map(|q| (r1[q] - t1[q]) * disc.free[q]).collect();
+        a_mg.vcycle(&rr, z1);
+        for q in 0..ndof {
+            z1[q] *= disc.free[q];
+        }
+    };
+    let mut step = vec![0.0; n];
+    // forcing term: the given tolerance, tightened as the KKT residual falls (Eisenstat–Walker style), so that
+    // GMRES errors in directions the residual barely sees (nodal checkerboards) cannot sustain a cycle
+    let rnorm = rhs.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let r0 = *first_rhs.get_or_insert(rnorm);
+    let eta = opts.gmres_tolerance.min((rnorm / r0).max(1e-10));
+    let out = gmres(n, &rhs, &mut step, eta, opts.gmres_restart, opts.gmres_max_iterations, &mut apply, &mut precond);
+    (step, out.iterations, out.relative_residual)
 }
 
 #[cfg(test)]
@@ -554,6 +595,60 @@ mod tests {
                     let fd = (disc.eval_cell(&vp, c).c - disc.eval_cell(&vm, c).c) / 2e-6;
                     assert!((fd - e.b[k * ncorner + corner]).abs() < 1e-6 * (1.0 + fd.abs()), "{dims:?} {k} {corner}: {fd} vs {}", e.b[k * ncorner + corner]);
                 }
+            }
+        }
+    }
+
+    /// The direct KKT solve against a dense LU of the whole stabilised KKT matrix (4.2), assembled entry by entry
+    /// over the free dofs and the cells, on a 2D and a 3D grid at a random displacement.
+    #[test]
+    fn direct_kkt_solve_matches_a_dense_solve() {
+        for dims in [vec![5usize, 4], vec![3, 3, 2]] {
+            let grid = Grid::new(&dims);
+            let f: Vec<f64> = (0..grid.cells()).map(|c| 1.0 + 0.3 * ((c * 7) % 5) as f64).collect();
+            let g: Vec<f64> = (0..grid.cells()).map(|c| 1.5 - 0.2 * ((c * 3) % 4) as f64).collect();
+            let disc = Discrete::new(grid.clone(), &f, &g, 100.0, 0.0, Interpolation::Cubic, gamma(&grid, &SqpOptions::default()));
+            let v: Vec<f64> = (0..grid.dofs()).map(|q| disc.free[q] * 0.02 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
+            let ev = disc.eval(&v);
+            let b = disc.jacobian(&ev);
+            let (ndof, nc, nn) = (grid.dofs(), grid.cells(), grid.nodes());
+            let mut h = disc.curl_t_curl.add(disc.beta, &Csr::identity(ndof), 0.0);
+            let md: Vec<f64> = (0..ndof).map(|q| disc.mass[q % nn] * disc.free[q] + (1.0 - disc.free[q])).collect();
+            h = h.add(1.0, &Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md }, 1.0);
+            let r1: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 13) % 7) as f64 - 3.0)).collect();
+            let r2: Vec<f64> = (0..nc).map(|c| ((c * 5) % 3) as f64 - 1.0).collect();
+            let mut kkt = KktSolver::new(&grid, &h, &b, &disc.stab, &disc.free).expect("pattern");
+            let (dv, dp) = kkt.solve(&h, &b, &disc.stab, &r1, &r2).expect("factorisation");
+            // the dense oracle over free dofs then cells
+            let free: Vec<usize> = (0..ndof).filter(|&q| disc.free[q] != 0.0).collect();
+            let n = free.len() + nc;
+            let (hd, bd, sd) = (h.to_dense(), b.to_dense(), disc.stab.to_dense());
+            let mut a = vec![0.0; n * n];
+            for (i, &qi) in free.iter().enumerate() {
+                for (j, &qj) in free.iter().enumerate() {
+                    a[i * n + j] = hd[qi * ndof + qj];
+                }
+                for c in 0..nc {
+                    a[i * n + free.len() + c] = bd[c * ndof + qi];
+                    a[(free.len() + c) * n + i] = bd[c * ndof + qi];
+                }
+            }
+            for c in 0..nc {
+                for e in 0..nc {
+                    a[(free.len() + c) * n + free.len() + e] = -sd[c * nc + e];
+                }
+            }
+            let rhs: Vec<f64> = free.iter().map(|&q| r1[q]).chain(r2.iter().cloned()).collect();
+            let (lu, perm, _) = super::super::mg::lu_factor(a, n).expect("nonsingular");
+            let mut x = vec![0.0; n];
+            super::super::mg::lu_solve(&lu, &perm, n, &rhs, &mut x);
+            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, &q) in free.iter().enumerate() {
+                assert!((dv[q] - x[i]).abs() <= 1e-10 * scale, "{dims:?} dof {q}: {} vs {}", dv[q], x[i]);
+            }
+            assert!((0..ndof).all(|q| disc.free[q] != 0.0 || dv[q] == 0.0), "fixed dofs move");
+            for c in 0..nc {
+                assert!((dp[c] - x[free.len() + c]).abs() <= 1e-10 * scale, "{dims:?} cell {c}: {} vs {}", dp[c], x[free.len() + c]);
             }
         }
     }
