@@ -10,11 +10,12 @@
 //! 2. The synthetic phantom tables (Tables 1–2) at the larger levels.
 //!
 //! `cargo bench --bench sqp` (release). Environment: `SQP_BENCH_RUNS` (default 1; the median of that many runs is
-//! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`. It prints figures only; nothing asserts time.
+//! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`, `SQP_BENCH_GMRES=1` (also time the paper's
+//! GMRES step above 64^2: minutes). It prints figures only; nothing asserts time.
 
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
-use monge_transport::sqp::{solve, SqpOptions};
+use monge_transport::sqp::{solve, LinearSolver, SqpOptions};
 use std::time::Instant;
 
 const BFM_SECONDS: f64 = 6.3;
@@ -95,17 +96,28 @@ fn main() {
         );
         println!("# exact W2^2 of the continuous pair (1D quantile integrals) = {exact:.12e}");
         println!(
-            "{:<34} {:>9} {:>6} {:>7} {:>12} {:>10} {:>6} {:>4}",
-            "configuration", "median s", "SQP", "GMRES", "rel W2 err", "time/BFM", "conv", "lsf"
+            "{:<34} {:>9} {:>6} {:>7} {:>12} {:>12} {:>10} {:>6} {:>4}",
+            "configuration", "median s", "SQP", "GMRES", "rel W2 err", "extrapolated", "time/BFM", "conv", "lsf"
         );
         let (src, dst) = gaussian_pair(n, floor);
-        let configs: Vec<(&str, SqpOptions)> = vec![
-            ("default (w=3)", SqpOptions::default()),
+        let mut configs: Vec<(String, SqpOptions)> = vec![
+            ("direct (default)".into(), SqpOptions::default()),
             (
-                "w=10, hourglass 0.01",
-                SqpOptions { augmentation: 10.0, hourglass: 0.01, ..SqpOptions::default() },
+                format!("direct, multilevel from {}", n / 2),
+                SqpOptions { multilevel: true, min_multilevel_cells: n / 2, ..SqpOptions::default() },
+            ),
+            (
+                "direct, hourglass 0.01".into(),
+                SqpOptions { hourglass: 0.01, ..SqpOptions::default() },
             ),
         ];
+        // the paper's iterative step takes minutes from 128^2 up (70 s at 128^2 without convergence)
+        if n <= 64 || std::env::var("SQP_BENCH_GMRES").is_ok() {
+            configs.push((
+                "GMRES (paper, w=3)".into(),
+                SqpOptions { linear_solver: LinearSolver::Gmres, ..SqpOptions::default() },
+            ));
+        }
         for (name, opts) in configs {
             let mut times = Vec::new();
             let mut last = None;
@@ -118,10 +130,19 @@ fn main() {
             let t = median(times);
             match last.expect("one run") {
                 Ok(r) => {
-                    let rel = (r.w2_squared.sqrt() - exact.sqrt()).abs() / exact.sqrt();
+                    let rel = |w2: f64| (w2.sqrt() - exact.sqrt()) / exact.sqrt();
+                    let extrapolated = r.w2_squared_extrapolated.map_or("-".to_string(), |w| format!("{:.3e}", rel(w)));
                     println!(
-                        "{:<34} {:>9.2} {:>6} {:>7} {:>12.3e} {:>10.2} {:>6} {:>4}",
-                        name, t, r.sqp_iterations, r.gmres_iterations, rel, t / BFM_SECONDS, r.converged, r.line_search_failed
+                        "{:<34} {:>9.2} {:>6} {:>7} {:>12.3e} {:>12} {:>10.2} {:>6} {:>4}",
+                        name,
+                        t,
+                        r.sqp_iterations,
+                        r.gmres_iterations,
+                        rel(r.w2_squared),
+                        extrapolated,
+                        t / BFM_SECONDS,
+                        r.converged,
+                        r.line_search_failed
                     );
                 }
                 Err(e) => println!("{name:<34} failed after {t:.2} s: {e}"),

@@ -156,8 +156,8 @@ fn paper_stabilisation_recovers_the_map() {
     assert!(r.converged && err < 3.5e-3, "{err}");
 }
 
-/// The direct KKT solve (default) and the paper's GMRES step converge to the same discrete map, and the GMRES run
-/// reports its iterations while the direct one reports none.
+/// The direct KKT solve (default) and the paper's GMRES step converge to the same discrete map; the direct run's
+/// GMRES iterations are the few it spends preconditioned by an earlier factor.
 #[test]
 fn direct_and_gmres_steps_reach_the_same_map() {
     let (direct, e1) = run(2, 32, 0.5, &SqpOptions::default());
@@ -167,8 +167,7 @@ fn direct_and_gmres_steps_reach_the_same_map() {
         direct.sqp_iterations, iterative.sqp_iterations, iterative.gmres_iterations
     );
     assert!(direct.converged && iterative.converged);
-    assert_eq!(direct.gmres_iterations, 0);
-    assert!(iterative.gmres_iterations > 0);
+    assert!(iterative.gmres_iterations > 4 * direct.gmres_iterations.max(1), "GMRES iterations");
     let diff = direct.displacement.iter().zip(&iterative.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff < 1e-6, "the two solvers' maps differ by {diff}");
     assert!(e1 < 7e-4 && e2 < 7e-4, "errors {e1} {e2}");

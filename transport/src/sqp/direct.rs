@@ -24,7 +24,7 @@ use super::sparse::Csr;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::perm::PermRef;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
 
@@ -42,6 +42,7 @@ pub(crate) struct KktSolver {
     /// and zeroing them was a fifth of the time of a factorisation on a 128^2 grid).
     factor: Vec<f64>,
     scratch: MemBuffer,
+    factored: bool,
 }
 
 /// Why a KKT factorisation failed.
@@ -129,7 +130,18 @@ impl KktSolver {
         )
         .map_err(|e| KktError(format!("out of memory: {e:?}")))?;
         let factor = vec![0.0f64; symbolic.len_val()];
-        Ok(KktSolver { row_of_dof, free: nf, cells: nc, col_ptr, row_idx, symbolic, par, factor, scratch })
+        Ok(KktSolver {
+            row_of_dof,
+            free: nf,
+            cells: nc,
+            col_ptr,
+            row_idx,
+            symbolic,
+            par,
+            factor,
+            scratch,
+            factored: false,
+        })
     }
 
     /// Entries of the factor `L` (a measure of the fill).
@@ -140,6 +152,7 @@ impl KktSolver {
 
     /// Factor `[h b^T; b -s]` (same patterns as at construction) and solve for the right-hand side `(r1, r2)`
     /// (`r1` over all dofs, zero on the fixed ones; the result is zero there). Returns `(dv, dp)`.
+    #[cfg(test)]
     pub fn solve(
         &mut self,
         h: &Csr,
@@ -148,8 +161,13 @@ impl KktSolver {
         r1: &[f64],
         r2: &[f64],
     ) -> Result<(Vec<f64>, Vec<f64>), KktError> {
-        let nf = self.free;
-        let n = nf + self.cells;
+        self.factor(h, b, s)?;
+        self.apply_inverse(r1, r2)
+    }
+
+    /// Factor `[h b^T; b -s]` (same patterns as at construction), replacing the factor held.
+    pub fn factor(&mut self, h: &Csr, b: &Csr, s: &Csr) -> Result<(), KktError> {
+        let n = self.free + self.cells;
         let mut values = Vec::with_capacity(self.row_idx.len());
         let bt = b.transpose();
         for q in 0..h.nrows {
@@ -175,31 +193,61 @@ impl KktSolver {
         if values.len() != self.row_idx.len() {
             return Err(KktError(format!("pattern changed: {} entries against {}", values.len(), self.row_idx.len())));
         }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(KktError("non-finite matrix entry".into()));
+        }
         let a = SparseColMatRef::new(
             faer::sparse::SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx),
             &values,
         );
         let stack = MemStack::new(&mut self.scratch);
-        let reg = LdltRegularization::default();
-        let ldlt = self
-            .symbolic
-            .factorize_numeric_ldlt::<f64>(&mut self.factor, a, Side::Lower, reg, self.par, stack, Default::default())
+        self.symbolic
+            .factorize_numeric_ldlt::<f64>(
+                &mut self.factor,
+                a,
+                Side::Lower,
+                LdltRegularization::default(),
+                self.par,
+                stack,
+                Default::default(),
+            )
             .map_err(|e| KktError(format!("numeric factorisation: {e:?}")))?;
+        self.factored = true;
+        Ok(())
+    }
+
+    /// Whether a factor is held (after a successful [`KktSolver::factor`]).
+    pub fn is_factored(&self) -> bool {
+        self.factored
+    }
+
+    /// Solve with the factor held (of the matrix last given to [`KktSolver::factor`]) for the right-hand side
+    /// `(r1, r2)`, `r1` over all dofs (its fixed entries are ignored; they are zero in the result).
+    pub fn apply_inverse(&mut self, r1: &[f64], r2: &[f64]) -> Result<(Vec<f64>, Vec<f64>), KktError> {
+        if !self.factored {
+            return Err(KktError("no factor held".into()));
+        }
+        let nf = self.free;
+        let n = nf + self.cells;
         let mut x = vec![0.0; n];
-        for q in 0..h.nrows {
-            let j = self.row_of_dof[q];
+        for (q, &j) in self.row_of_dof.iter().enumerate() {
             if j != usize::MAX {
                 x[j] = r1[q];
             }
         }
         x[nf..].copy_from_slice(r2);
-        ldlt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut x, n, 1), self.par, stack);
+        let stack = MemStack::new(&mut self.scratch);
+        LdltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut x, n, 1),
+            self.par,
+            stack,
+        );
         if x.iter().any(|v| !v.is_finite()) {
             return Err(KktError("non-finite step".into()));
         }
-        let mut dv = vec![0.0; h.nrows];
-        for q in 0..h.nrows {
-            let j = self.row_of_dof[q];
+        let mut dv = vec![0.0; self.row_of_dof.len()];
+        for (q, &j) in self.row_of_dof.iter().enumerate() {
             if j != usize::MAX {
                 dv[q] = x[j];
             }

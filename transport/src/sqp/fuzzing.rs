@@ -3,7 +3,8 @@
 //! [`SqpError`](super::SqpError), never a panic or a hang; a result must have a finite W2^2 and Jacobian.
 //!
 //! Byte layout: `[mode, nx, ny, nz, values..]`. `mode & 1` picks 3D, `mode & 2` the multilevel start, `mode & 4` the
-//! paper's stabilisation, `mode & 8` the paper's GMRES step instead of the direct KKT solve; each `n` is `2 + byte % 3` (a 2-cell axis is the smallest the solver takes; `nx = 0xff`
+//! paper's stabilisation (`mode & 16`: the scaled one; neither: the light default), `mode & 8` the paper's GMRES
+//! step instead of the direct KKT solve; each `n` is `2 + byte % 3` (a 2-cell axis is the smallest the solver takes; `nx = 0xff`
 //! asks for a 1-cell axis, which must be refused). Values are one byte per cell, source then target, as
 //! `byte / 16`, with `0xff` read as NaN and `0xfe` as `-1` (to reach the non-finite and negative errors); missing
 //! bytes repeat the data cyclically, so short inputs still fill both grids.
@@ -35,7 +36,11 @@ pub fn check(data: &[u8]) {
         gmres_max_iterations: 40,
         max_backtracks: 6,
         multilevel: mode & 2 != 0,
-        stabilisation: if mode & 4 != 0 { Stabilisation::Paper } else { Stabilisation::Scaled },
+        stabilisation: match (mode & 4 != 0, mode & 16 != 0) {
+            (true, _) => Stabilisation::Paper,
+            (false, true) => Stabilisation::Scaled,
+            (false, false) => Stabilisation::Light,
+        },
         linear_solver: if mode & 8 != 0 { LinearSolver::Gmres } else { LinearSolver::Direct },
         ..SqpOptions::default()
     };

@@ -46,9 +46,11 @@
 //! is `c_u^+ H c_u^{+T} + w I`, whose dominant part is `w I` (the augmented-Lagrangian Schur approximation of
 //! Golub–Greif, the paper's [15]). `c_u c_u^T` itself is singular on the cell checkerboard (the instability of
 //! Section 3.2.2), so the literal pseudoinverse needs the very stabilisation the paper drops there; we do not form
-//! it. Two variants ([`Stabilisation`]): the paper's `gamma = h_1 h_2` with `S_c ~ I/w + S` inverted by a
-//! cell-centred V-cycle, and (default) `gamma` scaled so that `w S < 1`, for which the exactly augmented Schur
-//! complement lies between `w S` and `1` times `I/w` and the Schur block is the explicit `-w I`. GMRES uses an
+//! it. Three variants ([`Stabilisation`]): the paper's `gamma = h_1 h_2` with `S_c ~ I/w + S` inverted by a
+//! cell-centred V-cycle; `gamma` scaled so that `w S < 1`, for which the exactly augmented Schur complement lies
+//! between `w S` and `1` times `I/w` and the Schur block is the explicit `-w I`; and (default) the lighter
+//! `gamma = h^3 / 2`, which keeps `w S < 1` and the same Schur block, and whose smaller boundary defect keeps the
+//! W2 error second order (see [`Stabilisation::Light`]). GMRES uses an
 //! Eisenstat–Walker-like forcing term `min(gmres_tolerance, |F_k| / |F_0|)`. The nodal V-cycle contracts slowly
 //! (0.7–0.9 per cycle for `beta = 100`, `w = 3`): the nodal checkerboard (hourglass) modes are invisible to the
 //! cell-centred curl, divergence and constraint stencils, so only the lumped mass controls them and neither the
@@ -175,15 +177,27 @@ pub enum Stabilisation {
     /// `gamma = 0.9 / (w lambda_max(-Delta_h))`, still O(h^2) but with `w S < 1`: the exactly augmented system then
     /// has Schur complement between `w S` and `1` times `I/w` on every mode but the constant, and the Schur block of
     /// the preconditioner is the explicit `-w I`.
-    #[default]
     Scaled,
+    /// `gamma = h^3 / 2` with `h^d` the cell volume (the default): O(h^3), so `gamma / h^2` falls with `h`. The
+    /// Dirichlet conditions of `S` make the stabilised constraint `c = S p` miss the mass balance of a boundary
+    /// cell by `2 gamma p / h^2` per boundary face, an error that does not shrink with `h` when `gamma / h^2` is
+    /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`) the boundary cells near the corners of the floored
+    /// Gaussian benchmark pair were squeezed to half their area, and the relative W2 error went only from 9.2e-5 at
+    /// 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at 256^2 and the largest nodal map error 4.9e-4
+    /// (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at 256^2 but a period-2
+    /// cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The GMRES step uses the
+    /// `-w I` Schur block of `Scaled` (valid while `w S < 1`).
+    #[default]
+    Light,
 }
 
 /// How the linear system of each SQP step is solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum LinearSolver {
     /// The stabilised KKT system (4.2) factored as `L D L^T` by a sparse direct solver (faer), the fill-reducing
-    /// order computed once per grid. The step is exact (up to round-off), so [`SqpResult::gmres_iterations`] is 0.
+    /// order computed once per grid. After a step that moved no node by more than a quarter of a cell the factor
+    /// of the earlier matrix preconditions GMRES on the new one (a few triangular solves instead of a
+    /// factorisation; refactored if GMRES needs more than 12); [`SqpResult::gmres_iterations`] counts those.
     #[default]
     Direct,
     /// The paper's inexact solve: right-preconditioned GMRES on the augmented system (4.3) with the block
@@ -246,7 +260,7 @@ impl Default for SqpOptions {
             exact_augmentation: true,
             interpolation: Interpolation::Cubic,
             hourglass: 0.0,
-            stabilisation: Stabilisation::Scaled,
+            stabilisation: Stabilisation::Light,
             linear_solver: LinearSolver::Direct,
             max_iterations: 100,
             step_tolerance: 1e-7,
@@ -316,6 +330,11 @@ pub struct SqpResult {
     pub gmres_iterations: usize,
     /// `int mu_0 |u - x|^2` by the lumped quadrature, masses normalised to 1.
     pub w2_squared: f64,
+    /// For a multilevel solve whose last two levels converged: the Richardson extrapolation
+    /// `(4 W_h - W_2h) / 3` of [`SqpResult::w2_squared`] on the finest grid and on the grid coarsened by 2, which
+    /// removes the O(h^2) term of the discretisation error (on the floored Gaussian benchmark pair at 256^2 the
+    /// relative W2 error falls from 2.2e-5 to about 1e-6). `None` otherwise.
+    pub w2_squared_extrapolated: Option<f64>,
     /// `|curl v|_inf` at the end.
     pub curl_inf: f64,
     /// `|curl v|_inf` at the end over its value after the first step (the paper stops at 1e-4).
@@ -517,6 +536,7 @@ pub fn solve_with_progress(
         gs.push(gc);
     }
     let mut levels = Vec::new();
+    let mut coarse_w2: Option<f64> = None;
     let mut v = vec![0.0; grids.last().expect("nonempty").dofs()];
     let mut p = vec![0.0; grids.last().expect("nonempty").cells()];
     for l in (0..grids.len()).rev() {
@@ -530,6 +550,13 @@ pub fn solve_with_progress(
             solver::gamma(&grids[l], opts),
         );
         let mut r = solver::sqp(&disc, v, p, opts, progress)?;
+        if l == 0 {
+            r.w2_squared_extrapolated = match coarse_w2 {
+                Some(wc) if r.converged => Some((4.0 * r.w2_squared - wc) / 3.0),
+                _ => None,
+            };
+        }
+        coarse_w2 = if r.converged { Some(r.w2_squared) } else { None };
         levels.push(LevelLog {
             cells: grids[l].n[..grids[l].d].to_vec(),
             sqp_iterations: r.sqp_iterations,

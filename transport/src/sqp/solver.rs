@@ -73,8 +73,14 @@ pub(crate) fn gamma(grid: &Grid, opts: &SqpOptions) -> f64 {
             let lmax: f64 = grid.h[..grid.d].iter().map(|h| 4.0 / (h * h)).sum();
             0.9 / (opts.augmentation * lmax)
         }
+        Stabilisation::Light => {
+            LIGHT * grid.volume().powf(3.0 / grid.d as f64)
+        }
     }
 }
+
+/// [`Stabilisation::Light`]'s `gamma = LIGHT h^3`.
+pub(crate) const LIGHT: f64 = 0.5;
 
 pub(crate) struct Discrete<'a> {
     pub grid: Grid,
@@ -323,7 +329,7 @@ pub(crate) fn sqp(
     // the -w c_u^T S term of the exactly equivalent augmented system (dropped in the paper's (4.3))
     let wx = if opts.exact_augmentation { w } else { 0.0 };
     // Schur approximation (I/w + S)^{-1}: constant over the iteration.
-    // (only the GMRES step uses it)
+    // (only the GMRES step uses it; `Light` shares the explicit -w I block of `Scaled`, valid while w S < 1)
     let schur_mg = match (opts.linear_solver, opts.stabilisation) {
         (LinearSolver::Gmres, Stabilisation::Paper) => {
             Some(Multigrid::new(grid, Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0), Centring::Cell, 2))
@@ -340,6 +346,10 @@ pub(crate) fn sqp(
 
     let mut log = Vec::new();
     let mut kkt: Option<KktSolver> = None;
+    // the largest node move of the last accepted step, and the smallest cell width
+    let mut last_step = f64::INFINITY;
+    let mut first_kkt_rhs: Option<f64> = None;
+    let hmin = grid.h[..grid.d].iter().cloned().fold(f64::INFINITY, f64::min);
     let mut gmres_total = 0usize;
     let mut ev = disc.eval(&v);
     let mut rho: f64 = 1.0;
@@ -361,6 +371,8 @@ pub(crate) fn sqp(
         let r1: Vec<f64> = (0..ndof).map(|q| -(grad_j[q] + btp[q]) * disc.free[q]).collect();
         let r2: Vec<f64> = (0..nc).map(|k| -(c[k] - sp[k])).collect();
         let constraint_res = inf(&r2) / disc.sqrt_v / f_inf;
+        let kkt_rnorm = r1.iter().chain(&r2).map(|x| x * x).sum::<f64>().sqrt();
+        let kkt_r0 = *first_kkt_rhs.get_or_insert(kkt_rnorm);
         let (step, gmres_its, gmres_rel) = if opts.linear_solver == LinearSolver::Direct {
             if kkt.is_none() {
                 kkt = Some(KktSolver::new(grid, &h_fixed, &b, &disc.stab, &disc.free).map_err(|e| {
@@ -368,12 +380,23 @@ pub(crate) fn sqp(
                 })?);
             }
             let solver = kkt.as_mut().expect("just built");
-            let (dv, dp) = solver
-                .solve(&h_fixed, &b, &disc.stab, &r1, &r2)
-                .map_err(|e| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 })?;
-            let mut step = dv;
-            step.extend_from_slice(&dp);
-            (step, 0, 0.0)
+            let fail = |e: super::direct::KktError| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 };
+            // after a short step the matrix has barely changed: GMRES preconditioned by the factor held usually
+            // meets the tolerance in a few triangular solves, each a fraction of a factorisation
+            let mut reused = None;
+            if solver.is_factored() && last_step <= REUSE_STEP * hmin {
+                reused = stale_factor_step(disc, solver, &h_fixed, &b, &bt, &r1, &r2, kkt_r0, opts);
+            }
+            match reused {
+                Some(found) => found,
+                None => {
+                    solver.factor(&h_fixed, &b, &disc.stab).map_err(fail)?;
+                    let (dv, dp) = solver.apply_inverse(&r1, &r2).map_err(fail)?;
+                    let mut step = dv;
+                    step.extend_from_slice(&dp);
+                    (step, 0, 0.0)
+                }
+            }
         } else {
             gmres_step(disc, opts, w, wx, schur_mg.as_ref(), &h_fixed, &b, &bt, &r1, &r2, &mut first_rhs)
         };
@@ -413,6 +436,7 @@ pub(crate) fn sqp(
             break;
         };
         let step_inf = alpha * inf(dv);
+        last_step = step_inf;
         v = vt;
         ev = evt;
         for k in 0..nc {
@@ -452,6 +476,7 @@ pub(crate) fn sqp(
         sqp_iterations: iterations,
         gmres_iterations: gmres_total,
         w2_squared: disc.w2_squared(&v),
+        w2_squared_extrapolated: None,
         curl_inf: curl,
         curl_reduction: if curl_first > 0.0 { curl / curl_first } else { 0.0 },
         converged,
@@ -460,6 +485,64 @@ pub(crate) fn sqp(
         levels: Vec::new(),
         stages: Vec::new(),
     })
+}
+
+/// Reuse the factor of an earlier KKT matrix when the last step moved no node by more than this fraction of a cell.
+const REUSE_STEP: f64 = 0.25;
+
+/// GMRES iterations allowed with a stale factor before refactoring.
+const REUSE_ITERATIONS: usize = 12;
+
+/// The step of the stabilised KKT system (4.2) by GMRES preconditioned with the factor `kkt` holds (of an earlier
+/// iteration's matrix), to the forcing tolerance `min(gmres_tolerance, (|F_k| / |F_0|)^(1/2))` (superlinear
+/// convergence of the inexact SQP; with the exponent 1 of [`gmres_step`] the last steps asked for more than a
+/// dozen solves and fell back to a refactorisation), tightened by 100 because the direct step it replaces is exact (`r0`: the first iteration's residual norm); `None` if it needs more than [`REUSE_ITERATIONS`].
+#[allow(clippy::too_many_arguments)]
+fn stale_factor_step(
+    disc: &Discrete,
+    kkt: &mut KktSolver,
+    h: &Csr,
+    b: &Csr,
+    bt: &Csr,
+    r1: &[f64],
+    r2: &[f64],
+    r0: f64,
+    opts: &SqpOptions,
+) -> Option<(Vec<f64>, usize, f64)> {
+    let (ndof, nc) = (disc.grid.dofs(), disc.grid.cells());
+    let n = ndof + nc;
+    let mut rhs = r1.to_vec();
+    rhs.extend_from_slice(r2);
+    let mut apply = |x: &[f64], y: &mut [f64]| {
+        let (x1, x2) = x.split_at(ndof);
+        let (y1, y2) = y.split_at_mut(ndof);
+        h.matvec(x1, y1);
+        let mut t = vec![0.0; ndof];
+        bt.matvec(x2, &mut t);
+        for q in 0..ndof {
+            y1[q] = (y1[q] + t[q]) * disc.free[q];
+        }
+        b.matvec(x1, y2);
+        let mut s2 = vec![0.0; nc];
+        disc.stab.matvec(x2, &mut s2);
+        y2.iter_mut().zip(&s2).for_each(|(y, s)| *y -= s);
+    };
+    let mut failed = false;
+    let mut precond = |r: &[f64], z: &mut [f64]| match kkt.apply_inverse(&r[..ndof], &r[ndof..]) {
+        Ok((dv, dp)) => {
+            z[..ndof].copy_from_slice(&dv);
+            z[ndof..].copy_from_slice(&dp);
+        }
+        Err(_) => {
+            failed = true;
+            z.iter_mut().for_each(|v| *v = 0.0);
+        }
+    };
+    let rnorm = rhs.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let eta = 1e-2 * opts.gmres_tolerance.min((rnorm / r0).sqrt().max(1e-10));
+    let mut step = vec![0.0; n];
+    let out = gmres(n, &rhs, &mut step, eta, REUSE_ITERATIONS, REUSE_ITERATIONS, &mut apply, &mut precond);
+    (out.converged && !failed).then_some((step, out.iterations, out.relative_residual))
 }
 
 /// The paper's inexact step: GMRES on the augmented system (4.3) (with the `-w c_u^T S` term when `wx = w`),
