@@ -128,7 +128,10 @@ fn equal_densities_give_the_identity() {
     assert!(r.converged && r.w2_squared < 1e-20 && r.displacement.iter().all(|v| v.abs() < 1e-10));
 }
 
-/// Tables 1 and 2 at the larger levels (2D h = 2^-7, 2^-8; 3D h = 2^-4). Minutes in release mode.
+/// Tables 1 and 2 at the larger levels (2D h = 2^-7, 2^-8; 3D h = 2^-4). About 20 s in release mode, most of it
+/// the 3D level, which does not converge: its steps settle into a period-2 cycle of size 3e-5 with either linear
+/// solver and any stabilisation (the map is still within 4.8e-3 of the exact one, O(h^2) with the 32^3 level's
+/// 9.7e-4); the 2D levels converge in 8 and 12 SQP iterations to errors 4.7e-5 and 1.2e-5.
 #[test]
 #[ignore]
 fn table_1_and_2_large_levels() {
@@ -171,4 +174,9 @@ fn direct_and_gmres_steps_reach_the_same_map() {
     let diff = direct.displacement.iter().zip(&iterative.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff < 1e-6, "the two solvers' maps differ by {diff}");
     assert!(e1 < 7e-4 && e2 < 7e-4, "errors {e1} {e2}");
+    assert_eq!((direct.linear_solver, iterative.linear_solver), (LinearSolver::Direct, LinearSolver::Gmres));
+    // a factor over the memory budget: the same grid falls back to the GMRES step
+    let (fallback, _) = run(2, 32, 0.5, &SqpOptions { direct_max_factor_entries: 1000, ..SqpOptions::default() });
+    assert_eq!(fallback.linear_solver, LinearSolver::Gmres);
+    assert_eq!(fallback.displacement, iterative.displacement);
 }

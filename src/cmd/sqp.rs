@@ -41,7 +41,8 @@ pub struct Args {
     /// The coarsest grid of `--multilevel`, cells per axis (coarser grids than the densities resolve can stall).
     #[arg(long, default_value_t = 8)]
     pub min_multilevel_cells: usize,
-    /// The step's linear solve: `direct` (sparse L D L^T of the KKT system, default) or `gmres` (the paper's
+    /// The step's linear solve: `direct` (sparse L D L^T of the KKT system, default; a grid whose factor would
+    /// exceed 3.2 GB falls back to gmres, and the JSON's `linear_solver` says which ran) or `gmres` (the paper's
     /// preconditioned GMRES on the augmented system).
     #[arg(long, default_value = "direct")]
     pub solver: String,
@@ -395,7 +396,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let report = Report {
         sqp_iterations: r.sqp_iterations,
         gmres_iterations: r.gmres_iterations,
-        linear_solver: if linear_solver == LinearSolver::Direct { "direct" } else { "gmres" },
+        linear_solver: if r.linear_solver == LinearSolver::Direct { "direct" } else { "gmres" },
         w2_squared: r.w2_squared,
         w2_squared_extrapolated: r.w2_squared_extrapolated,
         curl_reduction: r.curl_reduction,

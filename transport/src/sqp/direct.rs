@@ -53,7 +53,17 @@ impl KktSolver {
     /// The pattern of `[H c_u^T; c_u -S]` (lower triangle, by columns) from the patterns of `h` (dofs x dofs,
     /// symmetric), `b` (cells x dofs, fixed dofs absent) and `s` (cells x cells, symmetric), and its symbolic
     /// factorisation under the nested-dissection order of `grid`. `free[q] == 0` marks a fixed dof.
-    pub fn new(grid: &Grid, h: &Csr, b: &Csr, s: &Csr, free: &[f64]) -> Result<KktSolver, KktError> {
+    ///
+    /// Returns `Ok(None)` when the factor would have more than `max_entries` entries (8 bytes each), before
+    /// allocating it.
+    pub fn new(
+        grid: &Grid,
+        h: &Csr,
+        b: &Csr,
+        s: &Csr,
+        free: &[f64],
+        max_entries: usize,
+    ) -> Result<Option<KktSolver>, KktError> {
         let ndof = h.nrows;
         let mut row_of_dof = vec![usize::MAX; ndof];
         let mut nf = 0;
@@ -120,6 +130,9 @@ impl KktSolver {
         let ordering = SymmetricOrdering::Custom(PermRef::new_checked(&order, &inverse, n));
         let symbolic = factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ordering, Default::default())
             .map_err(|e| KktError(format!("symbolic factorisation: {e:?}")))?;
+        if symbolic.len_val() > max_entries {
+            return Ok(None);
+        }
         // sequential: faer's parallel supernodal factorisation was no faster on 2 cores (0.95-1.0 s either way for a
         // 256^2 grid under AMD), and the result stays independent of the thread count
         let par = Par::Seq;
@@ -130,7 +143,7 @@ impl KktSolver {
         )
         .map_err(|e| KktError(format!("out of memory: {e:?}")))?;
         let factor = vec![0.0f64; symbolic.len_val()];
-        Ok(KktSolver {
+        Ok(Some(KktSolver {
             row_of_dof,
             free: nf,
             cells: nc,
@@ -141,14 +154,9 @@ impl KktSolver {
             factor,
             scratch,
             factored: false,
-        })
+        }))
     }
 
-    /// Entries of the factor `L` (a measure of the fill).
-    #[cfg(test)]
-    pub fn factor_entries(&self) -> usize {
-        self.symbolic.len_val()
-    }
 
     /// Factor `[h b^T; b -s]` (same patterns as at construction) and solve for the right-hand side `(r1, r2)`
     /// (`r1` over all dofs, zero on the fixed ones; the result is zero there). Returns `(dv, dp)`.

@@ -219,6 +219,10 @@ pub struct SqpOptions {
     pub stabilisation: Stabilisation,
     /// Direct factorisation of the step's KKT system, or the paper's preconditioned GMRES.
     pub linear_solver: LinearSolver,
+    /// The largest factor (entries, 8 bytes each) [`LinearSolver::Direct`] may allocate; a grid whose factor would
+    /// be larger is solved with [`LinearSolver::Gmres`] (default 4e8, 3.2 GB: a 2D grid of about 700^2 cells, a 3D
+    /// one of about 40^3; the 32^3 phantom's factor took 2.2 GB of memory in all).
+    pub direct_max_factor_entries: usize,
     /// Weight `kappa` of the hourglass control `kappa beta/2 sum_cells V |G v|^2` (see the module docs; 0: none).
     pub hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
@@ -262,6 +266,7 @@ impl Default for SqpOptions {
             hourglass: 0.0,
             stabilisation: Stabilisation::Light,
             linear_solver: LinearSolver::Direct,
+            direct_max_factor_entries: 400_000_000,
             max_iterations: 100,
             step_tolerance: 1e-7,
             constraint_tolerance: 1e-8,
@@ -341,6 +346,9 @@ pub struct SqpResult {
     pub curl_reduction: f64,
     /// Whether the stopping test was met before the iteration cap.
     pub converged: bool,
+    /// The linear solver the finest grid used ([`LinearSolver::Gmres`] where the direct factor would have
+    /// exceeded [`SqpOptions::direct_max_factor_entries`]).
+    pub linear_solver: LinearSolver,
     /// Whether the iteration stopped because no step length decreased the merit function (after the first
     /// iteration; at the first it is the error [`SqpError::LineSearchFailed`]).
     pub line_search_failed: bool,

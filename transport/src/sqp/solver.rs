@@ -330,8 +330,8 @@ pub(crate) fn sqp(
     let wx = if opts.exact_augmentation { w } else { 0.0 };
     // Schur approximation (I/w + S)^{-1}: constant over the iteration.
     // (only the GMRES step uses it; `Light` shares the explicit -w I block of `Scaled`, valid while w S < 1)
-    let schur_mg = match (opts.linear_solver, opts.stabilisation) {
-        (LinearSolver::Gmres, Stabilisation::Paper) => {
+    let schur_mg = match opts.stabilisation {
+        Stabilisation::Paper => {
             Some(Multigrid::new(grid, Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0), Centring::Cell, 2))
         }
         _ => None,
@@ -346,6 +346,7 @@ pub(crate) fn sqp(
 
     let mut log = Vec::new();
     let mut kkt: Option<KktSolver> = None;
+    let mut direct = opts.linear_solver == LinearSolver::Direct;
     // the largest node move of the last accepted step, and the smallest cell width
     let mut last_step = f64::INFINITY;
     let mut first_kkt_rhs: Option<f64> = None;
@@ -373,13 +374,14 @@ pub(crate) fn sqp(
         let constraint_res = inf(&r2) / disc.sqrt_v / f_inf;
         let kkt_rnorm = r1.iter().chain(&r2).map(|x| x * x).sum::<f64>().sqrt();
         let kkt_r0 = *first_kkt_rhs.get_or_insert(kkt_rnorm);
-        let (step, gmres_its, gmres_rel) = if opts.linear_solver == LinearSolver::Direct {
-            if kkt.is_none() {
-                kkt = Some(KktSolver::new(grid, &h_fixed, &b, &disc.stab, &disc.free).map_err(|e| {
-                    SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 }
-                })?);
-            }
-            let solver = kkt.as_mut().expect("just built");
+        if direct && kkt.is_none() {
+            let max = opts.direct_max_factor_entries;
+            kkt = KktSolver::new(grid, &h_fixed, &b, &disc.stab, &disc.free, max)
+                .map_err(|e| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 })?;
+            // a factor over the budget: this grid is solved by the paper's GMRES step instead
+            direct = kkt.is_some();
+        }
+        let (step, gmres_its, gmres_rel) = if let Some(solver) = kkt.as_mut() {
             let fail = |e: super::direct::KktError| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 };
             // after a short step the matrix has barely changed: GMRES preconditioned by the factor held usually
             // meets the tolerance in a few triangular solves, each a fraction of a factorisation
@@ -481,6 +483,7 @@ pub(crate) fn sqp(
         curl_reduction: if curl_first > 0.0 { curl / curl_first } else { 0.0 },
         converged,
         line_search_failed,
+        linear_solver: if direct { LinearSolver::Direct } else { LinearSolver::Gmres },
         log,
         levels: Vec::new(),
         stages: Vec::new(),
@@ -700,7 +703,7 @@ mod tests {
             h = h.add(1.0, &Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md }, 1.0);
             let r1: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 13) % 7) as f64 - 3.0)).collect();
             let r2: Vec<f64> = (0..nc).map(|c| ((c * 5) % 3) as f64 - 1.0).collect();
-            let mut kkt = KktSolver::new(&grid, &h, &b, &disc.stab, &disc.free).expect("pattern");
+            let mut kkt = KktSolver::new(&grid, &h, &b, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
             let (dv, dp) = kkt.solve(&h, &b, &disc.stab, &r1, &r2).expect("factorisation");
             // the dense oracle over free dofs then cells
             let free: Vec<usize> = (0..ndof).filter(|&q| disc.free[q] != 0.0).collect();
