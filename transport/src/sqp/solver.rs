@@ -73,9 +73,7 @@ pub(crate) fn gamma(grid: &Grid, opts: &SqpOptions) -> f64 {
             let lmax: f64 = grid.h[..grid.d].iter().map(|h| 4.0 / (h * h)).sum();
             0.9 / (opts.augmentation * lmax)
         }
-        Stabilisation::Light => {
-            LIGHT * grid.volume().powf(3.0 / grid.d as f64)
-        }
+        Stabilisation::Light => LIGHT * grid.volume().powf(3.0 / grid.d as f64),
     }
 }
 
@@ -347,9 +345,9 @@ pub(crate) fn sqp(
     let mut log = Vec::new();
     let mut kkt: Option<KktSolver> = None;
     let mut direct = opts.linear_solver == LinearSolver::Direct;
+    let mut first_kkt_rhs: Option<f64> = None;
     // the largest node move of the last accepted step, and the smallest cell width
     let mut last_step = f64::INFINITY;
-    let mut first_kkt_rhs: Option<f64> = None;
     let hmin = grid.h[..grid.d].iter().cloned().fold(f64::INFINITY, f64::min);
     let mut gmres_total = 0usize;
     let mut ev = disc.eval(&v);
@@ -497,9 +495,10 @@ const REUSE_STEP: f64 = 0.25;
 const REUSE_ITERATIONS: usize = 12;
 
 /// The step of the stabilised KKT system (4.2) by GMRES preconditioned with the factor `kkt` holds (of an earlier
-/// iteration's matrix), to the forcing tolerance `min(gmres_tolerance, (|F_k| / |F_0|)^(1/2))` (superlinear
-/// convergence of the inexact SQP; with the exponent 1 of [`gmres_step`] the last steps asked for more than a
-/// dozen solves and fell back to a refactorisation), tightened by 100 because the direct step it replaces is exact (`r0`: the first iteration's residual norm); `None` if it needs more than [`REUSE_ITERATIONS`].
+/// iteration's matrix), to the forcing tolerance `min(gmres_tolerance, (|F_k| / |F_0|)^(1/2))` (`r0 = |F_0|`, the
+/// first iteration's residual norm), tightened by 100 because the direct step it replaces is exact. The square root
+/// keeps the inexact SQP superlinear; with the exponent 1 of [`gmres_step`] the last steps asked for more than a
+/// dozen solves and fell back to a refactorisation. `None` if it needs more than [`REUSE_ITERATIONS`].
 #[allow(clippy::too_many_arguments)]
 fn stale_factor_step(
     disc: &Discrete,
@@ -574,11 +573,11 @@ fn gmres_step(
     let n = ndof + nc;
     let mut rhs = vec![0.0; n];
     let mut tmp = vec![0.0; ndof];
-    bt.matvec(&r2, &mut tmp);
+    bt.matvec(r2, &mut tmp);
     for q in 0..ndof {
         rhs[q] = r1[q] + w * tmp[q] * disc.free[q];
     }
-    rhs[ndof..].copy_from_slice(&r2);
+    rhs[ndof..].copy_from_slice(r2);
     let mut apply = |x: &[f64], y: &mut [f64]| {
         let (x1, x2) = x.split_at(ndof);
         let (y1, y2) = y.split_at_mut(ndof);
