@@ -33,11 +33,11 @@
 //! By default ([`LinearSolver::Direct`]) each SQP iteration solves the stabilised KKT system (4.2) exactly, by a
 //! sparse `L D L^T` factorisation under a nested-dissection order made once per grid (`direct.rs`): on 2D grids
 //! this is far faster than the iterative solve the paper describes, which follows and remains available as
-//! [`LinearSolver::Gmres`] (on the floored Gaussian pair at 128^2: 16 SQP iterations in 2.8 s against 49 s for the
-//! best GMRES configuration).
+//! [`LinearSolver::Gmres`] (`benches/sqp.rs`, the floored Gaussian pair: 4.9 s at 256^2, 3.6 s with the
+//! multilevel start from 128^2; the GMRES step took 39 s already at 64^2).
 //!
-//! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by right-preconditioned GMRES
-//! ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u` ([`SqpOptions::augmentation`], default 3; the
+//! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
+//! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u` ([`SqpOptions::augmentation`], default 3; the
 //! paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
 //! ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly equivalent to (4.2): with the printed
 //! form the computed step is that of a differently stabilised system and the SQP iteration stalled in our runs.
@@ -338,7 +338,7 @@ pub struct SqpResult {
     /// For a multilevel solve whose last two levels converged: the Richardson extrapolation
     /// `(4 W_h - W_2h) / 3` of [`SqpResult::w2_squared`] on the finest grid and on the grid coarsened by 2, which
     /// removes the O(h^2) term of the discretisation error (on the floored Gaussian benchmark pair at 256^2 the
-    /// relative W2 error falls from 2.2e-5 to about 1e-6). `None` otherwise.
+    /// relative W2 error falls from 1.8e-5 to 2.9e-6). `None` otherwise.
     pub w2_squared_extrapolated: Option<f64>,
     /// `|curl v|_inf` at the end.
     pub curl_inf: f64,
