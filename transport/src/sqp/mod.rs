@@ -37,8 +37,8 @@
 //! multilevel start from 128^2; the GMRES step took 39 s already at 64^2).
 //!
 //! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
-//! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u` ([`SqpOptions::augmentation`], default 3; the
-//! paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
+//! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u`
+//! ([`SqpOptions::augmentation`], default 3; the paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
 //! ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly equivalent to (4.2): with the printed
 //! form the computed step is that of a differently stabilised system and the SQP iteration stalled in our runs.
 //! The preconditioner is the block upper triangular (4.4), with one multigrid V-cycle ([`mg`]) for `H_ag^{-1}`.
