@@ -51,15 +51,15 @@ pub(crate) struct KktError(pub String);
 
 impl KktSolver {
     /// The pattern of `[H c_u^T; c_u -S]` (lower triangle, by columns) from the patterns of `h` (dofs x dofs,
-    /// symmetric), `b` (cells x dofs, fixed dofs absent) and `s` (cells x cells, symmetric), and its symbolic
-    /// factorisation under the nested-dissection order of `grid`. `free[q] == 0` marks a fixed dof.
+    /// symmetric), `bt = c_u^T` (dofs x cells, fixed dofs' rows empty) and `s` (cells x cells, symmetric), and its
+    /// symbolic factorisation under the nested-dissection order of `grid`. `free[q] == 0` marks a fixed dof.
     ///
     /// Returns `Ok(None)` when the factor would have more than `max_entries` entries (8 bytes each), before
     /// allocating it.
     pub fn new(
         grid: &Grid,
         h: &Csr,
-        b: &Csr,
+        bt: &Csr,
         s: &Csr,
         free: &[f64],
         max_entries: usize,
@@ -75,9 +75,8 @@ impl KktSolver {
         }
         let nc = s.nrows;
         let n = nf + nc;
-        let bt = b.transpose();
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::with_capacity(h.cols.len() / 2 + b.cols.len() + s.cols.len() / 2 + n);
+        let mut row_idx = Vec::with_capacity(h.cols.len() / 2 + bt.cols.len() + s.cols.len() / 2 + n);
         col_ptr.push(0);
         for q in 0..ndof {
             let j = row_of_dof[q];
@@ -108,20 +107,7 @@ impl KktSolver {
             col_ptr.push(row_idx.len());
         }
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
-        // the unknowns on the doubled lattice: node (i, j, k) at (2i, 2j, 2k), cell (i, j, k) at (2i+1, 2j+1, 2k+1)
-        let nn = grid.nodes();
-        let mut coords = Vec::with_capacity(n);
-        for q in 0..ndof {
-            if row_of_dof[q] != usize::MAX {
-                let ijk = grid.node_ijk(q % nn);
-                coords.push([2 * ijk[0] as u32, 2 * ijk[1] as u32, 2 * ijk[2] as u32]);
-            }
-        }
-        for c in 0..nc {
-            let ijk = grid.cell_ijk(c);
-            let odd = |m: usize| if m < grid.d { 2 * ijk[m] as u32 + 1 } else { 0 };
-            coords.push([odd(0), odd(1), odd(2)]);
-        }
+        let coords = lattice_points(grid, free);
         let order = nested_dissection(&coords, grid.d);
         let mut inverse = vec![0usize; n];
         for (pos, &item) in order.iter().enumerate() {
@@ -157,27 +143,25 @@ impl KktSolver {
         }))
     }
 
-
-    /// Factor `[h b^T; b -s]` (same patterns as at construction) and solve for the right-hand side `(r1, r2)`
+    /// Factor `[h bt; bt^T -s]` (same patterns as at construction) and solve for the right-hand side `(r1, r2)`
     /// (`r1` over all dofs, zero on the fixed ones; the result is zero there). Returns `(dv, dp)`.
     #[cfg(test)]
     pub fn solve(
         &mut self,
         h: &Csr,
-        b: &Csr,
+        bt: &Csr,
         s: &Csr,
         r1: &[f64],
         r2: &[f64],
     ) -> Result<(Vec<f64>, Vec<f64>), KktError> {
-        self.factor(h, b, s)?;
+        self.factor(h, bt, s)?;
         self.apply_inverse(r1, r2)
     }
 
-    /// Factor `[h b^T; b -s]` (same patterns as at construction), replacing the factor held.
-    pub fn factor(&mut self, h: &Csr, b: &Csr, s: &Csr) -> Result<(), KktError> {
+    /// Factor `[h bt; bt^T -s]` (same patterns as at construction), replacing the factor held.
+    pub fn factor(&mut self, h: &Csr, bt: &Csr, s: &Csr) -> Result<(), KktError> {
         let n = self.free + self.cells;
         let mut values = Vec::with_capacity(self.row_idx.len());
-        let bt = b.transpose();
         for q in 0..h.nrows {
             let j = self.row_of_dof[q];
             if j == usize::MAX {
@@ -264,6 +248,25 @@ impl KktSolver {
     }
 }
 
+/// The unknowns of the KKT matrix on the doubled lattice, in matrix order: the free dofs (`free[q] != 0`) of node
+/// `(i, j, k)` at `(2i, 2j, 2k)`, then cell `(i, j, k)` at `(2i+1, 2j+1, 2k+1)`.
+fn lattice_points(grid: &Grid, free: &[f64]) -> Vec<[u32; 3]> {
+    let nn = grid.nodes();
+    let mut pts = Vec::with_capacity(free.len() + grid.cells());
+    for (q, &f) in free.iter().enumerate() {
+        if f != 0.0 {
+            let ijk = grid.node_ijk(q % nn);
+            pts.push([2 * ijk[0] as u32, 2 * ijk[1] as u32, 2 * ijk[2] as u32]);
+        }
+    }
+    for c in 0..grid.cells() {
+        let ijk = grid.cell_ijk(c);
+        let odd = |m: usize| if m < grid.d { 2 * ijk[m] as u32 + 1 } else { 0 };
+        pts.push([odd(0), odd(1), odd(2)]);
+    }
+    pts
+}
+
 /// A nested-dissection elimination order of unknowns at points of the doubled lattice (see [`KktSolver::new`]):
 /// a box is split across its longest axis by the plane of one node layer and the cell layer after it (even
 /// coordinate `2m` and odd `2m + 1`), which separates the two halves for the couplings of `H` (nodes of a common
@@ -321,30 +324,13 @@ fn dissect(coords: &[[u32; 3]], d: usize, items: &mut [usize], order: &mut Vec<u
 mod tests {
     use super::*;
 
-    /// The doubled-lattice points of a grid's dofs (all free) and cells, as [`KktSolver::new`] makes them.
-    fn lattice(n: &[usize]) -> Vec<[u32; 3]> {
-        let grid = Grid::new(n);
-        let mut pts = Vec::new();
-        for _k in 0..grid.d {
-            for a in 0..grid.nodes() {
-                let ijk = grid.node_ijk(a);
-                pts.push([2 * ijk[0] as u32, 2 * ijk[1] as u32, 2 * ijk[2] as u32]);
-            }
-        }
-        for c in 0..grid.cells() {
-            let ijk = grid.cell_ijk(c);
-            let odd = |m: usize| if m < grid.d { 2 * ijk[m] as u32 + 1 } else { 0 };
-            pts.push([odd(0), odd(1), odd(2)]);
-        }
-        pts
-    }
-
     /// The order is a permutation, and every separator it eliminates after two halves really separates them: no
     /// point of the first half is within the coupling reach (2 on the doubled lattice, per axis) of the second.
     #[test]
     fn nested_dissection_is_a_permutation_of_separated_halves() {
         for dims in [vec![17usize, 12], vec![6, 5, 7]] {
-            let pts = lattice(&dims);
+            let grid = Grid::new(&dims);
+            let pts = lattice_points(&grid, &grid.free_mask());
             let d = dims.len();
             let order = nested_dissection(&pts, d);
             let mut seen = vec![false; pts.len()];

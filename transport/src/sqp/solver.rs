@@ -374,7 +374,7 @@ pub(crate) fn sqp(
         let kkt_r0 = *first_kkt_rhs.get_or_insert(kkt_rnorm);
         if direct && kkt.is_none() {
             let max = opts.direct_max_factor_entries;
-            kkt = KktSolver::new(grid, &h_fixed, &b, &disc.stab, &disc.free, max)
+            kkt = KktSolver::new(grid, &h_fixed, &bt, &disc.stab, &disc.free, max)
                 .map_err(|e| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 })?;
             // a factor over the budget: this grid is solved by the paper's GMRES step instead
             direct = kkt.is_some();
@@ -390,7 +390,7 @@ pub(crate) fn sqp(
             match reused {
                 Some(found) => found,
                 None => {
-                    solver.factor(&h_fixed, &b, &disc.stab).map_err(fail)?;
+                    solver.factor(&h_fixed, &bt, &disc.stab).map_err(fail)?;
                     let (dv, dp) = solver.apply_inverse(&r1, &r2).map_err(fail)?;
                     let mut step = dv;
                     step.extend_from_slice(&dp);
@@ -702,8 +702,9 @@ mod tests {
             h = h.add(1.0, &Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md }, 1.0);
             let r1: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 13) % 7) as f64 - 3.0)).collect();
             let r2: Vec<f64> = (0..nc).map(|c| ((c * 5) % 3) as f64 - 1.0).collect();
-            let mut kkt = KktSolver::new(&grid, &h, &b, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
-            let (dv, dp) = kkt.solve(&h, &b, &disc.stab, &r1, &r2).expect("factorisation");
+            let bt = b.transpose();
+            let mut kkt = KktSolver::new(&grid, &h, &bt, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
+            let (dv, dp) = kkt.solve(&h, &bt, &disc.stab, &r1, &r2).expect("factorisation");
             // the dense oracle over free dofs then cells
             let free: Vec<usize> = (0..ndof).filter(|&q| disc.free[q] != 0.0).collect();
             let n = free.len() + nc;
