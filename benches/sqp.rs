@@ -4,7 +4,7 @@
 //!    offline (it is built from source, not on crates.io/PyPI/Debian), so the reference is the figure quoted in
 //!    `../shared/notes/peers.md`: **6.3 s at 1.2e-5 relative W2 error, measured there, not here**. The pair used
 //!    here is axis-aligned (products of 1D truncated Gaussians on the unit square), so the exact W2^2 of the
-//!    continuous problem is the sum of two 1D quantile integrals, computed below to ~1e-12; the relative W2 error
+//!    continuous problem is the sum of two 1D quantile integrals, computed by `sqp::gaussian` to ~1e-8; the relative W2 error
 //!    of the discrete solution is measured against it. A second pair adds a floor to each 1D factor (still a
 //!    product, so still an exact reference), since the method needs densities bounded away from zero.
 //! 2. The synthetic phantom tables (Tables 1–2) at the larger levels.
@@ -13,9 +13,10 @@
 //! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`, `SQP_BENCH_GMRES=1` (also time the paper's
 //! GMRES step above 64^2: minutes). It prints figures only; nothing asserts time.
 
+use monge_transport::sqp::gaussian::{ExactSeparable, Factor, ProductGaussian};
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
-use monge_transport::sqp::{solve, LinearSolver, SqpOptions};
+use monge_transport::sqp::{solve, LinearSolver, Quadrature, SqpOptions};
 use std::time::Instant;
 
 const BFM_SECONDS: f64 = 6.3;
@@ -25,64 +26,18 @@ const BFM_REL_ERROR: f64 = 1.2e-5;
 const SRC: (f64, f64, f64) = (0.42, 0.45, 0.13);
 const DST: (f64, f64, f64) = (0.58, 0.55, 0.11);
 
-fn gauss(m: f64, s: f64, x: f64) -> f64 {
-    (-(x - m) * (x - m) / (2.0 * s * s)).exp()
-}
-
-/// The 1D marginal `exp(-(x-m)^2/(2 s^2)) + floor`.
-fn marginal(m: f64, s: f64, floor: f64, x: f64) -> f64 {
-    gauss(m, s, x) + floor
-}
-
-/// W2^2 between the truncated 1D Gaussians (m1, s1) and (m2, s2) on [0, 1], by quantile integration.
-fn w2_1d(m1: f64, s1: f64, m2: f64, s2: f64, floor: f64) -> f64 {
-    let k = 400_000usize;
-    let cdf = |m: f64, s: f64| -> Vec<f64> {
-        // Simpson on each sub-interval, cumulative
-        let h = 1.0 / k as f64;
-        let mut c = vec![0.0; k + 1];
-        for i in 0..k {
-            let (a, b) = (i as f64 * h, (i + 1) as f64 * h);
-            c[i + 1] = c[i]
-                + h / 6.0 * (marginal(m, s, floor, a) + 4.0 * marginal(m, s, floor, 0.5 * (a + b)) + marginal(m, s, floor, b));
-        }
-        let tot = c[k];
-        c.iter_mut().for_each(|v| *v /= tot);
-        c
-    };
-    let (f, g) = (cdf(m1, s1), cdf(m2, s2));
-    let inv = |c: &[f64], t: f64| -> f64 {
-        let j = c.partition_point(|&v| v < t).clamp(1, k);
-        let (c0, c1) = (c[j - 1], c[j]);
-        ((j - 1) as f64 + if c1 > c0 { (t - c0) / (c1 - c0) } else { 0.5 }) / k as f64
-    };
-    let m = 2_000_000usize;
-    (0..m)
-        .map(|i| {
-            let t = (i as f64 + 0.5) / m as f64;
-            let d = inv(&f, t) - inv(&g, t);
-            d * d
-        })
-        .sum::<f64>()
-        / m as f64
-}
-
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
     v[v.len() / 2]
 }
 
-fn gaussian_pair(n: usize, floor: f64) -> (Vec<f64>, Vec<f64>) {
-    let grid = Grid::new(&[n, n]);
-    let dens = |p: (f64, f64, f64)| -> Vec<f64> {
-        (0..grid.cells())
-            .map(|c| {
-                let x = grid.cell_x(c);
-                marginal(p.0, p.2, floor, x[0]) * marginal(p.1, p.2, floor, x[1])
-            })
-            .collect()
+/// The benchmark pair with the given floor.
+fn gaussian_pair(floor: f64) -> (ProductGaussian, ProductGaussian) {
+    let p = |(mx, my, sigma): (f64, f64, f64)| ProductGaussian {
+        factors: vec![Factor { mean: mx, sigma }, Factor { mean: my, sigma }],
+        floor,
     };
-    (dens(SRC), dens(DST))
+    (p(SRC), p(DST))
 }
 
 fn main() {
@@ -90,7 +45,8 @@ fn main() {
     let n: usize = std::env::var("SQP_BENCH_N").ok().and_then(|s| s.parse().ok()).unwrap_or(256);
     println!("# reference: BFM {BFM_SECONDS} s at {BFM_REL_ERROR:.1e} relative W2 error on 256^2 (peers.md figure, not run here)");
     for floor in [0.0, 0.05] {
-        let exact = w2_1d(SRC.0, SRC.2, DST.0, DST.2, floor) + w2_1d(SRC.1, SRC.2, DST.1, DST.2, floor);
+        let (source, target) = gaussian_pair(floor);
+        let exact = ExactSeparable::new(&source, &target).w2_squared();
         println!(
             "\n# {n}^2, densities (g(x) + {floor}) (g(y) + {floor}), g Gaussian; source {SRC:?}, target {DST:?} (mean x, mean y, sigma)"
         );
@@ -99,12 +55,23 @@ fn main() {
             "{:<34} {:>9} {:>6} {:>7} {:>12} {:>12} {:>10} {:>6} {:>4}",
             "configuration", "median s", "SQP", "GMRES", "rel W2 err", "extrapolated", "time/BFM", "conv", "lsf"
         );
-        let (src, dst) = gaussian_pair(n, floor);
+        let grid = Grid::new(&[n, n]);
+        let (src, dst) = (source.sample(&grid), target.sample(&grid));
         let mut configs: Vec<(String, SqpOptions)> = vec![
             ("direct (default)".into(), SqpOptions::default()),
             (
                 format!("direct, multilevel from {}", n / 2),
                 SqpOptions { multilevel: true, min_multilevel_cells: n / 2, ..SqpOptions::default() },
+            ),
+            ("direct, Gauss quadrature".into(), SqpOptions { quadrature: Quadrature::Gauss, ..SqpOptions::default() }),
+            (
+                format!("direct, Gauss, multilevel from {}", n / 2),
+                SqpOptions {
+                    quadrature: Quadrature::Gauss,
+                    multilevel: true,
+                    min_multilevel_cells: n / 2,
+                    ..SqpOptions::default()
+                },
             ),
             (
                 "direct, hourglass 0.01".into(),

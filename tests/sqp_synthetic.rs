@@ -74,11 +74,24 @@ fn linear_interpolation_recovers_the_map_to_discretisation_error() {
     assert!(err < 1.0e-3, "error {err}");
 }
 
-/// 3D at h = 2^-3 (the larger 3D levels are in the ignored test).
+/// Tables 1 and 2 in 3D at h = 2^-3 and 2^-4: both converge, O(h^2), flat SQP counts (observed errors 1.69e-2
+/// and 4.79e-3, 5 and 6 iterations). The 2^-4 level used to end in a period-2 cycle of steps 3e-5: the cubic
+/// interpolation held the boundary sample constant in the half-cell strips next to the faces, a kink in the
+/// constraint wherever a moved centre crossed the outermost sample line.
 #[test]
-fn three_dimensions_coarsest_level() {
-    let rows = table(3, &[8], 0.5, &SqpOptions::default());
-    assert!(rows[0].1 < 2.0e-2 && rows[0].2 <= 20, "{rows:?}");
+fn three_dimensions_coarse_levels() {
+    let opts = SqpOptions::default();
+    let rows: Vec<_> = [8, 16]
+        .iter()
+        .map(|&n| {
+            let (r, err) = run(3, n, 0.5, &opts);
+            eprintln!("3D h=1/{n}: error {err:.3e}, SQP {} (converged {})", r.sqp_iterations, r.converged);
+            assert!(r.converged && r.min_jacobian > 0.0, "h=1/{n} did not converge");
+            (err, r.sqp_iterations)
+        })
+        .collect();
+    assert!(rows[0].0 < 2.0e-2 && rows[0].0 / rows[1].0 > 3.3, "{rows:?}");
+    assert!(rows.iter().all(|r| r.1 <= 10), "{rows:?}");
 }
 
 /// The multilevel start reaches the single-level solution (it does not reduce the fine-grid SQP count on this
@@ -128,15 +141,16 @@ fn equal_densities_give_the_identity() {
     assert!(r.converged && r.w2_squared < 1e-20 && r.displacement.iter().all(|v| v.abs() < 1e-10));
 }
 
-/// Tables 1 and 2 at the larger levels (2D h = 2^-7, 2^-8; 3D h = 2^-4). About 20 s in release mode, most of it
-/// the 3D level, which does not converge: its steps settle into a period-2 cycle of size 3e-5 with either linear
-/// solver and any stabilisation (the map is still within 4.8e-3 of the exact one, O(h^2) with the 32^3 level's
-/// 9.7e-4); the 2D levels converge in 8 and 12 SQP iterations to errors 4.7e-5 and 1.2e-5.
+/// Tables 1 and 2 at the larger 2D levels, h = 2^-7 and 2^-8: second order and converged (observed errors 4.75e-5
+/// and 1.22e-5 in 8 and 12 SQP iterations). About 8 s in release mode.
 #[test]
 #[ignore]
 fn table_1_and_2_large_levels() {
-    table(2, &[128, 256], 0.5, &SqpOptions::default());
-    table(3, &[16], 0.5, &SqpOptions::default());
+    let rows = table(2, &[64, 128, 256], 0.5, &SqpOptions::default());
+    for w in rows.windows(2) {
+        assert!(w[0].1 / w[1].1 > 3.5, "error ratio between h=1/{} and h=1/{}: {rows:?}", w[0].0, w[1].0);
+    }
+    assert!(rows.iter().all(|r| r.2 <= 20), "{rows:?}");
 }
 
 /// Continuation in the target (two stages) ends at the same discrete solution as the direct solve.
@@ -173,7 +187,8 @@ fn direct_and_gmres_steps_reach_the_same_map() {
     assert!(iterative.gmres_iterations > 4 * direct.gmres_iterations.max(1), "GMRES iterations");
     let diff = direct.displacement.iter().zip(&iterative.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff < 1e-6, "the two solvers' maps differ by {diff}");
-    assert!(e1 < 7e-4 && e2 < 7e-4, "errors {e1} {e2}");
+    // the h=1/32 row of Table 1 (7.03e-4)
+    assert!(e1 < 7.5e-4 && e2 < 7.5e-4, "errors {e1} {e2}");
     assert_eq!((direct.linear_solver, iterative.linear_solver), (LinearSolver::Direct, LinearSolver::Gmres));
     // a factor over the memory budget: the same grid falls back to the GMRES step
     let (fallback, _) = run(2, 32, 0.5, &SqpOptions { direct_max_factor_entries: 1000, ..SqpOptions::default() });

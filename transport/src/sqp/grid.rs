@@ -328,55 +328,86 @@ fn keys(t: f64) -> [(f64, f64); 4] {
     ]
 }
 
-/// Interpolate the cell-centred samples `g` at `y` with the chosen scheme (constant extension outside the box of
-/// cell centres), with the gradient in `y`.
+/// The cubic-convolution stencil of one axis at coordinate `y`: four `(sample index, weight, d weight / d y)`
+/// entries (an index may repeat). The samples beyond the first and last ones are Keys' ghost values
+/// `g_{-1} = 3 g_0 - 3 g_1 + g_2` (linear `2 g_0 - g_1` on an axis of 2 samples), folded into the weights, which
+/// keeps the interpolant third-order accurate up to the boundary; in the half-cell strips between the outermost
+/// centres and the box faces the outermost cubic piece is continued, and beyond the box the value is held constant.
+/// (With the ghost clamped to `g_0`, as before, the strips held the boundary sample, an O(h) error of every
+/// boundary cell's mass once a quadrature point lies there.)
+fn cubic_axis(n: usize, h: f64, y: f64) -> [(usize, f64, f64); 4] {
+    let t = y / h - 0.5;
+    let (lo, hi) = (-0.5, n as f64 - 0.5);
+    let (tc, live) = if t <= lo { (lo, false) } else if t >= hi { (hi, false) } else { (t, true) };
+    let base = (tc.floor() as isize).clamp(0, n as isize - 2);
+    let w = keys(tc - base as f64);
+    // (offset, weight, derivative) over offsets -1..=2 of `base`, then fold ghosts into real samples
+    let mut out = [(0usize, 0.0, 0.0); 4];
+    let mut acc: Vec<(isize, f64, f64)> = Vec::with_capacity(8);
+    let dscale = if live { 1.0 / h } else { 0.0 };
+    for (o, &(wo, dwo)) in w.iter().enumerate() {
+        let i = base + o as isize - 1;
+        let (wo, dwo) = (wo, dwo * dscale);
+        let ghost: &[(isize, f64)] = if i < 0 {
+            if n >= 3 { &[(0, 3.0), (1, -3.0), (2, 1.0)] } else { &[(0, 2.0), (1, -1.0)] }
+        } else if i >= n as isize {
+            let m = n as isize - 1;
+            if n >= 3 { &[(m, 3.0), (m - 1, -3.0), (m - 2, 1.0)] } else { &[(m, 2.0), (m - 1, -1.0)] }
+        } else {
+            acc.push((i, wo, dwo));
+            continue;
+        };
+        for &(j, f) in ghost {
+            acc.push((j, f * wo, f * dwo));
+        }
+    }
+    // at most 4 distinct indices: base-1..base+2 clamped to the samples
+    let first = (base - 1).max(0);
+    for (slot, entry) in out.iter_mut().enumerate() {
+        let i = (first + slot as isize).min(n as isize - 1);
+        let (mut wi, mut di) = (0.0, 0.0);
+        if first + (slot as isize) < n as isize {
+            for &(j, wj, dj) in &acc {
+                if j == i {
+                    wi += wj;
+                    di += dj;
+                }
+            }
+        }
+        *entry = (i as usize, wi, di);
+    }
+    out
+}
+
+/// Interpolate the cell-centred samples `g` at `y` with the chosen scheme, with the gradient in `y`. Outside the
+/// box the value is held constant (zero gradient); see [`Interpolation`] for the schemes and `cubic_axis` for
+/// the cubic scheme's boundary treatment.
 pub fn interpolate_with(grid: &Grid, g: &[f64], y: &[f64; 3], scheme: Interpolation) -> (f64, [f64; 3]) {
     if scheme == Interpolation::Linear {
         return interpolate(grid, g, y);
     }
     let d = grid.d;
-    let mut base = [0isize; 3];
-    let mut w = [[(1.0, 0.0); 4]; 3];
-    let mut live = [false; 3];
+    let unit = [(0usize, 1.0, 0.0), (0, 0.0, 0.0), (0, 0.0, 0.0), (0, 0.0, 0.0)];
+    let mut axes = [unit; 3];
     for k in 0..d {
-        let n = grid.n[k];
-        let t = y[k] / grid.h[k] - 0.5;
-        let tmax = (n - 1) as f64;
-        let (tc, l) = if t <= 0.0 {
-            (0.0, false)
-        } else if t >= tmax {
-            (tmax, false)
-        } else {
-            (t, true)
-        };
-        let i = (tc.floor() as isize).min(n as isize - 2).max(0);
-        base[k] = i;
-        w[k] = keys(tc - i as f64);
-        live[k] = l;
+        axes[k] = cubic_axis(grid.n[k], grid.h[k], y[k]);
     }
-    let clampi = |i: isize, n: usize| -> usize { i.clamp(0, n as isize - 1) as usize };
     let mut val = 0.0;
     let mut grad = [0.0; 3];
     let r2 = if d == 3 { 4 } else { 1 };
-    for a in 0..4 {
-        for b in 0..4 {
-            for c in 0..r2 {
-                let i0 = clampi(base[0] + a as isize - 1, grid.n[0]);
-                let i1 = clampi(base[1] + b as isize - 1, grid.n[1]);
-                let i2 = if d == 3 { clampi(base[2] + c as isize - 1, grid.n[2]) } else { 0 };
+    for &(i0, wa, da) in &axes[0] {
+        for &(i1, wb, db) in &axes[1] {
+            if wa == 0.0 && da == 0.0 || wb == 0.0 && db == 0.0 {
+                continue;
+            }
+            for &(i2, wc, dc) in &axes[2][..r2] {
                 let gv = g[grid.cell_index([i0, i1, i2])];
-                let (wa, da) = w[0][a];
-                let (wb, db) = w[1][b];
-                let (wc, dc) = if d == 3 { w[2][c] } else { (1.0, 0.0) };
                 val += wa * wb * wc * gv;
                 grad[0] += da * wb * wc * gv;
                 grad[1] += wa * db * wc * gv;
                 grad[2] += wa * wb * dc * gv;
             }
         }
-    }
-    for m in 0..3 {
-        grad[m] = if m < d && live[m] { grad[m] / grid.h[m] } else { 0.0 };
     }
     (val, grad)
 }
@@ -390,19 +421,24 @@ mod tests {
         let grid = Grid::new(&[9, 7]);
         let f = |x: &[f64; 3]| 1.0 + x[0] * x[0] - 2.0 * x[0] * x[1] + 0.5 * x[1];
         let g: Vec<f64> = (0..grid.cells()).map(|c| f(&grid.cell_x(c))).collect();
-        let y = [0.43, 0.52, 0.0];
-        let (v, dg) = interpolate_with(&grid, &g, &y, Interpolation::Cubic);
-        assert!((v - f(&y)).abs() < 1e-12, "{v} vs {}", f(&y));
-        let e = 1e-6;
-        for k in 0..2 {
-            let (mut yp, mut ym) = (y, y);
-            yp[k] += e;
-            ym[k] -= e;
-            let fd = (interpolate_with(&grid, &g, &yp, Interpolation::Cubic).0
-                - interpolate_with(&grid, &g, &ym, Interpolation::Cubic).0)
-                / (2.0 * e);
-            assert!((fd - dg[k]).abs() < 1e-6);
+        // inside, next to the boundary, and in the half-cell strips between the outer centres and the faces
+        for y in [[0.43, 0.52, 0.0], [0.08, 0.9, 0.0], [0.02, 0.97, 0.0], [0.995, 0.004, 0.0]] {
+            let (v, dg) = interpolate_with(&grid, &g, &y, Interpolation::Cubic);
+            assert!((v - f(&y)).abs() < 1e-12, "{y:?}: {v} vs {}", f(&y));
+            let e = 1e-6;
+            for k in 0..2 {
+                let (mut yp, mut ym) = (y, y);
+                yp[k] += e;
+                ym[k] -= e;
+                let fd = (interpolate_with(&grid, &g, &yp, Interpolation::Cubic).0
+                    - interpolate_with(&grid, &g, &ym, Interpolation::Cubic).0)
+                    / (2.0 * e);
+                assert!((fd - dg[k]).abs() < 1e-6, "{y:?} {k}: {fd} vs {}", dg[k]);
+            }
         }
+        // held constant outside the box
+        let (out, dout) = interpolate_with(&grid, &g, &[-0.1, 0.5, 0.0], Interpolation::Cubic);
+        assert!((out - f(&[0.0, 0.5, 0.0])).abs() < 1e-12 && dout[0] == 0.0);
         let grid3 = Grid::new(&[6, 6, 6]);
         let g3: Vec<f64> = (0..grid3.cells()).map(|c| { let x = grid3.cell_x(c); 2.0 + x[0] - x[1] * x[2] }).collect();
         let (v3, _) = interpolate_with(&grid3, &g3, &[0.4, 0.45, 0.55], Interpolation::Cubic);

@@ -83,14 +83,17 @@
 
 mod direct;
 pub mod fuzzing;
+pub mod gaussian;
 pub mod gmres;
 pub mod grid;
 pub mod mg;
 pub mod phantom;
+pub mod quadrature;
 mod solver;
 pub mod sparse;
 
 pub use grid::Interpolation;
+pub use quadrature::Quadrature;
 use grid::Grid;
 use serde::Serialize;
 use thiserror::Error;
@@ -227,6 +230,8 @@ pub struct SqpOptions {
     pub hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
     pub interpolation: Interpolation,
+    /// The cell quadrature of the constraint and the cost (the paper: the midpoint rule).
+    pub quadrature: Quadrature,
     /// SQP iteration cap (the paper: 100).
     pub max_iterations: usize,
     /// Stop when the accepted step moves no node by more than this (unit-box lengths) ... (default 1e-7: the
@@ -263,6 +268,7 @@ impl Default for SqpOptions {
             augmentation: 3.0,
             exact_augmentation: true,
             interpolation: Interpolation::Cubic,
+            quadrature: Quadrature::Midpoint,
             hourglass: 0.0,
             stabilisation: Stabilisation::Light,
             linear_solver: LinearSolver::Direct,
@@ -458,15 +464,7 @@ fn solve_stages(
     for s in 1..=k {
         let t = s as f64 / k as f64;
         let gt: Vec<f64> = f.iter().zip(g).map(|(a, b)| (1.0 - t) * a + t * b).collect();
-        let disc = solver::Discrete::new(
-            grid.clone(),
-            f,
-            &gt,
-            opts.beta,
-            opts.hourglass,
-            opts.interpolation,
-            solver::gamma(grid, opts),
-        );
+        let disc = solver::Discrete::new(grid.clone(), f, &gt, opts);
         let mut r = solver::sqp(&disc, v, vec![0.0; grid.cells()], opts, progress)?;
         total.0 += r.sqp_iterations;
         total.1 += r.gmres_iterations;
@@ -548,15 +546,7 @@ pub fn solve_with_progress(
     let mut v = vec![0.0; grids.last().expect("nonempty").dofs()];
     let mut p = vec![0.0; grids.last().expect("nonempty").cells()];
     for l in (0..grids.len()).rev() {
-        let disc = solver::Discrete::new(
-            grids[l].clone(),
-            &fs[l],
-            &gs[l],
-            opts.beta,
-            opts.hourglass,
-            opts.interpolation,
-            solver::gamma(&grids[l], opts),
-        );
+        let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts);
         let mut r = solver::sqp(&disc, v, p, opts, progress)?;
         if l == 0 {
             r.w2_squared_extrapolated = match coarse_w2 {

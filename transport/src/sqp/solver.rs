@@ -4,6 +4,7 @@ use super::direct::KktSolver;
 use super::gmres::gmres;
 use super::grid::{interpolate_with, Grid, Interpolation};
 use super::mg::{Centring, Multigrid};
+use super::quadrature::{corrected_trapezoid, CellRule, Quadrature};
 use super::sparse::Csr;
 use super::{IterationLog, LinearSolver, SqpError, SqpOptions, SqpResult, Stabilisation};
 use rayon::prelude::*;
@@ -64,7 +65,6 @@ fn corrected_det(d: usize, f: &[[f64; 3]; 3], det: f64, h: f64) -> (f64, bool) {
     }
 }
 
-/// The discretised problem on one grid.
 /// The stabilisation weight gamma of (4.1) for `opts` on `grid`.
 pub(crate) fn gamma(grid: &Grid, opts: &SqpOptions) -> f64 {
     match opts.stabilisation {
@@ -80,14 +80,22 @@ pub(crate) fn gamma(grid: &Grid, opts: &SqpOptions) -> f64 {
 /// [`Stabilisation::Light`]'s `gamma = LIGHT h^3`.
 pub(crate) const LIGHT: f64 = 0.5;
 
+/// The discretised problem on one grid.
 pub(crate) struct Discrete<'a> {
     pub grid: Grid,
     pub source: &'a [f64],
     pub target: &'a [f64],
     pub beta: f64,
     pub interpolation: Interpolation,
-    /// Lumped, mu_0-weighted nodal mass (3.5), one entry per node.
-    pub mass: Vec<f64>,
+    /// The cell quadrature of the constraint and the cost.
+    quadrature: Quadrature,
+    rule: CellRule,
+    /// The source mass of each cell over its volume: the sample (midpoint rule) or the quadrature of the
+    /// interpolated samples.
+    source_mass: Vec<f64>,
+    /// The mu_0-weighted mass matrix of (3.5) for one displacement component (nodes x nodes): lumped to the
+    /// corners for the midpoint rule (diagonal), consistent for the Gauss rule.
+    pub mass: Csr,
     /// The curl matrix (3.2), scaled by sqrt(V) so that `|C v|^2` is the quadrature of `int |curl v|^2`.
     pub curl: Csr,
     /// `C^T C + (hourglass / beta) G^T G`, `G` the hourglass patterns.
@@ -99,24 +107,42 @@ pub(crate) struct Discrete<'a> {
 }
 
 impl<'a> Discrete<'a> {
-    pub fn new(
-        grid: Grid,
-        source: &'a [f64],
-        target: &'a [f64],
-        beta: f64,
-        hourglass: f64,
-        interpolation: Interpolation,
-        gamma: f64,
-    ) -> Discrete<'a> {
+    /// The problem from `source` to `target` on `grid` as `opts` discretise it.
+    pub fn new(grid: Grid, source: &'a [f64], target: &'a [f64], opts: &SqpOptions) -> Discrete<'a> {
+        let (beta, hourglass, interpolation) = (opts.beta, opts.hourglass, opts.interpolation);
         let (d, nn, nc) = (grid.d, grid.nodes(), grid.cells());
         let vol = grid.volume();
         let ncorner = grid.corners();
-        let mut mass = vec![0.0; nn];
-        for c in 0..nc {
-            for corner in 0..ncorner {
-                mass[grid.corner_node(c, corner)] += vol * source[c] / ncorner as f64;
+        let rule = CellRule::new(&grid, opts.quadrature);
+        let (source_mass, mass) = match opts.quadrature {
+            Quadrature::Midpoint => {
+                let mut lumped = vec![0.0; nn];
+                for c in 0..nc {
+                    for corner in 0..ncorner {
+                        lumped[grid.corner_node(c, corner)] += vol * source[c] / ncorner as f64;
+                    }
+                }
+                let mass = Csr { nrows: nn, ncols: nn, ptr: (0..=nn).collect(), cols: (0..nn).collect(), vals: lumped };
+                (source.to_vec(), mass)
             }
-        }
+            Quadrature::Gauss => {
+                let mut cell_mass = vec![0.0; nc];
+                let mut t = Vec::with_capacity(nc * ncorner * ncorner);
+                for (c, m) in cell_mass.iter_mut().enumerate() {
+                    for (i, point) in rule.points.iter().enumerate() {
+                        let (mu, _) = interpolate_with(&grid, source, &rule.position(&grid, c, i), interpolation);
+                        *m += point.weight * mu;
+                        for a in 0..ncorner {
+                            for b in 0..ncorner {
+                                let w = vol * point.weight * mu * point.basis[a] * point.basis[b];
+                                t.push((grid.corner_node(c, a), grid.corner_node(c, b), w));
+                            }
+                        }
+                    }
+                }
+                (cell_mass, Csr::from_triplets(nn, nn, t))
+            }
+        };
         let free = grid.free_mask();
         // curl rows: (component of curl, [(k, m, sign)]) meaning sign * d_m v^k
         let rows: Vec<Vec<(usize, usize, f64)>> = if d == 2 {
@@ -174,87 +200,131 @@ impl<'a> Discrete<'a> {
         // stored as (beta C^T C + hourglass) / beta so that `beta * curl_t_curl` is the whole stiffness
         let curl_t_curl = curl_part.add(1.0, &hg_part, 1.0 / beta);
         let lap = grid.cell_laplacian();
-        let stab = lap.add(gamma, &lap, 0.0);
-        Discrete { grid, source, target, beta, interpolation, mass, curl, curl_t_curl, stab, free, sqrt_v }
+        let stab = lap.add(gamma(&grid, opts), &lap, 0.0);
+        Discrete {
+            grid,
+            source,
+            target,
+            beta,
+            interpolation,
+            quadrature: opts.quadrature,
+            rule,
+            source_mass,
+            mass,
+            curl,
+            curl_t_curl,
+            stab,
+            free,
+            sqrt_v,
+        }
     }
 
-    /// Cell gradient `GRAD v` (3.3) and average of the corner displacements.
-    fn cell_gradient(&self, v: &[f64], c: usize) -> ([[f64; 3]; 3], [f64; 3]) {
+    /// `I + grad v` (at the centre: `I + GRAD v` of (3.3)) and the moved point `x + v` at quadrature point
+    /// `point` of cell `c`.
+    fn deformation(&self, v: &[f64], c: usize, point: usize) -> ([[f64; 3]; 3], [f64; 3]) {
         let g = &self.grid;
         let nn = g.nodes();
-        let mut grad = [[0.0; 3]; 3];
-        let mut avg = [0.0; 3];
-        let inv = 1.0 / g.corners() as f64;
+        let q = &self.rule.points[point];
+        let mut f = [[0.0; 3]; 3];
+        let mut y = self.rule.position(g, c, point);
         for corner in 0..g.corners() {
             let a = g.corner_node(c, corner);
             for k in 0..g.d {
                 let vk = v[k * nn + a];
-                avg[k] += inv * vk;
-                for (m, gm) in grad[k].iter_mut().enumerate().take(g.d) {
-                    *gm += g.deriv_weight(m, corner) * vk;
+                y[k] += q.basis[corner] * vk;
+                for (m, fm) in f[k].iter_mut().enumerate().take(g.d) {
+                    *fm += q.basis_grad[corner][m] * vk;
                 }
             }
         }
-        (grad, avg)
+        for (k, row) in f.iter_mut().enumerate().take(g.d) {
+            row[k] += 1.0;
+        }
+        (f, y)
     }
 
+    /// The constraint of cell `c`, `sqrt(V) (int_cell det(grad u) mu_1(u) - int_cell mu_0) / V` by the cell rule,
+    /// and its derivatives in the corner displacements.
     fn eval_cell(&self, v: &[f64], c: usize) -> CellEval {
         let g = &self.grid;
         let d = g.d;
-        let (grad, avg) = self.cell_gradient(v, c);
-        let mut f = grad;
-        for (k, row) in f.iter_mut().enumerate().take(d) {
-            row[k] += 1.0;
-        }
-        let (raw_det, cof) = det_cof(d, &f);
-        let hmin = g.h[..d].iter().cloned().fold(f64::INFINITY, f64::min);
-        let (det, corrected) = corrected_det(d, &f, raw_det, hmin);
-        let x = g.cell_x(c);
-        let mut y = [0.0; 3];
-        for k in 0..d {
-            y[k] = x[k] + avg[k];
-        }
-        let (gv, gg) = interpolate_with(g, self.target, &y, self.interpolation);
-        let s = self.sqrt_v;
         let ncorner = g.corners();
-        let mut b = vec![0.0; d * ncorner];
-        let inv = 1.0 / ncorner as f64;
-        for k in 0..d {
-            for corner in 0..ncorner {
-                let mut ddet = 0.0;
-                for m in 0..d {
-                    ddet += cof[k][m] * g.deriv_weight(m, corner);
+        let hmin = g.h[..d].iter().cloned().fold(f64::INFINITY, f64::min);
+        let mut out = CellEval { raw_det: f64::INFINITY, corrected: false, c: 0.0, b: vec![0.0; d * ncorner] };
+        let mut image = 0.0;
+        for (i, q) in self.rule.points.iter().enumerate() {
+            let (f, y) = self.deformation(v, c, i);
+            let (raw_det, cof) = det_cof(d, &f);
+            let (det, corrected) = corrected_det(d, &f, raw_det, hmin);
+            out.raw_det = out.raw_det.min(raw_det);
+            out.corrected |= corrected;
+            let (gv, gg) = interpolate_with(g, self.target, &y, self.interpolation);
+            image += q.weight * det * gv;
+            for k in 0..d {
+                for corner in 0..ncorner {
+                    let ddet: f64 = (0..d).map(|m| cof[k][m] * q.basis_grad[corner][m]).sum();
+                    out.b[k * ncorner + corner] += self.sqrt_v * q.weight * (gv * ddet + det * gg[k] * q.basis[corner]);
                 }
-                b[k * ncorner + corner] = s * (gv * ddet + det * gg[k] * inv);
             }
         }
-        CellEval { raw_det, corrected, c: s * (det * gv - self.source[c]), b }
+        out.c = self.sqrt_v * (image - self.source_mass[c]);
+        out
     }
 
     fn eval(&self, v: &[f64]) -> Vec<CellEval> {
         (0..self.grid.cells()).into_par_iter().with_min_len(512).map(|c| self.eval_cell(v, c)).collect()
     }
 
+    /// `M v` with the mass matrix of (3.5) applied to each displacement component.
+    fn apply_mass(&self, v: &[f64]) -> Vec<f64> {
+        let nn = self.grid.nodes();
+        let mut out = vec![0.0; v.len()];
+        for (vk, ok) in v.chunks(nn).zip(out.chunks_mut(nn)) {
+            self.mass.matvec(vk, ok);
+        }
+        out
+    }
+
     /// Objective (3.5)–(3.7): `1/2 v^T M v + beta/2 |C v|^2`, plus the hourglass term.
     fn objective(&self, v: &[f64]) -> f64 {
-        let nn = self.grid.nodes();
-        let mut j = 0.0;
-        for (q, vq) in v.iter().enumerate() {
-            j += 0.5 * self.mass[q % nn] * vq * vq;
-        }
         let mut kv = vec![0.0; v.len()];
         self.curl_t_curl.matvec(v, &mut kv);
-        j + 0.5 * self.beta * kv.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
+        let mv = self.apply_mass(v);
+        v.iter().zip(kv.iter().zip(&mv)).map(|(x, (k, m))| 0.5 * x * (self.beta * k + m)).sum()
     }
 
     fn objective_gradient(&self, v: &[f64]) -> Vec<f64> {
-        let nn = self.grid.nodes();
         let mut g = vec![0.0; v.len()];
         self.curl_t_curl.matvec(v, &mut g);
+        let mv = self.apply_mass(v);
         for (q, gq) in g.iter_mut().enumerate() {
-            *gq = (self.beta * *gq + self.mass[q % nn] * v[q]) * self.free[q];
+            *gq = (self.beta * *gq + mv[q]) * self.free[q];
         }
         g
+    }
+
+    /// The fixed part of the step's Hessian over all dofs: `M + beta C^T C` (plus the hourglass term) on the free
+    /// dofs, the identity on the fixed ones.
+    pub fn hessian(&self) -> Csr {
+        let g = &self.grid;
+        let (nn, ndof) = (g.nodes(), g.dofs());
+        let mut t = Vec::new();
+        for k in 0..g.d {
+            for a in 0..nn {
+                let qa = k * nn + a;
+                if self.free[qa] == 0.0 {
+                    t.push((qa, qa, 1.0));
+                    continue;
+                }
+                for e in self.mass.ptr[a]..self.mass.ptr[a + 1] {
+                    let qb = k * nn + self.mass.cols[e];
+                    if self.free[qb] != 0.0 {
+                        t.push((qa, qb, self.mass.vals[e]));
+                    }
+                }
+            }
+        }
+        self.curl_t_curl.add(self.beta, &Csr::from_triplets(ndof, ndof, t), 1.0)
     }
 
     /// The constraint Jacobian `c_u` (cells x dofs, fixed dofs dropped).
@@ -298,10 +368,24 @@ impl<'a> Discrete<'a> {
         cv.iter().fold(0.0f64, |m, x| m.max(x.abs())) / self.sqrt_v
     }
 
-    /// `sum_a m_a |v_a|^2`, the quadrature of `int mu_0 |u - x|^2`.
+    /// `int mu_0 |u - x|^2`: `v^T M v` for the midpoint rule (the paper's lumped (3.5)); for the Gauss rule the
+    /// corrected trapezoid rule on the nodal values of `mu_0 |v|^2` (`mu_0` interpolated at the nodes), since the
+    /// multilinear interpolant the cost integrates misses a smooth map by O(h^2) between the nodes (see
+    /// [`Quadrature::Gauss`]).
     pub fn w2_squared(&self, v: &[f64]) -> f64 {
-        let nn = self.grid.nodes();
-        v.iter().enumerate().map(|(q, x)| self.mass[q % nn] * x * x).sum()
+        match self.quadrature {
+            Quadrature::Midpoint => v.iter().zip(self.apply_mass(v)).map(|(x, m)| x * m).sum(),
+            Quadrature::Gauss => {
+                let (g, nn) = (&self.grid, self.grid.nodes());
+                let f: Vec<f64> = (0..nn)
+                    .map(|a| {
+                        let (mu, _) = interpolate_with(g, self.source, &g.node_x(a), self.interpolation);
+                        mu * (0..g.d).map(|k| v[k * nn + a] * v[k * nn + a]).sum::<f64>()
+                    })
+                    .collect();
+                corrected_trapezoid(g, &f)
+            }
+        }
     }
 }
 
@@ -334,13 +418,7 @@ pub(crate) fn sqp(
         }
         _ => None,
     };
-    let h_base = disc.curl_t_curl.add(disc.beta, &Csr::identity(ndof), 0.0);
-    let mut mass_diag = vec![0.0; ndof];
-    for (q, m) in mass_diag.iter_mut().enumerate() {
-        *m = disc.mass[q % grid.nodes()] * disc.free[q] + (1.0 - disc.free[q]);
-    }
-    let mass_csr = Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: mass_diag };
-    let h_fixed = h_base.add(1.0, &mass_csr, 1.0);
+    let h_fixed = disc.hessian();
 
     let mut log = Vec::new();
     let mut kkt: Option<KktSolver> = None;
@@ -662,11 +740,17 @@ mod tests {
     /// The constraint Jacobian row of a cell matches central differences of the constraint.
     #[test]
     fn constraint_jacobian_matches_finite_differences() {
-        for dims in [vec![6usize, 5], vec![4, 4, 3]] {
+        let paper = SqpOptions { stabilisation: Stabilisation::Paper, ..SqpOptions::default() };
+        for (dims, quadrature) in [
+            (vec![6usize, 5], Quadrature::Midpoint),
+            (vec![4, 4, 3], Quadrature::Midpoint),
+            (vec![6, 5], Quadrature::Gauss),
+            (vec![4, 4, 3], Quadrature::Gauss),
+        ] {
             let grid = Grid::new(&dims);
             let g: Vec<f64> = (0..grid.cells()).map(|c| { let x = grid.cell_x(c); 1.0 + 0.5 * (3.0 * x[0]).sin() * (1.0 + x[1]) }).collect();
             let f = vec![1.0; grid.cells()];
-            let disc = Discrete::new(grid.clone(), &f, &g, 100.0, 0.0, Interpolation::Cubic, grid.volume());
+            let disc = Discrete::new(grid.clone(), &f, &g, &SqpOptions { quadrature, ..paper });
             let v: Vec<f64> = (0..grid.dofs()).map(|q| disc.free[q] * 0.01 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
             let c = 7 % grid.cells();
             let e = disc.eval_cell(&v, c);
@@ -688,18 +772,18 @@ mod tests {
     /// over the free dofs and the cells, on a 2D and a 3D grid at a random displacement.
     #[test]
     fn direct_kkt_solve_matches_a_dense_solve() {
-        for dims in [vec![5usize, 4], vec![3, 3, 2]] {
+        for (dims, quadrature) in
+            [(vec![5usize, 4], Quadrature::Midpoint), (vec![3, 3, 2], Quadrature::Midpoint), (vec![5, 4], Quadrature::Gauss)]
+        {
             let grid = Grid::new(&dims);
             let f: Vec<f64> = (0..grid.cells()).map(|c| 1.0 + 0.3 * ((c * 7) % 5) as f64).collect();
             let g: Vec<f64> = (0..grid.cells()).map(|c| 1.5 - 0.2 * ((c * 3) % 4) as f64).collect();
-            let disc = Discrete::new(grid.clone(), &f, &g, 100.0, 0.0, Interpolation::Cubic, gamma(&grid, &SqpOptions::default()));
+            let disc = Discrete::new(grid.clone(), &f, &g, &SqpOptions { quadrature, ..SqpOptions::default() });
             let v: Vec<f64> = (0..grid.dofs()).map(|q| disc.free[q] * 0.02 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
             let ev = disc.eval(&v);
             let b = disc.jacobian(&ev);
-            let (ndof, nc, nn) = (grid.dofs(), grid.cells(), grid.nodes());
-            let mut h = disc.curl_t_curl.add(disc.beta, &Csr::identity(ndof), 0.0);
-            let md: Vec<f64> = (0..ndof).map(|q| disc.mass[q % nn] * disc.free[q] + (1.0 - disc.free[q])).collect();
-            h = h.add(1.0, &Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md }, 1.0);
+            let (ndof, nc) = (grid.dofs(), grid.cells());
+            let h = disc.hessian();
             let r1: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 13) % 7) as f64 - 3.0)).collect();
             let r2: Vec<f64> = (0..nc).map(|c| ((c * 5) % 3) as f64 - 1.0).collect();
             let bt = b.transpose();
@@ -748,19 +832,15 @@ mod tests {
             let grid = Grid::new(&[n, n]);
             let f = vec![1.0; grid.cells()];
             let hk = 0.0;
-            let disc = Discrete::new(grid.clone(), &f, &f, 100.0, hk, Interpolation::Cubic, grid.volume());
+            let opts = SqpOptions { hourglass: hk, stabilisation: Stabilisation::Paper, ..SqpOptions::default() };
+            let disc = Discrete::new(grid.clone(), &f, &f, &opts);
             let v = vec![0.0; grid.dofs()];
             let ev = disc.eval(&v);
             let b = disc.jacobian(&ev);
             let bt = b.transpose();
             let ndof = grid.dofs();
-            let mut md = vec![0.0; ndof];
-            for q in 0..ndof {
-                md[q] = disc.mass[q % grid.nodes()] * disc.free[q] + (1.0 - disc.free[q]);
-            }
-            let m = Csr { nrows: ndof, ncols: ndof, ptr: (0..=ndof).collect(), cols: (0..ndof).collect(), vals: md };
             let wa = 3.0;
-            let a = disc.curl_t_curl.add(100.0, &m, 1.0).add(1.0, &bt.matmul(&b), wa);
+            let a = disc.hessian().add(1.0, &bt.matmul(&b), wa);
             let mg = Multigrid::new(&grid, a.clone(), Centring::Nodal, 4);
             let rhs: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 7919) % 13) as f64 - 6.0)).collect();
             let mut x = vec![0.0; ndof];
