@@ -4,14 +4,17 @@
 //!    offline (it is built from source, not on crates.io/PyPI/Debian), so the reference is the figure quoted in
 //!    `../shared/notes/peers.md`: **6.3 s at 1.2e-5 relative W2 error, measured there, not here**. The pair used
 //!    here is axis-aligned (products of 1D truncated Gaussians on the unit square), so the exact W2^2 of the
-//!    continuous problem is the sum of two 1D quantile integrals, computed by `sqp::gaussian` to ~1e-8; the relative W2 error
-//!    of the discrete solution is measured against it. A second pair adds a floor to each 1D factor (still a
-//!    product, so still an exact reference), since the method needs densities bounded away from zero.
-//! 2. The synthetic phantom tables (Tables 1–2) at the larger levels.
+//!    continuous problem is the sum of two 1D quantile integrals (`monge_transport::sqp::gaussian`, ~1e-8
+//!    relative); the relative W2 error of the discrete solution is measured against it. A second pair adds a floor
+//!    to each 1D factor (still a product, so still an exact reference), since the method needs densities bounded
+//!    away from zero. Each pair runs with the default Gauss quadrature and with the paper's midpoint rule.
+//! 2. The synthetic phantom tables (Tables 1–2), with the paper's midpoint rule (the synthetic source is built for
+//!    it).
 //!
 //! `cargo bench --bench sqp` (release). Environment: `SQP_BENCH_RUNS` (default 1; the median of that many runs is
 //! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`, `SQP_BENCH_GMRES=1` (also time the paper's
-//! GMRES step above 64^2: minutes). It prints figures only; nothing asserts time.
+//! GMRES step above 64^2: minutes), `SQP_BENCH_3D32=1` (add the 32^3 level to the tables). It prints figures
+//! only; nothing asserts time.
 
 use monge_transport::sqp::gaussian::{ExactSeparable, Factor, ProductGaussian};
 use monge_transport::sqp::grid::Grid;
@@ -52,37 +55,24 @@ fn main() {
         );
         println!("# exact W2^2 of the continuous pair (1D quantile integrals) = {exact:.12e}");
         println!(
-            "{:<34} {:>9} {:>6} {:>7} {:>12} {:>12} {:>10} {:>6} {:>4}",
+            "{:<38} {:>9} {:>6} {:>7} {:>12} {:>12} {:>10} {:>6} {:>4}",
             "configuration", "median s", "SQP", "GMRES", "rel W2 err", "extrapolated", "time/BFM", "conv", "lsf"
         );
         let grid = Grid::new(&[n, n]);
         let (src, dst) = (source.sample(&grid), target.sample(&grid));
+        let midpoint = SqpOptions { quadrature: Quadrature::Midpoint, ..SqpOptions::default() };
+        let multilevel = |o: &SqpOptions| SqpOptions { multilevel: true, min_multilevel_cells: n / 2, ..o.clone() };
         let mut configs: Vec<(String, SqpOptions)> = vec![
-            ("direct (default)".into(), SqpOptions::default()),
-            (
-                format!("direct, multilevel from {}", n / 2),
-                SqpOptions { multilevel: true, min_multilevel_cells: n / 2, ..SqpOptions::default() },
-            ),
-            ("direct, Gauss quadrature".into(), SqpOptions { quadrature: Quadrature::Gauss, ..SqpOptions::default() }),
-            (
-                format!("direct, Gauss, multilevel from {}", n / 2),
-                SqpOptions {
-                    quadrature: Quadrature::Gauss,
-                    multilevel: true,
-                    min_multilevel_cells: n / 2,
-                    ..SqpOptions::default()
-                },
-            ),
-            (
-                "direct, hourglass 0.01".into(),
-                SqpOptions { hourglass: 0.01, ..SqpOptions::default() },
-            ),
+            ("direct, Gauss (default)".into(), SqpOptions::default()),
+            (format!("direct, Gauss, multilevel from {}", n / 2), multilevel(&SqpOptions::default())),
+            ("direct, midpoint (paper)".into(), midpoint.clone()),
+            (format!("direct, midpoint, multilevel from {}", n / 2), multilevel(&midpoint)),
         ];
         // the paper's iterative step takes minutes from 128^2 up (70 s at 128^2 without convergence)
         if n <= 64 || std::env::var("SQP_BENCH_GMRES").is_ok() {
             configs.push((
-                "GMRES (paper, w=3)".into(),
-                SqpOptions { linear_solver: LinearSolver::Gmres, ..SqpOptions::default() },
+                "GMRES, midpoint (paper, w=3)".into(),
+                SqpOptions { linear_solver: LinearSolver::Gmres, ..midpoint.clone() },
             ));
         }
         for (name, opts) in configs {
@@ -100,7 +90,7 @@ fn main() {
                     let rel = |w2: f64| (w2.sqrt() - exact.sqrt()) / exact.sqrt();
                     let extrapolated = r.w2_squared_extrapolated.map_or("-".to_string(), |w| format!("{:.3e}", rel(w)));
                     println!(
-                        "{:<34} {:>9.2} {:>6} {:>7} {:>12.3e} {:>12} {:>10.2} {:>6} {:>4}",
+                        "{:<38} {:>9.2} {:>6} {:>7} {:>12.3e} {:>12} {:>10.2} {:>6} {:>4}",
                         name,
                         t,
                         r.sqp_iterations,
@@ -112,21 +102,28 @@ fn main() {
                         r.line_search_failed
                     );
                 }
-                Err(e) => println!("{name:<34} failed after {t:.2} s: {e}"),
+                Err(e) => println!("{name:<38} failed after {t:.2} s: {e}"),
             }
         }
     }
     if std::env::var("SQP_BENCH_SKIP_TABLES").is_ok() {
         return;
     }
-    println!("\n# Tables 1-2 (synthetic map, Shepp-Logan phantom + 0.2, c = 0.5 sigma^2, beta = 100, default options)");
+    println!(
+        "\n# Tables 1-2 (synthetic map, Shepp-Logan phantom + 0.2, c = 0.5 sigma^2, beta = 100, the paper's midpoint rule)"
+    );
     println!("{:<4} {:>6} {:>12} {:>6} {:>7} {:>9}", "d", "1/h", "max error", "SQP", "GMRES", "seconds");
-    for (d, ns) in [(2usize, vec![8usize, 16, 32, 64, 128, 256]), (3, vec![8, 16])] {
+    let mut levels_3d = vec![8usize, 16];
+    if std::env::var("SQP_BENCH_3D32").is_ok() {
+        levels_3d.push(32); // about a minute and 2.2 GB
+    }
+    for (d, ns) in [(2usize, vec![8usize, 16, 32, 64, 128, 256]), (3, levels_3d)] {
         for n in ns {
             let dims = vec![n; d];
             let grid = Grid::new(&dims);
             let map = BumpMap { d, sigma: 0.1, c: 0.5 * 0.01 };
-            let opts = SqpOptions::default();
+            // the synthetic source (5.1) is the midpoint rule's constraint sampled at the cell centres
+            let opts = SqpOptions { quadrature: Quadrature::Midpoint, ..SqpOptions::default() };
             let (s, t, ex) = synthetic_problem(&grid, &map, 0.2, 0.0, opts.interpolation);
             let t0 = Instant::now();
             match solve(&s, &t, &dims, &opts) {

@@ -76,6 +76,7 @@ fn npy_pair_json_report_and_outputs() {
     }
     assert_eq!(v["grid"], serde_json::json!([n, n]));
     assert_eq!(v["converged"], serde_json::json!(true));
+    assert_eq!((v["quadrature"].as_str(), v["linear_solver"].as_str()), (Some("gauss"), Some("direct")));
     // a translation by 0.1 of nearly the whole mass: W2^2 a little below 0.01 (the floor of 0.05 moves less)
     let w2 = v["w2_squared"].as_f64().unwrap();
     assert!(w2 > 0.003 && w2 < 0.01, "w2^2 = {w2}");
@@ -149,6 +150,9 @@ fn bad_inputs_fail_with_one_line() {
     std::fs::write(dir.join("d.npy"), b"not numpy").unwrap();
     let out = monge(&["sqp", "--from", dir.join("d.npy").to_str().unwrap(), "--to", a.to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("not a .npy"));
+    let out = monge(&["sqp", "--from", a.to_str().unwrap(), "--to", a.to_str().unwrap(), "--quadrature", "simpson"]);
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && msg.contains("--quadrature simpson") && msg.trim().lines().count() == 1, "{msg}");
 }
 
 /// A NIfTI-1 `.nii` of float32 voxels (x fastest), written independently of the CLI's reader.

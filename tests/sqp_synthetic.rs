@@ -4,9 +4,19 @@
 
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
-use monge_transport::sqp::{solve, Interpolation, LinearSolver, SqpError, SqpOptions, SqpResult, Stabilisation};
+use monge_transport::sqp::{
+    solve, Interpolation, LinearSolver, Quadrature, SqpError, SqpOptions, SqpResult, Stabilisation,
+};
 
 const SIGMA: f64 = 0.1;
+
+/// The paper's discretisation (the midpoint rule), for which the synthetic source (5.1) is built: it samples
+/// `det(grad u) mu_1(u)` at the cell centres, which is exactly the midpoint rule's constraint. (The default Gauss
+/// rule integrates the interpolated samples of this sharp source over each cell instead and recovers the map only
+/// to 2.6e-3, 1.4e-3, 5.8e-4 at h = 2^-4 .. 2^-6.)
+fn midpoint() -> SqpOptions {
+    SqpOptions { quadrature: Quadrature::Midpoint, ..SqpOptions::default() }
+}
 
 /// Solve the synthetic problem; returns the result and the max-norm nodal error against the exact map.
 fn run(d: usize, n: usize, cfac: f64, opts: &SqpOptions) -> (SqpResult, f64) {
@@ -36,7 +46,7 @@ fn table(d: usize, ns: &[usize], cfac: f64, opts: &SqpOptions) -> Vec<(usize, f6
 /// Table 1 (O(h^2) max-norm error) and Table 2 (flat SQP iteration counts), 2D, h = 2^-4 .. 2^-6.
 #[test]
 fn table_1_and_2_two_dimensions_coarse_levels() {
-    let rows = table(2, &[16, 32, 64], 0.5, &SqpOptions::default());
+    let rows = table(2, &[16, 32, 64], 0.5, &midpoint());
     for w in rows.windows(2) {
         let ratio = w[0].1 / w[1].1;
         // second order: the error falls by ~4 per halving (observed 4.05 and 4.26)
@@ -53,8 +63,8 @@ fn table_1_and_2_two_dimensions_coarse_levels() {
 #[test]
 fn strong_deformation_and_two_betas_agree() {
     let n = 32;
-    let (r1, e1) = run(2, n, 0.9, &SqpOptions { beta: 100.0, ..SqpOptions::default() });
-    let (r2, e2) = run(2, n, 0.9, &SqpOptions { beta: 300.0, ..SqpOptions::default() });
+    let (r1, e1) = run(2, n, 0.9, &SqpOptions { beta: 100.0, ..midpoint() });
+    let (r2, e2) = run(2, n, 0.9, &SqpOptions { beta: 300.0, ..midpoint() });
     eprintln!("c = 0.9 sigma^2, h=1/{n}: error beta=100 {e1:.3e} ({} its), beta=300 {e2:.3e} ({} its)", r1.sqp_iterations, r2.sqp_iterations);
     assert!(r1.converged && r2.converged);
     let diff = r1.displacement.iter().zip(&r2.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
@@ -68,7 +78,7 @@ fn strong_deformation_and_two_betas_agree() {
 /// (it cycles), but after a capped number of iterations the map is still recovered to the discretisation error.
 #[test]
 fn linear_interpolation_recovers_the_map_to_discretisation_error() {
-    let opts = SqpOptions { interpolation: Interpolation::Linear, max_iterations: 30, ..SqpOptions::default() };
+    let opts = SqpOptions { interpolation: Interpolation::Linear, max_iterations: 30, ..midpoint() };
     let (r, err) = run(2, 32, 0.5, &opts);
     eprintln!("linear interpolation, h=1/32: error {err:.3e}, converged {}", r.converged);
     assert!(err < 1.0e-3, "error {err}");
@@ -80,7 +90,7 @@ fn linear_interpolation_recovers_the_map_to_discretisation_error() {
 /// constraint wherever a moved centre crossed the outermost sample line.
 #[test]
 fn three_dimensions_coarse_levels() {
-    let opts = SqpOptions::default();
+    let opts = midpoint();
     let rows: Vec<_> = [8, 16]
         .iter()
         .map(|&n| {
@@ -98,8 +108,8 @@ fn three_dimensions_coarse_levels() {
 /// problem; the figures are printed for the report).
 #[test]
 fn multilevel_start_matches_single_level() {
-    let (single, e1) = run(2, 64, 0.5, &SqpOptions::default());
-    let (multi, e2) = run(2, 64, 0.5, &SqpOptions { multilevel: true, ..SqpOptions::default() });
+    let (single, e1) = run(2, 64, 0.5, &midpoint());
+    let (multi, e2) = run(2, 64, 0.5, &SqpOptions { multilevel: true, ..midpoint() });
     eprintln!(
         "single level: {} SQP, {} GMRES, error {e1:.3e}; multilevel: levels {:?}, error {e2:.3e}",
         single.sqp_iterations, single.gmres_iterations, multi.levels
@@ -112,7 +122,7 @@ fn multilevel_start_matches_single_level() {
 
 #[test]
 fn bad_input_gives_typed_errors() {
-    let o = SqpOptions::default();
+    let o = midpoint();
     let good = vec![1.0; 16];
     assert!(matches!(solve(&good, &vec![1.0; 15], &[4, 4], &o), Err(SqpError::SizeMismatch { which: "target", .. })));
     assert!(matches!(solve(&vec![0.0; 16], &good, &[4, 4], &o), Err(SqpError::ZeroMass { which: "source" })));
@@ -137,7 +147,7 @@ fn bad_input_gives_typed_errors() {
 fn equal_densities_give_the_identity() {
     let n = 16;
     let f: Vec<f64> = (0..n * n).map(|c| 1.0 + 0.3 * ((c % n) as f64 / n as f64)).collect();
-    let r = solve(&f, &f, &[n, n], &SqpOptions::default()).unwrap();
+    let r = solve(&f, &f, &[n, n], &midpoint()).unwrap();
     assert!(r.converged && r.w2_squared < 1e-20 && r.displacement.iter().all(|v| v.abs() < 1e-10));
 }
 
@@ -146,7 +156,7 @@ fn equal_densities_give_the_identity() {
 #[test]
 #[ignore]
 fn table_1_and_2_large_levels() {
-    let rows = table(2, &[64, 128, 256], 0.5, &SqpOptions::default());
+    let rows = table(2, &[64, 128, 256], 0.5, &midpoint());
     for w in rows.windows(2) {
         assert!(w[0].1 / w[1].1 > 3.5, "error ratio between h=1/{} and h=1/{}: {rows:?}", w[0].0, w[1].0);
     }
@@ -156,8 +166,8 @@ fn table_1_and_2_large_levels() {
 /// Continuation in the target (two stages) ends at the same discrete solution as the direct solve.
 #[test]
 fn continuation_reaches_the_same_solution() {
-    let (direct, e1) = run(2, 16, 0.5, &SqpOptions::default());
-    let (staged, e2) = run(2, 16, 0.5, &SqpOptions { continuation: 2, ..SqpOptions::default() });
+    let (direct, e1) = run(2, 16, 0.5, &midpoint());
+    let (staged, e2) = run(2, 16, 0.5, &SqpOptions { continuation: 2, ..midpoint() });
     assert!(direct.converged && staged.converged && staged.stages.len() == 2);
     let diff = direct.displacement.iter().zip(&staged.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     eprintln!("continuation: stages {:?}, errors {e1:.3e} {e2:.3e}, difference {diff:.2e}", staged.stages);
@@ -167,7 +177,7 @@ fn continuation_reaches_the_same_solution() {
 /// The paper's stabilisation gamma = h^2 with the multigrid Schur block recovers the same map.
 #[test]
 fn paper_stabilisation_recovers_the_map() {
-    let opts = SqpOptions { stabilisation: Stabilisation::Paper, linear_solver: LinearSolver::Gmres, ..SqpOptions::default() };
+    let opts = SqpOptions { stabilisation: Stabilisation::Paper, linear_solver: LinearSolver::Gmres, ..midpoint() };
     let (r, err) = run(2, 16, 0.5, &opts);
     eprintln!("paper stabilisation, h=1/16: error {err:.3e}, SQP {}, GMRES {}", r.sqp_iterations, r.gmres_iterations);
     assert!(r.converged && err < 3.5e-3, "{err}");
@@ -177,8 +187,8 @@ fn paper_stabilisation_recovers_the_map() {
 /// GMRES iterations are the few it spends preconditioned by an earlier factor.
 #[test]
 fn direct_and_gmres_steps_reach_the_same_map() {
-    let (direct, e1) = run(2, 32, 0.5, &SqpOptions::default());
-    let (iterative, e2) = run(2, 32, 0.5, &SqpOptions { linear_solver: LinearSolver::Gmres, ..SqpOptions::default() });
+    let (direct, e1) = run(2, 32, 0.5, &midpoint());
+    let (iterative, e2) = run(2, 32, 0.5, &SqpOptions { linear_solver: LinearSolver::Gmres, ..midpoint() });
     eprintln!(
         "h=1/32: direct {} SQP, error {e1:.3e}; GMRES {} SQP, {} GMRES, error {e2:.3e}",
         direct.sqp_iterations, iterative.sqp_iterations, iterative.gmres_iterations
@@ -191,7 +201,7 @@ fn direct_and_gmres_steps_reach_the_same_map() {
     assert!(e1 < 7.5e-4 && e2 < 7.5e-4, "errors {e1} {e2}");
     assert_eq!((direct.linear_solver, iterative.linear_solver), (LinearSolver::Direct, LinearSolver::Gmres));
     // a factor over the memory budget: the same grid falls back to the GMRES step
-    let (fallback, _) = run(2, 32, 0.5, &SqpOptions { direct_max_factor_entries: 1000, ..SqpOptions::default() });
+    let (fallback, _) = run(2, 32, 0.5, &SqpOptions { direct_max_factor_entries: 1000, ..midpoint() });
     assert_eq!(fallback.linear_solver, LinearSolver::Gmres);
     assert_eq!(fallback.displacement, iterative.displacement);
 }

@@ -11,7 +11,7 @@
 //! `warped.png` and `grid.svg` (the deformed grid). Existing files are not overwritten without `--force`.
 
 use super::CliError;
-use monge_transport::sqp::{solve_with_progress, Interpolation, LinearSolver, SqpOptions, SqpResult};
+use monge_transport::sqp::{solve_with_progress, Interpolation, LinearSolver, Quadrature, SqpOptions, SqpResult};
 use serde::Serialize;
 use std::io::{BufReader, Read, Write};
 use std::path::{Path, PathBuf};
@@ -35,6 +35,10 @@ pub struct Args {
     /// Interpolation of the target at the moved points: `cubic` (C^1, default) or `linear` (the paper's).
     #[arg(long, default_value = "cubic")]
     pub interpolation: String,
+    /// Cell quadrature: `gauss` (2^d points per cell, a consistent cost mass matrix; default: for smooth densities
+    /// the W2 error is 4x and the map error 8x smaller than the midpoint rule's) or `midpoint` (the paper's).
+    #[arg(long, default_value = "gauss")]
+    pub quadrature: String,
     /// Solve coarse-to-fine (multilevel start).
     #[arg(long)]
     pub multilevel: bool,
@@ -65,6 +69,7 @@ struct Report {
     sqp_iterations: usize,
     gmres_iterations: usize,
     linear_solver: &'static str,
+    quadrature: &'static str,
     w2_squared: f64,
     w2_squared_extrapolated: Option<f64>,
     curl_reduction: f64,
@@ -302,6 +307,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         "linear" => Interpolation::Linear,
         other => return Err(CliError::InvalidArgument(format!("--interpolation {other}: need cubic or linear"))),
     };
+    let quadrature = match args.quadrature.as_str() {
+        "gauss" => Quadrature::Gauss,
+        "midpoint" => Quadrature::Midpoint,
+        other => return Err(CliError::InvalidArgument(format!("--quadrature {other}: need gauss or midpoint"))),
+    };
     let linear_solver = match args.solver.as_str() {
         "direct" => LinearSolver::Direct,
         "gmres" => LinearSolver::Gmres,
@@ -344,6 +354,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let opts = SqpOptions {
         beta: args.beta,
         interpolation,
+        quadrature,
         multilevel: args.multilevel,
         min_multilevel_cells: args.min_multilevel_cells,
         linear_solver,
@@ -397,6 +408,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         sqp_iterations: r.sqp_iterations,
         gmres_iterations: r.gmres_iterations,
         linear_solver: if r.linear_solver == LinearSolver::Direct { "direct" } else { "gmres" },
+        quadrature: if quadrature == Quadrature::Gauss { "gauss" } else { "midpoint" },
         w2_squared: r.w2_squared,
         w2_squared_extrapolated: r.w2_squared_extrapolated,
         curl_reduction: r.curl_reduction,

@@ -4,12 +4,13 @@
 //!
 //! Byte layout: `[mode, nx, ny, nz, values..]`. `mode & 1` picks 3D, `mode & 2` the multilevel start, `mode & 4` the
 //! paper's stabilisation (`mode & 16`: the scaled one; neither: the light default), `mode & 8` the paper's GMRES
-//! step instead of the direct KKT solve; each `n` is `2 + byte % 3` (a 2-cell axis is the smallest the solver takes; `nx = 0xff`
+//! step instead of the direct KKT solve, `mode & 32` the paper's midpoint quadrature instead of the Gauss default;
+//! each `n` is `2 + byte % 3` (a 2-cell axis is the smallest the solver takes; `nx = 0xff`
 //! asks for a 1-cell axis, which must be refused). Values are one byte per cell, source then target, as
 //! `byte / 16`, with `0xff` read as NaN and `0xfe` as `-1` (to reach the non-finite and negative errors); missing
 //! bytes repeat the data cyclically, so short inputs still fill both grids.
 
-use super::{solve, LinearSolver, SqpError, SqpOptions, Stabilisation};
+use super::{solve, LinearSolver, Quadrature, SqpError, SqpOptions, Stabilisation};
 
 /// Decode `data` and run the solve (see the module documentation).
 pub fn check(data: &[u8]) {
@@ -42,6 +43,7 @@ pub fn check(data: &[u8]) {
             (false, false) => Stabilisation::Light,
         },
         linear_solver: if mode & 8 != 0 { LinearSolver::Gmres } else { LinearSolver::Direct },
+        quadrature: if mode & 32 != 0 { Quadrature::Midpoint } else { Quadrature::Gauss },
         ..SqpOptions::default()
     };
     match solve(&source, &target, &dims, &options) {

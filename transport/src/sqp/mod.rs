@@ -17,12 +17,26 @@
 //!   the cell centre moved by the average corner displacement ([`SqpOptions::interpolation`]: the paper's linear
 //!   interpolation, or by default the C^1 cubic convolution: with linear interpolation of the sharp phantom the
 //!   iteration ends in a cycle of period 4 with steps ~5e-6 (the constraint Jacobian jumps when a moved centre
-//!   crosses a sample line), with the cubic it converges to 1e-10 in 12–15 iterations); it is scaled by `sqrt(V)` (`V` the cell
-//!   volume) so that `p^T c` is the quadrature of `(p, c(u))` in (3.1).
+//!   crosses a sample line), with the cubic it converges to 1e-10 in 12–15 iterations). The cubic uses Keys'
+//!   extrapolated ghost samples at the faces and continues its outer pieces over the half-cell strips between the
+//!   outermost centres and the faces: holding the boundary sample constant there, as it first did, put a kink in
+//!   the constraint that left the 16^3 phantom in a period-2 cycle. The constraint is scaled by `sqrt(V)` (`V` the
+//!   cell volume) so that `p^T c` is the quadrature of `(p, c(u))` in (3.1).
 //! - The objective (3.5)–(3.7): `1/2 v^T M_mu v + beta/2 |C v|^2` with the mass lumped to the nodes (each cell gives a
 //!   quarter (2D) or eighth (3D) of `V mu_0` to each corner; the printed (3.5) puts the square outside the sum, which
 //!   has the nodal checkerboard in its null space; the lumped form is second-order accurate too and positive
 //!   definite).
+//! - **Cell quadrature** ([`SqpOptions::quadrature`], [`quadrature`]). The items above are the paper's midpoint
+//!   rule ([`Quadrature::Midpoint`]). The default [`Quadrature::Gauss`] evaluates the same integrals with the
+//!   `2^d`-point Gauss rule over the multilinear displacement: the image mass `int_cell det(grad u) mu_1(u)`, the
+//!   source mass `int_cell mu_0` of the interpolated samples, and the consistent cost mass matrix
+//!   `int mu_0 phi_a phi_b`; W2^2 is then reported by the end-corrected trapezoid rule on the nodal values of
+//!   `mu_0 |v|^2`. On the exact map of the smooth Gaussian benchmark pair the midpoint constraint is off by
+//!   O(h^2) (9.3e-4 relative at 256^2), the Gauss one by O(h^3) (4.2e-6). The computed map's error falls from
+//!   4.9e-4 to 6.2e-5 at 256^2, the relative W2 error from +1.8e-5 to -4.9e-6, and the solve converges on the
+//!   32^2 and 64^2 grids, where the midpoint rule runs 100 iterations (`tests/sqp_gauss_quadrature.rs`,
+//!   `benches/sqp.rs`). The synthetic phantom problem (5.1) samples its source with the midpoint rule's own
+//!   constraint, so Tables 1–2 are reproduced with [`Quadrature::Midpoint`].
 //! - The stabilised Lagrangian (4.1) with `gamma = h_1 h_2` (3D: `(h_1 h_2 h_3)^(2/3)`) and `S = gamma (-Delta_h)`,
 //!   the cell-centred Laplacian with Dirichlet conditions (`S` positive definite as the paper requires).
 //! - The eigenvalue correction of Section 3.2.1: a non-positive real eigenvalue of `I + GRAD v` is inflated to `h`
@@ -33,8 +47,8 @@
 //! By default ([`LinearSolver::Direct`]) each SQP iteration solves the stabilised KKT system (4.2) exactly, by a
 //! sparse `L D L^T` factorisation under a nested-dissection order made once per grid (`direct.rs`): on 2D grids
 //! this is far faster than the iterative solve the paper describes, which follows and remains available as
-//! [`LinearSolver::Gmres`] (`benches/sqp.rs`, the floored Gaussian pair: 4.9 s at 256^2, 3.6 s with the
-//! multilevel start from 128^2; the GMRES step took 39 s already at 64^2).
+//! [`LinearSolver::Gmres`] (`benches/sqp.rs`, the floored Gaussian pair with the Gauss rule: 6.1 s at 256^2,
+//! 3.7 s with the multilevel start from 128^2; the paper's GMRES step took 39 s already at 64^2).
 //!
 //! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
 //! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u`
@@ -185,9 +199,9 @@ pub enum Stabilisation {
     /// Dirichlet conditions of `S` make the stabilised constraint `c = S p` miss the mass balance of a boundary
     /// cell by `2 gamma p / h^2` per boundary face, an error that does not shrink with `h` when `gamma / h^2` is
     /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`) the boundary cells near the corners of the floored
-    /// Gaussian benchmark pair were squeezed to half their area, and the relative W2 error went only from 9.2e-5 at
-    /// 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at 256^2 and the largest nodal map error 4.9e-4
-    /// (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at 256^2 but a period-2
+    /// Gaussian benchmark pair were squeezed to half their area, and the relative W2 error (midpoint rule) went
+    /// only from 9.2e-5 at 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at 256^2 and the largest
+    /// nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at 256^2 but a period-2
     /// cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The GMRES step uses the
     /// `-w I` Schur block of `Scaled` (valid while `w S < 1`).
     #[default]
@@ -230,7 +244,7 @@ pub struct SqpOptions {
     pub hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
     pub interpolation: Interpolation,
-    /// The cell quadrature of the constraint and the cost (the paper: the midpoint rule).
+    /// The cell quadrature of the constraint and the cost (the paper: the midpoint rule; default: Gauss).
     pub quadrature: Quadrature,
     /// SQP iteration cap (the paper: 100).
     pub max_iterations: usize,
@@ -268,7 +282,7 @@ impl Default for SqpOptions {
             augmentation: 3.0,
             exact_augmentation: true,
             interpolation: Interpolation::Cubic,
-            quadrature: Quadrature::Midpoint,
+            quadrature: Quadrature::Gauss,
             hourglass: 0.0,
             stabilisation: Stabilisation::Light,
             linear_solver: LinearSolver::Direct,
@@ -339,12 +353,15 @@ pub struct SqpResult {
     pub sqp_iterations: usize,
     /// GMRES iterations summed over the SQP steps (finest grid).
     pub gmres_iterations: usize,
-    /// `int mu_0 |u - x|^2` by the lumped quadrature, masses normalised to 1.
+    /// `int mu_0 |u - x|^2`, masses normalised to 1: the lumped quadrature (3.5) for [`Quadrature::Midpoint`], the
+    /// end-corrected trapezoid rule on the nodes for [`Quadrature::Gauss`].
     pub w2_squared: f64,
     /// For a multilevel solve whose last two levels converged: the Richardson extrapolation
     /// `(4 W_h - W_2h) / 3` of [`SqpResult::w2_squared`] on the finest grid and on the grid coarsened by 2, which
-    /// removes the O(h^2) term of the discretisation error (on the floored Gaussian benchmark pair at 256^2 the
-    /// relative W2 error falls from 1.8e-5 to 2.9e-6). `None` otherwise.
+    /// removes the O(h^2) term of the discretisation error (on the floored Gaussian benchmark pair at 256^2 with
+    /// the midpoint rule the relative W2 error falls from 1.8e-5 to 2.9e-6; with the Gauss rule, whose error is
+    /// smaller but whose coarse level solves the averaged rather than sampled densities, it goes from -4.9e-6 to
+    /// 3.0e-6). `None` otherwise.
     pub w2_squared_extrapolated: Option<f64>,
     /// `|curl v|_inf` at the end.
     pub curl_inf: f64,

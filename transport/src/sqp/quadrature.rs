@@ -13,10 +13,10 @@ use super::grid::Grid;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Quadrature {
     /// The paper's discretisation: one point, the cell centre, and the cost mass lumped to the corners.
-    #[default]
     Midpoint,
     /// The `2^d`-point Gauss rule over the multilinear displacement for the constraint, the source cell mass and
-    /// the (consistent) cost mass matrix.
+    /// the (consistent) cost mass matrix (the default).
+    #[default]
     Gauss,
 }
 
