@@ -13,8 +13,8 @@
 //!
 //! `cargo bench --bench sqp` (release). Environment: `SQP_BENCH_RUNS` (default 1; the median of that many runs is
 //! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`, `SQP_BENCH_GMRES=1` (also time the paper's
-//! GMRES step above 64^2: minutes), `SQP_BENCH_3D32=1` (add the 32^3 level to the tables). It prints figures
-//! only; nothing asserts time.
+//! GMRES step above 64^2: minutes), `SQP_BENCH_3D32=1` (add the 32^3 level to the tables), `SQP_BENCH_FLOORS`
+//! (the pairs' floors, default `0,0.05`). It prints figures only; nothing asserts time.
 
 use monge_transport::sqp::gaussian::{ExactSeparable, Factor, ProductGaussian};
 use monge_transport::sqp::grid::Grid;
@@ -47,7 +47,11 @@ fn main() {
     let runs: usize = std::env::var("SQP_BENCH_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(1).max(1);
     let n: usize = std::env::var("SQP_BENCH_N").ok().and_then(|s| s.parse().ok()).unwrap_or(256);
     println!("# reference: BFM {BFM_SECONDS} s at {BFM_REL_ERROR:.1e} relative W2 error on 256^2 (peers.md figure, not run here)");
-    for floor in [0.0, 0.05] {
+    let floors: Vec<f64> = std::env::var("SQP_BENCH_FLOORS")
+        .ok()
+        .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
+        .unwrap_or_else(|| vec![0.0, 0.05]);
+    for floor in floors {
         let (source, target) = gaussian_pair(floor);
         let exact = ExactSeparable::new(&source, &target).w2_squared();
         println!(

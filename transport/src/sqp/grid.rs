@@ -339,42 +339,31 @@ fn cubic_axis(n: usize, h: f64, y: f64) -> [(usize, f64, f64); 4] {
     let t = y / h - 0.5;
     let (lo, hi) = (-0.5, n as f64 - 0.5);
     let (tc, live) = if t <= lo { (lo, false) } else if t >= hi { (hi, false) } else { (t, true) };
-    let base = (tc.floor() as isize).clamp(0, n as isize - 2);
-    let w = keys(tc - base as f64);
-    // (offset, weight, derivative) over offsets -1..=2 of `base`, then fold ghosts into real samples
-    let mut out = [(0usize, 0.0, 0.0); 4];
-    let mut acc: Vec<(isize, f64, f64)> = Vec::with_capacity(8);
+    let base = (tc.floor() as isize).clamp(0, n as isize - 2) as usize;
     let dscale = if live { 1.0 / h } else { 0.0 };
-    for (o, &(wo, dwo)) in w.iter().enumerate() {
-        let i = base + o as isize - 1;
-        let (wo, dwo) = (wo, dwo * dscale);
-        let ghost: &[(isize, f64)] = if i < 0 {
-            if n >= 3 { &[(0, 3.0), (1, -3.0), (2, 1.0)] } else { &[(0, 2.0), (1, -1.0)] }
-        } else if i >= n as isize {
-            let m = n as isize - 1;
-            if n >= 3 { &[(m, 3.0), (m - 1, -3.0), (m - 2, 1.0)] } else { &[(m, 2.0), (m - 1, -1.0)] }
-        } else {
-            acc.push((i, wo, dwo));
-            continue;
-        };
-        for &(j, f) in ghost {
-            acc.push((j, f * wo, f * dwo));
+    // weights of the samples base-1 ..= base+2 (slot 0 ..= 3)
+    let mut w = keys(tc - base as f64).map(|(wo, dwo)| (wo, dwo * dscale));
+    // fold a ghost slot into the real slots `to` with the extrapolation coefficients
+    let fold = |w: &mut [(f64, f64); 4], ghost: usize, to: [usize; 3]| {
+        let (wg, dg) = w[ghost];
+        let coef: [f64; 3] = if n >= 3 { [3.0, -3.0, 1.0] } else { [2.0, -1.0, 0.0] };
+        for (slot, k) in to.into_iter().zip(coef) {
+            w[slot].0 += k * wg;
+            w[slot].1 += k * dg;
         }
+        w[ghost] = (0.0, 0.0);
+    };
+    if base == 0 {
+        fold(&mut w, 0, [1, 2, 3]);
     }
-    // at most 4 distinct indices: base-1..base+2 clamped to the samples
-    let first = (base - 1).max(0);
+    if base + 2 == n {
+        fold(&mut w, 3, [2, 1, 0]);
+    }
+    let mut out = [(0usize, 0.0, 0.0); 4];
     for (slot, entry) in out.iter_mut().enumerate() {
-        let i = (first + slot as isize).min(n as isize - 1);
-        let (mut wi, mut di) = (0.0, 0.0);
-        if first + (slot as isize) < n as isize {
-            for &(j, wj, dj) in &acc {
-                if j == i {
-                    wi += wj;
-                    di += dj;
-                }
-            }
-        }
-        *entry = (i as usize, wi, di);
+        // a folded (zero) ghost slot points at a real sample so the index stays in range
+        let i = (base + slot).saturating_sub(1).min(n - 1);
+        *entry = (i, w[slot].0, w[slot].1);
     }
     out
 }
@@ -435,6 +424,14 @@ mod tests {
                     / (2.0 * e);
                 assert!((fd - dg[k]).abs() < 1e-6, "{y:?} {k}: {fd} vs {}", dg[k]);
             }
+        }
+        // an axis of two samples extrapolates linearly: exact for data affine along it
+        let thin = Grid::new(&[2, 5]);
+        let a = |x: &[f64; 3]| 0.5 + 2.0 * x[0] + x[1] * x[1];
+        let ga: Vec<f64> = (0..thin.cells()).map(|c| a(&thin.cell_x(c))).collect();
+        for y in [[0.1, 0.3, 0.0], [0.5, 0.95, 0.0], [0.9, 0.05, 0.0]] {
+            let (v, _) = interpolate_with(&thin, &ga, &y, Interpolation::Cubic);
+            assert!((v - a(&y)).abs() < 1e-12, "{y:?}: {v} vs {}", a(&y));
         }
         // held constant outside the box
         let (out, dout) = interpolate_with(&grid, &g, &[-0.1, 0.5, 0.0], Interpolation::Cubic);

@@ -80,6 +80,13 @@ pub(crate) fn gamma(grid: &Grid, opts: &SqpOptions) -> f64 {
 /// [`Stabilisation::Light`]'s `gamma = LIGHT h^3`.
 pub(crate) const LIGHT: f64 = 0.5;
 
+/// The source density interpolated at the fixed point `x`, kept at least half of `own`, the sample of the cell
+/// (or a cell at the node) it lies in: the cubic interpolant of sharp data undershoots, and a non-positive value
+/// would make a cell's source mass or the cost mass matrix indefinite.
+fn source_at(grid: &Grid, source: &[f64], x: &[f64; 3], interpolation: Interpolation, own: f64) -> f64 {
+    interpolate_with(grid, source, x, interpolation).0.max(0.5 * own)
+}
+
 /// The discretised problem on one grid.
 pub(crate) struct Discrete<'a> {
     pub grid: Grid,
@@ -128,15 +135,21 @@ impl<'a> Discrete<'a> {
             Quadrature::Gauss => {
                 let mut cell_mass = vec![0.0; nc];
                 let mut t = Vec::with_capacity(nc * ncorner * ncorner);
+                let mut local = vec![0.0; ncorner * ncorner];
                 for (c, m) in cell_mass.iter_mut().enumerate() {
+                    local.iter_mut().for_each(|x| *x = 0.0);
                     for (i, point) in rule.points.iter().enumerate() {
-                        let (mu, _) = interpolate_with(&grid, source, &rule.position(&grid, c, i), interpolation);
+                        let mu = source_at(&grid, source, &rule.position(&grid, c, i), interpolation, source[c]);
                         *m += point.weight * mu;
                         for a in 0..ncorner {
                             for b in 0..ncorner {
-                                let w = vol * point.weight * mu * point.basis[a] * point.basis[b];
-                                t.push((grid.corner_node(c, a), grid.corner_node(c, b), w));
+                                local[a * ncorner + b] += vol * point.weight * mu * point.basis[a] * point.basis[b];
                             }
+                        }
+                    }
+                    for a in 0..ncorner {
+                        for b in 0..ncorner {
+                            t.push((grid.corner_node(c, a), grid.corner_node(c, b), local[a * ncorner + b]));
                         }
                     }
                 }
@@ -379,7 +392,13 @@ impl<'a> Discrete<'a> {
                 let (g, nn) = (&self.grid, self.grid.nodes());
                 let f: Vec<f64> = (0..nn)
                     .map(|a| {
-                        let (mu, _) = interpolate_with(g, self.source, &g.node_x(a), self.interpolation);
+                        let x = g.node_x(a);
+                        // the cell the node is the lower corner of, clamped at the upper faces
+                        let mut ijk = g.node_ijk(a);
+                        for m in 0..g.d {
+                            ijk[m] = ijk[m].min(g.n[m] - 1);
+                        }
+                        let mu = source_at(g, self.source, &x, self.interpolation, self.source[g.cell_index(ijk)]);
                         mu * (0..g.d).map(|k| v[k * nn + a] * v[k * nn + a]).sum::<f64>()
                     })
                     .collect();

@@ -23,24 +23,38 @@ pub struct Csr {
 impl Csr {
     /// Assemble from `(row, col, value)` triplets; duplicates are summed (in a fixed order, so the sum is
     /// reproducible) and explicit zeros are kept.
-    pub fn from_triplets(nrows: usize, ncols: usize, mut t: Vec<(usize, usize, f64)>) -> Csr {
-        t.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
-        let mut ptr = vec![0usize; nrows + 1];
-        let mut cols = Vec::with_capacity(t.len());
-        let mut vals: Vec<f64> = Vec::with_capacity(t.len());
-        let mut last: Option<(usize, usize)> = None;
-        for (r, c, v) in t {
-            if last == Some((r, c)) {
-                *vals.last_mut().expect("an entry was pushed") += v;
-            } else {
-                cols.push(c);
-                vals.push(v);
-                ptr[r + 1] += 1;
-                last = Some((r, c));
-            }
+    pub fn from_triplets(nrows: usize, ncols: usize, t: Vec<(usize, usize, f64)>) -> Csr {
+        // bucket by row (stable: a row keeps the order its triplets came in), then a stable sort of each short row
+        let mut start = vec![0usize; nrows + 1];
+        for &(r, _, _) in &t {
+            start[r + 1] += 1;
         }
         for i in 0..nrows {
-            ptr[i + 1] += ptr[i];
+            start[i + 1] += start[i];
+        }
+        let mut next = start.clone();
+        let mut bucketed = vec![(0usize, 0.0f64); t.len()];
+        for (r, c, v) in t {
+            bucketed[next[r]] = (c, v);
+            next[r] += 1;
+        }
+        let mut ptr = Vec::with_capacity(nrows + 1);
+        ptr.push(0);
+        let mut cols = Vec::with_capacity(bucketed.len());
+        let mut vals: Vec<f64> = Vec::with_capacity(bucketed.len());
+        for r in 0..nrows {
+            let row = &mut bucketed[start[r]..start[r + 1]];
+            row.sort_by_key(|e| e.0);
+            let first = cols.len();
+            for &(c, v) in row.iter() {
+                if cols.len() > first && cols.last() == Some(&c) {
+                    *vals.last_mut().expect("an entry was pushed") += v;
+                } else {
+                    cols.push(c);
+                    vals.push(v);
+                }
+            }
+            ptr.push(cols.len());
         }
         Csr { nrows, ncols, ptr, cols, vals }
     }
