@@ -68,6 +68,7 @@ fn main() {
         let multilevel = |o: &SqpOptions| SqpOptions { multilevel: true, min_multilevel_cells: n / 2, ..o.clone() };
         let mut configs: Vec<(String, SqpOptions)> = vec![
             ("direct, Gauss (default)".into(), SqpOptions::default()),
+            ("direct, Gauss, multilevel from 8".into(), SqpOptions { multilevel: true, ..SqpOptions::default() }),
             (format!("direct, Gauss, multilevel from {}", n / 2), multilevel(&SqpOptions::default())),
             ("direct, midpoint (paper)".into(), midpoint.clone()),
             (format!("direct, midpoint, multilevel from {}", n / 2), multilevel(&midpoint)),

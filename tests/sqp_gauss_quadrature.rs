@@ -6,6 +6,7 @@ use monge_transport::sqp::gaussian::{ExactSeparable, Factor, ProductGaussian};
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::{solve, Quadrature, SqpOptions};
 
+
 fn pair() -> (ProductGaussian, ProductGaussian) {
     let p = |mx: f64, my: f64, sigma: f64| ProductGaussian {
         factors: vec![Factor { mean: mx, sigma }, Factor { mean: my, sigma }],
@@ -45,4 +46,25 @@ fn gauss_quadrature_is_second_order_with_small_constants() {
     assert!(gauss[2].0 < midpoint.0 / 5.0, "map error at 128^2: Gauss {gauss:?}, midpoint {midpoint:?}");
     assert!(gauss[2].1.abs() < midpoint.1.abs() / 2.0 && gauss[2].1.abs() < 3e-5, "W2 at 128^2: {gauss:?} {midpoint:?}");
     assert!(gauss.iter().all(|g| g.2 <= 12), "SQP iterations {gauss:?}");
+}
+
+/// The multilevel start from 8^2 (the default coarsest grid): the 8^2 level cannot resolve this pair (sigma = 0.11
+/// is under one cell) and stops unconverged, so its map is dropped and 16^2 starts from zero; every finer level
+/// converges and the result is the single-level solution (observed levels 8: 15 iterations, unconverged; 16: 9,
+/// 32: 5, 64: 4).
+#[test]
+fn multilevel_start_skips_an_unresolved_coarse_level() {
+    let (source, target) = pair();
+    let n = 64;
+    let grid = Grid::new(&[n, n]);
+    let (f, g) = (source.sample(&grid), target.sample(&grid));
+    let single = solve(&f, &g, &[n, n], &SqpOptions::default()).expect("single level");
+    let multi = solve(&f, &g, &[n, n], &SqpOptions { multilevel: true, ..SqpOptions::default() }).expect("multilevel");
+    let levels: Vec<(usize, usize, bool)> = multi.levels.iter().map(|l| (l.cells[0], l.sqp_iterations, l.converged)).collect();
+    eprintln!("levels (cells, SQP, converged): {levels:?}");
+    assert_eq!(levels.iter().map(|l| l.0).collect::<Vec<_>>(), vec![8, 16, 32, 64]);
+    assert!(!levels[0].2 && levels[1..].iter().all(|l| l.2), "{levels:?}");
+    assert!(multi.sqp_iterations < single.sqp_iterations, "{} vs {}", multi.sqp_iterations, single.sqp_iterations);
+    let diff = multi.displacement.iter().zip(&single.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff < 1e-6, "multilevel and single-level maps differ by {diff}");
 }

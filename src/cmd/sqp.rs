@@ -42,7 +42,8 @@ pub struct Args {
     /// Solve coarse-to-fine (multilevel start).
     #[arg(long)]
     pub multilevel: bool,
-    /// The coarsest grid of `--multilevel`, cells per axis (coarser grids than the densities resolve can stall).
+    /// The coarsest grid of `--multilevel`, cells per axis (a level too coarse for the densities stops
+    /// unconverged, and the next level then starts from the map it was given).
     #[arg(long, default_value_t = 8)]
     pub min_multilevel_cells: usize,
     /// The step's linear solve: `direct` (sparse L D L^T of the KKT system, default; a grid whose factor would

@@ -76,9 +76,12 @@
 //! ## Multilevel start
 //! [`SqpOptions::multilevel`] solves on the grid coarsened by 2 (densities averaged) down to `min_multilevel_cells`
 //! per axis and prolongs `v` (multilinear) as the starting point on the next finer grid (`p` restarts from 0) — the
-//! future work of Section 6. [`SqpResult::levels`] reports the iterations of every level. On the synthetic
-//! phantom problem it does not reduce the fine-grid SQP iteration count (the coarse solution is only O(H^2)
-//! accurate and the stopping test is absolute); it saves about 20% of the fine-grid GMRES iterations.
+//! future work of Section 6. [`SqpResult::levels`] reports the iterations of every level. A coarse level that
+//! does not converge (a grid too coarse for the densities: the Gaussian benchmark pair's 8^2) passes on the map it
+//! was given instead of its own; the continuation stages ([`SqpOptions::continuation`]) run on the coarsest level.
+//! On the synthetic phantom problem it does not reduce the fine-grid SQP iteration count (the coarse solution is
+//! only O(H^2) accurate and the stopping test is absolute); it saves about 20% of the fine-grid GMRES iterations.
+//! On the Gaussian pair at 256^2 the finest level takes 3 iterations instead of 9.
 //!
 //! ## Example
 //! ```
@@ -334,6 +337,10 @@ pub struct LevelLog {
     pub sqp_iterations: usize,
     /// GMRES iterations on this level.
     pub gmres_iterations: usize,
+    /// Whether the level (or stage) met the stopping test. The map of a coarse level that did not (or whose first
+    /// line search failed, reported with 0 iterations) is dropped: the next finer level starts from the map this
+    /// level was given.
+    pub converged: bool,
 }
 
 /// The computed map and what the solver did.
@@ -486,7 +493,12 @@ fn solve_stages(
         total.0 += r.sqp_iterations;
         total.1 += r.gmres_iterations;
         log.append(&mut r.log);
-        stages.push(LevelLog { cells: grid.n[..grid.d].to_vec(), sqp_iterations: r.sqp_iterations, gmres_iterations: r.gmres_iterations });
+        stages.push(LevelLog {
+            cells: grid.n[..grid.d].to_vec(),
+            sqp_iterations: r.sqp_iterations,
+            gmres_iterations: r.gmres_iterations,
+            converged: r.converged,
+        });
         if s == k {
             r.sqp_iterations = total.0;
             r.gmres_iterations = total.1;
@@ -563,8 +575,31 @@ pub fn solve_with_progress(
     let mut v = vec![0.0; grids.last().expect("nonempty").dofs()];
     let mut p = vec![0.0; grids.last().expect("nonempty").cells()];
     for l in (0..grids.len()).rev() {
-        let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts);
-        let mut r = solver::sqp(&disc, v, p, opts, progress)?;
+        let cells = grids[l].n[..grids[l].d].to_vec();
+        // the continuation stages run on the coarsest level, where the map starts from zero
+        let attempt = if l == grids.len() - 1 {
+            solve_stages(&grids[l], &fs[l], &gs[l], v.clone(), opts, progress)
+        } else {
+            let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts);
+            solver::sqp(&disc, v.clone(), p, opts, progress)
+        };
+        // a coarse level too coarse to resolve the densities (the floored Gaussian pair's 8^2 level) fails or stops
+        // unconverged, and its map is a worse start than the one it was given: the next level gets that one
+        let unusable = match &attempt {
+            Ok(r) => l > 0 && !r.converged,
+            Err(SqpError::LineSearchFailed { .. }) => l > 0,
+            Err(_) => false,
+        };
+        if unusable {
+            let (sqp_iterations, gmres_iterations) =
+                attempt.as_ref().map_or((0, 0), |r| (r.sqp_iterations, r.gmres_iterations));
+            levels.push(LevelLog { cells, sqp_iterations, gmres_iterations, converged: false });
+            coarse_w2 = None;
+            v = prolong(&grids[l - 1], &v);
+            p = vec![0.0; grids[l - 1].cells()];
+            continue;
+        }
+        let mut r = attempt?;
         if l == 0 {
             r.w2_squared_extrapolated = match coarse_w2 {
                 Some(wc) if r.converged => Some((4.0 * r.w2_squared - wc) / 3.0),
@@ -573,22 +608,26 @@ pub fn solve_with_progress(
         }
         coarse_w2 = if r.converged { Some(r.w2_squared) } else { None };
         levels.push(LevelLog {
-            cells: grids[l].n[..grids[l].d].to_vec(),
+            cells,
             sqp_iterations: r.sqp_iterations,
             gmres_iterations: r.gmres_iterations,
+            converged: r.converged,
         });
         if l == 0 {
             r.levels = levels;
             return Ok(r);
         }
-        let fine = &grids[l - 1];
-        let pn = fine.node_prolongation();
-        let mut vf = vec![0.0; fine.dofs()];
-        pn.matvec(&r.displacement, &mut vf);
         // the multiplier restarts from zero: its prolongation (cell-centred, rescaled by sqrt(V_fine/V_coarse))
         // gave the same fine-level iteration counts in our runs, and its checkerboard part does not prolong
-        v = vf;
-        p = vec![0.0; fine.cells()];
+        v = prolong(&grids[l - 1], &r.displacement);
+        p = vec![0.0; grids[l - 1].cells()];
     }
     unreachable!("the finest level returns")
+}
+
+/// The nodal displacement `v` of the grid coarser than `fine` by 2, prolonged (multilinearly) to `fine`.
+fn prolong(fine: &Grid, v: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; fine.dofs()];
+    fine.node_prolongation().matvec(v, &mut out);
+    out
 }
