@@ -6,7 +6,6 @@ use monge_transport::sqp::gaussian::{ExactSeparable, Factor, ProductGaussian};
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::{solve, Quadrature, SqpOptions};
 
-
 fn pair() -> (ProductGaussian, ProductGaussian) {
     let p = |mx: f64, my: f64, sigma: f64| ProductGaussian {
         factors: vec![Factor { mean: mx, sigma }, Factor { mean: my, sigma }],
@@ -19,8 +18,13 @@ fn pair() -> (ProductGaussian, ProductGaussian) {
 fn errors(n: usize, quadrature: Quadrature, exact: &ExactSeparable, w2: f64) -> (f64, f64, usize) {
     let (source, target) = pair();
     let grid = Grid::new(&[n, n]);
-    let r = solve(&source.sample(&grid), &target.sample(&grid), &[n, n], &SqpOptions { quadrature, ..SqpOptions::default() })
-        .expect("solve");
+    let r = solve(
+        &source.sample(&grid),
+        &target.sample(&grid),
+        &[n, n],
+        &SqpOptions { quadrature, ..SqpOptions::default() },
+    )
+    .expect("solve");
     assert!(r.converged && r.min_jacobian > 0.0, "{quadrature:?} at {n}^2 did not converge");
     let map = r.displacement.iter().zip(exact.displacement(&grid)).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     let rel = r.w2_squared.sqrt() / w2.sqrt() - 1.0;
@@ -37,14 +41,18 @@ fn gauss_quadrature_is_second_order_with_small_constants() {
     let (source, target) = pair();
     let exact = ExactSeparable::new(&source, &target);
     let w2 = exact.w2_squared();
-    let gauss: Vec<(f64, f64, usize)> = [32, 64, 128].iter().map(|&n| errors(n, Quadrature::Gauss, &exact, w2)).collect();
+    let gauss: Vec<(f64, f64, usize)> =
+        [32, 64, 128].iter().map(|&n| errors(n, Quadrature::Gauss, &exact, w2)).collect();
     let midpoint = errors(128, Quadrature::Midpoint, &exact, w2);
     for w in gauss.windows(2) {
         assert!(w[0].0 / w[1].0 > 3.5, "map error ratio {gauss:?}");
         assert!(w[0].1.abs() / w[1].1.abs() > 3.5, "W2 error ratio {gauss:?}");
     }
     assert!(gauss[2].0 < midpoint.0 / 5.0, "map error at 128^2: Gauss {gauss:?}, midpoint {midpoint:?}");
-    assert!(gauss[2].1.abs() < midpoint.1.abs() / 2.0 && gauss[2].1.abs() < 3e-5, "W2 at 128^2: {gauss:?} {midpoint:?}");
+    assert!(
+        gauss[2].1.abs() < midpoint.1.abs() / 2.0 && gauss[2].1.abs() < 3e-5,
+        "W2 at 128^2: {gauss:?} {midpoint:?}"
+    );
     assert!(gauss.iter().all(|g| g.2 <= 12), "SQP iterations {gauss:?}");
 }
 
@@ -60,7 +68,8 @@ fn multilevel_start_skips_an_unresolved_coarse_level() {
     let (f, g) = (source.sample(&grid), target.sample(&grid));
     let single = solve(&f, &g, &[n, n], &SqpOptions::default()).expect("single level");
     let multi = solve(&f, &g, &[n, n], &SqpOptions { multilevel: true, ..SqpOptions::default() }).expect("multilevel");
-    let levels: Vec<(usize, usize, bool)> = multi.levels.iter().map(|l| (l.cells[0], l.sqp_iterations, l.converged)).collect();
+    let levels: Vec<(usize, usize, bool)> =
+        multi.levels.iter().map(|l| (l.cells[0], l.sqp_iterations, l.converged)).collect();
     eprintln!("levels (cells, SQP, converged): {levels:?}");
     assert_eq!(levels.iter().map(|l| l.0).collect::<Vec<_>>(), vec![8, 16, 32, 64]);
     assert!(!levels[0].2 && levels[1..].iter().all(|l| l.2), "{levels:?}");

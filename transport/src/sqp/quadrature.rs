@@ -98,6 +98,49 @@ impl CellRule {
     }
 }
 
+/// `int F` over the unit box from the node values `f` of a smooth `F` (node numbering of [`Grid`]): the
+/// tensor trapezoid rule with the Euler–Maclaurin end correction `-(h_m^2 / 12) int (d_m F|_{x_m = 1} -
+/// d_m F|_{x_m = 0})` per axis, the normal derivatives by one-sided second-order differences; O(h^4) for smooth `F`
+/// on axes of at least 3 cells (O(h^2), the plain trapezoid rule, otherwise).
+pub(crate) fn corrected_trapezoid(grid: &Grid, f: &[f64]) -> f64 {
+    let d = grid.d;
+    // trapezoid weight of a node, and of a node within the face normal to `skip`
+    let weight = |ijk: [usize; 3], skip: usize| -> f64 {
+        (0..d)
+            .filter(|&k| k != skip)
+            .map(|k| grid.h[k] * if ijk[k] == 0 || ijk[k] == grid.n[k] { 0.5 } else { 1.0 })
+            .product()
+    };
+    let mut total = 0.0;
+    for (a, fa) in f.iter().enumerate() {
+        total += weight(grid.node_ijk(a), usize::MAX) * fa;
+    }
+    for m in 0..d {
+        let n = grid.n[m];
+        if n < 3 {
+            continue;
+        }
+        let h = grid.h[m];
+        let mut flux = 0.0;
+        for (a, _) in f.iter().enumerate() {
+            let ijk = grid.node_ijk(a);
+            if ijk[m] != 0 {
+                continue;
+            }
+            let at = |i: usize| {
+                let mut x = ijk;
+                x[m] = i;
+                f[grid.node_index(x)]
+            };
+            let lower = (-3.0 * at(0) + 4.0 * at(1) - at(2)) / (2.0 * h);
+            let upper = (3.0 * at(n) - 4.0 * at(n - 1) + at(n - 2)) / (2.0 * h);
+            flux += weight(ijk, m) * (upper - lower);
+        }
+        total -= h * h / 12.0 * flux;
+    }
+    total
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,44 +191,25 @@ mod tests {
             }
         }
     }
-}
 
-/// `int F` over the unit box from the node values `f` of a smooth `F` (node numbering of [`Grid`]): the
-/// tensor trapezoid rule with the Euler–Maclaurin end correction `-(h_m^2 / 12) int (d_m F|_{x_m = 1} -
-/// d_m F|_{x_m = 0})` per axis, the normal derivatives by one-sided second-order differences; O(h^4) for smooth `F`
-/// on axes of at least 3 cells (O(h^2), the plain trapezoid rule, otherwise).
-pub(crate) fn corrected_trapezoid(grid: &Grid, f: &[f64]) -> f64 {
-    let d = grid.d;
-    // trapezoid weight of a node, and of a node within the face normal to `skip`
-    let weight = |ijk: [usize; 3], skip: usize| -> f64 {
-        (0..d).filter(|&k| k != skip).map(|k| grid.h[k] * if ijk[k] == 0 || ijk[k] == grid.n[k] { 0.5 } else { 1.0 }).product()
-    };
-    let mut total = 0.0;
-    for (a, fa) in f.iter().enumerate() {
-        total += weight(grid.node_ijk(a), usize::MAX) * fa;
-    }
-    for m in 0..d {
-        let n = grid.n[m];
-        if n < 3 {
-            continue;
+    /// The end-corrected trapezoid rule is fourth order on a smooth integrand in 2D and 3D (the plain trapezoid
+    /// rule, second order, is its first term; observed 3D errors 1.9e-4 and 1.3e-5 at 6 and 12 cells along x).
+    #[test]
+    fn corrected_trapezoid_is_fourth_order() {
+        let f = |x: [f64; 3]| (1.3 * x[0]).exp() * (2.0 * x[1]).cos() * (1.0 + x[2] * x[2]);
+        let exact_2d = ((1.3f64).exp() - 1.0) / 1.3 * (2.0f64).sin() / 2.0;
+        let exact_3d = exact_2d * (4.0 / 3.0);
+        for (d, exact) in [(2usize, exact_2d), (3, exact_3d)] {
+            let errors: Vec<f64> = [6usize, 12]
+                .iter()
+                .map(|&n| {
+                    let dims: Vec<usize> = (0..d).map(|k| n + k * n / 3).collect();
+                    let grid = Grid::new(&dims);
+                    let values: Vec<f64> = (0..grid.nodes()).map(|a| f(grid.node_x(a))).collect();
+                    (corrected_trapezoid(&grid, &values) - exact).abs()
+                })
+                .collect();
+            assert!(errors[1] < 3e-5 && errors[0] / errors[1] > 12.0, "{d}D errors {errors:?}");
         }
-        let h = grid.h[m];
-        let mut flux = 0.0;
-        for (a, _) in f.iter().enumerate() {
-            let ijk = grid.node_ijk(a);
-            if ijk[m] != 0 {
-                continue;
-            }
-            let at = |i: usize| {
-                let mut x = ijk;
-                x[m] = i;
-                f[grid.node_index(x)]
-            };
-            let lower = (-3.0 * at(0) + 4.0 * at(1) - at(2)) / (2.0 * h);
-            let upper = (3.0 * at(n) - 4.0 * at(n - 1) + at(n - 2)) / (2.0 * h);
-            flux += weight(ijk, m) * (upper - lower);
-        }
-        total -= h * h / 12.0 * flux;
     }
-    total
 }
