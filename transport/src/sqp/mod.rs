@@ -47,8 +47,8 @@
 //! By default ([`LinearSolver::Direct`]) each SQP iteration solves the stabilised KKT system (4.2) exactly, by a
 //! sparse `L D L^T` factorisation under a nested-dissection order made once per grid (`direct.rs`): on 2D grids
 //! this is far faster than the iterative solve the paper describes, which follows and remains available as
-//! [`LinearSolver::Gmres`] (`benches/sqp.rs`, the floored Gaussian pair with the Gauss rule: 6.1 s at 256^2,
-//! 3.7 s with the multilevel start from 128^2; the paper's GMRES step took 39 s already at 64^2).
+//! [`LinearSolver::Gmres`] (`benches/sqp.rs`, the floored Gaussian pair with the Gauss rule: 6.4 s at 256^2,
+//! 3.1 s with the multilevel start; the paper's GMRES step took 39 s already at 64^2).
 //!
 //! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
 //! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u`
@@ -204,9 +204,9 @@ pub enum Stabilisation {
     /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`) the boundary cells near the corners of the floored
     /// Gaussian benchmark pair were squeezed to half their area, and the relative W2 error (midpoint rule) went
     /// only from 9.2e-5 at 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at 256^2 and the largest
-    /// nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at 256^2 but a period-2
-    /// cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The GMRES step uses the
-    /// `-w I` Schur block of `Scaled` (valid while `w S < 1`).
+    /// nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at
+    /// 256^2 but a period-2 cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The
+    /// GMRES step uses the `-w I` Schur block of `Scaled` (valid while `w S < 1`).
     #[default]
     Light,
 }
