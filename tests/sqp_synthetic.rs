@@ -1,6 +1,5 @@
 //! Section 5.1 of Haber–Rehman–Tannenbaum: recover the known gradient map `u = grad phi` from the Shepp–Logan
 //! phantom (Tables 1 and 2), independence of beta, the multilevel start, and typed errors on bad input.
-//! Larger grids are `#[ignore]`d (run with `cargo test --release --test sqp_synthetic -- --ignored --nocapture`).
 
 use monge_transport::sqp::grid::Grid;
 use monge_transport::sqp::phantom::{synthetic_problem, BumpMap};
@@ -37,7 +36,7 @@ fn table(d: usize, ns: &[usize], cfac: f64, opts: &SqpOptions) -> Vec<(usize, f6
             "{d}D h=1/{n}: error {err:.3e}, SQP {} (converged {}), GMRES {}, curl reduction {:.2e}, min det {:.3}, W2^2 {:.5e}",
             r.sqp_iterations, r.converged, r.gmres_iterations, r.curl_reduction, r.min_jacobian, r.w2_squared
         );
-        assert!(r.min_jacobian > 0.0);
+        assert!(r.converged && r.min_jacobian > 0.0, "h=1/{n} did not converge");
         rows.push((n, err, r.sqp_iterations, r.gmres_iterations));
     }
     rows
@@ -152,11 +151,10 @@ fn equal_densities_give_the_identity() {
 }
 
 /// Tables 1 and 2 at the larger 2D levels, h = 2^-7 and 2^-8: second order and converged (observed errors 4.75e-5
-/// and 1.22e-5 in 8 and 12 SQP iterations). About 8 s in release mode.
+/// and 1.22e-5 in 8 and 12 SQP iterations). About 8 s optimised.
 #[test]
-#[ignore]
 fn table_1_and_2_large_levels() {
-    let rows = table(2, &[64, 128, 256], 0.5, &midpoint());
+    let rows = table(2, &[128, 256], 0.5, &midpoint());
     for w in rows.windows(2) {
         assert!(w[0].1 / w[1].1 > 3.5, "error ratio between h=1/{} and h=1/{}: {rows:?}", w[0].0, w[1].0);
     }
