@@ -13,7 +13,8 @@
 //!
 //! `cargo bench --bench sqp` (release). Environment: `SQP_BENCH_RUNS` (default 1; the median of that many runs is
 //! printed), `SQP_BENCH_N` (default 256), `SQP_BENCH_SKIP_TABLES=1`, `SQP_BENCH_GMRES=1` (also time the paper's
-//! GMRES step above 64^2: minutes), `SQP_BENCH_3D32=1` (add the 32^3 level to the tables), `SQP_BENCH_FLOORS`
+//! GMRES step on the pair above 128^2), `SQP_BENCH_3D32=1` and `SQP_BENCH_3D64=1` (add the 32^3 and 64^3 levels
+//! to the tables, each level with the direct and the GMRES step; 64^3 with GMRES only), `SQP_BENCH_FLOORS`
 //! (the pairs' floors, default `0,0.05`). It prints figures only; nothing asserts time.
 
 use monge_transport::sqp::gaussian::{ExactSeparable, Factor, ProductGaussian};
@@ -73,12 +74,11 @@ fn main() {
             ("direct, midpoint (paper)".into(), midpoint.clone()),
             (format!("direct, midpoint, multilevel from {}", n / 2), multilevel(&midpoint)),
         ];
-        // the paper's iterative step takes minutes from 128^2 up (70 s at 128^2 without convergence)
-        if n <= 64 || std::env::var("SQP_BENCH_GMRES").is_ok() {
-            configs.push((
-                "GMRES, midpoint (paper, w=3)".into(),
-                SqpOptions { linear_solver: LinearSolver::Gmres, ..midpoint.clone() },
-            ));
+        // the paper's iterative step (with the hourglass control it adds and w = 30)
+        if n <= 128 || std::env::var("SQP_BENCH_GMRES").is_ok() {
+            let gmres = SqpOptions { linear_solver: LinearSolver::Gmres, ..SqpOptions::default() };
+            configs.push(("GMRES, Gauss".into(), gmres.clone()));
+            configs.push(("GMRES, Gauss, multilevel from 8".into(), SqpOptions { multilevel: true, ..gmres }));
         }
         for (name, opts) in configs {
             let mut times = Vec::new();
@@ -117,30 +117,43 @@ fn main() {
     println!(
         "\n# Tables 1-2 (synthetic map, Shepp-Logan phantom + 0.2, c = 0.5 sigma^2, beta = 100, the paper's midpoint rule)"
     );
-    println!("{:<4} {:>6} {:>12} {:>6} {:>7} {:>9}", "d", "1/h", "max error", "SQP", "GMRES", "seconds");
+    println!(
+        "{:<4} {:>6} {:>7} {:>12} {:>6} {:>7} {:>15} {:>9}",
+        "d", "1/h", "step", "max error", "SQP", "GMRES", "max GMRES/step", "seconds"
+    );
     let mut levels_3d = vec![8usize, 16];
     if std::env::var("SQP_BENCH_3D32").is_ok() {
-        levels_3d.push(32); // about a minute and 2.2 GB
+        levels_3d.push(32); // about 1.5 min and 2.2 GB (direct), 25 s and 1 GB (GMRES)
     }
+    if std::env::var("SQP_BENCH_3D64").is_ok() {
+        levels_3d.push(64); // GMRES only (the factor is over budget): about 4.5 min and 7.3 GB
+    }
+    let runs_of = |d: usize, n: usize| {
+        let too_big = d == 3 && n >= 64;
+        [LinearSolver::Direct, LinearSolver::Gmres].into_iter().filter(move |&s| !(too_big && s == LinearSolver::Direct))
+    };
     for (d, ns) in [(2usize, vec![8usize, 16, 32, 64, 128, 256]), (3, levels_3d)] {
-        for n in ns {
+        for (n, step) in ns.into_iter().flat_map(|n| runs_of(d, n).map(move |s| (n, s))) {
             let dims = vec![n; d];
             let grid = Grid::new(&dims);
             let map = BumpMap { d, sigma: 0.1, c: 0.5 * 0.01 };
             // the synthetic source (5.1) is the midpoint rule's constraint sampled at the cell centres
-            let opts = SqpOptions { quadrature: Quadrature::Midpoint, ..SqpOptions::default() };
+            let opts = SqpOptions { quadrature: Quadrature::Midpoint, linear_solver: step, ..SqpOptions::default() };
             let (s, t, ex) = synthetic_problem(&grid, &map, 0.2, 0.0, opts.interpolation);
             let t0 = Instant::now();
             match solve(&s, &t, &dims, &opts) {
                 Ok(r) => {
                     let err = r.displacement.iter().zip(&ex).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    let per_step = r.log.iter().map(|l| l.gmres_iterations).max().unwrap_or(0);
                     println!(
-                        "{:<4} {:>6} {:>12.3e} {:>6} {:>7} {:>9.2}{}",
+                        "{:<4} {:>6} {:>7} {:>12.3e} {:>6} {:>7} {:>15} {:>9.2}{}",
                         d,
                         n,
+                        if r.linear_solver == LinearSolver::Direct { "direct" } else { "gmres" },
                         err,
                         r.sqp_iterations,
                         r.gmres_iterations,
+                        per_step,
                         t0.elapsed().as_secs_f64(),
                         if r.converged { "" } else { "  (not converged)" }
                     );

@@ -101,6 +101,15 @@ fn npy_pair_json_report_and_outputs() {
     let mut forced: Vec<&str> = args.to_vec();
     forced.push("--force");
     assert!(monge(&forced).status.success());
+    assert_eq!(v["hourglass"].as_f64(), Some(0.0));
+    // the GMRES step reports the hourglass control it adds, and reaches nearly the same W2^2 (an O(h^2) change)
+    let gm = monge(&["sqp", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--solver", "gmres", "--json"]);
+    assert!(gm.status.success(), "{}", String::from_utf8_lossy(&gm.stderr));
+    let g: serde_json::Value = serde_json::from_str(String::from_utf8(gm.stdout).unwrap().trim()).unwrap();
+    assert_eq!((g["linear_solver"].as_str(), g["hourglass"].as_f64()), (Some("gmres"), Some(0.3)));
+    assert_eq!(g["converged"], serde_json::json!(true));
+    let gw2 = g["w2_squared"].as_f64().unwrap();
+    assert!((gw2 - w2).abs() < 1e-2 * w2, "W2^2: direct {w2}, gmres {gw2}");
 }
 
 #[test]

@@ -172,34 +172,69 @@ fn continuation_reaches_the_same_solution() {
     assert!(diff < 1e-7, "{diff}");
 }
 
-/// The paper's stabilisation gamma = h^2 with the multigrid Schur block recovers the same map.
+/// The paper's stabilisation gamma = h^2 with the multigrid Schur block recovers the same map (with the small
+/// augmentation weight it needs, and no hourglass control).
 #[test]
 fn paper_stabilisation_recovers_the_map() {
-    let opts = SqpOptions { stabilisation: Stabilisation::Paper, linear_solver: LinearSolver::Gmres, ..midpoint() };
+    let opts = SqpOptions {
+        stabilisation: Stabilisation::Paper,
+        linear_solver: LinearSolver::Gmres,
+        augmentation: 3.0,
+        ..midpoint()
+    };
     let (r, err) = run(2, 16, 0.5, &opts);
     eprintln!("paper stabilisation, h=1/16: error {err:.3e}, SQP {}, GMRES {}", r.sqp_iterations, r.gmres_iterations);
-    assert!(r.converged && err < 3.5e-3, "{err}");
+    assert!(r.converged && err < 3.5e-3 && r.hourglass == 0.0, "{err}");
 }
 
-/// The direct KKT solve (default) and the paper's GMRES step converge to the same discrete map; the direct run's
-/// GMRES iterations are the few it spends preconditioned by an earlier factor.
+/// The direct KKT solve (default) and the paper's GMRES step converge to the same discrete map when both use the
+/// hourglass control the GMRES step adds (`gmres_hourglass`); the direct run's GMRES iterations are the few it
+/// spends preconditioned by an earlier factor.
 #[test]
 fn direct_and_gmres_steps_reach_the_same_map() {
-    let (direct, e1) = run(2, 32, 0.5, &midpoint());
+    let controlled = SqpOptions { hourglass: 0.3, ..midpoint() };
+    let (direct, e1) = run(2, 32, 0.5, &controlled);
     let (iterative, e2) = run(2, 32, 0.5, &SqpOptions { linear_solver: LinearSolver::Gmres, ..midpoint() });
     eprintln!(
         "h=1/32: direct {} SQP, error {e1:.3e}; GMRES {} SQP, {} GMRES, error {e2:.3e}",
         direct.sqp_iterations, iterative.sqp_iterations, iterative.gmres_iterations
     );
     assert!(direct.converged && iterative.converged);
-    assert!(iterative.gmres_iterations > 4 * direct.gmres_iterations.max(1), "GMRES iterations");
+    assert_eq!((direct.hourglass, iterative.hourglass), (0.3, 0.3));
+    assert!(iterative.gmres_iterations > 2 * direct.gmres_iterations.max(1), "GMRES iterations");
     let diff = direct.displacement.iter().zip(&iterative.displacement).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff < 1e-6, "the two solvers' maps differ by {diff}");
-    // the h=1/32 row of Table 1 (7.03e-4)
-    assert!(e1 < 7.5e-4 && e2 < 7.5e-4, "errors {e1} {e2}");
+    // the h=1/32 row of Table 1 is 7.03e-4 without the control, 5.15e-4 with it
+    assert!(e1 < 5.5e-4 && e2 < 5.5e-4, "errors {e1} {e2}");
     assert_eq!((direct.linear_solver, iterative.linear_solver), (LinearSolver::Direct, LinearSolver::Gmres));
-    // a factor over the memory budget: the same grid falls back to the GMRES step
+    // the default direct step keeps the paper's discretisation
+    let (paper, _) = run(2, 32, 0.5, &midpoint());
+    assert_eq!(paper.hourglass, 0.0);
+    // a factor over the memory budget: the same grid falls back to the GMRES step, control included
     let (fallback, _) = run(2, 32, 0.5, &SqpOptions { direct_max_factor_entries: 1000, ..midpoint() });
-    assert_eq!(fallback.linear_solver, LinearSolver::Gmres);
+    assert_eq!((fallback.linear_solver, fallback.hourglass), (LinearSolver::Gmres, 0.3));
     assert_eq!(fallback.displacement, iterative.displacement);
+}
+
+/// The paper (Section 4): the GMRES iterations per SQP step are "almost mesh independent". With the hourglass
+/// control and `w = 30` the largest count per step is 9, 15, 23 on the 2D phantom at 32^2 .. 128^2 and 17, 12 in
+/// 3D at 8^3, 16^3 (without the control: 46, 72, 141 in 2D), and the errors stay second order.
+#[test]
+fn gmres_counts_per_step_stay_nearly_flat_under_refinement() {
+    let opts = SqpOptions { linear_solver: LinearSolver::Gmres, ..midpoint() };
+    for (d, ns, cap) in [(2, vec![32, 64, 128], 30), (3, vec![8, 16], 25)] {
+        let mut errors = Vec::new();
+        for n in ns {
+            let (r, err) = run(d, n, 0.5, &opts);
+            let per_step: Vec<usize> = r.log.iter().map(|l| l.gmres_iterations).collect();
+            eprintln!("{d}D h=1/{n}: error {err:.3e}, SQP {}, GMRES per step {per_step:?}", r.sqp_iterations);
+            assert!(r.converged && r.linear_solver == LinearSolver::Gmres && r.hourglass == 0.3);
+            assert!(r.sqp_iterations <= 12, "{d}D h=1/{n}: {} SQP iterations", r.sqp_iterations);
+            assert!(per_step.iter().all(|&k| k <= cap), "{d}D h=1/{n}: GMRES per step {per_step:?}");
+            errors.push(err);
+        }
+        for w in errors.windows(2) {
+            assert!(w[0] / w[1] > 3.0, "{d}D error ratio {}", w[0] / w[1]);
+        }
+    }
 }

@@ -48,7 +48,7 @@ pub struct Args {
     pub min_multilevel_cells: usize,
     /// The step's linear solve: `direct` (sparse L D L^T of the KKT system, default; a grid whose factor would
     /// exceed 3.2 GB falls back to gmres, and the JSON's `linear_solver` says which ran) or `gmres` (the paper's
-    /// preconditioned GMRES on the augmented system).
+    /// preconditioned GMRES on the augmented system, with the hourglass control it needs: JSON `hourglass`).
     #[arg(long, default_value = "direct")]
     pub solver: String,
     /// SQP iteration cap.
@@ -70,6 +70,7 @@ struct Report {
     sqp_iterations: usize,
     gmres_iterations: usize,
     linear_solver: &'static str,
+    hourglass: f64,
     quadrature: &'static str,
     w2_squared: f64,
     w2_squared_extrapolated: Option<f64>,
@@ -409,6 +410,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         sqp_iterations: r.sqp_iterations,
         gmres_iterations: r.gmres_iterations,
         linear_solver: if r.linear_solver == LinearSolver::Direct { "direct" } else { "gmres" },
+        hourglass: r.hourglass,
         quadrature: if quadrature == Quadrature::Gauss { "gauss" } else { "midpoint" },
         w2_squared: r.w2_squared,
         w2_squared_extrapolated: r.w2_squared_extrapolated,

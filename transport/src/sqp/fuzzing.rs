@@ -42,6 +42,8 @@ pub fn check(data: &[u8]) {
             (false, true) => Stabilisation::Scaled,
             (false, false) => Stabilisation::Light,
         },
+        // the paper's stabilisation wants a small augmentation weight (see `Stabilisation::Paper`)
+        augmentation: if mode & 4 != 0 { 3.0 } else { SqpOptions::default().augmentation },
         linear_solver: if mode & 8 != 0 { LinearSolver::Gmres } else { LinearSolver::Direct },
         quadrature: if mode & 32 != 0 { Quadrature::Midpoint } else { Quadrature::Gauss },
         ..SqpOptions::default()

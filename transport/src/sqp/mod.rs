@@ -46,32 +46,42 @@
 //! ## The step (Section 4)
 //! By default ([`LinearSolver::Direct`]) each SQP iteration solves the stabilised KKT system (4.2) exactly, by a
 //! sparse `L D L^T` factorisation under a nested-dissection order made once per grid (`direct.rs`): on 2D grids
-//! this is far faster than the iterative solve the paper describes, which follows and remains available as
-//! [`LinearSolver::Gmres`] (`benches/sqp.rs`, the floored Gaussian pair with the Gauss rule: 6.4 s at 256^2,
-//! 3.1 s with the multilevel start; the paper's GMRES step took 39 s already at 64^2).
+//! this is faster than the iterative solve the paper describes (phantom at 128^2: 0.94 s against 2.7 s), which
+//! follows and remains available as [`LinearSolver::Gmres`]. A grid whose factor would exceed
+//! [`SqpOptions::direct_max_factor_entries`] (3D from about 40^3) takes the GMRES step: the 64^3 phantom
+//! converges with it in 7 SQP and 79 GMRES iterations, 266 s and 7.3 GB (`benches/sqp.rs`, `SQP_BENCH_3D64=1`).
 //!
 //! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
 //! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u`
-//! ([`SqpOptions::augmentation`], default 3; the paper's is 1). Unlike the printed (4.3) the (1,2) block carries the term `-w c_u^T S` by default
-//! ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly equivalent to (4.2): with the printed
-//! form the computed step is that of a differently stabilised system and the SQP iteration stalled in our runs.
-//! The preconditioner is the block upper triangular (4.4), with one multigrid V-cycle ([`mg`]) for `H_ag^{-1}`.
-//! For the Schur complement the paper writes `S_c^{-1} ~ c_u^+ H_ag c_u^{+T}`; since `H_ag = H + w c_u^T c_u` this
-//! is `c_u^+ H c_u^{+T} + w I`, whose dominant part is `w I` (the augmented-Lagrangian Schur approximation of
-//! Golub–Greif, the paper's [15]). `c_u c_u^T` itself is singular on the cell checkerboard (the instability of
-//! Section 3.2.2), so the literal pseudoinverse needs the very stabilisation the paper drops there; we do not form
-//! it. Three variants ([`Stabilisation`]): the paper's `gamma = h_1 h_2` with `S_c ~ I/w + S` inverted by a
-//! cell-centred V-cycle; `gamma` scaled so that `w S < 1`, for which the exactly augmented Schur complement lies
-//! between `w S` and `1` times `I/w` and the Schur block is the explicit `-w I`; and (default) the lighter
-//! `gamma = h^3 / 2`, which keeps `w S < 1` and the same Schur block, and whose smaller boundary defect keeps the
-//! W2 error second order (see [`Stabilisation::Light`]). GMRES uses an
-//! Eisenstat–Walker-like forcing term `min(gmres_tolerance, |F_k| / |F_0|)`. The nodal V-cycle contracts slowly
-//! (0.7–0.9 per cycle for `beta = 100`, `w = 3`): the nodal checkerboard (hourglass) modes are invisible to the
-//! cell-centred curl, divergence and constraint stencils, so only the lumped mass controls them and neither the
-//! smoother nor the coarse grid reduces them; [`SqpOptions::hourglass`] adds a consistent O(h^2) hourglass penalty
-//! that cures this (contraction 0.05 at `w = 100`, `kappa = 0.1`) at the price of an O(kappa beta h^2) change of the
-//! solution. The step is globalised by a backtracking Armijo line search on the
-//! l1 merit function `J(v) + rho |c(v) - S p_+|_1` with `rho >= 1.5 |p_+|_inf`.
+//! ([`SqpOptions::augmentation`], default 30; the paper's is 1). Unlike the printed (4.3) the (1,2) block carries
+//! the term `-w c_u^T S` by default ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly
+//! equivalent to (4.2): with the printed form the computed step is that of a differently stabilised system and the
+//! SQP iteration stalled in our runs. The preconditioner is the block upper triangular (4.4), with one multigrid
+//! V-cycle ([`mg`]) for `H_ag^{-1}`. For the Schur complement the paper writes `S_c^{-1} ~ c_u^+ H_ag c_u^{+T}`;
+//! since `H_ag = H + w c_u^T c_u` this is `c_u^+ H c_u^{+T} + w I`, whose dominant part is `w I` (the
+//! augmented-Lagrangian Schur approximation of Golub–Greif, the paper's [15]). `c_u c_u^T` itself is singular on
+//! the cell checkerboard (the instability of Section 3.2.2), so the literal pseudoinverse needs the very
+//! stabilisation the paper drops there; we do not form it, and invert `S_c ~ I/w + S` by a cell-centred V-cycle
+//! instead (the explicit `-w I` for [`Stabilisation::Scaled`], whose `gamma` keeps `w S < 1`). GMRES stops at the
+//! fixed forcing term [`SqpOptions::gmres_tolerance`] (1e-2).
+//!
+//! Two things make the GMRES counts per SQP step nearly mesh independent, as the paper reports for its own
+//! solver (`tests/sqp_synthetic.rs`, the 2D phantom at 32^2, 64^2, 128^2, 256^2: at most 9, 15, 23, 36 per step;
+//! 3D at 8^3 .. 64^3: 17, 12, 16, 19):
+//! - **The hourglass control.** The nodal checkerboard (hourglass) modes are invisible to the cell-centred curl,
+//!   divergence and constraint stencils, so only the mass controls them, and neither the smoother nor the coarse
+//!   grid reduces them. A grid solved by the GMRES step is therefore discretised with the consistent O(h^2)
+//!   hourglass penalty of [`SqpOptions::hourglass`] at weight [`SqpOptions::gmres_hourglass`] (0.3). Without it
+//!   the counts per step roughly doubled per refinement (at most 46, 72, 141 at 32^2 .. 128^2), and a forcing
+//!   term tightened with the KKT residual was needed to keep the checkerboards from sustaining a cycle (at most
+//!   185, 299, 300 iterations per step). Putting the penalty into the step's matrix only, and not into the
+//!   problem, left the hourglass components to converge at a crawl: 100 SQP iterations without convergence.
+//! - **`w` near `beta`.** `beta C^T C + w c_u^T c_u` is a vector Laplacian whose curl and divergence halves are
+//!   weighted `beta` and `w`; point Gauss–Seidel smooths the gradient fields only at the rate `w / (beta + w)`.
+//!   With `w = 3`, 30 V-cycles reduced the residual only to 2e-2.
+//!
+//! The step is globalised by a backtracking Armijo line search on the l1 merit function
+//! `J(v) + rho |c(v) - S p_+|_1` with `rho >= 1.5 |p_+|_inf`.
 //!
 //! ## Multilevel start
 //! [`SqpOptions::multilevel`] solves on the grid coarsened by 2 (densities averaged) down to `min_multilevel_cells`
@@ -192,7 +202,9 @@ pub enum SqpError {
 pub enum Stabilisation {
     /// The paper's `gamma = h_1 h_2` (3D: `(h_1 h_2 h_3)^(2/3)`), Schur complement `~ I/w + S` inverted by a
     /// cell-centred V-cycle. With the exact augmentation this approximation is off by up to `w lambda_max(S)` on
-    /// high-frequency multipliers, so GMRES needs many iterations.
+    /// high-frequency multipliers, so GMRES needs many iterations; run it with a small [`SqpOptions::augmentation`]
+    /// (3: the 16^2 and 32^2 phantoms converge in 8 and 9 SQP iterations; at the default 30, `w S` reaches 240 and
+    /// the 32^2 one stalls in one-iteration GMRES steps). The GMRES step adds no hourglass control to it.
     Paper,
     /// `gamma = 0.9 / (w lambda_max(-Delta_h))`, still O(h^2) but with `w S < 1`: the exactly augmented system then
     /// has Schur complement between `w S` and `1` times `I/w` on every mode but the constant, and the Schur block of
@@ -201,12 +213,14 @@ pub enum Stabilisation {
     /// `gamma = h^3 / 2` with `h^d` the cell volume (the default): O(h^3), so `gamma / h^2` falls with `h`. The
     /// Dirichlet conditions of `S` make the stabilised constraint `c = S p` miss the mass balance of a boundary
     /// cell by `2 gamma p / h^2` per boundary face, an error that does not shrink with `h` when `gamma / h^2` is
-    /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`) the boundary cells near the corners of the floored
+    /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`, the default `w` then) the boundary cells near the corners of the floored
     /// Gaussian benchmark pair were squeezed to half their area, and the relative W2 error (midpoint rule) went
     /// only from 9.2e-5 at 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at 256^2 and the largest
     /// nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at
     /// 256^2 but a period-2 cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The
-    /// GMRES step uses the `-w I` Schur block of `Scaled` (valid while `w S < 1`).
+    /// GMRES step inverts `I/w + S` by a cell-centred V-cycle, as for `Paper` (with `w = 30`, `w S < 1` holds only
+    /// from about 120 cells per axis; the explicit `-w I` block of `Scaled` took 76 GMRES iterations on the 64^2
+    /// phantom against 65).
     #[default]
     Light,
 }
@@ -230,7 +244,11 @@ pub enum LinearSolver {
 pub struct SqpOptions {
     /// The curl penalty `beta` of (2.3) (the paper uses 100).
     pub beta: f64,
-    /// The augmentation weight `w` of `H_ag = H + w c_u^T c_u` (the paper: 1).
+    /// The augmentation weight `w` of `H_ag = H + w c_u^T c_u` (the paper: 1; default 30). Only the GMRES step (and
+    /// the `gamma` of [`Stabilisation::Scaled`]) uses it. The curl penalty `beta` and `w` weigh the two halves of a
+    /// vector Laplacian; the further apart they are, the worse the nodal V-cycle smooths the gradient fields that
+    /// only `w` penalises: with `beta = 100` and the hourglass control, 10 V-cycles reduce the residual by 2e-2 at
+    /// `w = 10` and by 3e-3 at `w = 100`, and the phantom's GMRES counts at 128^2 are 129 (w = 3), 106 (w = 30).
     pub augmentation: f64,
     /// Keep the `-w c_u^T S` term in the (1,2) block so the augmented system is exactly equivalent to (4.2)
     /// (`false`: the paper's (4.3)).
@@ -245,6 +263,14 @@ pub struct SqpOptions {
     pub direct_max_factor_entries: usize,
     /// Weight `kappa` of the hourglass control `kappa beta/2 sum_cells V |G v|^2` (see the module docs; 0: none).
     pub hourglass: f64,
+    /// The hourglass weight of a grid solved by the GMRES step (the larger of this and [`Self::hourglass`]; default
+    /// 0.3), unless the stabilisation is [`Stabilisation::Paper`], whose large `gamma = h^2` and the control together
+    /// cost accuracy (the 16^2 phantom's error grows from 2.8e-3 to 1.2e-2 at weight 0.1). The GMRES step needs it: the nodal V-cycle cannot reduce the checkerboard modes that only the mass
+    /// controls, and without the control the GMRES counts per SQP step roughly double per refinement (phantom,
+    /// 32^2 to 128^2: at most 46, 72, 141 per step against 9, 15, 23 with it). The control changes the discrete
+    /// solution by O(h^2) (Table 1's errors with it: 5.2e-4, 1.7e-4, 4.6e-5 against 7.0e-4, 1.7e-4, 4.7e-5 at
+    /// 32^2 to 128^2); [`SqpResult::hourglass`] reports the weight used.
+    pub gmres_hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
     pub interpolation: Interpolation,
     /// The cell quadrature of the constraint and the cost (the paper: the midpoint rule; default: Gauss).
@@ -258,7 +284,10 @@ pub struct SqpOptions {
     pub step_tolerance: f64,
     /// ... and the stabilised constraint residual `|c - S p|_inf` relative to `max mu_0` is below this.
     pub constraint_tolerance: f64,
-    /// Relative residual at which GMRES stops (the inexact-SQP forcing term).
+    /// Relative residual at which the GMRES step stops: the inexact-SQP forcing term, fixed over the iteration
+    /// (default 1e-2). The outer iteration converges only linearly (the Newton matrix leaves out the constraint's
+    /// curvature), so solving each step more accurately buys no SQP iterations: on the phantom tables a forcing term
+    /// tightened with the KKT residual down to 1e-10 took the same SQP counts and 2-5 times the GMRES iterations.
     pub gmres_tolerance: f64,
     /// GMRES restart length.
     pub gmres_restart: usize,
@@ -282,18 +311,19 @@ impl Default for SqpOptions {
     fn default() -> Self {
         SqpOptions {
             beta: 100.0,
-            augmentation: 3.0,
+            augmentation: 30.0,
             exact_augmentation: true,
             interpolation: Interpolation::Cubic,
             quadrature: Quadrature::Gauss,
             hourglass: 0.0,
+            gmres_hourglass: 0.3,
             stabilisation: Stabilisation::Light,
             linear_solver: LinearSolver::Direct,
             direct_max_factor_entries: 400_000_000,
             max_iterations: 100,
             step_tolerance: 1e-7,
             constraint_tolerance: 1e-8,
-            gmres_tolerance: 1e-1,
+            gmres_tolerance: 1e-2,
             gmres_restart: 60,
             gmres_max_iterations: 300,
             smoothing_sweeps: 4,
@@ -379,6 +409,9 @@ pub struct SqpResult {
     /// The linear solver the finest grid used ([`LinearSolver::Gmres`] where the direct factor would have
     /// exceeded [`SqpOptions::direct_max_factor_entries`]).
     pub linear_solver: LinearSolver,
+    /// The hourglass weight `kappa` the finest grid's discretisation used: [`SqpOptions::hourglass`], or
+    /// [`SqpOptions::gmres_hourglass`] if larger on a grid solved by the GMRES step.
+    pub hourglass: f64,
     /// Whether the iteration stopped because no step length decreased the merit function (after the first
     /// iteration; at the first it is the error [`SqpError::LineSearchFailed`]).
     pub line_search_failed: bool,
@@ -543,6 +576,12 @@ pub fn solve_with_progress(
     }
     if !(opts.hourglass.is_finite() && opts.hourglass >= 0.0) {
         return Err(SqpError::InvalidOption(format!("hourglass must be non-negative, got {}", opts.hourglass)));
+    }
+    if !(opts.gmres_hourglass.is_finite() && opts.gmres_hourglass >= 0.0) {
+        return Err(SqpError::InvalidOption(format!(
+            "gmres_hourglass must be non-negative, got {}",
+            opts.gmres_hourglass
+        )));
     }
     if !(opts.gmres_tolerance > 0.0 && opts.gmres_tolerance < 1.0) {
         return Err(SqpError::InvalidOption(format!("gmres_tolerance must be in (0, 1), got {}", opts.gmres_tolerance)));

@@ -107,6 +107,8 @@ pub(crate) struct Discrete<'a> {
     pub curl: Csr,
     /// `C^T C + (hourglass / beta) G^T G`, `G` the hourglass patterns.
     pub curl_t_curl: Csr,
+    /// The hourglass weight `kappa` in `curl_t_curl`.
+    pub hourglass: f64,
     /// `S = gamma (-Delta_h)` (see [`super::Stabilisation`]).
     pub stab: Csr,
     pub free: Vec<f64>,
@@ -226,6 +228,7 @@ impl<'a> Discrete<'a> {
             mass,
             curl,
             curl_t_curl,
+            hourglass,
             stab,
             free,
             sqrt_v,
@@ -424,15 +427,35 @@ pub(crate) fn sqp(
     opts: &SqpOptions,
     progress: &mut dyn FnMut(&IterationLog),
 ) -> Result<SqpResult, SqpError> {
+    let mut ev = disc.eval(&v);
+    // the step's solver: the direct factor unless asked otherwise or over its budget (the factor's size follows
+    // from the sparsity pattern alone, so the first iteration's matrices decide it)
+    let mut kkt: Option<KktSolver> = None;
+    if opts.linear_solver == LinearSolver::Direct {
+        let bt = disc.jacobian(&ev).transpose();
+        kkt = KktSolver::new(&disc.grid, &disc.hessian(), &bt, &disc.stab, &disc.free, opts.direct_max_factor_entries)
+            .map_err(|e| SqpError::LinearSolveFailed { iteration: 1, reason: e.0 })?;
+    }
+    let direct = kkt.is_some();
+    // the GMRES step needs the hourglass control (see `SqpOptions::gmres_hourglass`): discretise again with it
+    let with_control;
+    let control = !direct && opts.stabilisation != Stabilisation::Paper && opts.gmres_hourglass > disc.hourglass;
+    let disc = if control {
+        let o = SqpOptions { hourglass: opts.gmres_hourglass, ..opts.clone() };
+        with_control = Discrete::new(disc.grid.clone(), disc.source, disc.target, &o);
+        &with_control
+    } else {
+        disc
+    };
     let grid = &disc.grid;
     let (ndof, nc) = (grid.dofs(), grid.cells());
     let w = opts.augmentation;
     // the -w c_u^T S term of the exactly equivalent augmented system (dropped in the paper's (4.3))
     let wx = if opts.exact_augmentation { w } else { 0.0 };
-    // Schur approximation (I/w + S)^{-1}: constant over the iteration.
-    // (only the GMRES step uses it; `Light` shares the explicit -w I block of `Scaled`, valid while w S < 1)
+    // Schur approximation (I/w + S)^{-1}, constant over the iteration, by a cell-centred V-cycle (only the GMRES
+    // step uses it); `Scaled` keeps the explicit -w I block, valid since its w S < 1
     let schur_mg = match opts.stabilisation {
-        Stabilisation::Paper => {
+        Stabilisation::Paper | Stabilisation::Light if !direct => {
             Some(Multigrid::new(grid, Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0), Centring::Cell, 2))
         }
         _ => None,
@@ -440,17 +463,13 @@ pub(crate) fn sqp(
     let h_fixed = disc.hessian();
 
     let mut log = Vec::new();
-    let mut kkt: Option<KktSolver> = None;
-    let mut direct = opts.linear_solver == LinearSolver::Direct;
     let mut first_kkt_rhs: Option<f64> = None;
     // the largest node move of the last accepted step, and the smallest cell width
     let mut last_step = f64::INFINITY;
     let hmin = grid.h[..grid.d].iter().cloned().fold(f64::INFINITY, f64::min);
     let mut gmres_total = 0usize;
-    let mut ev = disc.eval(&v);
     let mut rho: f64 = 1.0;
     let mut curl_first: Option<f64> = None;
-    let mut first_rhs: Option<f64> = None;
     let mut converged = false;
     let mut line_search_failed = false;
     let mut iterations = 0usize;
@@ -469,20 +488,13 @@ pub(crate) fn sqp(
         let constraint_res = inf(&r2) / disc.sqrt_v / f_inf;
         let kkt_rnorm = r1.iter().chain(&r2).map(|x| x * x).sum::<f64>().sqrt();
         let kkt_r0 = *first_kkt_rhs.get_or_insert(kkt_rnorm);
-        if direct && kkt.is_none() {
-            let max = opts.direct_max_factor_entries;
-            kkt = KktSolver::new(grid, &h_fixed, &bt, &disc.stab, &disc.free, max)
-                .map_err(|e| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 })?;
-            // a factor over the budget: this grid is solved by the paper's GMRES step instead
-            direct = kkt.is_some();
-        }
         let (step, gmres_its, gmres_rel) = if let Some(solver) = kkt.as_mut() {
             let fail = |e: super::direct::KktError| SqpError::LinearSolveFailed { iteration: it + 1, reason: e.0 };
             // after a short step the matrix has barely changed: GMRES preconditioned by the factor held usually
             // meets the tolerance in a few triangular solves, each a fraction of a factorisation
             let mut reused = None;
             if solver.is_factored() && last_step <= REUSE_STEP * hmin {
-                reused = stale_factor_step(disc, solver, &h_fixed, &b, &bt, &r1, &r2, kkt_r0, opts);
+                reused = stale_factor_step(disc, solver, &h_fixed, &b, &bt, &r1, &r2, kkt_r0);
             }
             match reused {
                 Some(found) => found,
@@ -495,7 +507,7 @@ pub(crate) fn sqp(
                 }
             }
         } else {
-            gmres_step(disc, opts, w, wx, schur_mg.as_ref(), &h_fixed, &b, &bt, &r1, &r2, &mut first_rhs)
+            gmres_step(disc, opts, w, wx, schur_mg.as_ref(), &h_fixed, &b, &bt, &r1, &r2)
         };
         gmres_total += gmres_its;
         let (dv, dp) = step.split_at(ndof);
@@ -579,6 +591,7 @@ pub(crate) fn sqp(
         converged,
         line_search_failed,
         linear_solver: if direct { LinearSolver::Direct } else { LinearSolver::Gmres },
+        hourglass: disc.hourglass,
         log,
         levels: Vec::new(),
         stages: Vec::new(),
@@ -591,11 +604,14 @@ const REUSE_STEP: f64 = 0.25;
 /// GMRES iterations allowed with a stale factor before refactoring.
 const REUSE_ITERATIONS: usize = 12;
 
+/// The largest forcing term of a stale-factor step, before the tightening by 100.
+const STALE_FORCING_CAP: f64 = 0.1;
+
 /// The step of the stabilised KKT system (4.2) by GMRES preconditioned with the factor `kkt` holds (of an earlier
-/// iteration's matrix), to the forcing tolerance `min(gmres_tolerance, (|F_k| / |F_0|)^(1/2))` (`r0 = |F_0|`, the
-/// first iteration's residual norm), tightened by 100 because the direct step it replaces is exact. The square root
-/// keeps the inexact SQP superlinear; with the exponent 1 of [`gmres_step`] the last steps asked for more than a
-/// dozen solves and fell back to a refactorisation. `None` if it needs more than [`REUSE_ITERATIONS`].
+/// iteration's matrix), to the forcing tolerance `min(0.1, (|F_k| / |F_0|)^(1/2))` (`r0 = |F_0|`, the first
+/// iteration's residual norm), tightened by 100 because the direct step it replaces is exact. The square root
+/// keeps the inexact SQP superlinear; with the exponent 1 the last steps asked for more than a dozen solves and
+/// fell back to a refactorisation. `None` if it needs more than [`REUSE_ITERATIONS`].
 #[allow(clippy::too_many_arguments)]
 fn stale_factor_step(
     disc: &Discrete,
@@ -606,7 +622,6 @@ fn stale_factor_step(
     r1: &[f64],
     r2: &[f64],
     r0: f64,
-    opts: &SqpOptions,
 ) -> Option<(Vec<f64>, usize, f64)> {
     let (ndof, nc) = (disc.grid.dofs(), disc.grid.cells());
     let n = ndof + nc;
@@ -638,15 +653,14 @@ fn stale_factor_step(
         }
     };
     let rnorm = rhs.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let eta = 1e-2 * opts.gmres_tolerance.min((rnorm / r0).sqrt().max(1e-10));
+    let eta = 1e-2 * STALE_FORCING_CAP.min((rnorm / r0).sqrt().max(1e-10));
     let mut step = vec![0.0; n];
     let out = gmres(n, &rhs, &mut step, eta, REUSE_ITERATIONS, REUSE_ITERATIONS, &mut apply, &mut precond);
     (out.converged && !failed).then_some((step, out.iterations, out.relative_residual))
 }
 
 /// The paper's inexact step: GMRES on the augmented system (4.3) (with the `-w c_u^T S` term when `wx = w`),
-/// right-preconditioned by the block triangular (4.4). `first_rhs` keeps the first step's residual norm for the
-/// forcing term. Returns the step `(dv, dp)`, the GMRES iterations and the final relative residual.
+/// right-preconditioned by the block triangular (4.4), to the fixed forcing term `gmres_tolerance`. Returns the step `(dv, dp)`, the GMRES iterations and the final relative residual.
 #[allow(clippy::too_many_arguments)]
 fn gmres_step(
     disc: &Discrete,
@@ -659,7 +673,6 @@ fn gmres_step(
     bt: &Csr,
     r1: &[f64],
     r2: &[f64],
-    first_rhs: &mut Option<f64>,
 ) -> (Vec<f64>, usize, f64) {
     let grid = &disc.grid;
     let (ndof, nc) = (grid.dofs(), grid.cells());
@@ -714,12 +727,18 @@ fn gmres_step(
         }
     };
     let mut step = vec![0.0; n];
-    // forcing term: the given tolerance, tightened as the KKT residual falls (Eisenstat–Walker style), so that
-    // GMRES errors in directions the residual barely sees (nodal checkerboards) cannot sustain a cycle
-    let rnorm = rhs.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let r0 = *first_rhs.get_or_insert(rnorm);
-    let eta = opts.gmres_tolerance.min((rnorm / r0).max(1e-10));
-    let out = gmres(n, &rhs, &mut step, eta, opts.gmres_restart, opts.gmres_max_iterations, &mut apply, &mut precond);
+    // a fixed forcing term: the hourglass control keeps the nodal checkerboards, which the residual barely sees,
+    // from sustaining a cycle (before it, a term tightened with the KKT residual was needed, at 2-5x the cost)
+    let out = gmres(
+        n,
+        &rhs,
+        &mut step,
+        opts.gmres_tolerance,
+        opts.gmres_restart,
+        opts.gmres_max_iterations,
+        &mut apply,
+        &mut precond,
+    );
     (step, out.iterations, out.relative_residual)
 }
 
