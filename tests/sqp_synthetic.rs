@@ -217,8 +217,8 @@ fn direct_and_gmres_steps_reach_the_same_map() {
 }
 
 /// The paper (Section 4): the GMRES iterations per SQP step are "almost mesh independent". With the hourglass
-/// control and `w = 30` the largest count per step is 9, 15, 23 on the 2D phantom at 32^2 .. 128^2 and 17, 12 in
-/// 3D at 8^3, 16^3 (without the control: 46, 72, 141 in 2D), and the errors stay second order.
+/// control and the weighted augmentation the largest count per step is 11, 11, 15 on the 2D phantom at 32^2 ..
+/// 128^2 and 10, 9 in 3D at 8^3, 16^3 (without the control: 25, 37, 78 in 2D), and the errors stay second order.
 #[test]
 fn gmres_counts_per_step_stay_nearly_flat_under_refinement() {
     let opts = SqpOptions { linear_solver: LinearSolver::Gmres, ..midpoint() };

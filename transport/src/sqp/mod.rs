@@ -46,14 +46,15 @@
 //! ## The step (Section 4)
 //! By default ([`LinearSolver::Direct`]) each SQP iteration solves the stabilised KKT system (4.2) exactly, by a
 //! sparse `L D L^T` factorisation under a nested-dissection order made once per grid (`direct.rs`): on 2D grids
-//! this is faster than the iterative solve the paper describes (phantom at 128^2: 0.94 s against 2.7 s), which
+//! this is faster than the iterative solve the paper describes (phantom at 128^2: 0.94 s against 4.3 s), which
 //! follows and remains available as [`LinearSolver::Gmres`]. A grid whose factor would exceed
 //! [`SqpOptions::direct_max_factor_entries`] (3D from about 40^3) takes the GMRES step: the 64^3 phantom
 //! converges with it in 7 SQP and 79 GMRES iterations, 266 s and 7.3 GB (`benches/sqp.rs`, `SQP_BENCH_3D64=1`).
 //!
 //! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
-//! right-preconditioned GMRES ([`gmres`]) on the augmented form (4.3), `H_ag = H + w c_u^T c_u`
-//! ([`SqpOptions::augmentation`], default 30; the paper's is 1). Unlike the printed (4.3) the (1,2) block carries
+//! right-preconditioned GMRES ([`gmres`]), preconditioned through the augmented form (4.3), `H_ag = H + w c_u^T c_u`
+//! (here `H + c_u^T W c_u` with per-cell weights `W`, see [`SqpOptions::augmentation`]; default `w = 30`, the
+//! paper's is 1). Unlike the printed (4.3) the (1,2) block carries
 //! the term `-w c_u^T S` by default ([`SqpOptions::exact_augmentation`]), so the augmented system is exactly
 //! equivalent to (4.2): with the printed form the computed step is that of a differently stabilised system and the
 //! SQP iteration stalled in our runs. The preconditioner is the block upper triangular (4.4), with one multigrid
@@ -62,23 +63,36 @@
 //! augmented-Lagrangian Schur approximation of Golub–Greif, the paper's [15]). `c_u c_u^T` itself is singular on
 //! the cell checkerboard (the instability of Section 3.2.2), so the literal pseudoinverse needs the very
 //! stabilisation the paper drops there; we do not form it, and invert `S_c ~ I/w + S` by a cell-centred V-cycle
-//! instead (the explicit `-w I` for [`Stabilisation::Scaled`], whose `gamma` keeps `w S < 1`). GMRES stops at the
-//! fixed forcing term [`SqpOptions::gmres_tolerance`] (1e-2).
+//! instead (`W^-1 + S` with the weights; the explicit `-w I` for [`Stabilisation::Scaled`], whose `gamma` keeps
+//! `w S < 1`). GMRES stops at the
+//! fixed forcing term [`SqpOptions::gmres_tolerance`] (0.1) on the KKT residual (below).
 //!
-//! Two things make the GMRES counts per SQP step nearly mesh independent, as the paper reports for its own
-//! solver (`tests/sqp_synthetic.rs`, the 2D phantom at 32^2, 64^2, 128^2, 256^2: at most 9, 15, 23, 36 per step;
-//! 3D at 8^3 .. 64^3: 17, 12, 16, 19):
+//! Three things make the GMRES counts per SQP step nearly mesh independent, as the paper reports for its own
+//! solver (`tests/sqp_synthetic.rs`; the 2D phantom at 32^2, 64^2, 128^2, 256^2: at most 11, 11, 15, 28 per step;
+//! 3D at 8^3, 16^3, 32^3: 10, 9, 10; the floored Gaussian pair of `benches/sqp.rs` at 32^2 .. 256^2: 42, 46, 45,
+//! 38):
 //! - **The hourglass control.** The nodal checkerboard (hourglass) modes are invisible to the cell-centred curl,
 //!   divergence and constraint stencils, so only the mass controls them, and neither the smoother nor the coarse
 //!   grid reduces them. A grid solved by the GMRES step is therefore discretised with the consistent O(h^2)
 //!   hourglass penalty of [`SqpOptions::hourglass`] at weight [`SqpOptions::gmres_hourglass`] (0.3). Without it
-//!   the counts per step roughly doubled per refinement (at most 46, 72, 141 at 32^2 .. 128^2), and a forcing
-//!   term tightened with the KKT residual was needed to keep the checkerboards from sustaining a cycle (at most
-//!   185, 299, 300 iterations per step). Putting the penalty into the step's matrix only, and not into the
-//!   problem, left the hourglass components to converge at a crawl: 100 SQP iterations without convergence.
-//! - **`w` near `beta`.** `beta C^T C + w c_u^T c_u` is a vector Laplacian whose curl and divergence halves are
-//!   weighted `beta` and `w`; point Gauss–Seidel smooths the gradient fields only at the rate `w / (beta + w)`.
-//!   With `w = 3`, 30 V-cycles reduced the residual only to 2e-2.
+//!   the counts per step roughly double per refinement (at most 25, 37, 78 at 32^2 .. 128^2), and before the other
+//!   two changes a forcing term tightened with the KKT residual was needed to keep the checkerboards from
+//!   sustaining a cycle (at most 185, 299, 300 iterations per step). Putting the penalty into the step's matrix
+//!   only, and not into the problem, left the hourglass components to converge at a crawl: 100 SQP iterations
+//!   without convergence.
+//! - **Cell weights `W` near `beta`** ([`SqpOptions::augmentation`]). `beta C^T C + c_u^T W c_u` is a vector
+//!   Laplacian whose curl and divergence halves are weighted `beta` and `W`; point Gauss–Seidel smooths the
+//!   gradient fields only at the rate `W / (beta + W)`. With `W = 3 I`, 30 V-cycles reduced the residual only to
+//!   2e-2; with `W = 30 I` the floored Gaussian pair still needed 72, 168 iterations per step at 64^2, 128^2, since
+//!   `c_u` scales with `mu_1`, which is small over most of the box there.
+//! - **The KKT residual.** GMRES runs on (4.2) itself, right-preconditioned by `M^-1 L`, where `L = [I c_u^T W;
+//!   0 I]` maps (4.2) onto the augmented system and `M` is the block preconditioner: the same Krylov space as GMRES
+//!   on the augmented system, but the forcing term measures the KKT residual. Measured on the augmented system, as
+//!   before, a weighted `W` made the tolerance meet in one or two iterations with useless steps, and the line
+//!   search failed.
+//!
+//! On the 2D grids the direct step stays the faster (the floored Gaussian pair at 256^2: 24 s by GMRES, 252
+//! iterations in 11 SQP steps, against 7 s).
 //!
 //! The step is globalised by a backtracking Armijo line search on the l1 merit function
 //! `J(v) + rho |c(v) - S p_+|_1` with `rho >= 1.5 |p_+|_inf`.
@@ -219,8 +233,8 @@ pub enum Stabilisation {
     /// nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at
     /// 256^2 but a period-2 cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The
     /// GMRES step inverts `I/w + S` by a cell-centred V-cycle, as for `Paper` (with `w = 30`, `w S < 1` holds only
-    /// from about 120 cells per axis; the explicit `-w I` block of `Scaled` took 76 GMRES iterations on the 64^2
-    /// phantom against 65).
+    /// from about 120 cells per axis; with `W = w I` the explicit `-w I` block of `Scaled` took 76 GMRES iterations
+    /// on the 64^2 phantom against 65).
     #[default]
     Light,
 }
@@ -244,11 +258,14 @@ pub enum LinearSolver {
 pub struct SqpOptions {
     /// The curl penalty `beta` of (2.3) (the paper uses 100).
     pub beta: f64,
-    /// The augmentation weight `w` of `H_ag = H + w c_u^T c_u` (the paper: 1; default 30). Only the GMRES step (and
-    /// the `gamma` of [`Stabilisation::Scaled`]) uses it. The curl penalty `beta` and `w` weigh the two halves of a
-    /// vector Laplacian; the further apart they are, the worse the nodal V-cycle smooths the gradient fields that
-    /// only `w` penalises: with `beta = 100` and the hourglass control, 10 V-cycles reduce the residual by 2e-2 at
-    /// `w = 10` and by 3e-3 at `w = 100`, and the phantom's GMRES counts at 128^2 are 129 (w = 3), 106 (w = 30).
+    /// The augmentation weight `w` of `H_ag = H + c_u^T W c_u` (the paper: `W = I`, `w = 1`; default 30). Only the
+    /// GMRES step (and the `gamma` of [`Stabilisation::Scaled`]) uses it. `W` is `w` per cell, scaled by the mean
+    /// squared row norm of `c_u` over the cell's own (except with [`Stabilisation::Paper`]: `W = w I`). The curl
+    /// penalty `beta` and `W` weigh the two halves of a vector Laplacian; the further apart they are, the worse the
+    /// nodal V-cycle smooths the gradient fields that only `W` penalises (with `W = w I`, `beta = 100` and the
+    /// hourglass control, 10 V-cycles reduced the residual by 2e-2 at `w = 10` and by 3e-3 at `w = 100`). The
+    /// scaling keeps the balance where `mu_1` is small. On the 128^2 phantom and floored Gaussian pair `w = 10`,
+    /// 30, 100 took 250, 146, 176 and 316, 460, 888 GMRES iterations at the forcing term 1e-2.
     pub augmentation: f64,
     /// Keep the `-w c_u^T S` term in the (1,2) block so the augmented system is exactly equivalent to (4.2)
     /// (`false`: the paper's (4.3)).
@@ -265,9 +282,10 @@ pub struct SqpOptions {
     pub hourglass: f64,
     /// The hourglass weight of a grid solved by the GMRES step (the larger of this and [`Self::hourglass`]; default
     /// 0.3), unless the stabilisation is [`Stabilisation::Paper`], whose large `gamma = h^2` and the control together
-    /// cost accuracy (the 16^2 phantom's error grows from 2.8e-3 to 1.2e-2 at weight 0.1). The GMRES step needs it: the nodal V-cycle cannot reduce the checkerboard modes that only the mass
-    /// controls, and without the control the GMRES counts per SQP step roughly double per refinement (phantom,
-    /// 32^2 to 128^2: at most 46, 72, 141 per step against 9, 15, 23 with it). The control changes the discrete
+    /// cost accuracy (the 16^2 phantom's error grows from 2.8e-3 to 1.2e-2 at weight 0.1). The GMRES step needs it:
+    /// the nodal V-cycle cannot reduce the checkerboard modes that only the mass controls, and without the control
+    /// the GMRES counts per SQP step roughly double per refinement (phantom, 32^2 to 128^2: at most 25, 37, 78 per
+    /// step against 11, 11, 15 with it). The control changes the discrete
     /// solution by O(h^2) (Table 1's errors with it: 5.2e-4, 1.7e-4, 4.6e-5 against 7.0e-4, 1.7e-4, 4.7e-5 at
     /// 32^2 to 128^2); [`SqpResult::hourglass`] reports the weight used.
     pub gmres_hourglass: f64,
@@ -284,10 +302,11 @@ pub struct SqpOptions {
     pub step_tolerance: f64,
     /// ... and the stabilised constraint residual `|c - S p|_inf` relative to `max mu_0` is below this.
     pub constraint_tolerance: f64,
-    /// Relative residual at which the GMRES step stops: the inexact-SQP forcing term, fixed over the iteration
-    /// (default 1e-2). The outer iteration converges only linearly (the Newton matrix leaves out the constraint's
-    /// curvature), so solving each step more accurately buys no SQP iterations: on the phantom tables a forcing term
-    /// tightened with the KKT residual down to 1e-10 took the same SQP counts and 2-5 times the GMRES iterations.
+    /// Relative KKT residual at which the GMRES step stops: the inexact-SQP forcing term, fixed over the iteration
+    /// (default 0.1). The outer iteration converges only linearly (the Newton matrix leaves out the constraint's
+    /// curvature), so solving each step more accurately buys few SQP iterations: at 1e-2 the 128^2 phantom and the
+    /// floored Gaussian pair took 8 and 9 SQP iterations instead of 11 and 11, but 146 and 460 GMRES iterations
+    /// instead of 113 and 330.
     pub gmres_tolerance: f64,
     /// GMRES restart length.
     pub gmres_restart: usize,
@@ -323,7 +342,7 @@ impl Default for SqpOptions {
             max_iterations: 100,
             step_tolerance: 1e-7,
             constraint_tolerance: 1e-8,
-            gmres_tolerance: 1e-2,
+            gmres_tolerance: 1e-1,
             gmres_restart: 60,
             gmres_max_iterations: 300,
             smoothing_sweeps: 4,

@@ -449,17 +449,8 @@ pub(crate) fn sqp(
     };
     let grid = &disc.grid;
     let (ndof, nc) = (grid.dofs(), grid.cells());
-    let w = opts.augmentation;
-    // the -w c_u^T S term of the exactly equivalent augmented system (dropped in the paper's (4.3))
-    let wx = if opts.exact_augmentation { w } else { 0.0 };
-    // Schur approximation (I/w + S)^{-1}, constant over the iteration, by a cell-centred V-cycle (only the GMRES
-    // step uses it); `Scaled` keeps the explicit -w I block, valid since its w S < 1
-    let schur_mg = match opts.stabilisation {
-        Stabilisation::Paper | Stabilisation::Light if !direct => {
-            Some(Multigrid::new(grid, Csr::identity(nc).add(1.0 / w, &disc.stab, 1.0), Centring::Cell, 2))
-        }
-        _ => None,
-    };
+    // the GMRES step's Schur block; `Scaled` keeps the explicit one, valid since its w S < 1
+    let schur = if opts.stabilisation == Stabilisation::Scaled { SchurBlock::Explicit } else { SchurBlock::VCycle };
     let h_fixed = disc.hessian();
 
     let mut log = Vec::new();
@@ -507,7 +498,12 @@ pub(crate) fn sqp(
                 }
             }
         } else {
-            gmres_step(disc, opts, w, wx, schur_mg.as_ref(), &h_fixed, &b, &bt, &r1, &r2)
+            // one weight for all cells with the paper's stabilisation (its `gamma = h^2` wants a small `w`)
+            let weights = match opts.stabilisation {
+                Stabilisation::Paper => vec![opts.augmentation; nc],
+                _ => augmentation_weights(&b, opts.augmentation),
+            };
+            gmres_step(disc, opts, &weights, opts.exact_augmentation, schur, &h_fixed, &b, &bt, &r1, &r2)
         };
         gmres_total += gmres_its;
         let (dv, dp) = step.split_at(ndof);
@@ -627,20 +623,7 @@ fn stale_factor_step(
     let n = ndof + nc;
     let mut rhs = r1.to_vec();
     rhs.extend_from_slice(r2);
-    let mut apply = |x: &[f64], y: &mut [f64]| {
-        let (x1, x2) = x.split_at(ndof);
-        let (y1, y2) = y.split_at_mut(ndof);
-        h.matvec(x1, y1);
-        let mut t = vec![0.0; ndof];
-        bt.matvec(x2, &mut t);
-        for q in 0..ndof {
-            y1[q] = (y1[q] + t[q]) * disc.free[q];
-        }
-        b.matvec(x1, y2);
-        let mut s2 = vec![0.0; nc];
-        disc.stab.matvec(x2, &mut s2);
-        y2.iter_mut().zip(&s2).for_each(|(y, s)| *y -= s);
-    };
+    let mut apply = |x: &[f64], y: &mut [f64]| kkt_apply(disc, h, b, bt, x, y);
     let mut failed = false;
     let mut precond = |r: &[f64], z: &mut [f64]| match kkt.apply_inverse(&r[..ndof], &r[ndof..]) {
         Ok((dv, dp)) => {
@@ -659,15 +642,58 @@ fn stale_factor_step(
     (out.converged && !failed).then_some((step, out.iterations, out.relative_residual))
 }
 
-/// The paper's inexact step: GMRES on the augmented system (4.3) (with the `-w c_u^T S` term when `wx = w`),
-/// right-preconditioned by the block triangular (4.4), to the fixed forcing term `gmres_tolerance`. Returns the step `(dv, dp)`, the GMRES iterations and the final relative residual.
+/// `y = K x` for the stabilised KKT matrix `K = [H c_u^T; c_u -S]` of (4.2), fixed dofs masked.
+fn kkt_apply(disc: &Discrete, h: &Csr, b: &Csr, bt: &Csr, x: &[f64], y: &mut [f64]) {
+    let ndof = disc.grid.dofs();
+    let (x1, x2) = x.split_at(ndof);
+    let (y1, y2) = y.split_at_mut(ndof);
+    h.matvec(x1, y1);
+    let mut t = vec![0.0; ndof];
+    bt.matvec(x2, &mut t);
+    for q in 0..ndof {
+        y1[q] = (y1[q] + t[q]) * disc.free[q];
+    }
+    b.matvec(x1, y2);
+    let mut s2 = vec![0.0; x2.len()];
+    disc.stab.matvec(x2, &mut s2);
+    y2.iter_mut().zip(&s2).for_each(|(y, s)| *y -= s);
+}
+
+/// How the GMRES step approximates the inverse of the Schur complement `W^-1 + S` of the augmented system.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SchurBlock {
+    /// A cell-centred V-cycle on `W^-1 + S`.
+    VCycle,
+    /// `W` itself (valid while `W S` is small: [`Stabilisation::Scaled`]).
+    Explicit,
+}
+
+/// The augmentation weights `W` of `H_ag = H + c_u^T W c_u`, one per cell: `w` scaled by the mean squared row norm
+/// of `c_u` over the cell's own, so that `c_u^T W c_u` weighs the divergence of every cell alike. With one `w`
+/// for all, a cell where `mu_1` is small contributes `w mu_1^2` against the curl penalty's `beta`, and there the
+/// nodal V-cycle smooths the gradient fields as slowly as with a small `w` (floored Gaussian pair at 256^2: 1075
+/// GMRES iterations in 10 SQP steps). The scaling is clamped to `[1e-3, 1e3]`.
+fn augmentation_weights(b: &Csr, w: f64) -> Vec<f64> {
+    let norms: Vec<f64> = (0..b.nrows).map(|c| b.vals[b.ptr[c]..b.ptr[c + 1]].iter().map(|x| x * x).sum()).collect();
+    let nonzero = norms.iter().filter(|&&x| x > 0.0).count().max(1);
+    let mean = norms.iter().sum::<f64>() / nonzero as f64;
+    if mean == 0.0 {
+        return vec![w; b.nrows];
+    }
+    norms.iter().map(|&x| w * (mean / x.max(1e-300)).clamp(1e-3, 1e3)).collect()
+}
+
+/// The paper's inexact step: GMRES on the augmented system (4.3) with the cell weights `weights` (`W`; with the
+/// `-c_u^T W S` term in the (1,2) block when `exact`), right-preconditioned by the block triangular (4.4), to the
+/// fixed forcing term `gmres_tolerance`. Returns the step `(dv, dp)`, the GMRES iterations and the final relative
+/// residual.
 #[allow(clippy::too_many_arguments)]
 fn gmres_step(
     disc: &Discrete,
     opts: &SqpOptions,
-    w: f64,
-    wx: f64,
-    schur_mg: Option<&Multigrid>,
+    weights: &[f64],
+    exact: bool,
+    schur: SchurBlock,
     h_fixed: &Csr,
     b: &Csr,
     bt: &Csr,
@@ -676,27 +702,48 @@ fn gmres_step(
 ) -> (Vec<f64>, usize, f64) {
     let grid = &disc.grid;
     let (ndof, nc) = (grid.dofs(), grid.cells());
-    // augmented operator A = H + w B^T B
-    let btb = bt.matmul(b);
-    let a = h_fixed.add(1.0, &btb, w);
+    // augmented operator A = H + B^T W B
+    let mut wb = b.clone();
+    for c in 0..nc {
+        wb.vals[wb.ptr[c]..wb.ptr[c + 1]].iter_mut().for_each(|x| *x *= weights[c]);
+    }
+    let a = h_fixed.add(1.0, &bt.matmul(&wb), 1.0);
     let a_mg = Multigrid::new(grid, a.clone(), Centring::Nodal, opts.smoothing_sweeps);
+    let schur_mg = (schur == SchurBlock::VCycle).then(|| {
+        let inverse_weights = Csr::from_triplets(nc, nc, (0..nc).map(|c| (c, c, 1.0 / weights[c])).collect());
+        Multigrid::new(grid, inverse_weights.add(1.0, &disc.stab, 1.0), Centring::Cell, 2)
+    });
+    // the (1,2) block's weights: W for the exactly equivalent system, 0 for the paper's (4.3)
+    let wx: Vec<f64> = if exact { weights.to_vec() } else { vec![0.0; nc] };
     let n = ndof + nc;
+    // `L = [I c_u^T W; 0 I]` turns (4.2) into the augmented system (exactly when `exact`)
+    let augment = |r1: &[f64], r2: &[f64]| -> Vec<f64> {
+        let wr2: Vec<f64> = (0..nc).map(|k| weights[k] * r2[k]).collect();
+        let mut t = vec![0.0; ndof];
+        bt.matvec(&wr2, &mut t);
+        (0..ndof).map(|q| (r1[q] + t[q]) * disc.free[q]).collect()
+    };
     let mut rhs = vec![0.0; n];
-    let mut tmp = vec![0.0; ndof];
-    bt.matvec(r2, &mut tmp);
-    for q in 0..ndof {
-        rhs[q] = r1[q] + w * tmp[q] * disc.free[q];
+    if exact {
+        // GMRES on (4.2) itself, preconditioned by M^-1 L (M the block preconditioner of the augmented system
+        // L K): the monitored residual is then that of the KKT system, whatever the weights
+        rhs[..ndof].copy_from_slice(r1);
+    } else {
+        rhs[..ndof].copy_from_slice(&augment(r1, r2));
     }
     rhs[ndof..].copy_from_slice(r2);
     let mut apply = |x: &[f64], y: &mut [f64]| {
+        if exact {
+            return kkt_apply(disc, h_fixed, b, bt, x, y);
+        }
+        // the paper's (4.3): the augmented matrix without the -c_u^T W S term
         let (x1, x2) = x.split_at(ndof);
         let (y1, y2) = y.split_at_mut(ndof);
         let mut s2 = vec![0.0; nc];
         disc.stab.matvec(x2, &mut s2);
-        let z: Vec<f64> = (0..nc).map(|k| x2[k] - wx * s2[k]).collect();
         a.matvec(x1, y1);
         let mut t1 = vec![0.0; ndof];
-        bt.matvec(&z, &mut t1);
+        bt.matvec(x2, &mut t1);
         for q in 0..ndof {
             y1[q] += t1[q] * disc.free[q];
         }
@@ -707,17 +754,24 @@ fn gmres_step(
     };
     let mut precond = |r: &[f64], z: &mut [f64]| {
         let (r1, r2) = r.split_at(ndof);
+        let augmented;
+        let r1 = if exact {
+            augmented = augment(r1, r2);
+            &augmented[..]
+        } else {
+            r1
+        };
         let (z1, z2) = z.split_at_mut(ndof);
         match &schur_mg {
             Some(mg) => {
                 mg.vcycle(r2, z2);
                 z2.iter_mut().for_each(|x| *x = -*x);
             }
-            None => z2.iter_mut().zip(r2).for_each(|(z, r)| *z = -w * r),
+            None => z2.iter_mut().zip(r2).zip(weights).for_each(|((z, r), w)| *z = -w * r),
         }
         let mut s2 = vec![0.0; nc];
         disc.stab.matvec(z2, &mut s2);
-        let zz: Vec<f64> = (0..nc).map(|k| z2[k] - wx * s2[k]).collect();
+        let zz: Vec<f64> = (0..nc).map(|k| z2[k] - wx[k] * s2[k]).collect();
         let mut t1 = vec![0.0; ndof];
         bt.matvec(&zz, &mut t1);
         let rr: Vec<f64> = (0..ndof).map(|q| (r1[q] - t1[q]) * disc.free[q]).collect();
@@ -857,6 +911,48 @@ mod tests {
             assert!((0..ndof).all(|q| disc.free[q] != 0.0 || dv[q] == 0.0), "fixed dofs move");
             for c in 0..nc {
                 assert!((dp[c] - x[free.len() + c]).abs() <= 1e-10 * scale, "{dims:?} cell {c}: {} vs {}", dp[c], x[free.len() + c]);
+            }
+        }
+    }
+
+    /// The GMRES step, driven to a tight tolerance, reaches the direct solve's step of (4.2) for every Schur block
+    /// and weighting, with densities that vary 40x (so the cell weights `W` do too).
+    #[test]
+    fn gmres_step_solves_the_kkt_system() {
+        for (dims, stabilisation) in [
+            (vec![12usize, 10], Stabilisation::Light),
+            (vec![12, 10], Stabilisation::Paper),
+            (vec![12, 10], Stabilisation::Scaled),
+            (vec![5, 4, 4], Stabilisation::Light),
+        ] {
+            let grid = Grid::new(&dims);
+            let f: Vec<f64> = (0..grid.cells()).map(|c| 0.05 + 2.0 * ((c * 7) % 5) as f64 / 4.0).collect();
+            let g: Vec<f64> = (0..grid.cells()).map(|c| 0.05 + 1.5 * ((c * 3) % 4) as f64 / 3.0).collect();
+            let opts = SqpOptions { stabilisation, hourglass: 0.3, gmres_tolerance: 1e-11, gmres_max_iterations: 2000, ..SqpOptions::default() };
+            let disc = Discrete::new(grid.clone(), &f, &g, &opts);
+            let v: Vec<f64> = (0..grid.dofs()).map(|q| disc.free[q] * 0.01 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
+            let ev = disc.eval(&v);
+            let b = disc.jacobian(&ev);
+            let bt = b.transpose();
+            let (ndof, nc) = (grid.dofs(), grid.cells());
+            let h = disc.hessian();
+            let r1: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 13) % 7) as f64 - 3.0)).collect();
+            let r2: Vec<f64> = (0..nc).map(|c| ((c * 5) % 3) as f64 - 1.0).collect();
+            let mut kkt = KktSolver::new(&grid, &h, &bt, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
+            let (dv, dp) = kkt.solve(&h, &bt, &disc.stab, &r1, &r2).expect("factorisation");
+            let weights = match stabilisation {
+                Stabilisation::Paper => vec![opts.augmentation; nc],
+                _ => augmentation_weights(&b, opts.augmentation),
+            };
+            let spread = weights.iter().cloned().fold(0.0f64, f64::max) / weights.iter().cloned().fold(f64::INFINITY, f64::min);
+            let schur = if stabilisation == Stabilisation::Scaled { SchurBlock::Explicit } else { SchurBlock::VCycle };
+            let (step, its, rel) = gmres_step(&disc, &opts, &weights, true, schur, &h, &b, &bt, &r1, &r2);
+            let scale = dv.iter().chain(&dp).fold(0.0f64, |m, x| m.max(x.abs()));
+            let err = dv.iter().chain(&dp).zip(&step).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            eprintln!("{dims:?} {stabilisation:?}: {its} GMRES iterations, residual {rel:.1e}, weights spread {spread:.1}, error {err:.1e}");
+            assert!(rel <= 1e-11 && err <= 1e-8 * scale, "{dims:?} {stabilisation:?}: error {err} (scale {scale})");
+            if stabilisation == Stabilisation::Light {
+                assert!(spread > 5.0, "the weights should vary: {spread}");
             }
         }
     }
