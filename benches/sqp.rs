@@ -7,7 +7,11 @@
 //!    continuous problem is the sum of two 1D quantile integrals (`monge_transport::sqp::gaussian`, ~1e-8
 //!    relative); the relative W2 error of the discrete solution is measured against it. A second pair adds a floor
 //!    to each 1D factor (still a product, so still an exact reference), since the method needs densities bounded
-//!    away from zero. Each pair runs with the default Gauss quadrature and with the paper's midpoint rule.
+//!    away from zero (the paper's `mu >= mu_low > 0`, Section 1). Without the floor the exact map has a boundary
+//!    layer thinner than a cell: the first node of the 256^2 grid has to move by 40 cells (`sqp::gaussian`'s
+//!    test `the_pure_benchmark_pair_has_a_sub_cell_boundary_layer`), which no nodal displacement on this grid
+//!    follows, and the solve fails. Each pair runs with the default Gauss quadrature and with the paper's midpoint
+//!    rule.
 //! 2. The synthetic phantom tables (Tables 1–2), with the paper's midpoint rule (the synthetic source is built for
 //!    it).
 //!
@@ -126,11 +130,13 @@ fn main() {
         levels_3d.push(32); // about 1.5 min and 2.2 GB (direct), 25 s and 1 GB (GMRES)
     }
     if std::env::var("SQP_BENCH_3D64").is_ok() {
-        levels_3d.push(64); // GMRES only (the factor is over budget): about 4.5 min and 7.3 GB
+        levels_3d.push(64); // GMRES only (the factor is over budget): about 4.5 min and 6.5 GB
     }
     let runs_of = |d: usize, n: usize| {
         let too_big = d == 3 && n >= 64;
-        [LinearSolver::Direct, LinearSolver::Gmres].into_iter().filter(move |&s| !(too_big && s == LinearSolver::Direct))
+        [LinearSolver::Direct, LinearSolver::Gmres]
+            .into_iter()
+            .filter(move |&s| !(too_big && s == LinearSolver::Direct))
     };
     for (d, ns) in [(2usize, vec![8usize, 16, 32, 64, 128, 256]), (3, levels_3d)] {
         for (n, step) in ns.into_iter().flat_map(|n| runs_of(d, n).map(move |s| (n, s))) {

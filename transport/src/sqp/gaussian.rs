@@ -160,4 +160,25 @@ mod tests {
         let u = e.map(&[0.47, 0.4, 0.0]);
         assert!((u[0] - (0.55 + 1.2 * 0.02)).abs() < 1e-7 && (u[1] - (0.55 - 1.2 * 0.05)).abs() < 1e-7);
     }
+
+    /// Why the benchmark pair needs its floor: truncated to the box, the pure pair's map has a boundary layer
+    /// thinner than a cell. The source's tail at the face `x = 0` is 3.2 sigma out, the target's 5.3 sigma, so the
+    /// first 1/1024 of the source covers the first 12% of the target, and the first node of a 256^2 grid has to
+    /// move by 40 cells (the slope over the first 1e-6 is about 4500). With the floor the map stays near the identity
+    /// there.
+    #[test]
+    fn the_pure_benchmark_pair_has_a_sub_cell_boundary_layer() {
+        let pair = |floor: f64| {
+            let f = |(m, s): (f64, f64)| ProductGaussian { factors: vec![Factor { mean: m, sigma: s }; 2], floor };
+            ExactSeparable::new(&f((0.42, 0.13)), &f((0.58, 0.11)))
+        };
+        let h = 1.0 / 256.0;
+        let pure = pair(0.0);
+        assert!(pure.map(&[h, h, 0.0])[0] > 0.15 && pure.map(&[1.0 / 1024.0; 3])[0] > 0.12);
+        let slope = (pure.map(&[1e-6; 3])[0] - pure.map(&[0.0; 3])[0]) / 1e-6;
+        eprintln!("slope at the face {slope:.1}");
+        assert!(slope > 3000.0, "slope at the face {slope}");
+        let floored = pair(0.05);
+        assert!((floored.map(&[h, h, 0.0])[0] - h).abs() < 0.1 * h);
+    }
 }

@@ -68,6 +68,11 @@ impl Multigrid {
         Multigrid { levels, lu, sweeps }
     }
 
+    /// The finest operator (the one given, with a unit diagonal on rows that had none).
+    pub fn operator(&self) -> &Csr {
+        &self.levels[0].a
+    }
+
     /// Number of levels.
     pub fn depth(&self) -> usize {
         self.levels.len()

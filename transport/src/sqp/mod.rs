@@ -49,7 +49,8 @@
 //! this is faster than the iterative solve the paper describes (phantom at 128^2: 0.94 s against 4.3 s), which
 //! follows and remains available as [`LinearSolver::Gmres`]. A grid whose factor would exceed
 //! [`SqpOptions::direct_max_factor_entries`] (3D from about 40^3) takes the GMRES step: the 64^3 phantom
-//! converges with it in 7 SQP and 79 GMRES iterations, 266 s and 7.3 GB (`benches/sqp.rs`, `SQP_BENCH_3D64=1`).
+//! converges with it in 9 SQP and 62 GMRES iterations, 4-4.5 minutes and 6.5 GB, to a map error of 2.3e-4
+//! (`benches/sqp.rs`, `SQP_BENCH_3D64=1`).
 //!
 //! With [`LinearSolver::Gmres`] each SQP iteration solves the KKT system (4.2) with `H = M_mu + beta C^T C` by
 //! right-preconditioned GMRES ([`gmres`]), preconditioned through the augmented form (4.3), `H_ag = H + w c_u^T c_u`
@@ -227,14 +228,14 @@ pub enum Stabilisation {
     /// `gamma = h^3 / 2` with `h^d` the cell volume (the default): O(h^3), so `gamma / h^2` falls with `h`. The
     /// Dirichlet conditions of `S` make the stabilised constraint `c = S p` miss the mass balance of a boundary
     /// cell by `2 gamma p / h^2` per boundary face, an error that does not shrink with `h` when `gamma / h^2` is
-    /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`, the default `w` then) the boundary cells near the corners of the floored
-    /// Gaussian benchmark pair were squeezed to half their area, and the relative W2 error (midpoint rule) went
-    /// only from 9.2e-5 at 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at 256^2 and the largest
-    /// nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio (`10^-3 h^2`) gave 2.0e-5 at
-    /// 256^2 but a period-2 cycle of steps 4e-6 on the 16^2 phantom, which `gamma / h^2 = 0.03` there damps. The
-    /// GMRES step inverts `I/w + S` by a cell-centred V-cycle, as for `Paper` (with `w = 30`, `w S < 1` holds only
-    /// from about 120 cells per axis; with `W = w I` the explicit `-w I` block of `Scaled` took 76 GMRES iterations
-    /// on the 64^2 phantom against 65).
+    /// fixed: with `Scaled` (`gamma / h^2 = 0.0375` at `w = 3`, the default `w` then) the boundary cells near the
+    /// corners of the floored Gaussian benchmark pair were squeezed to half their area, and the relative W2 error
+    /// (midpoint rule) went only from 9.2e-5 at 128^2 to 6.9e-5 at 256^2; with `gamma = h^3 / 2` it is 1.8e-5 at
+    /// 256^2 and the largest nodal map error 4.9e-4 (6.4e-3 at 128^2 with `Scaled`). A fixed smaller ratio
+    /// (`10^-3 h^2`) gave 2.0e-5 at 256^2 but a period-2 cycle of steps 4e-6 on the 16^2 phantom, which
+    /// `gamma / h^2 = 0.03` there damps. The GMRES step inverts `W^-1 + S` by a cell-centred V-cycle, as for
+    /// `Paper` (with `w = 30`, `w S < 1` holds only from about 120 cells per axis; with `W = w I` the explicit
+    /// `-w I` block of `Scaled` took 76 GMRES iterations on the 64^2 phantom against 65).
     #[default]
     Light,
 }
@@ -541,7 +542,7 @@ fn solve_stages(
         let t = s as f64 / k as f64;
         let gt: Vec<f64> = f.iter().zip(g).map(|(a, b)| (1.0 - t) * a + t * b).collect();
         let disc = solver::Discrete::new(grid.clone(), f, &gt, opts);
-        let mut r = solver::sqp(&disc, v, vec![0.0; grid.cells()], opts, progress)?;
+        let mut r = solver::sqp(disc, v, vec![0.0; grid.cells()], opts, progress)?;
         total.0 += r.sqp_iterations;
         total.1 += r.gmres_iterations;
         log.append(&mut r.log);
@@ -639,7 +640,7 @@ pub fn solve_with_progress(
             solve_stages(&grids[l], &fs[l], &gs[l], v.clone(), opts, progress)
         } else {
             let disc = solver::Discrete::new(grids[l].clone(), &fs[l], &gs[l], opts);
-            solver::sqp(&disc, v.clone(), p, opts, progress)
+            solver::sqp(disc, v.clone(), p, opts, progress)
         };
         // a coarse level too coarse to resolve the densities (the floored Gaussian pair's 8^2 level) fails or stops
         // unconverged, and its map is a worse start than the one it was given: the next level gets that one

@@ -421,7 +421,7 @@ fn inf(x: &[f64]) -> f64 {
 
 /// Run the inexact SQP from `(v, p)` on `disc`, returning the result on this grid.
 pub(crate) fn sqp(
-    disc: &Discrete,
+    disc: Discrete,
     mut v: Vec<f64>,
     mut p: Vec<f64>,
     opts: &SqpOptions,
@@ -438,12 +438,13 @@ pub(crate) fn sqp(
     }
     let direct = kkt.is_some();
     // the GMRES step needs the hourglass control (see `SqpOptions::gmres_hourglass`): discretise again with it
-    let with_control;
+    // (the first discretisation is dropped before: on a 64^3 grid each nodal matrix takes a gigabyte)
     let control = !direct && opts.stabilisation != Stabilisation::Paper && opts.gmres_hourglass > disc.hourglass;
     let disc = if control {
         let o = SqpOptions { hourglass: opts.gmres_hourglass, ..opts.clone() };
-        with_control = Discrete::new(disc.grid.clone(), disc.source, disc.target, &o);
-        &with_control
+        let (grid, source, target) = (disc.grid.clone(), disc.source, disc.target);
+        drop(disc);
+        Discrete::new(grid, source, target, &o)
     } else {
         disc
     };
@@ -485,7 +486,7 @@ pub(crate) fn sqp(
             // meets the tolerance in a few triangular solves, each a fraction of a factorisation
             let mut reused = None;
             if solver.is_factored() && last_step <= REUSE_STEP * hmin {
-                reused = stale_factor_step(disc, solver, &h_fixed, &b, &bt, &r1, &r2, kkt_r0);
+                reused = stale_factor_step(&disc, solver, &h_fixed, &b, &bt, &r1, &r2, kkt_r0);
             }
             match reused {
                 Some(found) => found,
@@ -503,7 +504,7 @@ pub(crate) fn sqp(
                 Stabilisation::Paper => vec![opts.augmentation; nc],
                 _ => augmentation_weights(&b, opts.augmentation),
             };
-            gmres_step(disc, opts, &weights, opts.exact_augmentation, schur, &h_fixed, &b, &bt, &r1, &r2)
+            gmres_step(&disc, opts, &weights, opts.exact_augmentation, schur, &h_fixed, &b, &bt, &r1, &r2)
         };
         gmres_total += gmres_its;
         let (dv, dp) = step.split_at(ndof);
@@ -707,8 +708,9 @@ fn gmres_step(
     for c in 0..nc {
         wb.vals[wb.ptr[c]..wb.ptr[c + 1]].iter_mut().for_each(|x| *x *= weights[c]);
     }
-    let a = h_fixed.add(1.0, &bt.matmul(&wb), 1.0);
-    let a_mg = Multigrid::new(grid, a.clone(), Centring::Nodal, opts.smoothing_sweeps);
+    let a_mg = Multigrid::new(grid, h_fixed.add(1.0, &bt.matmul(&wb), 1.0), Centring::Nodal, opts.smoothing_sweeps);
+    drop(wb);
+    let a = a_mg.operator();
     let schur_mg = (schur == SchurBlock::VCycle).then(|| {
         let inverse_weights = Csr::from_triplets(nc, nc, (0..nc).map(|c| (c, c, 1.0 / weights[c])).collect());
         Multigrid::new(grid, inverse_weights.add(1.0, &disc.stab, 1.0), Centring::Cell, 2)
@@ -928,9 +930,16 @@ mod tests {
             let grid = Grid::new(&dims);
             let f: Vec<f64> = (0..grid.cells()).map(|c| 0.05 + 2.0 * ((c * 7) % 5) as f64 / 4.0).collect();
             let g: Vec<f64> = (0..grid.cells()).map(|c| 0.05 + 1.5 * ((c * 3) % 4) as f64 / 3.0).collect();
-            let opts = SqpOptions { stabilisation, hourglass: 0.3, gmres_tolerance: 1e-11, gmres_max_iterations: 2000, ..SqpOptions::default() };
+            let opts = SqpOptions {
+                stabilisation,
+                hourglass: 0.3,
+                gmres_tolerance: 1e-11,
+                gmres_max_iterations: 2000,
+                ..SqpOptions::default()
+            };
             let disc = Discrete::new(grid.clone(), &f, &g, &opts);
-            let v: Vec<f64> = (0..grid.dofs()).map(|q| disc.free[q] * 0.01 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
+            let v: Vec<f64> =
+                (0..grid.dofs()).map(|q| disc.free[q] * 0.01 * (((q * 37) % 11) as f64 - 5.0) / 5.0).collect();
             let ev = disc.eval(&v);
             let b = disc.jacobian(&ev);
             let bt = b.transpose();
@@ -938,18 +947,23 @@ mod tests {
             let h = disc.hessian();
             let r1: Vec<f64> = (0..ndof).map(|q| disc.free[q] * (((q * 13) % 7) as f64 - 3.0)).collect();
             let r2: Vec<f64> = (0..nc).map(|c| ((c * 5) % 3) as f64 - 1.0).collect();
-            let mut kkt = KktSolver::new(&grid, &h, &bt, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
+            let mut kkt =
+                KktSolver::new(&grid, &h, &bt, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
             let (dv, dp) = kkt.solve(&h, &bt, &disc.stab, &r1, &r2).expect("factorisation");
             let weights = match stabilisation {
                 Stabilisation::Paper => vec![opts.augmentation; nc],
                 _ => augmentation_weights(&b, opts.augmentation),
             };
-            let spread = weights.iter().cloned().fold(0.0f64, f64::max) / weights.iter().cloned().fold(f64::INFINITY, f64::min);
+            let spread = weights.iter().cloned().fold(0.0f64, f64::max)
+                / weights.iter().cloned().fold(f64::INFINITY, f64::min);
             let schur = if stabilisation == Stabilisation::Scaled { SchurBlock::Explicit } else { SchurBlock::VCycle };
             let (step, its, rel) = gmres_step(&disc, &opts, &weights, true, schur, &h, &b, &bt, &r1, &r2);
             let scale = dv.iter().chain(&dp).fold(0.0f64, |m, x| m.max(x.abs()));
             let err = dv.iter().chain(&dp).zip(&step).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            eprintln!("{dims:?} {stabilisation:?}: {its} GMRES iterations, residual {rel:.1e}, weights spread {spread:.1}, error {err:.1e}");
+            eprintln!(
+                "{dims:?} {stabilisation:?}: {its} GMRES iterations, residual {rel:.1e}, weights spread {spread:.1}, \
+                 error {err:.1e}"
+            );
             assert!(rel <= 1e-11 && err <= 1e-8 * scale, "{dims:?} {stabilisation:?}: error {err} (scale {scale})");
             if stabilisation == Stabilisation::Light {
                 assert!(spread > 5.0, "the weights should vary: {spread}");
