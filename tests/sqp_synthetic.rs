@@ -139,6 +139,8 @@ fn bad_input_gives_typed_errors() {
         solve(&good, &good, &[4, 4], &SqpOptions { beta: -1.0, ..o.clone() }),
         Err(SqpError::InvalidOption(_))
     ));
+    let bad = solve(&good, &good, &[4, 4], &SqpOptions { gmres_hourglass: f64::NAN, ..o.clone() });
+    assert!(matches!(&bad, Err(SqpError::InvalidOption(m)) if m.contains("gmres_hourglass")), "{bad:?}");
 }
 
 /// Identical densities: the identity map, zero cost, in one step.

@@ -286,9 +286,9 @@ pub struct SqpOptions {
     /// cost accuracy (the 16^2 phantom's error grows from 2.8e-3 to 1.2e-2 at weight 0.1). The GMRES step needs it:
     /// the nodal V-cycle cannot reduce the checkerboard modes that only the mass controls, and without the control
     /// the GMRES counts per SQP step roughly double per refinement (phantom, 32^2 to 128^2: at most 25, 37, 78 per
-    /// step against 11, 11, 15 with it). The control changes the discrete
-    /// solution by O(h^2) (Table 1's errors with it: 5.2e-4, 1.7e-4, 4.6e-5 against 7.0e-4, 1.7e-4, 4.7e-5 at
-    /// 32^2 to 128^2); [`SqpResult::hourglass`] reports the weight used.
+    /// step against 11, 11, 15 with it). The control changes the discrete solution by O(h^2) (Table 1's errors
+    /// with it: 5.2e-4, 1.7e-4, 4.6e-5 against 7.0e-4, 1.7e-4, 4.7e-5 at 32^2 to 128^2); [`SqpResult::hourglass`]
+    /// reports the weight used.
     pub gmres_hourglass: f64,
     /// How `mu_1` is interpolated at the moved cell centres (the paper: linear; default: C^1 cubic).
     pub interpolation: Interpolation,

@@ -499,11 +499,7 @@ pub(crate) fn sqp(
                 }
             }
         } else {
-            // one weight for all cells with the paper's stabilisation (its `gamma = h^2` wants a small `w`)
-            let weights = match opts.stabilisation {
-                Stabilisation::Paper => vec![opts.augmentation; nc],
-                _ => augmentation_weights(&b, opts.augmentation),
-            };
+            let weights = augmentation_weights(&b, opts);
             gmres_step(&disc, opts, &weights, opts.exact_augmentation, schur, &h_fixed, &b, &bt, &r1, &r2)
         };
         gmres_total += gmres_its;
@@ -673,8 +669,13 @@ enum SchurBlock {
 /// of `c_u` over the cell's own, so that `c_u^T W c_u` weighs the divergence of every cell alike. With one `w`
 /// for all, a cell where `mu_1` is small contributes `w mu_1^2` against the curl penalty's `beta`, and there the
 /// nodal V-cycle smooths the gradient fields as slowly as with a small `w` (floored Gaussian pair at 256^2: 1075
-/// GMRES iterations in 10 SQP steps). The scaling is clamped to `[1e-3, 1e3]`.
-fn augmentation_weights(b: &Csr, w: f64) -> Vec<f64> {
+/// GMRES iterations in 10 SQP steps). The scaling is clamped to `[1e-3, 1e3]`. [`Stabilisation::Paper`] keeps
+/// `W = w I` (its `gamma = h^2` wants a small `w`).
+fn augmentation_weights(b: &Csr, opts: &SqpOptions) -> Vec<f64> {
+    let w = opts.augmentation;
+    if opts.stabilisation == Stabilisation::Paper {
+        return vec![w; b.nrows];
+    }
     let norms: Vec<f64> = (0..b.nrows).map(|c| b.vals[b.ptr[c]..b.ptr[c + 1]].iter().map(|x| x * x).sum()).collect();
     let nonzero = norms.iter().filter(|&&x| x > 0.0).count().max(1);
     let mean = norms.iter().sum::<f64>() / nonzero as f64;
@@ -684,10 +685,11 @@ fn augmentation_weights(b: &Csr, w: f64) -> Vec<f64> {
     norms.iter().map(|&x| w * (mean / x.max(1e-300)).clamp(1e-3, 1e3)).collect()
 }
 
-/// The paper's inexact step: GMRES on the augmented system (4.3) with the cell weights `weights` (`W`; with the
-/// `-c_u^T W S` term in the (1,2) block when `exact`), right-preconditioned by the block triangular (4.4), to the
-/// fixed forcing term `gmres_tolerance`. Returns the step `(dv, dp)`, the GMRES iterations and the final relative
-/// residual.
+/// The paper's inexact step with the cell weights `weights` (`W`), to the fixed forcing term `gmres_tolerance`.
+/// With `exact`: GMRES on the KKT system (4.2), right-preconditioned by `M^-1 L`, `L` the map onto the exactly
+/// equivalent augmented system (the `-c_u^T W S` term in its (1,2) block) and `M` that system's block triangular
+/// preconditioner (4.4). Without: GMRES on the printed (4.3), preconditioned by `M`. Returns the step `(dv, dp)`,
+/// the GMRES iterations and the final relative residual.
 #[allow(clippy::too_many_arguments)]
 fn gmres_step(
     disc: &Discrete,
@@ -950,10 +952,7 @@ mod tests {
             let mut kkt =
                 KktSolver::new(&grid, &h, &bt, &disc.stab, &disc.free, usize::MAX).expect("pattern").expect("fits");
             let (dv, dp) = kkt.solve(&h, &bt, &disc.stab, &r1, &r2).expect("factorisation");
-            let weights = match stabilisation {
-                Stabilisation::Paper => vec![opts.augmentation; nc],
-                _ => augmentation_weights(&b, opts.augmentation),
-            };
+            let weights = augmentation_weights(&b, &opts);
             let spread = weights.iter().cloned().fold(0.0f64, f64::max)
                 / weights.iter().cloned().fold(f64::INFINITY, f64::min);
             let schur = if stabilisation == Stabilisation::Scaled { SchurBlock::Explicit } else { SchurBlock::VCycle };
