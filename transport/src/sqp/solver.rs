@@ -431,9 +431,10 @@ pub(crate) fn sqp(
     // the step's solver: the direct factor unless asked otherwise or over its budget (the factor's size follows
     // from the sparsity pattern alone, so the first iteration's matrices decide it)
     let mut kkt: Option<KktSolver> = None;
+    let mut h_fixed = disc.hessian();
     if opts.linear_solver == LinearSolver::Direct {
         let bt = disc.jacobian(&ev).transpose();
-        kkt = KktSolver::new(&disc.grid, &disc.hessian(), &bt, &disc.stab, &disc.free, opts.direct_max_factor_entries)
+        kkt = KktSolver::new(&disc.grid, &h_fixed, &bt, &disc.stab, &disc.free, opts.direct_max_factor_entries)
             .map_err(|e| SqpError::LinearSolveFailed { iteration: 1, reason: e.0 })?;
     }
     let direct = kkt.is_some();
@@ -443,8 +444,10 @@ pub(crate) fn sqp(
     let disc = if control {
         let o = SqpOptions { hourglass: opts.gmres_hourglass, ..opts.clone() };
         let (grid, source, target) = (disc.grid.clone(), disc.source, disc.target);
-        drop(disc);
-        Discrete::new(grid, source, target, &o)
+        drop((disc, h_fixed));
+        let controlled = Discrete::new(grid, source, target, &o);
+        h_fixed = controlled.hessian();
+        controlled
     } else {
         disc
     };
@@ -452,7 +455,6 @@ pub(crate) fn sqp(
     let (ndof, nc) = (grid.dofs(), grid.cells());
     // the GMRES step's Schur block; `Scaled` keeps the explicit one, valid since its w S < 1
     let schur = if opts.stabilisation == Stabilisation::Scaled { SchurBlock::Explicit } else { SchurBlock::VCycle };
-    let h_fixed = disc.hessian();
 
     let mut log = Vec::new();
     let mut first_kkt_rhs: Option<f64> = None;
