@@ -187,6 +187,11 @@ pub fn prox_j(r: f64, m: [f64; 3], gamma: f64) -> (f64, [f64; 3]) {
     // One Newton step from `lo` overshoots the root (f is convex there): a tight upper bracket.
     let slope = (lo + gamma) * (3.0 * lo + gamma - 2.0 * r);
     let mut hi = if slope > 0.0 { lo - f(lo) / slope } else { lo + 1.0 };
+    // A momentum so small that the Newton step is below one ulp of `lo` leaves `hi == lo`, and doubling a zero
+    // width never brackets: start from the next float up (the root is then `lo` to rounding).
+    if !(hi > lo) {
+        hi = lo.next_up();
+    }
     while f(hi) < 0.0 {
         hi = lo + 2.0 * (hi - lo);
     }
@@ -367,5 +372,16 @@ mod tests {
         }
         assert_eq!(prox_j(2.0, [0.0; 3], 1.0), (2.0, [0.0; 3]));
         assert_eq!(prox_j(-1.0, [1e-3, 0.0, 0.0], 1.0), (0.0, [0.0; 3]));
+    }
+
+    /// A momentum whose Newton step is below one ulp of the density used to loop for ever (the far field of the
+    /// evacuation example on a 16^2 grid hung Solver A): the root is the density itself, to rounding.
+    #[test]
+    fn prox_j_of_a_vanishing_momentum_returns() {
+        for (r, m, g) in [(1.0, 1e-20, 1.0), (3.0, 1e-30, 0.5), (1e6, 1e-3, 1e-3), (0.0, 1e-200, 2.0)] {
+            let (x, p) = prox_j(r, [m, 0.0, 0.0], g);
+            assert!(x >= r.max(0.0) && x - r.max(0.0) <= 4.0 * f64::EPSILON * r.max(1e-300), "{r} {m} {g}: {x}");
+            assert!(p[0] >= 0.0 && p[0] <= m, "{r} {m} {g}: {p:?}");
+        }
     }
 }
