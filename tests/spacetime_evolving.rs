@@ -238,13 +238,13 @@ fn required_regions_stay_in_the_support() {
 }
 
 /// Found by the `spacetime_evolving` fuzz target once it drew required masks (its corpus keeps the input): a 1D
-/// bump moving right over 5 time cells, two cells required at t = 1/2 on its path. The support evolves down to a
-/// thin path whose only cells at t = 1/2 are the required ones, which the solver keeps empty and outside the flow;
-/// the field it returned broke the continuity equation (residual 5.16). It now returns a typed error instead, and
-/// the same problem without the requirement still solves. (Not fixed: the support update should keep a flowing
-/// path around required cells it cannot fill.)
+/// bump moving right over 5 time cells, two cells required at t = 1/2 on its path. The interpolated start leaves
+/// the t = 1/2 row empty, so the required cells are all it has there; the solver kept them empty and outside the
+/// flow, which cut every path, and the field it returned broke the continuity equation (residual 5.16). The start
+/// now lets the flow through required cells whenever leaving them out would cut it: the problem solves, through
+/// them, at the free run's cost.
 #[test]
-fn required_cells_that_cut_the_flow_are_a_typed_error() {
+fn required_cells_that_are_the_only_path_carry_the_flow() {
     let a: Vec<f64> = [0.0, 0.0, 200.0, 200.0, 0.0, 0.0, 0.0, 0.0].iter().map(|x| x / 255.0).collect();
     let b: Vec<f64> = [0.0, 0.0, 0.0, 0.0, 91.0, 200.0, 0.0, 0.0].iter().map(|x| x / 255.0).collect();
     let (a, b) = (Density::from_values(vec![8], a).unwrap(), Density::from_values(vec![8], b).unwrap());
@@ -256,9 +256,14 @@ fn required_cells_that_cut_the_flow_are_a_typed_error() {
     opts.polish.max_iter = 5;
     let free = solve_evolving(&a, &b, 5, &opts).unwrap();
     assert!(free.solution.continuity_residual < 1e-12);
-    opts.required = Some(required);
-    match solve_evolving(&a, &b, 5, &opts) {
-        Err(SpacetimeError::BrokenFlow { residual }) => assert!(residual > 1.0, "{residual}"),
-        other => panic!("expected BrokenFlow, got {:?}", other.map(|s| s.solution.continuity_residual)),
+    opts.required = Some(required.clone());
+    let s = solve_evolving(&a, &b, 5, &opts).unwrap().solution;
+    eprintln!("required on the only path: W2^2 {} (free {})", s.w2_squared, free.solution.w2_squared);
+    assert!(s.continuity_residual < 1e-12, "{}", s.continuity_residual);
+    assert!(s.support.active[2 * 8 + 3] && s.support.active[2 * 8 + 4]);
+    // Mass crosses the t = 1/2 row through the required cells (the time faces below and above them).
+    for c in [2 * 8 + 3, 2 * 8 + 4] {
+        assert!(s.w.comps[0][c] + s.w.comps[0][c + 8] > 0.1, "cell {c}");
     }
+    assert!(rel(s.w2_squared, free.solution.w2_squared) < 0.05, "{} vs {}", s.w2_squared, free.solution.w2_squared);
 }

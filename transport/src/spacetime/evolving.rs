@@ -200,6 +200,12 @@ pub fn solve_evolving(
     // in the support but empty, outside the flow (see `seeded`).
     let asked = |c: usize| opts.required.as_ref().map_or(false, |r| r[c]);
     let mut flow = Support { active: (0..n).map(|c| support.active[c] && !(asked(c) && psi[c] >= 0.0)).collect() };
+    // Unless the flow cannot pass without them: where the required cells are all the start has at some time (a
+    // start that leaves a time row empty, joined only by the pins), leaving them out cuts every path, and the flow
+    // goes through them.
+    if (Problem { support: flow.clone(), ..boxed.clone() }).check_support().is_err() {
+        flow = support.clone();
+    }
     let start_field = loop {
         let fp = Problem { support: flow.clone(), ..boxed.clone() };
         let ps = PoissonSolver::new(&g, &flow, Lateral::Neumann)?;
