@@ -1,4 +1,5 @@
-//! Replays the committed `spacetime_density` and `spacetime_evolving` fuzz corpora through their targets' checks.
+//! Replays the committed `spacetime_density`, `spacetime_evolving` and `spacetime_prox` fuzz corpora through their
+//! targets' checks.
 
 use monge_transport::spacetime::Density;
 
@@ -28,6 +29,12 @@ fn corpus_files_decode_as_expected() {
     assert_eq!(g.values, vec![0.0, 1.0, 0.0, 1.0]);
     assert!(parse_png(&read("png_rgb")).unwrap_err().contains("grey"));
     assert_eq!(parse_png(&read("png_grey1")).unwrap().values.len(), 8);
+}
+
+/// The seeds include the momenta below one ulp of the density on which `prox_j` once looped for ever.
+#[test]
+fn spacetime_prox_corpus() {
+    common::replay("spacetime_prox", 10, monge_transport::spacetime::fuzzing::check_prox);
 }
 
 #[test]

@@ -187,6 +187,15 @@ pub fn prox_j(r: f64, m: [f64; 3], gamma: f64) -> (f64, [f64; 3]) {
     // One Newton step from `lo` overshoots the root (f is convex there): a tight upper bracket.
     let slope = (lo + gamma) * (3.0 * lo + gamma - 2.0 * r);
     let mut hi = if slope > 0.0 { lo - f(lo) / slope } else { lo + 1.0 };
+    // Far from `lo` that step can overshoot by decades, and Halley's iteration only divides such a distance by 2 or
+    // 3 per step. Each regime of the cubic has its own upper bracket: `lo + cbrt(q)` (then `x - r >= cbrt(q)` and
+    // `x + gamma >= cbrt(q)`), `lo + q / (lo + gamma)^2` (then `x - r` and `(x + gamma)^2` are above their values at
+    // `lo`), and, when `lo > r`, `sqrt(q / (lo - r)) - gamma` (at the root `(x + gamma)^2 = q / (x - r)`, at most
+    // `q / (lo - r)`): the tightest is within a small factor of the root.
+    hi = hi.min(lo + q.cbrt()).min(lo + q / ((lo + gamma) * (lo + gamma)));
+    if lo > r {
+        hi = hi.min(((q / (lo - r)).sqrt() - gamma).max(lo));
+    }
     // A momentum so small that the Newton step is below one ulp of `lo` leaves `hi == lo`, and doubling a zero
     // width never brackets: start from the next float up (the root is then `lo` to rounding).
     if !(hi > lo) {
@@ -377,11 +386,24 @@ mod tests {
     /// A momentum whose Newton step is below one ulp of the density used to loop for ever (the far field of the
     /// evacuation example on a 16^2 grid hung Solver A): the root is the density itself, to rounding.
     #[test]
-    fn prox_j_of_a_vanishing_momentum_returns() {
+    fn prox_j_of_a_vanishing_or_huge_momentum_is_its_root() {
         for (r, m, g) in [(1.0, 1e-20, 1.0), (3.0, 1e-30, 0.5), (1e6, 1e-3, 1e-3), (0.0, 1e-200, 2.0)] {
             let (x, p) = prox_j(r, [m, 0.0, 0.0], g);
             assert!(x >= r.max(0.0) && x - r.max(0.0) <= 4.0 * f64::EPSILON * r.max(1e-300), "{r} {m} {g}: {x}");
             assert!(p[0] >= 0.0 && p[0] <= m, "{r} {m} {g}: {p:?}");
+        }
+        // The other end (found by the `spacetime_prox` fuzz target): a huge momentum, where the first Newton
+        // bracket was 43 decades too high and 100 Halley steps, each halving the distance, stopped far from the
+        // root; and a root far below a large negative `r`, 10x off after 100 steps. Roots of the cubic now.
+        for (r, m, g) in [
+            (0.0, -1.0384593727949988e34, 1.0),
+            (1.0, 1e30, 1e-6),
+            (-5.0, 1e40, 1e-3),
+            (-6.257521799511586e92, 3.653754093327341e46, 4.4759382218204396e-91),
+        ] {
+            let (x, _) = prox_j(r, [m, 0.0, 0.0], g);
+            let f = |y: f64| (y - r) * (y + g) * (y + g) - 0.5 * g * m * m;
+            assert!(f(x * (1.0 - 1e-12)) < 0.0 && f(x * (1.0 + 1e-12)) > 0.0, "{r} {m} {g}: {x}");
         }
     }
 }

@@ -75,3 +75,34 @@ pub fn check_evolving(data: &[u8]) {
         assert!(sol.psi.iter().zip(&s.support.active).all(|(p, a)| (*p < 0.0) == *a));
     }
 }
+
+/// The check of the `spacetime_prox` fuzz target: 40 bytes as five little-endian `f64`s `(r, m_1, m_2, m_3,
+/// gamma)` for Solver A's pointwise proximal map [`prox_j`](super::bb::prox_j). On finite inputs within `1e100`
+/// (and `gamma > 0`) it must return, with a finite density `x >= 0`, momenta `m x / (x + gamma)`, and `x` the
+/// root of its cubic `(x - r)(x + gamma)^2 = gamma |m|^2 / 2` to a relative `1e-9` (or 0 when that root is not
+/// positive; roots below `1e-250` are not checked). A hang is the failure this target was written for: a
+/// momentum below one ulp of the density once looped for ever.
+pub fn check_prox(data: &[u8]) {
+    if data.len() < 40 {
+        return;
+    }
+    let v: Vec<f64> = data[..40].chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap())).collect();
+    let (r, m, gamma) = (v[0], [v[1], v[2], v[3]], v[4]);
+    if !v.iter().all(|x| x.is_finite() && x.abs() < 1e100) || !(gamma > 1e-100) {
+        return;
+    }
+    let (x, p) = super::bb::prox_j(r, m, gamma);
+    assert!(x.is_finite() && x >= 0.0, "density {x}");
+    for a in 0..3 {
+        assert!(p[a].abs() <= m[a].abs() && p[a] * m[a] >= 0.0, "momentum {p:?} of {m:?}");
+    }
+    let q = 0.5 * gamma * m.iter().map(|y| y * y).sum::<f64>();
+    let f = |y: f64| (y - r) * (y + gamma) * (y + gamma) - q;
+    if x > 1e-250 {
+        // f increases past max(r, 0) and is negative below r, so the root is bracketed by x (1 -+ 1e-9). (Not
+        // near the subnormals, where x (1 - 1e-9) rounds to x.)
+        assert!(f(x * (1.0 - 1e-9)) <= 0.0 && f(x * (1.0 + 1e-9)) >= 0.0, "{x} is not the root (r {r}, q {q})");
+    } else if x == 0.0 {
+        assert!(f(1e-250) >= 0.0, "0 returned with a root above 1e-250 (r {r}, q {q})");
+    }
+}
