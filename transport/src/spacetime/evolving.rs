@@ -69,7 +69,8 @@ pub struct EvolvingOptions {
     /// Space-time cells that must stay in the support, `None` for none. The support keeps them; mass goes there
     /// only where the descent takes it. Those outside the interpolated start, or where the start field would flow
     /// backwards in time, start empty, and a descent leaves out the ones still empty (at `rho = 0` every step that
-    /// moves mass next to them would be refused).
+    /// moves mass next to them would be refused), unless leaving them out would cut every path of the start: then
+    /// the flow starts through them.
     pub required: Option<Vec<bool>>,
     /// A cell on `Gamma` leaves the support when a stage drains it (divides its density by 4) below this fraction
     /// of the support's mean density. (A band cell joins when a stage multiplies its seeded density by 4.)
@@ -311,9 +312,9 @@ pub fn solve_evolving(
     problem.support = support.clone();
     problem.check_support()?;
     let mut sol = solve_fixed_support_from(&flowing(&g, &problem, &w, &asked), Some(w), &opts.polish)?;
-    // Required cells left empty are outside the flow; where they are all the support has at some time, the flow
-    // is cut and no field on it keeps the continuity equation (found by the fuzz target). Say so rather than
-    // return that field.
+    // Required cells left empty are outside the flow; were they all the support has at some time, the flow would
+    // be cut and no field on it would keep the continuity equation. The start now routes the flow through such
+    // cells (the fuzz-found case), and a field that still breaks the equation is not returned.
     if !(sol.continuity_residual <= BROKEN_FLOW) {
         return Err(SpacetimeError::BrokenFlow { residual: sol.continuity_residual });
     }

@@ -161,7 +161,8 @@ pub enum SpacetimeError {
     #[error("direct solver: {0}")]
     Oracle(String),
     /// The evolving-support solver ended on a support through which the flow cannot pass: required cells it
-    /// keeps empty cut the support in time, so the field breaks the continuity equation there.
+    /// keeps empty cut the support in time, so the field breaks the continuity equation there. (A guard: the one
+    /// case known to reach it, a start whose only cells at some time were required ones, now solves.)
     #[error("the evolved support does not carry the flow (continuity residual {residual:e}): required cells kept empty cut it")]
     BrokenFlow {
         /// The continuity residual `|d_t rho + div m|` of the field it ended with.
