@@ -154,6 +154,31 @@ fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
     assert!(da < 0.1);
 }
 
+/// Solver B on Gaussians on the box, where the densities fall to 1e-30 of the peak in the corners: with the
+/// density metric's floor at 1e-15 (the default) 400 iterations come within 1.0% of Solver A's W2^2 on the same
+/// grid, 0.1333 against 0.1319 (the closed form, 0.1313, is that of the continuous problem). With the floor at
+/// 1e-9, as before, cells far below it set the step bound and the descent stalls at 0.1579 (+20%).
+#[test]
+fn solver_b_reaches_solver_a_on_gaussians_on_the_box() {
+    let n = 16;
+    let g0 = Density::gaussian(&[n, n], &[0.35, 0.4], &[0.08, 0.06]).unwrap();
+    let g1 = Density::gaussian(&[n, n], &[0.65, 0.6], &[0.06, 0.09]).unwrap();
+    let p = Problem::new(&g0, &g1, n, None).unwrap();
+    let a = solve_bb(&p, &BbOptions { iterations: 2000, ..Default::default() }).unwrap();
+    let run = |density_floor: f64| {
+        let opts = DescentOptions { max_iter: 400, tol: 0.0, density_floor, ..Default::default() };
+        solve_fixed_support(&p, &opts).unwrap()
+    };
+    let (b, old) = (run(DescentOptions::default().density_floor), run(1e-9));
+    eprintln!(
+        "gaussians 16^3: A {} (coupling {:.1e}), B {} (stationarity {:.1e}), B with the 1e-9 floor {}",
+        a.w2_squared, a.stationarity, b.w2_squared, b.stationarity, old.w2_squared
+    );
+    assert!(b.w2_squared > a.w2_squared * (1.0 - 2e-3) && rel(b.w2_squared, a.w2_squared) < 0.015);
+    assert!(rel(old.w2_squared, a.w2_squared) > 0.1);
+    assert!(b.continuity_residual < 1e-6 && b.endpoint_mismatch == 0.0);
+}
+
 #[test]
 fn the_papers_steepest_descent_decreases_the_action() {
     let (n, nt) = (24, 6);

@@ -226,9 +226,19 @@ pub struct DescentOptions {
     /// Largest cell divergence a step may leave, relative to the peak density; above it the field is projected
     /// back onto the continuity equation (an unweighted Neumann solve).
     pub continuity_tol: f64,
+    /// The density metric's face weights are floored at this fraction of the largest cell density. At `1e-9`
+    /// cells far below the floor, the corners of Gaussians on the box at 1e-10 of the peak, keep full-size steps
+    /// in their density: they set `gamma_max`, and the descent stalled at W2^2 +20% of Solver A's on 16^3 (400
+    /// iterations); at `1e-15` it reaches +1.0% in the same iterations and time. The evolving solver keeps `1e-9`
+    /// ([`DENSITY_FLOOR_EVOLVING`]): its stages, on nearly empty seeded band cells, then keep the continuity
+    /// equation to 1e-14 (at `1e-15` a wall case ended at 7e-7).
+    pub density_floor: f64,
     /// Called after every iteration with `(iteration, action, relative stationarity)`.
     pub progress: Option<fn(usize, f64, f64)>,
 }
+
+/// The density-metric floor of the evolving solver's stages and polish (see [`DescentOptions::density_floor`]).
+pub const DENSITY_FLOOR_EVOLVING: f64 = 1e-9;
 
 impl Default for DescentOptions {
     fn default() -> Self {
@@ -240,6 +250,7 @@ impl Default for DescentOptions {
             metric: Metric::Density,
             poisson_tol: 1e-9,
             continuity_tol: 1e-10,
+            density_floor: 1e-15,
             progress: None,
         }
     }
@@ -416,10 +427,10 @@ fn project(
 }
 
 /// Face weights of the density metric: the density on time faces, the mean of the two cell densities on space
-/// faces, floored at `1e-9` of the largest cell density.
-pub(crate) fn face_weights(g: &SpaceTimeGrid, s: &Support, w: &FaceField, avg: &[Vec<f64>]) -> FaceField {
+/// faces, floored at `floor` times the largest cell density.
+pub(crate) fn face_weights(g: &SpaceTimeGrid, s: &Support, w: &FaceField, avg: &[Vec<f64>], floor: f64) -> FaceField {
     let rmax = avg[0].iter().fold(0.0f64, |m, &x| m.max(x));
-    let floor = (1e-9 * rmax).max(f64::MIN_POSITIVE);
+    let floor = (floor * rmax).max(f64::MIN_POSITIVE);
     let mut out = FaceField::zeros(g);
     for a in 0..g.dims() {
         let r = &avg[0];
@@ -570,7 +581,7 @@ pub fn solve_fixed_support_from(
         let pit = match opts.metric {
             Metric::Euclidean => project(g, s, &ps, &mut gp, &mut phi, opts.poisson_tol)?,
             Metric::Density => {
-                let omega = face_weights(g, s, &w, &avg);
+                let omega = face_weights(g, s, &w, &avg, opts.density_floor);
                 for (x, o) in gp.comps.iter_mut().zip(&omega.comps) {
                     x.iter_mut().zip(o).for_each(|(x, o)| *x *= o);
                 }

@@ -34,7 +34,7 @@
 //! that record need not decrease at every line.
 
 use super::density::Density;
-use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution};
+use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution, DENSITY_FLOOR_EVOLVING};
 use super::grid::{cell_average, divergence, gradient, FaceField, SpaceTimeGrid, Support};
 use super::levelset::{advance, reinitialise, signed_distance, LevelGrid};
 use super::poisson::{Lateral, PoissonSolver};
@@ -94,9 +94,10 @@ impl Default for EvolvingOptions {
                 tol: 1e-3,
                 poisson_tol: 1e-6,
                 continuity_tol: 1e-4,
+                density_floor: DENSITY_FLOOR_EVOLVING,
                 ..Default::default()
             },
-            polish: DescentOptions::default(),
+            polish: DescentOptions { density_floor: DENSITY_FLOOR_EVOLVING, ..Default::default() },
             initial: InitialSupport::InterpolatedDistance,
             forbidden: None,
             required: None,
@@ -701,7 +702,8 @@ fn restrict(g: &SpaceTimeGrid, s: &Support, w: &FaceField, p: &Problem) -> Resul
         // The correction `omega grad Phi` in the density metric: the mass left in the dropped cells is routed
         // through the dense part of the support, not pushed through nearly empty cells (where any momentum costs
         // an enormous action and stalls the next descent).
-        let omega = super::descent::face_weights(g, s, &out, &super::descent::averages(g, &out));
+        let omega =
+            super::descent::face_weights(g, s, &out, &super::descent::averages(g, &out), DENSITY_FLOOR_EVOLVING);
         let ps = PoissonSolver::new_weighted(g, s, Lateral::Neumann, Some(&omega))?;
         let mut phi = vec![0.0; g.n_cells()];
         ps.solve(&div, &mut phi, 1e-12, 2000)?;
