@@ -256,7 +256,7 @@ fn required_cells_that_are_the_only_path_carry_the_flow() {
     opts.polish.max_iter = 5;
     let free = solve_evolving(&a, &b, 5, &opts).unwrap();
     assert!(free.solution.continuity_residual < 1e-12);
-    opts.required = Some(required.clone());
+    opts.required = Some(required);
     let s = solve_evolving(&a, &b, 5, &opts).unwrap().solution;
     eprintln!("required on the only path: W2^2 {} (free {})", s.w2_squared, free.solution.w2_squared);
     assert!(s.continuity_residual < 1e-12, "{}", s.continuity_residual);
