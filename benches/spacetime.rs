@@ -12,11 +12,17 @@
 //! 3. The evacuation example of Section 4.2.
 //! 4. The evolving support on a disk translation from the interpolated start (32^2 x 8, and 64^2 x 16 unless
 //!    `quick`), against the fixed-support descent on that start and on the exact cylinder.
+//!
+//! `-- poisson` runs only the multigrid comparison: the K-cycle with semi-coarsening against the V-cycle (the
+//! baseline, in the same process), on a disk's swept cylinder and on the box, plain and with density weights
+//! (a Gaussian interpolation floored at 1e-9 of its peak, as Solver B's metric), to a relative residual of 1e-9;
+//! then Solver B on the Gaussians (fixed support, 100 descent iterations) with either cycle.
 
 use monge_transport::spacetime::bb::{solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{reflected_problem, solve_fixed_support, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
-use monge_transport::spacetime::{Density, SpaceTimeGrid, Support};
+use monge_transport::spacetime::poisson::{Cycle, Lateral, PoissonSolver};
+use monge_transport::spacetime::{Density, FaceField, SpaceTimeGrid, Support};
 use std::time::Instant;
 
 const PPO_OCTAVE_SECONDS: f64 = 528.0;
@@ -64,10 +70,104 @@ fn gaussian_error(sol: &Solution, n: usize, m0: [f64; 2], m1: [f64; 2], s0: [f64
     (num / den).sqrt()
 }
 
+/// Face weights of a Gaussian interpolation (the bench's pair), floored at 1e-9 of the peak: the contrast of
+/// Solver B's density metric on the box.
+fn gaussian_face_weights(grid: &SpaceTimeGrid) -> FaceField {
+    let cell: Vec<f64> = (0..grid.n_cells())
+        .map(|c| {
+            let x: Vec<f64> = (0..3).map(|a| (grid.coord(c, a) as f64 + 0.5) * grid.spacing()[a]).collect();
+            let t = x[0];
+            let (m, s) = ([0.35 + 0.3 * t, 0.4 + 0.2 * t], [0.08 - 0.02 * t, 0.06 + 0.03 * t]);
+            let e = ((x[1] - m[0]) / s[0]).powi(2) + ((x[2] - m[1]) / s[1]).powi(2);
+            (-0.5 * e).exp().max(1e-9)
+        })
+        .collect();
+    let mut w = FaceField::zeros(grid);
+    for a in 0..3 {
+        for f in 0..grid.n_faces(a) {
+            w.comps[a][f] = match grid.face_cells(f, a) {
+                (Some(b), Some(c), _) => 0.5 * (cell[b] + cell[c]),
+                (Some(b), None, _) | (None, Some(b), _) => cell[b],
+                (None, None, _) => 1.0,
+            };
+        }
+    }
+    w
+}
+
+/// Multigrid CG with either cycle on the same operators and right-hand side: iterations and median seconds.
+fn poisson_section(runs: usize, quick: bool) {
+    let sizes: &[(usize, usize)] = if quick { &[(16, 64)] } else { &[(16, 64), (64, 128)] };
+    for &(nt, n) in sizes {
+        let grid = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+        let cylinder = Support::swept(&grid, |j, x| {
+            let cy = 0.375 + 0.25 * j as f64 / nt as f64;
+            (x[0] - 0.5).powi(2) + (x[1] - cy).powi(2) < 0.04
+        });
+        let weights = gaussian_face_weights(&grid);
+        let cases: [(&str, Support, Option<&FaceField>); 3] = [
+            ("cylinder", cylinder.clone(), None),
+            ("cylinder, density weights", cylinder, Some(&weights)),
+            ("box, density weights", Support::full(&grid), Some(&weights)),
+        ];
+        for (name, support, w) in cases {
+            // A deterministic rough right-hand side (every frequency present).
+            let b: Vec<f64> = (0..grid.n_cells())
+                .map(|c| if support.active[c] { ((c * 7919) % 1000) as f64 / 1000.0 - 0.5 } else { 0.0 })
+                .collect();
+            let mut line = format!("poisson {nt}x{n}^2 {name}:");
+            let mut secs = Vec::new();
+            for cycle in [Cycle::V, Cycle::K] {
+                let t = Instant::now();
+                let ps = PoissonSolver::with_cycle(&grid, &support, Lateral::Neumann, w, cycle).unwrap();
+                let build = t.elapsed().as_secs_f64();
+                let mut times = Vec::new();
+                let mut outcome = String::new();
+                for _ in 0..runs {
+                    let mut x = vec![0.0; grid.n_cells()];
+                    let t = Instant::now();
+                    outcome = match ps.solve(&b, &mut x, 1e-9, 2000) {
+                        Ok(st) => format!("{} its", st.iterations),
+                        Err(e) => format!("failed ({e})"),
+                    };
+                    times.push(t.elapsed().as_secs_f64());
+                }
+                let med = median(times);
+                secs.push(med);
+                line += &format!(" {cycle:?}: {} levels, build {build:.3} s, {outcome}, {med:.3} s;", ps.n_levels());
+            }
+            println!("{line} V / K time ratio {:.1}", secs[0] / secs[1]);
+        }
+    }
+    // Solver B on the Gaussians of section 1, 100 descent iterations, either cycle.
+    let n = 32;
+    let g0 = Density::gaussian(&[n, n], &[0.35, 0.4], &[0.08, 0.06]).unwrap();
+    let g1 = Density::gaussian(&[n, n], &[0.65, 0.6], &[0.06, 0.09]).unwrap();
+    let p = Problem::new(&g0, &g1, 32, None).unwrap();
+    let mut secs = Vec::new();
+    for cycle in [Cycle::V, Cycle::K] {
+        let opts = DescentOptions { max_iter: 100, tol: 0.0, cycle, ..Default::default() };
+        let t = Instant::now();
+        let b = solve_fixed_support(&p, &opts).unwrap();
+        secs.push(t.elapsed().as_secs_f64());
+        println!(
+            "gaussian 32^3 solver B, 100 its, {cycle:?}-cycle: {:.2} s, W2^2 {:.5}, {} Poisson CG its",
+            secs[secs.len() - 1],
+            b.w2_squared,
+            b.poisson_iterations
+        );
+    }
+    println!("gaussian 32^3 solver B: V / K time ratio {:.1}", secs[0] / secs[1]);
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let runs = if quick { 1 } else { 3 };
     println!("threads: {}", rayon::current_num_threads());
+    if std::env::args().any(|a| a == "poisson") {
+        poisson_section(runs, quick);
+        return;
+    }
 
     // 4. The evolving support (Solver B, joint descent) on a disk translation from the interpolated (lens-shaped)
     // start, against the fixed-support descent held on that start and on the exact swept cylinder.

@@ -2,7 +2,7 @@
 //! faer's sparse Cholesky.
 
 use monge_transport::spacetime::grid::{FaceField, SpaceTimeGrid, Support};
-use monge_transport::spacetime::poisson::{dirichlet_rhs, Lateral, PoissonSolver};
+use monge_transport::spacetime::poisson::{dirichlet_rhs, Cycle, Lateral, PoissonSolver};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -58,6 +58,60 @@ fn multigrid_cg_matches_faer_neumann_and_dirichlet() {
         assert!(residual(&ps, &x, &b) < 1e-10);
         // The preconditioner earns its keep: far fewer iterations than unknowns.
         assert!(st.iterations < 60, "{} iterations", st.iterations);
+    }
+}
+
+/// The V-cycle (kept for the evolving loop) against faer on the masked support too, and the two cycles on the
+/// case that tells them apart: the box with `dt = 4 dx` and density weights from a Gaussian interpolation floored
+/// at 1e-9 of its peak (Solver B's metric). Halving the weak time axis and one coarse application per level leave
+/// the V-cycle short of 1e-9 after 300 iterations; semi-coarsening and the K-cycle get there in a few tens.
+#[test]
+fn both_cycles_match_faer_and_the_k_cycle_converges_on_density_weights() {
+    let (g, s) = masked(12, 20);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let b: Vec<f64> = (0..g.n_cells()).map(|c| if s.active[c] { rng.gen_range(-1.0..1.0) } else { 0.0 }).collect();
+    for cycle in [Cycle::V, Cycle::K] {
+        let ps = PoissonSolver::with_cycle(&g, &s, Lateral::Neumann, None, cycle).unwrap();
+        let mut x = vec![0.0; g.n_cells()];
+        let st = ps.solve(&b, &mut x, 1e-11, 300).unwrap();
+        let direct = ps.direct_solve(&b).unwrap();
+        let err = x.iter().zip(&direct).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let scale = direct.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        eprintln!("{cycle:?} on the masked support: {} iterations, max diff {err:e}", st.iterations);
+        assert!(err <= 1e-8 * scale, "{cycle:?}: differs from faer by {err}");
+    }
+    let (nt, n) = (16, 64);
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let density = |x: &[f64]| {
+        let t = x[0];
+        let (m, sd) = ([0.35 + 0.3 * t, 0.4 + 0.2 * t], [0.08 - 0.02 * t, 0.06 + 0.03 * t]);
+        (-0.5 * (((x[1] - m[0]) / sd[0]).powi(2) + ((x[2] - m[1]) / sd[1]).powi(2))).exp().max(1e-9)
+    };
+    let cell: Vec<f64> = (0..g.n_cells()).map(|c| density(&g.centre(c))).collect();
+    let mut w = FaceField::zeros(&g);
+    for a in 0..g.dims() {
+        for f in 0..g.n_faces(a) {
+            w.comps[a][f] = match g.face_cells(f, a) {
+                (Some(b), Some(c), _) => 0.5 * (cell[b] + cell[c]),
+                (Some(b), None, _) | (None, Some(b), _) => cell[b],
+                (None, None, _) => 1.0,
+            };
+        }
+    }
+    let full = Support::full(&g);
+    let b: Vec<f64> = (0..g.n_cells()).map(|c| ((c * 7919) % 1000) as f64 / 1000.0 - 0.5).collect();
+    let run = |cycle: Cycle| {
+        let ps = PoissonSolver::with_cycle(&g, &full, Lateral::Neumann, Some(&w), cycle).unwrap();
+        let mut x = vec![0.0; g.n_cells()];
+        let out = ps.solve(&b, &mut x, 1e-9, 300);
+        eprintln!("{cycle:?} on the weighted box: {out:?}");
+        out
+    };
+    let k = run(Cycle::K).unwrap();
+    assert!(k.iterations <= 30 && k.relative_residual <= 1e-9, "K-cycle: {k:?}");
+    match run(Cycle::V) {
+        Ok(v) => assert!(v.iterations == 300 && v.relative_residual > 1e-9, "V-cycle: {v:?}"),
+        Err(e) => assert!(matches!(e, monge_transport::spacetime::SpacetimeError::PoissonDiverged { .. })),
     }
 }
 

@@ -16,7 +16,7 @@
 
 use super::density::Density;
 use super::grid::{cell_average, divergence, gradient, par_fill, sum_by, FaceField, SpaceTimeGrid, Support};
-use super::poisson::{Lateral, PoissonSolver};
+use super::poisson::{Cycle, Lateral, PoissonSolver};
 use super::SpacetimeError;
 use std::time::Instant;
 
@@ -233,6 +233,8 @@ pub struct DescentOptions {
     /// ([`DENSITY_FLOOR_EVOLVING`]): its stages, on nearly empty seeded band cells, then keep the continuity
     /// equation to 1e-14 (at `1e-15` a wall case ended at 7e-7).
     pub density_floor: f64,
+    /// The multigrid cycle of every Poisson solve.
+    pub cycle: Cycle,
     /// Called after every iteration with `(iteration, action, relative stationarity)`.
     pub progress: Option<fn(usize, f64, f64)>,
 }
@@ -251,6 +253,7 @@ impl Default for DescentOptions {
             poisson_tol: 1e-9,
             continuity_tol: 1e-10,
             density_floor: 1e-15,
+            cycle: Cycle::K,
             progress: None,
         }
     }
@@ -551,7 +554,7 @@ pub fn solve_fixed_support_from(
     }
     let g = &problem.grid;
     let s = &problem.support;
-    let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
+    let ps = PoissonSolver::with_cycle(g, s, Lateral::Neumann, None, opts.cycle)?;
     let (mut w, mut poisson_iterations) = match w0 {
         Some(w) => {
             if w.comps.len() != g.dims() || (0..g.dims()).any(|a| w.comps[a].len() != g.n_faces(a)) {
@@ -578,22 +581,32 @@ pub fn solve_fixed_support_from(
         let grad = action_gradient(g, s, &avg);
         // gp: the projected (preconditioned) gradient, a divergence-free field with zero boundary flux.
         let mut gp = grad.clone();
-        let pit = match opts.metric {
-            Metric::Euclidean => project(g, s, &ps, &mut gp, &mut phi, opts.poisson_tol)?,
+        // `raw`: the unprojected gradient's squared norm in the metric.
+        let (pit, raw) = match opts.metric {
+            Metric::Euclidean => {
+                let raw = grad.dot(&grad);
+                (project(g, s, &ps, &mut gp, &mut phi, opts.poisson_tol)?, raw)
+            }
             Metric::Density => {
                 let omega = face_weights(g, s, &w, &avg, opts.density_floor);
                 for (x, o) in gp.comps.iter_mut().zip(&omega.comps) {
                     x.iter_mut().zip(o).for_each(|(x, o)| *x *= o);
                 }
-                let wps = PoissonSolver::new_weighted(g, s, Lateral::Neumann, Some(&omega))?;
-                project_weighted(g, s, &wps, &omega, &mut gp, &mut phi, opts.poisson_tol)?
+                let raw = gp.dot(&grad);
+                let wps = PoissonSolver::with_cycle(g, s, Lateral::Neumann, Some(&omega), opts.cycle)?;
+                (project_weighted(g, s, &wps, &omega, &mut gp, &mut phi, opts.poisson_tol)?, raw)
             }
         };
         poisson_iterations += pit;
         let gg = gp.dot(&grad);
         let snorm = (vol * gg.max(0.0)).sqrt();
         if k == 0 {
-            s0 = snorm.max(f64::MIN_POSITIVE);
+            // A start that is already stationary (the Laplace field of a translation on its cylinder is the exact
+            // optimum) has a projected gradient made of the Poisson solve's error alone: relative to itself it
+            // would read 1, and the descent would wander along the action's flat directions. Measured against
+            // the unprojected gradient instead, it stops at once.
+            let raw_norm = (vol * raw.max(0.0)).sqrt();
+            s0 = if snorm <= opts.tol * raw_norm { raw_norm } else { snorm }.max(f64::MIN_POSITIVE);
         }
         rel = snorm / s0;
         if rel <= opts.tol || snorm == 0.0 {

@@ -37,7 +37,7 @@ use super::density::Density;
 use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution, DENSITY_FLOOR_EVOLVING};
 use super::grid::{cell_average, divergence, gradient, FaceField, SpaceTimeGrid, Support};
 use super::levelset::{advance, reinitialise, signed_distance, LevelGrid};
-use super::poisson::{Lateral, PoissonSolver};
+use super::poisson::{Cycle, Lateral, PoissonSolver};
 use super::SpacetimeError;
 use std::time::Instant;
 
@@ -95,9 +95,14 @@ impl Default for EvolvingOptions {
                 poisson_tol: 1e-6,
                 continuity_tol: 1e-4,
                 density_floor: DENSITY_FLOOR_EVOLVING,
+                cycle: EVOLVING_CYCLE,
                 ..Default::default()
             },
-            polish: DescentOptions { density_floor: DENSITY_FLOOR_EVOLVING, ..Default::default() },
+            polish: DescentOptions {
+                density_floor: DENSITY_FLOOR_EVOLVING,
+                cycle: EVOLVING_CYCLE,
+                ..Default::default()
+            },
             initial: InitialSupport::InterpolatedDistance,
             forbidden: None,
             required: None,
@@ -210,7 +215,7 @@ pub fn solve_evolving(
     }
     let start_field = loop {
         let fp = Problem { support: flow.clone(), ..boxed.clone() };
-        let ps = PoissonSolver::new(&g, &flow, Lateral::Neumann)?;
+        let ps = PoissonSolver::with_cycle(&g, &flow, Lateral::Neumann, None, EVOLVING_CYCLE)?;
         let (laplace, _) = super::descent::initial_field(&fp, &ps, opts.stage.poisson_tol)?;
         // (Cells pinned by the end densities stay, as before: they carry mass.)
         let bad: Vec<usize> = (0..n)
@@ -541,6 +546,14 @@ fn directions(dims: usize) -> Vec<Vec<f64>> {
     }
 }
 
+/// The multigrid cycle of the evolving loop's Poisson solves: the V-cycle its growth rule was tuned with. The
+/// K-cycle ([`Cycle::K`]) needs 2-3x fewer iterations and converges where the V-cycle stalls, but the support
+/// decisions follow the solves' errors: on the dilation test, with K-cycle solves to 1e-7..1e-10 and with exact (faer) ones, the support stops
+/// after one update, 44 cone cells short, at W2^2 +2.0% (the V-cycle: +0.9%, 20 short); a lower growth factor
+/// (2) then fixes the dilation but overshoots the translation (276 cells off the cylinder). The rule needs a
+/// criterion that does not depend on the solver's error before it can take the faster cycle.
+const EVOLVING_CYCLE: Cycle = Cycle::V;
+
 /// A band cell joins the support when the stage multiplied its seeded density by at least this.
 const GROWTH: f64 = 4.0;
 
@@ -596,7 +609,7 @@ fn seeded(
         if wp.check_support().is_err() {
             return Ok(fallback(&domain));
         }
-        let ps = PoissonSolver::new(g, &wp.support, Lateral::Neumann)?;
+        let ps = PoissonSolver::with_cycle(g, &wp.support, Lateral::Neumann, None, EVOLVING_CYCLE)?;
         let (laplace, _) = super::descent::initial_field(&wp, &ps, tol)?;
         let mut start = restrict_exact(g, &wp.support, w, &wp);
         for (x, y) in start.comps.iter_mut().zip(&laplace.comps) {
@@ -704,7 +717,7 @@ fn restrict(g: &SpaceTimeGrid, s: &Support, w: &FaceField, p: &Problem) -> Resul
         // an enormous action and stalls the next descent).
         let omega =
             super::descent::face_weights(g, s, &out, &super::descent::averages(g, &out), DENSITY_FLOOR_EVOLVING);
-        let ps = PoissonSolver::new_weighted(g, s, Lateral::Neumann, Some(&omega))?;
+        let ps = PoissonSolver::with_cycle(g, s, Lateral::Neumann, Some(&omega), EVOLVING_CYCLE)?;
         let mut phi = vec![0.0; g.n_cells()];
         ps.solve(&div, &mut phi, 1e-12, 2000)?;
         let mut gp = FaceField::zeros(g);
@@ -713,7 +726,8 @@ fn restrict(g: &SpaceTimeGrid, s: &Support, w: &FaceField, p: &Problem) -> Resul
             x.iter_mut().zip(gpa).zip(o).for_each(|((x, gpa), o)| *x += o * gpa);
         }
         // The weighted solve is less accurate on strong contrasts: finish with the unweighted one.
-        super::descent::restore_continuity(g, s, &PoissonSolver::new(g, s, Lateral::Neumann)?, &mut out, 1e-13)?;
+        let ps = PoissonSolver::with_cycle(g, s, Lateral::Neumann, None, EVOLVING_CYCLE)?;
+        super::descent::restore_continuity(g, s, &ps, &mut out, 1e-13)?;
     }
     if super::descent::action(g, s, &out).is_finite() {
         Ok(out)

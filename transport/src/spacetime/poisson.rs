@@ -13,10 +13,12 @@
 //! Pure-Neumann components make `A` singular with the constants as kernel; the right-hand side is projected onto
 //! the range (zero mean per floating component) and so is every iterate, so CG returns the zero-mean solution.
 //!
-//! The solver is conjugate gradients preconditioned by one symmetric geometric-multigrid V-cycle: Galerkin
-//! coarsening by aggregation of 2 cells per axis (the coarse operator is `P^T A P` for piecewise-constant `P`,
-//! which on a masked grid keeps the mask, the Neumann/Dirichlet conditions and the anisotropy `dt != dx` without
-//! special cases), damped Jacobi smoothing before and after, a dense Cholesky factorisation on the coarsest level.
+//! The solver is conjugate gradients preconditioned by one geometric-multigrid cycle: Galerkin coarsening by
+//! aggregation of 2 cells per axis (the coarse operator is `P^T A P` for piecewise-constant `P`, which on a masked
+//! grid keeps the mask, the Neumann/Dirichlet conditions and the anisotropy `dt != dx` without special cases),
+//! damped Jacobi smoothing before and after, a dense Cholesky factorisation on the coarsest level. The default
+//! [`Cycle::K`] aggregates only the strongly coupled axes (semi-coarsening) and solves every coarse level by two
+//! flexible-CG iterations (a K-cycle); [`Cycle::V`] halves every axis and recurses once (a V-cycle).
 //! When the support is the whole box, the condition Neumann and the operator unweighted, the operator is separable
 //! and [`PoissonSolver::solve`] solves it exactly by discrete cosine transforms instead (`spectral.rs`).
 //! With feature `oracle`, [`PoissonSolver::direct_solve`] solves the same system by faer's sparse Cholesky.
@@ -32,6 +34,23 @@ pub enum Lateral {
     Neumann,
     /// `phi` prescribed on the boundary face: equation (31).
     Dirichlet,
+}
+
+/// The multigrid cycle that preconditions CG.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Cycle {
+    /// Semi-coarsening (only the strongly coupled axes are aggregated) and a K-cycle (two flexible-CG iterations
+    /// on every coarse level, Notay and Vassilevski 2008): the iteration count grows much less with the depth and
+    /// with `dt / dx` than the V-cycle's. To 1e-9 (`cargo bench --bench spacetime -- poisson`): on 16 x 64^2,
+    /// 17-18 iterations where [`Cycle::V`] takes 43-44, in about the same time (a K-cycle costs about 2.3
+    /// V-cycles), and 18 on the box with density weights down to 1e-9 of their peak, where the V-cycle had not
+    /// converged after 2000; on 64 x 128^2, 16-17 against 39-50 with density weights, 1.3-2.0x faster.
+    #[default]
+    K,
+    /// Aggregation of 2 cells along every axis and one V-cycle: the earlier solver, kept for the evolving-support
+    /// loop, whose support-growth rule was tuned with it (with exact solves the dilation test's support stops
+    /// after one update; see the evolving module).
+    V,
 }
 
 /// What one solve did.
@@ -93,14 +112,45 @@ impl Level {
         });
     }
 
-    fn coarsen(&self) -> Option<Level> {
+    /// Aggregation factor per axis (1 or 2) for the next coarser level: semi-coarsening, so only the axes
+    /// strongly coupled relative to the strongest one are halved. Pointwise Jacobi cannot smooth the error along a
+    /// weakly coupled axis (time when `dt > dx`: the couplings scale as `1 / h_a^2`), so halving that axis leaves
+    /// error modes neither the smoother nor the coarse grid reduces. Each halving of the other axes halves the
+    /// ratio (the aggregated couplings are sums over the aggregates' faces), so the axis joins a few levels down.
+    fn aggregation(&self) -> Vec<usize> {
+        let d = self.shape.len();
+        let strength: Vec<f64> = (0..d)
+            .map(|a| {
+                let (sum, count) =
+                    self.coef[a].iter().filter(|&&k| k > 0.0).fold((0.0, 0usize), |(s, n), &k| (s + k, n + 1));
+                if self.shape[a] > 1 && count > 0 {
+                    sum / count as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let strongest = strength.iter().cloned().fold(0.0, f64::max);
+        (0..d).map(|a| if self.shape[a] > 1 && strength[a] >= SEMI_COARSENING * strongest { 2 } else { 1 }).collect()
+    }
+
+    /// The next coarser level (Galerkin, piecewise-constant aggregation) and every cell's aggregate in it.
+    /// With `semi`, only the axes [`Level::aggregation`] picks are halved; otherwise every axis is.
+    fn coarsen(&self, semi: bool) -> Option<(Level, Vec<usize>)> {
         if self.shape.iter().all(|&n| n == 1) {
             return None;
         }
-        let shape: Vec<usize> = self.shape.iter().map(|&n| n.div_ceil(2)).collect();
+        let factor =
+            if semi { self.aggregation() } else { self.shape.iter().map(|&n| if n > 1 { 2 } else { 1 }).collect() };
+        if factor.iter().all(|&f| f == 1) {
+            return None;
+        }
+        let shape: Vec<usize> = self.shape.iter().zip(&factor).map(|(&n, &f)| n.div_ceil(f)).collect();
         let strides = strides_of(&shape);
         let n: usize = shape.iter().product();
         let d = shape.len();
+        let parents: Vec<usize> =
+            (0..self.n).map(|c| (0..d).map(|a| self.coord(c, a) / factor[a] * strides[a]).sum()).collect();
         let mut coef = vec![vec![0.0; n]; d];
         let mut diag_extra = vec![0.0; n];
         let mut active = vec![false; n];
@@ -108,12 +158,13 @@ impl Level {
             if self.diag[c] == 0.0 {
                 continue;
             }
-            let parent = self.parent(c, &strides);
+            let parent = parents[c];
             active[parent] = true;
             let mut couplings = 0.0;
             for a in 0..d {
                 let k = self.coef[a][c];
-                if k != 0.0 && self.coord(c, a) % 2 == 1 {
+                // The coupling to the +a neighbour crosses into the next aggregate (otherwise it is internal).
+                if k != 0.0 && (self.coord(c, a) + 1) % factor[a] == 0 {
                     coef[a][parent] += k;
                 }
                 couplings += k;
@@ -138,11 +189,7 @@ impl Level {
             // An isolated coarse cell without coupling or Dirichlet term: keep it solvable (its value is 0).
             diag[c] = if s > 0.0 { s } else { 1.0 };
         }
-        Some(Level::with_lower(shape, strides, n, coef, diag))
-    }
-
-    fn parent(&self, c: usize, coarse_strides: &[usize]) -> usize {
-        (0..self.shape.len()).map(|a| self.coord(c, a) / 2 * coarse_strides[a]).sum()
+        Some((Level::with_lower(shape, strides, n, coef, diag), parents))
     }
 }
 
@@ -159,16 +206,27 @@ pub struct PoissonSolver {
     omega: f64,
     /// Jacobi sweeps before and after the coarse correction.
     sweeps: usize,
+    /// The cycle.
+    cycle: Cycle,
     /// The exact transform solve, when the operator is separable (the whole box, Neumann all round, unweighted).
     spectral: Option<SpectralNeumann>,
 }
 
-const COARSEST: usize = 600;
+/// The coarsest level's size at most (dense Cholesky there): the semi-coarsened hierarchy of [`Cycle::K`] goes
+/// lower, since it rebuilds its factorisation for every density-weighted operator.
+const COARSEST_V: usize = 600;
+const COARSEST_K: usize = 128;
+
+/// An axis is aggregated when its mean coupling is at least this fraction of the strongest axis's.
+const SEMI_COARSENING: f64 = 0.25;
+
+/// The K-cycle's second coarse iteration is skipped below this relative residual (Notay's `t`).
+const KCYCLE_SKIP: f64 = 0.25;
 
 impl PoissonSolver {
     /// Build the operator and its multigrid hierarchy for `support` on `grid` with the given lateral condition.
     pub fn new(grid: &SpaceTimeGrid, support: &Support, lateral: Lateral) -> Result<Self, SpacetimeError> {
-        Self::new_weighted(grid, support, lateral, None)
+        Self::with_cycle(grid, support, lateral, None, Cycle::default())
     }
 
     /// The variable-coefficient operator `-div(omega grad)` with a positive weight `omega` per face (the
@@ -178,6 +236,17 @@ impl PoissonSolver {
         support: &Support,
         lateral: Lateral,
         weights: Option<&FaceField>,
+    ) -> Result<Self, SpacetimeError> {
+        Self::with_cycle(grid, support, lateral, weights, Cycle::default())
+    }
+
+    /// [`PoissonSolver::new_weighted`] with the given multigrid cycle.
+    pub fn with_cycle(
+        grid: &SpaceTimeGrid,
+        support: &Support,
+        lateral: Lateral,
+        weights: Option<&FaceField>,
+        cycle: Cycle,
     ) -> Result<Self, SpacetimeError> {
         if let Some(w) = weights {
             if w.comps.len() != grid.dims() || (0..grid.dims()).any(|a| w.comps[a].len() != grid.n_faces(a)) {
@@ -233,23 +302,33 @@ impl PoissonSolver {
         let fine = Level::with_lower(shape, strides, n, coef, diag);
         let floating = floating_components(&fine, support, lateral, grid);
         let mut levels = vec![fine];
-        while levels.last().map_or(false, |l| l.n > COARSEST) {
-            match levels.last().and_then(Level::coarsen) {
-                Some(next) => levels.push(next),
+        let mut parents = Vec::new();
+        let coarsest = if cycle == Cycle::K { COARSEST_K } else { COARSEST_V };
+        while levels.last().map_or(false, |l| l.n > coarsest) {
+            match levels.last().and_then(|l| l.coarsen(cycle == Cycle::K)) {
+                Some((next, up)) => {
+                    levels.push(next);
+                    parents.push(up);
+                }
                 None => break,
             }
-        }
-        let mut parents = Vec::new();
-        for l in 0..levels.len() - 1 {
-            let cs = levels[l + 1].strides.clone();
-            parents.push((0..levels[l].n).map(|c| levels[l].parent(c, &cs)).collect());
         }
         let coarsest = levels.last().expect("at least one level");
         let coarse_floating = level_floating(coarsest);
         let coarse_chol = dense_cholesky(coarsest, &coarse_floating)?;
         let separable = weights.is_none() && lateral == Lateral::Neumann && n > 1 && support.count() == n;
         let spectral = separable.then(|| SpectralNeumann::new(grid.shape(), grid.strides(), grid.spacing()));
-        Ok(PoissonSolver { levels, parents, floating, coarse_chol, coarse_floating, omega: 0.8, sweeps: 2, spectral })
+        Ok(PoissonSolver {
+            levels,
+            parents,
+            floating,
+            coarse_chol,
+            coarse_floating,
+            omega: 0.8,
+            sweeps: 2,
+            cycle,
+            spectral,
+        })
     }
 
     /// Number of multigrid levels.
@@ -344,8 +423,13 @@ impl PoissonSolver {
                 break;
             }
             z = self.precondition(&r);
+            // Flexible (Polak–Ribière) beta: the K-cycle preconditioner is not a fixed linear operator, and
+            // `r_new - r_old = -alpha q`.
             let rz_new = dot(&r, &z);
-            let beta = rz_new / rz;
+            let beta = match self.cycle {
+                Cycle::K => (rz_new + alpha * dot(&q, &z)) / rz,
+                Cycle::V => rz_new / rz,
+            };
             rz = rz_new;
             for i in 0..n {
                 p[i] = z[i] + beta * p[i];
@@ -358,11 +442,48 @@ impl PoissonSolver {
         Ok(SolveStats { iterations: it, relative_residual: rel })
     }
 
-    /// One V-cycle applied to `r` (the preconditioner; symmetric positive semi-definite).
+    /// One multigrid cycle applied to `r` (the preconditioner: a fixed symmetric positive semi-definite operator
+    /// for [`Cycle::V`], a nonlinear one for [`Cycle::K`], which is why CG takes the flexible `beta` there).
     pub fn precondition(&self, r: &[f64]) -> Vec<f64> {
         let mut z = self.vcycle(0, r);
         self.project_range(&mut z);
         z
+    }
+
+    /// The coarse-level solve of the K-cycle (Notay and Vassilevski, "Recursive Krylov-based multigrid cycles",
+    /// 2008): two flexible-CG iterations on level `l`, each preconditioned by that level's cycle, instead of the
+    /// V-cycle's single application. Pairwise aggregation with one coarse application per level loses a constant
+    /// factor of the error per level; the Krylov step at every level makes the iteration count independent of
+    /// the depth. The second iteration is skipped when the first already reduced the residual by `KCYCLE_SKIP`.
+    fn kcycle_solve(&self, l: usize, b: &[f64]) -> Vec<f64> {
+        let lev = &self.levels[l];
+        let n = lev.n;
+        let c1 = self.vcycle(l, b);
+        let mut v1 = vec![0.0; n];
+        lev.apply(&c1, &mut v1);
+        let rho1 = dot(&c1, &v1);
+        let a1 = dot(&c1, b);
+        if !(rho1 > 0.0) {
+            return c1;
+        }
+        let t1 = a1 / rho1;
+        let r2: Vec<f64> = (0..n).map(|i| b[i] - t1 * v1[i]).collect();
+        let bb = dot(b, b);
+        if dot(&r2, &r2) <= KCYCLE_SKIP * KCYCLE_SKIP * bb {
+            return c1.iter().map(|c| t1 * c).collect();
+        }
+        let c2 = self.vcycle(l, &r2);
+        let mut v2 = vec![0.0; n];
+        lev.apply(&c2, &mut v2);
+        let gamma = dot(&c2, &v1);
+        let beta = dot(&c2, &v2);
+        let a2 = dot(&c2, &r2);
+        let rho2 = beta - gamma * gamma / rho1;
+        if !(rho2 > 0.0) {
+            return c1.iter().map(|c| t1 * c).collect();
+        }
+        let (s1, s2) = (t1 - gamma * a2 / (rho1 * rho2), a2 / rho2);
+        (0..n).map(|i| s1 * c1[i] + s2 * c2[i]).collect()
     }
 
     fn vcycle(&self, l: usize, b: &[f64]) -> Vec<f64> {
@@ -388,7 +509,11 @@ impl PoissonSolver {
         for c in 0..n {
             bc[self.parents[l][c]] += b[c] - ax[c];
         }
-        let xc = self.vcycle(l + 1, &bc);
+        let xc = if self.cycle == Cycle::K && l + 2 < self.levels.len() {
+            self.kcycle_solve(l + 1, &bc)
+        } else {
+            self.vcycle(l + 1, &bc)
+        };
         for c in 0..n {
             if lev.diag[c] != 0.0 {
                 x[c] += xc[self.parents[l][c]];

@@ -1,0 +1,27 @@
+//! The evolving-support solver (Solver B) on a disk translation, for profiling and timing.
+//!
+//! `cargo run --release -p monge-transport --example evolving_profile -- [N=32] [NT=8]`: N^2 space cells, NT time
+//! cells; the disk (radius 0.2) moves by a quarter of the box, so `W2^2 = 0.0625`.
+
+use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
+use monge_transport::spacetime::Density;
+
+fn main() {
+    let arg = |i: usize, d: usize| std::env::args().nth(i).and_then(|a| a.parse().ok()).unwrap_or(d);
+    let (n, nt) = (arg(1, 32), arg(2, 8));
+    let r = 0.2;
+    let c = |j: usize| [0.5, 0.375 + 0.25 * j as f64 / nt as f64];
+    let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
+    let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
+    let t = std::time::Instant::now();
+    let e = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap();
+    let s = t.elapsed().as_secs_f64();
+    println!(
+        "{nt} x {n}^2: {s:.2} s, {} updates, {} descent its, {} Poisson CG its, W2^2 {:+.3}% of 0.0625, continuity {:.1e}",
+        e.history.len(),
+        e.solution.iterations,
+        e.solution.poisson_iterations,
+        100.0 * (e.solution.w2_squared - 0.0625) / 0.0625,
+        e.solution.continuity_residual
+    );
+}
