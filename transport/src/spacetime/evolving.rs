@@ -548,10 +548,11 @@ fn directions(dims: usize) -> Vec<Vec<f64>> {
 
 /// The multigrid cycle of the evolving loop's Poisson solves: the V-cycle its growth rule was tuned with. The
 /// K-cycle ([`Cycle::K`]) needs 2-3x fewer iterations and converges where the V-cycle stalls, but the support
-/// decisions follow the solves' errors: on the dilation test, with K-cycle solves to 1e-7..1e-10 and with exact (faer) ones, the support stops
-/// after one update, 44 cone cells short, at W2^2 +2.0% (the V-cycle: +0.9%, 20 short); a lower growth factor
-/// (2) then fixes the dilation but overshoots the translation (276 cells off the cylinder). The rule needs a
-/// criterion that does not depend on the solver's error before it can take the faster cycle.
+/// decisions follow the solves' errors. On the dilation test, with K-cycle solves to 1e-7..1e-10 and with exact
+/// (faer) ones, the support stops after one update, 44 cone cells short, at W2^2 +2.0% (the V-cycle: +0.9%, 20
+/// short); a lower growth factor (2) then fixes the dilation but overshoots the translation (276 cells off the
+/// cylinder). The rule needs a criterion that does not depend on the solver's error before it can take the
+/// faster cycle.
 const EVOLVING_CYCLE: Cycle = Cycle::V;
 
 /// A band cell joins the support when the stage multiplied its seeded density by at least this.
