@@ -98,11 +98,7 @@ impl Default for EvolvingOptions {
                 cycle: EVOLVING_CYCLE,
                 ..Default::default()
             },
-            polish: DescentOptions {
-                density_floor: DENSITY_FLOOR_EVOLVING,
-                cycle: EVOLVING_CYCLE,
-                ..Default::default()
-            },
+            polish: DescentOptions { density_floor: DENSITY_FLOOR_EVOLVING, ..Default::default() },
             initial: InitialSupport::InterpolatedDistance,
             forbidden: None,
             required: None,
@@ -546,7 +542,9 @@ fn directions(dims: usize) -> Vec<Vec<f64>> {
     }
 }
 
-/// The multigrid cycle of the evolving loop's Poisson solves: the V-cycle its growth rule was tuned with. The
+/// The multigrid cycle of the evolving loop's Poisson solves up to the last support decision (the start, the
+/// stages, the seeding and the restriction; the polish on the final support takes the default K-cycle): the
+/// V-cycle its growth rule was tuned with. The
 /// K-cycle ([`Cycle::K`]) needs 2-3x fewer iterations and converges where the V-cycle stalls, but the support
 /// decisions follow the solves' errors. On the dilation test, with K-cycle solves to 1e-7..1e-10 and with exact
 /// (faer) ones, the support stops after one update, 44 cone cells short, at W2^2 +2.0% (the V-cycle: +0.9%, 20

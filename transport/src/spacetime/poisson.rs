@@ -23,9 +23,10 @@
 //! and [`PoissonSolver::solve`] solves it exactly by discrete cosine transforms instead (`spectral.rs`).
 //! With feature `oracle`, [`PoissonSolver::direct_solve`] solves the same system by faer's sparse Cholesky.
 
-use super::grid::{dot, par_fill, strides_of, FaceField, SpaceTimeGrid, Support};
+use super::grid::{dot, par_fill, strides_of, FaceField, SpaceTimeGrid, Support, PAR_MIN};
 use super::spectral::SpectralNeumann;
 use super::SpacetimeError;
+use rayon::prelude::*;
 
 /// The condition on the swept surface `Gamma` (the temporal faces are always Neumann).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,49 +68,55 @@ struct Level {
     shape: Vec<usize>,
     strides: Vec<usize>,
     n: usize,
-    /// `coef[a][c]`: coupling between cell `c` and its `+a` neighbour (0 when absent).
+    /// `coef[a][c]`: coupling between cell `c` and its `+a` neighbour (0 when absent or inactive, so also on the
+    /// last cell along `a`: the `-a` coupling of cell `c` is `coef[a][c - stride]`, 0 on the first).
     coef: Vec<Vec<f64>>,
     /// Full diagonal (sum of couplings plus Dirichlet terms); 0 for inactive cells.
     diag: Vec<f64>,
-    /// `lower[a][c]`: coupling between cell `c` and its `-a` neighbour (a copy of `coef[a][c - stride]`).
-    lower: Vec<Vec<f64>>,
 }
 
 impl Level {
-    fn with_lower(shape: Vec<usize>, strides: Vec<usize>, n: usize, coef: Vec<Vec<f64>>, diag: Vec<f64>) -> Level {
-        let lower = (0..shape.len())
-            .map(|a| {
-                (0..n).map(|c| if (c / strides[a]) % shape[a] > 0 { coef[a][c - strides[a]] } else { 0.0 }).collect()
-            })
-            .collect();
-        Level { shape, strides, n, coef, diag, lower }
-    }
-
     fn coord(&self, c: usize, a: usize) -> usize {
         (c / self.strides[a]) % self.shape[a]
     }
 
+    /// `y = A x`, chunk by chunk, each term a branch-free pass over contiguous slices (so it vectorises): the
+    /// couplings are 0 wherever a neighbour is missing or inactive, and the diagonal is 0 on inactive cells, so
+    /// every product that the per-cell form skipped adds an exact zero. The terms are added in the same order in
+    /// every cell, so the result does not depend on the chunking or the thread count.
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let d = self.shape.len();
-        par_fill(y, |c, out| {
-            if self.diag[c] == 0.0 {
-                *out = 0.0;
-                return;
+        const CHUNK: usize = 4096;
+        let n = self.n;
+        let body = |lo: usize, yc: &mut [f64]| {
+            let hi = lo + yc.len();
+            for ((yi, di), xi) in yc.iter_mut().zip(&self.diag[lo..hi]).zip(&x[lo..hi]) {
+                *yi = di * xi;
             }
-            let mut s = self.diag[c] * x[c];
-            for a in 0..d {
+            for a in 0..self.shape.len() {
                 let st = self.strides[a];
-                let k = self.coef[a][c];
-                if k != 0.0 {
-                    s -= k * x[c + st];
+                let coef = &self.coef[a];
+                // The +a neighbour: cells c < n - st.
+                let end = hi.min(n.saturating_sub(st));
+                if end > lo {
+                    for ((yi, k), xn) in yc[..end - lo].iter_mut().zip(&coef[lo..end]).zip(&x[lo + st..end + st]) {
+                        *yi -= k * xn;
+                    }
                 }
-                let k = self.lower[a][c];
-                if k != 0.0 {
-                    s -= k * x[c - st];
+                // The -a neighbour: cells c >= st, coupling coef[c - st].
+                let begin = lo.max(st);
+                if hi > begin {
+                    let (k, xn) = (&coef[begin - st..hi - st], &x[begin - st..hi - st]);
+                    for ((yi, k), xn) in yc[begin - lo..].iter_mut().zip(k).zip(xn) {
+                        *yi -= k * xn;
+                    }
                 }
             }
-            *out = s;
-        });
+        };
+        if n < PAR_MIN {
+            body(0, y);
+        } else {
+            y.par_chunks_mut(CHUNK).enumerate().for_each(|(k, yc)| body(k * CHUNK, yc));
+        }
     }
 
     /// Aggregation factor per axis (1 or 2) for the next coarser level: semi-coarsening, so only the axes
@@ -189,7 +196,7 @@ impl Level {
             // An isolated coarse cell without coupling or Dirichlet term: keep it solvable (its value is 0).
             diag[c] = if s > 0.0 { s } else { 1.0 };
         }
-        Some((Level::with_lower(shape, strides, n, coef, diag), parents))
+        Some((Level { shape, strides, n, coef, diag }, parents))
     }
 }
 
@@ -299,7 +306,7 @@ impl PoissonSolver {
             }
             diag[c] = if s > 0.0 { s } else { 1.0 };
         }
-        let fine = Level::with_lower(shape, strides, n, coef, diag);
+        let fine = Level { shape, strides, n, coef, diag };
         let floating = floating_components(&fine, support, lateral, grid);
         let mut levels = vec![fine];
         let mut parents = Vec::new();
