@@ -44,6 +44,10 @@ pub struct Args {
     /// Plain projected gradient instead of FISTA in VOMT.
     #[arg(long)]
     pub no_fista: bool,
+    /// Cap the VOMT step at S / L (L the Lipschitz constant of the cost's gradient; Theorem 5.1 assumes S <= 2).
+    /// Without it, the exact line search (5.2b) alone.
+    #[arg(long, value_name = "S")]
+    pub step_cap: Option<f64>,
     /// Keep tets with all four vertices on the boundary.
     #[arg(long)]
     pub keep_boundary_tets: bool,
@@ -146,6 +150,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         vsem_iterations: args.iters,
         vomt_iterations: args.outer,
         fista: !args.no_fista,
+        step_cap: args.step_cap,
         remove_boundary_tets: !args.keep_boundary_tets,
         ..Default::default()
     };

@@ -2,7 +2,8 @@
 //! for a fixed number of outer iterations without Algorithm 5.1's stopping rule, and the first FISTA iteration whose
 //! cost reaches the projected gradient's last cost.
 //!
-//! `cargo run --release -p monge-transport --example vomt_curves -- MESH [OUTER=200] [VSEM_PER_PROJECTION=5]`
+//! `cargo run --release -p monge-transport --example vomt_curves -- MESH [OUTER=200] [VSEM_PER_PROJECTION=5] [CAP]`
+//! (`CAP`: the step cap `s` of `BallOptions::step_cap`, `alpha <= s / L`; none by default).
 
 use monge_geometry::{io::read_mesh, mesh::Mesh};
 use monge_transport::volume::{map_to_ball, BallMethod, BallOptions};
@@ -10,11 +11,12 @@ use monge_transport::volume::{map_to_ball, BallMethod, BallOptions};
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(path) = args.get(1) else {
-        eprintln!("usage: vomt_curves MESH [OUTER=200] [VSEM_PER_PROJECTION=5]");
+        eprintln!("usage: vomt_curves MESH [OUTER=200] [VSEM_PER_PROJECTION=5] [CAP]");
         std::process::exit(2);
     };
     let outer: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(200);
     let k: usize = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(5);
+    let step_cap: Option<f64> = args.get(4).and_then(|a| a.parse().ok());
     let mesh = match read_mesh(std::path::Path::new(path)) {
         Ok(Mesh::Volume(m)) => m,
         Ok(_) => {
@@ -33,6 +35,7 @@ fn main() {
             vomt_iterations: outer,
             vsem_iterations: k,
             stop_on_rise: false,
+            step_cap,
             ..Default::default()
         };
         let r = map_to_ball(&mesh, &opts).unwrap_or_else(|e| {

@@ -107,6 +107,9 @@ pub enum BallError {
     /// A mass per tet was given with the wrong length or a non-positive / non-finite entry.
     #[error("tet masses: {0}")]
     Masses(String),
+    /// [`BallOptions::step_cap`] is not a positive finite number.
+    #[error("the VOMT step cap must be positive and finite, got {0}")]
+    StepCap(f64),
     /// A linear solve failed.
     #[error("the {stage} linear solve failed: {reason}")]
     Solve {
@@ -148,6 +151,14 @@ pub struct BallOptions {
     /// `false` runs all `vomt_iterations` from each projected map, logs every cost, and returns the cheapest map
     /// met: the cost-against-iteration curves of the paper's Figures 6.4-6.5.
     pub stop_on_rise: bool,
+    /// Cap on the VOMT step: `alpha = min(alpha_exact, s / L)` with `L = 2 max nu` the Lipschitz constant of the
+    /// cost's gradient (Theorem 5.1 assumes `alpha <= 2/L`, i.e. `s <= 2`). `None` (default): the exact line
+    /// search (5.2b) alone, which on the shared meshes takes 1.4-3.1 times `2/L`; the plain projected gradient
+    /// then ends in a two-step cycle and FISTA climbs away from its best. With `Some(1.0)` on david_head_80k (200
+    /// iterations, 5 VSEM steps per projection) the plain method falls monotonically after its first step, and
+    /// FISTA reaches its 200th cost at iteration 13 (Figures 6.4-6.5; `tests/ball_maps.rs`). With `Some(2.0)`
+    /// FISTA's extrapolation is unstable again.
+    pub step_cap: Option<f64>,
     /// Remove tets with all four vertices on the boundary first.
     pub remove_boundary_tets: bool,
     /// Per-tet masses (mass-preserving variant); `None`: the tet volumes.
@@ -171,6 +182,7 @@ impl Default for BallOptions {
             vomt_iterations: 2,
             fista: true,
             stop_on_rise: true,
+            step_cap: None,
             remove_boundary_tets: true,
             masses: None,
             tolerance: 0.0,
@@ -487,6 +499,9 @@ impl Run<'_> {
 
 /// Maps a ball-like tet mesh onto the unit ball by VSEM or VOMT (see the module docs).
 pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, BallError> {
+    if let Some(s) = opts.step_cap.filter(|s| !(*s > 0.0 && s.is_finite())) {
+        return Err(BallError::StepCap(s));
+    }
     let start = Instant::now();
     let (p, input_volume, removed_tets) = prepare(input, opts)?;
     let t_prepare = start.elapsed().as_secs_f64();
@@ -563,6 +578,7 @@ fn vomt(run: &mut Run<'_>, f: &mut Vec<P3>, opts: &BallOptions, mut energy: f64)
     let mut best = if opts.stop_on_rise { (c, energy, Vec::new()) } else { (c, energy, f.clone()) };
     let mut hat_prev = f.clone();
     let mut lambda = 1.0f64;
+    let numax = nu.iter().cloned().fold(0.0, f64::max);
     for it in 1..=opts.vomt_iterations {
         let (mut num, mut den) = (0.0, 0.0);
         for ((a, b), &w) in f.iter().zip(v).zip(nu) {
@@ -570,7 +586,10 @@ fn vomt(run: &mut Run<'_>, f: &mut Vec<P3>, opts: &BallOptions, mut energy: f64)
             num += w * w * r2;
             den += w * w * w * r2;
         }
-        let alpha = if den > 0.0 { num / (2.0 * den) } else { 0.0 };
+        let mut alpha = if den > 0.0 { num / (2.0 * den) } else { 0.0 };
+        if let Some(s) = opts.step_cap {
+            alpha = alpha.min(s / (2.0 * numax));
+        }
         let hat: Vec<P3> =
             f.iter().zip(v).zip(nu).map(|((a, b), &w)| add(*a, scale(sub(*b, *a), 2.0 * alpha * w))).collect();
         let lambda_next = (1.0 + (1.0 + 4.0 * lambda * lambda).sqrt()) / 2.0;
