@@ -238,17 +238,19 @@ fn vomt_cost_decreases_and_fista_beats_200_projected_gradient_steps() {
 
 /// Figures 6.4-6.5 on the paper's David model (david_head_80k here) with the step capped at `1/L`, inside the
 /// bound `2/L` that Theorem 5.1 assumes (`BallOptions::step_cap`; the exact line search (5.2b) takes 1.6-3.1 times
-/// `2/L` on this mesh). The plain projected gradient falls monotonically after its first step (which rises by
-/// 1e-3 from the 5-step VSEM start) to 0.163362 at its 200th iteration; FISTA reaches that cost at iteration 13
-/// and goes below it (0.163315 at 16). The paper reports 0.16478 and 0.16465 for its David model.
+/// `2/L` on this mesh). From the 5-step VSEM start the plain projected gradient's first step rises (by 1e-3), then
+/// the cost falls monotonically to 0.163362 at the 200th iteration; from a converged start (60 VSEM steps) it
+/// falls from the first step on. FISTA reaches the 200th cost at iteration 13 (12 from the converged start) and
+/// goes below it (0.163315 at 16). The paper reports 0.16478 and 0.16465 for its David model.
 #[test]
 fn capped_fista_reaches_200_projected_gradient_steps_within_35_on_david() {
     let m = tets("david_head_80k");
-    let run = |fista: bool, iterations: usize| {
+    let run = |fista: bool, iterations: usize, start: Option<usize>| {
         let opts = BallOptions {
             method: BallMethod::Vomt,
             fista,
             vomt_iterations: iterations,
+            start_vsem_iterations: start,
             stop_on_rise: false,
             step_cap: Some(1.0),
             ..Default::default()
@@ -256,22 +258,24 @@ fn capped_fista_reaches_200_projected_gradient_steps_within_35_on_david() {
         let r = map_to_ball(&m, &opts).unwrap();
         r.history.iter().filter(|h| h.stage == "vomt").map(|h| h.transport_cost).collect::<Vec<f64>>()
     };
-    let pg = run(false, 200);
-    assert_eq!(pg.len(), 201);
-    let last = pg[200];
-    assert!(pg[1..].windows(2).all(|w| w[1] <= w[0]), "plain method not monotone after its first step");
-    let fista = run(true, 35);
-    let reach = fista.iter().position(|&c| c <= last * (1.0 + 1e-6));
-    let best = fista.iter().cloned().fold(f64::INFINITY, f64::min);
-    let pg_reach = pg.iter().position(|&c| c <= last * (1.0 + 1e-6));
-    eprintln!(
-        "david, step 1/L: PG {:.6} -> {last:.6} at 200 (within 1e-6 of it from {pg_reach:?}); FISTA reaches it at \
-         {reach:?}, best {best:.6}",
-        pg[0]
-    );
-    assert!(reach.is_some_and(|k| k <= 35), "FISTA never reached {last} in 35 iterations: {fista:?}");
-    assert!(best < last, "FISTA {best} not below PG's 200th {last}");
-    assert!(pg_reach.is_some_and(|k| k > 100), "PG reached its own 200th cost early: {pg_reach:?}");
+    for (start, falls_from) in [(None, 1), (Some(60), 0)] {
+        let pg = run(false, 200, start);
+        assert_eq!(pg.len(), 201);
+        let last = pg[200];
+        assert!(pg[falls_from..].windows(2).all(|w| w[1] <= w[0]), "start {start:?}: plain method not monotone");
+        let fista = run(true, 35, start);
+        let reach = fista.iter().position(|&c| c <= last * (1.0 + 1e-6));
+        let best = fista.iter().cloned().fold(f64::INFINITY, f64::min);
+        let pg_reach = pg.iter().position(|&c| c <= last * (1.0 + 1e-6));
+        eprintln!(
+            "david, step 1/L, start {start:?}: PG {:.6} -> {last:.6} at 200 (within 1e-6 of it from {pg_reach:?}); \
+             FISTA reaches it at {reach:?}, best {best:.6}",
+            pg[0]
+        );
+        assert!(reach.is_some_and(|k| k <= 35), "start {start:?}: FISTA never reached {last}: {fista:?}");
+        assert!(best < last, "start {start:?}: FISTA {best} not below PG's 200th {last}");
+        assert!(pg_reach.is_some_and(|k| k > 100), "start {start:?}: PG reached its 200th cost at {pg_reach:?}");
+    }
 }
 
 /// The curve mode of Figures 6.4-6.5: every outer iteration runs and is logged, and the map returned is the

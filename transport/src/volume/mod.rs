@@ -143,6 +143,9 @@ pub struct BallOptions {
     pub method: BallMethod,
     /// VSEM iterations `K` after the harmonic start (the paper: 5), also per VOMT projection.
     pub vsem_iterations: usize,
+    /// VSEM iterations of the map VOMT starts from, when not `vsem_iterations` (`None`). A converged start (60 on
+    /// david_head_80k) makes the capped plain projected gradient fall from its first step on.
+    pub start_vsem_iterations: Option<usize>,
     /// Outer VOMT iterations (the paper's practical setting: 2).
     pub vomt_iterations: usize,
     /// FISTA (5.17) in VOMT; otherwise the plain projected gradient (5.2).
@@ -179,6 +182,7 @@ impl Default for BallOptions {
         BallOptions {
             method: BallMethod::Vsem,
             vsem_iterations: 5,
+            start_vsem_iterations: None,
             vomt_iterations: 2,
             fista: true,
             stop_on_rise: true,
@@ -524,7 +528,11 @@ pub fn map_to_ball(input: &TetMesh, opts: &BallOptions) -> Result<BallResult, Ba
         .with_coordinates(&p.mesh.vertices);
     let mut run = Run { p: &p, sys, history: Vec::new(), start, lu: bres.lu_fallbacks, pcg: 0 };
     let src = p.mesh.vertices.clone();
-    let mut energy = run.vsem(&src, &mut f, opts.vsem_iterations, opts.tolerance, "vsem", true)?;
+    let start_iterations = match opts.method {
+        BallMethod::Vomt => opts.start_vsem_iterations.unwrap_or(opts.vsem_iterations),
+        BallMethod::Vsem => opts.vsem_iterations,
+    };
+    let mut energy = run.vsem(&src, &mut f, start_iterations, opts.tolerance, "vsem", true)?;
     if opts.method == BallMethod::Vomt {
         energy = vomt(&mut run, &mut f, opts, energy)?;
     }
