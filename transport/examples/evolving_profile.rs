@@ -1,9 +1,11 @@
 //! The evolving-support solver (Solver B) on a disk translation, for profiling and timing.
 //!
 //! `cargo run --release -p monge-transport --example evolving_profile -- [N=32] [NT=8]`: N^2 space cells, NT time
-//! cells; the disk (radius 0.2) moves by a quarter of the box, so `W2^2 = 0.0625`.
+//! cells; the disk (radius 0.2) moves by a quarter of the box, so `W2^2 = 0.0625`. A third argument `k` polishes
+//! with the K-cycle instead of the evolving loop's V-cycle.
 
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
+use monge_transport::spacetime::poisson::Cycle;
 use monge_transport::spacetime::Density;
 
 fn main() {
@@ -14,10 +16,15 @@ fn main() {
     let r0 = Density::ball(&[n, n], &c(0), r).unwrap();
     let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
     let t = std::time::Instant::now();
-    let e = solve_evolving(&r0, &r1, nt, &EvolvingOptions::default()).unwrap();
+    let mut opts = EvolvingOptions::default();
+    if std::env::args().nth(3).as_deref() == Some("k") {
+        opts.polish.cycle = Cycle::K;
+    }
+    let e = solve_evolving(&r0, &r1, nt, &opts).unwrap();
     let s = t.elapsed().as_secs_f64();
     println!(
-        "{nt} x {n}^2: {s:.2} s, {} updates, {} descent its, {} Poisson CG its, W2^2 {:+.3}% of 0.0625, continuity {:.1e}",
+        "{nt} x {n}^2, polish {:?}: {s:.2} s, {} updates, {} descent its, {} Poisson CG its, W2^2 {:+.3}% of 0.0625, continuity {:.1e}",
+        opts.polish.cycle,
         e.history.len(),
         e.solution.iterations,
         e.solution.poisson_iterations,

@@ -98,7 +98,11 @@ impl Default for EvolvingOptions {
                 cycle: EVOLVING_CYCLE,
                 ..Default::default()
             },
-            polish: DescentOptions { density_floor: DENSITY_FLOOR_EVOLVING, ..Default::default() },
+            polish: DescentOptions {
+                density_floor: DENSITY_FLOOR_EVOLVING,
+                cycle: EVOLVING_CYCLE,
+                ..Default::default()
+            },
             initial: InitialSupport::InterpolatedDistance,
             forbidden: None,
             required: None,
@@ -542,15 +546,15 @@ fn directions(dims: usize) -> Vec<Vec<f64>> {
     }
 }
 
-/// The multigrid cycle of the evolving loop's Poisson solves up to the last support decision (the start, the
-/// stages, the seeding and the restriction; the polish on the final support takes the default K-cycle): the
-/// V-cycle its growth rule was tuned with. The
-/// K-cycle ([`Cycle::K`]) needs 2-3x fewer iterations and converges where the V-cycle stalls, but the support
-/// decisions follow the solves' errors. On the dilation test, with K-cycle solves to 1e-7..1e-10 and with exact
-/// (faer) ones, the support stops after one update, 44 cone cells short, at W2^2 +2.0% (the V-cycle: +0.9%, 20
-/// short); a lower growth factor (2) then fixes the dilation but overshoots the translation (276 cells off the
-/// cylinder). The rule needs a criterion that does not depend on the solver's error before it can take the
-/// faster cycle.
+/// The multigrid cycle of every Poisson solve of the evolving loop (the start, the stages, the seeding, the
+/// restriction and the polish): the V-cycle its growth rule was tuned with. The K-cycle ([`Cycle::K`]) needs 2-3x
+/// fewer iterations and converges where the V-cycle stalls, but the support decisions follow the solves' errors.
+/// On the dilation test, with K-cycle solves to 1e-7..1e-10 and with exact (faer) ones, the support stops after
+/// one update, 44 cone cells short, at W2^2 +2.0% (the V-cycle: +0.9%, 20 short); a lower growth factor (2) then
+/// fixes the dilation but overshoots the translation (276 cells off the cylinder). The rule needs a criterion
+/// that does not depend on the solver's error before it can take the faster cycle. The polish alone with the
+/// K-cycle passed the tests and gave +0.010% instead of +0.015% on the 8 x 32^2 disk translation, but +1.25%
+/// instead of +0.56% on 16 x 64^2 (same support, 27 updates), so it keeps the V-cycle too.
 const EVOLVING_CYCLE: Cycle = Cycle::V;
 
 /// A band cell joins the support when the stage multiplied its seeded density by at least this.
