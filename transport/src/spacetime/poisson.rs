@@ -45,7 +45,7 @@ pub enum Cycle {
     /// with `dt / dx` than the V-cycle's. To 1e-9 (`cargo bench --bench spacetime -- poisson`): on 16 x 64^2,
     /// 17-18 iterations where [`Cycle::V`] takes 43-44, in about the same time (a K-cycle costs about 2.3
     /// V-cycles), and 18 on the box with density weights down to 1e-9 of their peak, where the V-cycle had not
-    /// converged after 2000; on 64 x 128^2, 16-17 against 39-50 with density weights, 1.3-2.0x faster.
+    /// converged after 2000; on 64 x 128^2, 16-17 against 39-50 with density weights, 1.6-2.3x faster.
     #[default]
     K,
     /// Aggregation of 2 cells along every axis and one V-cycle: the earlier solver, kept for the evolving-support
