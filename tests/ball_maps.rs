@@ -197,6 +197,8 @@ fn affine_images_of_balls_map_back_with_small_stretch_std() {
 /// (`stop_on_rise: false`, the `vomt_curves` example), neither curve keeps falling: the VSEM projection pulls every
 /// iterate back towards its own fixed point, and on spot_18k FISTA's best cost in 200 iterations (0.9180) stays
 /// above the plain method's 200th (0.9119); see `vomt_without_the_stopping_rule_runs_every_step_and_keeps_the_best`.
+/// The exact line search (5.2b) steps beyond Theorem 5.1's `2/L` there; with the step capped at `1/L` the figures'
+/// claim holds on the David model: `capped_fista_reaches_200_projected_gradient_steps_within_35_on_david`.
 #[test]
 fn vomt_cost_decreases_and_fista_beats_200_projected_gradient_steps() {
     let m = tets("ellipsoid_ball");
