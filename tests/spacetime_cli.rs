@@ -187,3 +187,28 @@ fn space_time_masks() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `--multilevel` solves the 4 x 16^2 grid first and starts from its support and field; other methods refuse it.
+#[test]
+fn multilevel_solves_the_coarse_grid_first() {
+    let d = tmp("multilevel");
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    disk_png(&a, 32, [0.5, 0.375], 0.2);
+    disk_png(&b, 32, [0.5, 0.625], 0.2);
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let run = |extra: &[&str]| {
+        monge(&[&["spacetime", "--from", a, "--to", b, "--frames", "8", "--json"][..], extra].concat())
+    };
+    let o = run(&["--multilevel"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+    assert_eq!(v["levels"], 2, "{v}");
+    // A shift of 8 cells of 32: W2^2 = 0.0625.
+    let w2 = v["w2_squared"].as_f64().unwrap();
+    assert!((w2 - 0.0625).abs() < 0.0625 * 2e-3, "W2^2 {w2}");
+    assert!(v["continuity_residual"].as_f64().unwrap() < 1e-8);
+    let o = run(&["--method", "bb", "--multilevel"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("evolving only") && err.trim().lines().count() == 1, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -56,6 +56,11 @@ pub struct Args {
     /// evolving).
     #[arg(long)]
     pub iterations: Option<usize>,
+    /// Solve coarse to fine (evolving only): start from the support and field found on the grid coarsened by 2
+    /// along every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes
+    /// even; ignored with --support-constraint or --required). Several times faster on large grids.
+    #[arg(long)]
+    pub multilevel: bool,
     /// Write PNG frames, an animated GIF and the swept surface (VTK) here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -85,6 +90,9 @@ struct Report {
     initial_support_cells: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     support_updates: Option<usize>,
+    /// Grids solved, coarse levels included (evolving only; 1 without `--multilevel`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    levels: Option<usize>,
 }
 
 fn input(e: SpacetimeError) -> CliError {
@@ -135,6 +143,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "--required applies to --method evolving only (the other methods keep the allowed support fixed)".into(),
         ));
     }
+    if args.multilevel && args.method != Method::Evolving {
+        return Err(CliError::InvalidArgument("--multilevel applies to --method evolving only".into()));
+    }
     let support = allowed.as_ref().map(|active| Support { active: active.clone() });
     let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
     // Refuse to overwrite before computing.
@@ -168,6 +179,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             let mut opts = EvolvingOptions {
                 forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
                 required,
+                multilevel: args.multilevel,
                 ..Default::default()
             };
             if let Some(k) = args.iterations {
@@ -203,6 +215,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         support_cells: evolved.as_ref().map(|e| e.solution.support.count()),
         initial_support_cells: evolved.as_ref().map(|e| e.initial_support.count()),
         support_updates: evolved.as_ref().map(|e| e.history.len()),
+        levels: evolved.as_ref().map(|e| e.levels),
     };
     eprintln!(
         "spacetime ({}): grid {:?}, action {:.6e}, W2^2 {:.6e}, {} iterations, continuity residual {:.2e}, {:.2} s",

@@ -2,7 +2,8 @@
 //!
 //! `cargo run --release -p monge-transport --example evolving_profile -- [N=32] [NT=8]`: N^2 space cells, NT time
 //! cells; the disk (radius 0.2) moves by a quarter of the box, so `W2^2 = 0.0625`. A third argument `k` polishes
-//! with the K-cycle instead of the evolving loop's V-cycle.
+//! with the K-cycle instead of the evolving loop's V-cycle, `m` solves coarse to fine
+//! ([`EvolvingOptions::multilevel`]). The support updates go to stderr.
 
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
 use monge_transport::spacetime::poisson::Cycle;
@@ -17,11 +18,16 @@ fn main() {
     let r1 = Density::ball(&[n, n], &c(nt), r).unwrap();
     let t = std::time::Instant::now();
     let mut opts = EvolvingOptions::default();
-    if std::env::args().nth(3).as_deref() == Some("k") {
-        opts.polish.cycle = Cycle::K;
+    match std::env::args().nth(3).as_deref() {
+        Some("k") => opts.polish.cycle = Cycle::K,
+        Some("m") => opts.multilevel = true,
+        _ => {}
     }
     let e = solve_evolving(&r0, &r1, nt, &opts).unwrap();
     let s = t.elapsed().as_secs_f64();
+    for (k, u) in e.history.iter().enumerate() {
+        eprintln!("update {k}: action {:.6}, {} cells (+{} -{})", u.action, u.cells, u.added, u.removed);
+    }
     println!(
         "{nt} x {n}^2, polish {:?}: {s:.2} s, {} updates, {} descent its, {} Poisson CG its, W2^2 {:+.3}% of 0.0625, continuity {:.1e}",
         opts.polish.cycle,

@@ -25,9 +25,11 @@
 //!    reinitialised as a signed distance, so the support moves as a surface (no isolated cells join or leave, and
 //!    small protrusions do not break off, the point of Section 4.1).
 //! 5. The stage's field is carried to the new support, the mass left in the band cells that did not join routed
-//!    back by one density-weighted Neumann projection (then an exact unweighted one). A support that stops moving
-//!    is tested again with a stage four times longer, then the loop ends and a last fixed-support descent polishes
-//!    the field, cells the mass has not reached being seeded first (or dropped, when nothing can reach them).
+//!    back by one density-weighted Neumann projection (then an exact unweighted one); when that leaves a negative
+//!    density, the removals are refused and only the additions kept. A support that stops moving is tested again
+//!    with a stage four times longer (not on the refined levels of [`EvolvingOptions::multilevel`]), then the loop
+//!    ends and a last fixed-support descent polishes the field, cells the mass has not reached being seeded first
+//!    (or dropped, when nothing can reach them).
 //!
 //! Adding cells never raises the optimal action (a larger feasible set) and cells leave only when empty;
 //! [`EvolvingSolution::history`] records the action of every stage. The stages are inexact (short descents), so
@@ -35,7 +37,7 @@
 
 use super::density::Density;
 use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution, DENSITY_FLOOR_EVOLVING};
-use super::grid::{cell_average, divergence, gradient, FaceField, SpaceTimeGrid, Support};
+use super::grid::{cell_average, divergence, gradient, prolong, FaceField, SpaceTimeGrid, Support};
 use super::levelset::{advance, reinitialise, signed_distance, LevelGrid};
 use super::poisson::{Cycle, Lateral, PoissonSolver};
 use super::SpacetimeError;
@@ -75,11 +77,15 @@ pub struct EvolvingOptions {
     /// A cell on `Gamma` leaves the support when a stage drains it (divides its density by 4) below this fraction
     /// of the support's mean density. (A band cell joins when a stage multiplies its seeded density by 4.)
     pub threshold: f64,
-    /// Start from the support found on the grid coarsened by 2 along every axis (recursively, while the coarse
-    /// grid keeps at least `MULTILEVEL_MIN_SPACE` cells per space axis and 4 time cells, all sizes even). Off by
-    /// default: on the 16 x 64 x 64 disk translation it took 228 s instead of 349 s and reached W2^2 +0.27%
-    /// instead of +0.56%, but the refined start overshoots by a coarse cell and the loop then ran out of updates
-    /// without trimming it (3,820 cells off the cylinder instead of 616). Ignored with masks or a given start.
+    /// Start from the support and field found on the grid coarsened by 2 along every axis (recursively, while the
+    /// coarse grid keeps at least `MULTILEVEL_MIN_SPACE` cells per space axis and 4 time cells, all sizes even):
+    /// the coarse support refined, the coarse field carried over divergence free (Raviart–Thomas interpolation),
+    /// one support test per refined level instead of two, and coarse polishes a stage long. Ignored with masks or
+    /// a given start.
+    /// On the 16 x 64 x 64 disk translation (`examples/evolving_profile.rs`) it took 131 s instead of 446 s and
+    /// reached W2^2 +0.11% instead of +0.56%, but its support is half as large again (13,384 cells against
+    /// 8,924): the refined start overshoots by up to a coarse cell, and removing those cells is refused (routing
+    /// their little mass back leaves a negative density). Hence off by default.
     pub multilevel: bool,
 }
 
@@ -181,10 +187,15 @@ pub fn solve_evolving(
     }
     let pinned = Pins::new(&g, &boxed, opts)?;
     let coarse = coarse_support(from, to, nt, opts)?;
-    let levels = coarse.as_ref().map_or(1, |c| c.2 + 1);
-    let (mut psi, initial) = match coarse {
-        Some((s, initial, _)) => (signed_distance(&LevelGrid { shape: g.shape(), h: g.spacing() }, &s.active), initial),
-        None => initial_level_set(&g, &boxed, &opts.initial, &pinned)?,
+    let levels = coarse.as_ref().map_or(1, |c| c.levels + 1);
+    let (mut psi, initial, coarse_field) = match coarse {
+        Some(c) => {
+            (signed_distance(&LevelGrid { shape: g.shape(), h: g.spacing() }, &c.support.active), c.initial, Some(c.w))
+        }
+        None => {
+            let (psi, initial) = initial_level_set(&g, &boxed, &opts.initial, &pinned)?;
+            (psi, initial, None)
+        }
     };
     let lg = LevelGrid { shape: g.shape(), h: g.spacing() };
     let mut support = pinned.apply(&psi);
@@ -222,7 +233,10 @@ pub fn solve_evolving(
             .filter(|&c| flow.active[c] && (asked(c) || !pinned.required[c]) && cell_average(&g, &laplace, c, 0) <= 0.0)
             .collect();
         if bad.is_empty() {
-            break laplace;
+            // The coarse level's field, carried to this grid, is a far better start than the Laplace field.
+            let prolonged =
+                coarse_field.as_ref().filter(|_| flow == support).and_then(|w| restrict(&g, &flow, w, &boxed).ok());
+            break prolonged.unwrap_or(laplace);
         }
         for &c in &bad {
             flow.active[c] = false;
@@ -281,31 +295,34 @@ pub fn solve_evolving(
         reinitialise(&lg, &mut psi);
         pinned.clamp(&mut psi, hmin);
         let next = pinned.apply(&psi);
-        let added = (0..n).filter(|&c| next.active[c] && !support.active[c]).count();
-        let removed = (0..n).filter(|&c| !next.active[c] && support.active[c]).count();
-        history.push(SupportUpdate { action: stage.action, cells: next.count(), added, removed });
-        let target = if added == 0 && removed == 0 { support.clone() } else { next.clone() };
+        let previous = support.clone();
         // The stage's field on the new support: the mass left in dropped band (or emptied) cells is routed back.
-        match restrict(&g, &target, &stage.w, &boxed) {
+        match restrict(&g, &next, &stage.w, &boxed) {
             Ok(r) => {
                 w = r;
-                support = target;
+                support = next;
             }
             Err(_) => {
                 // That drove a density negative: keep the previous field (exact on any superset of its support)
-                // and every cell it lives on.
-                let mut grown = target;
+                // and every cell it lives on; `Psi` follows the support it got.
+                let mut grown = next.clone();
                 (0..n).for_each(|c| grown.active[c] |= support.active[c]);
                 w = restrict_exact(&g, &grown, &w, &boxed);
-                if grown != support {
+                if grown != next {
                     psi = signed_distance(&lg, &grown.active);
                 }
                 support = grown;
             }
         }
+        // What the update changed (a refused removal changes nothing: the loop must not take it for progress,
+        // or it proposes the same removal again at every update).
+        let added = (0..n).filter(|&c| support.active[c] && !previous.active[c]).count();
+        let removed = (0..n).filter(|&c| !support.active[c] && previous.active[c]).count();
+        history.push(SupportUpdate { action: stage.action, cells: support.count(), added, removed });
         if added == 0 && removed == 0 {
             unchanged += 1;
-            if unchanged >= 2 {
+            // A refined start already passed the coarse level's longer test.
+            if unchanged >= 2 || coarse_field.is_some() {
                 break;
             }
         } else {
@@ -341,15 +358,25 @@ const BROKEN_FLOW: f64 = 1e-8;
 /// Coarse grids keep at least this many cells per space axis.
 const MULTILEVEL_MIN_SPACE: usize = 16;
 
-/// The support solved on the grid coarsened by 2 along every axis, refined back (a fine cell is in when its coarse
-/// parent is), with the coarsest level's initial support and the number of coarse levels; `None` when the
-/// multilevel start does not apply.
+/// The solution of the grid coarsened by 2 along every axis, carried to the fine grid.
+struct CoarseStart {
+    /// The coarse support refined (a fine cell is in when its coarse parent is).
+    support: Support,
+    /// The coarse field prolonged ([`prolong`]): divergence free, but with the coarse end densities.
+    w: FaceField,
+    /// The coarsest level's initial support.
+    initial: InitialSupport,
+    /// Coarse levels solved.
+    levels: usize,
+}
+
+/// The start of the multilevel solve; `None` when it does not apply.
 fn coarse_support(
     from: &Density,
     to: &Density,
     nt: usize,
     opts: &EvolvingOptions,
-) -> Result<Option<(Support, InitialSupport, usize)>, SpacetimeError> {
+) -> Result<Option<CoarseStart>, SpacetimeError> {
     let applies = opts.multilevel
         && opts.initial == InitialSupport::InterpolatedDistance
         && opts.forbidden.is_none()
@@ -372,7 +399,13 @@ fn coarse_support(
         }
         Density::from_values(shape, values)
     };
-    let sol = solve_evolving(&coarse(from)?, &coarse(to)?, nt / 2, opts)?;
+    // A coarse level only has to give the next one its start: its polish is a stage's length, not a full descent
+    // (on 32 x 64^2, 400 polish iterations took 120 s, three times the rest of that level).
+    let coarse_opts = EvolvingOptions {
+        polish: DescentOptions { max_iter: opts.stage.max_iter, ..opts.polish.clone() },
+        ..opts.clone()
+    };
+    let sol = solve_evolving(&coarse(from)?, &coarse(to)?, nt / 2, &coarse_opts)?;
     let cg = &sol.solution.grid;
     let fine = SpaceTimeGrid::new(nt, &from.shape)?;
     let active = (0..fine.n_cells())
@@ -381,7 +414,8 @@ fn coarse_support(
             sol.solution.support.active[parent]
         })
         .collect();
-    Ok(Some((Support { active }, sol.initial, sol.levels)))
+    let w = prolong(cg, &fine, &sol.solution.w);
+    Ok(Some(CoarseStart { support: Support { active }, w, initial: sol.initial, levels: sol.levels }))
 }
 
 /// Which cells the support must and must not contain.

@@ -193,6 +193,45 @@ fn par_zip_mut<F: Fn(&mut f64, f64) + Sync>(x: &mut [f64], y: &[f64], f: F) {
     }
 }
 
+/// The field `w` of `coarse` carried to `fine`, whose cells are half as wide along every axis: the lowest-order
+/// Raviart–Thomas interpolation, each component linear along its own axis and constant across the others. Every
+/// fine cell then has its coarse parent's divergence (the differences along an axis are halved with the width),
+/// so a divergence-free field stays divergence free, and the fluxes through `Gamma` stay zero.
+pub(crate) fn prolong(coarse: &SpaceTimeGrid, fine: &SpaceTimeGrid, w: &FaceField) -> FaceField {
+    debug_assert!(fine.shape().iter().zip(coarse.shape()).all(|(&f, &c)| f == 2 * c));
+    let d = fine.dims();
+    let face_strides = |g: &SpaceTimeGrid, a: usize| {
+        let mut shape = g.shape().to_vec();
+        shape[a] += 1;
+        (strides_of(&shape), shape)
+    };
+    FaceField {
+        comps: (0..d)
+            .map(|a| {
+                let (fs, fshape) = face_strides(fine, a);
+                let (cs, _) = face_strides(coarse, a);
+                let wa = &w.comps[a];
+                let mut out = vec![0.0; fine.n_faces(a)];
+                par_fill(&mut out, |f, o| {
+                    let mut across = 0;
+                    let mut along = 0;
+                    for b in 0..d {
+                        let i = (f / fs[b]) % fshape[b];
+                        if b == a {
+                            along = i;
+                        } else {
+                            across += i / 2 * cs[b];
+                        }
+                    }
+                    let at = |j: usize| wa[across + j * cs[a]];
+                    *o = if along % 2 == 0 { at(along / 2) } else { 0.5 * (at(along / 2) + at(along / 2 + 1)) };
+                });
+                out
+            })
+            .collect(),
+    }
+}
+
 /// The space-time support as a set of active cells (the discrete `Omega = {Psi < 0}`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Support {
@@ -272,4 +311,31 @@ pub fn gradient(grid: &SpaceTimeGrid, support: &Support, phi: &[f64], out: &mut 
 pub fn cell_average(grid: &SpaceTimeGrid, w: &FaceField, c: usize, a: usize) -> f64 {
     let lo = grid.lower_face(c, a);
     0.5 * (w.comps[a][lo] + w.comps[a][lo + grid.strides()[a]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every fine cell of a prolonged field has its coarse parent's divergence, whatever the field.
+    #[test]
+    fn prolonged_fields_keep_the_parent_divergence() {
+        let coarse = SpaceTimeGrid::new(3, &[4, 5]).unwrap();
+        let fine = SpaceTimeGrid::new(6, &[8, 10]).unwrap();
+        let mut w = FaceField::zeros(&coarse);
+        for (a, comp) in w.comps.iter_mut().enumerate() {
+            comp.iter_mut().enumerate().for_each(|(f, x)| *x = ((f * 7919 + a * 104729) % 97) as f64 / 13.0 - 3.0);
+        }
+        let wf = prolong(&coarse, &fine, &w);
+        let (mut dc, mut df) = (vec![0.0; coarse.n_cells()], vec![0.0; fine.n_cells()]);
+        divergence(&coarse, &Support::full(&coarse), &w, &mut dc);
+        divergence(&fine, &Support::full(&fine), &wf, &mut df);
+        for c in 0..fine.n_cells() {
+            let parent: usize = (0..3).map(|a| fine.coord(c, a) / 2 * coarse.strides()[a]).sum();
+            assert!((df[c] - dc[parent]).abs() <= 1e-12 * dc[parent].abs().max(1.0), "cell {c}");
+        }
+        // The faces of the box carry the coarse values.
+        assert_eq!(wf.comps[0][0], w.comps[0][0]);
+        assert_eq!(wf.comps[0][fine.n_faces(0) - 1], w.comps[0][coarse.n_faces(0) - 1]);
+    }
 }
