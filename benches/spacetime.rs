@@ -11,7 +11,8 @@
 //!    (Solver B, exact answer) and a Gaussian pair on the box (Solver B, 10 descent iterations; time per iteration).
 //! 3. The evacuation example of Section 4.2.
 //! 4. The evolving support on a disk translation from the interpolated start (32^2 x 8, and 64^2 x 16 unless
-//!    `quick`), against the fixed-support descent on that start and on the exact cylinder.
+//!    `quick`), against the fixed-support descent on that start and on the exact cylinder; then with the multilevel
+//!    start (`EvolvingOptions::multilevel`), the single-level run as its baseline.
 //!
 //! `-- poisson` runs only the multigrid comparison: the K-cycle with semi-coarsening against the V-cycle (the
 //! baseline, in the same process), on a disk's swept cylinder and on the box, plain and with density weights
@@ -211,6 +212,18 @@ fn main() {
             100.0 * (held.w2_squared - 0.0625) / 0.0625,
             100.0 * (on_cyl.w2_squared - 0.0625) / 0.0625,
             te / tc
+        );
+        let t = Instant::now();
+        let m = solve_evolving(&r0, &r1, nt, &EvolvingOptions { multilevel: true, ..Default::default() }).unwrap();
+        let tm = t.elapsed().as_secs_f64();
+        println!(
+            "evolving support, multilevel start ({} levels) {nt}x{n}x{n}: {tm:.2} s, W2^2 {:+.3}% of 0.0625, support {} cells ({} off the cylinder) against {} single-level; time ratio single-level / multilevel {:.1}",
+            m.levels,
+            100.0 * (m.solution.w2_squared - 0.0625) / 0.0625,
+            m.solution.support.count(),
+            off(&m.solution.support),
+            e.solution.support.count(),
+            te / tm
         );
     }
 
