@@ -61,6 +61,7 @@ fn translation_grows_the_interpolated_support_to_the_oblique_cylinder() {
     assert!(off1 < 40, "{off1} cells off the cylinder");
     assert!(rel(sol.solution.w2_squared, 0.0625) < 2e-3, "W2^2 {}", sol.solution.w2_squared);
     assert!(sol.history.iter().map(|h| h.added).sum::<usize>() > 200);
+    history_is_consistent(&sol);
     assert!(sol.solution.continuity_residual < 1e-5);
     assert_eq!(sol.solution.endpoint_mismatch, 0.0);
     // Psi is a signed distance consistent with the support.
@@ -186,6 +187,19 @@ fn the_multilevel_start_refines_the_coarse_support() {
     // The refined coarse support already holds nearly all of the cylinder (it overshoots by up to a coarse cell).
     assert!(missing < 20, "{missing} cylinder cells missing from the refined start");
     assert!(rel(sol.solution.w2_squared, 0.0625) < 1e-3, "W2^2 {}", sol.solution.w2_squared);
+    history_is_consistent(&sol);
+}
+
+/// Every update's record adds up: the cells it reports are the previous count plus what joined less what left (a
+/// refused removal once showed as a change at every update, and the loop ran to its update limit proposing it
+/// again).
+fn history_is_consistent(sol: &monge_transport::spacetime::evolving::EvolvingSolution) {
+    let mut cells = sol.initial_support.count();
+    for (k, u) in sol.history.iter().enumerate() {
+        assert_eq!(u.cells, cells + u.added - u.removed, "update {k}: {:?}", sol.history);
+        cells = u.cells;
+    }
+    assert!(sol.history.len() < EvolvingOptions::default().max_updates, "{:?}", sol.history);
 }
 
 #[test]
