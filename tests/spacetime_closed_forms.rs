@@ -131,6 +131,43 @@ fn solver_a_does_not_depend_on_the_thread_count() {
     assert!(a.continuity_residual < 1e-9, "{}", a.continuity_residual);
 }
 
+/// Solver A's multilevel start (16 x 32^2 from 8 x 16^2, which runs twice the iterations): after 100 fine
+/// iterations the Gaussians' density error on the time faces is 1.7% against the single level's 6.1%, and W2^2
+/// is 0.9% below the closed form (single level: 3.2% below). The start gives the same bits for any thread count;
+/// on a support that is not the whole box it does not apply, and the iterates are the single level's.
+#[test]
+fn solver_a_multilevel_start_on_gaussians() {
+    let (n, nt) = (32, 16);
+    let (m0, m1, s0, s1): ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) =
+        ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
+    let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
+    let lerp = |t: f64, x: [f64; 2], y: [f64; 2]| [(1.0 - t) * x[0] + t * y[0], (1.0 - t) * x[1] + t * y[1]];
+    let at = |t: f64| Density::gaussian(&[n, n], &lerp(t, m0, m1), &lerp(t, s0, s1)).unwrap();
+    let p = Problem::new(&at(0.0), &at(1.0), nt, None).unwrap();
+    let run = |p: &Problem, multilevel: bool, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| solve_bb(p, &BbOptions { iterations: 100, multilevel, ..Default::default() }).unwrap())
+    };
+    let (single, multi) = (run(&p, false, 2), run(&p, true, 1));
+    let (es, em) = (single.density_error(at).unwrap(), multi.density_error(at).unwrap());
+    eprintln!(
+        "gaussians {nt}x{n}^2, 100 its: single level {es:.4} W2^2 {}, multilevel {em:.4} W2^2 {} (exact {exact})",
+        single.w2_squared, multi.w2_squared
+    );
+    assert!(es > 0.05 && em < 0.02, "density errors {es} {em}");
+    assert!(rel(single.w2_squared, exact) > 0.025 && rel(multi.w2_squared, exact) < 0.01);
+    assert!(multi.continuity_residual < 1e-9 && multi.endpoint_mismatch == 0.0);
+    let again = run(&p, true, 3);
+    assert_eq!(again.w2_squared.to_bits(), multi.w2_squared.to_bits());
+    assert_eq!(again.w.comps, multi.w.comps);
+    // One cell off the box, in the middle time row: no coarse level.
+    let mut support = Support::full(&p.grid);
+    support.active[(nt / 2) * n * n] = false;
+    let q = Problem { support, ..p.clone() };
+    let (a, b) = (run(&q, false, 2), run(&q, true, 2));
+    assert_eq!(a.w.comps, b.w.comps);
+}
+
 #[test]
 fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
     // A Gaussian-like bump moved and dilated inside a fixed convex support (a disk cylinder).

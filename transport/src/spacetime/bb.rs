@@ -20,9 +20,18 @@
 //! the cell volume; `stationarity` reports the coupling residual `||V - I U||`.
 //!
 //! The discrete problem is the one Solver B ([`super::descent`]) minimises, so both must agree.
+//!
+//! Douglas–Rachford removes the smooth part of the error slowly, and more slowly the finer the grid. With
+//! [`BbOptions::multilevel`] the problem is first solved on the grid coarsened by 2 along every axis (the end
+//! densities summed over each coarse cell's children, recursively), and its iterate `z`, not only its solution,
+//! starts the fine iteration (a cascadic start: nothing is sent back to the coarse grids).
 
+use super::density::Density;
 use super::descent::{finish, IterationLog, Problem, Solution};
-use super::grid::{cell_average, divergence, gradient, par_fill, FaceField, SpaceTimeGrid, Support, PAR_MIN};
+use super::grid::{
+    cell_average, divergence, gradient, par_fill, prolong, FaceField, SpaceTimeGrid, Support, MULTILEVEL_MIN_SPACE,
+    PAR_MIN,
+};
 use super::poisson::{Lateral, PoissonSolver};
 use super::SpacetimeError;
 use rayon::prelude::*;
@@ -45,17 +54,132 @@ pub struct BbOptions {
     pub action_tol: f64,
     /// Called every 10 iterations with `(iteration, action, coupling residual)`.
     pub progress: Option<fn(usize, f64, f64)>,
+    /// Start from the iterate of the problem coarsened by 2 along every axis, solved the same way (recursively,
+    /// while the coarse grid keeps 4 time cells and 16 space cells per axis, all sizes even; on the full box
+    /// only), each coarser level running [`COARSE_ITERATION_FACTOR`] times the iterations of the one above;
+    /// `iterations` is the finest level's count. The coarse iterate is carried over whole: its face part by the
+    /// Raviart–Thomas interpolation, its cell part constant on each coarse cell's children.
+    ///
+    /// Douglas–Rachford removes smooth errors slowly on fine grids, and a coarse grid removes them cheaply. On the
+    /// bench's Gaussians (`cargo bench --bench spacetime -- multilevel`) at the paper's resolution, 64 x 128^2:
+    /// 200 single-level iterations take 55.9 s and leave a 2.6% density error; 100 iterations after the
+    /// multilevel start (8 x 16^2, 16 x 32^2, 32 x 64^2 coarse levels at 800, 400, 200 iterations) take 38.6 s
+    /// and leave 0.43%, with W2^2 within 0.14% of the closed form.
+    pub multilevel: bool,
 }
 
 impl Default for BbOptions {
     fn default() -> Self {
-        BbOptions { iterations: 2000, gamma: None, alpha: 1.9, poisson_tol: 1e-7, action_tol: 0.0, progress: None }
+        BbOptions {
+            iterations: 2000,
+            gamma: None,
+            alpha: 1.9,
+            poisson_tol: 1e-7,
+            action_tol: 0.0,
+            progress: None,
+            multilevel: false,
+        }
     }
 }
+
+/// Each coarser level of [`BbOptions::multilevel`] runs this many times the iterations of the level above it. A
+/// level has an eighth of the cells of the one above (a quarter of its cost at twice the iterations). On the
+/// 64 x 128^2 Gaussians, 100 fine iterations: factor 1 leaves a 1.10% density error (29.0 s), 2 leaves 0.43%
+/// (38.6 s), 3 leaves 0.31% (43.5 s).
+pub const COARSE_ITERATION_FACTOR: usize = 2;
 
 /// Solver A on the support of `problem` (normally the full box).
 pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, SpacetimeError> {
     let start = Instant::now();
+    Ok(solve_levels(problem, opts, start)?.0)
+}
+
+/// The Douglas–Rachford iterate `z`: its face part `U` and its cell-centred part `V`.
+struct Iterate {
+    u: FaceField,
+    v: Vec<Vec<f64>>,
+}
+
+fn solve_levels(problem: &Problem, opts: &BbOptions, start: Instant) -> Result<(Solution, Iterate), SpacetimeError> {
+    let z0 = match coarse_problem(problem, opts)? {
+        Some(coarse) => {
+            let copts =
+                BbOptions { iterations: COARSE_ITERATION_FACTOR * opts.iterations, progress: None, ..opts.clone() };
+            let (_, z) = solve_levels(&coarse, &copts, start)?;
+            Some(prolong_iterate(&coarse.grid, &problem.grid, &z))
+        }
+        None => None,
+    };
+    douglas_rachford(problem, z0, opts, start)
+}
+
+/// Whether [`BbOptions::multilevel`] solves a coarser grid below `g` (with `full`: the support is the box).
+fn coarsens(g: &SpaceTimeGrid, full: bool) -> bool {
+    full && g.nt() % 2 == 0
+        && g.nt() / 2 >= 4
+        && g.shape()[1..].iter().all(|&k| k % 2 == 0 && k / 2 >= MULTILEVEL_MIN_SPACE)
+}
+
+/// The grids [`solve_bb`] solves with these options: 1, plus the coarse levels of [`BbOptions::multilevel`].
+///
+/// ```
+/// use monge_transport::spacetime::bb::{grid_levels, BbOptions};
+/// use monge_transport::spacetime::descent::Problem;
+/// use monge_transport::spacetime::Density;
+/// let d = Density::gaussian(&[128, 128], &[0.5, 0.5], &[0.1, 0.1]).unwrap();
+/// let p = Problem::new(&d, &d, 64, None).unwrap();
+/// // 64 x 128^2, 32 x 64^2, 16 x 32^2, 8 x 16^2.
+/// assert_eq!(grid_levels(&p, &BbOptions { multilevel: true, ..Default::default() }), 4);
+/// assert_eq!(grid_levels(&p, &BbOptions::default()), 1);
+/// ```
+pub fn grid_levels(problem: &Problem, opts: &BbOptions) -> usize {
+    let mut g = problem.grid.clone();
+    let mut levels = 1;
+    while opts.multilevel && coarsens(&g, problem.support.count() == problem.grid.n_cells()) {
+        let space: Vec<usize> = g.shape()[1..].iter().map(|&k| k / 2).collect();
+        g = match SpaceTimeGrid::new(g.nt() / 2, &space) {
+            Ok(g) => g,
+            Err(_) => break,
+        };
+        levels += 1;
+    }
+    levels
+}
+
+/// The problem on the grid coarsened by 2 along every axis, when [`BbOptions::multilevel`] asks for it and the
+/// grid allows it ([`coarsens`]).
+fn coarse_problem(problem: &Problem, opts: &BbOptions) -> Result<Option<Problem>, SpacetimeError> {
+    let g = &problem.grid;
+    if !opts.multilevel || !coarsens(g, problem.support.count() == g.n_cells()) {
+        return Ok(None);
+    }
+    let space = g.shape()[1..].to_vec();
+    let end = |v: &[f64]| Density::from_values(space.clone(), v.to_vec())?.halved();
+    Ok(Some(Problem::new(&end(&problem.rho0)?, &end(&problem.rho1)?, g.nt() / 2, None)?))
+}
+
+/// The coarse iterate on the fine grid: `U` by the Raviart–Thomas interpolation ([`prolong`]), `V` constant on
+/// the children of each coarse cell.
+fn prolong_iterate(coarse: &SpaceTimeGrid, fine: &SpaceTimeGrid, z: &Iterate) -> Iterate {
+    let parent = |c: usize| -> usize { (0..fine.dims()).map(|a| fine.coord(c, a) / 2 * coarse.strides()[a]).sum() };
+    let v =
+        z.v.iter()
+            .map(|va| {
+                let mut out = vec![0.0; fine.n_cells()];
+                par_fill(&mut out, |c, o| *o = va[parent(c)]);
+                out
+            })
+            .collect();
+    Iterate { u: prolong(coarse, fine, &z.u), v }
+}
+
+/// The iteration itself, from `z0` (the Laplace initial field and its averages when `None`).
+fn douglas_rachford(
+    problem: &Problem,
+    z0: Option<Iterate>,
+    opts: &BbOptions,
+    start: Instant,
+) -> Result<(Solution, Iterate), SpacetimeError> {
     let peak = problem.rho0.iter().chain(&problem.rho1).fold(0.0f64, |m, &x| m.max(x));
     let gamma = opts.gamma.unwrap_or(peak);
     if !(gamma > 0.0) || !(opts.alpha > 0.0 && opts.alpha < 2.0) || !(opts.poisson_tol > 0.0) {
@@ -67,10 +191,15 @@ pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, Spaceti
     let n = g.n_cells();
     let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
     let bd = problem.boundary_field();
-    // z = (zu, zv): start from the Laplace initial field and its averages.
-    let (zu, mut pit) = super::descent::initial_field(problem, &ps, opts.poisson_tol)?;
-    let mut zv: Vec<Vec<f64>> = interp(g, &zu);
-    let mut zu = zu;
+    // z = (zu, zv): by default the Laplace initial field and its averages.
+    let (mut zu, mut zv, mut pit) = match z0 {
+        Some(z) => (z.u, z.v, 0),
+        None => {
+            let (zu, pit) = super::descent::initial_field(problem, &ps, opts.poisson_tol)?;
+            let zv = interp(g, &zu);
+            (zu, zv, pit)
+        }
+    };
     let mut phi = vec![0.0; n];
     let mut log = Vec::new();
     let mut wu = zu.clone();
@@ -152,7 +281,7 @@ pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, Spaceti
     sol.action = vol * j_value(s, &wv, d);
     sol.w2_squared = 2.0 * sol.action;
     sol.centred_density = Some(std::mem::take(&mut wv[0]));
-    Ok(sol)
+    Ok((sol, Iterate { u: zu, v: zv }))
 }
 
 fn j_value(s: &Support, v: &[Vec<f64>], d: usize) -> f64 {

@@ -61,6 +61,21 @@ impl Density {
         Ok(Density { shape: self.shape.clone(), values: self.values.iter().map(|v| v * s).collect() })
     }
 
+    /// The density on the grid coarsened by 2 along every axis (every shape entry must be even): each coarse
+    /// sample sums its `2^n` children, so the coarse samples are `2^n` times the mean (normalise before use).
+    pub(crate) fn halved(&self) -> Result<Density, SpacetimeError> {
+        let shape: Vec<usize> = self.shape.iter().map(|&k| k / 2).collect();
+        let fine_strides = super::grid::strides_of(&self.shape);
+        let coarse_strides = super::grid::strides_of(&shape);
+        let mut values = vec![0.0; shape.iter().product()];
+        for (i, &v) in self.values.iter().enumerate() {
+            let ci: usize =
+                (0..shape.len()).map(|a| ((i / fine_strides[a]) % self.shape[a]) / 2 * coarse_strides[a]).sum();
+            values[ci] += v;
+        }
+        Density::from_values(shape, values)
+    }
+
     /// Cell-centre coordinates of sample `i`.
     pub fn centre(&self, i: usize) -> Vec<f64> {
         let mut rem = i;

@@ -319,6 +319,42 @@ impl Solution {
         (0..ns).map(|i| (1.0 - f) * r[j * ns + i] + f * r[(j + 1) * ns + i]).collect()
     }
 
+    /// The relative L2 difference between the densities on the time faces and a known interpolation: `exact(t)`
+    /// sampled on this grid's space cells, at every face `t = j / nt` (a closed form, e.g. the McCann
+    /// interpolation of two Gaussians).
+    ///
+    /// ```
+    /// use monge_transport::spacetime::bb::{solve_bb, BbOptions};
+    /// use monge_transport::spacetime::descent::Problem;
+    /// use monge_transport::spacetime::Density;
+    /// // Axis-aligned Gaussians: means and standard deviations move linearly in t.
+    /// let at = |t: f64| Density::gaussian(&[16, 16], &[0.4 + 0.2 * t, 0.5], &[0.1, 0.08 + 0.04 * t]);
+    /// let p = Problem::new(&at(0.0).unwrap(), &at(1.0).unwrap(), 8, None).unwrap();
+    /// let sol = solve_bb(&p, &BbOptions { iterations: 300, ..Default::default() }).unwrap();
+    /// let err = sol.density_error(|t| at(t).unwrap()).unwrap();
+    /// assert!(err < 0.05, "{err}");
+    /// ```
+    pub fn density_error<F: Fn(f64) -> Density>(&self, exact: F) -> Result<f64, SpacetimeError> {
+        let nt = self.grid.nt();
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 0..=nt {
+            let t = j as f64 / nt as f64;
+            let e = exact(t);
+            if e.shape != self.grid.shape()[1..] {
+                return Err(SpacetimeError::SizeMismatch {
+                    what: "exact density".into(),
+                    a: e.shape,
+                    b: self.grid.shape()[1..].to_vec(),
+                });
+            }
+            for (x, e) in self.density_at(t).iter().zip(&e.values) {
+                num += (x - e) * (x - e);
+                den += e * e;
+            }
+        }
+        Ok((num / den.max(f64::MIN_POSITIVE)).sqrt())
+    }
+
     /// Cell-centred velocity `v = p / rho` (component-major: `out[a - 1][cell]`, zero where `rho <= 0`).
     pub fn velocity(&self) -> Vec<Vec<f64>> {
         let g = &self.grid;

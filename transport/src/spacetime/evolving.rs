@@ -37,7 +37,9 @@
 
 use super::density::Density;
 use super::descent::{solve_fixed_support_from, DescentOptions, Problem, Solution, DENSITY_FLOOR_EVOLVING};
-use super::grid::{cell_average, divergence, gradient, prolong, FaceField, SpaceTimeGrid, Support};
+use super::grid::{
+    cell_average, divergence, gradient, prolong, FaceField, SpaceTimeGrid, Support, MULTILEVEL_MIN_SPACE,
+};
 use super::levelset::{advance, reinitialise, signed_distance, LevelGrid};
 use super::poisson::{Cycle, Lateral, PoissonSolver};
 use super::SpacetimeError;
@@ -355,9 +357,6 @@ pub fn solve_evolving(
 /// was cut.
 const BROKEN_FLOW: f64 = 1e-8;
 
-/// Coarse grids keep at least this many cells per space axis.
-const MULTILEVEL_MIN_SPACE: usize = 16;
-
 /// The solution of the grid coarsened by 2 along every axis, carried to the fine grid.
 struct CoarseStart {
     /// The coarse support refined (a fine cell is in when its coarse parent is).
@@ -387,25 +386,13 @@ fn coarse_support(
     if !applies || from.shape != to.shape {
         return Ok(None);
     }
-    let coarse = |d: &Density| -> Result<Density, SpacetimeError> {
-        let shape: Vec<usize> = d.shape.iter().map(|&k| k / 2).collect();
-        let fine_strides = super::grid::strides_of(&d.shape);
-        let coarse_strides = super::grid::strides_of(&shape);
-        let mut values = vec![0.0; shape.iter().product()];
-        for (i, &v) in d.values.iter().enumerate() {
-            let ci: usize =
-                (0..shape.len()).map(|a| ((i / fine_strides[a]) % d.shape[a]) / 2 * coarse_strides[a]).sum();
-            values[ci] += v;
-        }
-        Density::from_values(shape, values)
-    };
     // A coarse level only has to give the next one its start: its polish is a stage's length, not a full descent
     // (on 32 x 64^2, 400 polish iterations took 120 s, three times the rest of that level).
     let coarse_opts = EvolvingOptions {
         polish: DescentOptions { max_iter: opts.stage.max_iter, ..opts.polish.clone() },
         ..opts.clone()
     };
-    let sol = solve_evolving(&coarse(from)?, &coarse(to)?, nt / 2, &coarse_opts)?;
+    let sol = solve_evolving(&from.halved()?, &to.halved()?, nt / 2, &coarse_opts)?;
     let cg = &sol.solution.grid;
     let fine = SpaceTimeGrid::new(nt, &from.shape)?;
     let active = (0..fine.n_cells())

@@ -193,6 +193,10 @@ fn par_zip_mut<F: Fn(&mut f64, f64) + Sync>(x: &mut [f64], y: &[f64], f: F) {
     }
 }
 
+/// The coarse grids of the multilevel starts (Solver A's and the evolving solver's) keep at least this many cells
+/// per space axis.
+pub(crate) const MULTILEVEL_MIN_SPACE: usize = 16;
+
 /// The field `w` of `coarse` carried to `fine`, whose cells are half as wide along every axis: the lowest-order
 /// Raviart–Thomas interpolation, each component linear along its own axis and constant across the others. Every
 /// fine cell then has its coarse parent's divergence (the differences along an axis are halved with the width),
