@@ -1,7 +1,7 @@
 //! Issue 8 benchmark: space-time OT on grids.
 //!
-//! `cargo bench --bench spacetime [-- quick] [-- evolving | gaussian]` prints, for each case, the median wall time of its runs and the
-//! quality figures:
+//! `cargo bench --bench spacetime [-- quick] [-- evolving | gaussian | multilevel | poisson]` prints, for each
+//! case, the median wall time of its runs and the quality figures:
 //!
 //! 1. Gaussian to Gaussian on a 32^3 space-time grid (32 time cells x 32 x 32): Solver A (Douglas–Rachford, PPO)
 //!    and Solver B (descent), relative L2 density error against the exact (McCann) interpolation sampled on the
@@ -13,6 +13,9 @@
 //! 4. The evolving support on a disk translation from the interpolated start (32^2 x 8, and 64^2 x 16 unless
 //!    `quick`), against the fixed-support descent on that start and on the exact cylinder; then with the multilevel
 //!    start (`EvolvingOptions::multilevel`), the single-level run as its baseline.
+//!
+//! `-- multilevel` runs only Solver A at the paper's resolution with and without its multilevel start
+//! (`BbOptions::multilevel`), on the Gaussians and on a disk translation.
 //!
 //! `-- poisson` runs only the multigrid comparison: the K-cycle with semi-coarsening against the V-cycle (the
 //! baseline, in the same process), on a disk's swept cylinder and on the box, plain and with density weights
@@ -55,20 +58,8 @@ fn gaussian_error_centred(sol: &Solution, n: usize, m0: [f64; 2], m1: [f64; 2], 
 
 /// Relative L2 error of the time-face densities against the exact Gaussian interpolation.
 fn gaussian_error(sol: &Solution, n: usize, m0: [f64; 2], m1: [f64; 2], s0: [f64; 2], s1: [f64; 2]) -> f64 {
-    let nt = sol.grid.nt();
-    let (mut num, mut den) = (0.0, 0.0);
-    for j in 0..=nt {
-        let t = j as f64 / nt as f64;
-        let m = [(1.0 - t) * m0[0] + t * m1[0], (1.0 - t) * m0[1] + t * m1[1]];
-        let s = [(1.0 - t) * s0[0] + t * s1[0], (1.0 - t) * s0[1] + t * s1[1]];
-        let exact = Density::gaussian(&[n, n], &m, &s).unwrap();
-        let rho = sol.density_at(t);
-        for (a, e) in rho.iter().zip(&exact.values) {
-            num += (a - e) * (a - e);
-            den += e * e;
-        }
-    }
-    (num / den).sqrt()
+    let lerp = |t: f64, x: [f64; 2], y: [f64; 2]| [(1.0 - t) * x[0] + t * y[0], (1.0 - t) * x[1] + t * y[1]];
+    sol.density_error(|t| Density::gaussian(&[n, n], &lerp(t, m0, m1), &lerp(t, s0, s1)).unwrap()).unwrap()
 }
 
 /// Face weights of a Gaussian interpolation (the bench's pair), floored at 1e-9 of the peak: the contrast of
@@ -161,12 +152,58 @@ fn poisson_section(runs: usize, quick: bool) {
     println!("gaussian 32^3 solver B: V / K time ratio {:.1}", secs[0] / secs[1]);
 }
 
+/// Solver A at the paper's resolution (64 x 128^2; `quick`: 32 x 64^2) on the Gaussians of section 1 and on a
+/// disk translation (exact W2^2 = 0.0625): 100 iterations after the multilevel start against 200 single-level
+/// iterations (the baseline, in the same process; one run each).
+fn multilevel_section(quick: bool) {
+    let (n, nt) = if quick { (64, 32) } else { (128, 64) };
+    let (m0, m1, s0, s1): ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) =
+        ([0.35, 0.4], [0.65, 0.6], [0.08, 0.06], [0.06, 0.09]);
+    let exact: f64 = (0..2).map(|a| (m1[a] - m0[a]).powi(2) + (s0[a] - s1[a]).powi(2)).sum();
+    let gaussians = Problem::new(
+        &Density::gaussian(&[n, n], &m0, &s0).unwrap(),
+        &Density::gaussian(&[n, n], &m1, &s1).unwrap(),
+        nt,
+        None,
+    )
+    .unwrap();
+    let disk = |y: f64| Density::ball(&[n, n], &[0.5, y], 0.2).unwrap();
+    let translation = Problem::new(&disk(0.375), &disk(0.625), nt, None).unwrap();
+    let run = |p: &Problem, iterations: usize, multilevel: bool| {
+        let t = Instant::now();
+        let a = solve_bb(p, &BbOptions { iterations, multilevel, ..Default::default() }).unwrap();
+        (t.elapsed().as_secs_f64(), a)
+    };
+    let ((ts, single), (tm, multi)) = (run(&gaussians, 200, false), run(&gaussians, 100, true));
+    println!(
+        "solver A gaussians {nt}x{n}^2: 200 single-level its {ts:.2} s, density error {:.3}%, W2^2 {:+.3}%; 100 its after the multilevel start {tm:.2} s, density error {:.3}%, W2^2 {:+.3}% (exact {exact:.5}), continuity {:.1e}; time ratio single / multilevel {:.2}",
+        100.0 * gaussian_error(&single, n, m0, m1, s0, s1),
+        100.0 * (single.w2_squared - exact) / exact,
+        100.0 * gaussian_error(&multi, n, m0, m1, s0, s1),
+        100.0 * (multi.w2_squared - exact) / exact,
+        multi.continuity_residual,
+        ts / tm
+    );
+    let ((ts, single), (tm, multi)) = (run(&translation, 200, false), run(&translation, 100, true));
+    println!(
+        "solver A disk translation {nt}x{n}^2 (box): 200 single-level its {ts:.2} s, W2^2 {:+.3}%; 100 its after the multilevel start {tm:.2} s, W2^2 {:+.3}% of 0.0625, continuity {:.1e}; time ratio single / multilevel {:.2}",
+        100.0 * (single.w2_squared - 0.0625) / 0.0625,
+        100.0 * (multi.w2_squared - 0.0625) / 0.0625,
+        multi.continuity_residual,
+        ts / tm
+    );
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let runs = if quick { 1 } else { 3 };
     println!("threads: {}", rayon::current_num_threads());
     if std::env::args().any(|a| a == "poisson") {
         poisson_section(runs, quick);
+        return;
+    }
+    if std::env::args().any(|a| a == "multilevel") {
+        multilevel_section(quick);
         return;
     }
 
