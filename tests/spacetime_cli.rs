@@ -188,7 +188,7 @@ fn space_time_masks() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// `--multilevel` solves the 4 x 16^2 grid first and starts from its support and field; other methods refuse it.
+/// `--multilevel` solves the 4 x 16^2 grid first and starts from its solution (evolving and bb); fixed refuses it.
 #[test]
 fn multilevel_solves_the_coarse_grid_first() {
     let d = tmp("multilevel");
@@ -207,8 +207,15 @@ fn multilevel_solves_the_coarse_grid_first() {
     let w2 = v["w2_squared"].as_f64().unwrap();
     assert!((w2 - 0.0625).abs() < 0.0625 * 2e-3, "W2^2 {w2}");
     assert!(v["continuity_residual"].as_f64().unwrap() < 1e-8);
+    // Solver A on the box: 200 iterations (the multilevel default) after 400 on the coarse grid.
     let o = run(&["--method", "bb", "--multilevel"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+    assert_eq!((v["levels"].as_u64(), v["iterations"].as_u64()), (Some(2), Some(200)), "{v}");
+    let w2 = v["w2_squared"].as_f64().unwrap();
+    assert!((w2 - 0.0625).abs() < 0.0625 * 5e-3, "W2^2 {w2}");
+    let o = run(&["--method", "fixed", "--multilevel"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("evolving only") && err.trim().lines().count() == 1, "{err}");
+    assert!(!o.status.success() && err.contains("evolving and bb only") && err.trim().lines().count() == 1, "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }

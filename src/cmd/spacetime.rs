@@ -10,7 +10,7 @@
 //! on that support.
 
 use super::CliError;
-use monge_transport::spacetime::bb::{solve_bb, BbOptions};
+use monge_transport::spacetime::bb::{grid_levels, solve_bb, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
 use monge_transport::spacetime::output::{level_set_surface, swept_surface, write_gif, write_png, write_surface};
@@ -56,9 +56,11 @@ pub struct Args {
     /// evolving).
     #[arg(long)]
     pub iterations: Option<usize>,
-    /// Solve coarse to fine (evolving only): start from the support and field found on the grid coarsened by 2
-    /// along every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes
-    /// even; ignored with --support-constraint or --required). Several times faster on large grids.
+    /// Solve coarse to fine (evolving and bb): start from the solution found on the grid coarsened by 2 along
+    /// every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes even;
+    /// ignored with --support-constraint or --required). Several times faster on large grids. With bb, each
+    /// coarser level runs twice the iterations of the one above, --iterations counts the finest level's, and
+    /// the default is 200 instead of 1000.
     #[arg(long)]
     pub multilevel: bool,
     /// Write PNG frames, an animated GIF and the swept surface (VTK) here.
@@ -90,7 +92,7 @@ struct Report {
     initial_support_cells: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     support_updates: Option<usize>,
-    /// Grids solved, coarse levels included (evolving only; 1 without `--multilevel`).
+    /// Grids solved, coarse levels included (evolving and bb; 1 without `--multilevel`).
     #[serde(skip_serializing_if = "Option::is_none")]
     levels: Option<usize>,
 }
@@ -143,8 +145,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "--required applies to --method evolving only (the other methods keep the allowed support fixed)".into(),
         ));
     }
-    if args.multilevel && args.method != Method::Evolving {
-        return Err(CliError::InvalidArgument("--multilevel applies to --method evolving only".into()));
+    if args.multilevel && args.method == Method::Fixed {
+        return Err(CliError::InvalidArgument("--multilevel applies to --method evolving and bb only".into()));
     }
     let support = allowed.as_ref().map(|active| Support { active: active.clone() });
     let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
@@ -166,9 +168,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("solving");
     let mut evolved = None;
+    let mut bb_levels = None;
     let sol: Solution = match args.method {
         Method::Bb => {
-            let opts = BbOptions { iterations: args.iterations.unwrap_or(1000), ..Default::default() };
+            let iterations = args.iterations.unwrap_or(if args.multilevel { 200 } else { 1000 });
+            let opts = BbOptions { iterations, multilevel: args.multilevel, ..Default::default() };
+            bb_levels = Some(grid_levels(&problem, &opts));
             solve_bb(&problem, &opts)
         }
         Method::Fixed => {
@@ -215,7 +220,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         support_cells: evolved.as_ref().map(|e| e.solution.support.count()),
         initial_support_cells: evolved.as_ref().map(|e| e.initial_support.count()),
         support_updates: evolved.as_ref().map(|e| e.history.len()),
-        levels: evolved.as_ref().map(|e| e.levels),
+        levels: evolved.as_ref().map(|e| e.levels).or(bb_levels),
     };
     eprintln!(
         "spacetime ({}): grid {:?}, action {:.6e}, W2^2 {:.6e}, {} iterations, continuity residual {:.2e}, {:.2} s",
