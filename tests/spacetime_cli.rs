@@ -207,11 +207,11 @@ fn multilevel_solves_the_coarse_grid_first() {
     let w2 = v["w2_squared"].as_f64().unwrap();
     assert!((w2 - 0.0625).abs() < 0.0625 * 2e-3, "W2^2 {w2}");
     assert!(v["continuity_residual"].as_f64().unwrap() < 1e-8);
-    // Solver A on the box: 200 iterations (the multilevel default) after 400 on the coarse grid.
+    // Solver A on the box: 100 iterations (the multilevel default) after 200 on the coarse grid.
     let o = run(&["--method", "bb", "--multilevel"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
-    assert_eq!((v["levels"].as_u64(), v["iterations"].as_u64()), (Some(2), Some(200)), "{v}");
+    assert_eq!((v["levels"].as_u64(), v["iterations"].as_u64()), (Some(2), Some(100)), "{v}");
     let w2 = v["w2_squared"].as_f64().unwrap();
     assert!((w2 - 0.0625).abs() < 0.0625 * 5e-3, "W2^2 {w2}");
     let o = run(&["--method", "fixed", "--multilevel"]);

@@ -60,7 +60,7 @@ pub struct Args {
     /// every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes even;
     /// ignored with --support-constraint or --required). Several times faster on large grids. With bb, each
     /// coarser level runs twice the iterations of the one above, --iterations counts the finest level's, and
-    /// the default is 200 instead of 1000.
+    /// the default is 100 instead of 1000.
     #[arg(long)]
     pub multilevel: bool,
     /// Write PNG frames, an animated GIF and the swept surface (VTK) here.
@@ -171,7 +171,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut bb_levels = None;
     let sol: Solution = match args.method {
         Method::Bb => {
-            let iterations = args.iterations.unwrap_or(if args.multilevel { 200 } else { 1000 });
+            let iterations = args.iterations.unwrap_or(if args.multilevel { 100 } else { 1000 });
             let opts = BbOptions { iterations, multilevel: args.multilevel, ..Default::default() };
             bb_levels = Some(grid_levels(&problem, &opts));
             solve_bb(&problem, &opts)
