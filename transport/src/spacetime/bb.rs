@@ -208,45 +208,40 @@ fn douglas_rachford(
     let mut coupling = 0.0;
     let mut iters = 0;
     let vol = g.cell_volume();
+    // The iteration's buffers, allocated once: at 10^6 cells, fresh ones cost a fifth of the time in page faults.
+    let mut prox = vec![(0.0, [0.0; 3]); n];
+    let (mut ru, mut yu) = (zu.clone(), zu.clone());
+    let (mut rv, mut yv) = (zv.clone(), zv.clone());
+    let mut scratch = (vec![0.0; n], FaceField::zeros(g));
     for k in 0..opts.iterations {
         // w = prox_G1(z).
-        wu.clone_from(&zu);
-        pit += project_affine(g, s, &ps, &bd, &mut wu, &mut phi, opts.poisson_tol)?;
+        wu.copy_from(&zu);
+        pit += project_affine(g, s, &ps, &bd, &mut wu, &mut phi, &mut scratch, opts.poisson_tol)?;
         // Cell by cell (independent, so the same for any thread count).
-        let prox: Vec<(f64, [f64; 3])> = (0..n)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|c| {
-                if !s.active[c] {
-                    return (0.0, [0.0; 3]);
-                }
+        prox.par_iter_mut().with_min_len(4096).enumerate().for_each(|(c, out)| {
+            *out = if s.active[c] {
                 let mut mz = [0.0; 3];
                 for a in 1..d {
                     mz[a - 1] = zv[a][c];
                 }
                 prox_j(zv[0][c], mz, gamma)
-            })
-            .collect();
+            } else {
+                (0.0, [0.0; 3])
+            };
+        });
         par_fill(&mut wv[0], |c, w| *w = prox[c].0);
         for a in 1..d {
             par_fill(&mut wv[a], |c, w| *w = prox[c].1[a - 1]);
         }
         // y = prox_G2(2 w - z).
-        let mut ru = wu.clone();
-        for (r, z) in ru.comps.iter_mut().zip(&zu.comps) {
-            par_fill(r, |i, r| *r = 2.0 * *r - z[i]);
+        for a in 0..d {
+            let (w, z) = (&wu.comps[a], &zu.comps[a]);
+            par_fill(&mut ru.comps[a], |i, r| *r = 2.0 * w[i] - z[i]);
+            let (w, z) = (&wv[a], &zv[a]);
+            par_fill(&mut rv[a], |i, r| *r = 2.0 * w[i] - z[i]);
         }
-        let rv: Vec<Vec<f64>> = wv
-            .iter()
-            .zip(&zv)
-            .map(|(w, z)| {
-                let mut r = vec![0.0; n];
-                par_fill(&mut r, |i, r| *r = 2.0 * w[i] - z[i]);
-                r
-            })
-            .collect();
-        let yu = project_coupling(g, &ru, &rv);
-        let yv = interp(g, &yu);
+        project_coupling(g, &ru, &rv, &mut yu);
+        interp_into(g, &yu, &mut yv);
         let al = opts.alpha;
         for a in 0..d {
             let (y, w) = (&yu.comps[a], &wu.comps[a]);
@@ -363,13 +358,16 @@ pub fn prox_j(r: f64, m: [f64; 3], gamma: f64) -> (f64, [f64; 3]) {
 
 /// Face-to-cell averages of every component.
 fn interp(g: &SpaceTimeGrid, u: &FaceField) -> Vec<Vec<f64>> {
-    (0..g.dims())
-        .map(|a| {
-            let mut out = vec![0.0; g.n_cells()];
-            par_fill(&mut out, |c, o| *o = cell_average(g, u, c, a));
-            out
-        })
-        .collect()
+    let mut out = vec![vec![0.0; g.n_cells()]; g.dims()];
+    interp_into(g, u, &mut out);
+    out
+}
+
+/// [`interp`] into `out` (one vector of cells per component).
+fn interp_into(g: &SpaceTimeGrid, u: &FaceField, out: &mut [Vec<f64>]) {
+    for (a, out) in out.iter_mut().enumerate() {
+        par_fill(out, |c, o| *o = cell_average(g, u, c, a));
+    }
 }
 
 /// The projection on the affine set `C`: boundary faces set to the prescribed fluxes, then `U + grad phi` with
@@ -381,6 +379,7 @@ fn project_affine(
     bd: &FaceField,
     u: &mut FaceField,
     phi: &mut [f64],
+    (div, gp): &mut (Vec<f64>, FaceField),
     tol: f64,
 ) -> Result<usize, SpacetimeError> {
     for a in 0..g.dims() {
@@ -392,18 +391,16 @@ fn project_affine(
         });
         // par_fill hands out &mut of the same slot it computes; `x` keeps its value on interior faces.
     }
-    let mut div = vec![0.0; g.n_cells()];
-    divergence(g, s, u, &mut div);
-    let stats = ps.solve(&div, phi, tol, 500)?;
-    let mut gp = FaceField::zeros(g);
-    gradient(g, s, phi, &mut gp);
-    u.axpy(1.0, &gp);
+    divergence(g, s, u, div);
+    let stats = ps.solve(div, phi, tol, 500)?;
+    gradient(g, s, phi, gp);
+    u.axpy(1.0, gp);
     Ok(stats.iterations)
 }
 
-/// `(Id + I^T I)^-1 (U + I^T V)`: per line of faces along each axis, a tridiagonal solve (Thomas algorithm).
-fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>]) -> FaceField {
-    let mut out = u.clone();
+/// `out = (Id + I^T I)^-1 (U + I^T V)`: per line of faces along each axis, a tridiagonal solve (Thomas algorithm).
+fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>], out: &mut FaceField) {
+    out.copy_from(u);
     for a in 0..g.dims() {
         let na = g.shape()[a];
         let st = g.strides()[a];
@@ -451,7 +448,6 @@ fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>]) -> FaceFie
             comp.par_chunks_mut(block).enumerate().for_each(|(q, blk)| sweep(q, blk));
         }
     }
-    out
 }
 
 #[cfg(test)]

@@ -138,6 +138,13 @@ impl FaceField {
     pub fn zeros(grid: &SpaceTimeGrid) -> Self {
         FaceField { comps: (0..grid.dims()).map(|a| vec![0.0; grid.n_faces(a)]).collect() }
     }
+    /// Overwrite with `other`'s values (same grid), keeping this field's memory (the derived `clone_from`
+    /// allocates anew).
+    pub fn copy_from(&mut self, other: &FaceField) {
+        for (x, y) in self.comps.iter_mut().zip(&other.comps) {
+            x.copy_from_slice(y);
+        }
+    }
     /// `self += s * other`.
     pub fn axpy(&mut self, s: f64, other: &FaceField) {
         for (x, y) in self.comps.iter_mut().zip(&other.comps) {

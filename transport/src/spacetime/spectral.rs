@@ -15,6 +15,9 @@ use rayon::prelude::*;
 use rustdct::{DctPlanner, TransformType2And3};
 use std::sync::Arc;
 
+/// Lines (and rows) moved together by the transposes of [`SpectralNeumann::along`].
+const TILE: usize = 16;
+
 /// The separable Neumann Poisson operator of a full box, ready for many right-hand sides.
 #[derive(Clone)]
 pub(crate) struct SpectralNeumann {
@@ -99,25 +102,53 @@ impl SpectralNeumann {
             each(x); // the lines are contiguous already
             return;
         }
-        // A block of `n s` cells (`i s + r`, i < n, r < s) holds `s` lines: transposed to `r n + i` and back.
+        // A block of `n s` cells (`i s + r`, i < n, r < s) holds `s` lines: transposed to `r n + i` and back, in
+        // tiles, so that both sides are read and written in runs of whole cache lines and the time axis (one
+        // block of the whole grid) is moved in parallel too. Only data moves: the result is the same bits.
         let block = n * s;
-        let transpose = |from: &[f64], to: &mut [f64], rows: usize, cols: usize| {
-            for i in 0..rows {
-                for r in 0..cols {
-                    to[r * rows + i] = from[i * cols + r];
+        let tile_lines = TILE.min(s);
+        let gather = |q: usize, t: usize, tile: &mut [f64]| {
+            let xb = &x[q * block..(q + 1) * block];
+            let r0 = t * tile_lines;
+            let w = tile.len() / n;
+            for i in 0..n {
+                let row = &xb[i * s + r0..i * s + r0 + w];
+                for (rr, &v) in row.iter().enumerate() {
+                    tile[rr * n + i] = v;
+                }
+            }
+        };
+        let scatter = |lb: &[f64], i0: usize, rows: &mut [f64]| {
+            let m = rows.len() / s;
+            for r in 0..s {
+                let from = &lb[r * n + i0..r * n + i0 + m];
+                for (ii, &v) in from.iter().enumerate() {
+                    rows[ii * s + r] = v;
                 }
             }
         };
         if par {
-            lines.par_chunks_mut(block).zip(x.par_chunks(block)).for_each(|(l, xb)| transpose(xb, l, n, s));
+            lines.par_chunks_mut(block).enumerate().for_each(|(q, lb)| {
+                lb.par_chunks_mut(tile_lines * n).enumerate().for_each(|(t, tile)| gather(q, t, tile))
+            });
         } else {
-            lines.chunks_mut(block).zip(x.chunks(block)).for_each(|(l, xb)| transpose(xb, l, n, s));
+            lines
+                .chunks_mut(block)
+                .enumerate()
+                .for_each(|(q, lb)| lb.chunks_mut(tile_lines * n).enumerate().for_each(|(t, tile)| gather(q, t, tile)));
         }
         each(lines);
+        let lines = &*lines;
         if par {
-            x.par_chunks_mut(block).zip(lines.par_chunks(block)).for_each(|(xb, l)| transpose(l, xb, s, n));
+            x.par_chunks_mut(block).enumerate().for_each(|(q, xb)| {
+                let lb = &lines[q * block..(q + 1) * block];
+                xb.par_chunks_mut(TILE * s).enumerate().for_each(|(k, rows)| scatter(lb, k * TILE, rows))
+            });
         } else {
-            x.chunks_mut(block).zip(lines.chunks(block)).for_each(|(xb, l)| transpose(l, xb, s, n));
+            x.chunks_mut(block).enumerate().for_each(|(q, xb)| {
+                let lb = &lines[q * block..(q + 1) * block];
+                xb.chunks_mut(TILE * s).enumerate().for_each(|(k, rows)| scatter(lb, k * TILE, rows))
+            });
         }
     }
 }
