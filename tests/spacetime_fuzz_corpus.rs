@@ -1,5 +1,5 @@
-//! Replays the committed `spacetime_density`, `spacetime_evolving` and `spacetime_prox` fuzz corpora through their
-//! targets' checks.
+//! Replays the committed `spacetime_density`, `spacetime_evolving`, `spacetime_prox` and `spacetime_bb` fuzz
+//! corpora through their targets' checks.
 
 use monge_transport::spacetime::Density;
 
@@ -61,4 +61,18 @@ fn evolving_corpus_cases_do_what_their_names_say() {
     forbidden[0] = true;
     let o = EvolvingOptions { forbidden: Some(forbidden), ..Default::default() };
     assert!(matches!(solve_evolving(&a, &b, 1, &o), Err(SpacetimeError::BadParameter(_))));
+}
+
+/// Every seed that makes a problem goes through Solver A's multilevel start (two grids: 32 cells per space axis
+/// halve once); the two empty densities are the typed error.
+#[test]
+fn spacetime_bb_corpus() {
+    let out = common::replay("spacetime_bb", 10, monge_transport::spacetime::fuzzing::check_bb);
+    let solved: Vec<_> = out.iter().flatten().collect();
+    assert_eq!(solved.len(), out.len() - 2, "only the empty seeds fail: {out:?}");
+    assert!(solved.iter().all(|&&(_, _, levels)| levels == 2), "{solved:?}");
+    for name in ["1d_all_empty", "1d_empty_target"] {
+        let data = std::fs::read(common::corpus_dir("spacetime_bb").join(name)).unwrap();
+        assert!(monge_transport::spacetime::fuzzing::check_bb(&data).is_none(), "{name}");
+    }
 }

@@ -1,6 +1,7 @@
-//! The check the `spacetime_density` fuzz target runs (also replayed over the committed corpus by a test):
-//! arbitrary bytes as a `.npy` or PNG density must give a value or a typed error, never a panic, and a density
-//! that parses and validates must go through a small Solver B run on the box without panicking.
+//! The checks the space-time fuzz targets run (also replayed over the committed corpora by a test). The
+//! `spacetime_density` target's: arbitrary bytes as a `.npy` or PNG density must give a value or a typed error,
+//! never a panic, and a density that parses and validates must go through a small Solver B run on the box
+//! without panicking.
 
 use super::density::{parse_npy, parse_png, Density};
 use super::descent::{solve_fixed_support, DescentOptions, Problem};
@@ -105,4 +106,50 @@ pub fn check_prox(data: &[u8]) {
     } else if x == 0.0 {
         assert!(f(1e-250) >= 0.0, "0 returned with a root above 1e-250 (r {r}, q {q})");
     }
+}
+
+/// The check of the `spacetime_bb` fuzz target: bytes as two densities on 32 cells (1D) or 32 x 32 (2D), bytes
+/// below 64 empty and the rest repeated when short, on 8 time cells (1D: 8 or 16), through Solver A with and
+/// without the multilevel start (10 fine iterations). Both must return a finite, non-negative `W2^2` with the
+/// continuity equation kept to `1e-8` (the projection is exact on the box) and the end densities exact on the
+/// time faces, or the typed error of an empty density, and never panic. Returns the two `W2^2` and the grids
+/// solved.
+pub fn check_bb(data: &[u8]) -> Option<(f64, f64, usize)> {
+    use super::bb::{grid_levels, solve_bb, BbOptions};
+    if data.len() < 3 {
+        return None;
+    }
+    let dims = 1 + (data[0] & 1) as usize;
+    // 2D on 16 time cells is 16,384 cells: 12 s a run under the fuzzer's instrumentation.
+    let nt = if dims == 1 && data[1] & 1 == 1 { 16 } else { 8 };
+    let rest = &data[2..];
+    let ns = 32usize.pow(dims as u32);
+    let density = |offset: usize| -> Vec<f64> {
+        (0..ns)
+            .map(|i| {
+                let b = rest[(offset + i) % rest.len()];
+                if b < 64 {
+                    0.0
+                } else {
+                    b as f64 / 255.0
+                }
+            })
+            .collect()
+    };
+    let shape = vec![32; dims];
+    let a = Density::from_values(shape.clone(), density(0)).ok()?;
+    let b = Density::from_values(shape, density(rest.len() / 2)).ok()?;
+    let p = Problem::new(&a, &b, nt, None).ok()?;
+    let mut w2 = [0.0; 2];
+    let mut levels = 0;
+    for (k, multilevel) in [false, true].into_iter().enumerate() {
+        let opts = BbOptions { iterations: 10, multilevel, ..Default::default() };
+        levels = grid_levels(&p, &opts);
+        let sol = solve_bb(&p, &opts).expect("Solver A on a valid problem");
+        assert!(sol.w2_squared.is_finite() && sol.w2_squared >= 0.0, "W2^2 {}", sol.w2_squared);
+        assert!(sol.continuity_residual < 1e-8, "continuity residual {}", sol.continuity_residual);
+        assert_eq!(sol.endpoint_mismatch, 0.0);
+        w2[k] = sol.w2_squared;
+    }
+    Some((w2[0], w2[1], levels))
 }
