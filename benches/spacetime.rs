@@ -299,6 +299,23 @@ fn main() {
             PPO_OCTAVE_SECONDS / med
         );
     }
+    // With the multilevel start (one coarse level, 16 x 16^2, at 600 iterations): 300 fine iterations.
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let a = solve_bb(&p, &BbOptions { iterations: 300, multilevel: true, ..Default::default() }).unwrap();
+        times.push(t.elapsed().as_secs_f64());
+        last = Some(a);
+    }
+    let (a, med) = (last.unwrap(), median(times));
+    println!(
+        "gaussian 32^3 solver A (300 DR its after the multilevel start): median of {runs} {med:.2} s, density error {:.3}% (faces), W2^2 {:.5} ({:+.2}%), ratio vs PPO Octave 528 s (quoted) {:.0}x",
+        100.0 * gaussian_error(&a, n, m0, m1, s0, s1),
+        a.w2_squared,
+        100.0 * (a.w2_squared - exact) / exact,
+        PPO_OCTAVE_SECONDS / med
+    );
     if gaussian_only {
         return; // `-- gaussian`: Solver A on the Gaussians only
     }

@@ -62,9 +62,12 @@ pub struct BbOptions {
     ///
     /// Douglas–Rachford removes smooth errors slowly on fine grids, and a coarse grid removes them cheaply. On the
     /// bench's Gaussians (`cargo bench --bench spacetime -- multilevel`) at the paper's resolution, 64 x 128^2:
-    /// 200 single-level iterations take 55.9 s and leave a 2.6% density error; 100 iterations after the
-    /// multilevel start (8 x 16^2, 16 x 32^2, 32 x 64^2 coarse levels at 800, 400, 200 iterations) take 38.6 s
+    /// 200 single-level iterations take 37.9 s and leave a 2.6% density error; 100 iterations after the
+    /// multilevel start (8 x 16^2, 16 x 32^2, 32 x 64^2 coarse levels at 800, 400, 200 iterations) take 22.8 s
     /// and leave 0.43%, with W2^2 within 0.14% of the closed form.
+    ///
+    /// The solution's `iterations`, `log` and `poisson_iterations` are the finest level's; its `seconds` covers
+    /// every level.
     pub multilevel: bool,
 }
 
@@ -84,8 +87,8 @@ impl Default for BbOptions {
 
 /// Each coarser level of [`BbOptions::multilevel`] runs this many times the iterations of the level above it. A
 /// level has an eighth of the cells of the one above (a quarter of its cost at twice the iterations). On the
-/// 64 x 128^2 Gaussians, 100 fine iterations: factor 1 leaves a 1.10% density error (29.0 s), 2 leaves 0.43%
-/// (38.6 s), 3 leaves 0.31% (43.5 s).
+/// 64 x 128^2 Gaussians, 100 fine iterations: factor 1 leaves a 1.10% density error, 2 leaves 0.43%, 3 leaves
+/// 0.31%, in 0.75, 1 and 1.13 times the time of factor 2.
 pub const COARSE_ITERATION_FACTOR: usize = 2;
 
 /// Solver A on the support of `problem` (normally the full box).
@@ -100,6 +103,8 @@ struct Iterate {
     v: Vec<Vec<f64>>,
 }
 
+/// Solver A from the coarse levels' iterate (when [`BbOptions::multilevel`] applies); also returns the final
+/// iterate, for the next finer level.
 fn solve_levels(problem: &Problem, opts: &BbOptions, start: Instant) -> Result<(Solution, Iterate), SpacetimeError> {
     let z0 = match coarse_problem(problem, opts)? {
         Some(coarse) => {
