@@ -97,6 +97,10 @@ struct Report {
     levels: Option<usize>,
 }
 
+/// Grids from this many space-time cells up get a note on the evolving solver's cost (16 x 64^2, a quarter of it,
+/// took 2 to 7 minutes).
+const LARGE_GRID: usize = 1 << 18;
+
 fn input(e: SpacetimeError) -> CliError {
     CliError::Input(e.to_string())
 }
@@ -164,6 +168,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 }
             }
         }
+    }
+    // Measured on this project's 2-core machine: the evolving solver took 31 minutes on 64 x 128^2 with
+    // --multilevel, Solver A's multilevel start 21 s for the same box problem.
+    let cells = problem.grid.n_cells();
+    if args.method == Method::Evolving && cells >= LARGE_GRID && allowed.is_none() && required.is_none() {
+        eprintln!(
+            "note: {cells} space-time cells; the evolving solver takes minutes at this size (about 30 on 2 cores \
+             for 64 x 128^2); without constraints, --method bb --multilevel solves the same transport in seconds"
+        );
     }
     let bar = indicatif::ProgressBar::new_spinner();
     bar.set_message("solving");
