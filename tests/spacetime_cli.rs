@@ -19,6 +19,16 @@ fn disk_png(path: &Path, n: usize, c: [f64; 2], r: f64) {
     write_png(path, n, n, &d.values, vmax).unwrap();
 }
 
+/// A fresh directory holding `a.png` and `b.png`: a disk of radius 0.2 on an `n x n` image, centred at
+/// `(0.5, y0)` and `(0.5, y1)`.
+fn moved_disk(name: &str, n: usize, y0: f64, y1: f64) -> (PathBuf, PathBuf, PathBuf) {
+    let d = tmp(name);
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    disk_png(&a, n, [0.5, y0], 0.2);
+    disk_png(&b, n, [0.5, y1], 0.2);
+    (d, a, b)
+}
+
 fn monge(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_monge")).args(args).output().unwrap()
 }
@@ -31,11 +41,8 @@ fn spacetime_6_frames(a: &Path, b: &Path, args: &[&str]) -> std::process::Output
 
 #[test]
 fn png_disk_translation_json_and_outputs() {
-    let d = tmp("png");
-    let (a, b) = (d.join("a.png"), d.join("b.png"));
     // A disk moved by 6 cells of a 24 x 24 image: W2^2 = 0.0625.
-    disk_png(&a, 24, [0.5, 0.375], 0.2);
-    disk_png(&b, 24, [0.5, 0.625], 0.2);
+    let (d, a, b) = moved_disk("png", 24, 0.375, 0.625);
     let out = d.join("out");
     let o = spacetime_6_frames(
         &a,
@@ -94,10 +101,7 @@ fn bad_inputs_give_one_line_errors() {
 
 #[test]
 fn evolving_reports_its_support_and_fixed_keeps_the_box() {
-    let d = tmp("evolving");
-    let (a, b) = (d.join("a.png"), d.join("b.png"));
-    disk_png(&a, 20, [0.5, 0.35], 0.2);
-    disk_png(&b, 20, [0.5, 0.65], 0.2);
+    let (d, a, b) = moved_disk("evolving", 20, 0.35, 0.65);
     let out = d.join("out");
     let args = |method: &str| {
         vec![
@@ -139,11 +143,8 @@ fn evolving_reports_its_support_and_fixed_keeps_the_box() {
 /// `--support-constraint` as a space-time `.npy` (frames first), `--required`, and the shape error.
 #[test]
 fn space_time_masks() {
-    let d = tmp("masks");
-    let (a, b) = (d.join("a.png"), d.join("b.png"));
     let (n, frames) = (16, 4);
-    disk_png(&a, n, [0.5, 0.35], 0.2);
-    disk_png(&b, n, [0.5, 0.65], 0.2);
+    let (d, a, b) = moved_disk("masks", n, 0.35, 0.65);
     let run = |extra: &[&str]| {
         let head = ["spacetime", "--from", a.to_str().unwrap(), "--to", b.to_str().unwrap(), "--frames", "4"];
         monge(&[&head[..], extra, &["--json"]].concat())
@@ -191,10 +192,7 @@ fn space_time_masks() {
 /// `--multilevel` solves the 4 x 16^2 grid first and starts from its solution (evolving and bb); fixed refuses it.
 #[test]
 fn multilevel_solves_the_coarse_grid_first() {
-    let d = tmp("multilevel");
-    let (a, b) = (d.join("a.png"), d.join("b.png"));
-    disk_png(&a, 32, [0.5, 0.375], 0.2);
-    disk_png(&b, 32, [0.5, 0.625], 0.2);
+    let (d, a, b) = moved_disk("multilevel", 32, 0.375, 0.625);
     let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
     let run = |extra: &[&str]| {
         monge(&[&["spacetime", "--from", a, "--to", b, "--frames", "8", "--json"][..], extra].concat())
