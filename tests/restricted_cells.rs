@@ -430,3 +430,50 @@ fn planar_square_with_random_weights_matches_brute_force() {
     }
     assert!(cells.mass.iter().any(|&m| m == 0.0), "some weights should empty a cell");
 }
+
+/// Sites 1 to 1e12 away from a surface and from a tet mesh, weights from 0 to 1e24 (as the OT solver's initial
+/// weights `-d(y, K)^2` of far targets are): the cells partition the soup to a relative 1e-12. With one simplex in the
+/// soup, that is the partition of each simplex.
+#[test]
+fn cells_partition_the_soup_wherever_the_sites_are() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let torus = SimplexSoup::from_tri_mesh(&TriMesh::torus(24, 12)).unwrap();
+    let cube = SimplexSoup::unit_cube_grid(2);
+    let triangle = SimplexSoup::from_tri_mesh(
+        &TriMesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.2, 0.1], [0.3, 0.9, -0.2]], vec![[0, 1, 2]]).unwrap(),
+    )
+    .unwrap();
+    let tet = SimplexSoup::unit_cube_grid(1);
+    let mut worst: f64 = 0.0;
+    for (name, soup) in [("torus", &torus), ("cube", &cube), ("triangle", &triangle), ("cube tets", &tet)] {
+        for exponent in 0..=12 {
+            let distance = 10f64.powi(exponent);
+            let direction: P = std::array::from_fn(|_| rng.gen::<f64>() - 0.5);
+            for weights in 0..3 {
+                let n = 3 + rng.gen_range(0..20);
+                // A cloud of the soup's size, moved away.
+                let sites: Vec<P> = (0..n)
+                    .map(|_| std::array::from_fn(|a| direction[a] * distance + 2.0 * rng.gen::<f64>() - 0.5))
+                    .collect();
+                let psi: Vec<f64> = sites
+                    .iter()
+                    .map(|y| match weights {
+                        0 => 0.0,
+                        1 => -dot(*y, *y) + rng.gen::<f64>(),
+                        _ => 1e24 * (1.0 + rng.gen::<f64>() * 1e-12),
+                    })
+                    .collect();
+                let cells = integrate(soup, &sites, &psi).unwrap();
+                let total: f64 = cells.mass.iter().sum();
+                let error = (total - soup.total_mass()).abs() / soup.total_mass();
+                assert!(
+                    error <= 1e-12,
+                    "{name} at 1e{exponent}, weights {weights}: relative partition error {error:e}"
+                );
+                assert!(cells.mass.iter().all(|&m| m >= 0.0));
+                worst = worst.max(error);
+            }
+        }
+    }
+    eprintln!("worst relative partition error {worst:e}");
+}

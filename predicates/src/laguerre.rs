@@ -385,88 +385,6 @@ pub struct PreparedVertex {
     bisectors: [LaguerreSite; 3],
 }
 
-/// A first filter for [`laguerre_side`] from a *Cartesian* position: the sign of `s_m(x) = pi_i(x) - pi_m(x)` at an
-/// exact point `x` known only to lie within a distance `error` of a floating-point `point` (a vertex constructed in
-/// `f64` with a rigorous bound on its distance to the exact symbolic vertex). One owner `i` and one test site `m`
-/// per filter; each evaluation is a few dozen flops, no cofactors.
-///
-/// ## Error bound
-/// `s_m` is affine with gradient `g = 2 (y_m - y_i)`, so `|s_m(x) - s_m(point)| <= |g| error`. The computed value of
-/// `s_m(point)` is the corner filter's: within `16 * 2^-52 (A + B + |psi_i| + |psi_m|) + 64 * 2^-1074` of the exact
-/// value, with `A`, `B` the computed squared distances (see `corner_filter`). `|g|` is bounded by the `f64` norm of the
-/// rounded difference (relative error below `5 * 2^-53`) times `1 + 10^-12`, plus `10^-150` for underflowed squares
-/// (three of them lose at most `3 * 2^-1074`, whose square root is below `10^-161`). The bound itself is computed
-/// in `f64` from non-negative terms (a few roundings of relative size `2^-53`), and is enlarged by `1 + 10^-10`.
-///
-/// ## Why the sign is the perturbed one
-/// When `|value| > bound` the exact, unperturbed `s_m(x)` is non-zero with the sign of `value`. The perturbed value
-/// is continuous in the perturbation wherever the vertex exists (its denominator is non-zero), so for an
-/// infinitesimal perturbation it has the same sign: the filter never decides differently from [`laguerre_side`]. It
-/// decides nothing for an exact tie (`s_m(x) = 0`), which the symbolic perturbation settles.
-///
-/// ```
-/// use monge_predicates::{laguerre_side, LaguerreSite, PointFilter, Sign};
-/// let a = LaguerreSite { point: [0.0, 0.0, 0.0], psi: 0.0, index: 0 };
-/// let b = LaguerreSite { point: [1.0, 0.0, 0.0], psi: 0.0, index: 1 };
-/// let filter = PointFilter::new(a, b);
-/// // A point known to within 0.1 of (0.2, 0, 0): certainly on a's side.
-/// assert_eq!(filter.sign([0.2, 0.0, 0.0], 0.1), Some(Sign::Negative));
-/// // Within 0.5 of it: it could be across the bisector x = 0.5, so the filter does not decide.
-/// assert_eq!(filter.sign([0.2, 0.0, 0.0], 0.5), None);
-/// assert_eq!(filter.sign([0.2, 0.0, 0.0], 0.0), Some(laguerre_side(&[[0.2, 0.0, 0.0]], a, &[], b)));
-/// ```
-#[derive(Clone, Copy, Debug)]
-pub struct PointFilter {
-    owner: [f64; 3],
-    test: [f64; 3],
-    owner_psi: f64,
-    test_psi: f64,
-    /// `|psi_i| + |psi_m|`.
-    psi_scale: f64,
-    /// An upper bound on `|g| = 2 |y_m - y_i|`.
-    gradient: f64,
-}
-
-impl PointFilter {
-    /// The filter for the bisector of `owner` and `test`.
-    #[inline]
-    pub fn new(owner: LaguerreSite, test: LaguerreSite) -> PointFilter {
-        let d = [test.point[0] - owner.point[0], test.point[1] - owner.point[1], test.point[2] - owner.point[2]];
-        let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        PointFilter {
-            owner: owner.point,
-            test: test.point,
-            owner_psi: owner.psi,
-            test_psi: test.psi,
-            psi_scale: owner.psi.abs() + test.psi.abs(),
-            gradient: 2.0 * (norm * (1.0 + 1e-12) + 1e-150),
-        }
-    }
-
-    /// The `f64` value of `s_m(point)` and a bound on its distance to `s_m(x)` for every `x` within `error` of
-    /// `point` (infinite or NaN when `error` is, or on overflow: such a bound decides nothing).
-    #[inline(always)]
-    pub fn evaluate(&self, point: [f64; 3], error: f64) -> (f64, f64) {
-        let square = |y: [f64; 3]| {
-            let d = [point[0] - y[0], point[1] - y[1], point[2] - y[2]];
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-        };
-        let (a, b) = (square(self.owner), square(self.test));
-        let value = (a + self.owner_psi) - (b + self.test_psi);
-        let bound =
-            (16.0 * ROUNDOFF * (a + b + self.psi_scale) + 64.0 * UNDERFLOW + self.gradient * error) * (1.0 + 1e-10);
-        (value, bound)
-    }
-
-    /// The sign of `s_m(x)` for the exact point `x` within `error` of `point`, when the filter can tell (then it is
-    /// [`laguerre_side`]'s answer for the symbolic vertex `x` stands for).
-    #[inline]
-    pub fn sign(&self, point: [f64; 3], error: f64) -> Option<Sign> {
-        let (value, bound) = self.evaluate(point, error);
-        crate::filter::beyond(value, bound)
-    }
-}
-
 /// [`laguerre_side`] for a corner (no bisectors): `Negative` when `corner` is strictly closer to `owner`.
 #[inline]
 pub fn laguerre_corner_side(corner: [f64; 3], owner: LaguerreSite, test: LaguerreSite) -> Sign {
@@ -679,6 +597,7 @@ impl Ring for Bounded {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::PointFilter;
     use num_rational::BigRational;
     use rand::{Rng, SeedableRng};
 
@@ -883,7 +802,7 @@ mod tests {
                         1 => tight * 1e6 + 1e-12,
                         _ => tight + rng.gen::<f64>() * 0.1,
                     };
-                    let filter = PointFilter::new(owner, test);
+                    let filter = PointFilter::new(owner, test, corners[0], 1.0);
                     let got = filter.sign(p, error);
                     let truth = oracle(&corners, owner, j, test);
                     if let Some(sign) = got {
@@ -908,7 +827,7 @@ mod tests {
     fn point_filter_falls_through_on_ties() {
         let a = site([0.0, 0.0, 0.0], 0.0, 0);
         let b = site([1.0, 0.0, 0.0], 0.0, 1);
-        let filter = PointFilter::new(a, b);
+        let filter = PointFilter::new(a, b, [0.0; 3], 1.0);
         for y in [0.0, 0.25, 1e300, -3.0] {
             for z in [0.0, 0.5, 1e-300] {
                 assert_eq!(filter.sign([0.5, y, z], 0.0), None);
@@ -916,15 +835,15 @@ mod tests {
         }
         // Weights move the bisector: x = 0.5 + (psi_b - psi_a) / 2 here.
         let c = site([1.0, 0.0, 0.0], 0.5, 2);
-        assert_eq!(PointFilter::new(a, c).sign([0.75, 0.3, 0.0], 0.0), None);
-        assert_eq!(PointFilter::new(a, c).sign([0.75 - 1e-9, 0.3, 0.0], 0.0), Some(Sign::Negative));
-        assert_eq!(PointFilter::new(a, c).sign([0.75 - 1e-9, 0.3, 0.0], 1e-8), None);
+        assert_eq!(PointFilter::new(a, c, [0.0; 3], 1.0).sign([0.75, 0.3, 0.0], 0.0), None);
+        assert_eq!(PointFilter::new(a, c, [0.0; 3], 1.0).sign([0.75 - 1e-9, 0.3, 0.0], 0.0), Some(Sign::Negative));
+        assert_eq!(PointFilter::new(a, c, [0.0; 3], 1.0).sign([0.75 - 1e-9, 0.3, 0.0], 1e-8), None);
         // Non-finite bounds decide nothing.
         assert_eq!(filter.sign([0.0; 3], f64::INFINITY), None);
         assert_eq!(filter.sign([0.0; 3], f64::NAN), None);
         // Nearly coincident sites: the gradient bound still holds.
         let d = site([1e-200, 0.0, 0.0], 0.0, 3);
-        let tiny = PointFilter::new(a, d);
+        let tiny = PointFilter::new(a, d, [0.0; 3], 1.0);
         for x in [0.5, 1e-200, -1e-200, 5e-201, 1e-100] {
             if let Some(sign) = tiny.sign([x, 0.0, 0.0], 0.0) {
                 assert_eq!(sign, laguerre_side(&[[x, 0.0, 0.0]], a, &[], d), "{x}");

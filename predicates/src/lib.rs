@@ -52,6 +52,7 @@
 #![allow(unknown_lints, clippy::manual_is_multiple_of)]
 
 mod axis_plane;
+mod bisector;
 mod double_double;
 mod dyadic;
 pub mod exact;
@@ -76,10 +77,13 @@ mod stack_int;
 mod weight_perturbation;
 mod width;
 
-pub use laguerre::{laguerre_corner_side, laguerre_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex};
+pub use bisector::{bisector_reach, FrameOrigin, PointFilter};
+pub use laguerre::{laguerre_corner_side, laguerre_side, LaguerreFrame, LaguerreSite, PreparedVertex};
 pub use sign::Sign;
 pub use sos::{incircle_sos, insphere_sos, orient2d_sos, orient3d_sos, power_incircle_sos, power_insphere_sos};
-pub use weight_perturbation::{power_incircle_laguerre_sos, power_insphere_laguerre_sos, power_insphere_laguerre_sos_lazy};
+pub use weight_perturbation::{
+    power_incircle_laguerre_sos, power_insphere_laguerre_sos, power_insphere_laguerre_sos_lazy,
+};
 
 macro_rules! debug_assert_finite {
     ($($p:expr),*) => {

@@ -18,6 +18,23 @@ pub(crate) struct Constructed {
     pub error: f64,
 }
 
+/// The size of a simplex seen from its first corner: the largest distance from it to another corner, the `scale` of
+/// the bisector frames at that corner ([`monge_predicates::PointFilter::new`]; an accuracy target, not a bound).
+pub(crate) fn frame_scale(corners: &[Point3]) -> f64 {
+    corners[1..].iter().map(|&c| dot(sub(c, corners[0]), sub(c, corners[0]))).fold(0.0, f64::max).sqrt()
+}
+
+/// The largest error a vertex taken from the triangulation (a power centre) may carry to be integrated in the simplex
+/// with these corners: `2^-40` of the simplex's size, plus what representing the corners already costs (a few units
+/// of roundoff of their coordinates). Power centres of sites far from the simplex are constructed in absolute
+/// coordinates far from it, with errors of the sites' distance times the roundoff; their cells are then clipped
+/// from the simplex instead, in the frames at its corner, so that the pieces still partition it.
+pub(crate) fn centre_accuracy(corners: &[Point3]) -> f64 {
+    let coordinates = corners.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    9.094_947_017_729_282e-13 * frame_scale(corners) + 4.0 * f64::EPSILON * coordinates
+    // 2^-40
+}
+
 /// Whether the exact vertex that `v` stands for is nearer than `r` to `y` (`false` when unsure), without a square
 /// root.
 ///

@@ -31,7 +31,7 @@ use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
 use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation};
-use monge_predicates::{laguerre_corner_side, Sign};
+use monge_predicates::{bisector_reach, laguerre_corner_side, LaguerreSite, PointFilter, Sign};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -437,19 +437,30 @@ impl<'s> LaguerreDiagram<'s> {
                         // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
                         candidates.clear();
                         reaches.clear();
-                        let psi_i = self.psi[i as usize];
-                        let (a, a_scale) = power_and_scale(centre, y, psi_i);
+                        let owner = sites.site(i);
+                        let (a, a_scale) = power_and_scale(centre, y, owner.psi);
                         for &Neighbour { reach, site: m, gradient } in self.by_reach(i, &mut lists) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
                             }
-                            let ym = self.points[m as usize];
-                            let (b, b_scale) = power_and_scale(centre, ym, self.psi[m as usize]);
-                            // h = pi_i - pi_m at the centre: affine with gradient 2 (y_m - y_i), negative on i's side.
-                            let h = a - b;
+                            // h = pi_i - pi_m at the centre, negative on i's side: first in absolute coordinates
+                            // (`power_and_scale`), then, where that cannot tell because the sites are far away, in
+                            // the frame at the centre. Each bound covers every point of the ball.
                             let gradient = f64::from(gradient);
-                            if h + 1e-12 * (a_scale + b_scale) < -(gradient * ball * (1.0 + 1e-12)) {
+                            let (b, b_scale) = power_and_scale(centre, self.points[m as usize], self.psi[m as usize]);
+                            let mut h = a - b;
+                            let reach_of_ball = gradient * ball * (1.0 + 16.0 * f64::EPSILON) + 2e-150;
+                            let error = (8.0 * f64::EPSILON * (a_scale + b_scale) + 1e-320) * (1.0 + 1e-10);
+                            if h + error < -reach_of_ball {
                                 continue; // the whole ball is strictly on i's side
+                            }
+                            if error > 1e-6 * reach_of_ball {
+                                let filter = PointFilter::coarse_with_gradient(owner, sites.site(m), centre, gradient);
+                                let bound;
+                                (h, bound) = filter.evaluate(centre, ball);
+                                if h < -bound {
+                                    continue;
+                                }
                             }
                             candidates.push(candidate_key(h / gradient, m, reaches.len()));
                             reaches.push(reach);
@@ -1005,27 +1016,12 @@ fn sorted_by_reach(
     list.clear();
     gather(list);
     let start = rows.len();
+    let site = |k: u32| LaguerreSite { point: points[k as usize], psi: psi[k as usize], index: k };
     rows.extend(list.iter().map(|&m| {
-        let (reach, distance) = bisector_reach(points, psi, i, m);
-        Neighbour { reach, site: m, gradient: f32_at_least(2.0 * distance) }
+        let distance = norm(sub(points[m as usize], points[i as usize]));
+        Neighbour { reach: bisector_reach(site(i), site(m)), site: m, gradient: f32_at_least(2.0 * distance) }
     }));
     rows[start..].sort_unstable_by(|a, b| a.reach.total_cmp(&b.reach).then(a.site.cmp(&b.site)));
-}
-
-/// A lower bound on the signed distance from site `i` to its bisector with `m`, `t = (d^2 + psi_m - psi_i) / (2 d)`
-/// with `d = |y_m - y_i|` (sites are distinct, so `d > 0`).
-///
-/// The bisector misses the ball of radius `r` about `y_i` when `t > r`, and then the whole ball is strictly on `i`'s
-/// side, whatever the perturbation. The `f64` value of `t` is within a few units of roundoff of
-/// `(d^2 + |psi_m| + |psi_i|) / d` times `2^-52`; the bound subtracts `10^-12` times that, far more than enough.
-/// Also gives `d` as computed.
-fn bisector_reach(points: &[Point3], psi: &[f64], i: u32, m: u32) -> (f64, f64) {
-    let (i, m) = (i as usize, m as usize);
-    let delta = sub(points[m], points[i]);
-    let d2 = dot(delta, delta);
-    let d = d2.sqrt();
-    let t = (d2 + psi[m] - psi[i]) / (2.0 * d);
-    (t - 1e-12 * (d2 + psi[m].abs() + psi[i].abs()) / d, d)
 }
 
 /// The least `f32` not below `x` (infinite beyond the `f32` range).
@@ -1038,8 +1034,10 @@ fn f32_at_least(x: f64) -> f32 {
     }
 }
 
-/// `|x - y|^2 + psi` in floating point, and the sum of the magnitudes it is made of (its rounding error is a few
-/// units of roundoff of that).
+/// `|x - y|^2 + psi` in floating point, and the sum of the magnitudes it is made of: the difference of two of them
+/// is within `8 * 2^-52` of their sums of magnitudes of the exact difference (`5 * 2^-53` for each squared distance,
+/// one unit for each weight's addition and one for the subtraction, at first order), plus what underflowed squares
+/// lose (`6 * 2^-1074 < 10^-320`).
 #[inline]
 fn power_and_scale(x: Point3, y: Point3, psi: f64) -> (f64, f64) {
     let d = sub(x, y);
@@ -1059,9 +1057,13 @@ fn candidate_key(depth: f64, m: u32, index: usize) -> u128 {
 }
 
 /// An upper bound on the distance from `y` to the farthest corner (so the simplex lies in that ball).
+///
+/// The computed squared distance carries a relative error below `5 * 2^-53` (three rounded differences squared, two
+/// sums) and its square root one more rounding, so `1 + 4 * 2^-52` covers both; `10^-150` covers squares that
+/// underflow (three of them lose at most `3 * 2^-1074`, whose square root is below `10^-161`).
 fn corner_radius(corners: &[Point3], y: Point3) -> f64 {
     let r2 = corners.iter().map(|&c| dot(sub(c, y), sub(c, y))).fold(0.0, f64::max);
-    r2.sqrt() * (1.0 + 1e-12)
+    r2.sqrt() * (1.0 + 4.0 * f64::EPSILON) + 1e-150
 }
 
 fn validate(soup: &SimplexSoup, sites: &[Point3], psi: &[f64]) -> Result<(), RestrictedError> {

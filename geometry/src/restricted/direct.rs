@@ -19,7 +19,7 @@
 //! the pieces found are those of [`monge_predicates::laguerre_side`] (a decision that is certain without perturbation
 //! is the perturbed one too).
 
-use super::constructed::{power_centre, power_centre_planar, Constructed};
+use super::constructed::{centre_accuracy, power_centre, power_centre_planar, Constructed};
 use super::polyhedron::{polygon_area, tet_density, tet_integrals};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
@@ -136,6 +136,8 @@ fn by_smallest_vertex<const N: usize>(cells: Vec<[u32; N]>, n: usize) -> Vec<[u3
 /// The facet planes of one tetrahedron of the soup, for rigorous strict-inside tests of constructed points.
 pub(crate) struct Inside {
     facets: [Facet; 4],
+    /// The largest vertex error accepted ([`centre_accuracy`]).
+    accuracy: f64,
 }
 
 /// A facet plane of a soup tetrahedron: a point on it, its (unnormalised, inward) normal, the magnitudes the
@@ -171,7 +173,7 @@ impl Inside {
             }
             facet.normal = normal.map(|x| x * value.signum());
         }
-        Some(Inside { facets })
+        Some(Inside { facets, accuracy: centre_accuracy(corners) })
     }
 
     /// `n . (x - a)` for facet `f` (positive inside) and a bound on its distance to the exact value at any exact
@@ -179,6 +181,12 @@ impl Inside {
     #[inline]
     pub fn side(&self, f: usize, x: Point3, error: f64) -> (f64, f64) {
         side(x, &self.facets[f], error)
+    }
+
+    /// The largest error of a vertex integrated in this tetrahedron ([`centre_accuracy`]).
+    #[inline]
+    pub fn accuracy(&self) -> f64 {
+        self.accuracy
     }
 
     /// Whether the exact point that `p` stands for (within `p.error`) lies strictly inside the tetrahedron.
@@ -383,7 +391,8 @@ pub(crate) fn integrate_interior(
     scratch.centres.clear();
     for &t in incident {
         let centre = dual.centres[t as usize];
-        if !inside.contains(centre) {
+        // Inside, and accurate enough to integrate there (`centre_accuracy`: not so for far sites).
+        if !(centre.error <= inside.accuracy()) || !inside.contains(centre) {
             return None;
         }
         scratch.centres.push(centre.pos);

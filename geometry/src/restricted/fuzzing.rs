@@ -86,3 +86,47 @@ pub fn check(data: &[u8]) {
         Err(e) => panic!("unexpected error {e}"),
     }
 }
+
+/// The far-sites check: the soup and sites of [`decode`] (after two leading bytes), the sites translated by
+/// `10^k` (`k` up to 12) along a lattice direction and, in one mode, given weights of the order of the squared
+/// offset (as the OT solver's initial weights `-d(y, K)^2` are); the cells must still partition the soup to a relative
+/// `10^-12` (module `monge_predicates::PointFilter`: the bisectors in the frame of each simplex).
+pub fn check_far(data: &[u8]) {
+    let [offset, mode, rest @ ..] = data else {
+        return;
+    };
+    let Some((soup, mut sites, mut psi)) = decode(rest) else {
+        return;
+    };
+    if soup.kind() == SoupKind::Planar {
+        return; // planar sites must stay in the plane; the planar case is covered by `check`
+    }
+    let distance = 10f64.powi(i32::from(offset % 13));
+    let direction = [f64::from(mode % 3) - 1.0, f64::from((mode / 3) % 3) - 1.0, 1.0];
+    for (y, w) in sites.iter_mut().zip(psi.iter_mut()) {
+        let moved: [f64; 3] = std::array::from_fn(|a| y[a] + distance * direction[a]);
+        if mode & 0x80 != 0 {
+            // -|y - y_0|^2 about the untranslated lattice: weights of order 1e24 whose differences matter.
+            let d2: f64 = (0..3).map(|a| (moved[a] - y[a]) * (moved[a] - y[a])).sum();
+            *w = *w * distance - d2;
+        }
+        *y = moved;
+    }
+    match LaguerreDiagram::new(&soup, &sites, &psi) {
+        Ok(d) => {
+            let cells = d.integrate();
+            let total: f64 = cells.mass.iter().sum();
+            let expected = soup.total_mass();
+            assert!(cells.mass.iter().all(|&m| m >= 0.0), "negative mass");
+            assert!(
+                (total - expected).abs() <= 1e-12 * expected,
+                "partition at 1e{}: {total} vs {expected}",
+                offset % 13
+            );
+        }
+        Err(RestrictedError::DuplicateSite { first, second, .. }) => {
+            assert_eq!(sites[first], sites[second])
+        }
+        Err(e) => panic!("unexpected error {e}"),
+    }
+}

@@ -5,6 +5,21 @@
 //! and every decision is an exact predicate with symbolic perturbation ([`monge_predicates::laguerre_side`]).
 //! [`CellIntegrals`] is what the OT solver reads: masses, moments, costs and the Hessian of formula (3.4).
 //!
+//! ## What is exact and what is rounded
+//! - **Exact**: every combinatorial decision, for every finite input: which site owns a corner, which side of a
+//!   bisector a piece's vertex lies on ([`monge_predicates::laguerre_side`], first filtered by
+//!   [`monge_predicates::PointFilter`]), which bisectors can be skipped because they miss a piece's ball
+//!   ([`monge_predicates::bisector_reach`] and the filter's bound over a ball), and whether a whole cell lies inside a
+//!   simplex. So the pieces of each simplex are the exact restricted cells' combinatorics under the symbolic
+//!   perturbation: no gap, no overlap.
+//! - **Rounded**: the positions of the pieces' vertices (`f64`, each with a rigorous bound on its distance to the
+//!   exact vertex) and the integrals over them. The bisectors are evaluated in a frame at a corner of each simplex,
+//!   their offset there computed without cancellation (refined to double-double or exact arithmetic where the sites
+//!   are far), so the vertices are placed to about `2^-44` of the simplex's size however far the sites are (1 to
+//!   1e12 away, weights up to 1e24 tested) and the masses of the pieces of each simplex sum to its mass to about
+//!   `1e-15` relative. Power centres of the triangulation, used to take cells whole, are integrated only when they are
+//!   that accurate (`constructed::centre_accuracy`); otherwise the simplex is clipped.
+//!
 //! ```
 //! use monge_geometry::mesh::TriMesh;
 //! use monge_geometry::restricted::{integrate, SimplexSoup};

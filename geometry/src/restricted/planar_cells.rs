@@ -12,7 +12,7 @@
 //! the side tests against the triangle's edges account for their own rounding; a test they cannot settle sends the
 //! cell back to the clipping loop, where the exact predicates decide. So nothing here decides the combinatorics.
 
-use super::constructed::Constructed;
+use super::constructed::{centre_accuracy, Constructed};
 use super::direct::{DualCells, Interior};
 use super::polygon::{triangle_integrals, AffineDensity};
 use super::soup::{norm, sub};
@@ -24,6 +24,8 @@ const U: f64 = f64::EPSILON / 2.0;
 /// The edges of one triangle of a planar soup, for rigorous strict-inside tests of constructed points.
 pub(crate) struct InsideTriangle {
     edges: [Edge; 3],
+    /// The largest vertex error accepted ([`centre_accuracy`]).
+    accuracy: f64,
 }
 
 /// An edge line: a corner on it, its direction (oriented so that the inside is on the left), and a bound on the
@@ -53,7 +55,13 @@ impl InsideTriangle {
             }
             edge.direction = direction.map(|x| x * value.signum());
         }
-        Some(InsideTriangle { edges })
+        Some(InsideTriangle { edges, accuracy: centre_accuracy(corners) })
+    }
+
+    /// The largest error of a vertex integrated in this triangle ([`centre_accuracy`]).
+    #[inline]
+    pub fn accuracy(&self) -> f64 {
+        self.accuracy
     }
 
     /// Whether the exact point that `p` stands for (within `p.error`) lies strictly inside the triangle.
@@ -113,7 +121,8 @@ pub(crate) fn integrate_interior_polygon(
     scratch.sides.clear();
     for (place, &t) in incident.iter().enumerate() {
         let centre = dual.centre(t);
-        if !inside.contains(centre) {
+        // Inside, and accurate enough to integrate there (`centre_accuracy`: not so for far sites).
+        if !(centre.error <= inside.accuracy()) || !inside.contains(centre) {
             return None;
         }
         let v = dual.cell(t);

@@ -9,10 +9,10 @@
 //! ([`super::constructed`]), let [`PointFilter`] decide most tests first; only the ones it cannot settle prepare the
 //! symbolic vertex.
 
-use super::constructed::{crossing, nearer_than, Constructed};
+use super::constructed::{crossing, frame_scale, nearer_than, Constructed};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
+use monge_predicates::{FrameOrigin, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
 
 /// The support of a polygon edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,6 +73,10 @@ impl Sites<'_> {
 /// `Lag_owner ∩ triangle`, clipped so far by some of the owner's bisectors.
 pub(crate) struct Polygon<'a> {
     corners: [Point3; 3],
+    /// The bisectors are evaluated in the frame at the first corner, accurate to this size ([`frame_scale`]).
+    scale: f64,
+    /// The owner's power at the first corner, for those frames.
+    origin: FrameOrigin,
     sites: &'a Sites<'a>,
     owner: u32,
     pub vertices: Vec<Vertex>,
@@ -90,6 +94,8 @@ impl<'a> Polygon<'a> {
         let frame = LaguerreFrame::new(&corners, sites.site(owner));
         let mut p = Polygon {
             corners,
+            scale: frame_scale(&corners),
+            origin: FrameOrigin::new(corners[0], sites.site(owner)),
             sites,
             owner,
             vertices: Vec::with_capacity(8),
@@ -105,6 +111,7 @@ impl<'a> Polygon<'a> {
     /// Another triangle and owner, keeping the buffers.
     pub fn set_simplex(&mut self, corners: [Point3; 3], owner: u32) {
         self.corners = corners;
+        self.scale = frame_scale(&corners);
         self.frame.set_simplex(&corners, self.sites.site(owner));
         self.reset(owner);
     }
@@ -112,6 +119,7 @@ impl<'a> Polygon<'a> {
     /// Resets to the whole triangle with a new owner, keeping the buffers.
     pub fn reset(&mut self, owner: u32) {
         self.owner = owner;
+        self.origin = FrameOrigin::new(self.corners[0], self.sites.site(owner));
         self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
         self.prepared.clear();
@@ -166,7 +174,8 @@ impl<'a> Polygon<'a> {
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
     pub fn clip(&mut self, m: u32) -> Clip {
-        let filter = PointFilter::new(self.sites.site(self.owner), self.sites.site(m));
+        // In the frame at the first corner: the sites may be far from the triangle (module `constructed`).
+        let filter = self.origin.filter(self.sites.site(m), self.scale);
         let n = self.vertices.len();
         self.values.clear();
         let mut outside = 0;
@@ -298,8 +307,10 @@ pub(crate) fn uniform_polygon_integrals(
     for k in 1..vertices.len() - 1 {
         let (p, q) = (vertices[k].pos, vertices[k + 1].pos);
         let (b, c) = (sub(p, y), sub(q, y));
-        // Non-negative for a convex polygon but for rounding; clamped like the unsigned area it replaces.
-        let area = (dot(cross(sub(b, a), sub(c, a)), normal) / (2.0 * length)).max(0.0);
+        // From the polygon's own vertices, not their offsets from the site, which may be far away (the offsets'
+        // rounding would swamp the area). Non-negative for a convex polygon but for rounding; clamped like the
+        // unsigned area it replaces.
+        let area = (dot(cross(sub(p, first), sub(q, first)), normal) / (2.0 * length)).max(0.0);
         mass += area;
         for d in 0..3 {
             moment[d] += area * (first[d] + p[d] + q[d]) / 3.0;
@@ -313,6 +324,7 @@ pub(crate) fn uniform_polygon_integrals(
 mod tests {
     use super::super::constructed::oracle::{exact_vertex, holds, random_case};
     use super::*;
+    use monge_predicates::PointFilter;
     use rand::SeedableRng;
 
     /// After every clip, each vertex's constructed position is within its `error` of the exact vertex, and wherever
@@ -331,7 +343,7 @@ mod tests {
                 let sites = Sites { points: &points, psi: &psi };
                 let mut piece = Polygon::new(corners, &sites, 0);
                 for m in 1..points.len() as u32 {
-                    let filter = PointFilter::new(sites.site(0), sites.site(m));
+                    let filter = PointFilter::new(sites.site(0), sites.site(m), corners[0], frame_scale(&corners));
                     for k in 0..piece.vertices.len() {
                         let v = piece.vertices[k];
                         if let Some(sign) = filter.sign(v.pos, v.error) {

@@ -9,12 +9,12 @@
 //! they share two planes. Each vertex keeps its three edges (Geogram's `ConvexCell` keeps the same incidences), so
 //! a clip and the face cycles are linear in the number of vertices.
 
-use super::constructed::{crossing, nearer_than, Constructed};
+use super::constructed::{crossing, frame_scale, nearer_than, Constructed};
 use super::direct::{CellVertex, Inside};
 use super::polygon::{Clip, Sites};
 use super::soup::{cross, dot, norm, sub};
 use crate::mesh::Point3;
-use monge_predicates::{laguerre_corner_side, LaguerreFrame, LaguerreSite, PointFilter, PreparedVertex, Sign};
+use monge_predicates::{laguerre_corner_side, FrameOrigin, LaguerreFrame, LaguerreSite, PreparedVertex, Sign};
 
 /// A plane: facet `f` of the tetrahedron (`f < 4`) or the bisector with site `m` (stored as `m + 4`).
 pub(crate) type Plane = u32;
@@ -62,6 +62,10 @@ const UNPREPARED: u32 = u32::MAX;
 /// cuts, and the new vertices on the bisector are linked to each other through the plane they share besides it.
 pub(crate) struct Polyhedron<'a> {
     corners: [Point3; 4],
+    /// The bisectors are evaluated in the frame at the first corner, accurate to this size ([`frame_scale`]).
+    scale: f64,
+    /// The owner's power at the first corner, for those frames.
+    origin: FrameOrigin,
     sites: &'a Sites<'a>,
     owner: u32,
     pub vertices: Vec<Vertex>,
@@ -83,6 +87,8 @@ impl<'a> Polyhedron<'a> {
         let frame = LaguerreFrame::new(&corners, sites.site(owner));
         let mut p = Polyhedron {
             corners,
+            scale: frame_scale(&corners),
+            origin: FrameOrigin::new(corners[0], sites.site(owner)),
             sites,
             owner,
             vertices: Vec::new(),
@@ -100,6 +106,7 @@ impl<'a> Polyhedron<'a> {
     /// Another tetrahedron and owner, keeping the buffers.
     pub fn set_simplex(&mut self, corners: [Point3; 4], owner: u32) {
         self.corners = corners;
+        self.scale = frame_scale(&corners);
         self.frame.set_simplex(&corners, self.sites.site(owner));
         self.reset(owner);
     }
@@ -107,6 +114,7 @@ impl<'a> Polyhedron<'a> {
     /// Resets to the whole tetrahedron with a new owner.
     pub fn reset(&mut self, owner: u32) {
         self.owner = owner;
+        self.origin = FrameOrigin::new(self.corners[0], self.sites.site(owner));
         self.frame.reset(self.sites.site(owner));
         self.vertices.clear();
         self.prepared.clear();
@@ -167,7 +175,8 @@ impl<'a> Polyhedron<'a> {
 
     /// Clips by the half-space of points closer (in perturbed power distance) to the owner than to `m`.
     pub fn clip(&mut self, m: u32) -> Clip {
-        let filter = PointFilter::new(self.sites.site(self.owner), self.sites.site(m));
+        // In the frame at the first corner: the sites may be far from the tetrahedron (module `constructed`).
+        let filter = self.origin.filter(self.sites.site(m), self.scale);
         let count = self.vertices.len();
         // Per vertex: the filter's value and bound, and its index after the clip (`u32::MAX` when removed). Kept
         // vertices come first, in order, then the new ones in the order of their kept endpoints (and, for one kept
@@ -200,7 +209,12 @@ impl<'a> Polyhedron<'a> {
     /// `Lag_owner ∩ tau`, exactly as clipping the tetrahedron by the cell's bisectors gives it (the triangulation
     /// is dual to the perturbed diagram, and every decision here is certain without perturbation).
     pub fn load_cell(&mut self, owner: u32, vertices: &[CellVertex], inside: &Inside) -> Option<Clip> {
+        // Vertices of a far site's cell are too coarse to integrate here (`constructed::centre_accuracy`).
+        if vertices.iter().any(|v| !(v.error <= inside.accuracy())) {
+            return None;
+        }
         self.owner = owner;
+        self.origin = FrameOrigin::new(self.corners[0], self.sites.site(owner));
         self.frame.reset(self.sites.site(owner));
         self.prepared.clear();
         self.vertices.clear();
