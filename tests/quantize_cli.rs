@@ -64,10 +64,16 @@ fn sdot_errors_are_one_line() {
     let dir = tmp("errors");
     let pts = dir.join("dup.txt");
     std::fs::write(&pts, "0.1 0.2\n0.5 0.5\n0.1 0.2\n").unwrap();
-    let out = monge(&["sdot", "--source", "builtin:square", "--target", pts.to_str().unwrap()]);
+    let out = monge(&["sdot", "--source", "builtin:square", "--target", pts.to_str().unwrap(), "--no-merge"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("target points 0 and 2 coincide") && err.trim().lines().count() == 1, "{err}");
+    // By default they are merged, their masses summed, and the run says so.
+    let out = monge(&["sdot", "--source", "builtin:square", "--target", pts.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["merged_targets"], 1);
+    assert_eq!(report["stages"][0]["kind"], "direct");
     let masses = dir.join("m.txt");
     std::fs::write(&pts, "0.1 0.2\n0.5 0.5\n").unwrap();
     std::fs::write(&masses, "1\n0\n").unwrap();

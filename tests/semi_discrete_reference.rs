@@ -275,7 +275,16 @@ fn invalid_targets_are_typed_errors() {
     let sq = ConvexPolygon::unit_square();
     let o = SolveOptions::default();
     let dup = [[0.1, 0.2, 0.0], [0.5, 0.5, 0.0], [0.1, 0.2, 0.0]];
-    assert!(matches!(solve(&sq, &dup, None, &o), Err(SolveError::DuplicateTargets { first: 0, second: 2, .. })));
+    let strict = SolveOptions { merge_duplicates: false, ..Default::default() };
+    assert!(matches!(solve(&sq, &dup, None, &strict), Err(SolveError::DuplicateTargets { first: 0, second: 2, .. })));
+    // Merged by default: the shared cell is split between the two in proportion to their masses (1 : 2 here).
+    let merged = solve(&sq, &dup, Some(&[1.0, 1.0, 2.0]), &o).unwrap();
+    assert_eq!(merged.merged_targets, 1);
+    assert!((merged.masses[0] - 0.25).abs() < 1e-6 && (merged.masses[2] - 0.5).abs() < 1e-6, "{:?}", merged.masses);
+    assert_eq!(merged.psi[0], merged.psi[2]);
+    assert_eq!(merged.centroids[0], merged.centroids[2]);
+    let single = solve(&sq, &dup[..2], Some(&[3.0, 1.0]), &o).unwrap();
+    assert!((single.masses[0] - 0.75).abs() < 1e-6 && (merged.masses[1] - 0.25).abs() < 1e-6);
     let pts = [[0.1, 0.2, 0.0], [0.5, 0.5, 0.0]];
     assert!(matches!(solve(&sq, &pts, Some(&[1.0, 0.0]), &o), Err(SolveError::NonPositiveMass { index: 1, .. })));
     assert!(matches!(solve(&sq, &pts, Some(&[1.0, -2.0]), &o), Err(SolveError::NonPositiveMass { index: 1, .. })));

@@ -6,6 +6,7 @@ use super::ot_common::{self as common, OutDir};
 use super::CliError;
 use monge_transport::semi_discrete::{
     solve_with_progress, IterationLog, LinearSolver, ResidualNorm, Solution, SolveError, SolveOptions, SoupSource,
+    StageKind, StageLog,
 };
 use serde::Serialize;
 use std::path::PathBuf;
@@ -39,6 +40,9 @@ pub struct Args {
     /// Newton iteration cap.
     #[arg(long, default_value_t = 200)]
     pub max_iterations: usize,
+    /// Refuse coincident targets (a typed error) instead of merging them into one with their summed mass.
+    #[arg(long)]
+    pub no_merge: bool,
     /// Write weights, masses, centroids, cells (PLY), points (PLY) and SVG pictures here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -79,6 +83,10 @@ pub struct Report {
     pub partition_error: f64,
     /// Initial weights perturbed because their cell was empty.
     pub perturbed_sites: usize,
+    /// Targets merged into an earlier coincident one (their masses summed).
+    pub merged_targets: usize,
+    /// The stages of the solve: one `direct` stage, or the continuation's (`similarity`, `homotopy`, `polish`).
+    pub stages: Vec<StageLog>,
     /// Files written.
     pub files: Vec<String>,
     /// The per-iteration log (iteration 0 is the start, after any perturbation of empty cells).
@@ -102,6 +110,8 @@ pub fn report(sol: &Solution, n_simplices: usize, files: Vec<String>) -> Report 
         seconds_linear: sol.log.iter().map(|l| l.seconds_linear).sum(),
         partition_error: sol.partition_error,
         perturbed_sites: sol.perturbed_sites,
+        merged_targets: sol.merged_targets,
+        stages: sol.stages.clone(),
         files,
         history: sol.log.clone(),
     }
@@ -164,6 +174,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         norm: args.norm,
         linear_solver: args.solver,
         max_iterations: args.max_iterations,
+        merge_duplicates: !args.no_merge,
         ..Default::default()
     };
     let bar = spinner("sdot");
@@ -186,9 +197,30 @@ pub fn run(args: Args) -> Result<(), CliError> {
             r.n_simplices, r.n_sites, r.newton_iterations, r.residual_l2, r.residual_max, r.min_cell_mass,
             r.transport_cost, r.seconds, r.seconds_cells, r.seconds_linear, start.elapsed().as_secs_f64()
         );
+        print_stages(&r);
         for f in &r.files {
             eprintln!("  wrote {f}");
         }
     }
     Ok(())
+}
+
+/// The continuation's stages and the merged targets on stderr (nothing for a direct solve of distinct targets).
+pub fn print_stages(r: &Report) {
+    if r.merged_targets > 0 {
+        eprintln!("  {} coincident targets merged into earlier ones (masses summed)", r.merged_targets);
+    }
+    if r.stages.len() > 1 || r.stages.iter().any(|s| s.kind != StageKind::Direct) {
+        for s in &r.stages {
+            eprintln!(
+                "  stage {:<10} t {:.4}: {} Newton iterations, residual l2 {:.2e}, {}, {:.2} s",
+                serde_json::to_value(s.kind).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
+                s.t,
+                s.newton_iterations,
+                s.residual_l2,
+                if s.converged { "solved" } else { "failed, continuing" },
+                s.seconds
+            );
+        }
+    }
 }

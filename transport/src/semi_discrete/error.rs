@@ -112,6 +112,15 @@ pub enum SolveError {
         /// The tolerance.
         tol: f64,
     },
+    /// The continuation (see `semi_discrete::continuation`) could not reach the problem: its homotopy step fell
+    /// below `2^-20` at parameter `t`, for the reason given.
+    #[error("the continuation stopped at t = {t:.6} (its step fell below 2^-20): {cause}")]
+    ContinuationFailed {
+        /// The homotopy parameter reached (1: the problem itself).
+        t: f64,
+        /// Why the last stage failed.
+        cause: Box<SolveError>,
+    },
     /// An option is out of range.
     #[error("invalid option: {0}")]
     InvalidOption(String),

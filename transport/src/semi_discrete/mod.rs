@@ -14,10 +14,15 @@
 //! - [`LinearSolver`]: faer sparse Cholesky, or CG preconditioned by Jacobi or by smoothed-aggregation multigrid,
 //!   for the Newton system (by default multigrid from 10,000 sites on, below that CG for volumes and Cholesky
 //!   otherwise).
-//! - [`SolveError`]: what cannot work (duplicate or non-finite targets, non-positive masses, a disconnected
-//!   support, targets that cannot be separated, a failed step).
+//! - When Algorithm 1 cannot start (cells empty at `psi0`) or stalls, a continuation solves the problem anyway: a
+//!   similarity of the targets onto the source, then a homotopy from a start with all cells non-empty, in stages
+//!   warm-started from each other ([`SolveOptions::continuation`], [`Solution::stages`]; module `continuation`).
+//!   Coincident targets are merged, their masses summed ([`SolveOptions::merge_duplicates`]).
+//! - [`SolveError`]: what cannot work (non-finite targets, non-positive masses, a disconnected support, targets that
+//!   no weights separate on the support, a continuation that could not reach the problem).
 
 mod amg;
+mod continuation;
 mod error;
 pub mod fuzzing;
 mod linear;
@@ -30,4 +35,7 @@ pub use error::{SolveError, SupportComponent};
 pub use linear::LinearSolver;
 pub use oracle::CellOracle;
 pub use soup::{facet_components, SoupSource};
-pub use solver::{normalized_targets, solve, solve_with_progress, IterationLog, ResidualNorm, Solution, SolveOptions};
+pub use solver::{
+    normalized_targets, solve, solve_with_progress, IterationLog, ResidualNorm, Solution, SolveOptions, StageKind,
+    StageLog,
+};

@@ -28,6 +28,13 @@ pub trait CellOracle: Sync {
     /// The squared distance from `p` to the support `K` (for the initial weights of Proposition 25).
     fn squared_distance_to_support(&self, p: [f64; 3]) -> f64;
 
+    /// The point of the support `K` closest to `p` and the centroid of a simplex it lies on, where the oracle can
+    /// tell (the continuation's homotopy starts from these; see `semi_discrete::continuation`). `None` by default.
+    fn closest_point(&self, p: [f64; 3]) -> Option<([f64; 3], [f64; 3])> {
+        let _ = p;
+        None
+    }
+
     /// The connected components of the support in the sense of Definition 5 (simplices joined through
     /// facets, not through single points), or `None` when the oracle knows its support is connected.
     fn support_components(&self) -> Option<Vec<SupportComponent>> {
@@ -59,6 +66,9 @@ impl<T: CellOracle + ?Sized> CellOracle for &T {
     }
     fn squared_distance_to_support(&self, p: [f64; 3]) -> f64 {
         (**self).squared_distance_to_support(p)
+    }
+    fn closest_point(&self, p: [f64; 3]) -> Option<([f64; 3], [f64; 3])> {
+        CellOracle::closest_point(*self, p)
     }
     fn support_components(&self) -> Option<Vec<SupportComponent>> {
         (**self).support_components()

@@ -125,6 +125,22 @@ impl CellOracle for SoupSource<'_> {
         self.triangles.closest_point(p).map(|c| c.dist2).unwrap_or(f64::INFINITY)
     }
 
+    fn closest_point(&self, p: [f64; 3]) -> Option<([f64; 3], [f64; 3])> {
+        let centroid = |s: usize| {
+            let (c, k) = (self.soup.corners(s), self.soup.corners_per_simplex());
+            std::array::from_fn(|a| c[..k].iter().map(|x| x[a]).sum::<f64>() / k as f64)
+        };
+        if let Some(tets) = &self.tets {
+            if let Some(at) = tets.locate(p) {
+                return Some((p, centroid(at.tet as usize)));
+            }
+        }
+        let c = self.triangles.closest_point(p)?;
+        // A volume's triangles are its tets' faces, four per tet.
+        let simplex = if self.tets.is_some() { c.triangle as usize / 4 } else { c.triangle as usize };
+        Some((c.point, centroid(simplex)))
+    }
+
     fn support_components(&self) -> Option<Vec<SupportComponent>> {
         Some(facet_components(self.soup))
     }
