@@ -18,9 +18,12 @@
 //!    given targets (the map is exact; only the rounding of the moved targets is left to polish). A cloud translated
 //!    far away, shrunk to a point or blown up is then the same problem as one lying on the support.
 //! 2. **Homotopy.** From a start whose cells are all non-empty: the moved targets themselves when the perturbation of
-//!    `psi0` fills their cells, else distinct points of the support, each target's closest point (moved within its
-//!    simplex when several targets share it), with zero weights: the Voronoi cell of a point of the support contains
-//!    a neighbourhood of it there, so every cell is non-empty. With `G0` the start's cell masses, the problem at `t in [0,
+//!    `psi0` fills their cells without leaving any far below its target, else distinct points of the support with
+//!    zero weights: for each target the unused centroid of a simplex (not a sliver) nearest to its closest point
+//!    (or, with fewer simplices than targets, its closest point moved within its simplex when several targets share
+//!    it). The Voronoi cell of a point of the support contains a neighbourhood of it there, so every cell is
+//!    non-empty. Each stage's warm start moves the weights so that every site keeps its power at its cell's centroid
+//!    (the cells then stay near the last stage's), and refills a cell that is empty all the same. With `G0` the start's cell masses, the problem at `t in [0,
 //!    1]` has the targets `z + t (w - z)` and the masses `(1 - t) G0 + t nu`: at `t = 0` the start solves it, at
 //!    `t = 1` it is the moved problem. `t` advances by a step that doubles after each stage that Algorithm 1 solves
 //!    from the last stage's weights (to a tenth of the least target mass in the Euclidean norm, the given tolerance
@@ -34,6 +37,7 @@
 use super::error::SolveError;
 use super::oracle::CellOracle;
 use super::solver::{ResidualNorm, Run, StageKind};
+use monge_geometry::bvh::PointIndex;
 use monge_geometry::restricted::CellIntegrals;
 
 type P = [f64; 3];
@@ -108,10 +112,15 @@ fn homotopy<O: CellOracle>(
     cause: SolveError,
 ) -> Result<(Vec<f64>, CellIntegrals), SolveError> {
     let oracle = run.oracle;
+    let least = nu.iter().cloned().fold(f64::INFINITY, f64::min);
+    // A start whose smallest cell is far below every target starts Algorithm 1 badly (its damping constants degrade
+    // with that mass; a cell of 1e-32 of the total stalled it at the first step): the anchors do better then.
+    let total = run.total;
+    let fair = |cells: &CellIntegrals| cells.mass.iter().all(|&m| m / total >= 1e-3 * least);
     let (z, mut psi, mut cells) = match run.start(w, None, order) {
-        Ok((psi, cells)) => (w.to_vec(), psi, cells),
-        Err(SolveError::InseparableTargets { .. }) => {
-            let Some(z) = distinct_closest_points(oracle, w) else {
+        Ok((psi, cells)) if fair(&cells) => (w.to_vec(), psi, cells),
+        Ok(_) | Err(SolveError::InseparableTargets { .. }) => {
+            let Some(z) = spread_anchors(oracle, w).or_else(|| distinct_closest_points(oracle, w)) else {
                 return Err(cause); // no closest points to start from
             };
             let (psi, cells) = run.start(&z, Some(vec![0.0; z.len()]), order)?;
@@ -120,7 +129,6 @@ fn homotopy<O: CellOracle>(
         Err(e) => return Err(e),
     };
     let start_masses: Vec<f64> = cells.mass.iter().map(|m| m / run.total).collect();
-    let least = nu.iter().cloned().fold(f64::INFINITY, f64::min);
     let (mut t, mut step) = (0.0f64, 0.25f64);
     let mut here = z.clone();
     loop {
@@ -162,6 +170,36 @@ fn homotopy<O: CellOracle>(
             Err(e) => return Err(e),
         }
     }
+}
+
+/// Distinct, well separated points of the support, one per target: the centroid of a simplex, each target taking the
+/// unused one nearest to its closest point (greedily, in the targets' order). Their Voronoi cells are all non-empty and
+/// none is tiny, unlike those of closest points shared by many targets. `None` when the oracle has fewer simplices
+/// than targets, or no closest points.
+fn spread_anchors<O: CellOracle>(oracle: &O, w: &[P]) -> Option<Vec<P>> {
+    let candidates = oracle.support_points()?;
+    if candidates.len() < w.len() {
+        return None;
+    }
+    let index = PointIndex::new(&candidates);
+    let mut used = vec![false; candidates.len()];
+    let mut z = Vec::with_capacity(w.len());
+    for &y in w {
+        let (q, _) = oracle.closest_point(y)?;
+        let mut k = 8;
+        let chosen = loop {
+            if let Some(&(c, _)) = index.k_nearest(q, k).iter().find(|&&(c, _)| !used[c as usize]) {
+                break c as usize;
+            }
+            if k >= candidates.len() {
+                return None;
+            }
+            k = (4 * k).min(candidates.len());
+        };
+        used[chosen] = true;
+        z.push(candidates[chosen]);
+    }
+    Some(z)
 }
 
 /// Distinct points of the support, one per target: its closest point, moved towards the centroid of the simplex it
@@ -227,7 +265,7 @@ fn refill<O: CellOracle>(
                 (0..sites.len()).filter(|&j| j != i).map(|j| power(anchor, j, psi)).fold(f64::INFINITY, f64::min);
             let gap = power(anchor, i, psi) - rival;
             // Strictly below every other power at the anchor, by a margin far above the rounding of the powers.
-            psi[i] -= gap.max(0.0) + 1e-9 * scale * scale;
+            psi[i] -= gap.max(0.0) + 1e-6 * scale * scale;
         }
     }
     Ok(None)

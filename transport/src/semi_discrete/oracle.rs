@@ -35,6 +35,12 @@ pub trait CellOracle: Sync {
         None
     }
 
+    /// Distinct points spread over the support, one per simplex (their centroids), where the oracle has them: the
+    /// continuation's homotopy starts from as many of them as there are targets. `None` by default.
+    fn support_points(&self) -> Option<Vec<[f64; 3]>> {
+        None
+    }
+
     /// The connected components of the support in the sense of Definition 5 (simplices joined through
     /// facets, not through single points), or `None` when the oracle knows its support is connected.
     fn support_components(&self) -> Option<Vec<SupportComponent>> {
@@ -69,6 +75,9 @@ impl<T: CellOracle + ?Sized> CellOracle for &T {
     }
     fn closest_point(&self, p: [f64; 3]) -> Option<([f64; 3], [f64; 3])> {
         CellOracle::closest_point(*self, p)
+    }
+    fn support_points(&self) -> Option<Vec<[f64; 3]>> {
+        (**self).support_points()
     }
     fn support_components(&self) -> Option<Vec<SupportComponent>> {
         (**self).support_components()

@@ -30,8 +30,12 @@ impl<'s> SoupSource<'s> {
         let vertices = soup.vertices().to_vec();
         let (triangles, tets) = match soup.kind() {
             SoupKind::Volume => {
-                let tets: Vec<[u32; 4]> =
-                    (0..soup.len()).map(|s| { let t = soup.simplex(s); [t[0], t[1], t[2], t[3]] }).collect();
+                let tets: Vec<[u32; 4]> = (0..soup.len())
+                    .map(|s| {
+                        let t = soup.simplex(s);
+                        [t[0], t[1], t[2], t[3]]
+                    })
+                    .collect();
                 let faces: Vec<[u32; 3]> = tets
                     .iter()
                     .flat_map(|t| [[t[1], t[2], t[3]], [t[0], t[3], t[2]], [t[0], t[1], t[3]], [t[0], t[2], t[1]]])
@@ -40,7 +44,12 @@ impl<'s> SoupSource<'s> {
                 (TriMesh { vertices, triangles: faces, ..Default::default() }, Some(TetBvh::new(&tm)))
             }
             _ => {
-                let tris = (0..soup.len()).map(|s| { let t = soup.simplex(s); [t[0], t[1], t[2]] }).collect();
+                let tris = (0..soup.len())
+                    .map(|s| {
+                        let t = soup.simplex(s);
+                        [t[0], t[1], t[2]]
+                    })
+                    .collect();
                 (TriMesh { vertices, triangles: tris, ..Default::default() }, None)
             }
         };
@@ -108,7 +117,11 @@ impl CellOracle for SoupSource<'_> {
         Ok(self.diagram(sites, psi, false, |d| d.integrate())?.expect("nothing refused"))
     }
 
-    fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, RestrictedError> {
+    fn integrate_unless_empty(
+        &self,
+        sites: &[[f64; 3]],
+        psi: &[f64],
+    ) -> Result<Option<CellIntegrals>, RestrictedError> {
         self.diagram(sites, psi, true, |d| d.integrate())
     }
 
@@ -139,6 +152,18 @@ impl CellOracle for SoupSource<'_> {
         // A volume's triangles are its tets' faces, four per tet.
         let simplex = if self.tets.is_some() { c.triangle as usize / 4 } else { c.triangle as usize };
         Some((c.point, centroid(simplex)))
+    }
+
+    fn support_points(&self) -> Option<Vec<[f64; 3]>> {
+        let k = self.soup.corners_per_simplex();
+        let centroid = |s: usize| {
+            let c = self.soup.corners(s);
+            std::array::from_fn(|a| c[..k].iter().map(|x| x[a]).sum::<f64>() / k as f64)
+        };
+        // Small simplices (and slivers) would give their centroid a tiny cell, which Algorithm 1 starts badly from
+        // (its damping constants degrade with the smallest mass): only those of a tenth of the mean measure or more.
+        let mean = (0..self.soup.len()).map(|s| self.soup.measure(s)).sum::<f64>() / self.soup.len().max(1) as f64;
+        Some((0..self.soup.len()).filter(|&s| self.soup.measure(s) >= 0.1 * mean).map(centroid).collect())
     }
 
     fn support_components(&self) -> Option<Vec<SupportComponent>> {
