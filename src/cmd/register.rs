@@ -1,12 +1,15 @@
-//! `monge register --mesh MESH --points POINTS [--out DIR] [--json]`: rigid registration of a point cloud to a
-//! surface by OT-ICP (matching by Laguerre-cell centroids, simplex-soup paper Section 6.2) and by plain ICP
-//! (closest points), with the same Kabsch step and stopping rule. Without `--points`, a demo: samples of the
-//! surface moved by a known rigid motion, and the error of the recovered motion.
+//! `monge register --mesh MESH [--points POINTS] [--global] [--out DIR] [--json]`: rigid registration of a point
+//! cloud to a surface by OT-ICP (matching by Laguerre-cell centroids, simplex-soup paper Section 6.2) and by plain
+//! ICP (closest points), with the same Kabsch step and stopping rule. Each method reports the motion
+//! `x -> R x + t` taking the cloud onto the surface. Without `--points`, a demo: samples of the surface moved by a
+//! known rigid motion, and the error of the recovered motion.
 
 use super::ot_common::{self as common, OutDir};
 use super::sdot::{solve_error, spinner};
 use super::CliError;
-use monge_transport::applications::register::{register, Matching, RegisterOptions, RegisterStep, RigidMotion};
+use monge_transport::applications::register::{
+    register, GlobalSearch, Matching, RegisterError, RegisterOptions, RegisterStep, RigidMotion, WarmStart,
+};
 use monge_transport::applications::sampling::sample_surface;
 use monge_transport::semi_discrete::{SolveOptions, SoupSource};
 use serde::Serialize;
@@ -37,6 +40,16 @@ pub struct Args {
     /// Iteration cap for each method.
     #[arg(long, default_value_t = 100)]
     pub max_iterations: usize,
+    /// First try the 24 rotations aligning the principal axes of cloud and surface, and start from the best
+    /// (by the OT cost for OT-ICP, the mean squared closest-point distance for ICP): any rotation is recovered.
+    #[arg(long)]
+    pub global: bool,
+    /// Start every OT solve cold (Proposition 25's weights) instead of from the previous step's weights.
+    #[arg(long)]
+    pub cold: bool,
+    /// Anderson acceleration of the iteration with this many past steps (0: the paper's plain iteration).
+    #[arg(long, default_value_t = 0)]
+    pub anderson: usize,
     /// Which methods: both, ot, icp.
     #[arg(long, default_value = "both")]
     pub method: String,
@@ -57,14 +70,22 @@ struct MethodReport {
     iterations: usize,
     converged: bool,
     rms_distance: f64,
+    /// Before any motion (the input cloud).
+    initial_rms_distance: f64,
     rotation: [[f64; 3]; 3],
     translation: [f64; 3],
     /// Demo only: angle of (recovered motion) o (applied motion), degrees, and the residual translation.
     rotation_error_degrees: Option<f64>,
     translation_error: Option<f64>,
     newton_iterations: usize,
+    /// OT solves started from the previous step's weights, and those that failed and were redone cold.
+    warm_starts: usize,
+    cold_fallbacks: usize,
+    rejected_accelerations: usize,
     seconds: f64,
     steps: Vec<RegisterStep>,
+    /// The `--global` search, when asked for.
+    global: Option<GlobalSearch>,
 }
 
 #[derive(Serialize)]
@@ -104,7 +125,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let names: Vec<String> = methods.iter().map(|m| format!("registered_{}.ply", tag(*m))).collect();
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut out = OutDir::prepare(&args.out, &name_refs, args.force)?;
-    let options = RegisterOptions { tol: args.tol, max_iterations: args.max_iterations, solve: SolveOptions::default() };
+    let options = RegisterOptions {
+        tol: args.tol,
+        max_iterations: args.max_iterations,
+        solve: SolveOptions::default(),
+        warm_start: if args.cold { WarmStart::Cold } else { WarmStart::Previous },
+        anderson: args.anderson,
+        global: args.global,
+        ..RegisterOptions::default()
+    };
     let mut reports = Vec::new();
     for &m in &methods {
         let t = Instant::now();
@@ -113,7 +142,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             bar.set_message(format!("step {} rms {:.3e}", s.iteration, s.rms_distance));
             bar.tick();
         })
-        .map_err(solve_error)?;
+        .map_err(register_error)?;
         bar.finish_and_clear();
         let moved: Vec<[f64; 3]> = cloud.iter().map(|&p| reg.motion.apply(p)).collect();
         out.write(&format!("registered_{}.ply", tag(m)), |w| common::write_points_ply(w, &moved))?;
@@ -129,28 +158,41 @@ pub fn run(args: Args) -> Result<(), CliError> {
             matching: m,
             iterations: reg.steps.len(),
             converged: reg.converged,
-            rms_distance: reg.steps.last().map(|s| s.rms_distance).unwrap_or(0.0),
+            rms_distance: reg.rms_distance,
+            initial_rms_distance: reg.initial_rms_distance,
             rotation: reg.motion.rotation,
             translation: reg.motion.translation,
             rotation_error_degrees: rot_err,
             translation_error: tr_err,
-            newton_iterations: reg.steps.iter().filter_map(|s| s.newton_iterations).sum(),
+            newton_iterations: reg.newton_iterations(),
+            warm_starts: reg.warm_starts,
+            cold_fallbacks: reg.cold_fallbacks,
+            rejected_accelerations: reg.rejected_accelerations,
             seconds: t.elapsed().as_secs_f64(),
             steps: reg.steps,
+            global: reg.global,
         });
     }
-    let report = Report { n_sites: cloud.len(), n_simplices: src.soup.len(), methods: reports, seconds: start.elapsed().as_secs_f64(), files: out.written() };
+    let report = Report {
+        n_sites: cloud.len(),
+        n_simplices: src.soup.len(),
+        methods: reports,
+        seconds: start.elapsed().as_secs_f64(),
+        files: out.written(),
+    };
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         eprintln!("register: {} points to {} ({} triangles)", report.n_sites, src.name, report.n_simplices);
         for r in &report.methods {
             eprintln!(
-                "  {:>4}: {} iterations (converged {}), rms distance {:.3e}{}, {:.2} s",
+                "  {:>4}: {} iterations (converged {}), rms distance {:.3e} (initially {:.3e}){}{}, {:.2} s",
                 tag(r.matching),
                 r.iterations,
                 r.converged,
                 r.rms_distance,
+                r.initial_rms_distance,
+                if r.cold_fallbacks > 0 { format!(", {} cold fallbacks", r.cold_fallbacks) } else { String::new() },
                 match (r.rotation_error_degrees, r.translation_error) {
                     (Some(a), Some(t)) => format!(", rotation error {a:.3} deg, translation error {t:.2e}"),
                     _ => String::new(),
@@ -163,6 +205,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+fn register_error(e: RegisterError) -> CliError {
+    match e {
+        RegisterError::Solve { iteration, source } => {
+            CliError::Failed(format!("registration step {iteration}: {}", solve_error(source)))
+        }
+        RegisterError::NoPoints | RegisterError::NonFinitePoint { .. } => CliError::Input(e.to_string()),
+        RegisterError::InvalidOption(_) => CliError::InvalidArgument(e.to_string()),
+        RegisterError::EmptySurface => CliError::Input(e.to_string()),
+    }
 }
 
 fn tag(m: Matching) -> &'static str {
