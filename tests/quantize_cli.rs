@@ -1,5 +1,6 @@
-//! `monge sdot`, `quantize`, `remesh` and `register`, run as a user would: one JSON object with the stable
-//! fields, files written into --out (never overwritten without --force), one-line errors with a non-zero exit.
+//! `monge sdot`, `quantize` and `remesh`, run as a user would: one JSON object with the stable fields, files
+//! written into --out (never overwritten without --force), one-line errors with a non-zero exit (`register`:
+//! tests/register_cli.rs).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -111,23 +112,3 @@ fn remesh_of_the_torus_is_a_closed_manifold_near_the_input() {
     assert!(out_dir.join("remeshed.obj").exists());
 }
 
-#[test]
-fn register_demo_recovers_the_motion_with_both_methods() {
-    let dir = tmp("register");
-    let out_dir = dir.join("g");
-    let spot = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/surfaces/spot.obj");
-    let r = json(&monge(&["register", "--mesh", spot.to_str().unwrap(), "-n", "200", "--demo-angle", "8", "--out", out_dir.to_str().unwrap(), "--json"]));
-    let methods = r["methods"].as_array().unwrap();
-    assert_eq!(methods.len(), 2);
-    for m in methods {
-        println!("{}: {} iterations, rotation error {} deg, translation error {}", m["matching"], m["iterations"], m["rotation_error_degrees"], m["translation_error"]);
-    }
-    let (ot, icp) = (&methods[0], &methods[1]);
-    assert_eq!(ot["matching"], "OptimalTransport");
-    assert_eq!(icp["matching"], "ClosestPoint");
-    // OT-ICP matches the cloud's empirical measure to the uniform one, so a random cloud keeps a small bias (the
-    // paper: fewer iterations, a higher final error); ICP converges to the exact motion, more slowly.
-    assert!(ot["rotation_error_degrees"].as_f64().unwrap() < 3.0);
-    assert!(icp["rotation_error_degrees"].as_f64().unwrap() < 0.5);
-    assert!(ot["iterations"].as_u64().unwrap() < icp["iterations"].as_u64().unwrap());
-}

@@ -1,13 +1,11 @@
-//! The Section 6.2 applications as a library: Kabsch against known motions, Lloyd's monotone energy, the
-//! quality figures of a mesh against itself, and OT-ICP against ICP on a non-symmetric surface.
+//! The Section 6.2 applications as a library: Kabsch against known motions, Lloyd's monotone energy and the
+//! quality figures of a mesh against itself (OT-ICP against ICP: tests/register.rs).
 
-use monge_geometry::io::read_mesh;
-use monge_geometry::mesh::{Mesh, TriMesh};
+use monge_geometry::mesh::TriMesh;
 use monge_geometry::restricted::SimplexSoup;
 use monge_transport::applications::quantize::{quantize, QuantizeOptions};
-use monge_transport::applications::register::{kabsch, register, Matching, RegisterOptions, RigidMotion};
+use monge_transport::applications::register::{kabsch, RigidMotion};
 use monge_transport::applications::remesh::mesh_quality;
-use monge_transport::applications::sampling::sample_surface;
 use monge_transport::semi_discrete::SoupSource;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -65,27 +63,3 @@ fn mesh_quality_of_a_mesh_against_itself() {
     assert!(q.min_angle_degrees > 10.0 && q.mean_min_angle_degrees >= q.min_angle_degrees);
 }
 
-#[test]
-fn ot_icp_needs_fewer_iterations_than_icp() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/surfaces/spot.obj");
-    let Mesh::Surface(mesh) = read_mesh(&path).unwrap() else { panic!("surface") };
-    let soup = SimplexSoup::from_tri_mesh(&mesh).unwrap();
-    let source = SoupSource::new(&soup);
-    let cloud = sample_surface(&mesh, 250, 0.0, 3);
-    let applied = RigidMotion::from_axis_angle([1.0, 2.0, 3.0], 10f64.to_radians(), [0.05, -0.05, 0.02]);
-    let moved: Vec<[f64; 3]> = cloud.iter().map(|&p| applied.apply(p)).collect();
-    let opts = RegisterOptions::default();
-    let ot = register(&source, &moved, Matching::OptimalTransport, &opts, &mut |_| {}).unwrap();
-    let icp = register(&source, &moved, Matching::ClosestPoint, &opts, &mut |_| {}).unwrap();
-    let err = |m: &RigidMotion| m.compose(&applied).angle().to_degrees();
-    println!(
-        "OT-ICP: {} iterations, rotation error {:.4} deg; ICP: {} iterations, rotation error {:.4} deg",
-        ot.steps.len(),
-        err(&ot.motion),
-        icp.steps.len(),
-        err(&icp.motion)
-    );
-    assert!(ot.converged);
-    assert!(err(&ot.motion) < 2.0);
-    assert!(ot.steps.len() < icp.steps.len());
-}
