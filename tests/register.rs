@@ -161,3 +161,23 @@ fn bad_clouds_are_typed_errors() {
         Err(RegisterError::NonFinitePoint { index: 1 })
     ));
 }
+
+#[test]
+fn a_coarse_start_ends_on_the_whole_cloud_at_the_same_fixed_point() {
+    let applied = RigidMotion::from_axis_angle([1.0, 2.0, 3.0], 12f64.to_radians(), [0.05, -0.04, 0.02]);
+    let (soup, cloud) = setup(400, &applied);
+    let source = SoupSource::new(&soup);
+    let opts = RegisterOptions { anderson: 2, ..RegisterOptions::default() };
+    let fine = register(&source, &cloud, Matching::OptimalTransport, &opts, &mut |_| {}).unwrap();
+    let coarse_opts = RegisterOptions { coarse_points: 100, ..opts };
+    let coarse = register(&source, &cloud, Matching::OptimalTransport, &coarse_opts, &mut |_| {}).unwrap();
+    let counts: Vec<usize> = coarse.steps.iter().map(|s| s.points).collect();
+    println!("fine: {} steps; coarse start: points per step {counts:?}", fine.steps.len());
+    assert!(coarse.converged);
+    // Coarse steps first, then only whole-cloud ones, the last of which met the stopping rule.
+    assert_eq!(counts[0], 100);
+    let switch = counts.iter().position(|&c| c == 400).unwrap();
+    assert!(counts[switch..].iter().all(|&c| c == 400));
+    assert!(fine.steps.iter().all(|s| s.points == 400));
+    assert!(coarse.motion.compose(&invert(&fine.motion)).angle().to_degrees() < 0.05);
+}

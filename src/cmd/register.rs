@@ -2,7 +2,9 @@
 //! cloud to a surface by OT-ICP (matching by Laguerre-cell centroids, simplex-soup paper Section 6.2) and by plain
 //! ICP (closest points), with the same Kabsch step and stopping rule. Each method reports the motion
 //! `x -> R x + t` taking the cloud onto the surface. Without `--points`, a demo: samples of the surface moved by a
-//! known rigid motion, and the error of the recovered motion.
+//! known rigid motion, and the error of the recovered motion. The defaults take the fast path for both methods
+//! (warm-started OT solves, a coarse start on 250 points, Anderson acceleration with 2 steps); `--cold --coarse 0
+//! --anderson 0` is the paper's plain iteration.
 
 use super::ot_common::{self as common, OutDir};
 use super::sdot::{solve_error, spinner};
@@ -47,9 +49,18 @@ pub struct Args {
     /// Start every OT solve cold (Proposition 25's weights) instead of from the previous step's weights.
     #[arg(long)]
     pub cold: bool,
-    /// Anderson acceleration of the iteration with this many past steps (0: the paper's plain iteration).
-    #[arg(long, default_value_t = 0)]
+    /// Anderson acceleration of the iteration with this many past steps (0: the paper's plain iteration). The
+    /// default 2 took spot's OT-ICP from 12 steps to 6 and its ICP from 23 to 10, to the same fixed points.
+    #[arg(long, default_value_t = 2)]
     pub anderson: usize,
+    /// Coarse-to-fine: the first steps match about this many points of the cloud (0, or more than half the cloud:
+    /// none) ... By default 250: on spot (2000 points, 15 degrees) OT-ICP's first, cold OT solve then takes 11
+    /// Newton iterations on 250 points instead of 54 on 2000, and the whole run 0.5 s instead of 3-4 s.
+    #[arg(long, default_value_t = 250)]
+    pub coarse: usize,
+    /// ... until a step moves no point by more than this fraction of the diagonal.
+    #[arg(long, default_value_t = 1e-2)]
+    pub coarse_tol: f64,
     /// Which methods: both, ot, icp.
     #[arg(long, default_value = "both")]
     pub method: String,
@@ -132,6 +143,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         warm_start: if args.cold { WarmStart::Cold } else { WarmStart::Previous },
         anderson: args.anderson,
         global: args.global,
+        coarse_points: args.coarse,
+        coarse_tol: args.coarse_tol,
         ..RegisterOptions::default()
     };
     let mut reports = Vec::new();

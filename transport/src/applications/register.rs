@@ -117,6 +117,14 @@ pub struct RegisterOptions {
     pub global_tol: f64,
     /// ... on at most this many points of the cloud (every k-th point). Default 500.
     pub global_points: usize,
+    /// Coarse-to-fine: the first steps match only every k-th point, about this many (0, or more than half the
+    /// cloud: none), until a step moves no point of the whole cloud by more than `coarse_tol` times the diameter;
+    /// the whole cloud's steps follow, and only they can meet the stopping rule. The first OT solve is the costly
+    /// one (far from aligned, Algorithm 1 needs many damped steps: 54 for 2000 points on spot at 15 degrees), and
+    /// on a subsample it is cheap; the whole cloud's first solve then starts close. Default 0.
+    pub coarse_points: usize,
+    /// See `coarse_points`. Default 1e-2.
+    pub coarse_tol: f64,
 }
 
 impl Default for RegisterOptions {
@@ -130,6 +138,8 @@ impl Default for RegisterOptions {
             global: false,
             global_tol: 1e-3,
             global_points: 500,
+            coarse_points: 0,
+            coarse_tol: 1e-2,
         }
     }
 }
@@ -168,6 +178,8 @@ pub enum RegisterError {
 pub struct RegisterStep {
     /// Step number, from 1.
     pub iteration: usize,
+    /// How many points were matched: the coarse subsample's size in the coarse phase, else the cloud's.
+    pub points: usize,
     /// Root-mean-square distance from the moved points to the surface (closest points) after the step.
     pub rms_distance: f64,
     /// The largest point motion of the step's Kabsch motion (the stopping rule reads it).
@@ -605,6 +617,11 @@ pub fn register(
     let radius = (started.iter().map(|&p| dist2(p, center.into())).sum::<f64>() / started.len() as f64).sqrt();
     let chart = Chart { start, center, radius: if radius > 0.0 { radius } else { 1.0 } };
     let mut ot = OtMatcher { source, options, center: surface_center, last: None, warm_starts: 0, fallbacks: 0 };
+    // The coarse phase's own solves: their weights belong to other sites.
+    let mut ot_coarse = OtMatcher { source, options, center: surface_center, last: None, warm_starts: 0, fallbacks: 0 };
+    let coarse: Option<Vec<[f64; 3]>> = (options.coarse_points > 0 && 2 * options.coarse_points <= points.len())
+        .then(|| points.iter().step_by(points.len() / options.coarse_points).copied().collect());
+    let mut in_coarse = coarse.is_some();
     let mut anderson = Anderson { depth: options.anderson, xs: Vec::new(), gs: Vec::new() };
     let mut x = [0.0; 6];
     let mut motion = start;
@@ -616,8 +633,13 @@ pub fn register(
     let mut accelerated = false;
     for iteration in 1..=options.max_iterations {
         let t = Instant::now();
-        let mut current = moved(&motion, points);
+        let cloud: &[[f64; 3]] = match (&coarse, in_coarse) {
+            (Some(c), true) => c,
+            _ => points,
+        };
+        let mut current = moved(&motion, cloud);
         let mut match_at = |pts: &[[f64; 3]]| match matching {
+            Matching::OptimalTransport if in_coarse => ot_coarse.matching(pts, iteration),
             Matching::OptimalTransport => ot.matching(pts, iteration),
             Matching::ClosestPoint => Ok(icp_matching(source, pts)),
         };
@@ -631,7 +653,7 @@ pub fn register(
                 anderson.clear();
                 x = g;
                 motion = chart.motion(&x);
-                current = moved(&motion, points);
+                current = moved(&motion, cloud);
                 let newton = m.newton.unwrap_or(0);
                 let fallback = m.fallback;
                 m = match_at(&current)?;
@@ -640,10 +662,13 @@ pub fn register(
             }
         }
         let step = kabsch(&current, &m.targets).unwrap_or_else(RigidMotion::identity);
-        let max_move = current.iter().map(|&p| dist2(p, step.apply(p)).sqrt()).fold(0.0f64, f64::max);
+        // The stopping rule (and the switch from the coarse cloud) reads the step's move of the whole cloud.
+        let before = moved(&motion, points);
+        let max_move = before.iter().map(|&p| dist2(p, step.apply(p)).sqrt()).fold(0.0f64, f64::max);
         let plain = step.compose(&motion);
-        let done = max_move <= options.tol * diameter;
-        let next = if done || options.anderson == 0 {
+        let done = !in_coarse && max_move <= options.tol * diameter;
+        let switch = in_coarse && max_move <= options.coarse_tol * diameter;
+        let next = if done || switch || options.anderson == 0 {
             plain
         } else {
             let g = chart.coords(&plain);
@@ -653,9 +678,18 @@ pub fn register(
             x = xn;
             chart.motion(&x)
         };
+        if switch {
+            // The whole cloud's iteration is another fixed-point map: start its acceleration afresh.
+            in_coarse = false;
+            anderson.clear();
+            previous = None;
+            accelerated = false;
+            x = chart.coords(&plain);
+        }
         motion = next;
         let s = RegisterStep {
             iteration,
+            points: cloud.len(),
             rms_distance: rms_to_surface(source, &moved(&motion, points)),
             max_move,
             energy: m.energy,
@@ -684,8 +718,8 @@ pub fn register(
         converged,
         initial_rms_distance,
         rms_distance,
-        warm_starts: ot.warm_starts,
-        cold_fallbacks: ot.fallbacks,
+        warm_starts: ot.warm_starts + ot_coarse.warm_starts,
+        cold_fallbacks: ot.fallbacks + ot_coarse.fallbacks,
         rejected_accelerations,
         global,
     })
