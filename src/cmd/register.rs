@@ -3,8 +3,8 @@
 //! ICP (closest points), with the same Kabsch step and stopping rule. Each method reports the motion
 //! `x -> R x + t` taking the cloud onto the surface. Without `--points`, a demo: samples of the surface moved by a
 //! known rigid motion, and the error of the recovered motion. The defaults take the fast path for both methods
-//! (warm-started OT solves, a coarse start on 250 points, Anderson acceleration with 2 steps); `--cold --coarse 0
-//! --anderson 0` is the paper's plain iteration.
+//! (warm-started OT solves, OT-ICP started with matched centroids, a coarse start on 250 points, Anderson
+//! acceleration with 2 steps); `--cold --no-center --coarse 0 --anderson 0` is the paper's plain iteration.
 
 use super::ot_common::{self as common, OutDir};
 use super::sdot::{solve_error, spinner};
@@ -46,6 +46,9 @@ pub struct Args {
     /// (by the OT cost for OT-ICP, the mean squared closest-point distance for ICP): any rotation is recovered.
     #[arg(long)]
     pub global: bool,
+    /// OT-ICP's score of a `--global` candidate: the OT cost of this many points of the cloud (every k-th).
+    #[arg(long, default_value_t = 250)]
+    pub global_points: usize,
     /// Start every OT solve cold (Proposition 25's weights) instead of from the previous step's weights.
     #[arg(long)]
     pub cold: bool,
@@ -61,6 +64,10 @@ pub struct Args {
     /// ... until a step moves no point by more than this fraction of the diagonal.
     #[arg(long, default_value_t = 1e-2)]
     pub coarse_tol: f64,
+    /// OT-ICP: do not start from the translation matching the cloud's centroid with the surface's (where OT-ICP's
+    /// first step puts it anyway; from there the first, cold OT solve fails less often).
+    #[arg(long)]
+    pub no_center: bool,
     /// Which methods: both, ot, icp.
     #[arg(long, default_value = "both")]
     pub method: String,
@@ -103,6 +110,8 @@ struct MethodReport {
 struct Report {
     n_sites: usize,
     n_simplices: usize,
+    /// The surface's bounding-box diagonal (the stopping rule's unit), to read `rms_distance` relative to it.
+    diagonal: f64,
     methods: Vec<MethodReport>,
     seconds: f64,
     files: Vec<String>,
@@ -143,8 +152,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         warm_start: if args.cold { WarmStart::Cold } else { WarmStart::Previous },
         anderson: args.anderson,
         global: args.global,
+        global_points: args.global_points,
         coarse_points: args.coarse,
         coarse_tol: args.coarse_tol,
+        center: !args.no_center,
         ..RegisterOptions::default()
     };
     let mut reports = Vec::new();
@@ -189,6 +200,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let report = Report {
         n_sites: cloud.len(),
         n_simplices: src.soup.len(),
+        diagonal: diag,
         methods: reports,
         seconds: start.elapsed().as_secs_f64(),
         files: out.written(),
@@ -222,9 +234,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 fn register_error(e: RegisterError) -> CliError {
     match e {
-        RegisterError::Solve { iteration, source } => {
-            CliError::Failed(format!("registration step {iteration}: {}", solve_error(source)))
-        }
+        RegisterError::Solve { iteration, source } => CliError::Failed(format!(
+            "registration step {iteration}: {} (OT-ICP's OT solve fails more often far from the alignment: --global \
+             starts from the principal axes)",
+            solve_error(source)
+        )),
         RegisterError::NoPoints | RegisterError::NonFinitePoint { .. } => CliError::Input(e.to_string()),
         RegisterError::InvalidOption(_) => CliError::InvalidArgument(e.to_string()),
         RegisterError::EmptySurface => CliError::Input(e.to_string()),

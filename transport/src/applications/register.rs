@@ -115,7 +115,9 @@ pub struct RegisterOptions {
     /// OT-ICP's score of a `global` candidate: the transport cost of an OT solve to this residual tolerance ...
     /// Default 1e-3.
     pub global_tol: f64,
-    /// ... on at most this many points of the cloud (every k-th point). Default 500.
+    /// ... on about this many points of the cloud (every k-th point). Default 250: on spot, blub and maxplanck_9k
+    /// at 150 degrees 125, 250 and 500 points chose the same candidate, the runner-up's score 1.34-2.26 times the
+    /// best's at 250 (1.15-1.55 at 125), in 2-3.6 s instead of 6-8 s at 500.
     pub global_points: usize,
     /// Coarse-to-fine: the first steps match only every k-th point, about this many (0, or more than half the
     /// cloud: none), until a step moves no point of the whole cloud by more than `coarse_tol` times the diameter;
@@ -125,6 +127,9 @@ pub struct RegisterOptions {
     pub coarse_points: usize,
     /// See `coarse_points`. Default 1e-2.
     pub coarse_tol: f64,
+    /// OT-ICP without `global`: start from the translation taking the cloud's centroid onto the surface's (see
+    /// [`register`]). Default `false`.
+    pub center: bool,
 }
 
 impl Default for RegisterOptions {
@@ -137,9 +142,10 @@ impl Default for RegisterOptions {
             anderson: 0,
             global: false,
             global_tol: 1e-3,
-            global_points: 500,
+            global_points: 250,
             coarse_points: 0,
             coarse_tol: 1e-2,
+            center: false,
         }
     }
 }
@@ -591,7 +597,8 @@ fn global_search(
 /// the next position is the Anderson mix of the last steps, kept only if the next energy (the OT cost, which the
 /// Kabsch step of a fixed matching never raises, or the mean squared closest-point distance) does not rise; the
 /// stopping rule still reads the plain step. With `global`, the iteration starts from the best of
-/// [`global_candidates`] by the method's own energy.
+/// [`global_candidates`] by the method's own energy; with `center` (and no `global`), OT-ICP starts from the
+/// translation matching the centroids, where its first step would put them anyway.
 pub fn register(
     source: &SoupSource<'_>,
     points: &[[f64; 3]],
@@ -601,7 +608,7 @@ pub fn register(
 ) -> Result<Registration, RegisterError> {
     use crate::semi_discrete::CellOracle;
     check_points(points)?;
-    if !(options.tol >= 0.0) {
+    if options.tol.is_nan() || options.tol < 0.0 {
         return Err(RegisterError::InvalidOption(format!("tolerance {} must be non-negative", options.tol)));
     }
     let (surface_center, _, mass) = surface_moments(source);
@@ -611,7 +618,16 @@ pub fn register(
     let diameter = source.diameter();
     let initial_rms_distance = rms_to_surface(source, points);
     let global = if options.global { Some(global_search(source, points, matching, options)?) } else { None };
-    let start = global.as_ref().map_or_else(RigidMotion::identity, |g| g.candidates[g.chosen].motion);
+    let mut start = global.as_ref().map_or_else(RigidMotion::identity, |g| g.candidates[g.chosen].motion);
+    if options.center && matching == Matching::OptimalTransport && global.is_none() {
+        // The mean of equal-mass cells' centroids is the surface's centroid, and Kabsch matches the means: every
+        // OT-ICP step puts the cloud's centroid there (up to the OT tolerance), so the first may as well start
+        // there. A cloud off by a large rotation about a far origin is then much closer to the surface, where the
+        // cold solve fails less often (spot at 45 degrees: fails without, converges with).
+        let (c, _, _) = moments(points.iter().map(|&p| (p, 1.0)));
+        let t = surface_center - c;
+        start.translation = [t[0], t[1], t[2]];
+    }
     let started = moved(&start, points);
     let (center, _, _) = moments(started.iter().map(|&p| (p, 1.0)));
     let radius = (started.iter().map(|&p| dist2(p, center.into())).sum::<f64>() / started.len() as f64).sqrt();

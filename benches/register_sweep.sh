@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# OT-ICP and ICP (`monge register`, CLI defaults) on the shared surfaces, the demo cloud (N samples, default 2000)
+# rotated about (1, 2, 3) by 0 to 180 degrees every 15 and shifted by 3% of the diagonal, with and without
+# --global: final rotation error (degrees), rms closest-point distance over the bounding-box diagonal,
+# iterations and convergence (y/n) of each method (run separately: `error` when the run failed, for OT-ICP a
+# failed OT solve), and the seconds of each run.
+# Usage: benches/register_sweep.sh [N] [SURFACES...]   (default: spot blub maxplanck_9k)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+N=${1:-2000}
+shift || true
+SURFACES=${*:-spot blub maxplanck_9k}
+cargo build --release --bin monge >/dev/null
+OUT=$(mktemp -d)
+printf "%-13s %5s %-6s | %9s %9s %8s %6s | %9s %9s %8s %6s\n" surface angle global "ot err" "ot rms/d" "ot it" "ot s" "icp err" "icp rms/d" "icp it" "icp s"
+for name in $SURFACES; do
+  f=../shared/data/surfaces/$name.obj
+  for angle in 0 15 30 45 60 75 90 105 120 135 150 165 180; do
+    for global in "" "--global"; do
+      ot=$(target/release/monge register --mesh "$f" -n "$N" --demo-angle "$angle" $global --method ot --out "$OUT/r" --force --json 2>/dev/null || echo '{}')
+      icp=$(target/release/monge register --mesh "$f" -n "$N" --demo-angle "$angle" $global --method icp --out "$OUT/r" --force --json 2>/dev/null || echo '{}')
+      python3 - "$name" "$angle" "${global:-no}" "$ot" "$icp" <<'PY'
+import json, sys
+name, angle, glob = sys.argv[1:4]
+cols = []
+for text in sys.argv[4:6]:
+    r = json.loads(text or "{}")
+    if not r:
+        cols.append(f"{'error':>9} {'':>9} {'':>8} {'':>6}")
+        continue
+    m = r["methods"][0]
+    it = f"{m['iterations']}{'y' if m['converged'] else 'n'}"
+    cols.append(f"{m['rotation_error_degrees']:>9.3f} {m['rms_distance'] / r['diagonal']:>9.2e} {it:>8} {m['seconds']:>6.2f}")
+print(f"{name:<13} {angle:>5} {glob.replace('--', ''):<6} | {cols[0]} | {cols[1]}")
+PY
+    done
+  done
+done
+rm -rf "$OUT"
