@@ -127,8 +127,8 @@ pub struct RegisterOptions {
     pub coarse_points: usize,
     /// See `coarse_points`. Default 1e-2.
     pub coarse_tol: f64,
-    /// OT-ICP without `global`: start from the translation taking the cloud's centroid onto the surface's (see
-    /// [`register`]). Default `false`.
+    /// OT-ICP without `global`: the first step starts from the translation taking the cloud's centroid onto the
+    /// surface's (see [`register`]; with `max_iterations` 0 the cloud stays as given). Default `false`.
     pub center: bool,
 }
 
@@ -619,11 +619,12 @@ pub fn register(
     let initial_rms_distance = rms_to_surface(source, points);
     let global = if options.global { Some(global_search(source, points, matching, options)?) } else { None };
     let mut start = global.as_ref().map_or_else(RigidMotion::identity, |g| g.candidates[g.chosen].motion);
-    if options.center && matching == Matching::OptimalTransport && global.is_none() {
+    if options.center && matching == Matching::OptimalTransport && global.is_none() && options.max_iterations > 0 {
         // The mean of equal-mass cells' centroids is the surface's centroid, and Kabsch matches the means: every
         // OT-ICP step puts the cloud's centroid there (up to the OT tolerance), so the first may as well start
         // there. A cloud off by a large rotation about a far origin is then much closer to the surface, where the
-        // cold solve fails less often (spot at 45 degrees: fails without, converges with).
+        // cold solve fails less often (spot at 45 degrees: fails without, converges with). It belongs to the first
+        // step: with no step, the cloud stays as given.
         let (c, _, _) = moments(points.iter().map(|&p| (p, 1.0)));
         let t = surface_center - c;
         start.translation = [t[0], t[1], t[2]];
