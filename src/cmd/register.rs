@@ -96,7 +96,7 @@ struct MethodReport {
     rotation_error_degrees: Option<f64>,
     translation_error: Option<f64>,
     newton_iterations: usize,
-    /// OT solves started from the previous step's weights, and those that failed and were redone cold.
+    /// OT solves for which the previous step's weights were tried, and those solved cold after all.
     warm_starts: usize,
     cold_fallbacks: usize,
     rejected_accelerations: usize,

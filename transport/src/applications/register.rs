@@ -194,9 +194,9 @@ pub struct RegisterStep {
     pub energy: f64,
     /// Newton iterations of the step's OT solve (OT-ICP only; after a failed warm start, the cold solve's).
     pub newton_iterations: Option<usize>,
-    /// Whether the OT solve started from the previous weights (OT-ICP only).
+    /// Whether the previous weights were tried for the OT solve (OT-ICP only).
     pub warm: Option<bool>,
-    /// Whether a warm-started solve failed and was redone cold.
+    /// Whether the OT solve was done cold after all (the warm weights left a cell empty, or the warm solve failed).
     pub fallback: bool,
     /// Whether the accelerated position proposed by the previous step raised the energy and was replaced by the
     /// plain step's (one more matching, counted in this step).
@@ -244,9 +244,9 @@ pub struct Registration {
     /// Root-mean-square closest-point distance of the cloud moved by `motion` (equal to `initial_rms_distance`
     /// with no global search and no step).
     pub rms_distance: f64,
-    /// OT solves started from the previous weights.
+    /// OT solves for which the previous step's weights were tried (all after the first, with [`WarmStart::Previous`]).
     pub warm_starts: usize,
-    /// Warm-started solves that failed and were redone cold.
+    /// Of those, the ones solved cold after all: the warm weights left a cell empty, or the warm solve failed.
     pub cold_fallbacks: usize,
     /// Accelerated positions that raised the energy and were replaced by the plain step's.
     pub rejected_accelerations: usize,
