@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# OT-ICP and ICP (`monge register`, CLI defaults) on the shared surfaces, the demo cloud (N samples, default 2000)
+# rotated about (1, 2, 3) by 0 to 180 degrees every 15 and shifted by 3% of the diagonal, with and without
+# --global: final rotation error (degrees), rms closest-point distance over the bounding-box diagonal,
+# iterations and convergence (y/n) of each method (run separately: `error` when the run failed, for OT-ICP a
+# failed OT solve), and the seconds of each run.
+# Usage: benches/register_sweep.sh [N] [SURFACES...]   (default: spot blub maxplanck_9k)
+#
+# 2026-12-24, `benches/register_sweep.sh 2000` (2 shared cores, load about 3.5): with --global every one of the
+# 39 runs per method recovered the motion: OT-ICP 0.651 / 1.397 / 0.578 degrees (spot / blub / maxplanck_9k;
+# OT-ICP's bias for 2000 random samples), rms/diagonal 2.8e-3 / 4.4e-3 / 2.5e-3, 7 iterations, converged, 4-11 s
+# (the 24 candidates' OT solves take most of it); ICP 0.043 / 0.019 / 0.120 degrees, rms/diagonal 6e-5 / 4e-5 /
+# 1.2e-4, 5-8 iterations, 0.13-0.8 s. Without --global, ICP found the motion up to 90 degrees on spot and
+# maxplanck_9k and up to 60 on blub, beyond that a wrong pose 125-180 degrees off; OT-ICP found it at 0-45 and 90
+# on spot, 0-60 on blub, 0-90 on maxplanck_9k, and otherwise stopped in a wrong pose or failed in a cold OT solve
+# (spot 60, 75, 120; blub 75, 120, 150-180; maxplanck_9k 150-180).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+N=${1:-2000}
+shift || true
+SURFACES=${*:-spot blub maxplanck_9k}
+cargo build --release --bin monge >/dev/null
+OUT=$(mktemp -d)
+printf "%-13s %5s %-6s | %9s %9s %8s %6s | %9s %9s %8s %6s\n" surface angle global "ot err" "ot rms/d" "ot it" "ot s" "icp err" "icp rms/d" "icp it" "icp s"
+for name in $SURFACES; do
+  f=../shared/data/surfaces/$name.obj
+  for angle in 0 15 30 45 60 75 90 105 120 135 150 165 180; do
+    for global in "" "--global"; do
+      ot=$(target/release/monge register --mesh "$f" -n "$N" --demo-angle "$angle" $global --method ot --out "$OUT/r" --force --json 2>/dev/null || echo '{}')
+      icp=$(target/release/monge register --mesh "$f" -n "$N" --demo-angle "$angle" $global --method icp --out "$OUT/r" --force --json 2>/dev/null || echo '{}')
+      python3 - "$name" "$angle" "${global:-no}" "$ot" "$icp" <<'PY'
+import json, sys
+name, angle, glob = sys.argv[1:4]
+cols = []
+for text in sys.argv[4:6]:
+    r = json.loads(text or "{}")
+    if not r:
+        cols.append(f"{'error':>9} {'':>9} {'':>8} {'':>6}")
+        continue
+    m = r["methods"][0]
+    it = f"{m['iterations']}{'y' if m['converged'] else 'n'}"
+    cols.append(f"{m['rotation_error_degrees']:>9.3f} {m['rms_distance'] / r['diagonal']:>9.2e} {it:>8} {m['seconds']:>6.2f}")
+print(f"{name:<13} {angle:>5} {glob.replace('--', ''):<6} | {cols[0]} | {cols[1]}")
+PY
+    done
+  done
+done
+rm -rf "$OUT"
