@@ -8,7 +8,7 @@ use monge_geometry::io::read_mesh;
 use monge_geometry::mesh::{Mesh, TriMesh};
 use monge_geometry::restricted::SimplexSoup;
 use monge_transport::applications::sampling::sample_surface;
-use monge_transport::semi_discrete::{solve, Solution, SolveError, SolveOptions, SoupSource, StageKind};
+use monge_transport::semi_discrete::{solve, solve_soup, Solution, SolveError, SolveOptions, SoupSource, StageKind};
 
 fn check_solution(sol: &Solution, tol: f64) {
     let l2: f64 = sol.masses.iter().zip(&sol.target_masses).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
@@ -103,4 +103,20 @@ fn stacked_targets_over_a_plane_are_a_typed_error() {
     let stacked = [[0.5, 0.5, 0.0], [0.5, 0.5, 1.0], [0.2, 0.3, 0.0]];
     let err = solve(&source, &stacked, None, &SolveOptions::default()).unwrap_err();
     assert!(matches!(err, SolveError::InseparableTargets { .. } | SolveError::ContinuationFailed { .. }), "{err}");
+}
+
+/// The density `exp(-20 |y|)` on the torus (a range of 1e26): Algorithm 1 stalls at its first step; the continuation
+/// in the density (`rho^s`) solves it.
+#[test]
+fn a_density_of_large_range_is_solved_by_the_density_continuation() {
+    let (torus, pts) = torus_samples(300, 0.02, 8);
+    let density: Vec<f64> = torus.vertices.iter().map(|p| (-20.0 * p[1].abs()).exp()).collect();
+    let soup = SimplexSoup::from_tri_mesh(&torus).unwrap().with_density(density).unwrap();
+    let options = SolveOptions { tol: 1e-8, ..Default::default() };
+    let sol = solve_soup(&soup, &pts, None, &options, &mut |_| {}).unwrap();
+    check_solution(&sol, 1e-8);
+    assert!(sol.stages.iter().any(|s| s.kind == StageKind::Density && s.t > 0.0), "{:?}", sol.stages);
+    assert_eq!(sol.newton_iterations(), sol.stages.iter().map(|s| s.newton_iterations).sum::<usize>());
+    let plain = solve(&SoupSource::new(&soup), &pts, None, &SolveOptions { continuation: false, ..options });
+    assert!(plain.is_err(), "the direct solve alone should stall here");
 }

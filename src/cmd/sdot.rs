@@ -5,7 +5,7 @@
 use super::ot_common::{self as common, OutDir};
 use super::CliError;
 use monge_transport::semi_discrete::{
-    solve_with_progress, IterationLog, LinearSolver, ResidualNorm, Solution, SolveError, SolveOptions, SoupSource,
+    solve_soup, IterationLog, LinearSolver, ResidualNorm, Solution, SolveError, SolveOptions, SoupSource,
     StageKind, StageLog,
 };
 use serde::Serialize;
@@ -178,7 +178,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         ..Default::default()
     };
     let bar = spinner("sdot");
-    let sol = solve_with_progress(&source, &sites, masses.as_deref(), &options, &mut |l| {
+    let sol = solve_soup(&soup, &sites, masses.as_deref(), &options, &mut |l| {
         bar.set_message(format!("iteration {} residual {:.2e}", l.iteration, l.residual_l2));
         bar.tick();
     })

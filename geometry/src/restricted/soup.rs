@@ -166,6 +166,11 @@ impl SimplexSoup {
         }
     }
 
+    /// The density's per-vertex values (`None` for the uniform density 1).
+    pub fn density(&self) -> Option<&[f64]> {
+        self.density.as_deref()
+    }
+
     /// Whether the density is uniform (no per-vertex values given).
     pub fn is_uniform(&self) -> bool {
         self.density.is_none()

@@ -17,7 +17,8 @@
 //! - When Algorithm 1 cannot start (cells empty at `psi0`) or stalls, a continuation solves the problem anyway: a
 //!   similarity of the targets onto the source, then a homotopy from a start with all cells non-empty, in stages
 //!   warm-started from each other ([`SolveOptions::continuation`], [`Solution::stages`]; module `continuation`).
-//!   Coincident targets are merged, their masses summed ([`SolveOptions::merge_duplicates`]).
+//!   Coincident targets are merged, their masses summed ([`SolveOptions::merge_duplicates`]). On a soup whose
+//!   density spans many orders of magnitude, [`solve_soup`] continues in the density (`rho^s`, `s` from 0 to 1).
 //! - [`SolveError`]: what cannot work (non-finite targets, non-positive masses, a disconnected support, targets that
 //!   no weights separate on the support, a continuation that could not reach the problem).
 
@@ -30,11 +31,13 @@ mod oracle;
 pub mod reference;
 mod solver;
 mod soup;
+mod tempered;
 
 pub use error::{SolveError, SupportComponent};
 pub use linear::LinearSolver;
 pub use oracle::CellOracle;
 pub use soup::{facet_components, SoupSource};
+pub use tempered::solve_soup;
 pub use solver::{
     normalized_targets, solve, solve_with_progress, IterationLog, ResidualNorm, Solution, SolveOptions, StageKind,
     StageLog,

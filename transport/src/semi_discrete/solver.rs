@@ -123,6 +123,8 @@ pub enum StageKind {
     Homotopy,
     /// Algorithm 1 on the given targets from the weights the similarity's solution maps to.
     Polish,
+    /// A solve on the density `rho^t` (see [`super::solve_soup`]), from the last one's weights.
+    Density,
 }
 
 /// One stage of the solve: what it was, the homotopy parameter it reached (1: the problem itself), its Newton
