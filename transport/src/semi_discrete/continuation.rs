@@ -44,6 +44,9 @@ type P = [f64; 3];
 
 /// The smallest homotopy step tried.
 const MIN_STEP: f64 = 1.0 / (1 << 20) as f64;
+/// Stages the homotopy may take in all (solved and failed): a bound on its time whatever the problem (the hardest
+/// case measured, 2000 rotated points of spot, took about 165).
+const MAX_STAGES: usize = 2000;
 /// Newton iterations allowed to a stage before `t = 1` (a stage that needs more is split).
 const STAGE_ITERATIONS: usize = 30;
 
@@ -131,7 +134,9 @@ fn homotopy<O: CellOracle>(
     let start_masses: Vec<f64> = cells.mass.iter().map(|m| m / run.total).collect();
     let (mut t, mut step) = (0.0f64, 0.25f64);
     let mut here = z.clone();
+    let mut stages = 0;
     loop {
+        stages += 1;
         let next = (t + step).min(1.0);
         let last = next == 1.0;
         let sites: Vec<P> = z.iter().zip(w).map(|(&a, &b)| if last { b } else { lerp(a, b, next) }).collect();
@@ -163,7 +168,7 @@ fn homotopy<O: CellOracle>(
             Err(e) if recoverable(&e) => {
                 run.stage(StageKind::Homotopy, next, false);
                 step /= 2.0;
-                if step < MIN_STEP {
+                if step < MIN_STEP || stages >= MAX_STAGES {
                     return Err(SolveError::ContinuationFailed { t, cause: Box::new(e) });
                 }
             }

@@ -113,8 +113,9 @@ pub enum SolveError {
         tol: f64,
     },
     /// The continuation (see `semi_discrete::continuation`) could not reach the problem: its homotopy step fell
-    /// below `2^-20` at parameter `t`, for the reason given.
-    #[error("the continuation stopped at t = {t:.6} (its step fell below 2^-20): {cause}")]
+    /// below its least (`2^-20`; `2^-10` for the density's) or its stages ran out, at parameter `t`, for the reason
+    /// given.
+    #[error("the continuation stopped at t = {t:.6} (its step fell below its least, or its stages ran out): {cause}")]
     ContinuationFailed {
         /// The homotopy parameter reached (1: the problem itself).
         t: f64,

@@ -16,6 +16,8 @@ use monge_geometry::restricted::SimplexSoup;
 
 /// The smallest step of the density exponent tried.
 const MIN_STEP: f64 = 1.0 / 1024.0;
+/// Stages the density continuation may take in all (each is a whole solve).
+const MAX_STAGES: usize = 64;
 
 /// [`solve_with_progress`] on the soup's own measure; when that fails on a non-uniform density in a way the
 /// continuation can get past, the density continuation of the module docs. Its stages are recorded in
@@ -104,7 +106,7 @@ pub fn solve_soup(
                     seconds: 0.0,
                 });
                 step /= 2.0;
-                if step < MIN_STEP {
+                if step < MIN_STEP || stages.len() >= MAX_STAGES {
                     return Err(SolveError::ContinuationFailed { t: s, cause: Box::new(e) });
                 }
             }
