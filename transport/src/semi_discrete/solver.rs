@@ -51,7 +51,8 @@ pub struct SolveOptions {
     pub max_iterations: usize,
     /// Largest `l` tried in the damping `2^-l`. Default `40`.
     pub max_halvings: u32,
-    /// Rounds of the initial-weight perturbation for cells empty at `psi0`. Default `40`.
+    /// Rounds of the initial-weight perturbation for cells empty at `psi0`, at most (it also stops after six rounds
+    /// without fewer empty cells, and the continuation takes over). Default `40`.
     pub perturbation_rounds: u32,
     /// Initial weights to use instead of Proposition 25's `psi0_i = -d(y_i, K)^2`.
     pub initial_weights: Option<Vec<f64>>,
