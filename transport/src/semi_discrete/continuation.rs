@@ -55,6 +55,7 @@ pub(super) fn recoverable(e: &SolveError) -> bool {
     matches!(
         e,
         SolveError::InseparableTargets { .. }
+            | SolveError::EmptyWarmStart
             | SolveError::StepFailed { .. }
             | SolveError::NotConverged { .. }
             | SolveError::DisconnectedCells { .. }
@@ -94,12 +95,7 @@ pub(super) fn solve<O: CellOracle>(
     let mapped: Vec<f64> = moved.iter().zip(&psi).map(|(&w, &p)| similarity.weight_to_targets(w, p)).collect();
     let cells = run.oracle.integrate_unless_empty(sites, &mapped).map_err(|e| SolveError::Cells(Box::new(e)))?;
     let Some(cells) = cells else {
-        return Err(SolveError::ContinuationFailed {
-            t: 1.0,
-            cause: Box::new(SolveError::InvalidOption(
-                "the weights mapped back from the moved targets leave a cell empty".to_string(),
-            )),
-        });
+        return Err(SolveError::ContinuationFailed { t: 1.0, cause: Box::new(SolveError::EmptyWarmStart) });
     };
     let polished = run.newton(sites, nu, mapped, cells, tol, norm, run.options.max_iterations);
     run.stage(StageKind::Polish, 1.0, polished.is_ok());
@@ -122,14 +118,18 @@ fn homotopy<O: CellOracle>(
     let fair = |cells: &CellIntegrals| cells.mass.iter().all(|&m| m / total >= 1e-3 * least);
     let (z, mut psi, mut cells) = match run.start(w, None, order) {
         Ok((psi, cells)) if fair(&cells) => (w.to_vec(), psi, cells),
-        Ok(_) | Err(SolveError::InseparableTargets { .. }) => {
-            let Some(z) = spread_anchors(oracle, w).or_else(|| distinct_closest_points(oracle, w)) else {
-                return Err(cause); // no closest points to start from
-            };
-            let (psi, cells) = run.start(&z, Some(vec![0.0; z.len()]), order)?;
-            (z, psi, cells)
-        }
-        Err(e) => return Err(e),
+        Err(e) if !matches!(e, SolveError::InseparableTargets { .. }) => return Err(e),
+        direct => match spread_anchors(oracle, w).or_else(|| distinct_closest_points(oracle, w)) {
+            Some(z) => {
+                let (psi, cells) = run.start(&z, Some(vec![0.0; z.len()]), order)?;
+                (z, psi, cells)
+            }
+            // No closest points to start from: an unfair start is still a start.
+            None => match direct {
+                Ok((psi, cells)) => (w.to_vec(), psi, cells),
+                Err(_) => return Err(cause),
+            },
+        },
     };
     let start_masses: Vec<f64> = cells.mass.iter().map(|m| m / run.total).collect();
     let (mut t, mut step) = (0.0f64, 0.25f64);
@@ -154,7 +154,7 @@ fn homotopy<O: CellOracle>(
         };
         let attempt = match refill(oracle, &sites, &mut predicted, &cells)? {
             Some(warm) => run.newton(&sites, &masses, predicted.clone(), warm, tol, norm, iterations),
-            None => Err(SolveError::InseparableTargets { sites: Vec::new() }),
+            None => Err(SolveError::EmptyWarmStart),
         };
         match attempt {
             Ok((p, c)) => {

@@ -112,6 +112,9 @@ pub enum SolveError {
         /// The tolerance.
         tol: f64,
     },
+    /// A stage of the continuation started from weights that leave a cell empty, and refilling it emptied others.
+    #[error("a cell is empty at the warm-started weights and refilling it empties others")]
+    EmptyWarmStart,
     /// The continuation (see `semi_discrete::continuation`) could not reach the problem: its homotopy step fell
     /// below its least (`2^-20`; `2^-10` for the density's) or its stages ran out, at parameter `t`, for the reason
     /// given.
