@@ -513,6 +513,8 @@ pub(super) struct Run<'a, O: CellOracle> {
     stage_mark: (usize, Instant),
     epsilon0: f64,
     perturbed: usize,
+    /// Seconds of cell evaluations in starts not yet logged (they go to the next iteration-0 entry).
+    start_seconds: f64,
     progress: &'a mut dyn FnMut(&IterationLog),
 }
 
@@ -535,6 +537,7 @@ impl<'a, O: CellOracle> Run<'a, O> {
             stage_mark: (0, Instant::now()),
             epsilon0: 0.0,
             perturbed: 0,
+            start_seconds: 0.0,
             progress,
         }
     }
@@ -573,6 +576,7 @@ impl<'a, O: CellOracle> Run<'a, O> {
     ) -> Result<(Vec<f64>, CellIntegrals), SolveError> {
         let n = sites.len();
         let oracle = self.oracle;
+        let started = Instant::now();
         let scale = oracle.diameter().max(f64::MIN_POSITIVE);
         let mut psi: Vec<f64> = match initial {
             Some(w) => w,
@@ -607,6 +611,7 @@ impl<'a, O: CellOracle> Run<'a, O> {
             round += 1;
         }
         self.perturbed = self.perturbed.max(lowered.iter().filter(|&&p| p > 0.0).count());
+        self.start_seconds += started.elapsed().as_secs_f64();
         Ok((psi, cells))
     }
 
@@ -638,7 +643,7 @@ impl<'a, O: CellOracle> Run<'a, O> {
                 residual_max_relative: res.max_rel,
                 step: 1.0,
                 min_cell_mass: res.min_mass,
-                seconds_cells: 0.0,
+                seconds_cells: std::mem::take(&mut self.start_seconds),
                 seconds_linear: 0.0,
                 cg_iterations: None,
                 hessian_entries: cells.hessian.len(),
