@@ -10,10 +10,10 @@
 # 39 runs per method recovered the motion: OT-ICP 0.651 / 1.397 / 0.578 degrees (spot / blub / maxplanck_9k;
 # OT-ICP's bias for 2000 random samples), rms/diagonal 2.8e-3 / 4.4e-3 / 2.5e-3, 7 iterations, converged, 4-11 s
 # (the 24 candidates' OT solves take most of it); ICP 0.043 / 0.019 / 0.120 degrees, rms/diagonal 6e-5 / 4e-5 /
-# 1.2e-4, 5-8 iterations, 0.13-0.8 s. Without --global, ICP found the motion up to 90 degrees on spot and
-# maxplanck_9k and up to 60 on blub, beyond that a wrong pose 125-180 degrees off; OT-ICP found it at 0-45 and 90
-# on spot, 0-60 on blub, 0-90 on maxplanck_9k, and otherwise stopped in a wrong pose or failed in a cold OT solve
-# (spot 60, 75, 120; blub 75, 120, 150-180; maxplanck_9k 150-180).
+# 1.2e-4, 5-8 iterations, 0.13-0.8 s. Without --global (rerun after the solver's continuation, issue 32, the
+# other core idle): no OT solve fails any more; OT-ICP and ICP both find the motion at 0-90 degrees on spot and
+# maxplanck_9k and 0-60 on blub (OT-ICP in fewer iterations at the larger angles: spot 90, 17 against 32;
+# maxplanck_9k 90, 46 against 60), and beyond that both stop in a wrong pose 120-180 degrees off.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-2000}
