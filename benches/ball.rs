@@ -27,7 +27,7 @@ fn median(mut x: Vec<f64>) -> f64 {
 fn main() {
     let runs: usize = std::env::var("BALL_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
     let threads = rayon::current_num_threads();
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/tets/maxplanck_92k.node");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tets/maxplanck_92k.node");
     let m = load(path);
     let mut total = Vec::new();
     let mut phases = [Vec::new(), Vec::new(), Vec::new()];

@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-/tmp/monge-ball-big}
 mkdir -p "$OUT"
-python3 - ../shared/data/surfaces/maxplanck_9k.obj "$OUT/maxplanck.off" <<'PY'
+python3 - data/surfaces/maxplanck_9k.obj "$OUT/maxplanck.off" <<'PY'
 import sys
 v, f = [], []
 for line in open(sys.argv[1]):

@@ -23,7 +23,7 @@ cargo build --release --bin monge >/dev/null
 OUT=$(mktemp -d)
 printf "%-13s %5s %-6s | %9s %9s %8s %6s | %9s %9s %8s %6s\n" surface angle global "ot err" "ot rms/d" "ot it" "ot s" "icp err" "icp rms/d" "icp it" "icp s"
 for name in $SURFACES; do
-  f=../shared/data/surfaces/$name.obj
+  f=data/surfaces/$name.obj
   for angle in 0 15 30 45 60 75 90 105 120 135 150 165 180; do
     for global in "" "--global"; do
       ot=$(target/release/monge register --mesh "$f" -n "$N" --demo-angle "$angle" $global --method ot --out "$OUT/r" --force --json 2>/dev/null || echo '{}')

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `monge sdot` on the inputs where Algorithm 1 alone gives up (issue 32): the stages the continuation took, its
 # Newton iterations and seconds, against BASE (another build of monge, e.g. an older checkout's
-# target/release/monge) on the same inputs, alternated. Inputs are made here from ../shared/data/surfaces.
+# target/release/monge) on the same inputs, alternated. Inputs are made here from data/surfaces.
 # Usage: benches/sdot_hard_inputs.sh [BASE_BINARY]
 #
 # 2026-12-24, this 2-core machine (the other core busy with a build; figures are single runs):
@@ -36,7 +36,7 @@ write("torus_small", [[0.01 * p[0] + 5, 0.01 * p[1], 0.01 * p[2]] for p in torus
 write("torus_big", [[100 * x for x in p] for p in torus])
 write("torus_cluster", [[1 + 1e-6 * p[0], 1e-6 * p[1], 1e-6 * p[2]] for p in torus])
 def rotated(mesh, degrees, name):
-    v = [list(map(float, l.split()[1:4])) for l in open(f"../shared/data/surfaces/{mesh}.obj") if l.startswith("v ")]
+    v = [list(map(float, l.split()[1:4])) for l in open(f"data/surfaces/{mesh}.obj") if l.startswith("v ")]
     pts = random.sample(v, 2000)
     c = [sum(p[k] for p in pts) / len(pts) for k in range(3)]
     u = [k / math.sqrt(14) for k in (1, 2, 3)]
@@ -62,7 +62,7 @@ kinds = sorted({s["kind"] for s in r.get("stages", [])} - {"direct"}) or ["direc
 print(f"  {label:<6} {'+'.join(kinds):<22} {r['newton_iterations']:>5} Newton iterations {r['seconds']:>8.2f} s  residual {r['residual_l2']:.1e}")
 PY
 }
-S=../shared/data/surfaces
+S=data/surfaces
 for c in "builtin:torus torus_far" "builtin:torus torus_small" "builtin:torus torus_big" "builtin:torus torus_cluster" \
          "$S/spot.obj spot45" "$S/maxplanck_9k.obj maxplanck90" "builtin:torus torus exp-y:15" "builtin:torus torus exp-y:20"; do
   set -- $c

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Quantization and remeshing of ../shared/data/surfaces/* with N points (default 10000), issue 6: times and
+# Quantization and remeshing of data/surfaces/* with N points (default 10000), issue 6: times and
 # quality figures (Newton iterations, W2^2, manifoldness, angles, Hausdorff distance), one table.
 # Usage: benches/sdot_surfaces.sh [N] [LLOYD_STEPS]
 set -euo pipefail
@@ -9,7 +9,7 @@ STEPS=${2:-3}
 cargo build --release --bin monge >/dev/null
 OUT=$(mktemp -d)
 printf "%-18s %7s | %9s %6s %12s | %9s %8s %6s %9s %9s %10s\n" surface tris "quant s" newton "W2^2" "remesh s" manifold genus "min ang" "mean ang" "hausdorff"
-for f in ../shared/data/surfaces/*.obj; do
+for f in data/surfaces/*.obj; do
   name=$(basename "$f" .obj)
   q=$(target/release/monge quantize --mesh "$f" -n "$N" --iters "$STEPS" --out "$OUT/q_$name" --json 2>/dev/null || echo '{}')
   r=$(target/release/monge remesh --mesh "$f" -n "$N" --out "$OUT/r_$name" --json 2>/dev/null || echo '{}')

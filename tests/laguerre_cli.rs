@@ -8,7 +8,7 @@ fn monge() -> Command {
 }
 
 fn data(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data").join(rel).display().to_string()
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(rel).display().to_string()
 }
 
 #[test]

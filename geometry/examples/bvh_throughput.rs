@@ -102,7 +102,7 @@ fn main() {
         (origins.len() as f64 / tb) / (nb as f64 / ts));
 
     let path = args.first().map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/tets/brain_104k.ele")
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/tets/brain_104k.ele")
     });
     let Mesh::Volume(tets) = read_mesh(&path).expect("tet mesh") else { panic!("not a tet mesh") };
     let t0 = Instant::now();

@@ -1,5 +1,5 @@
 //! Writes the seed corpora of the mesh-reader fuzz targets into `fuzz/corpus/read_*/`: real meshes from
-//! `../shared/data` in every format, small hand-made files, and broken variants of each (truncated,
+//! `data/` in every format, small hand-made files, and broken variants of each (truncated,
 //! non-finite, out-of-range, non-UTF-8, absurd counts). Run once: `cargo run -p monge-geometry --example
 //! gen_fuzz_corpus`; the regression test `geometry/tests/mesh_fuzz_corpus.rs` replays the result.
 
@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let data = root.join("../shared/data");
+    let data = root.join("data");
     let surf = read_mesh(&data.join("surfaces/icosphere_162.obj")).expect("icosphere");
     let ball = read_mesh(&data.join("tets/icosphere_ball.ele")).expect("ball");
     let tiny = Mesh::Surface(TriMesh::new(

@@ -4,16 +4,16 @@
 use monge_geometry::mesh::{TetMesh, TriMesh};
 use std::path::PathBuf;
 
-/// `../shared/data` relative to the workspace (as laid out for sessions and CI).
+/// The test meshes, `data/` at the workspace root (copied from the shared data, provenance in `data/README.md`).
 pub fn data_dir() -> PathBuf {
     let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    here.join("../../shared/data")
+    here.join("../data")
 }
 
 /// All shared tet meshes, named by their `.ele` files, sorted.
 pub fn tet_files() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(data_dir().join("tets"))
-        .expect("shared/data/tets")
+        .expect("data/tets")
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "ele"))
         .collect();
@@ -24,7 +24,7 @@ pub fn tet_files() -> Vec<PathBuf> {
 /// All shared surface meshes, sorted.
 pub fn surface_files() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(data_dir().join("surfaces"))
-        .expect("shared/data/surfaces")
+        .expect("data/surfaces")
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "obj"))
         .collect();
