@@ -132,6 +132,25 @@ impl FrameOrigin {
     }
 }
 
+impl FrameOrigin {
+    /// `s_m` at the origin and a bound on its distance to `s_m(x)` for every `x` within `radius` of the origin, for
+    /// culling tests (certain, not accurate): from the absolute form of [`filter`](Self::filter), and from the
+    /// non-cancelling form ([`PointFilter::coarse_with_gradient`]) only where the absolute form's rounding, not the
+    /// ball, is what keeps it from deciding (sites far from the origin). `gradient` is the caller's bound on
+    /// `2 |y_m - y_i|`, as for [`PointFilter::coarse_with_gradient`].
+    #[inline]
+    pub fn over_ball(&self, test: LaguerreSite, gradient: f64, radius: f64) -> (f64, f64) {
+        let (power, magnitude) = power_and_magnitude(self.origin, test);
+        let value = self.power - power;
+        let error = (8.0 * ROUNDOFF * (self.magnitude + magnitude) + 8.0 * UNDERFLOW) * (1.0 + 1e-10);
+        let reach = (gradient * (1.0 + 16.0 * ROUNDOFF) + 2e-150) * radius;
+        if error <= reach || value.abs() > error + reach {
+            return (value, (error + reach) * (1.0 + 1e-10));
+        }
+        PointFilter::coarse_with_gradient(self.owner, test, self.origin, gradient).evaluate(self.origin, radius)
+    }
+}
+
 /// `pi_k(o)` in `f64` and the sum of the magnitudes it is made of.
 #[inline(always)]
 fn power_and_magnitude(o: [f64; 3], site: LaguerreSite) -> (f64, f64) {

@@ -31,7 +31,7 @@ use super::soup::{cross, dot, norm, sub, SimplexSoup, SoupKind};
 use crate::bvh::PointIndex;
 use crate::mesh::Point3;
 use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation};
-use monge_predicates::{bisector_reach, laguerre_corner_side, LaguerreSite, PointFilter, Sign};
+use monge_predicates::{bisector_reach, laguerre_corner_side, FrameOrigin, LaguerreSite, Sign};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -437,30 +437,16 @@ impl<'s> LaguerreDiagram<'s> {
                         // them, an ordering heuristic only): fewer vertices are made and then clipped away again.
                         candidates.clear();
                         reaches.clear();
-                        let owner = sites.site(i);
-                        let (a, a_scale) = power_and_scale(centre, y, owner.psi);
+                        let origin = FrameOrigin::new(centre, sites.site(i));
                         for &Neighbour { reach, site: m, gradient } in self.by_reach(i, &mut lists) {
                             if reach > radius {
                                 break; // this bisector and all further ones miss the ball holding the piece
                             }
-                            // h = pi_i - pi_m at the centre, negative on i's side: first in absolute coordinates
-                            // (`power_and_scale`), then, where that cannot tell because the sites are far away, in
-                            // the frame at the centre. Each bound covers every point of the ball.
+                            // h = pi_i - pi_m at the centre, negative on i's side, with a bound over the whole ball.
                             let gradient = f64::from(gradient);
-                            let (b, b_scale) = power_and_scale(centre, self.points[m as usize], self.psi[m as usize]);
-                            let mut h = a - b;
-                            let reach_of_ball = gradient * ball * (1.0 + 16.0 * f64::EPSILON) + 2e-150;
-                            let error = (8.0 * f64::EPSILON * (a_scale + b_scale) + 1e-320) * (1.0 + 1e-10);
-                            if h + error < -reach_of_ball {
+                            let (h, bound) = origin.over_ball(sites.site(m), gradient, ball);
+                            if h < -bound {
                                 continue; // the whole ball is strictly on i's side
-                            }
-                            if error > 1e-6 * reach_of_ball {
-                                let filter = PointFilter::coarse_with_gradient(owner, sites.site(m), centre, gradient);
-                                let bound;
-                                (h, bound) = filter.evaluate(centre, ball);
-                                if h < -bound {
-                                    continue;
-                                }
                             }
                             candidates.push(candidate_key(h / gradient, m, reaches.len()));
                             reaches.push(reach);
@@ -1032,17 +1018,6 @@ fn f32_at_least(x: f64) -> f32 {
     } else {
         f.next_up()
     }
-}
-
-/// `|x - y|^2 + psi` in floating point, and the sum of the magnitudes it is made of: the difference of two of them
-/// is within `8 * 2^-52` of their sums of magnitudes of the exact difference (`5 * 2^-53` for each squared distance,
-/// one unit for each weight's addition and one for the subtraction, at first order), plus what underflowed squares
-/// lose (`6 * 2^-1074 < 10^-320`).
-#[inline]
-fn power_and_scale(x: Point3, y: Point3, psi: f64) -> (f64, f64) {
-    let d = sub(x, y);
-    let q = dot(d, d);
-    (q + psi, q + psi.abs())
 }
 
 /// The sort key of a candidate bisector: by decreasing `depth` (in `f64::total_cmp`'s order), then by increasing
