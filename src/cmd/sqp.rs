@@ -39,7 +39,8 @@ pub struct Args {
     #[arg(long, default_value = "cubic")]
     pub interpolation: String,
     /// Cell quadrature: `gauss` (2^d points per cell, a consistent cost mass matrix; default: for smooth densities
-    /// the W2 error is 4x and the map error 8x smaller than the midpoint rule's) or `midpoint` (the paper's).
+    /// its W2 and map errors are several times smaller than the midpoint rule's, BENCHMARKS.md) or `midpoint` (the
+    /// paper's).
     #[arg(long, default_value = "gauss")]
     pub quadrature: String,
     /// Solve coarse-to-fine (multilevel start).
@@ -69,7 +70,7 @@ pub struct Args {
 }
 
 /// A lower bound of the solver's memory per grid cell (the map, its Jacobian and the KKT system's factor or
-/// Krylov basis: a 128 x 128 direct solve peaked at about 8 KB per cell).
+/// Krylov basis; a direct solve's measured peak per cell: BENCHMARKS.md, 'Figures moved from the code').
 const BYTES_PER_CELL: u128 = 1024;
 
 /// A grid file as an sqp density: its grid (C order) and the solver's cell counts (`dims`, axis 0 = x fastest:
