@@ -14,6 +14,9 @@
 //!    `quick`), against the fixed-support descent on that start and on the exact cylinder; then with the multilevel
 //!    start (`EvolvingOptions::multilevel`), the single-level run as its baseline.
 //!
+//! `-- masked [reference]` runs only the evacuation example at the paper's resolution with Solver A, single level and after
+//! its multilevel start on the masked support ([`masked_section`]).
+//!
 //! `-- multilevel` runs only Solver A at the paper's resolution with and without its multilevel start
 //! (`BbOptions::multilevel`), on the Gaussians and on a disk translation.
 //!
@@ -22,7 +25,7 @@
 //! (a Gaussian interpolation floored at 1e-9 of its peak, as Solver B's metric), to a relative residual of 1e-9;
 //! then Solver B on the Gaussians (fixed support, 100 descent iterations) with either cycle.
 
-use monge_transport::spacetime::bb::{solve_bb, BbOptions};
+use monge_transport::spacetime::bb::{solve_bb, BbOptions, MaskedSplitting};
 use monge_transport::spacetime::descent::{reflected_problem, solve_fixed_support, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions};
 use monge_transport::spacetime::poisson::{Cycle, Lateral, PoissonSolver};
@@ -194,12 +197,73 @@ fn multilevel_section(quick: bool) {
     );
 }
 
+/// `-- masked`: the evacuation example of Section 4.2 (uniform density on a disk of radius `R = 0.4`, kept inside
+/// the disk, a hole of radius `a = 0.1` forbidden in the time row just after `t = 1/2`, so the density on the face
+/// `t = 1/2` vanishes there) at the paper's resolution, with Solver A single-level and after its multilevel start on
+/// the masked support. Reported: time, the peak rise at `t = 1/2` in the paper's units, the mass within two cells
+/// of the hole's circle, and `W2^2(rho0, rho(1/2))` (a quarter of the reported W2^2 of the round trip) against
+/// the exact `a^4 / (6 R^2)` of the centred hole (the W2 projection onto the disk minus the hole). The default
+/// splitting ([`MaskedSplitting::Coupling`]); with `reference`, also the masked-Poisson splitting.
+fn masked_section(quick: bool) {
+    let (n, nt) = if quick { (64, 32) } else { (128, 64) };
+    let (big, a) = (0.4, 0.1);
+    let rho = Density::ball(&[n, n], &[0.5, 0.5], big).unwrap();
+    let inside = |x: &[f64], c: [f64; 2], r: f64| (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) < r * r;
+    let grid = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let u = rho.values.iter().cloned().fold(0.0, f64::max);
+    for (name, hc) in [("centre", [0.5, 0.5]), ("near boundary", [0.5, 0.76])] {
+        let support = Support::from_predicate(&grid, |x| {
+            inside(&x[1..], [0.5, 0.5], big) && !((x[0] * nt as f64) as usize == nt / 2 && inside(&x[1..], hc, a))
+        });
+        let p = Problem::new(&rho, &rho, nt, Some(support)).unwrap();
+        let mut runs = vec![(200, false, MaskedSplitting::Coupling), (100, true, MaskedSplitting::Coupling)];
+        if std::env::args().any(|a| a == "reference") {
+            runs.extend([(200, false, MaskedSplitting::Poisson), (100, true, MaskedSplitting::Poisson)]);
+        }
+        for (iterations, multilevel, masked) in runs {
+            let t = Instant::now();
+            let b = solve_bb(&p, &BbOptions { iterations, multilevel, masked, ..Default::default() }).unwrap();
+            let secs = t.elapsed().as_secs_f64();
+            let mid = b.density_at(0.5);
+            let peak = mid.iter().cloned().fold(0.0, f64::max);
+            let h = 1.0 / n as f64;
+            let near: f64 = (0..n * n)
+                .filter(|&i| {
+                    let x = rho.centre(i);
+                    let d = ((x[0] - hc[0]).powi(2) + (x[1] - hc[1]).powi(2)).sqrt();
+                    d >= a && d < a + 2.0 * h
+                })
+                .map(|i| mid[i] * h * h)
+                .sum();
+            let exact = if name == "centre" {
+                format!(" (exact {:.3e})", a.powi(4) / (6.0 * big * big))
+            } else {
+                String::new()
+            };
+            println!(
+                "evacuation {name} {nt}x{n}^2, solver A ({masked:?} splitting) {}: {secs:.2} s, {} its, peak rise {:.2} (paper units), mass within 2 cells of the circle {:.4}, W2^2(rho0, rho(1/2)) {:.3e}{exact}, coupling {:.1e}, continuity {:.1e}",
+                if multilevel { "after the multilevel start" } else { "single level" },
+                b.iterations,
+                3.0 * (peak - u) / u,
+                near,
+                b.w2_squared / 4.0,
+                b.stationarity,
+                b.continuity_residual
+            );
+        }
+    }
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let runs = if quick { 1 } else { 3 };
     println!("threads: {}", rayon::current_num_threads());
     if std::env::args().any(|a| a == "poisson") {
         poisson_section(runs, quick);
+        return;
+    }
+    if std::env::args().any(|a| a == "masked") {
+        masked_section(quick);
         return;
     }
     if std::env::args().any(|a| a == "multilevel") {

@@ -61,7 +61,8 @@ pub struct Args {
     pub iterations: Option<usize>,
     /// Solve coarse to fine (evolving and bb): start from the solution found on the grid coarsened by 2 along
     /// every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes even;
-    /// ignored with --support-constraint or --required). Several times faster on large grids. With bb, each
+    /// evolving ignores it with --support-constraint or --required, bb coarsens the constraint too). Several
+    /// times faster on large grids. With bb, each
     /// coarser level runs twice the iterations of the one above, --iterations counts the finest level's, and
     /// the default is 100 instead of 1000.
     #[arg(long)]

@@ -3,8 +3,8 @@
 //! Solver B (the paper's descent) runs on compact supports (the swept supports of the exact solutions);
 //! Solver A (Benamou–Brenier, proximal splitting) on the box, where densities vanish on part of the domain.
 
-use monge_transport::spacetime::bb::{solve_bb, BbOptions};
-use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Direction, Metric, Problem};
+use monge_transport::spacetime::bb::{solve_bb, BbOptions, MaskedSplitting};
+use monge_transport::spacetime::descent::{solve_fixed_support, DescentOptions, Direction, Metric, Problem, Solution};
 use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
 
 mod spacetime_common;
@@ -133,8 +133,7 @@ fn solver_a_does_not_depend_on_the_thread_count() {
 
 /// Solver A's multilevel start (16 x 32^2 from 8 x 16^2, which runs twice the iterations): after 100 fine
 /// iterations the Gaussians' density error on the time faces is 1.7% against the single level's 6.1%, and W2^2
-/// is 0.9% below the closed form (single level: 3.2% below). The start gives the same bits for any thread count;
-/// on a support that is not the whole box it does not apply, and the iterates are the single level's.
+/// is 0.9% below the closed form (single level: 3.2% below). The start gives the same bits for any thread count.
 #[test]
 fn solver_a_multilevel_start_on_gaussians() {
     let (n, nt) = (32, 16);
@@ -160,12 +159,78 @@ fn solver_a_multilevel_start_on_gaussians() {
     let again = run(&p, true, 3);
     assert_eq!(again.w2_squared.to_bits(), multi.w2_squared.to_bits());
     assert_eq!(again.w.comps, multi.w.comps);
-    // One cell off the box, in the middle time row: no coarse level.
-    let mut support = Support::full(&p.grid);
-    support.active[(nt / 2) * n * n] = false;
-    let q = Problem { support, ..p.clone() };
-    let (a, b) = (run(&q, false, 2), run(&q, true, 2));
-    assert_eq!(a.w.comps, b.w.comps);
+}
+
+/// Solver A on masked supports (issue 36): a bump moved and dilated inside a disk cylinder, with a wall one cell
+/// thick across the path in the middle time row, open at one cell (the density must vanish there at that time).
+///
+/// The oracle is the reference splitting ([`MaskedSplitting::Poisson`], a masked Poisson solve per iteration)
+/// run for 1200 iterations. The default splitting (the mask in the coupling, box transform solves) reaches the
+/// same action within 1e-4 in as many iterations, and its densities within 1%. Its multilevel start (the coarse
+/// support has no wall: a coarse cell is in when any child is, so the fine iteration must impose it) is within
+/// 0.1% of the reference action after 150 fine iterations (0.09%; the single level: 0.40% off) and closer to its
+/// densities. Both splittings meet the constraint exactly (no flux through a face beside the wall or the disk's
+/// rim, the end densities kept), and give the same bits on 1 and 3 threads.
+#[test]
+fn solver_a_on_a_masked_support() {
+    let (n, nt) = (32, 16);
+    let r0 = Density::bump(&[n, n], &[0.4, 0.42], 0.22).unwrap();
+    let r1 = Density::bump(&[n, n], &[0.58, 0.56], 0.26).unwrap();
+    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
+    let mut support = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.45));
+    // The wall: space row n / 2 of time row nt / 2, but for one cell; (t row, x row, y) -> cell.
+    let cell = |k: usize, i: usize, j: usize| (k * n + i) * n + j;
+    for j in 0..n {
+        if j != n / 2 + 3 {
+            support.active[cell(nt / 2, n / 2, j)] = false;
+        }
+    }
+    let p = Problem::new(&r0, &r1, nt, Some(support.clone())).unwrap();
+    let run = |masked: MaskedSplitting, multilevel: bool, threads: usize, iterations: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| solve_bb(&p, &BbOptions { iterations, multilevel, masked, ..Default::default() }).unwrap())
+    };
+    use MaskedSplitting::{Coupling, Poisson};
+    let reference = run(Poisson, false, 2, 1200);
+    let long = run(Coupling, false, 2, 1200);
+    let (single, multi) = (run(Coupling, false, 2, 150), run(Coupling, true, 1, 150));
+    let off = |x: &Solution| {
+        let (r, y) = (&reference.w.comps[0], &x.w.comps[0]);
+        (r.iter().zip(y).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / r.iter().map(|a| a * a).sum::<f64>()).sqrt()
+    };
+    eprintln!(
+        "masked bump {nt}x{n}^2: reference (Poisson splitting) 1200 its {} (coupling {:.1e}); coupling splitting \
+         1200 its {} ({:.4} off); 150 its: single {} ({:.4} off), multilevel {} ({:.4} off)",
+        reference.action,
+        reference.stationarity,
+        long.action,
+        off(&long),
+        single.action,
+        off(&single),
+        multi.action,
+        off(&multi)
+    );
+    assert!(rel(long.action, reference.action) < 1e-4 && off(&long) < 0.01);
+    assert!(rel(multi.action, reference.action) < 1e-3, "multilevel {} against {}", multi.action, reference.action);
+    assert!(rel(single.action, reference.action) > 2e-3, "the single level is no longer slow: a weaker test");
+    assert!(off(&multi) < off(&single));
+    for x in [&reference, &long, &multi] {
+        // The continuity equation to the masked Poisson solves' tolerance.
+        assert!(x.continuity_residual < 1e-5 && x.endpoint_mismatch == 0.0, "{:e}", x.continuity_residual);
+        // No flux through the wall's faces: every face with an inactive cell beside it carries nothing.
+        for a in 1..3 {
+            for (f, &y) in x.w.comps[a].iter().enumerate() {
+                if !support.is_interior(&g, f, a) {
+                    assert_eq!(y, 0.0, "space axis {a} face {f}");
+                }
+            }
+        }
+    }
+    let again = run(Coupling, true, 3, 150);
+    assert_eq!(again.w2_squared.to_bits(), multi.w2_squared.to_bits());
+    assert_eq!(again.w.comps, multi.w.comps);
+    let again = run(Poisson, false, 3, 150);
+    assert_eq!(again.w.comps, run(Poisson, false, 1, 150).w.comps);
 }
 
 #[test]

@@ -10,9 +10,9 @@
 //! flux through the rest of the boundary, and `I` averages faces to cell centres. Douglas–Rachford on
 //! `G1 = J + i_C`, `G2 = i_{V = I U}`:
 //!
-//! - `prox G1`: the projection on `C` (one masked Neumann Poisson solve, [`super::poisson`]) and the pointwise
-//!   proximal map of `J` (the largest real root of `(rho - r)(rho + gamma)^2 = gamma |m|^2 / 2`, then
-//!   `p = rho m / (rho + gamma)`, and `(0, 0)` when that root is not positive);
+//! - `prox G1`: the projection on `C` (one Neumann Poisson solve, [`super::poisson`]: by transforms on the box) and
+//!   the pointwise proximal map of `J` (the largest real root of `(rho - r)(rho + gamma)^2 = gamma |m|^2 / 2`,
+//!   then `p = rho m / (rho + gamma)`, and `(0, 0)` when that root is not positive);
 //! - `prox G2`: the projection on `{V = I U}`, `U = (Id + I^T I)^-1 (U + I^T V)`, tridiagonal along each axis.
 //!
 //! `z <- z + alpha (prox_G2(2 w - z) - w)` with `w = prox_G1(z)`. The reported field is the `U` part of `w`
@@ -21,10 +21,18 @@
 //!
 //! The discrete problem is the one Solver B ([`super::descent`]) minimises, so both must agree.
 //!
+//! A masked support (support constraints, Section 4.2 of the space-time paper) can enter the splitting in two
+//! places ([`MaskedSplitting`]): in `C` (a masked Poisson solve, by multigrid CG, every iteration), or, by default,
+//! in `G2` and `J`: `C` stays the box's affine set (transform solves), `prox G2` holds the faces beside forbidden
+//! cells at zero and `prox J` keeps `V = 0` on those cells. A field of the box's `C` that carries no flux beside
+//! the forbidden cells is a field of the masked `C`, so both splittings have the masked problem's minimiser.
+//!
 //! Douglas–Rachford removes the smooth part of the error slowly, and more slowly the finer the grid. With
 //! [`BbOptions::multilevel`] the problem is first solved on the grid coarsened by 2 along every axis (the end
-//! densities summed over each coarse cell's children, recursively), and its iterate `z`, not only its solution,
-//! starts the fine iteration (a cascadic start: nothing is sent back to the coarse grids).
+//! densities summed over each coarse cell's children, recursively; a masked support coarsened so that a coarse
+//! cell is in when any child is), and its iterate `z`, not only its solution, starts the fine iteration (a
+//! cascadic start: nothing is sent back to the coarse grids). On the full box each Poisson solve is a transform
+//! solve; on a masked support it is the K-cycle multigrid CG of [`super::poisson`], warm-started from the last.
 
 use super::density::Density;
 use super::descent::{finish, IterationLog, Problem, Solution};
@@ -60,10 +68,13 @@ pub struct BbOptions {
     /// Called every 10 iterations with `(iteration, action, coupling residual)`.
     pub progress: Option<fn(usize, f64, f64)>,
     /// Start from the iterate of the problem coarsened by 2 along every axis, solved the same way (recursively,
-    /// while the coarse grid keeps 4 time cells and 16 space cells per axis, all sizes even; on the full box
-    /// only), each coarser level running [`COARSE_ITERATION_FACTOR`] times the iterations of the one above;
-    /// `iterations` is the finest level's count. The coarse iterate is carried over whole: its face part by the
-    /// Raviart–Thomas interpolation, its cell part constant on each coarse cell's children.
+    /// while the coarse grid keeps 4 time cells and 16 space cells per axis, all sizes even), each coarser level
+    /// running [`COARSE_ITERATION_FACTOR`] times the iterations of the one above; `iterations` is the finest
+    /// level's count. The coarse iterate is carried over whole: its face part by the Raviart–Thomas
+    /// interpolation, its cell part constant on each coarse cell's children. On a masked support the coarse
+    /// support is [`Support::coarsened`] (a coarse cell is in when any child is, so no path is cut), the carried
+    /// iterate is restricted to the fine support (the prescribed fluxes off its interior faces, zero off its
+    /// cells), and the fine iteration imposes the fine constraint as on any other iterate.
     ///
     /// Douglas–Rachford removes smooth errors slowly on fine grids, and a coarse grid removes them cheaply: on the
     /// bench's Gaussians (`cargo bench --bench spacetime -- multilevel`) at the paper's resolution, half the fine
@@ -73,6 +84,27 @@ pub struct BbOptions {
     /// The solution's `iterations`, `log` and `poisson_iterations` are the finest level's; its `seconds` covers
     /// every level.
     pub multilevel: bool,
+    /// Where a masked support (not the whole box) enters the splitting; the box ignores it.
+    pub masked: MaskedSplitting,
+}
+
+/// How Solver A keeps a masked support ([`BbOptions::masked`]). Both solve the same discrete problem (the same
+/// minimiser); they split it differently, so their iterates differ before convergence.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MaskedSplitting {
+    /// In the coupling (default): `C` is the box's affine set, so `prox G1`'s projection is one transform solve as
+    /// on the box; `prox G2` projects onto `{V = I U, U = 0 on every face beside a cell off the support}` (still
+    /// one tridiagonal solve per line of faces, the held faces eliminated); `prox J` keeps `V = 0` off the
+    /// support. A field of `C` with no flux beside the forbidden cells is exactly a field of the masked affine
+    /// set, so the fixed points are those of the masked problem. The reported field is `U` projected once onto
+    /// the masked affine set (one masked Poisson solve), so it meets the constraint exactly whatever the
+    /// iteration count.
+    #[default]
+    Coupling,
+    /// In `C`: `prox G1`'s projection is a masked Neumann Poisson solve (the K-cycle multigrid CG of
+    /// [`super::poisson`], warm-started) every iteration. The reference; several times slower per iteration on
+    /// large grids.
+    Poisson,
 }
 
 impl Default for BbOptions {
@@ -86,6 +118,7 @@ impl Default for BbOptions {
             tol: 1e-3,
             progress: None,
             multilevel: false,
+            masked: MaskedSplitting::Coupling,
         }
     }
 }
@@ -131,18 +164,16 @@ fn solve_levels(
             let copts =
                 BbOptions { iterations: COARSE_ITERATION_FACTOR * opts.iterations, progress: None, ..opts.clone() };
             let (_, z) = solve_levels(&coarse, &copts, start, &mut |_| {})?;
-            Some(prolong_iterate(&coarse.grid, &problem.grid, &z))
+            Some(prolong_iterate(&coarse.grid, problem, &z))
         }
         None => None,
     };
     douglas_rachford(problem, z0, opts, start, progress)
 }
 
-/// Whether [`BbOptions::multilevel`] solves a coarser grid below `g` (with `full`: the support is the box).
-fn coarsens(g: &SpaceTimeGrid, full: bool) -> bool {
-    full && g.nt() % 2 == 0
-        && g.nt() / 2 >= 4
-        && g.shape()[1..].iter().all(|&k| k % 2 == 0 && k / 2 >= MULTILEVEL_MIN_SPACE)
+/// Whether [`BbOptions::multilevel`] solves a coarser grid below `g`.
+fn coarsens(g: &SpaceTimeGrid) -> bool {
+    g.nt() % 2 == 0 && g.nt() / 2 >= 4 && g.shape()[1..].iter().all(|&k| k % 2 == 0 && k / 2 >= MULTILEVEL_MIN_SPACE)
 }
 
 /// The grids [`solve_bb`] solves with these options: 1, plus the coarse levels of [`BbOptions::multilevel`].
@@ -160,7 +191,7 @@ fn coarsens(g: &SpaceTimeGrid, full: bool) -> bool {
 pub fn grid_levels(problem: &Problem, opts: &BbOptions) -> usize {
     let mut g = problem.grid.clone();
     let mut levels = 1;
-    while opts.multilevel && coarsens(&g, problem.support.count() == problem.grid.n_cells()) {
+    while opts.multilevel && coarsens(&g) {
         let space: Vec<usize> = g.shape()[1..].iter().map(|&k| k / 2).collect();
         g = match SpaceTimeGrid::new(g.nt() / 2, &space) {
             Ok(g) => g,
@@ -172,30 +203,48 @@ pub fn grid_levels(problem: &Problem, opts: &BbOptions) -> usize {
 }
 
 /// The problem on the grid coarsened by 2 along every axis, when [`BbOptions::multilevel`] asks for it and the
-/// grid allows it ([`coarsens`]).
+/// grid allows it ([`coarsens`]): the end densities summed over each coarse cell's children, and a masked support
+/// coarsened by [`Support::coarsened`] (a coarse cell is in when any child is).
 fn coarse_problem(problem: &Problem, opts: &BbOptions) -> Result<Option<Problem>, SpacetimeError> {
     let g = &problem.grid;
-    if !opts.multilevel || !coarsens(g, problem.support.count() == g.n_cells()) {
+    if !opts.multilevel || !coarsens(g) {
         return Ok(None);
     }
     let space = g.shape()[1..].to_vec();
     let end = |v: &[f64]| Density::from_values(space.clone(), v.to_vec())?.halved();
-    Ok(Some(Problem::new(&end(&problem.rho0)?, &end(&problem.rho1)?, g.nt() / 2, None)?))
+    let half: Vec<usize> = space.iter().map(|&k| k / 2).collect();
+    let coarse = SpaceTimeGrid::new(g.nt() / 2, &half)?;
+    let support = (problem.support.count() < g.n_cells()).then(|| problem.support.coarsened(g, &coarse));
+    Ok(Some(Problem::new(&end(&problem.rho0)?, &end(&problem.rho1)?, coarse.nt(), support)?))
 }
 
-/// The coarse iterate on the fine grid: `U` by the Raviart–Thomas interpolation ([`prolong`]), `V` constant on
-/// the children of each coarse cell.
-fn prolong_iterate(coarse: &SpaceTimeGrid, fine: &SpaceTimeGrid, z: &Iterate) -> Iterate {
-    let parent = |c: usize| -> usize { (0..fine.dims()).map(|a| fine.coord(c, a) / 2 * coarse.strides()[a]).sum() };
+/// The coarse iterate on `fine`'s grid: `U` by the Raviart–Thomas interpolation ([`prolong`]) on the faces
+/// between two cells of `fine`'s support and the prescribed fluxes on every other face, `V` constant on the
+/// children of each coarse cell of the support and zero off it (the form of the single-level start).
+fn prolong_iterate(coarse: &SpaceTimeGrid, fine: &Problem, z: &Iterate) -> Iterate {
+    let (g, s) = (&fine.grid, &fine.support);
+    let parent = |c: usize| -> usize { (0..g.dims()).map(|a| g.coord(c, a) / 2 * coarse.strides()[a]).sum() };
     let v =
         z.v.iter()
             .map(|va| {
-                let mut out = vec![0.0; fine.n_cells()];
-                par_fill(&mut out, |c, o| *o = va[parent(c)]);
+                let mut out = vec![0.0; g.n_cells()];
+                par_fill(&mut out, |c, o| *o = if s.active[c] { va[parent(c)] } else { 0.0 });
                 out
             })
             .collect();
-    Iterate { u: prolong(coarse, fine, &z.u), v }
+    let mut u = prolong(coarse, g, &z.u);
+    if s.count() < g.n_cells() {
+        let bd = fine.boundary_field();
+        for a in 0..g.dims() {
+            let ba = &bd.comps[a];
+            par_fill(&mut u.comps[a], |f, x| {
+                if !s.is_interior(g, f, a) {
+                    *x = ba[f];
+                }
+            });
+        }
+    }
+    Iterate { u, v }
 }
 
 /// The iteration itself, from `z0` (the Laplace initial field and its averages when `None`).
@@ -212,16 +261,24 @@ fn douglas_rachford(
         return Err(SpacetimeError::BadParameter("need gamma > 0, 0 < alpha < 2, poisson_tol > 0".into()));
     }
     let g = &problem.grid;
-    let s = &problem.support;
+    let mask = &problem.support;
     let d = g.dims();
     let n = g.n_cells();
-    let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
     let bd = problem.boundary_field();
+    // With the mask in the coupling, `C` and its projection are the box's; the masked solver is needed only for
+    // the initial field and the final projection.
+    let in_coupling = mask.count() < n && opts.masked == MaskedSplitting::Coupling;
+    let full = Support::full(g);
+    let s = if in_coupling { &full } else { mask };
+    let ps = PoissonSolver::new(g, s, Lateral::Neumann)?;
+    let masked_ps = if in_coupling { Some(PoissonSolver::new(g, mask, Lateral::Neumann)?) } else { None };
+    let held = in_coupling.then(|| held_faces(g, mask));
     // z = (zu, zv): by default the Laplace initial field and its averages.
     let (mut zu, mut zv, mut pit) = match z0 {
         Some(z) => (z.u, z.v, 0),
         None => {
-            let (zu, pit) = super::descent::initial_field(problem, &ps, opts.poisson_tol)?;
+            let (zu, pit) =
+                super::descent::initial_field(problem, masked_ps.as_ref().unwrap_or(&ps), opts.poisson_tol)?;
             let zv = interp(g, &zu);
             (zu, zv, pit)
         }
@@ -241,13 +298,14 @@ fn douglas_rachford(
     let (mut ru, mut yu) = (zu.clone(), zu.clone());
     let (mut rv, mut yv) = (zv.clone(), zv.clone());
     let mut scratch = (vec![0.0; n], FaceField::zeros(g));
+    let mut thomas = held.as_ref().map(|_| FaceField::zeros(g));
     for k in 0..opts.iterations {
         // w = prox_G1(z).
         wu.copy_from(&zu);
         pit += project_affine(g, s, &ps, &bd, &mut wu, &mut phi, &mut scratch, opts.poisson_tol)?;
         // Cell by cell (independent, so the same for any thread count).
         prox.par_iter_mut().with_min_len(4096).enumerate().for_each(|(c, out)| {
-            *out = if s.active[c] {
+            *out = if mask.active[c] {
                 let mut mz = [0.0; 3];
                 for a in 1..d {
                     mz[a - 1] = zv[a][c];
@@ -268,7 +326,7 @@ fn douglas_rachford(
             let (w, z) = (&wv[a], &zv[a]);
             par_fill(&mut rv[a], |i, r| *r = 2.0 * w[i] - z[i]);
         }
-        project_coupling(g, &ru, &rv, &mut yu);
+        project_coupling(g, &ru, &rv, &mut yu, held.as_ref().zip(thomas.as_mut()));
         interp_into(g, &yu, &mut yv);
         let al = opts.alpha;
         for a in 0..d {
@@ -279,7 +337,7 @@ fn douglas_rachford(
         }
         iters = k + 1;
         if k % 10 == 9 || k + 1 == opts.iterations {
-            let act = vol * j_value(s, &wv, d);
+            let act = vol * j_value(mask, &wv, d);
             let iu = interp(g, &wu);
             coupling = (vol
                 * (0..d).map(|a| iu[a].iter().zip(&wv[a]).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()).sum::<f64>())
@@ -310,8 +368,14 @@ fn douglas_rachford(
             last_action = act;
         }
     }
+    if let Some(mps) = &masked_ps {
+        // The reported field on the masked affine set itself (U is in the box's `C`, and its flux beside the
+        // forbidden cells only tends to zero as the iteration converges).
+        let mut phi = vec![0.0; n];
+        pit += project_affine(g, mask, mps, &bd, &mut wu, &mut phi, &mut scratch, opts.poisson_tol)?;
+    }
     let mut sol = finish(problem, wu, iters, coupling, converged, pit, log, start);
-    sol.action = vol * j_value(s, &wv, d);
+    sol.action = vol * j_value(mask, &wv, d);
     sol.w2_squared = 2.0 * sol.action;
     sol.centred_density = Some(std::mem::take(&mut wv[0]));
     Ok((sol, Iterate { u: zu, v: zv }))
@@ -436,8 +500,35 @@ fn project_affine(
     Ok(stats.iterations)
 }
 
+/// Per axis, the faces beside a cell off `support` (the faces [`MaskedSplitting::Coupling`] holds at zero).
+fn held_faces(g: &SpaceTimeGrid, support: &Support) -> Vec<Vec<bool>> {
+    (0..g.dims())
+        .map(|a| {
+            (0..g.n_faces(a))
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|f| {
+                    let (b, c, _) = g.face_cells(f, a);
+                    b.is_some_and(|b| !support.active[b]) || c.is_some_and(|c| !support.active[c])
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// `out = (Id + I^T I)^-1 (U + I^T V)`: per line of faces along each axis, a tridiagonal solve (Thomas algorithm).
-fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>], out: &mut FaceField) {
+/// With `held` (the held faces and a face-sized buffer for the elimination's coefficients), the minimiser over
+/// the fields that vanish on the held faces: their rows become `x = 0`, which leaves every other row as it was.
+fn project_coupling(
+    g: &SpaceTimeGrid,
+    u: &FaceField,
+    v: &[Vec<f64>],
+    out: &mut FaceField,
+    held: Option<(&Vec<Vec<bool>>, &mut FaceField)>,
+) {
+    if let Some((held, cp)) = held {
+        return project_coupling_held(g, u, v, out, held, cp);
+    }
     out.copy_from(u);
     for a in 0..g.dims() {
         let na = g.shape()[a];
@@ -484,6 +575,70 @@ fn project_coupling(g: &SpaceTimeGrid, u: &FaceField, v: &[Vec<f64>], out: &mut 
             comp.chunks_mut(block).enumerate().for_each(|(q, blk)| sweep(q, blk));
         } else {
             comp.par_chunks_mut(block).enumerate().for_each(|(q, blk)| sweep(q, blk));
+        }
+    }
+}
+
+/// [`project_coupling`] with held faces: the same sweeps, each line with its own coefficients (stored in `cp`).
+fn project_coupling_held(
+    g: &SpaceTimeGrid,
+    u: &FaceField,
+    v: &[Vec<f64>],
+    out: &mut FaceField,
+    held: &[Vec<bool>],
+    cp: &mut FaceField,
+) {
+    out.copy_from(u);
+    for a in 0..g.dims() {
+        let na = g.shape()[a];
+        let st = g.strides()[a];
+        let (va, ha) = (&v[a], &held[a]);
+        let off = 0.25;
+        let diag = |j: usize| if j == 0 || j == na { 1.25 } else { 1.5 };
+        let block = (na + 1) * st;
+        let sweep = |q: usize, blk: &mut [f64], cpb: &mut [f64]| {
+            let cells = &va[q * na * st..(q + 1) * na * st];
+            let hb = &ha[q * block..(q + 1) * block];
+            for j in 0..=na {
+                let row = &mut blk[j * st..(j + 1) * st];
+                if j > 0 {
+                    row.iter_mut().zip(&cells[(j - 1) * st..j * st]).for_each(|(f, c)| *f += 0.5 * c);
+                }
+                if j < na {
+                    row.iter_mut().zip(&cells[j * st..(j + 1) * st]).for_each(|(f, c)| *f += 0.5 * c);
+                }
+            }
+            // Forward: row j's pivot is diag(j) - off cp(j - 1), cp(j) = off / pivot; a held row is x = 0, so its
+            // cp is 0 and the next row sees no coupling back.
+            for j in 0..=na {
+                for l in 0..st {
+                    let i = j * st + l;
+                    if hb[i] {
+                        blk[i] = 0.0;
+                        cpb[i] = 0.0;
+                        continue;
+                    }
+                    let (cprev, xprev) = if j > 0 { (cpb[i - st], blk[i - st]) } else { (0.0, 0.0) };
+                    let inv = 1.0 / (diag(j) - off * cprev);
+                    blk[i] = (blk[i] - off * xprev) * inv;
+                    cpb[i] = if j < na { off * inv } else { 0.0 };
+                }
+            }
+            for j in (0..na).rev() {
+                for l in 0..st {
+                    let i = j * st + l;
+                    blk[i] -= cpb[i] * blk[i + st];
+                }
+            }
+        };
+        let (comp, cpc) = (&mut out.comps[a], &mut cp.comps[a]);
+        if comp.len() < PAR_MIN {
+            comp.chunks_mut(block).zip(cpc.chunks_mut(block)).enumerate().for_each(|(q, (b, c))| sweep(q, b, c));
+        } else {
+            comp.par_chunks_mut(block)
+                .zip(cpc.par_chunks_mut(block))
+                .enumerate()
+                .for_each(|(q, (b, c))| sweep(q, b, c));
         }
     }
 }

@@ -247,6 +247,28 @@ impl Support {
                 .collect(),
         }
     }
+    /// The support on `coarse`, the grid coarsened by 2 along every axis of `grid`: a coarse cell is in when any
+    /// of its children is. It contains every path of the fine support, so a problem feasible on the fine support
+    /// stays feasible on the coarse one; a wall or hole thinner than two cells disappears from it. (Keeping only
+    /// the coarse cells whose children are all in keeps such constraints but can cut a corridor; as the start of
+    /// Solver A's multilevel iteration it also gave worse iterates on the evacuation example: BENCHMARKS.md.)
+    ///
+    /// ```
+    /// use monge_transport::spacetime::grid::{SpaceTimeGrid, Support};
+    /// let fine = SpaceTimeGrid::new(4, &[4]).unwrap();
+    /// let coarse = SpaceTimeGrid::new(2, &[2]).unwrap();
+    /// // Only the fine cell (t 0, x 1) is in: its parent (0, 0) is the one coarse cell kept.
+    /// let s = Support { active: (0..16).map(|c| c == 1).collect() };
+    /// assert_eq!(s.coarsened(&fine, &coarse).active, vec![true, false, false, false]);
+    /// ```
+    pub fn coarsened(&self, grid: &SpaceTimeGrid, coarse: &SpaceTimeGrid) -> Support {
+        let mut active = vec![false; coarse.n_cells()];
+        for c in (0..grid.n_cells()).filter(|&c| self.active[c]) {
+            let parent: usize = (0..grid.dims()).map(|a| grid.coord(c, a) / 2 * coarse.strides()[a]).sum();
+            active[parent] = true;
+        }
+        Support { active }
+    }
     /// Number of active cells.
     pub fn count(&self) -> usize {
         self.active.iter().filter(|&&a| a).count()
