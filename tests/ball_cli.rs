@@ -41,6 +41,27 @@ const BALL_FIELDS: [&str; 11] = [
     "history",
 ];
 
+/// The unfolding stage (issue 37): spot_18k's raw VSEM map folds about 90 tets; by default none is left, the raw
+/// figures are reported beside the final ones, and `--no-unfold` gives the raw map back.
+#[test]
+fn ball_unfolds_by_default_and_not_with_no_unfold() {
+    let mesh = data().join("tets/spot_18k.node");
+    let v = json(&monge(&["ball", "--mesh", mesh.to_str().unwrap(), "--json"]));
+    let raw = v["folded_tets_raw"].as_u64().unwrap();
+    assert!(raw > 50, "{raw} raw folds");
+    assert_eq!(v["folded_tets"], 0);
+    assert_eq!(v["unfold"]["folded_before"].as_u64(), Some(raw));
+    assert_eq!(v["unfold"]["folded_after"], 0);
+    assert!(v["unfold"]["moved_vertices"].as_u64().unwrap() > 0);
+    let (std, std_raw) = (v["stretch_std"].as_f64().unwrap(), v["stretch_std_raw"].as_f64().unwrap());
+    assert!(std <= 1.1 * std_raw, "stretch std {std} against the raw {std_raw}");
+    let w = json(&monge(&["ball", "--mesh", mesh.to_str().unwrap(), "--json", "--no-unfold"]));
+    assert_eq!(w["folded_tets"].as_u64(), Some(raw));
+    assert_eq!(w["folded_tets_raw"].as_u64(), Some(raw));
+    assert!(w["unfold"].is_null());
+    assert_eq!(w["stretch_std"], v["stretch_std_raw"]);
+}
+
 #[test]
 fn ball_vsem_and_vomt_report_and_files() {
     let mesh = data().join("tets/ellipsoid_ball.node");

@@ -7,7 +7,9 @@
 //! image, coloured by the local volume ratio). `--json` prints one object with the fields `method`,
 //! `iterations`, `stretch_mean`, `stretch_std`, `energy`, `folded_tets`, `transport_cost`, `seconds`, `n_tets`,
 //! `n_vertices` and `history` (plus `energy_optimum`, `inverse_stretch_mean`, `inverse_stretch_std`,
-//! `removed_tets`, `input_volume`, `boundary_energy_excess`, `boundary_stretch_std`, `lu_fallbacks`, `pcg_solves`).
+//! `removed_tets`, `input_volume`, `boundary_energy_excess`, `boundary_stretch_std`, `lu_fallbacks`, `pcg_solves`,
+//! and for the unfolding stage `folded_tets_raw`, `stretch_mean_raw`, `stretch_std_raw` and `unfold`, `null` with
+//! `--no-unfold`). `folded_tets` counts the final map's folds.
 
 use super::outdir::OutDir;
 use super::CliError;
@@ -53,6 +55,10 @@ pub struct Args {
     /// Keep tets with all four vertices on the boundary.
     #[arg(long)]
     pub keep_boundary_tets: bool,
+    /// Report the raw VSEM/VOMT map, folds and all, instead of unfolding it (by default the interior vertices near
+    /// folded tets move until every tet is positively oriented: Garanzha et al.'s foldover-free barrier).
+    #[arg(long)]
+    pub no_unfold: bool,
     /// Output folder for ball.vtu, ball.mesh, report.json and ball.svg.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -97,6 +103,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         fista: !args.no_fista,
         step_cap: args.step_cap,
         remove_boundary_tets: !args.keep_boundary_tets,
+        unfold: if args.no_unfold { None } else { BallOptions::default().unfold },
         ..Default::default()
     };
     let spinner = indicatif::ProgressBar::new_spinner();
@@ -124,6 +131,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
         "  {:?}: E_V {:.5} (optimum for the image volume {:.5}, 2 pi = {:.5})  stretch mean {:.4} std {:.4}  folded {}  cost {:.5}  {:.2} s",
         args.method, r.energy, r.energy_optimum, 2.0 * std::f64::consts::PI, r.stretch_mean, r.stretch_std, r.folded_tets, r.transport_cost, seconds
     );
+    if let Some(u) = &r.unfold {
+        if u.folded_before > 0 {
+            eprintln!(
+                "  unfolded: {} folded tets -> {} ({} vertices moved, at most {:.2e}; raw stretch std {:.4}; {:.2} s)",
+                u.folded_before, u.folded_after, u.moved_vertices, u.max_displacement, r.stretch_raw.1, u.seconds
+            );
+        }
+    }
     if let Some(out) = &mut out {
         let wo = WriteOptions { overwrite: true, ..Default::default() };
         let image = Mesh::Volume(r.image_mesh());

@@ -1,5 +1,6 @@
 //! The parameters of [`super::map_to_ball`] and the figures it reports.
 
+use super::unfold::{UnfoldOptions, UnfoldReport};
 use crate::linalg::dirichlet::REUSE_THRESHOLD;
 use crate::sphere::{self, SphereOptions};
 use monge_geometry::mesh::TetMesh;
@@ -52,6 +53,9 @@ pub struct BallOptions {
     /// 1e-12); below it every step is a fresh direct solve. Default `usize::MAX` (off): on the meshes of `data/` it
     /// was slower than refactoring (`BENCHMARKS.md`).
     pub factor_reuse_threshold: usize,
+    /// The unfolding stage after VSEM/VOMT ([`UnfoldOptions`], the module `unfold`: Garanzha et al.'s
+    /// foldover-free barrier on the interior vertices near the folds); `None` keeps the raw map, folds and all.
+    pub unfold: Option<UnfoldOptions>,
 }
 
 impl Default for BallOptions {
@@ -69,6 +73,7 @@ impl Default for BallOptions {
             tolerance: 0.0,
             sphere: SphereOptions::default(),
             factor_reuse_threshold: REUSE_THRESHOLD,
+            unfold: Some(UnfoldOptions::default()),
         }
     }
 }
@@ -123,8 +128,14 @@ pub struct BallResult {
     /// (3.9), reached exactly by volume-/mass-preserving maps; `2 pi` when `|f(M)| = mu(M) = 4 pi / 3`). The
     /// image of a finite mesh is the polyhedron inscribed in the sphere, slightly smaller than the ball.
     pub energy_optimum: f64,
-    /// Image tets with non-positive orientation.
+    /// Image tets with non-positive orientation (exact `orient3d`), after the unfolding stage.
     pub folded_tets: usize,
+    /// Folded tets of the raw VSEM/VOMT map, before the unfolding stage.
+    pub folded_tets_raw: usize,
+    /// [`stretch_mean`](Self::stretch_mean) and [`stretch_std`](Self::stretch_std) of the raw map.
+    pub stretch_raw: (f64, f64),
+    /// What the unfolding stage did (`None` when it was off).
+    pub unfold: Option<UnfoldReport>,
     /// Transport cost `C(f)` (5.1) against `mesh`.
     pub transport_cost: f64,
     /// Per-iteration log.
@@ -136,8 +147,8 @@ pub struct BallResult {
     /// Interior solves done by CG preconditioned with an earlier factor (see
     /// [`BallOptions::factor_reuse_threshold`]).
     pub pcg_solves: usize,
-    /// Wall-clock seconds: checks and preparation, boundary sphere map, interior (VSEM/VOMT) iterations.
-    pub timings: [f64; 3],
+    /// Wall-clock seconds: checks and preparation, boundary sphere map, interior (VSEM/VOMT) iterations, unfolding.
+    pub timings: [f64; 4],
 }
 
 impl BallResult {

@@ -1,7 +1,9 @@
 //! The whole map: preparation, the boundary sphere map, VSEM and optionally VOMT, then the figures.
 
 use super::figures::{cost, figures};
+use super::laplacian::stretch_energy;
 use super::prepare::prepare;
+use super::unfold::unfold;
 use super::vomt::vomt;
 use super::vsem::Run;
 use super::{BallError, BallMethod, BallOptions, BallRecord, BallResult};
@@ -59,6 +61,13 @@ pub fn map_to_ball_with_progress(
         energy = vomt(&mut run, &mut f, opts, energy)?;
     }
     let t_interior = start.elapsed().as_secs_f64();
+    let (raw_stretch, folded_tets_raw) = figures(&p, &f);
+    let stretch_raw = mean_std(&raw_stretch);
+    let unfold = opts.unfold.as_ref().map(|o| unfold(&p, &mut f, o));
+    if unfold.as_ref().is_some_and(|u| u.moved_vertices > 0) {
+        energy = stretch_energy(&p.mesh.tets, &p.mu, &f);
+    }
+    let t_unfold = start.elapsed().as_secs_f64();
     let (stretch, folded_tets) = figures(&p, &f);
     let (stretch_mean, stretch_std) = mean_std(&stretch);
     let (inverse_stretch_mean, inverse_stretch_std) = mean_std(&stretch.iter().map(|x| 1.0 / x).collect::<Vec<_>>());
@@ -84,12 +93,15 @@ pub fn map_to_ball_with_progress(
         energy,
         energy_optimum,
         folded_tets,
+        folded_tets_raw,
+        stretch_raw,
+        unfold,
         transport_cost,
         history,
         boundary: bres,
         lu_fallbacks,
         pcg_solves,
-        timings: [t_prepare, t_boundary - t_prepare, t_interior - t_boundary],
+        timings: [t_prepare, t_boundary - t_prepare, t_interior - t_boundary, t_unfold - t_interior],
         mesh: p.mesh,
     })
 }

@@ -2,6 +2,7 @@
 //! Python's `monge.ball_map`. Its field names and order are a stable interface; the fields keep the alphabetical
 //! order the `--json` output always had (it was built as a JSON map, whose keys serde_json sorts).
 
+use super::unfold::UnfoldReport;
 use super::{BallMethod, BallRecord, BallResult};
 use serde::Serialize;
 
@@ -49,8 +50,10 @@ pub struct BallReport {
     pub energy: f64,
     /// The optimum of `E_V` for the image volume.
     pub energy_optimum: f64,
-    /// Folded tets.
+    /// Folded tets of the final map (after the unfolding stage).
     pub folded_tets: usize,
+    /// Folded tets of the raw VSEM/VOMT map.
+    pub folded_tets_raw: usize,
     /// The per-iteration log.
     pub history: Vec<BallHistoryEntry>,
     /// The input mesh's volume.
@@ -77,10 +80,16 @@ pub struct BallReport {
     pub seconds: f64,
     /// Mean of the volume ratios.
     pub stretch_mean: f64,
+    /// Mean of the raw map's volume ratios.
+    pub stretch_mean_raw: f64,
     /// Standard deviation of the volume ratios.
     pub stretch_std: f64,
+    /// Standard deviation of the raw map's volume ratios.
+    pub stretch_std_raw: f64,
     /// Transport cost `C(f)`.
     pub transport_cost: f64,
+    /// What the unfolding stage did (`null` when it was off).
+    pub unfold: Option<UnfoldReport>,
 }
 
 impl BallReport {
@@ -96,6 +105,7 @@ impl BallReport {
             energy: r.energy,
             energy_optimum: r.energy_optimum,
             folded_tets: r.folded_tets,
+            folded_tets_raw: r.folded_tets_raw,
             history: r.history.iter().map(BallHistoryEntry::from).collect(),
             input_volume: r.input_volume,
             inverse_stretch_mean: r.inverse_stretch_mean,
@@ -109,8 +119,11 @@ impl BallReport {
             removed_tets: r.removed_tets,
             seconds,
             stretch_mean: r.stretch_mean,
+            stretch_mean_raw: r.stretch_raw.0,
             stretch_std: r.stretch_std,
+            stretch_std_raw: r.stretch_raw.1,
             transport_cost: r.transport_cost,
+            unfold: r.unfold.clone(),
         }
     }
 }
