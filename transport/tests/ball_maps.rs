@@ -10,7 +10,8 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 
 fn tets(name: &str) -> TetMesh {
-    match read_mesh(std::path::Path::new(&format!("{}/../data/tets/{name}.node", env!("CARGO_MANIFEST_DIR")))).unwrap() {
+    match read_mesh(std::path::Path::new(&format!("{}/../data/tets/{name}.node", env!("CARGO_MANIFEST_DIR")))).unwrap()
+    {
         Mesh::Volume(m) => m,
         _ => panic!("{name} is not a tet mesh"),
     }
@@ -452,6 +453,30 @@ fn forward_and_inverse_evaluation_round_trip() {
     assert!(checked > 50, "only {checked} points inside");
     // Outside the unit ball there is no preimage.
     assert!(map.inverse([1.01, 0.0, 0.0]).is_none());
+}
+
+/// After the unfolding stage the map is a bijection onto its image (issue 37): spot_18k's raw VSEM map folds about
+/// 90 tets, the default one none, and random points carried into the ball come back to 1e-10 through the inverse.
+#[test]
+fn unfolded_map_round_trips_random_points() {
+    let m = tets("spot_18k");
+    let r = map_to_ball(&m, &BallOptions::default()).unwrap();
+    assert!(r.folded_tets_raw > 50, "{} raw folds", r.folded_tets_raw);
+    assert_eq!(r.folded_tets, 0);
+    let map = BallMap::new(r.mesh.clone(), r.positions.clone()).unwrap();
+    let lo = (0..3).map(|a| r.mesh.vertices.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min)).collect::<Vec<_>>();
+    let hi = (0..3).map(|a| r.mesh.vertices.iter().map(|p| p[a]).fold(f64::NEG_INFINITY, f64::max)).collect::<Vec<_>>();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let pts: Vec<[f64; 3]> = (0..2000).map(|_| [0, 1, 2].map(|a| rng.gen_range(lo[a]..hi[a]))).collect();
+    let mut checked = 0;
+    for (p, q) in pts.iter().zip(map.forward_many(&pts)) {
+        if let Some(q) = q {
+            let back = map.inverse(q).expect("an image point has a preimage");
+            assert!(norm(sub(back, *p)) < 1e-10, "{p:?} -> {q:?} -> {back:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 300, "only {checked} points inside the mesh");
 }
 
 #[test]
