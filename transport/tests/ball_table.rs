@@ -3,7 +3,8 @@
 //! targets on the ball-like meshes (maxplanck_92k, david_head_80k): E_V within 1% of 2 pi, stretch std <= 0.12, at
 //! most 0.02% folded tets. brain_104k and blub_48k (deep folds) are recorded as they come out, not special-cased.
 //! That table is of the raw map (`unfold: None`); the second one is of the default pipeline, which unfolds it
-//! (issue 37): no folded tet on the ball-like meshes, E_V and the stretch std kept near the raw map's.
+//! (issue 37): no folded tet on any of them, and on the ball-like meshes E_V and the stretch std kept near the raw
+//! map's.
 
 use monge_geometry::{io::read_mesh, mesh::Mesh};
 use monge_transport::volume::{map_to_ball, BallOptions};
@@ -58,17 +59,16 @@ fn vsem_table_on_the_data_meshes() {
 }
 
 /// name, folded tets after unfolding, stretch std after unfolding (measured with this code, 5 VSEM iterations,
-/// the default unfolding). brain_104k keeps folds (recorded, not special-cased: its deep folds are not all undone
-/// by the default schedule).
+/// the default unfolding).
 const UNFOLDED: [(&str, usize, f64); 8] = [
     ("icosphere_ball", 0, 0.00365),
     ("ellipsoid_ball", 0, 0.05185),
-    ("spot_18k", 0, 0.38440),
+    ("spot_18k", 0, 0.38660),
     ("spot_45k", 0, 0.24450),
-    ("maxplanck_92k", 0, 0.11850),
+    ("maxplanck_92k", 0, 0.11950),
     ("david_head_80k", 0, 0.11660),
-    ("blub_48k", 0, 1.82460),
-    ("brain_104k", 38, 0.55530),
+    ("blub_48k", 0, 1.97620),
+    ("brain_104k", 0, 0.56160),
 ];
 
 #[test]
@@ -110,8 +110,8 @@ fn unfolded_table_on_the_data_meshes() {
         if raw_folded == 0 {
             assert_eq!(u.moved_vertices, 0, "{name}: a map without folds is left alone");
         }
+        assert_eq!(r.folded_tets, 0, "{name}");
         if name != "brain_104k" && name != "blub_48k" {
-            assert_eq!(r.folded_tets, 0, "{name}");
             assert!(r.stretch_std <= 1.1 * raw_std, "{name}: stretch std {} against the raw {raw_std}", r.stretch_std);
             assert!(r.energy <= 1.01 * raw_e, "{name}: E_V {} against the raw {raw_e}", r.energy);
         }

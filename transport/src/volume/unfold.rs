@@ -44,13 +44,14 @@ pub struct UnfoldOptions {
     pub theta: f64,
     /// `eps` updates per neighbourhood at most.
     pub max_rounds: usize,
-    /// L-BFGS iterations per `eps`.
+    /// L-BFGS iterations per `eps` (a minimiser that is not followed closely leaves folds: with 40, brain_104k kept
+    /// 20; BENCHMARKS.md).
     pub lbfgs_iterations: usize,
 }
 
 impl Default for UnfoldOptions {
     fn default() -> Self {
-        UnfoldOptions { rings: 1, theta: 0.95, max_rounds: 30, lbfgs_iterations: 40 }
+        UnfoldOptions { rings: 1, theta: 0.95, max_rounds: 30, lbfgs_iterations: 100 }
     }
 }
 
