@@ -522,9 +522,14 @@ class MeshMap:
 
 
 def ball_map(mesh, method="vsem", iterations=5, *, outer=2, fista=True, step_cap=None, remove_boundary_tets=True,
-             threads=None, progress=None) -> MeshMap:
+             unfold=True, threads=None, progress=None) -> MeshMap:
     """A volume-preserving (``"vsem"``) or volume-preserving optimal-transport (``"vomt"``) map of a ball-like tet
     mesh onto the unit ball (``iterations`` VSEM steps, ``outer`` VOMT steps), as ``monge ball``.
+
+    ``unfold``: move the vertices near folded tets until every tet is positively oriented (the default, so the map
+    is a bijection); ``False`` gives the raw VSEM/VOMT map, as ``monge ball --no-unfold``. ``report`` has both
+    ``folded_tets_raw`` and ``folded_tets``, ``stretch_std_raw`` and ``stretch_std``, and ``unfold`` (what the stage
+    did, ``None`` when off).
 
     ``progress``: called with each entry of ``report["history"]`` (a dict: ``stage``, ``iteration``, ``energy``,
     ``stretch_std``, ``folded_tets``, ``transport_cost``, ``seconds``) as it is made: the harmonic start, then every
@@ -540,7 +545,7 @@ def ball_map(mesh, method="vsem", iterations=5, *, outer=2, fista=True, step_cap
     if not isinstance(mesh, Mesh) or mesh.tets is None:
         raise InputError("mesh: ball_map needs a tetrahedral monge.Mesh")
     v, t, pos, stretch, report = _monge.ball_map(mesh.vertices, mesh.tets, method, iterations, outer, fista, step_cap,
-                                                 remove_boundary_tets, threads, progress)
+                                                 remove_boundary_tets, threads, progress, unfold)
     r = MeshMap()
     m = Mesh.__new__(Mesh)
     m.vertices, m.triangles, m.tets = v, None, t

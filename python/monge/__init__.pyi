@@ -109,7 +109,7 @@ class MeshMap:
     report: dict
 
 def ball_map(mesh: Mesh, method: Literal["vsem", "vomt"] = ..., iterations: int = ..., *, outer: int = ...,
-             fista: bool = ..., step_cap: Optional[float] = ..., remove_boundary_tets: bool = ...,
+             fista: bool = ..., step_cap: Optional[float] = ..., remove_boundary_tets: bool = ..., unfold: bool = ...,
              threads: Optional[int] = ..., progress: Progress = ...) -> MeshMap: ...
 def sphere_map(mesh: Mesh, method: Literal["sem", "aomt"] = ..., iterations: Optional[int] = ..., *,
                fista: bool = ..., threads: Optional[int] = ..., progress: Progress = ...) -> MeshMap: ...

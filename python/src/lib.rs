@@ -910,7 +910,7 @@ fn remesh<'py>(
 /// report json)`: the CLI's `ball`.
 #[pyfunction]
 #[pyo3(signature = (vertices, tets, method="vsem", iterations=5, outer=2, fista=true, step_cap=None,
-    remove_boundary_tets=true, threads=None, progress=None))]
+    remove_boundary_tets=true, threads=None, progress=None, unfold=true))]
 #[allow(clippy::too_many_arguments)]
 fn ball_map<'py>(
     py: Python<'py>,
@@ -924,6 +924,7 @@ fn ball_map<'py>(
     remove_boundary_tets: bool,
     threads: Option<usize>,
     progress: Option<Py<PyAny>>,
+    unfold: bool,
 ) -> PyResult<Bound<'py, PyTuple>> {
     use monge_transport::volume::{map_to_ball_with_progress, BallMethod, BallOptions};
     use monge_transport::volume::{BallHistoryEntry, BallReport};
@@ -946,6 +947,7 @@ fn ball_map<'py>(
             fista,
             step_cap,
             remove_boundary_tets,
+            unfold: if unfold { BallOptions::default().unfold } else { None },
             ..Default::default()
         };
         Ok((mesh, opts))

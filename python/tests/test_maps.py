@@ -41,6 +41,17 @@ def test_ball_map_properties():
         monge.ball_map(grid_ball(), method="sem")
 
 
+def test_ball_map_unfolds_like_the_cli(cli):
+    spot = os.path.join(ROOT, "data", "tets", "spot_18k.node")
+    mesh = monge.read_mesh(spot)
+    m, raw = monge.ball_map(mesh), monge.ball_map(mesh, unfold=False)
+    assert m.report["folded_tets_raw"] == raw.report["folded_tets"] > 50
+    assert m.report["folded_tets"] == 0 and m.report["unfold"]["folded_after"] == 0 and raw.report["unfold"] is None
+    r = cli("ball", "--mesh", spot)
+    assert m.report["folded_tets"] == r["folded_tets"] and m.report["stretch_std"] == r["stretch_std"]
+    assert cli("ball", "--mesh", spot, "--no-unfold")["folded_tets"] == raw.report["folded_tets"]
+
+
 @pytest.mark.parametrize("method", ["sem", "aomt"])
 def test_sphere_map_against_cli(cli, tmp_path, method):
     r = cli("sphere", "--mesh", ELL, "--method", method, "--out", tmp_path / "out", "--force")
