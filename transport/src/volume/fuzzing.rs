@@ -87,6 +87,13 @@ pub fn check(data: &[u8]) -> bool {
             assert!(r.positions.iter().all(|p| p.iter().all(|x| x.is_finite())), "non-finite image");
             assert!(r.energy.is_finite() && r.energy > 0.0, "energy {}", r.energy);
             assert!(r.stretch_mean.is_finite());
+            // The unfolding stage never leaves more folds than the raw map had.
+            assert!(
+                r.folded_tets <= r.folded_tets_raw,
+                "{} folds after unfolding, {} before",
+                r.folded_tets,
+                r.folded_tets_raw
+            );
             true
         }
         Err(e) => {

@@ -490,6 +490,11 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> Unfold
             rings *= 2;
         }
     }
+    if report.folded_after > folded_before {
+        // Never worse than the raw map: a schedule that ends with more folds than it started with is undone.
+        f.copy_from_slice(&original);
+        report.folded_after = folded_before;
+    }
     let moved: Vec<f64> = f
         .iter()
         .zip(&original)
