@@ -500,6 +500,20 @@ fn project_affine(
     Ok(stats.iterations)
 }
 
+/// The right-hand side `U + I^T V` of one block of `na + 1` face rows of `st` faces: face row `j` takes half of the
+/// cell rows `j - 1` and `j`.
+fn add_cell_halves(blk: &mut [f64], cells: &[f64], na: usize, st: usize) {
+    for j in 0..=na {
+        let row = &mut blk[j * st..(j + 1) * st];
+        if j > 0 {
+            row.iter_mut().zip(&cells[(j - 1) * st..j * st]).for_each(|(f, c)| *f += 0.5 * c);
+        }
+        if j < na {
+            row.iter_mut().zip(&cells[j * st..(j + 1) * st]).for_each(|(f, c)| *f += 0.5 * c);
+        }
+    }
+}
+
 /// Per axis, the faces beside a cell off `support` (the faces [`MaskedSplitting::Coupling`] holds at zero).
 fn held_faces(g: &SpaceTimeGrid, support: &Support) -> Vec<Vec<bool>> {
     (0..g.dims())
@@ -548,17 +562,8 @@ fn project_coupling(
         }
         let block = (na + 1) * st;
         let sweep = |q: usize, blk: &mut [f64]| {
-            // rhs = U + I^T V: face row j takes half of the cell rows j - 1 and j.
             let cells = &va[q * na * st..(q + 1) * na * st];
-            for j in 0..=na {
-                let row = &mut blk[j * st..(j + 1) * st];
-                if j > 0 {
-                    row.iter_mut().zip(&cells[(j - 1) * st..j * st]).for_each(|(f, c)| *f += 0.5 * c);
-                }
-                if j < na {
-                    row.iter_mut().zip(&cells[j * st..(j + 1) * st]).for_each(|(f, c)| *f += 0.5 * c);
-                }
-            }
+            add_cell_halves(blk, cells, na, st);
             blk[..st].iter_mut().for_each(|x| *x *= inv[0]);
             for j in 1..=na {
                 let (done, rest) = blk.split_at_mut(j * st);
@@ -599,15 +604,7 @@ fn project_coupling_held(
         let sweep = |q: usize, blk: &mut [f64], cpb: &mut [f64]| {
             let cells = &va[q * na * st..(q + 1) * na * st];
             let hb = &ha[q * block..(q + 1) * block];
-            for j in 0..=na {
-                let row = &mut blk[j * st..(j + 1) * st];
-                if j > 0 {
-                    row.iter_mut().zip(&cells[(j - 1) * st..j * st]).for_each(|(f, c)| *f += 0.5 * c);
-                }
-                if j < na {
-                    row.iter_mut().zip(&cells[j * st..(j + 1) * st]).for_each(|(f, c)| *f += 0.5 * c);
-                }
-            }
+            add_cell_halves(blk, cells, na, st);
             // Forward: row j's pivot is diag(j) - off cp(j - 1), cp(j) = off / pivot; a held row is x = 0, so its
             // cp is 0 and the next row sees no coupling back.
             for j in 0..=na {
