@@ -55,8 +55,9 @@ pub struct Args {
     /// Keep tets with all four vertices on the boundary.
     #[arg(long)]
     pub keep_boundary_tets: bool,
-    /// Report the raw VSEM/VOMT map, folds and all, instead of unfolding it (by default the interior vertices near
-    /// folded tets move until every tet is positively oriented: Garanzha et al.'s foldover-free barrier).
+    /// Report the raw VSEM/VOMT map, folds and all, instead of unfolding it (by default the vertices near folded
+    /// tets move, boundary ones on the sphere, until every tet is positively oriented: Garanzha et al.'s
+    /// foldover-free barrier).
     #[arg(long)]
     pub no_unfold: bool,
     /// Output folder for ball.vtu, ball.mesh, report.json and ball.svg.

@@ -54,7 +54,7 @@ pub struct BallOptions {
     /// was slower than refactoring (`BENCHMARKS.md`).
     pub factor_reuse_threshold: usize,
     /// The unfolding stage after VSEM/VOMT ([`UnfoldOptions`], the module `unfold`: Garanzha et al.'s
-    /// foldover-free barrier on the interior vertices near the folds); `None` keeps the raw map, folds and all.
+    /// foldover-free barrier on the vertices near the folds, boundary ones kept on the sphere); `None` keeps the raw map, folds and all.
     pub unfold: Option<UnfoldOptions>,
 }
 
