@@ -367,7 +367,7 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> Unfold
     }
     let original = f.to_vec();
     let nv = f.len();
-    // Reference shapes: each source tet scaled to the image volume VSEM aims at (its share mu_t of the image).
+    // Each tet's target volume: its share mu_t of the image's volume, the volume VSEM aims at.
     let image: f64 =
         tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).sum();
     let mu_total: f64 = p.mu.iter().sum();
@@ -401,7 +401,7 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> Unfold
     let mut rings = opts.rings.max(1);
     loop {
         report.neighbourhoods += 1;
-        // Free: interior vertices within `rings` edges of a vertex of a folded tet (breadth-first over tets).
+        // Within `rings` edges of a vertex of a folded tet (breadth-first over tets).
         let mut dist = vec![usize::MAX; nv];
         let mut queue = VecDeque::new();
         for tet in tets.iter().filter(|t| folded(t, f)) {
