@@ -233,15 +233,19 @@ fn solver_a_on_a_masked_support() {
     assert_eq!(again.w.comps, run(Poisson, false, 1, 150).w.comps);
 }
 
-#[test]
-fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
-    // A Gaussian-like bump moved and dilated inside a fixed convex support (a disk cylinder).
+/// A Gaussian-like bump moved and dilated inside a fixed convex support (a disk cylinder), 6 x 24^2.
+fn bump_in_a_disk_cylinder() -> Problem {
     let (n, nt) = (24, 6);
     let r0 = Density::bump(&[n, n], &[0.42, 0.45], 0.25).unwrap();
     let r1 = Density::bump(&[n, n], &[0.55, 0.55], 0.3).unwrap();
     let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
     let cyl = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.42));
-    let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
+    Problem::new(&r0, &r1, nt, Some(cyl)).unwrap()
+}
+
+#[test]
+fn solvers_a_and_b_agree_on_a_convex_fixed_support() {
+    let p = bump_in_a_disk_cylinder();
     let b = solve_fixed_support(&p, &DescentOptions { tol: 1e-5, max_iter: 250, ..Default::default() }).unwrap();
     let a = solve_bb(&p, &BbOptions { iterations: 400, ..Default::default() }).unwrap();
     eprintln!(
@@ -283,12 +287,7 @@ fn solver_b_reaches_solver_a_on_gaussians_on_the_box() {
 
 #[test]
 fn the_papers_steepest_descent_decreases_the_action() {
-    let (n, nt) = (24, 6);
-    let r0 = Density::bump(&[n, n], &[0.42, 0.45], 0.25).unwrap();
-    let r1 = Density::bump(&[n, n], &[0.55, 0.55], 0.3).unwrap();
-    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
-    let cyl = Support::from_predicate(&g, |x| in_disk(&x[1..], [0.5, 0.5], 0.42));
-    let p = Problem::new(&r0, &r1, nt, Some(cyl)).unwrap();
+    let p = bump_in_a_disk_cylinder();
     let opts = DescentOptions {
         direction: Direction::Steepest,
         metric: Metric::Euclidean,

@@ -16,13 +16,13 @@ pub(super) fn figures(p: &Prepared, f: &[P3]) -> (Vec<f64>, usize) {
     let vt: f64 = vols.iter().sum();
     let mt: f64 = p.mu.iter().sum();
     let sigma = vols.iter().zip(&p.mu).map(|(v, m)| (v / vt) / (m / mt)).collect();
-    let folded = p
-        .mesh
-        .tets
-        .iter()
-        .filter(|t| orient3d(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize]) != Sign::Negative)
-        .count();
-    (sigma, folded)
+    (sigma, p.mesh.tets.iter().filter(|t| folded(t, f)).count())
+}
+
+/// Whether the image of `tet` under `f` is folded (not positively oriented), decided exactly.
+pub(super) fn folded(tet: &[u32; 4], f: &[P3]) -> bool {
+    let [a, b, c, d] = tet.map(|v| f[v as usize]);
+    orient3d(a, b, c, d) != Sign::Negative
 }
 
 pub(super) fn cost(p: &Prepared, f: &[P3]) -> f64 {

@@ -63,12 +63,15 @@ pub fn map_to_ball_with_progress(
     let t_interior = start.elapsed().as_secs_f64();
     let (raw_stretch, folded_tets_raw) = figures(&p, &f);
     let stretch_raw = mean_std(&raw_stretch);
-    let unfold = opts.unfold.as_ref().map(|o| unfold(&p, &mut f, o));
-    if unfold.as_ref().is_some_and(|u| u.moved_vertices > 0) {
+    let unfold = opts.unfold.as_ref().map(|o| unfold(&p, &mut f, folded_tets_raw, o));
+    // The figures change only where the stage moved a vertex.
+    let (stretch, folded_tets) = if unfold.as_ref().is_some_and(|u| u.moved_vertices > 0) {
         energy = stretch_energy(&p.mesh.tets, &p.mu, &f);
-    }
+        figures(&p, &f)
+    } else {
+        (raw_stretch, folded_tets_raw)
+    };
     let t_unfold = start.elapsed().as_secs_f64();
-    let (stretch, folded_tets) = figures(&p, &f);
     let (stretch_mean, stretch_std) = mean_std(&stretch);
     let (inverse_stretch_mean, inverse_stretch_std) = mean_std(&stretch.iter().map(|x| 1.0 / x).collect::<Vec<_>>());
     let transport_cost = cost(&p, &f);

@@ -27,9 +27,10 @@
 //! L-BFGS (10 pairs) with an Armijo backtracking line search, sequential and in tet order, so the result is the
 //! same for every thread count.
 
+use super::figures::folded;
 use super::prepare::Prepared;
 use crate::map_geometry::{tet_volume, P3};
-use monge_predicates::{orient3d, Sign};
+use monge_geometry::vec3::{dot, norm, normalize, sub};
 use std::collections::VecDeque;
 use std::time::Instant;
 
@@ -87,17 +88,6 @@ const STALL_ROUNDS: usize = 4;
 /// A positive raw image tet of at least this fraction of its target volume is its own reference shape.
 const KEEP_SHAPE: f64 = 0.25;
 
-/// Whether image tet `t` is folded (not positively oriented), exactly.
-fn folded(tet: &[u32; 4], f: &[P3]) -> bool {
-    let [a, b, c, d] = tet.map(|v| f[v as usize]);
-    orient3d(a, b, c, d) != Sign::Negative
-}
-
-/// Folded tets of the map `f`, exactly.
-pub(super) fn count_folded(tets: &[[u32; 4]], f: &[P3]) -> usize {
-    tets.iter().filter(|t| folded(t, f)).count()
-}
-
 /// One tet of the energy: its vertices, the inverse of its reference edge matrix and its reference volume.
 struct Element {
     v: [u32; 4],
@@ -105,12 +95,9 @@ struct Element {
     weight: f64,
 }
 
-fn sub(a: P3, b: P3) -> P3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-/// Columns `e1, e2, e3` as a matrix `m[row][col]`.
-fn columns(e: [P3; 3]) -> [[f64; 3]; 3] {
+/// The edge matrix of a tet: its edges from the first corner as the columns, `m[row][col]`.
+fn edges(x: [P3; 4]) -> [[f64; 3]; 3] {
+    let e = [sub(x[1], x[0]), sub(x[2], x[0]), sub(x[3], x[0])];
     let mut m = [[0.0; 3]; 3];
     for (c, col) in e.iter().enumerate() {
         for r in 0..3 {
@@ -178,7 +165,7 @@ fn energy(elements: &[Element], f: &[P3], eps: f64, theta: f64, mut grad: Option
     let mut total = 0.0;
     for e in elements {
         let x = e.v.map(|v| f[v as usize]);
-        let dm = columns([sub(x[1], x[0]), sub(x[2], x[0]), sub(x[3], x[0])]);
+        let dm = edges(x);
         let j = mul(&dm, &e.inv);
         let det = det3(&j);
         let tr: f64 = j.iter().flatten().map(|a| a * a).sum();
@@ -226,7 +213,7 @@ fn min_det(elements: &[Element], f: &[P3]) -> f64 {
         .iter()
         .map(|e| {
             let x = e.v.map(|v| f[v as usize]);
-            det3(&mul(&columns([sub(x[1], x[0]), sub(x[2], x[0]), sub(x[3], x[0])]), &e.inv))
+            det3(&mul(&edges(x), &e.inv))
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -247,12 +234,7 @@ impl Unknowns<'_> {
     fn place(&self, f: &mut [P3], x: &[f64]) {
         for (i, &v) in self.free.iter().enumerate() {
             let q = [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
-            f[v as usize] = if self.on_sphere[i] {
-                let r = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
-                q.map(|a| a / r)
-            } else {
-                q
-            };
+            f[v as usize] = if self.on_sphere[i] { normalize(q) } else { q };
         }
     }
 
@@ -263,9 +245,8 @@ impl Unknowns<'_> {
             let gv = g[v as usize];
             if self.on_sphere[i] {
                 let q = [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
-                let r = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
-                let n = q.map(|a| a / r);
-                let gn = gv[0] * n[0] + gv[1] * n[1] + gv[2] * n[2];
+                let (r, n) = (norm(q), normalize(q));
+                let gn = dot(gv, n);
                 out.extend((0..3).map(|k| (gv[k] - gn * n[k]) / r));
             } else {
                 out.extend(gv);
@@ -354,12 +335,12 @@ fn lbfgs(elements: &[Element], f: &mut [P3], unknowns: &Unknowns, eps: f64, thet
     }
 }
 
-/// Move interior vertices of the map `f` until no tet is folded (module docs). Returns what was done; when the
-/// map had no fold it is left untouched.
-pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> UnfoldReport {
+/// Move vertices of the map `f`, which has `folded_before` folded tets, until no tet is folded (module docs).
+/// Returns what was done; when the map had no fold it is left untouched.
+pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &UnfoldOptions) -> UnfoldReport {
     let start = Instant::now();
     let tets = &p.mesh.tets;
-    let folded_before = count_folded(tets, f);
+    let count_folded = |f: &[P3]| tets.iter().filter(|t| folded(t, f)).count();
     let mut report = UnfoldReport { folded_before, folded_after: folded_before, ..Default::default() };
     if folded_before == 0 {
         report.seconds = start.elapsed().as_secs_f64();
@@ -380,9 +361,9 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> Unfold
         .map(|(t, &m)| {
             let target = m / mu_total * image.abs();
             let y = t.map(|v| f[v as usize]);
-            let own = columns([sub(y[1], y[0]), sub(y[2], y[0]), sub(y[3], y[0])]);
+            let own = edges(y);
             let x = t.map(|v| src[v as usize]);
-            let s = columns([sub(x[1], x[0]), sub(x[2], x[0]), sub(x[3], x[0])]);
+            let s = edges(x);
             if !folded(t, f) && det3(&own) / det3(&s) > 0.0 && det3(&own).abs() / 6.0 >= KEEP_SHAPE * target {
                 return (inverse(&own), target);
             }
@@ -482,7 +463,7 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> Unfold
             // The energies of successive eps are compared at the new eps, as the paper's loop does.
             e_prev = energy(&elements, f, eps, opts.theta, None);
         }
-        report.folded_after = count_folded(tets, f);
+        report.folded_after = count_folded(f);
         if report.folded_after == 0 || all {
             break;
         }
@@ -495,14 +476,7 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], opts: &UnfoldOptions) -> Unfold
         f.copy_from_slice(&original);
         report.folded_after = folded_before;
     }
-    let moved: Vec<f64> = f
-        .iter()
-        .zip(&original)
-        .map(|(a, b)| {
-            let d = sub(*a, *b);
-            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-        })
-        .collect();
+    let moved: Vec<f64> = f.iter().zip(&original).map(|(a, b)| norm(sub(*a, *b))).collect();
     report.moved_vertices = moved.iter().filter(|&&d| d > 0.0).count();
     report.max_displacement = moved.iter().cloned().fold(0.0, f64::max);
     report.seconds = start.elapsed().as_secs_f64();
