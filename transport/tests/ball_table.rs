@@ -59,7 +59,10 @@ fn vsem_table_on_the_data_meshes() {
 }
 
 /// name, folded tets after unfolding, stretch std after unfolding (measured with this code, 5 VSEM iterations,
-/// the default unfolding).
+/// the default unfolding). On blub_48k and brain_104k (over a thousand raw folds) the unfolded stretch depends on
+/// the path the barrier descent takes through many moved vertices, and so on rounding in the linear solves: the
+/// move from faer 0.22 to 0.24 changed blub's from 1.976 to 1.944. Those two rows are checked to 3%, the
+/// ball-like meshes to 2e-3.
 const UNFOLDED: [(&str, usize, f64); 8] = [
     ("icosphere_ball", 0, 0.00365),
     ("ellipsoid_ball", 0, 0.05185),
@@ -67,8 +70,8 @@ const UNFOLDED: [(&str, usize, f64); 8] = [
     ("spot_45k", 0, 0.24450),
     ("maxplanck_92k", 0, 0.11950),
     ("david_head_80k", 0, 0.11660),
-    ("blub_48k", 0, 1.97620),
-    ("brain_104k", 0, 0.56160),
+    ("blub_48k", 0, 1.94401),
+    ("brain_104k", 0, 0.56164),
 ];
 
 #[test]
@@ -101,8 +104,10 @@ fn unfolded_table_on_the_data_meshes() {
             })
             .count();
         assert_eq!(recount, r.folded_tets, "{name}");
+        let chaotic = name == "brain_104k" || name == "blub_48k";
+        let std_tolerance = if chaotic { 0.03 * std } else { 2e-3 };
         let ok = r.folded_tets == folded
-            && (r.stretch_std - std).abs() <= 2e-3
+            && (r.stretch_std - std).abs() <= std_tolerance
             && r.folded_tets_raw.abs_diff(raw_folded) <= 2 + raw_folded / 10;
         if !ok {
             failures.push(name);
@@ -111,7 +116,7 @@ fn unfolded_table_on_the_data_meshes() {
             assert_eq!(u.moved_vertices, 0, "{name}: a map without folds is left alone");
         }
         assert_eq!(r.folded_tets, 0, "{name}");
-        if name != "brain_104k" && name != "blub_48k" {
+        if !chaotic {
             assert!(r.stretch_std <= 1.1 * raw_std, "{name}: stretch std {} against the raw {raw_std}", r.stretch_std);
             assert!(r.energy <= 1.01 * raw_e, "{name}: E_V {} against the raw {raw_e}", r.energy);
         }
