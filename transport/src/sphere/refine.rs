@@ -73,7 +73,12 @@ pub(super) fn refine(
         };
         let cand: Vec<P3> = z.iter().map(|p| inverse_stereographic([p[0] / r, p[1] / r], north)).collect();
         let e_new = energy(data, &cand);
-        if !(e_new <= e) {
+        // Both energy excesses also vanish on a map collapsed to a point (no area, no Dirichlet energy), the
+        // degenerate end of the Moebius group; on small meshes the iteration can slide there (the ball_vsem fuzz
+        // target found a cube's boundary whose CEM reached 1e-30). A step that halves the image's area is refused
+        // like a rise in energy: the area of a map onto the sphere that stays an embedding changes little.
+        let shrinks = area(data, &cand) < 0.5 * area(data, s);
+        if !(e_new <= e) || shrinks {
             // Keep the previous iterate; give the other hemisphere one more chance.
             rejected += 1;
             if rejected >= 2 {
@@ -91,6 +96,11 @@ pub(super) fn refine(
         }
     }
     Ok(lu)
+}
+
+/// Total chordal area of the image `s`.
+fn area(data: &SurfaceData, s: &[P3]) -> f64 {
+    data.image_areas(s).iter().sum()
 }
 
 /// SEM from a given start on the sphere (no validation): the projection of AOMT and the boundary of VSEM.

@@ -78,6 +78,14 @@ pub enum BallError {
     /// [`BallOptions::step_cap`](super::BallOptions::step_cap) is not a positive finite number.
     #[error("the VOMT step cap must be positive and finite, got {0}")]
     StepCap(f64),
+    /// The map's image has no positive volume (the boundary's sphere map or the interior solve collapsed).
+    #[error(
+        "the map's image has total signed volume {volume:e}: the map collapsed (the input mesh may be degenerate)"
+    )]
+    Collapsed {
+        /// The image's total signed volume.
+        volume: f64,
+    },
     /// A linear solve failed.
     #[error("the {stage} linear solve failed: {reason}")]
     Solve {

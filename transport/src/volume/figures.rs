@@ -19,6 +19,11 @@ pub(super) fn figures(p: &Prepared, f: &[P3]) -> (Vec<f64>, usize) {
     (sigma, p.mesh.tets.iter().filter(|t| folded(t, f)).count())
 }
 
+/// The image's total signed volume.
+pub(super) fn image_volume(p: &Prepared, f: &[P3]) -> f64 {
+    p.mesh.tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).sum()
+}
+
 /// Whether the image of `tet` under `f` is folded (not positively oriented), decided exactly.
 pub(super) fn folded(tet: &[u32; 4], f: &[P3]) -> bool {
     let [a, b, c, d] = tet.map(|v| f[v as usize]);

@@ -1,6 +1,6 @@
 //! The whole map: preparation, the boundary sphere map, VSEM and optionally VOMT, then the figures.
 
-use super::figures::{cost, figures};
+use super::figures::{cost, figures, image_volume};
 use super::laplacian::stretch_energy;
 use super::prepare::prepare;
 use super::unfold::unfold;
@@ -9,7 +9,7 @@ use super::vsem::Run;
 use super::{BallError, BallMethod, BallOptions, BallRecord, BallResult};
 use crate::history::History;
 use crate::linalg::dirichlet::DirichletSystem;
-use crate::map_geometry::{mean_std, tet_volume, P3};
+use crate::map_geometry::{mean_std, P3};
 use crate::sphere::{self, SphereMethod};
 use monge_geometry::mesh::TetMesh;
 use std::time::Instant;
@@ -61,6 +61,10 @@ pub fn map_to_ball_with_progress(
         energy = vomt(&mut run, &mut f, opts, energy)?;
     }
     let t_interior = start.elapsed().as_secs_f64();
+    let volume = image_volume(&p, &f);
+    if !(volume > 0.0 && volume.is_finite()) {
+        return Err(BallError::Collapsed { volume });
+    }
     let (raw_stretch, folded_tets_raw) = figures(&p, &f);
     let stretch_raw = mean_std(&raw_stretch);
     let unfold = opts.unfold.as_ref().map(|o| unfold(&p, &mut f, folded_tets_raw, o));
@@ -75,13 +79,8 @@ pub fn map_to_ball_with_progress(
     let (stretch_mean, stretch_std) = mean_std(&stretch);
     let (inverse_stretch_mean, inverse_stretch_std) = mean_std(&stretch.iter().map(|x| 1.0 / x).collect::<Vec<_>>());
     let transport_cost = cost(&p, &f);
-    let image_volume: f64 = p
-        .mesh
-        .tets
-        .iter()
-        .map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize]))
-        .sum();
-    let energy_optimum = 1.5 * image_volume * image_volume / p.mu.iter().sum::<f64>();
+    let volume = image_volume(&p, &f);
+    let energy_optimum = 1.5 * volume * volume / p.mu.iter().sum::<f64>();
     let (history, lu_fallbacks, pcg_solves) = (run.history.into_records(), run.lu, run.pcg);
     Ok(BallResult {
         positions: f,
