@@ -189,7 +189,10 @@ fn space_time_masks() {
         .collect();
     let req_mask = d.join("required.npy");
     write_npy(&req_mask, &[frames, n, n], &req).unwrap();
-    let (plain, kept) = (json(&run(&[])), json(&run(&["--required", req_mask.to_str().unwrap()])));
+    // The default (auto) runs the evolving solver when cells are required, and says so.
+    let (plain, kept) =
+        (json(&run(&["--method", "evolving"])), json(&run(&["--required", req_mask.to_str().unwrap()])));
+    assert_eq!((&kept["method"], &kept["requested_method"]), (&"evolving".into(), &"auto".into()), "{kept}");
     let cells = |v: &serde_json::Value| v["support_cells"].as_u64().unwrap();
     assert_eq!(cells(&kept), cells(&plain) + 9, "{plain} {kept}");
     assert!((kept["w2_squared"].as_f64().unwrap() - plain["w2_squared"].as_f64().unwrap()).abs() < 1e-12);
@@ -213,7 +216,7 @@ fn multilevel_solves_the_coarse_grid_first() {
     let run = |extra: &[&str]| {
         monge(&[&["spacetime", "--from", a, "--to", b, "--frames", "8", "--json"][..], extra].concat())
     };
-    let o = run(&["--multilevel"]);
+    let o = run(&["--method", "evolving", "--multilevel"]);
     finished(&o);
     let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
     assert_eq!(v["levels"], 2, "{v}");
@@ -228,6 +231,17 @@ fn multilevel_solves_the_coarse_grid_first() {
     assert_eq!((v["levels"].as_u64(), v["iterations"].as_u64()), (Some(2), Some(100)), "{v}");
     let w2 = v["w2_squared"].as_f64().unwrap();
     assert!((w2 - 0.0625).abs() < 0.0625 * 5e-3, "W2^2 {w2}");
+    // The default (auto) is that same solve, and the report and the summary say which solver ran.
+    let o = run(&[]);
+    finished(&o);
+    let auto: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+    assert_eq!((&auto["method"], &auto["requested_method"]), (&"bb".into(), &"auto".into()), "{auto}");
+    assert_eq!(
+        (&auto["levels"], &auto["iterations"], &auto["w2_squared"]),
+        (&v["levels"], &v["iterations"], &v["w2_squared"])
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("spacetime (bb, chosen by --method auto)"));
+    assert_eq!(v["requested_method"], "bb");
     let o = run(&["--method", "fixed", "--multilevel"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("evolving and bb only") && err.trim().lines().count() == 1, "{err}");

@@ -1,14 +1,15 @@
 //! `monge spacetime --from A --to B [--frames 64] [--support-constraint MASK] [--required MASK]
-//! [--method bb|fixed|evolving] [--out DIR] [--json]`: dynamic (space-time) optimal transport between two grid
-//! densities (any file of [`monge_geometry::io::grid`]: PNG, `.npy`, NIfTI-1, a directory of PNG slices; read
-//! by the same readers and rules as `monge sqp`).
+//! [--method auto|bb|fixed|evolving] [--out DIR] [--json]`: dynamic (space-time) optimal transport between two
+//! grid densities (any file of [`monge_geometry::io::grid`]: PNG, `.npy`, NIfTI-1, a directory of PNG slices;
+//! read by the same readers and rules as `monge sqp`).
 //!
-//! `--method evolving` (the default) is Solver B, the paper's descent on the solenoidal field with the support
-//! evolving as a level set from the interpolated end supports; `--support-constraint` (a grey image of the space
-//! grid: white = allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden,
-//! and `--required` (the same forms) marks cells the support must keep. `--method fixed` is Solver B on the fixed support
-//! the constraint allows (the box when absent); `--method bb` is Solver A (Benamou–Brenier by proximal splitting)
-//! on that support.
+//! `--method evolving` is Solver B, the paper's descent on the solenoidal field with the support evolving as a
+//! level set from the interpolated end supports; `--support-constraint` (a grey image of the space grid: white =
+//! allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden, and
+//! `--required` (the same forms) marks cells the support must keep. `--method fixed` is Solver B on the fixed
+//! support the constraint allows (the box when absent); `--method bb` is Solver A (Benamou–Brenier by proximal
+//! splitting) on that support. `--method auto` (the default) runs the fastest solver for the problem given
+//! ([`Method::chosen`]) and the report's `method` says which ran.
 
 use super::outdir::OutDir;
 use super::CliError;
@@ -25,12 +26,40 @@ use std::time::Instant;
 /// The solver.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
+    /// The fastest that solves the problem given: Solver A with its multilevel start, or with `--required`
+    /// (which only the evolving solver keeps) Solver B with the evolving support.
+    Auto,
     /// Solver A: Benamou–Brenier, Douglas–Rachford proximal splitting on the staggered grid.
     Bb,
     /// Solver B: descent on W with the Newton line search, on the fixed allowed support.
     Fixed,
     /// Solver B with the support evolving (level set), the paper's joint descent.
     Evolving,
+}
+
+impl Method {
+    /// The solver [`Method::Auto`] stands for, given whether cells are required; any other method itself. Solver
+    /// A with its multilevel start is the fast one, on the box and on masked supports alike (64 x 128^2 in tens of
+    /// seconds where the evolving solver takes half an hour; measured: BENCHMARKS.md, 'Figures moved from the
+    /// code' and 'Space-time on masked supports'). Without required cells the evolving solver computes the same
+    /// transport: the support of the box's (or the allowed region's) optimum.
+    pub fn chosen(self, required: bool) -> Method {
+        match self {
+            Method::Auto if required => Method::Evolving,
+            Method::Auto => Method::Bb,
+            m => m,
+        }
+    }
+
+    /// The name the report gives.
+    fn name(self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::Bb => "bb",
+            Method::Fixed => "fixed",
+            Method::Evolving => "evolving",
+        }
+    }
 }
 
 /// Arguments of `monge spacetime`.
@@ -52,14 +81,15 @@ pub struct Args {
     /// Region the support must keep (evolving only), in the same forms as --support-constraint.
     #[arg(long)]
     pub required: Option<PathBuf>,
-    /// Solver.
-    #[arg(long, value_enum, default_value_t = Method::Evolving)]
+    /// Solver (auto: Solver A with its multilevel start, or the evolving solver when --required is given; the
+    /// report says which ran).
+    #[arg(long, value_enum, default_value_t = Method::Auto)]
     pub method: Method,
     /// Iterations (Douglas–Rachford iterations for bb; descent iterations for fixed; support updates for
     /// evolving).
     #[arg(long, value_parser = super::values::whole)]
     pub iterations: Option<usize>,
-    /// Solve coarse to fine (evolving and bb): start from the solution found on the grid coarsened by 2 along
+    /// Solve coarse to fine (evolving and bb; always on for bb chosen by auto): start from the solution found on the grid coarsened by 2 along
     /// every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes even;
     /// evolving ignores it with --support-constraint or --required, bb coarsens the constraint too). Several
     /// times faster on large grids. With bb, each
@@ -122,12 +152,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     )?;
     let allowed = args.support_constraint.as_deref().map(|p| read_mask(p, &a.shape, args.frames)).transpose()?;
     let required = args.required.as_deref().map(|p| read_mask(p, &a.shape, args.frames)).transpose()?;
-    if required.is_some() && args.method != Method::Evolving {
+    let method = args.method.chosen(required.is_some());
+    let multilevel = args.multilevel || (args.method == Method::Auto && method == Method::Bb);
+    if required.is_some() && method != Method::Evolving {
         return Err(CliError::InvalidArgument(
             "--required applies to --method evolving only (the other methods keep the allowed support fixed)".into(),
         ));
     }
-    if args.multilevel && args.method == Method::Fixed {
+    if multilevel && method == Method::Fixed {
         return Err(CliError::InvalidArgument("--multilevel applies to --method evolving and bb only".into()));
     }
     let support = allowed.as_ref().map(|active| Support { active: active.clone() });
@@ -139,7 +171,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // seconds for the same box problem (measured on this project's 2-core machine: BENCHMARKS.md, 'Figures moved
     // from the code').
     let cells = problem.grid.n_cells();
-    if args.method == Method::Evolving && cells >= LARGE_GRID && allowed.is_none() && required.is_none() {
+    if method == Method::Evolving && cells >= LARGE_GRID && allowed.is_none() && required.is_none() {
         eprintln!(
             "note: {cells} space-time cells; the evolving solver takes minutes at this size (about 30 on 2 cores \
              for 64 x 128^2); without constraints, --method bb --multilevel solves the same transport in seconds"
@@ -162,22 +194,26 @@ pub fn run(args: Args) -> Result<(), CliError> {
     };
     let mut evolved = None;
     let mut bb_levels = None;
-    let sol: Solution = match args.method {
+    let sol: Solution = match method {
         Method::Bb => {
-            let iterations = args.iterations.unwrap_or(if args.multilevel { 100 } else { 1000 });
-            let opts = BbOptions { iterations, multilevel: args.multilevel, ..Default::default() };
-            bb_levels = Some(grid_levels(&problem, &opts));
+            let mut opts = BbOptions { multilevel, ..Default::default() };
+            let levels = grid_levels(&problem, &opts);
+            // 100 finest-level iterations after a multilevel start; 1000 on a single grid (also when the grid is
+            // too small or odd to coarsen).
+            opts.iterations = args.iterations.unwrap_or(if levels > 1 { 100 } else { 1000 });
+            bb_levels = Some(levels);
             solve_bb_with_progress(&problem, &opts, &mut progress)
         }
         Method::Fixed => {
             let opts = DescentOptions { max_iter: args.iterations.unwrap_or(400), ..Default::default() };
             solve_fixed_support_with_progress(&problem, &opts, &mut progress)
         }
-        Method::Evolving => {
+        // `chosen` never gives Auto; it shares the evolving arm only to keep the match whole.
+        Method::Evolving | Method::Auto => {
             let mut opts = EvolvingOptions {
                 forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
                 required,
-                multilevel: args.multilevel,
+                multilevel,
                 ..Default::default()
             };
             if let Some(k) = args.iterations {
@@ -196,15 +232,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
         // The evolving solver's surface is the zero level set of its Psi; the others show where the density lives.
         write_outputs(out, &sol, &a.shape, evolved.as_ref().map(|e| e.psi.as_slice()))?;
     }
-    let method = match args.method {
-        Method::Bb => "bb",
-        Method::Fixed => "fixed",
-        Method::Evolving => "evolving",
-    };
-    let report = SpacetimeReport::new(&sol, method, start.elapsed().as_secs_f64(), evolved.as_ref(), bb_levels);
+    let mut report =
+        SpacetimeReport::new(&sol, method.name(), start.elapsed().as_secs_f64(), evolved.as_ref(), bb_levels);
+    report.requested_method = args.method.name().to_string();
     eprintln!(
-        "spacetime ({}): grid {:?}, action {:.6e}, W2^2 {:.6e}, {} iterations ({}), continuity residual {:.2e}, {:.2} s",
+        "spacetime ({}{}): grid {:?}, action {:.6e}, W2^2 {:.6e}, {} iterations ({}), continuity residual {:.2e}, {:.2} s",
         report.method,
+        if args.method == Method::Auto { ", chosen by --method auto" } else { "" },
         report.grid,
         report.action,
         report.w2_squared,

@@ -49,8 +49,10 @@ pub struct SpacetimeReport {
     pub seconds: f64,
     /// The space-time grid's cells per axis, time first.
     pub grid: Vec<usize>,
-    /// `"bb"`, `"fixed"` or `"evolving"`.
+    /// The solver that ran: `"bb"`, `"fixed"` or `"evolving"`.
     pub method: String,
+    /// The method asked for: the same, or `"auto"` (the CLI's default) when it chose `method`.
+    pub requested_method: String,
     /// Evolving only: cells of the final support.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub support_cells: Option<usize>,
@@ -87,6 +89,7 @@ impl SpacetimeReport {
             seconds,
             grid: sol.grid.shape().to_vec(),
             method: method.to_string(),
+            requested_method: method.to_string(),
             support_cells: evolved.map(|e| e.solution.support.count()),
             initial_support_cells: evolved.map(|e| e.initial_support.count()),
             support_updates: evolved.map(|e| e.history.len()),
