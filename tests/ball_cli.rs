@@ -132,6 +132,9 @@ fn sphere_sem_and_aomt_report_and_files() {
         "stretch_std",
         "energy",
         "folded_triangles",
+        "folded_triangles_raw",
+        "stretch_mean_raw",
+        "stretch_std_raw",
         "transport_cost",
         "seconds",
         "n_triangles",
@@ -149,5 +152,18 @@ fn sphere_sem_and_aomt_report_and_files() {
     let a = json(&monge(&["sphere", "--mesh", mesh.to_str().unwrap(), "--method", "aomt", "--json"]));
     assert_eq!(a["method"], "aomt");
     assert!(a["transport_cost"].as_f64().unwrap() <= v["transport_cost"].as_f64().unwrap());
+    // AOMT flips triangles on spot: unfolded by default, kept with --no-unfold.
+    let spot = data().join("surfaces/spot.obj");
+    let run = |extra: &[&str]| {
+        json(&monge(&[&["sphere", "--mesh", spot.to_str().unwrap(), "--method", "aomt", "--json"][..], extra].concat()))
+    };
+    let (unfolded, raw) = (run(&[]), run(&["--no-unfold"]));
+    assert!(raw["folded_triangles"].as_u64().unwrap() > 0 && raw["unfold"].is_null(), "{raw:?}");
+    assert_eq!(raw["folded_triangles"], raw["folded_triangles_raw"]);
+    assert_eq!(
+        (&unfolded["folded_triangles"], &unfolded["folded_triangles_raw"]),
+        (&0.into(), &raw["folded_triangles"])
+    );
+    assert!(unfolded["unfold"]["moved_vertices"].as_u64().unwrap() > 0);
     std::fs::remove_dir_all(&dir).ok();
 }

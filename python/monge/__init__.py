@@ -553,9 +553,15 @@ def ball_map(mesh, method="vsem", iterations=5, *, outer=2, fista=True, step_cap
     return r
 
 
-def sphere_map(mesh, method="sem", iterations=None, *, fista=True, threads=None, progress=None) -> MeshMap:
+def sphere_map(mesh, method="sem", iterations=None, *, fista=True, threads=None, progress=None,
+               unfold=True) -> MeshMap:
     """An area-preserving (``"sem"``) or area-preserving optimal-transport (``"aomt"``) map of a closed genus-0
     surface (a tet mesh: its boundary) onto the unit sphere, as ``monge sphere``.
+
+    ``unfold``: when a triangle is flipped (seen from the centre, decided exactly), the vertices near it slide on
+    the sphere until none is (Garanzha et al.'s foldover-free barrier); ``False`` gives the raw map, as
+    ``monge sphere --no-unfold``. ``report`` has both counts (``folded_triangles_raw``, ``folded_triangles``), the
+    area-ratio figures before and after, and ``unfold`` (what the stage did).
 
     ``progress``: called with each entry of ``report["history"]`` (a dict: ``stage``, ``iteration``, ``energy``,
     ``transport_cost``) as it is made: the linear map, then every CEM, SEM and AOMT iteration. An exception it
@@ -570,7 +576,7 @@ def sphere_map(mesh, method="sem", iterations=None, *, fista=True, threads=None,
     if not isinstance(mesh, Mesh):
         raise InputError(f"mesh: expected a monge.Mesh, got {type(mesh).__name__}")
     v, t, pos, report = _monge.sphere_map(mesh.vertices, mesh.triangles, mesh.tets, method, iterations, fista, threads,
-                                          progress)
+                                          progress, unfold)
     r = MeshMap()
     m = Mesh.__new__(Mesh)
     m.vertices, m.triangles, m.tets = v, t, None

@@ -112,7 +112,8 @@ def ball_map(mesh: Mesh, method: Literal["vsem", "vomt"] = ..., iterations: int 
              fista: bool = ..., step_cap: Optional[float] = ..., remove_boundary_tets: bool = ..., unfold: bool = ...,
              threads: Optional[int] = ..., progress: Progress = ...) -> MeshMap: ...
 def sphere_map(mesh: Mesh, method: Literal["sem", "aomt"] = ..., iterations: Optional[int] = ..., *,
-               fista: bool = ..., threads: Optional[int] = ..., progress: Progress = ...) -> MeshMap: ...
+               fista: bool = ..., threads: Optional[int] = ..., progress: Progress = ...,
+               unfold: bool = ...) -> MeshMap: ...
 
 class SqpResult:
     map: F64

@@ -981,7 +981,7 @@ fn ball_map<'py>(
 /// the surface's vertices and triangles come first).
 #[pyfunction]
 #[pyo3(signature = (vertices, triangles, tets, method="sem", iterations=None, fista=true, threads=None,
-    progress=None))]
+    progress=None, unfold=true))]
 #[allow(clippy::too_many_arguments)]
 fn sphere_map<'py>(
     py: Python<'py>,
@@ -993,6 +993,7 @@ fn sphere_map<'py>(
     fista: bool,
     threads: Option<usize>,
     progress: Option<Py<PyAny>>,
+    unfold: bool,
 ) -> PyResult<Bound<'py, PyTuple>> {
     use monge_transport::sphere::{map_to_sphere_with_progress, SphereMethod, SphereOptions};
     use monge_transport::sphere::{SphereHistoryEntry, SphereReport};
@@ -1002,6 +1003,9 @@ fn sphere_map<'py>(
             LibMesh::Volume(m) => m.boundary().mesh,
         };
         let mut opts = SphereOptions { fista, ..Default::default() };
+        if !unfold {
+            opts.unfold = None;
+        }
         opts.method = match method {
             "sem" => SphereMethod::Sem,
             "aomt" => SphereMethod::Aomt,

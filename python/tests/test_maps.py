@@ -52,6 +52,19 @@ def test_ball_map_unfolds_like_the_cli(cli):
     assert cli("ball", "--mesh", spot, "--no-unfold")["folded_tets"] == raw.report["folded_tets"]
 
 
+def test_sphere_map_unfolds_like_the_cli(cli):
+    spot = os.path.join(ROOT, "data", "surfaces", "spot.obj")
+    mesh = monge.read_mesh(spot)
+    m, raw = monge.sphere_map(mesh, method="aomt"), monge.sphere_map(mesh, method="aomt", unfold=False)
+    assert m.report["folded_triangles_raw"] == raw.report["folded_triangles"] > 5
+    assert m.report["folded_triangles"] == 0 and m.report["unfold"]["folded_after"] == 0 and raw.report["unfold"] is None
+    assert np.allclose(np.linalg.norm(m.vertices, axis=1), 1)
+    r = cli("sphere", "--mesh", spot, "--method", "aomt")
+    assert m.report["folded_triangles"] == r["folded_triangles"] and m.report["stretch_std"] == r["stretch_std"]
+    assert cli("sphere", "--mesh", spot, "--method", "aomt", "--no-unfold")["folded_triangles"] == raw.report[
+        "folded_triangles"]
+
+
 @pytest.mark.parametrize("method", ["sem", "aomt"])
 def test_sphere_map_against_cli(cli, tmp_path, method):
     r = cli("sphere", "--mesh", ELL, "--method", method, "--out", tmp_path / "out", "--force")

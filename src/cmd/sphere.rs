@@ -1,11 +1,13 @@
-//! `monge sphere --mesh SURFACE [--method sem|aomt] [--iters K] [--out DIR] [--json]`: an area-preserving (SEM)
-//! or area-preserving optimal-transport (AOMT) map of a closed genus-0 surface onto the unit sphere
-//! (`monge_transport::sphere`).
+//! `monge sphere --mesh SURFACE [--method sem|aomt] [--iters K] [--no-unfold] [--out DIR] [--json]`: an
+//! area-preserving (SEM) or area-preserving optimal-transport (AOMT) map of a closed genus-0 surface onto the unit
+//! sphere (`monge_transport::sphere`), unfolded when a triangle is flipped (`--no-unfold`: the raw map).
 //!
 //! Writes into `--out DIR`: `sphere.ply` (the image surface), `report.json` (the `--json` object) and
 //! `sphere.svg` (two opposite views coloured by the area ratio). `--json` fields: `method`, `iterations`,
 //! `stretch_mean`, `stretch_std` (of the area ratios), `energy` (the stretch energy excess `E_S - A`, 0 when
-//! area-preserving), `folded_triangles`, `transport_cost`, `seconds`, `n_triangles`, `n_vertices`, `history`.
+//! area-preserving), `folded_triangles` (after unfolding) and `folded_triangles_raw`, `stretch_mean_raw`,
+//! `stretch_std_raw` (before), `unfold` (what it did; `null` with `--no-unfold`), `transport_cost`, `seconds`,
+//! `n_triangles`, `n_vertices`, `history`.
 
 use super::outdir::OutDir;
 use super::CliError;
@@ -40,6 +42,11 @@ pub struct Args {
     /// Plain projected gradient instead of FISTA in AOMT.
     #[arg(long)]
     pub no_fista: bool,
+    /// Report the raw map, flipped triangles and all, instead of unfolding it (by default the vertices near
+    /// flipped triangles slide on the sphere until every triangle is positively oriented seen from the centre:
+    /// Garanzha et al.'s foldover-free barrier on the cones from the centre).
+    #[arg(long)]
+    pub no_unfold: bool,
     /// Output folder for sphere.ply, report.json and sphere.svg.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -61,6 +68,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Mesh::Volume(m) => m.boundary().mesh,
     };
     let mut opts = SphereOptions { fista: !args.no_fista, ..Default::default() };
+    if args.no_unfold {
+        opts.unfold = None;
+    }
     opts.method = match args.method {
         Method::Sem => SphereMethod::Sem,
         Method::Aomt => SphereMethod::Aomt,
@@ -84,8 +94,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let rep = SphereReport::new(&r, &mesh, opts.method, seconds);
     eprintln!("{}: {} triangles, {} vertices", args.mesh.display(), mesh.triangles.len(), mesh.vertices.len());
     eprintln!(
-        "  {:?}: energy excess {:.3e}  area ratio mean {:.4} std {:.4}  folded {}  cost {:.5}  {:.2} s",
-        args.method, r.energy_excess, r.stretch_mean, r.stretch_std, r.folded_triangles, r.transport_cost, seconds
+        "  {:?}: energy excess {:.3e}  area ratio mean {:.4} std {:.4}  folded {} (raw {})  cost {:.5}  {:.2} s",
+        args.method,
+        r.energy_excess,
+        r.stretch_mean,
+        r.stretch_std,
+        r.folded_triangles,
+        r.folded_triangles_raw,
+        r.transport_cost,
+        seconds
     );
     if let Some(out) = &mut out {
         let image = TriMesh { vertices: r.positions.clone(), triangles: mesh.triangles.clone(), ..Default::default() };

@@ -8,6 +8,7 @@
 //! - [`applications`]: its Section 6.2 applications: quantization, remeshing, OT-ICP registration.
 //! - [`sphere`] / [`volume`]: SEM/AOMT maps of genus-0 surfaces onto the sphere; VSEM/VOMT maps of ball-like tet
 //!   meshes onto the ball.
+//! - [`unfold`]: foldover-free untangling of ball and sphere maps (Garanzha et al.'s barrier).
 //! - [`spacetime`]: dynamic OT on space-time grids (Benamou–Brenier; Yezzi's evolving-support formulation).
 //! - [`sqp`]: L2 optimal mass transport on grids by inexact SQP (Haber–Rehman–Tannenbaum).
 //! - [`linalg`]: the linear algebra they share: sparse matrices, CG, GMRES, sparse Cholesky, multigrid.
@@ -24,4 +25,5 @@ pub mod semi_discrete;
 pub mod spacetime;
 pub mod sphere;
 pub mod sqp;
+pub mod unfold;
 pub mod volume;

@@ -5,7 +5,9 @@ use monge_geometry::{io::read_mesh, mesh::Mesh, mesh::TriMesh};
 use monge_transport::sphere::*;
 
 fn surface(name: &str) -> TriMesh {
-    match read_mesh(std::path::Path::new(&format!("{}/../data/surfaces/{name}.obj", env!("CARGO_MANIFEST_DIR")))).unwrap() {
+    match read_mesh(std::path::Path::new(&format!("{}/../data/surfaces/{name}.obj", env!("CARGO_MANIFEST_DIR"))))
+        .unwrap()
+    {
         Mesh::Surface(m) => m,
         _ => panic!(),
     }
@@ -48,6 +50,48 @@ fn aomt_lowers_the_transport_cost_monotonically() {
     assert!(aomt.transport_cost < sem.transport_cost);
     assert!(aomt.stretch_std < 0.02, "AOMT stays area-preserving: std {}", aomt.stretch_std);
     assert_eq!(aomt.folded_triangles, 0);
+}
+
+/// AOMT flips triangles on spot, blub and david_head_10k (measured raw: 17, 14, 5); the default unfolding leaves
+/// none, recounted here by the exact orientation seen from the centre, with few vertices moved (measured 124, 134,
+/// 55), all still on the sphere, and the area-ratio std within 5% of the raw map's (measured 0.1979 -> 0.1922,
+/// 0.1529 -> 0.1544, 0.0856 -> 0.0841). Without unfolding the raw map is returned unchanged.
+#[test]
+fn unfolding_removes_the_flipped_triangles_of_aomt() {
+    for (name, raw) in [("spot", 17), ("blub", 14), ("david_head_10k", 5)] {
+        let m = surface(name);
+        let opts = SphereOptions { method: SphereMethod::Aomt, ..Default::default() };
+        let r = map_to_sphere(&m, &opts).unwrap();
+        let u = r.unfold.as_ref().expect("unfolding is on by default");
+        eprintln!(
+            "{name}: {} -> {} flipped, std {:.4} -> {:.4}, {} vertices moved (at most {:.3}) in {:.2} s",
+            r.folded_triangles_raw,
+            r.folded_triangles,
+            r.stretch_raw.1,
+            r.stretch_std,
+            u.moved_vertices,
+            u.max_displacement,
+            u.seconds
+        );
+        assert!(r.folded_triangles_raw.abs_diff(raw) <= 2 + raw / 5, "{name}: raw {}", r.folded_triangles_raw);
+        assert_eq!((r.folded_triangles, u.folded_before, u.folded_after), (0, r.folded_triangles_raw, 0), "{name}");
+        let flipped = m
+            .triangles
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|v| r.positions[v as usize]);
+                monge_predicates::orient3d([0.0; 3], a, b, c) != monge_predicates::Sign::Negative
+            })
+            .count();
+        assert_eq!(flipped, 0, "{name}");
+        assert!(u.moved_vertices > 0 && u.moved_vertices < m.vertices.len() / 10, "{name}: {} moved", u.moved_vertices);
+        assert!(r.positions.iter().all(|p| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 1.0).abs() < 1e-12));
+        assert!(r.stretch_std <= 1.05 * r.stretch_raw.1, "{name}: std {} against {}", r.stretch_std, r.stretch_raw.1);
+        let raw_map = map_to_sphere(&m, &SphereOptions { unfold: None, ..opts }).unwrap();
+        assert!(raw_map.unfold.is_none());
+        assert_eq!(raw_map.folded_triangles, r.folded_triangles_raw);
+        assert_eq!((raw_map.stretch_mean, raw_map.stretch_std), r.stretch_raw);
+    }
 }
 
 #[test]

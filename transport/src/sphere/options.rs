@@ -1,5 +1,7 @@
 //! The parameters of [`super::map_to_sphere`] and the figures it reports.
 
+use crate::unfold::{UnfoldOptions, UnfoldReport};
+
 /// Which spherical map to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SphereMethod {
@@ -30,6 +32,9 @@ pub struct SphereOptions {
     pub aomt_sem_iterations: usize,
     /// FISTA acceleration (5.17) in AOMT (otherwise the plain projected gradient).
     pub fista: bool,
+    /// Unfold the final map when a triangle is flipped ([`crate::unfold`]: the cones over the triangles from the
+    /// centre under the foldover-free barrier, the vertices sliding on the sphere); `None` keeps the raw map.
+    pub unfold: Option<UnfoldOptions>,
 }
 
 impl Default for SphereOptions {
@@ -44,6 +49,7 @@ impl Default for SphereOptions {
             aomt_iterations: 10,
             aomt_sem_iterations: 10,
             fista: true,
+            unfold: Some(UnfoldOptions::default()),
         }
     }
 }
@@ -72,8 +78,14 @@ pub struct SphereResult {
     pub stretch_mean: f64,
     /// Standard deviation of the area ratios.
     pub stretch_std: f64,
-    /// Image triangles with non-positive orientation seen from the centre (decided exactly).
+    /// Image triangles with non-positive orientation seen from the centre (decided exactly), after unfolding.
     pub folded_triangles: usize,
+    /// The same for the raw map (before unfolding).
+    pub folded_triangles_raw: usize,
+    /// [`stretch_mean`](Self::stretch_mean) and [`stretch_std`](Self::stretch_std) of the raw map.
+    pub stretch_raw: (f64, f64),
+    /// What the unfolding did (`None` when [`SphereOptions::unfold`] is off).
+    pub unfold: Option<UnfoldReport>,
     /// Transport cost `sum m_v |S_v - V_v|^2` against the normalised surface (area 4 pi, centred).
     pub transport_cost: f64,
     /// Energy/cost log.

@@ -8,7 +8,9 @@ use super::surface::SurfaceData;
 use super::{check_sphere_topology, SphereError, SphereMethod, SphereOptions, SphereRecord, SphereResult};
 use crate::history::History;
 use crate::map_geometry::{norm, scale, P3};
+use crate::unfold::{edges, folded, unfold, UnfoldMesh, UnfoldOptions, UnfoldReport};
 use monge_geometry::mesh::TriMesh;
+use monge_geometry::vec3::{cross, dot, normalize, sub};
 
 /// Maps a closed genus-0 surface onto the unit sphere by SEM or AOMT (see the module docs).
 pub fn map_to_sphere(mesh: &TriMesh, opts: &SphereOptions) -> Result<SphereResult, SphereError> {
@@ -65,15 +67,61 @@ pub(crate) fn map_to_sphere_with(
         let l = norm(*p);
         *p = scale(*p, 1.0 / l);
     }
-    let (stretch_mean, stretch_std) = area_ratio_stats(&data, &s);
+    let stretch_raw = area_ratio_stats(&data, &s);
+    let folded_triangles_raw = folded_on_sphere(&s, &data.tris);
+    let unfold = opts.unfold.as_ref().map(|o| unfold_on_sphere(&data, mesh, &mut s, folded_triangles_raw, o));
+    let moved = unfold.as_ref().is_some_and(|u| u.moved_vertices > 0);
+    let (stretch_mean, stretch_std) = if moved { area_ratio_stats(&data, &s) } else { stretch_raw };
     Ok(SphereResult {
         energy_excess: data.stretch_excess(&s),
         stretch_mean,
         stretch_std,
-        folded_triangles: folded_on_sphere(&s, &data.tris),
+        folded_triangles: if moved { folded_on_sphere(&s, &data.tris) } else { folded_triangles_raw },
+        folded_triangles_raw,
+        stretch_raw,
+        unfold,
         transport_cost: data.cost(&s),
         positions: s,
         history: history.into_records(),
         lu_fallbacks: lu,
     })
+}
+
+/// Unfolds the sphere map `s` of `mesh` ([`crate::unfold`]): the cones `(o, a, b, c)` over the triangles from the
+/// centre `o`, which is held. A cone's reference is its source triangle, scaled to its share of the sphere's area,
+/// at height 1 above the apex; its target volume is that share.
+fn unfold_on_sphere(
+    data: &SurfaceData,
+    mesh: &TriMesh,
+    s: &mut Vec<P3>,
+    folded_before: usize,
+    opts: &UnfoldOptions,
+) -> UnfoldReport {
+    let n = s.len();
+    let tets: Vec<[u32; 4]> = data.tris.iter().map(|t| [n as u32, t[0], t[1], t[2]]).collect();
+    let x = &mesh.vertices;
+    let source = |t: usize| {
+        let [a, b, c] = data.tris[t].map(|v| x[v as usize]);
+        let (ab, ac) = (sub(b, a), sub(c, a));
+        let normal = cross(ab, ac);
+        let area = 0.5 * dot(normal, normal).sqrt();
+        let k = (4.0 * std::f64::consts::PI * data.area_frac[t] / area).sqrt();
+        let (e1, e2) = (normalize(ab), normalize(cross(normal, ab)));
+        let lift = |q: P3| [k * dot(q, e1), k * dot(q, e2), 1.0];
+        let mut corners = [[0.0; 3], [0.0, 0.0, 1.0], lift(ab), lift(ac)];
+        // Mirrored when that lift is not positively oriented in the fold test's convention.
+        if folded(&[0, 1, 2, 3], &corners) {
+            corners.iter_mut().for_each(|p| p[1] = -p[1]);
+        }
+        edges(corners)
+    };
+    let mut f = s.clone();
+    f.push([0.0; 3]);
+    let on_sphere: Vec<bool> = (0..=n).map(|v| v < n).collect();
+    let pinned: Vec<bool> = (0..=n).map(|v| v == n).collect();
+    let m = UnfoldMesh { tets: &tets, source: &source, mu: &data.area_frac, on_sphere: &on_sphere, pinned: &pinned };
+    let report = unfold(&m, &mut f, folded_before, opts);
+    f.pop();
+    *s = f;
+    report
 }

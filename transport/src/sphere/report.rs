@@ -3,6 +3,7 @@
 //! order the `--json` output always had (it was built as a JSON map, whose keys serde_json sorts).
 
 use super::{SphereMethod, SphereRecord, SphereResult};
+use crate::unfold::UnfoldReport;
 use monge_geometry::mesh::TriMesh;
 use serde::Serialize;
 
@@ -35,8 +36,10 @@ impl From<&SphereRecord> for SphereHistoryEntry {
 pub struct SphereReport {
     /// The stretch energy excess `E_S - A` (0 when area-preserving).
     pub energy: f64,
-    /// Image triangles with non-positive orientation.
+    /// Image triangles with non-positive orientation (after unfolding).
     pub folded_triangles: usize,
+    /// The same before unfolding.
+    pub folded_triangles_raw: usize,
     /// The energy/cost log.
     pub history: Vec<SphereHistoryEntry>,
     /// Iterations of the method's own stage (`sem` or `aomt`), its start not counted.
@@ -51,10 +54,16 @@ pub struct SphereReport {
     pub seconds: f64,
     /// Mean of the area ratios.
     pub stretch_mean: f64,
+    /// [`stretch_mean`](Self::stretch_mean) before unfolding.
+    pub stretch_mean_raw: f64,
     /// Standard deviation of the area ratios.
     pub stretch_std: f64,
+    /// [`stretch_std`](Self::stretch_std) before unfolding.
+    pub stretch_std_raw: f64,
     /// Transport cost against the normalised surface.
     pub transport_cost: f64,
+    /// What the unfolding did (`null` when it was off).
+    pub unfold: Option<UnfoldReport>,
 }
 
 impl SphereReport {
@@ -67,6 +76,7 @@ impl SphereReport {
         SphereReport {
             energy: r.energy_excess,
             folded_triangles: r.folded_triangles,
+            folded_triangles_raw: r.folded_triangles_raw,
             history: r.history.iter().map(SphereHistoryEntry::from).collect(),
             iterations: r.history.iter().filter(|h| h.stage == stage && h.iteration > 0).count(),
             method: stage,
@@ -75,7 +85,10 @@ impl SphereReport {
             seconds,
             stretch_mean: r.stretch_mean,
             stretch_std: r.stretch_std,
+            stretch_mean_raw: r.stretch_raw.0,
+            stretch_std_raw: r.stretch_raw.1,
             transport_cost: r.transport_cost,
+            unfold: r.unfold.clone(),
         }
     }
 }

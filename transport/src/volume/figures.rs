@@ -2,7 +2,7 @@
 
 use super::prepare::Prepared;
 use crate::map_geometry::{dot, sub, tet_volume, P3};
-use monge_predicates::{orient3d, Sign};
+use crate::unfold::folded;
 
 /// Volume ratios `(|f(tau)| / |f(M)|) / (mu(tau) / mu(M))` (the inverse of the stretch factor (2.3)), and the
 /// number of folded tets (exact orientation).
@@ -22,12 +22,6 @@ pub(super) fn figures(p: &Prepared, f: &[P3]) -> (Vec<f64>, usize) {
 /// The image's total signed volume.
 pub(super) fn image_volume(p: &Prepared, f: &[P3]) -> f64 {
     p.mesh.tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).sum()
-}
-
-/// Whether the image of `tet` under `f` is folded (not positively oriented), decided exactly.
-pub(super) fn folded(tet: &[u32; 4], f: &[P3]) -> bool {
-    let [a, b, c, d] = tet.map(|v| f[v as usize]);
-    orient3d(a, b, c, d) != Sign::Negative
 }
 
 pub(super) fn cost(p: &Prepared, f: &[P3]) -> f64 {

@@ -57,7 +57,6 @@ mod options;
 mod pipeline;
 mod prepare;
 mod report;
-pub mod unfold;
 mod vomt;
 mod vsem;
 
@@ -70,4 +69,4 @@ pub use map::BallMap;
 pub use options::{BallMethod, BallOptions, BallRecord, BallResult};
 pub use pipeline::{map_to_ball, map_to_ball_with_progress};
 pub use report::{BallHistoryEntry, BallReport};
-pub use unfold::{UnfoldOptions, UnfoldReport};
+pub use crate::unfold::{UnfoldOptions, UnfoldReport};

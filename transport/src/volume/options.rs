@@ -1,6 +1,6 @@
 //! The parameters of [`super::map_to_ball`] and the figures it reports.
 
-use super::unfold::{UnfoldOptions, UnfoldReport};
+use crate::unfold::{UnfoldOptions, UnfoldReport};
 use crate::linalg::dirichlet::REUSE_THRESHOLD;
 use crate::sphere::{self, SphereOptions};
 use monge_geometry::mesh::TetMesh;

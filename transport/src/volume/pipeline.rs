@@ -3,7 +3,6 @@
 use super::figures::{cost, figures, image_volume};
 use super::laplacian::stretch_energy;
 use super::prepare::prepare;
-use super::unfold::unfold;
 use super::vomt::vomt;
 use super::vsem::Run;
 use super::{BallError, BallMethod, BallOptions, BallRecord, BallResult};
@@ -11,6 +10,7 @@ use crate::history::History;
 use crate::linalg::dirichlet::DirichletSystem;
 use crate::map_geometry::{mean_std, P3};
 use crate::sphere::{self, SphereMethod};
+use crate::unfold::{edges, unfold, UnfoldMesh};
 use monge_geometry::mesh::TetMesh;
 use std::time::Instant;
 
@@ -35,6 +35,9 @@ pub fn map_to_ball_with_progress(
     let n = p.mesh.vertices.len();
     // Boundary sphere map.
     let mut sopts = opts.sphere.clone();
+    // The ball's own unfolding slides the boundary on the sphere with the interior; the boundary map alone is not
+    // unfolded first (the ball figures are those of the raw boundary map).
+    sopts.unfold = None;
     sopts.method = match opts.method {
         BallMethod::Vsem => SphereMethod::Sem,
         BallMethod::Vomt => SphereMethod::Aomt,
@@ -67,7 +70,14 @@ pub fn map_to_ball_with_progress(
     }
     let (raw_stretch, folded_tets_raw) = figures(&p, &f);
     let stretch_raw = mean_std(&raw_stretch);
-    let unfold = opts.unfold.as_ref().map(|o| unfold(&p, &mut f, folded_tets_raw, o));
+    let unfold = opts.unfold.as_ref().map(|o| {
+        let src = &p.mesh.vertices;
+        let source = |t: usize| edges(p.mesh.tets[t].map(|v| src[v as usize]));
+        let pinned = vec![false; n];
+        let mesh =
+            UnfoldMesh { tets: &p.mesh.tets, source: &source, mu: &p.mu, on_sphere: &p.is_boundary, pinned: &pinned };
+        unfold(&mesh, &mut f, folded_tets_raw, o)
+    });
     // The figures change only where the stage moved a vertex.
     let (stretch, folded_tets) = if unfold.as_ref().is_some_and(|u| u.moved_vertices > 0) {
         energy = stretch_energy(&p.mesh.tets, &p.mu, &f);

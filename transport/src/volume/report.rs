@@ -2,7 +2,7 @@
 //! Python's `monge.ball_map`. Its field names and order are a stable interface; the fields keep the alphabetical
 //! order the `--json` output always had (it was built as a JSON map, whose keys serde_json sorts).
 
-use super::unfold::UnfoldReport;
+use crate::unfold::UnfoldReport;
 use super::{BallMethod, BallRecord, BallResult};
 use serde::Serialize;
 

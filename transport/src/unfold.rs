@@ -1,5 +1,11 @@
-//! Unfolding a ball map: interior vertices moved until every image tet is positively oriented, the boundary kept on
-//! the sphere where the boundary map put it.
+//! Unfolding a map onto the ball or the sphere: vertices moved until every image tet is positively oriented, the
+//! vertices on the unit sphere kept on it.
+//!
+//! A ball map ([`crate::volume`]) unfolds its own tets, the interior first, then the boundary sliding on the sphere.
+//! A sphere map ([`crate::sphere`]) unfolds the cones over its triangles from the centre, which stays put: a cone
+//! `(o, a, b, c)` is positively oriented exactly when the triangle `(a, b, c)` is seen counter-clockwise from the
+//! centre, the sphere's own fold test, and its volume is a third of the triangle's area (at distance about 1), so
+//! the volume term keeps the sphere map area-preserving.
 //!
 //! V. Garanzha, I. Kaporin, L. Kudryavtseva, F. Protais, N. Ray, D. Sokolov, *Foldover-free maps in 50 lines of
 //! code*, ACM Trans. Graph. 40(4), 102 (2021), arXiv:2102.03069. Each tet `t` has a reference shape, its source tet
@@ -27,14 +33,14 @@
 //! L-BFGS (10 pairs) with an Armijo backtracking line search, sequential and in tet order, so the result is the
 //! same for every thread count.
 
-use super::figures::folded;
-use super::prepare::Prepared;
 use crate::map_geometry::{tet_volume, P3};
 use monge_geometry::vec3::{dot, norm, normalize, sub};
+use monge_predicates::{orient3d, Sign};
 use std::collections::VecDeque;
 use std::time::Instant;
 
-/// Options of the unfolding stage ([`BallOptions::unfold`](super::BallOptions::unfold)).
+/// Options of the unfolding stage ([`BallOptions::unfold`](crate::volume::BallOptions::unfold),
+/// [`SphereOptions::unfold`](crate::sphere::SphereOptions::unfold)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct UnfoldOptions {
     /// Vertices within this many edges of a folded tet move at first (doubled while folds remain).
@@ -59,11 +65,11 @@ impl Default for UnfoldOptions {
 /// What the unfolding stage did.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct UnfoldReport {
-    /// Folded tets before it (exact orientation).
+    /// Folded tets (a sphere map's: triangles) before it (exact orientation).
     pub folded_before: usize,
-    /// Folded tets after it.
+    /// Folded tets (triangles) after it.
     pub folded_after: usize,
-    /// Interior vertices that were free to move in the last neighbourhood tried.
+    /// Vertices that were free to move in the last neighbourhood tried.
     pub free_vertices: usize,
     /// Neighbourhoods tried (the ring doubles each time).
     pub neighbourhoods: usize,
@@ -88,6 +94,26 @@ const STALL_ROUNDS: usize = 4;
 /// A positive raw image tet of at least this fraction of its target volume is its own reference shape.
 const KEEP_SHAPE: f64 = 0.25;
 
+/// Whether the image of `tet` under `f` is folded (not positively oriented), decided exactly.
+pub(crate) fn folded(tet: &[u32; 4], f: &[P3]) -> bool {
+    let [a, b, c, d] = tet.map(|v| f[v as usize]);
+    orient3d(a, b, c, d) != Sign::Negative
+}
+
+/// What the unfolding works on.
+pub(crate) struct UnfoldMesh<'a> {
+    /// The tets.
+    pub tets: &'a [[u32; 4]],
+    /// Tet `t`'s source shape: the edge matrix ([`edges`]) of a positively oriented tet, scaled here to the
+    /// tet's target volume to make its reference shape.
+    pub source: &'a dyn Fn(usize) -> [[f64; 3]; 3],
+    /// The tets' target shares of the image's volume (any positive scale).
+    pub mu: &'a [f64],
+    /// Vertices on the unit sphere (they move as `q / |q|`).
+    pub on_sphere: &'a [bool],
+    /// Vertices that never move.
+    pub pinned: &'a [bool],
+}
 /// One tet of the energy: its vertices, the inverse of its reference edge matrix and its reference volume.
 struct Element {
     v: [u32; 4],
@@ -96,7 +122,7 @@ struct Element {
 }
 
 /// The edge matrix of a tet: its edges from the first corner as the columns, `m[row][col]`.
-fn edges(x: [P3; 4]) -> [[f64; 3]; 3] {
+pub(crate) fn edges(x: [P3; 4]) -> [[f64; 3]; 3] {
     let e = [sub(x[1], x[0]), sub(x[2], x[0]), sub(x[3], x[0])];
     let mut m = [[0.0; 3]; 3];
     for (c, col) in e.iter().enumerate() {
@@ -335,11 +361,11 @@ fn lbfgs(elements: &[Element], f: &mut [P3], unknowns: &Unknowns, eps: f64, thet
     }
 }
 
-/// Move vertices of the map `f`, which has `folded_before` folded tets, until no tet is folded (module docs).
-/// Returns what was done; when the map had no fold it is left untouched.
-pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &UnfoldOptions) -> UnfoldReport {
+/// Move vertices of the map `f` of `m`, which has `folded_before` folded tets, until no tet is folded (module
+/// docs). Returns what was done; when the map had no fold it is left untouched.
+pub(crate) fn unfold(m: &UnfoldMesh, f: &mut [P3], folded_before: usize, opts: &UnfoldOptions) -> UnfoldReport {
     let start = Instant::now();
-    let tets = &p.mesh.tets;
+    let tets = m.tets;
     let count_folded = |f: &[P3]| tets.iter().filter(|t| folded(t, f)).count();
     let mut report = UnfoldReport { folded_before, folded_after: folded_before, ..Default::default() };
     if folded_before == 0 {
@@ -351,19 +377,18 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &Un
     // Each tet's target volume: its share mu_t of the image's volume, the volume VSEM aims at.
     let image: f64 =
         tets.iter().map(|t| tet_volume(f[t[0] as usize], f[t[1] as usize], f[t[2] as usize], f[t[3] as usize])).sum();
-    let mu_total: f64 = p.mu.iter().sum();
-    let src = &p.mesh.vertices;
+    let mu_total: f64 = m.mu.iter().sum();
     // The raw image tet itself where it is positive and not far below its target volume (so that the energy is at
     // its minimum, J = I, on every such tet the map leaves alone), the scaled source tet elsewhere.
     let reference: Vec<([[f64; 3]; 3], f64)> = tets
         .iter()
-        .zip(&p.mu)
-        .map(|(t, &m)| {
-            let target = m / mu_total * image.abs();
+        .zip(m.mu)
+        .enumerate()
+        .map(|(i, (t, &mu))| {
+            let target = mu / mu_total * image.abs();
             let y = t.map(|v| f[v as usize]);
             let own = edges(y);
-            let x = t.map(|v| src[v as usize]);
-            let s = edges(x);
+            let s = (m.source)(i);
             if !folded(t, f) && det3(&own) / det3(&s) > 0.0 && det3(&own).abs() / 6.0 >= KEEP_SHAPE * target {
                 return (inverse(&own), target);
             }
@@ -379,15 +404,20 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &Un
             vertex_tets[v as usize].push(t as u32);
         }
     }
+    let movable = |v: usize| !m.pinned[v];
+    let movable_count = (0..nv).filter(|&v| movable(v)).count();
+    // Whether some vertex off the sphere may move (a sphere map's cones have none: only the sphere moves there).
+    let has_interior = (0..nv).any(|v| movable(v) && !m.on_sphere[v]);
     let mut rings = opts.rings.max(1);
     loop {
         report.neighbourhoods += 1;
-        // Within `rings` edges of a vertex of a folded tet (breadth-first over tets).
+        // Within `rings` edges of a vertex of a folded tet (breadth-first over tets), never through a pinned
+        // vertex (a sphere map's centre is a corner of every cone).
         let mut dist = vec![usize::MAX; nv];
         let mut queue = VecDeque::new();
         for tet in tets.iter().filter(|t| folded(t, f)) {
             for &v in tet {
-                if dist[v as usize] == usize::MAX {
+                if dist[v as usize] == usize::MAX && movable(v as usize) {
                     dist[v as usize] = 0;
                     queue.push_back(v);
                 }
@@ -400,7 +430,7 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &Un
             }
             for &t in &vertex_tets[v as usize] {
                 for &w in &tets[t as usize] {
-                    if dist[w as usize] == usize::MAX {
+                    if dist[w as usize] == usize::MAX && movable(w as usize) {
                         dist[w as usize] = dv + 1;
                         queue.push_back(w);
                     }
@@ -409,13 +439,16 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &Un
         }
         // The first neighbourhood keeps the boundary where the sphere map put it; later ones let its vertices slide
         // on the sphere (a fold whose boundary face the sphere map flipped cannot be undone from inside).
-        let with_boundary = report.neighbourhoods > 1;
+        let with_boundary = report.neighbourhoods > 1 || !has_interior;
         let free: Vec<u32> = (0..nv as u32)
-            .filter(|&v| dist[v as usize] != usize::MAX && (with_boundary || !p.is_boundary[v as usize]))
+            .filter(|&v| {
+                let v = v as usize;
+                dist[v] != usize::MAX && movable(v) && (with_boundary || !m.on_sphere[v])
+            })
             .collect();
-        let on_sphere: Vec<bool> = free.iter().map(|&v| p.is_boundary[v as usize]).collect();
+        let on_sphere: Vec<bool> = free.iter().map(|&v| m.on_sphere[v as usize]).collect();
         let unknowns = Unknowns { free: &free, on_sphere: &on_sphere };
-        let all = with_boundary && free.len() == nv;
+        let all = with_boundary && free.len() == movable_count;
         report.free_vertices = free.len();
         let mut is_free = vec![false; nv];
         free.iter().for_each(|&v| is_free[v as usize] = true);
@@ -467,7 +500,7 @@ pub(super) fn unfold(p: &Prepared, f: &mut [P3], folded_before: usize, opts: &Un
         if report.folded_after == 0 || all {
             break;
         }
-        if report.neighbourhoods > 1 {
+        if with_boundary {
             rings *= 2;
         }
     }
