@@ -6,6 +6,8 @@
 //! (issue 37): no folded tet on any of them, and on the ball-like meshes E_V and the stretch std kept near the raw
 //! map's.
 
+mod ball_common;
+
 use monge_geometry::{io::read_mesh, mesh::Mesh};
 use monge_transport::volume::{map_to_ball, BallOptions};
 
@@ -94,15 +96,7 @@ fn unfolded_table_on_the_data_meshes() {
         // The raw figures are the first table's; the exact fold count is recounted from the positions.
         assert_eq!(r.folded_tets_raw, u.folded_before);
         assert_eq!(r.folded_tets, u.folded_after);
-        let recount = r
-            .mesh
-            .tets
-            .iter()
-            .filter(|t| {
-                let [a, b, c, d] = t.map(|v| r.positions[v as usize]);
-                monge_predicates::orient3d(a, b, c, d) != monge_predicates::Sign::Negative
-            })
-            .count();
+        let recount = ball_common::exact_folds(&r.mesh.tets, &r.positions);
         assert_eq!(recount, r.folded_tets, "{name}");
         let chaotic = name == "brain_104k" || name == "blub_48k";
         let std_tolerance = if chaotic { 0.03 * std } else { 2e-3 };

@@ -2,6 +2,8 @@
 //! TetGen in the test (Debian's `tetgen`, installed by `.ci/setup`), mapped by VSEM and VOMT with the default
 //! unfolding: no folded tet may remain.
 
+mod ball_common;
+
 use monge_geometry::{io::read_mesh, mesh::Mesh};
 use monge_transport::volume::*;
 use std::collections::HashMap;
@@ -118,15 +120,7 @@ fn a_tetgen_mesh_of_a_six_lobed_star_maps_without_folds() {
             r.stretch_std,
             r.energy
         );
-        let recount = r
-            .mesh
-            .tets
-            .iter()
-            .filter(|t| {
-                let [a, b, c, d] = t.map(|v| r.positions[v as usize]);
-                monge_predicates::orient3d(a, b, c, d) != monge_predicates::Sign::Negative
-            })
-            .count();
+        let recount = ball_common::exact_folds(&r.mesh.tets, &r.positions);
         assert!(r.folded_tets_raw >= 20, "{method:?}: only {} raw folds, no stress", r.folded_tets_raw);
         assert_eq!((r.folded_tets, recount), (0, 0), "{method:?}");
         assert!(r.positions.iter().all(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= 1.0 + 1e-9));
