@@ -89,12 +89,11 @@ pub struct Args {
     /// evolving).
     #[arg(long, value_parser = super::values::whole)]
     pub iterations: Option<usize>,
-    /// Solve coarse to fine (evolving and bb; always on for bb chosen by auto): start from the solution found on the grid coarsened by 2 along
-    /// every axis, recursively while the coarse grid keeps 16 cells per space axis and 4 frames (all sizes even;
-    /// evolving ignores it with --support-constraint or --required, bb coarsens the constraint too). Several
-    /// times faster on large grids. With bb, each
-    /// coarser level runs twice the iterations of the one above, --iterations counts the finest level's, and
-    /// the default is 100 instead of 1000.
+    /// Solve coarse to fine (evolving and bb; always on for bb chosen by auto): start from the solution found on
+    /// the grid coarsened by 2 along every axis, recursively while the coarse grid keeps 16 cells per space axis and
+    /// 4 frames (all sizes even; evolving ignores it with --support-constraint or --required, bb coarsens the
+    /// constraint too). Several times faster on large grids. With bb, each coarser level runs twice the iterations
+    /// of the one above, --iterations counts the finest level's, and the default is 100 instead of 1000.
     #[arg(long)]
     pub multilevel: bool,
     /// Write PNG frames, an animated GIF and the swept surface (VTK) here.

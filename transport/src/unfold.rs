@@ -8,9 +8,9 @@
 //! the volume term keeps the sphere map area-preserving.
 //!
 //! V. Garanzha, I. Kaporin, L. Kudryavtseva, F. Protais, N. Ray, D. Sokolov, *Foldover-free maps in 50 lines of
-//! code*, ACM Trans. Graph. 40(4), 102 (2021), arXiv:2102.03069. Each tet `t` has a reference shape, its source tet
-//! scaled to the volume VSEM gives it (`mu_t` of a ball of the image's volume), and the map's Jacobian `J_t` against
-//! it. The energy is
+//! code*, ACM Trans. Graph. 40(4), 102 (2021), arXiv:2102.03069. Each tet `t` has a reference shape, its source shape
+//! scaled to its target volume (its share `mu_t` of the image's volume: for a ball map the volume VSEM gives it,
+//! for a sphere map's cone its triangle's share of the area), and the map's Jacobian `J_t` against it. The energy is
 //!
 //! `F_eps = sum_t |ref_t| ( (1 - theta) tr(J^T J) / (3 chi(det J, eps)^(2/3)) + theta (det^2 J + 1) / (2 chi(det J, eps)) )`
 //!
@@ -26,8 +26,9 @@
 //! minimisers of `F_eps` converge to a foldover-free map when one exists with the given boundary (its Section 4; the
 //! guarantee is for the continuous problem, and for meshes it is observed on every case of their benchmark).
 //!
-//! Here the map is changed as little as possible: only the interior vertices within `rings` edges of a folded tet
-//! move (the ring doubles, up to every interior vertex, when the folds survive a full schedule), and the unfolding
+//! Here the map is changed as little as possible: only the vertices within `rings` edges of a folded tet move
+//! (counted through vertices that may move; the ring doubles, up to every such vertex, when the folds survive a
+//! full schedule), those off the sphere first where there are any, and the unfolding
 //! stops as soon as the exact orientation of every tet is positive and the barrier no longer acts (`D_min >= mu`).
 //! Folds are decided by the exact `orient3d`, never by the sign of the floating-point determinant. Minimisation is
 //! L-BFGS (10 pairs) with an Armijo backtracking line search, sequential and in tet order, so the result is the
@@ -114,6 +115,7 @@ pub(crate) struct UnfoldMesh<'a> {
     /// Vertices that never move.
     pub pinned: &'a [bool],
 }
+
 /// One tet of the energy: its vertices, the inverse of its reference edge matrix and its reference volume.
 struct Element {
     v: [u32; 4],

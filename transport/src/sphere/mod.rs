@@ -21,6 +21,11 @@
 //!   the energy rose.
 //! - AOMT: projected gradient on `C(S) = sum_v m_v |S_v - V_v|^2` (exact line search, optimal rotation,
 //!   normalisation onto the sphere, SEM as the projection) with the FISTA acceleration of the paper's (5.17).
+//! - Unfolding ([`SphereOptions::unfold`], on by default): AOMT flips a few triangles on some surfaces (seen from
+//!   the centre, decided by the exact `orient3d`); the vertices near them then slide on the sphere under the
+//!   foldover-free barrier of Garanzha et al. ([`crate::unfold`]) applied to the cones over the triangles from the
+//!   held centre, until none is flipped. [`SphereResult::folded_triangles_raw`] and
+//!   [`SphereResult::stretch_raw`] keep the raw map's figures.
 //!
 //! ```
 //! use monge_transport::sphere::{map_to_sphere, SphereOptions};

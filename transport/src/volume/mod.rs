@@ -26,7 +26,7 @@
 //! - Figures (Tables 6.1, 6.2): the local volume ratios `|f(tau)| / mu(tau)` after normalising both totals
 //!   (mean, std; the note's definition) and their inverses, the stretch factors `sigma` of (2.3), `E_V` (`2 pi` at the optimum, Remark 3.3), folded (non-positively oriented, decided
 //!   exactly) image tets, transport cost.
-//! - Unfolding ([`unfold`], on by default, [`BallOptions::unfold`]): the maps of these papers fold a few tets
+//! - Unfolding ([`crate::unfold`], on by default, [`BallOptions::unfold`]): the maps of these papers fold a few tets
 //!   (their Table 6.1: 0-8), and a folded map is not a bijection. After VSEM/VOMT the vertices within a ring of the
 //!   folded tets move under the foldover-free barrier of Garanzha, Kaporin, Kudryavtseva, Protais, Ray and
 //!   Sokolov (ACM TOG 40(4), 2021, arXiv:2102.03069), interior ones first and then, if folds remain, with the
