@@ -668,7 +668,9 @@ def spacetime(rho0, rho1, frames=64, method="bb", multilevel=False, *, iteration
     """Dynamic (space-time) optimal transport between two float64 densities on the unit interval, square or cube
     (1 to 3 axes, C order) over ``frames`` time steps, as ``monge spacetime``: ``method="bb"`` (Benamou–Brenier by
     proximal splitting, ``multilevel=True`` for a coarse-to-fine start), ``"fixed"`` (descent on the box) or
-    ``"evolving"`` (the support evolving as a level set).
+    ``"evolving"`` (the support evolving as a level set). ``iterations``: bb's Douglas–Rachford iterations (by default
+    100 on the finest grid after a multilevel start, 1000 on a single grid, as the CLI), fixed's descent iterations,
+    evolving's support updates.
 
     ``allowed``: a support constraint (the CLI's ``--support-constraint``), ``required``: cells an evolving support
     must keep (``--required``, ``method="evolving"`` only); each an array (boolean or numeric) of the space grid's

@@ -1235,7 +1235,7 @@ fn spacetime<'py>(
     allowed: Option<&Bound<'py, PyAny>>,
     required: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    use monge_transport::spacetime::bb::{grid_levels, solve_bb_with_progress, BbOptions};
+    use monge_transport::spacetime::bb::{default_iterations, grid_levels, solve_bb_with_progress, BbOptions};
     use monge_transport::spacetime::descent::{solve_fixed_support_with_progress, DescentOptions, Problem};
     use monge_transport::spacetime::evolving::{solve_evolving_with_progress, EvolvingOptions};
     use monge_transport::spacetime::mask::space_time_mask;
@@ -1287,9 +1287,10 @@ fn spacetime<'py>(
         let mut levels = None;
         let sol = match method.as_str() {
             "bb" => {
-                let iterations = iterations.unwrap_or(if multilevel { 100 } else { 1000 });
-                let opts = BbOptions { iterations, multilevel, ..Default::default() };
-                levels = Some(grid_levels(&problem, &opts));
+                let mut opts = BbOptions { multilevel, ..Default::default() };
+                let grids = grid_levels(&problem, &opts);
+                opts.iterations = iterations.unwrap_or(default_iterations(grids));
+                levels = Some(grids);
                 solve_bb_with_progress(&problem, &opts, &mut progress)
             }
             "fixed" => {

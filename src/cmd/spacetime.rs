@@ -14,7 +14,7 @@
 use super::outdir::OutDir;
 use super::CliError;
 use monge_geometry::io::grid::read_grid;
-use monge_transport::spacetime::bb::{grid_levels, solve_bb_with_progress, BbOptions};
+use monge_transport::spacetime::bb::{default_iterations, grid_levels, solve_bb_with_progress, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support_with_progress, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::evolving::{solve_evolving_with_progress, EvolvingOptions};
 use monge_transport::spacetime::mask::space_time_mask;
@@ -197,9 +197,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Method::Bb => {
             let mut opts = BbOptions { multilevel, ..Default::default() };
             let levels = grid_levels(&problem, &opts);
-            // 100 finest-level iterations after a multilevel start; 1000 on a single grid (also when the grid is
-            // too small or odd to coarsen).
-            opts.iterations = args.iterations.unwrap_or(if levels > 1 { 100 } else { 1000 });
+            opts.iterations = args.iterations.unwrap_or(default_iterations(levels));
             bb_levels = Some(levels);
             solve_bb_with_progress(&problem, &opts, &mut progress)
         }

@@ -113,11 +113,14 @@ impl<'s> SoupSource<'s> {
                 } else {
                     old.with_weights(psi)?
                 };
-                let out = f(&diagram);
+                // The old diagram goes before the integration, so that its memory (about as much as the new one's)
+                // is free for the integration's pieces: one diagram at the peak instead of two.
                 *old = diagram;
-                Ok(Some(out))
+                Ok(Some(f(old)))
             }
             _ => {
+                // The diagram of other sites goes before the new one is built, for the same reason.
+                *cache = None;
                 let diagram = LaguerreDiagram::new(self.soup, sites, psi)?;
                 let out = (!refuse_hidden || !diagram.has_hidden_sites()).then(|| f(&diagram));
                 *cache = Some((sites.to_vec(), diagram));

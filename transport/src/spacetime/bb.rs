@@ -129,6 +129,17 @@ impl Default for BbOptions {
 /// (measured: BENCHMARKS.md, 'Figures moved from the code').
 pub const COARSE_ITERATION_FACTOR: usize = 2;
 
+/// The iteration count of the CLI and the Python package when none is given, from the number of grids
+/// [`grid_levels`] solves: 100 finest-level iterations after a multilevel start, 1000 on a single grid (also when
+/// [`BbOptions::multilevel`] is asked for a grid too small or odd to coarsen).
+pub fn default_iterations(levels: usize) -> usize {
+    if levels > 1 {
+        100
+    } else {
+        1000
+    }
+}
+
 /// Solver A on the support of `problem` (normally the full box).
 pub fn solve_bb(problem: &Problem, opts: &BbOptions) -> Result<Solution, SpacetimeError> {
     solve_bb_with_progress(problem, opts, &mut |_| {})

@@ -41,6 +41,8 @@
 
 mod aomt;
 mod error;
+#[cfg(any(test, feature = "fuzzing"))]
+pub mod fuzzing;
 mod linear_map;
 mod options;
 mod pipeline;
