@@ -672,7 +672,9 @@ impl<'a, O: CellOracle> Run<'a, O> {
                 return Err(SolveError::NotConverged { iterations: max_iterations, residual: res.in_norm(norm), tol });
             }
             let t = Instant::now();
-            let lap = Laplacian::new(n, &cells.hessian, total);
+            // The Laplacian holds the Hessian now; its list is not needed again (an accepted step brings its own),
+            // so it is freed before the line search's diagrams are built.
+            let lap = Laplacian::new(n, &std::mem::take(&mut cells.hessian), total);
             let (components, example) = lap.components();
             if components > 1 {
                 let example = example.unwrap_or(0);
