@@ -114,7 +114,7 @@ impl<'s> SoupSource<'s> {
                     old.with_weights(psi)?
                 };
                 // The old diagram goes before the integration, so that its memory (about as much as the new one's)
-                // is free for the integration's pieces: one diagram at the peak instead of two.
+                // is free for the integration's pieces (the reweight above still holds both while it builds).
                 *old = diagram;
                 Ok(Some(f(old)))
             }
