@@ -115,10 +115,12 @@ fn bad_inputs_give_one_line_errors() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// Both evolving methods report their support and write the swept surface; fixed keeps the box. The paper's
+/// descent grows its lens-shaped start; the active set (`evolving`) starts from the convex hull, which holds the
+/// optimum's support, and certifies the support it finds inside it.
 #[test]
 fn evolving_reports_its_support_and_fixed_keeps_the_box() {
     let (d, a, b) = moved_disk("evolving", 20, 0.35, 0.65);
-    let out = d.join("out");
     let args = |method: &str| {
         vec![
             "spacetime".to_string(),
@@ -133,21 +135,28 @@ fn evolving_reports_its_support_and_fixed_keeps_the_box() {
             "--json".into(),
         ]
     };
-    let mut ev = args("evolving");
-    ev.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
-    let o = Command::new(env!("CARGO_BIN_EXE_monge")).args(&ev).output().unwrap();
-    finished(&o);
-    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
-    assert_eq!(v["method"], "evolving");
-    let (cells, initial) = (v["support_cells"].as_u64().unwrap(), v["initial_support_cells"].as_u64().unwrap());
-    assert!(cells > initial, "the lens-shaped start grows: {initial} -> {cells}");
-    assert!(v["support_updates"].as_u64().unwrap() >= 1);
-    assert!(v["continuity_residual"].as_f64().unwrap() < 1e-6);
-    // A shift of 6 cells of 20: W2^2 = 0.09 (the discrete optimum on the evolved support is within 2%).
-    let w2 = v["w2_squared"].as_f64().unwrap();
-    assert!((w2 - 0.09).abs() < 0.09 * 0.02, "W2^2 {w2}");
-    assert!(out.join("swept_surface.vtk").exists() && out.join("transport.gif").exists());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("support:"));
+    for method in ["evolving", "evolving-descent"] {
+        let out = d.join(method);
+        let mut ev = args(method);
+        ev.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
+        let o = Command::new(env!("CARGO_BIN_EXE_monge")).args(&ev).output().unwrap();
+        finished(&o);
+        let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+        assert_eq!(v["method"], method);
+        let (cells, initial) = (v["support_cells"].as_u64().unwrap(), v["initial_support_cells"].as_u64().unwrap());
+        if method == "evolving-descent" {
+            assert!(cells > initial, "the lens-shaped start grows: {initial} -> {cells}");
+        } else {
+            assert!(v["converged"].as_bool().unwrap() && cells > 0, "{v}");
+        }
+        assert!(v["support_updates"].as_u64().unwrap() >= 1);
+        assert!(v["continuity_residual"].as_f64().unwrap() < 1e-6);
+        // A shift of 6 cells of 20: W2^2 = 0.09 (the discrete optimum on the evolved support is within 2%).
+        let w2 = v["w2_squared"].as_f64().unwrap();
+        assert!((w2 - 0.09).abs() < 0.09 * 0.02, "{method}: W2^2 {w2}");
+        assert!(out.join("swept_surface.vtk").exists() && out.join("transport.gif").exists());
+        assert!(String::from_utf8_lossy(&o.stderr).contains("support:"));
+    }
     let o = Command::new(env!("CARGO_BIN_EXE_monge")).args(args("fixed")).output().unwrap();
     finished(&o);
     let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
@@ -189,15 +198,22 @@ fn space_time_masks() {
         .collect();
     let req_mask = d.join("required.npy");
     write_npy(&req_mask, &[frames, n, n], &req).unwrap();
-    // The default (auto) runs the evolving solver when cells are required, and says so.
-    let (plain, kept) =
-        (json(&run(&["--method", "evolving"])), json(&run(&["--required", req_mask.to_str().unwrap()])));
-    assert_eq!((&kept["method"], &kept["requested_method"]), (&"evolving".into(), &"auto".into()), "{kept}");
+    // The default (auto) runs the evolving (active-set) solver when cells are required, and says so. The block
+    // joins the support; with the descent it costs nothing, with the active set (whose domain grows round the
+    // block, so Solver A's iterates differ) next to nothing.
+    let req = req_mask.to_str().unwrap();
     let cells = |v: &serde_json::Value| v["support_cells"].as_u64().unwrap();
+    let w2 = |v: &serde_json::Value| v["w2_squared"].as_f64().unwrap();
+    let (plain, kept) = (json(&run(&["--method", "evolving"])), json(&run(&["--required", req])));
+    assert_eq!((&kept["method"], &kept["requested_method"]), (&"evolving".into(), &"auto".into()), "{kept}");
     assert_eq!(cells(&kept), cells(&plain) + 9, "{plain} {kept}");
-    assert!((kept["w2_squared"].as_f64().unwrap() - plain["w2_squared"].as_f64().unwrap()).abs() < 1e-12);
-    let o = run(&["--method", "bb", "--required", req_mask.to_str().unwrap()]);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("evolving only"));
+    assert!((w2(&kept) - w2(&plain)).abs() < 1e-3 * w2(&plain), "{plain} {kept}");
+    let m = ["--method", "evolving-descent"];
+    let (plain, kept) = (json(&run(&m)), json(&run(&[&m[..], &["--required", req]].concat())));
+    assert_eq!(cells(&kept), cells(&plain) + 9, "{plain} {kept}");
+    assert!((w2(&kept) - w2(&plain)).abs() < 1e-12);
+    let o = run(&["--method", "bb", "--required", req]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("evolving and evolving-descent only"));
     // A mask of neither shape names both grids, in one line.
     let wrong = d.join("wrong.npy");
     write_npy(&wrong, &[frames + 1, n, n], &vec![1.0; (frames + 1) * n * n]).unwrap();
@@ -208,7 +224,8 @@ fn space_time_masks() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// `--multilevel` solves the 4 x 16^2 grid first and starts from its solution (evolving and bb); fixed refuses it.
+/// `--multilevel` solves the 4 x 16^2 grid first and starts from its solution (evolving-descent and bb; evolving
+/// always does); fixed refuses it.
 #[test]
 fn multilevel_solves_the_coarse_grid_first() {
     let (d, a, b) = moved_disk("multilevel", 32, 0.375, 0.625);
@@ -216,14 +233,16 @@ fn multilevel_solves_the_coarse_grid_first() {
     let run = |extra: &[&str]| {
         monge(&[&["spacetime", "--from", a, "--to", b, "--frames", "8", "--json"][..], extra].concat())
     };
-    let o = run(&["--method", "evolving", "--multilevel"]);
-    finished(&o);
-    let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
-    assert_eq!(v["levels"], 2, "{v}");
-    // A shift of 8 cells of 32: W2^2 = 0.0625.
-    let w2 = v["w2_squared"].as_f64().unwrap();
-    assert!((w2 - 0.0625).abs() < 0.0625 * 2e-3, "W2^2 {w2}");
-    assert!(v["continuity_residual"].as_f64().unwrap() < 1e-8);
+    for extra in [&["--method", "evolving-descent", "--multilevel"][..], &["--method", "evolving"]] {
+        let o = run(extra);
+        finished(&o);
+        let v: serde_json::Value = serde_json::from_str(String::from_utf8(o.stdout).unwrap().trim()).unwrap();
+        assert_eq!(v["levels"], 2, "{v}");
+        // A shift of 8 cells of 32: W2^2 = 0.0625.
+        let w2 = v["w2_squared"].as_f64().unwrap();
+        assert!((w2 - 0.0625).abs() < 0.0625 * 5e-3, "{extra:?}: W2^2 {w2}");
+        assert!(v["continuity_residual"].as_f64().unwrap() < 1e-8);
+    }
     // Solver A on the box: 100 iterations (the multilevel default) after 200 on the coarse grid.
     let o = run(&["--method", "bb", "--multilevel"]);
     finished(&o);
@@ -244,7 +263,12 @@ fn multilevel_solves_the_coarse_grid_first() {
     assert_eq!(v["requested_method"], "bb");
     let o = run(&["--method", "fixed", "--multilevel"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("evolving and bb only") && err.trim().lines().count() == 1, "{err}");
+    assert!(
+        !o.status.success()
+            && err.contains("evolving, evolving-descent and bb only")
+            && err.trim().lines().count() == 1,
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

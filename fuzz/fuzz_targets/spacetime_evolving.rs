@@ -1,4 +1,4 @@
-//! Arbitrary bytes as two tiny compact densities and a forbidden mask, through the evolving-support solver.
+//! Arbitrary bytes as two tiny compact densities and a forbidden mask, through both evolving-support solvers.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -667,21 +667,26 @@ def spacetime(rho0, rho1, frames=64, method="bb", multilevel=False, *, iteration
               threads=None, progress=None, allowed=None, required=None) -> SpacetimeResult:
     """Dynamic (space-time) optimal transport between two float64 densities on the unit interval, square or cube
     (1 to 3 axes, C order) over ``frames`` time steps, as ``monge spacetime``: ``method="bb"`` (Benamou–Brenier by
-    proximal splitting, ``multilevel=True`` for a coarse-to-fine start), ``"fixed"`` (descent on the box) or
-    ``"evolving"`` (the support evolving as a level set). ``iterations``: bb's Douglas–Rachford iterations (by default
-    100 on the finest grid after a multilevel start, 1000 on a single grid, as the CLI), fixed's descent iterations,
-    evolving's support updates.
+    proximal splitting, ``multilevel=True`` for a coarse-to-fine start), ``"fixed"`` (descent on the box),
+    ``"evolving"`` (the support found as an active set: Benamou–Brenier on a domain grown until the solution keeps
+    clear of its edge, always with the multilevel start) or ``"evolving-descent"`` (the paper's descent with the
+    support evolving as a level set; the reference, much slower). ``iterations``: bb's Douglas–Rachford iterations
+    (by default 100 on the finest grid after a multilevel start, 1000 on a single grid, as the CLI), the
+    Douglas–Rachford iterations of each of evolving's solves, fixed's descent iterations, evolving-descent's support
+    updates.
 
     ``allowed``: a support constraint (the CLI's ``--support-constraint``), ``required``: cells an evolving support
-    must keep (``--required``, ``method="evolving"`` only); each an array (boolean or numeric) of the space grid's
-    shape (the same at every time) or of ``(frames, *shape)``, a cell set where its value exceeds half the array's
-    peak. The transport then stays inside ``allowed`` (bb and fixed solve on it; evolving never grows outside it).
+    must keep (``--required``, ``method="evolving"`` or ``"evolving-descent"`` only); each an array (boolean or
+    numeric) of the space grid's shape (the same at every time) or of ``(frames, *shape)``, a cell set where its
+    value exceeds half the array's peak. The transport then stays inside ``allowed`` (bb and fixed solve on it; the
+    evolving methods never grow outside it).
 
     ``progress``: called during the solve with a dict ``{"phase", "iteration", "action", "stationarity",
-    "support_cells"}``: phase ``"bb"`` every 10 Douglas–Rachford iterations (of the finest grid), ``"descent"``
-    after every descent step of ``"fixed"``, ``"support"`` after every support update of ``"evolving"`` (then
-    ``stationarity`` is None and ``support_cells`` counts the support); ``iteration`` increases. An exception it
-    raises is raised after the solve.
+    "support_cells"}``: phase ``"bb"`` every 10 Douglas–Rachford iterations (of the finest grid; numbered across
+    the solves of ``"evolving"``), ``"descent"`` after every descent step of ``"fixed"``, ``"support"`` after every
+    solve of ``"evolving"`` and every support update of ``"evolving-descent"`` (then ``stationarity`` is None and
+    ``support_cells`` counts the support); ``iteration`` increases within a phase. An exception it raises is raised
+    after the solve.
 
     >>> import numpy as np, monge
     >>> x = (np.arange(32) + 0.5) / 32

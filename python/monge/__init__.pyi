@@ -137,7 +137,7 @@ class SpacetimeResult:
     @property
     def converged(self) -> bool: ...
 
-def spacetime(rho0: F64, rho1: F64, frames: int = ..., method: Literal["bb", "fixed", "evolving"] = ...,
+def spacetime(rho0: F64, rho1: F64, frames: int = ..., method: Literal["bb", "fixed", "evolving", "evolving-descent"] = ...,
               multilevel: bool = ..., *, iterations: Optional[int] = ..., raise_on_unconverged: bool = ...,
               threads: Optional[int] = ..., progress: Progress = ..., allowed: Optional[npt.ArrayLike] = ...,
               required: Optional[npt.ArrayLike] = ...) -> SpacetimeResult: ...

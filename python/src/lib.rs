@@ -1235,6 +1235,7 @@ fn spacetime<'py>(
     allowed: Option<&Bound<'py, PyAny>>,
     required: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    use monge_transport::spacetime::active::{solve_active, ActiveOptions};
     use monge_transport::spacetime::bb::{default_iterations, grid_levels, solve_bb_with_progress, BbOptions};
     use monge_transport::spacetime::descent::{solve_fixed_support_with_progress, DescentOptions, Problem};
     use monge_transport::spacetime::evolving::{solve_evolving_with_progress, EvolvingOptions};
@@ -1251,15 +1252,20 @@ fn spacetime<'py>(
         if frames == 0 {
             return Err(Error::input("frames: must be at least 1"));
         }
-        if !matches!(method, "bb" | "fixed" | "evolving") {
-            return Err(Error::input(format!("method: {method:?}, expected \"bb\", \"fixed\" or \"evolving\"")));
+        if !matches!(method, "bb" | "fixed" | "evolving" | "evolving-descent") {
+            return Err(Error::input(format!(
+                "method: {method:?}, expected \"bb\", \"fixed\", \"evolving\" or \"evolving-descent\""
+            )));
         }
         if multilevel && method == "fixed" {
-            return Err(Error::input("multilevel: applies to method \"evolving\" and \"bb\" only"));
-        }
-        if required.is_some() && method != "evolving" {
             return Err(Error::input(
-                "required: applies to method \"evolving\" only (the other methods keep the allowed support fixed)",
+                "multilevel: applies to method \"evolving\", \"evolving-descent\" and \"bb\" only",
+            ));
+        }
+        if required.is_some() && !method.starts_with("evolving") {
+            return Err(Error::input(
+                "required: applies to method \"evolving\" and \"evolving-descent\" only (the other methods keep \
+                 the allowed support fixed)",
             ));
         }
         let mask = |m: Option<&Bound<'py, PyAny>>, name: &str| -> R<Option<Vec<bool>>> {
@@ -1296,6 +1302,20 @@ fn spacetime<'py>(
             "fixed" => {
                 let opts = DescentOptions { max_iter: iterations.unwrap_or(400), ..Default::default() };
                 solve_fixed_support_with_progress(&problem, &opts, &mut progress)
+            }
+            "evolving" => {
+                let opts = ActiveOptions {
+                    forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
+                    required: required.clone(),
+                    iterations,
+                    update_iterations: iterations.unwrap_or(ActiveOptions::default().update_iterations),
+                    ..Default::default()
+                };
+                solve_active(&a, &b, frames, &opts, &mut progress).map(|e| {
+                    let sol = e.solution.clone();
+                    evolved = Some(e);
+                    sol
+                })
             }
             _ => {
                 let mut opts = EvolvingOptions {

@@ -11,7 +11,7 @@ def blobs(n=16):
     return np.ascontiguousarray(g(0.35)), np.ascontiguousarray(g(0.65))
 
 
-@pytest.mark.parametrize("method,extra", [("bb", []), ("bb", ["--multilevel"]), ("fixed", [])])
+@pytest.mark.parametrize("method,extra", [("bb", []), ("bb", ["--multilevel"]), ("fixed", []), ("evolving", [])])
 def test_against_cli(cli, tmp_path, method, extra):
     a, b = blobs()
     np.save(tmp_path / "a.npy", a)
@@ -19,8 +19,9 @@ def test_against_cli(cli, tmp_path, method, extra):
     r = cli("spacetime", "--from", tmp_path / "a.npy", "--to", tmp_path / "b.npy", "--frames", 8, "--method", method,
             *extra)
     s = monge.spacetime(a, b, frames=8, method=method, multilevel=bool(extra))
-    for k in ("w2_squared", "action", "iterations", "converged", "continuity_residual", "grid", "method"):
-        assert s.report[k] == r[k], k
+    for k in ("w2_squared", "action", "iterations", "converged", "continuity_residual", "grid", "method",
+              "support_cells", "support_updates", "levels"):
+        assert s.report.get(k) == r.get(k), k
     assert set(s.report) == set(r)
 
 
@@ -55,18 +56,21 @@ def test_unconverged_result_or_error():
         monge.spacetime(a, b, frames=4, iterations=2, raise_on_unconverged=True)
 
 
-@pytest.mark.parametrize("method,phase", [("bb", "bb"), ("fixed", "descent"), ("evolving", "support")])
-def test_progress_and_its_errors(method, phase):
+@pytest.mark.parametrize("method,phases", [("bb", {"bb"}), ("fixed", {"descent"}), ("evolving", {"bb", "support"}),
+                                           ("evolving-descent", {"support"})])
+def test_progress_and_its_errors(method, phases):
     a, b = blobs()
     logs = []
     s = monge.spacetime(a, b, frames=8, method=method, iterations=30, progress=logs.append)
-    assert logs and all(log["phase"] == phase for log in logs)
-    its = [log["iteration"] for log in logs]
-    assert its == sorted(set(its)), its
+    assert logs and {log["phase"] for log in logs} == phases
+    for phase in phases:
+        its = [log["iteration"] for log in logs if log["phase"] == phase]
+        assert its == sorted(set(its)), its
     assert all(np.isfinite(log["action"]) for log in logs)
-    if method == "evolving":
-        assert len(logs) == s.report["support_updates"] and its[0] == 1
-        assert logs[-1]["support_cells"] == s.report["support_cells"]
+    if method.startswith("evolving"):
+        support = [log for log in logs if log["phase"] == "support"]
+        assert len(support) == s.report["support_updates"] and support[0]["iteration"] == 1
+        assert support[-1]["support_cells"] == s.report["support_cells"]
     else:
         assert all(log["stationarity"] is not None and log["support_cells"] is None for log in logs)
 

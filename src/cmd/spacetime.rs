@@ -1,10 +1,12 @@
 //! `monge spacetime --from A --to B [--frames 64] [--support-constraint MASK] [--required MASK]
-//! [--method auto|bb|fixed|evolving] [--out DIR] [--json]`: dynamic (space-time) optimal transport between two
-//! grid densities (any file of [`monge_geometry::io::grid`]: PNG, `.npy`, NIfTI-1, a directory of PNG slices;
-//! read by the same readers and rules as `monge sqp`).
+//! [--method auto|bb|fixed|evolving|evolving-descent] [--out DIR] [--json]`: dynamic (space-time) optimal transport
+//! between two grid densities (any file of [`monge_geometry::io::grid`]: PNG, `.npy`, NIfTI-1, a directory of PNG
+//! slices; read by the same readers and rules as `monge sqp`).
 //!
-//! `--method evolving` is Solver B, the paper's descent on the solenoidal field with the support evolving as a
-//! level set from the interpolated end supports; `--support-constraint` (a grey image of the space grid: white =
+//! `--method evolving` finds the support as an active set ([`monge_transport::spacetime::active`]): Solver A on a
+//! domain grown from the interpolated end supports until the solution keeps clear of its edge.
+//! `--method evolving-descent` is Solver B, the paper's descent on the solenoidal field with the support evolving
+//! as a level set (the reference, much slower). `--support-constraint` (a grey image of the space grid: white =
 //! allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden, and
 //! `--required` (the same forms) marks cells the support must keep. `--method fixed` is Solver B on the fixed
 //! support the constraint allows (the box when absent); `--method bb` is Solver A (Benamou–Brenier by proximal
@@ -14,6 +16,7 @@
 use super::outdir::OutDir;
 use super::CliError;
 use monge_geometry::io::grid::read_grid;
+use monge_transport::spacetime::active::{solve_active, ActiveOptions};
 use monge_transport::spacetime::bb::{default_iterations, grid_levels, solve_bb_with_progress, BbOptions};
 use monge_transport::spacetime::descent::{solve_fixed_support_with_progress, DescentOptions, Problem, Solution};
 use monge_transport::spacetime::evolving::{solve_evolving_with_progress, EvolvingOptions};
@@ -27,14 +30,17 @@ use std::time::Instant;
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
     /// The fastest that solves the problem given: Solver A with its multilevel start, or with `--required`
-    /// (which only the evolving solver keeps) Solver B with the evolving support.
+    /// (which only the evolving solvers keep) the active-set evolving support.
     Auto,
     /// Solver A: Benamou–Brenier, Douglas–Rachford proximal splitting on the staggered grid.
     Bb,
     /// Solver B: descent on W with the Newton line search, on the fixed allowed support.
     Fixed,
-    /// Solver B with the support evolving (level set), the paper's joint descent.
+    /// The support evolving as an active set: Solver A on a domain grown until the solution keeps clear of its
+    /// edge.
     Evolving,
+    /// Solver B with the support evolving (level set), the paper's joint descent (the reference).
+    EvolvingDescent,
 }
 
 impl Method {
@@ -58,6 +64,7 @@ impl Method {
             Method::Bb => "bb",
             Method::Fixed => "fixed",
             Method::Evolving => "evolving",
+            Method::EvolvingDescent => "evolving-descent",
         }
     }
 }
@@ -78,21 +85,22 @@ pub struct Args {
     /// every time), or a .npy of the space-time grid (frames first, then the space axes).
     #[arg(long = "support-constraint")]
     pub support_constraint: Option<PathBuf>,
-    /// Region the support must keep (evolving only), in the same forms as --support-constraint.
+    /// Region the support must keep (evolving and evolving-descent only), in the same forms as
+    /// --support-constraint.
     #[arg(long)]
     pub required: Option<PathBuf>,
     /// Solver (auto: Solver A with its multilevel start, or the evolving solver when --required is given; the
     /// report says which ran).
     #[arg(long, value_enum, default_value_t = Method::Auto)]
     pub method: Method,
-    /// Iterations (Douglas–Rachford iterations for bb; descent iterations for fixed; support updates for
-    /// evolving).
+    /// Iterations (Douglas–Rachford iterations for bb and for each solve of evolving; descent iterations for
+    /// fixed; support updates for evolving-descent).
     #[arg(long, value_parser = super::values::whole)]
     pub iterations: Option<usize>,
-    /// Solve coarse to fine (evolving and bb; always on for bb chosen by auto): start from the solution found on
-    /// the grid coarsened by 2 along every axis, recursively while the coarse grid keeps 16 cells per space axis and
-    /// 4 frames (all sizes even; evolving ignores it with --support-constraint or --required, bb coarsens the
-    /// constraint too). Several times faster on large grids. With bb, each coarser level runs twice the iterations
+    /// Solve coarse to fine (evolving-descent and bb; always on for evolving and for bb chosen by auto): start
+    /// from the solution found on the grid coarsened by 2 along every axis, recursively while the coarse grid
+    /// keeps 16 cells per space axis and 4 frames (all sizes even; evolving-descent ignores it with
+    /// --support-constraint or --required, bb coarsens the constraint too). Several times faster on large grids. With bb, each coarser level runs twice the iterations
     /// of the one above, --iterations counts the finest level's, and the default is 100 instead of 1000.
     #[arg(long)]
     pub multilevel: bool,
@@ -107,7 +115,7 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Grids from this many space-time cells up get a note on the evolving solver's cost (a quarter of it already takes
+/// Grids from this many space-time cells up get a note on the evolving-descent solver's cost (a quarter of it already takes
 /// minutes; measured: BENCHMARKS.md, 'Figures moved from the code').
 const LARGE_GRID: usize = 1 << 18;
 /// A lower bound of the solvers' memory per space-time cell (the staggered fields, the density and its iterates:
@@ -153,27 +161,31 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let required = args.required.as_deref().map(|p| read_mask(p, &a.shape, args.frames)).transpose()?;
     let method = args.method.chosen(required.is_some());
     let multilevel = args.multilevel || (args.method == Method::Auto && method == Method::Bb);
-    if required.is_some() && method != Method::Evolving {
+    if required.is_some() && !matches!(method, Method::Evolving | Method::EvolvingDescent) {
         return Err(CliError::InvalidArgument(
-            "--required applies to --method evolving only (the other methods keep the allowed support fixed)".into(),
+            "--required applies to --method evolving and evolving-descent only (the other methods keep the allowed \
+             support fixed)"
+                .into(),
         ));
     }
     if multilevel && method == Method::Fixed {
-        return Err(CliError::InvalidArgument("--multilevel applies to --method evolving and bb only".into()));
+        return Err(CliError::InvalidArgument(
+            "--multilevel applies to --method evolving, evolving-descent and bb only".into(),
+        ));
     }
     let support = allowed.as_ref().map(|active| Support { active: active.clone() });
     let problem = Problem::new(&a, &b, args.frames, support).map_err(input)?;
     // Refuse to overwrite before computing.
     let names = ["frame_0000.png", "transport.gif", "swept_surface.vtk"];
     let mut out = args.out.as_deref().map(|dir| OutDir::prepare(dir, &names, args.force)).transpose()?;
-    // The evolving solver takes tens of minutes at the paper's resolution, where Solver A's multilevel start takes
-    // seconds for the same box problem (measured on this project's 2-core machine: BENCHMARKS.md, 'Figures moved
-    // from the code').
+    // The evolving-descent solver takes tens of minutes at the paper's resolution, where Solver A's multilevel
+    // start takes seconds for the same problem (measured on this project's 2-core machine: BENCHMARKS.md, 'Figures
+    // moved from the code').
     let cells = problem.grid.n_cells();
-    if method == Method::Evolving && cells >= LARGE_GRID && allowed.is_none() && required.is_none() {
+    if method == Method::EvolvingDescent && cells >= LARGE_GRID {
         eprintln!(
-            "note: {cells} space-time cells; the evolving solver takes minutes at this size (about 30 on 2 cores \
-             for 64 x 128^2); without constraints, --method bb --multilevel solves the same transport in seconds"
+            "note: {cells} space-time cells; the evolving-descent solver takes minutes at this size (about 30 on 2 \
+             cores for 64 x 128^2); --method evolving finds the support with Solver A in seconds"
         );
     }
     let bar = indicatif::ProgressBar::new_spinner();
@@ -207,6 +219,20 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
         // `chosen` never gives Auto; it shares the evolving arm only to keep the match whole.
         Method::Evolving | Method::Auto => {
+            let opts = ActiveOptions {
+                forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
+                required,
+                iterations: args.iterations,
+                update_iterations: args.iterations.unwrap_or(ActiveOptions::default().update_iterations),
+                ..Default::default()
+            };
+            solve_active(&a, &b, args.frames, &opts, &mut progress).map(|e| {
+                let sol = e.solution.clone();
+                evolved = Some(e);
+                sol
+            })
+        }
+        Method::EvolvingDescent => {
             let mut opts = EvolvingOptions {
                 forbidden: allowed.as_ref().map(|a| a.iter().map(|&x| !x).collect()),
                 required,

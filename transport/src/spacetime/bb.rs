@@ -156,10 +156,26 @@ pub fn solve_bb_with_progress(
     Ok(solve_levels(problem, opts, start, progress)?.0)
 }
 
-/// The Douglas–Rachford iterate `z`: its face part `U` and its cell-centred part `V`.
-struct Iterate {
+/// The Douglas–Rachford iterate `z`: its face part `U` and its cell-centred part `V`. Any iterate is a valid start
+/// (the splitting converges from every `z`), so the iterate of one support starts the solve on a larger one.
+pub(crate) struct Iterate {
     u: FaceField,
     v: Vec<Vec<f64>>,
+}
+
+/// Solver A from `z0`, the final iterate of an earlier solve on the same grid (its support may differ), or with
+/// [`BbOptions::multilevel`]'s start when `None`; also returns the final iterate.
+pub(crate) fn solve_bb_from(
+    problem: &Problem,
+    z0: Option<Iterate>,
+    opts: &BbOptions,
+    progress: &mut dyn FnMut(&SpacetimeProgress),
+) -> Result<(Solution, Iterate), SpacetimeError> {
+    let start = Instant::now();
+    match z0 {
+        Some(z) => douglas_rachford(problem, Some(z), opts, start, progress),
+        None => solve_levels(problem, opts, start, progress),
+    }
 }
 
 /// Solver A from the coarse levels' iterate (when [`BbOptions::multilevel`] applies); also returns the final

@@ -137,8 +137,12 @@ pub struct SupportUpdate {
 /// The result of [`solve_evolving`].
 #[derive(Clone, Debug)]
 pub struct EvolvingSolution {
-    /// The field, its figures and the final support (`solution.support`).
+    /// The field, its figures and the support it lives on (`solution.support`: the final support here, the last
+    /// domain for [`solve_active`](super::active::solve_active)).
     pub solution: Solution,
+    /// The support found: the final support here; the cells the mass occupies for
+    /// [`solve_active`](super::active::solve_active).
+    pub support: Support,
     /// The level set of the final support (negative inside), a signed distance, per cell.
     pub psi: Vec<f64>,
     /// The initial support.
@@ -189,18 +193,7 @@ pub fn solve_evolving_with_progress(
     let boxed = Problem::new(from, to, nt, None)?;
     let g = boxed.grid.clone();
     let n = g.n_cells();
-    for (name, m) in [("forbidden", &opts.forbidden), ("required", &opts.required)] {
-        if let Some(m) = m {
-            if m.len() != n {
-                return Err(SpacetimeError::SizeMismatch {
-                    what: format!("{name} mask"),
-                    a: vec![m.len()],
-                    b: g.shape().to_vec(),
-                });
-            }
-        }
-    }
-    let pinned = Pins::new(&g, &boxed, opts)?;
+    let pinned = Pins::new(&g, &boxed, opts.forbidden.as_ref(), opts.required.as_ref())?;
     let coarse = coarse_support(from, to, nt, opts)?;
     let levels = coarse.as_ref().map_or(1, |c| c.levels + 1);
     let (mut psi, initial, coarse_field) = match coarse {
@@ -373,7 +366,7 @@ pub fn solve_evolving_with_progress(
     // Psi of the final support, consistent with it cell by cell.
     let psi =
         if (0..n).all(|c| (psi[c] < 0.0) == support.active[c]) { psi } else { signed_distance(&lg, &support.active) };
-    Ok(EvolvingSolution { solution: sol, psi, initial_support, initial, history, levels })
+    Ok(EvolvingSolution { solution: sol, support, psi, initial_support, initial, history, levels })
 }
 
 /// A final continuity residual above this (normalised masses; the projections leave about 1e-14) means the flow
@@ -430,17 +423,33 @@ fn coarse_support(
 }
 
 /// Which cells the support must and must not contain.
-struct Pins {
-    forbidden: Vec<bool>,
-    required: Vec<bool>,
+pub(super) struct Pins {
+    pub(super) forbidden: Vec<bool>,
+    pub(super) required: Vec<bool>,
 }
 
 impl Pins {
-    fn new(g: &SpaceTimeGrid, p: &Problem, opts: &EvolvingOptions) -> Result<Self, SpacetimeError> {
+    /// The pins of `p` from the caller's masks (one flag per cell of `g`): the end densities' cells are required
+    /// too.
+    pub(super) fn new(
+        g: &SpaceTimeGrid,
+        p: &Problem,
+        forbidden: Option<&Vec<bool>>,
+        required: Option<&Vec<bool>>,
+    ) -> Result<Self, SpacetimeError> {
         let n = g.n_cells();
+        for (name, m) in [("forbidden", forbidden), ("required", required)] {
+            if let Some(m) = m.filter(|m| m.len() != n) {
+                return Err(SpacetimeError::SizeMismatch {
+                    what: format!("{name} mask"),
+                    a: vec![m.len()],
+                    b: g.shape().to_vec(),
+                });
+            }
+        }
         let ns = g.n_space();
-        let forbidden = opts.forbidden.clone().unwrap_or_else(|| vec![false; n]);
-        let mut required = opts.required.clone().unwrap_or_else(|| vec![false; n]);
+        let forbidden = forbidden.cloned().unwrap_or_else(|| vec![false; n]);
+        let mut required = required.cloned().unwrap_or_else(|| vec![false; n]);
         // The end densities sit on the first and last time rows.
         let last = (g.nt() - 1) * ns;
         for i in 0..ns {
@@ -460,7 +469,7 @@ impl Pins {
     }
 
     /// The support of `psi` with the pins applied.
-    fn apply(&self, psi: &[f64]) -> Support {
+    pub(super) fn apply(&self, psi: &[f64]) -> Support {
         Support {
             active: psi.iter().enumerate().map(|(c, &p)| !self.forbidden[c] && (self.required[c] || p < 0.0)).collect(),
         }
@@ -479,7 +488,7 @@ impl Pins {
 }
 
 /// The initial level set and the choice actually used.
-fn initial_level_set(
+pub(super) fn initial_level_set(
     g: &SpaceTimeGrid,
     p: &Problem,
     choice: &InitialSupport,
@@ -713,7 +722,8 @@ fn boundary_cells(g: &SpaceTimeGrid, s: &Support) -> Vec<usize> {
     (0..g.n_cells()).filter(|&c| s.active[c] && neighbours(g, c).any(|m| !s.active[m])).collect()
 }
 
-fn neighbours(g: &SpaceTimeGrid, c: usize) -> impl Iterator<Item = usize> + '_ {
+/// The cells sharing a face with cell `c`.
+pub(super) fn neighbours(g: &SpaceTimeGrid, c: usize) -> impl Iterator<Item = usize> + '_ {
     (0..g.dims()).flat_map(move |a| {
         let i = g.coord(c, a);
         let st = g.strides()[a];

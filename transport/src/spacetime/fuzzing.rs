@@ -25,10 +25,11 @@ pub fn check(data: &[u8]) {
 
 /// The check of the `spacetime_evolving` fuzz target: bytes as two tiny compactly supported densities (1D or 2D,
 /// 2 to 8 cells per axis, 1 to 5 time cells), an optional forbidden and an optional required space-time mask; the
-/// evolving-support solver, on a short budget, must return a finite result that keeps the continuity equation,
-/// never enters a forbidden cell and keeps every required one, or a typed error (a cell both forbidden and
-/// required is one), and never panic.
+/// evolving-support solvers (the descent and the active set), on a short budget, must each return a finite result
+/// that keeps the continuity equation, never enters a forbidden cell and keeps every required one, or a typed
+/// error (a cell both forbidden and required is one), and never panic.
 pub fn check_evolving(data: &[u8]) {
+    use super::active::{solve_active, ActiveOptions};
     use super::evolving::{solve_evolving, EvolvingOptions};
     if data.len() < 3 {
         return;
@@ -75,6 +76,29 @@ pub fn check_evolving(data: &[u8]) {
             assert!(r.iter().zip(&s.support.active).all(|(r, a)| !r | a), "a required cell is not in the support");
         }
         assert!(sol.psi.iter().zip(&s.support.active).all(|(p, a)| (*p < 0.0) == *a));
+    }
+    // The active set on the same input: its domain never enters a forbidden cell, its support keeps every
+    // required one.
+    let opts = ActiveOptions {
+        iterations: Some(5),
+        update_iterations: 5,
+        max_updates: 3,
+        forbidden: forbidden.clone(),
+        required: required.clone(),
+        ..Default::default()
+    };
+    if let Ok(sol) = solve_active(&a, &b, nt, &opts, &mut |_| {}) {
+        let s = &sol.solution;
+        assert!(s.w2_squared.is_finite() && s.w2_squared >= 0.0, "W2^2 {}", s.w2_squared);
+        assert!(s.continuity_residual < 1e-6, "continuity residual {}", s.continuity_residual);
+        if let Some(f) = &forbidden {
+            assert!(f.iter().zip(&s.support.active).all(|(f, a)| !(f & a)), "a forbidden cell is in the domain");
+        }
+        if let Some(r) = &required {
+            assert!(r.iter().zip(&sol.support.active).all(|(r, a)| !r | a), "a required cell is not in the support");
+        }
+        assert!(sol.support.active.iter().zip(&s.support.active).all(|(o, d)| !o | d));
+        assert!(sol.psi.iter().zip(&sol.support.active).all(|(p, a)| (*p < 0.0) == *a));
     }
 }
 

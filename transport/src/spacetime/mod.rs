@@ -24,6 +24,9 @@
 //!   where it empties `Gamma`. Forbidden and required space-time cells are respected throughout.
 //! - Solver A ([`bb`]): Benamou–Brenier on the same staggered grid by the Douglas–Rachford proximal splitting of
 //!   Papadakis, Peyré and Oudet (SIAM J. Imaging Sci. 7(1), 2014, Section 4, staggered grid), the reference.
+//! - The evolving support as an active set ([`active`]): Solver A on a domain grown from the paper's initial
+//!   support until the solution keeps a margin of empty cells to its edge, the stopping test an optimality
+//!   condition of the minimiser (the CLI's `--method evolving`; the descent above is `evolving-descent`).
 //!
 //! Both solvers minimise the same discrete action (the density and momentum averaged from faces to cell centres,
 //! `sum_cells |p|^2 / (2 rho)` times the cell volume), so they must agree on fixed supports.
@@ -50,6 +53,7 @@
 //! assert!(sol.continuity_residual < 1e-6);
 //! ```
 
+pub mod active;
 pub mod bb;
 pub mod density;
 pub mod descent;

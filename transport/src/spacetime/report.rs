@@ -90,7 +90,7 @@ impl SpacetimeReport {
             grid: sol.grid.shape().to_vec(),
             method: method.to_string(),
             requested_method: method.to_string(),
-            support_cells: evolved.map(|e| e.solution.support.count()),
+            support_cells: evolved.map(|e| e.support.count()),
             initial_support_cells: evolved.map(|e| e.initial_support.count()),
             support_updates: evolved.map(|e| e.history.len()),
             levels: evolved.map(|e| e.levels).or(levels),
