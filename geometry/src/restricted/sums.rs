@@ -47,9 +47,9 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     /// The chunks' sums as the cells' integrals.
-    pub(super) fn collect(&self, parts: Vec<Sums>) -> CellIntegrals {
+    pub(super) fn collect(&self, mut parts: Vec<Sums>) -> CellIntegrals {
         let mut result = CellIntegrals::zeros(self.real);
-        result.hessian = merge_interfaces(&parts, self.real);
+        result.hessian = merge_interfaces(&mut parts, self.real);
         for part in parts {
             for (i, m, c, q) in part.cells {
                 let i = i as usize;
@@ -158,46 +158,67 @@ impl<'s> LaguerreDiagram<'s> {
     }
 }
 
-/// The parts' interfaces `(i, j, c)` with `i < j < real`, summed per pair and sorted by `(i, j)`. They are bucketed
-/// by `i` in part order (a counting sort), then each bucket is sorted by `j` (stably) and summed, in parallel over
-/// fixed blocks of sites: each sum runs in part order whatever the number of threads. A comparison sort of all the
-/// entries was a measurable share of an evaluation (measured: BENCHMARKS.md, 'Figures moved from the code').
-fn merge_interfaces(parts: &[Sums], real: usize) -> Vec<Interface> {
-    let kept = || parts.iter().flat_map(|p| p.interfaces.iter()).filter(|e| (e.1 as usize) < real);
+/// The parts' interfaces `(i, j, c)` with `i < j < real`, summed per pair and sorted by `(i, j)`; the parts'
+/// lists are emptied. They are bucketed by `i` in part order (a counting sort), each part's list freed once it is
+/// copied, then each bucket is sorted by `j` (stably) and summed in place, in parallel over fixed blocks of sites:
+/// each sum runs in part order whatever the number of threads. A comparison sort of all the entries was a measurable
+/// share of an evaluation (measured: BENCHMARKS.md, 'Figures moved from the code'), and copies of the whole list
+/// were the peak of a solve's memory (BENCHMARKS.md, 'benches/sdot_memory.sh').
+fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
     let mut start = vec![0usize; real + 1];
-    for &(i, _, _) in kept() {
-        start[i as usize + 1] += 1;
+    for p in parts.iter() {
+        for &(i, j, _) in &p.interfaces {
+            if (j as usize) < real {
+                start[i as usize + 1] += 1;
+            }
+        }
     }
     for i in 0..real {
         start[i + 1] += start[i];
     }
     let mut fill = start.clone();
     let mut entries = vec![(0u32, 0.0f64); start[real]];
-    for &(i, j, c) in kept() {
-        entries[fill[i as usize]] = (j, c);
-        fill[i as usize] += 1;
+    for p in parts.iter_mut() {
+        for (i, j, c) in std::mem::take(&mut p.interfaces) {
+            if (j as usize) < real {
+                entries[fill[i as usize]] = (j, c);
+                fill[i as usize] += 1;
+            }
+        }
     }
+    drop(fill);
+    // Each row sorted and summed in place; `unique[i]` is the length of row `i`'s merged prefix.
     const BLOCK: usize = 1024;
-    let blocks: Vec<Vec<Interface>> = (0..real.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let mut out = Vec::new();
-            let mut row: Vec<(u32, f64)> = Vec::new();
-            for i in b * BLOCK..((b + 1) * BLOCK).min(real) {
-                row.clear();
-                row.extend_from_slice(&entries[start[i]..start[i + 1]]);
-                row.sort_by_key(|e| e.0);
-                for &(j, c) in &row {
-                    match out.last_mut() {
-                        Some(Interface { i: li, j: lj, coefficient }) if *li == i as u32 && *lj == j => {
-                            *coefficient += c
-                        }
-                        _ => out.push(Interface { i: i as u32, j, coefficient: c }),
-                    }
+    let mut unique = vec![0u32; real];
+    let mut rest: &mut [(u32, f64)] = &mut entries;
+    let mut blocks = Vec::with_capacity(real.div_ceil(BLOCK));
+    for (b, counts) in unique.chunks_mut(BLOCK).enumerate() {
+        let (lo, hi) = (b * BLOCK, (b * BLOCK + counts.len()));
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(start[hi] - start[lo]);
+        rest = tail;
+        blocks.push((lo, head, counts));
+    }
+    blocks.into_par_iter().for_each(|(lo, block, counts)| {
+        for (k, count) in counts.iter_mut().enumerate() {
+            let i = lo + k;
+            let row = &mut block[start[i] - start[lo]..start[i + 1] - start[lo]];
+            row.sort_by_key(|e| e.0);
+            let mut len = 0;
+            for r in 0..row.len() {
+                if len > 0 && row[len - 1].0 == row[r].0 {
+                    row[len - 1].1 += row[r].1;
+                } else {
+                    row[len] = row[r];
+                    len += 1;
                 }
             }
-            out
-        })
-        .collect();
-    blocks.concat()
+            *count = len as u32;
+        }
+    });
+    let mut out = Vec::with_capacity(unique.iter().map(|&u| u as usize).sum());
+    for i in 0..real {
+        let row = &entries[start[i]..start[i] + unique[i] as usize];
+        out.extend(row.iter().map(|&(j, coefficient)| Interface { i: i as u32, j, coefficient }));
+    }
+    out
 }

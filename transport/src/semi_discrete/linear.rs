@@ -25,6 +25,7 @@ use crate::linalg::multigrid::Hierarchy;
 use crate::linalg::{pcg, CgOptions, Csr, Jacobi, LinalgError, Ordering, SparseCholesky};
 use monge_geometry::restricted::Interface;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Which linear solver computes the Newton direction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -79,7 +80,7 @@ struct CachedSymbolic {
 pub(crate) struct Laplacian {
     pub n: usize,
     pub diag: Vec<f64>,
-    pub matrix: Csr,
+    pub matrix: Arc<Csr>,
 }
 
 impl Laplacian {
@@ -161,7 +162,7 @@ impl Laplacian {
                 *d = sum;
             }
         });
-        Laplacian { n, diag, matrix: Csr { nrows: n, ncols: n, ptr: row_ptr, cols: col, vals: val } }
+        Laplacian { n, diag, matrix: Arc::new(Csr { nrows: n, ncols: n, ptr: row_ptr, cols: col, vals: val }) }
     }
 
     /// Connected components of the adjacency graph: (number of components, a vertex not reachable from 0).
@@ -214,7 +215,7 @@ impl Laplacian {
                 return Ok((v, its));
             }
         }
-        let amg = Hierarchy::smoothed_aggregation(self.matrix.clone());
+        let amg = Hierarchy::smoothed_aggregation(Arc::clone(&self.matrix));
         let (v, its) = self.amg_cg_with(&amg, b, tol, max_iterations)?;
         *cache = Some(CachedHierarchy { diag: self.diag.clone(), amg, iterations: its });
         Ok((v, its))
@@ -230,7 +231,7 @@ impl Laplacian {
     ) -> Result<(Vec<f64>, usize), LinalgError> {
         let mut x = vec![0.0; self.n];
         let options = CgOptions::new(tol, max_iterations);
-        let its = pcg(&self.matrix, &mut &*hierarchy, b, &mut x, &options).converged(&options)?;
+        let its = pcg(&*self.matrix, &mut &*hierarchy, b, &mut x, &options).converged(&options)?;
         Ok((x, its))
     }
 
@@ -330,7 +331,7 @@ impl Laplacian {
         let mut jacobi = Jacobi { inv_diag: self.diag.iter().map(|&d| 1.0 / d).collect() };
         let mut x = vec![0.0; self.n];
         let options = CgOptions::new(tol, max_iterations);
-        let its = pcg(&self.matrix, &mut jacobi, b, &mut x, &options).converged(&options)?;
+        let its = pcg(&*self.matrix, &mut jacobi, b, &mut x, &options).converged(&options)?;
         Ok((x, its))
     }
 }

@@ -22,6 +22,7 @@
 use super::dense::DenseCholesky;
 use super::hierarchy::{CoarseSolve, Hierarchy, Smoother};
 use crate::linalg::Csr;
+use std::sync::Arc;
 
 /// Coarsening stops at this many unknowns; the coarsest matrix is factorised densely.
 const COARSEST: usize = 400;
@@ -99,8 +100,9 @@ const DENSE_MAX: usize = 2000;
 impl Hierarchy {
     /// The smoothed-aggregation hierarchy of the Laplacian `a` (symmetric, zero row sums, connected graph), with
     /// `SWEEPS` damped Jacobi sweeps; its coarsest level is solved with the last unknown pinned at 0 and shifted
-    /// to zero mean (or, without a factor, smoothed from zero `2 SWEEPS` times).
-    pub fn smoothed_aggregation(a: Csr) -> Hierarchy {
+    /// to zero mean (or, without a factor, smoothed from zero `2 SWEEPS` times). The finest level shares `a` with
+    /// the caller (the Newton solver's Laplacian: a copy would be the largest matrix held twice).
+    pub fn smoothed_aggregation(a: Arc<Csr>) -> Hierarchy {
         let mut inner = Vec::new();
         let mut a = a;
         while a.nrows > COARSEST {
@@ -120,8 +122,9 @@ impl Hierarchy {
             let r = p.transpose();
             let coarse = a.galerkin(&r, &p);
             inner.push((a, p, r));
-            a = coarse;
+            a = Arc::new(coarse);
         }
+        let a = Arc::try_unwrap(a).unwrap_or_else(|shared| (*shared).clone());
         let solve = pinned_cholesky(&a).map_or(CoarseSolve::Smooth(2 * SWEEPS), CoarseSolve::Pinned);
         Hierarchy::from_levels(inner, a, solve, Smoother::Jacobi { omega: SMOOTHING, sweeps: SWEEPS }, true)
     }
@@ -224,7 +227,7 @@ mod tests {
         for k in [40, 160] {
             let a = grid(k);
             let b = zero_mean_rhs(a.nrows);
-            let amg = Hierarchy::smoothed_aggregation(grid(k));
+            let amg = Hierarchy::smoothed_aggregation(Arc::new(grid(k)));
             assert!(amg.depth() > (k / 80).max(1), "{k}: {} levels", amg.depth());
             let (x, its) = pcg(&a, &amg, &b, 1e-10, 200).unwrap();
             assert!(residual(&a, &x, &b) <= 1e-10);
@@ -242,7 +245,7 @@ mod tests {
         let solve = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
-                let amg = Hierarchy::smoothed_aggregation(grid(120));
+                let amg = Hierarchy::smoothed_aggregation(Arc::new(grid(120)));
                 pcg(&a, &amg, &b, 1e-8, 200).unwrap()
             })
         };
@@ -260,7 +263,7 @@ mod tests {
         let star = laplacian(3000, &(1..3000).map(|i| (0, i, 1.0)).collect::<Vec<_>>());
         for (name, a) in [("two", two), ("path", path), ("star", star)] {
             let b = zero_mean_rhs(a.nrows);
-            let amg = Hierarchy::smoothed_aggregation(a.clone());
+            let amg = Hierarchy::smoothed_aggregation(Arc::new(a.clone()));
             let (x, _) = pcg(&a, &amg, &b, 1e-10, 5000).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert!(residual(&a, &x, &b) <= 1e-10, "{name}");
         }

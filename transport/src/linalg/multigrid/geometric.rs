@@ -34,7 +34,7 @@ impl Hierarchy {
             };
             let pt = p.transpose();
             let ac = fix_diagonal(a.galerkin(&pt, &p));
-            inner.push((a, p, pt));
+            inner.push((std::sync::Arc::new(a), p, pt));
             a = ac;
         }
         let lu = if a.nrows <= DENSE_MAX { DenseLu::new(a.to_dense(), a.nrows) } else { None };

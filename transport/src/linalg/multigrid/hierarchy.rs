@@ -12,6 +12,7 @@
 use super::dense::{DenseCholesky, DenseLu};
 use super::smoother::{gauss_seidel_sweep, jacobi_from_zero, jacobi_sweep, residual};
 use crate::linalg::{Csr, Preconditioner};
+use std::sync::Arc;
 
 /// How each level is smoothed before and after its coarse correction.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -92,9 +93,10 @@ pub(crate) enum CoarseSolve {
     Smooth(usize),
 }
 
-/// An inner level: its matrix, the smoother's row data, the prolongation from the next level and its transpose.
+/// An inner level: its matrix (shared: the finest is the caller's own), the smoother's row data, the prolongation
+/// from the next level and its transpose.
 struct Level {
-    a: Csr,
+    a: Arc<Csr>,
     d: Vec<f64>,
     p: Csr,
     r: Csr,
@@ -115,7 +117,7 @@ impl Hierarchy {
     /// The hierarchy of the inner levels `(A_l, P_l, P_l^T)`, finest first, and the coarsest matrix with its
     /// solve.
     pub(crate) fn from_levels(
-        inner: Vec<(Csr, Csr, Csr)>,
+        inner: Vec<(Arc<Csr>, Csr, Csr)>,
         coarsest: Csr,
         solve: CoarseSolve,
         smoother: Smoother,
@@ -134,7 +136,7 @@ impl Hierarchy {
 
     /// The finest operator.
     pub fn operator(&self) -> &Csr {
-        self.levels.first().map_or(&self.coarsest, |l| &l.a)
+        self.levels.first().map_or(&self.coarsest, |l| &*l.a)
     }
 
     /// Number of levels, the coarsest included.
