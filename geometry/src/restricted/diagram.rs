@@ -22,6 +22,73 @@ use crate::power::PowerDiagram;
 use crate::triangulation::PointStatus;
 use std::sync::Arc;
 
+/// A diagram reduced to what a change of weights needs ([`LaguerreDiagram::into_reweightable`]): the sites and the
+/// regular triangulation. The OT loop keeps one between its evaluations instead of a whole diagram.
+///
+/// ```
+/// use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
+/// let soup = SimplexSoup::unit_square();
+/// let sites = [[0.25, 0.5, 0.0], [0.75, 0.5, 0.0]];
+/// let kept = LaguerreDiagram::new(&soup, &sites, &[0.0; 2]).unwrap().into_reweightable();
+/// // Raising the second weight moves the bisector towards it: the first cell grows.
+/// let cells = kept.with_weights(&[0.0, 0.1]).unwrap().integrate();
+/// assert!((cells.mass[0] - 0.6).abs() < 1e-12);
+/// ```
+pub struct Reweightable<'s> {
+    soup: &'s SimplexSoup,
+    points: Vec<Point3>,
+    real: usize,
+    triangulation: Dual,
+    index: Arc<PointIndex>,
+}
+
+impl<'s> Reweightable<'s> {
+    /// The diagram of the same sites with weights `psi` ([`LaguerreDiagram::with_weights`]).
+    pub fn with_weights(&self, psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
+        Ok(self.reweighted(psi, false)?.expect("kept with hidden sites"))
+    }
+
+    /// [`LaguerreDiagram::with_weights_unless_hidden`] from what is kept.
+    pub fn with_weights_unless_hidden(&self, psi: &[f64]) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
+        self.reweighted(psi, true)
+    }
+
+    fn reweighted(&self, psi: &[f64], refuse_hidden: bool) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
+        reweight(self.soup, &self.points, self.real, &self.triangulation, &self.index, psi, refuse_hidden)
+    }
+}
+
+/// The diagram of `points[..real]` with weights `psi`, repaired from `triangulation` (that of the same points with
+/// other weights), or `None` with `refuse_hidden` when some site is hidden.
+fn reweight<'s>(
+    soup: &'s SimplexSoup,
+    old_points: &[Point3],
+    real: usize,
+    old: &Dual,
+    index: &Arc<PointIndex>,
+    psi: &[f64],
+    refuse_hidden: bool,
+) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
+    let sites = &old_points[..real];
+    // The sites were checked by `new`; sorting them again for duplicates was a measurable share of an evaluation
+    // (measured: BENCHMARKS.md, 'Figures moved from the code').
+    validate_weights(sites, psi)?;
+    let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
+    let triangulation = if points[real..] != old_points[real..] {
+        // The auxiliary sites moved (weights changed a lot): start afresh.
+        Dual::build(soup, &points, &all_psi)?
+    } else {
+        match old.with_weights(&all_psi, if refuse_hidden { real } else { 0 })? {
+            Some(t) => t,
+            None => return Ok(None),
+        }
+    };
+    if refuse_hidden && (0..real as u32).any(|i| triangulation.status(i) != PointStatus::Vertex) {
+        return Ok(None);
+    }
+    Ok(Some(LaguerreDiagram::assemble(soup, points, all_psi, real, triangulation, Arc::clone(index))))
+}
+
 /// Number of auxiliary far-away sites: the corners of a cube, or of a square in the plane of a planar soup.
 fn auxiliary_count(kind: SoupKind) -> usize {
     if kind == SoupKind::Planar {
@@ -87,24 +154,14 @@ impl<'s> LaguerreDiagram<'s> {
     }
 
     fn reweighted(&self, psi: &[f64], refuse_hidden: bool) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
-        let sites = &self.points[..self.real];
-        // The sites were checked by `new`; sorting them again for duplicates was a measurable share of an evaluation
-        // (measured: BENCHMARKS.md, 'Figures moved from the code').
-        validate_weights(sites, psi)?;
-        let (points, all_psi) = with_auxiliary_sites(self.soup, sites, psi);
-        let triangulation = if points[self.real..] != self.points[self.real..] {
-            // The auxiliary sites moved (weights changed a lot): start afresh.
-            Dual::build(self.soup, &points, &all_psi)?
-        } else {
-            match self.triangulation.with_weights(&all_psi, if refuse_hidden { self.real } else { 0 })? {
-                Some(t) => t,
-                None => return Ok(None),
-            }
-        };
-        if refuse_hidden && (0..self.real as u32).any(|i| triangulation.status(i) != PointStatus::Vertex) {
-            return Ok(None);
-        }
-        Ok(Some(Self::assemble(self.soup, points, all_psi, self.real, triangulation, Arc::clone(&self.index))))
+        reweight(self.soup, &self.points, self.real, &self.triangulation, &self.index, psi, refuse_hidden)
+    }
+
+    /// The part of the diagram that [`Reweightable::with_weights`] needs: the sites and the regular triangulation.
+    /// The power diagram and the neighbour lists, about half of the diagram's memory, are freed.
+    pub fn into_reweightable(self) -> Reweightable<'s> {
+        let LaguerreDiagram { soup, points, real, triangulation, index, .. } = self;
+        Reweightable { soup, points, real, triangulation, index }
     }
 
     fn assemble(

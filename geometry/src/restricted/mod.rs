@@ -33,7 +33,8 @@
 
 //! ## Where each part lives
 //! - [`LaguerreDiagram`] (`diagram.rs`): the public API: the diagram of weighted sites on a [`SimplexSoup`]
-//!   (`soup.rs`), new weights, [`integrate`] and [`pieces`] (`pieces.rs`). Its triangulation and the power diagram
+//!   (`soup.rs`), new weights (also from a [`Reweightable`], the triangulation kept between evaluations),
+//!   [`integrate`] and [`pieces`] (`pieces.rs`). Its triangulation and the power diagram
 //!   dual to it (`dual.rs`, [`crate::power::PowerDiagram`]) give each site's neighbours by reach (`neighbours.rs`).
 //! - The walk (`walk.rs`): every simplex's pieces, from the owner of its first corner across the pieces' bisector
 //!   facets. Each piece is made the first of three ways that applies:
@@ -67,7 +68,7 @@ mod whole;
 mod whole_tet;
 mod whole_triangle;
 
-pub use diagram::{integrate, pieces, LaguerreDiagram};
+pub use diagram::{integrate, pieces, LaguerreDiagram, Reweightable};
 pub use error::RestrictedError;
 pub use integrals::{CellIntegrals, Interface};
 pub use pieces::{Piece, Pieces};

@@ -11,7 +11,9 @@ use super::error::SupportComponent;
 use super::oracle::CellOracle;
 use monge_geometry::bvh::{TetBvh, TriangleBvh};
 use monge_geometry::mesh::{TetMesh, TriMesh};
-use monge_geometry::restricted::{CellIntegrals, LaguerreDiagram, Pieces, RestrictedError, SimplexSoup, SoupKind};
+use monge_geometry::restricted::{
+    CellIntegrals, LaguerreDiagram, Pieces, RestrictedError, Reweightable, SimplexSoup, SoupKind,
+};
 use rayon::prelude::*;
 use std::sync::Mutex;
 
@@ -21,7 +23,7 @@ pub struct SoupSource<'s> {
     triangles: TriangleBvh,
     tets: Option<TetBvh>,
     diameter: f64,
-    cache: Mutex<Option<(Vec<[f64; 3]>, LaguerreDiagram<'s>)>>,
+    cache: Mutex<Option<(Vec<[f64; 3]>, Reweightable<'s>)>>,
 }
 
 impl<'s> SoupSource<'s> {
@@ -92,9 +94,10 @@ impl<'s> SoupSource<'s> {
         Some((c.point, (len > 0.0 && len.is_finite()).then(|| n.map(|x| x / len))))
     }
 
-    /// `f` of the diagram at `psi`, from the cached diagram of the same sites when there is one (then kept for the
-    /// next call). With `refuse_hidden`, `None` as soon as some site is known to be hidden, and the cache is left as
-    /// it was: the next trial (a shorter step) starts from the last diagram again.
+    /// `f` of the diagram at `psi`, repaired from the cached triangulation of the same sites when there is one; the
+    /// new diagram's triangulation is kept for the next call ([`Reweightable`]: without the power diagram and the
+    /// neighbour lists, which only `f` reads). With `refuse_hidden`, `None` as soon as some site is known to be
+    /// hidden, and the cache is left as it was: the next trial (a shorter step) starts from the last one again.
     fn diagram<T>(
         &self,
         sites: &[[f64; 3]],
@@ -103,30 +106,31 @@ impl<'s> SoupSource<'s> {
         f: impl FnOnce(&LaguerreDiagram<'s>) -> T,
     ) -> Result<Option<T>, RestrictedError> {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
-        match cache.as_mut() {
+        let diagram = match cache.take() {
             Some((s, old)) if s.as_slice() == sites => {
-                let diagram = if refuse_hidden {
-                    match old.with_weights_unless_hidden(psi)? {
-                        Some(d) => d,
-                        None => return Ok(None),
+                let next =
+                    if refuse_hidden { old.with_weights_unless_hidden(psi) } else { old.with_weights(psi).map(Some) };
+                match next {
+                    Ok(Some(d)) => {
+                        // The old triangulation goes before the integration, so that its memory is free for the
+                        // integration's pieces.
+                        drop(old);
+                        let out = f(&d);
+                        *cache = Some((s, d.into_reweightable()));
+                        return Ok(Some(out));
                     }
-                } else {
-                    old.with_weights(psi)?
-                };
-                // The old diagram goes before the integration, so that its memory (about as much as the new one's)
-                // is free for the integration's pieces (the reweight above still holds both while it builds).
-                *old = diagram;
-                Ok(Some(f(old)))
+                    other => {
+                        *cache = Some((s, old));
+                        return other.map(|_| None);
+                    }
+                }
             }
-            _ => {
-                // The diagram of other sites goes before the new one is built, for the same reason.
-                *cache = None;
-                let diagram = LaguerreDiagram::new(self.soup, sites, psi)?;
-                let out = (!refuse_hidden || !diagram.has_hidden_sites()).then(|| f(&diagram));
-                *cache = Some((sites.to_vec(), diagram));
-                Ok(out)
-            }
-        }
+            // A cache of other sites is dropped (by `take`) before the new diagram is built, for the same reason.
+            _ => LaguerreDiagram::new(self.soup, sites, psi)?,
+        };
+        let out = (!refuse_hidden || !diagram.has_hidden_sites()).then(|| f(&diagram));
+        *cache = Some((sites.to_vec(), diagram.into_reweightable()));
+        Ok(out)
     }
 
     /// The pieces of the restricted diagram at `psi` (polygons with owners, dual triangles).
