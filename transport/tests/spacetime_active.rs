@@ -8,7 +8,7 @@ use monge_transport::spacetime::evolving::{EvolvingSolution, InitialSupport};
 use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
 
 mod spacetime_common;
-use spacetime_common::{in_disk, rel, spread};
+use spacetime_common::{in_disk, rel, spread, walled_path};
 
 /// Cells of `want` missing from `s`.
 fn missing(want: &Support, s: &Support) -> usize {
@@ -150,16 +150,8 @@ fn a_dilation_under_refinement() {
 /// it, and W2^2 is within 0.5% of Solver A on the box minus the wall (and above the free 0.25).
 #[test]
 fn a_wall_is_never_entered_and_solver_a_agrees() {
-    let (n, nt, r) = (32, 8, 0.12);
-    let r0 = Density::ball(&[n, n], &[0.5, 0.25], r).unwrap();
-    let r1 = Density::ball(&[n, n], &[0.5, 0.75], r).unwrap();
-    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
-    let forbidden: Vec<bool> = (0..g.n_cells())
-        .map(|c| {
-            let x = g.centre(c);
-            (x[2] - 0.5).abs() < 0.1 && x[1] < 0.5 && (x[0] - 0.5).abs() < 0.3
-        })
-        .collect();
+    let (g, r0, r1, forbidden) = walled_path();
+    let nt = g.nt();
     let allowed = Support { active: forbidden.iter().map(|&f| !f).collect() };
     let a = reference(&r0, &r1, nt, Some(allowed));
     let opts = ActiveOptions { forbidden: Some(forbidden.clone()), ..Default::default() };

@@ -12,7 +12,7 @@ use monge_transport::spacetime::evolving::{solve_evolving, EvolvingOptions, Init
 use monge_transport::spacetime::{Density, SpaceTimeGrid, SpacetimeError, Support};
 
 mod spacetime_common;
-use spacetime_common::{in_disk, rel, spread};
+use spacetime_common::{in_disk, rel, spread, walled_path};
 
 fn off(a: &Support, b: &Support) -> usize {
     a.active.iter().zip(&b.active).filter(|(x, y)| x != y).count()
@@ -101,17 +101,8 @@ fn dilation_grows_towards_the_truncated_cone() {
 
 #[test]
 fn a_wall_is_never_entered_and_solver_a_agrees() {
-    let (n, nt, r) = (32, 8, 0.12);
-    let r0 = Density::ball(&[n, n], &[0.5, 0.25], r).unwrap();
-    let r1 = Density::ball(&[n, n], &[0.5, 0.75], r).unwrap();
-    let g = SpaceTimeGrid::new(nt, &[n, n]).unwrap();
-    // A wall across half the path (x < 0.5, |y - 0.5| < 0.1) for 0.2 < t < 0.8: half the disk goes round its end.
-    let forbidden: Vec<bool> = (0..g.n_cells())
-        .map(|c| {
-            let x = g.centre(c);
-            (x[2] - 0.5).abs() < 0.1 && x[1] < 0.5 && (x[0] - 0.5).abs() < 0.3
-        })
-        .collect();
+    let (g, r0, r1, forbidden) = walled_path();
+    let nt = g.nt();
     let opts = EvolvingOptions { forbidden: Some(forbidden.clone()), ..Default::default() };
     let b = solve_evolving(&r0, &r1, nt, &opts).unwrap();
     let allowed = Support { active: forbidden.iter().map(|&f| !f).collect() };
