@@ -4,7 +4,7 @@
 //! slices; read by the same readers and rules as `monge sqp`).
 //!
 //! `--method evolving` finds the support as an active set ([`monge_transport::spacetime::active`]): Solver A on a
-//! domain grown from the interpolated end supports until the solution keeps clear of its edge.
+//! domain grown from the convex hull of the end supports until the solution keeps clear of its edge.
 //! `--method evolving-descent` is Solver B, the paper's descent on the solenoidal field with the support evolving
 //! as a level set (the reference, much slower). `--support-constraint` (a grey image of the space grid: white =
 //! allowed at all times, or a `.npy` of the space-time grid, frames first) marks the rest forbidden, and
@@ -100,8 +100,9 @@ pub struct Args {
     /// Solve coarse to fine (evolving-descent and bb; always on for evolving and for bb chosen by auto): start
     /// from the solution found on the grid coarsened by 2 along every axis, recursively while the coarse grid
     /// keeps 16 cells per space axis and 4 frames (all sizes even; evolving-descent ignores it with
-    /// --support-constraint or --required, bb coarsens the constraint too). Several times faster on large grids. With bb, each coarser level runs twice the iterations
-    /// of the one above, --iterations counts the finest level's, and the default is 100 instead of 1000.
+    /// --support-constraint or --required, bb coarsens the constraint too). Several times faster on large grids.
+    /// With bb, each coarser level runs twice the iterations of the one above, --iterations counts the finest
+    /// level's, and the default is 100 instead of 1000.
     #[arg(long)]
     pub multilevel: bool,
     /// Write PNG frames, an animated GIF and the swept surface (VTK) here.
@@ -115,8 +116,8 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Grids from this many space-time cells up get a note on the evolving-descent solver's cost (a quarter of it already takes
-/// minutes; measured: BENCHMARKS.md, 'Figures moved from the code').
+/// Grids from this many space-time cells up get a note on the evolving-descent solver's cost (a quarter of it
+/// already takes minutes; measured: BENCHMARKS.md, 'Figures moved from the code').
 const LARGE_GRID: usize = 1 << 18;
 /// A lower bound of the solvers' memory per space-time cell (the staggered fields, the density and its iterates:
 /// at least 16 arrays of f64; an evolving solve's measured peak is higher: BENCHMARKS.md, 'Figures moved from the

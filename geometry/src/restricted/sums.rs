@@ -162,8 +162,8 @@ impl<'s> LaguerreDiagram<'s> {
 /// lists are emptied. They are bucketed by `i` in part order (a counting sort), each part's list freed once it is
 /// copied, then each bucket is sorted by `j` (stably) and summed in place, in parallel over fixed blocks of sites:
 /// each sum runs in part order whatever the number of threads. A comparison sort of all the entries was a measurable
-/// share of an evaluation (measured: BENCHMARKS.md, 'Figures moved from the code'), and copies of the whole list
-/// were the peak of a solve's memory (BENCHMARKS.md, 'benches/sdot_memory.sh').
+/// share of an evaluation (measured: BENCHMARKS.md, 'Figures moved from the code'). Besides the result, the list
+/// is held once (`entries`), not three times as the first version did.
 fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
     let mut start = vec![0usize; real + 1];
     for p in parts.iter() {

@@ -7,8 +7,11 @@
 //! sparse supports in discrete optimal transport (B. Schmitzer, *A sparse multiscale algorithm for dense optimal
 //! transport*, J. Math. Imaging Vis. 56, 2016):
 //!
-//! 1. the start `Omega_0` is the paper's initial support ([`InitialSupport`]: the interpolated end supports, or
-//!    their space-time convex hull), with the forbidden cells out and the required ones in;
+//! 1. the start `Omega_0` is one of the paper's initial supports ([`InitialSupport`]), by default the space-time
+//!    convex hull of the end supports, with the forbidden cells out and the required ones in. Without forbidden
+//!    cells the hull holds the support of the continuous optimum: a displacement interpolation's point
+//!    `(t, (1 - t) x + t T(x))` is a convex combination of `(0, x)` and `(1, T(x))`. The paper's interpolated
+//!    start (`InterpolatedDistance`) is narrower for a translation and then grows;
 //! 2. Solver A solves the problem on the domain `D`, `Omega` dilated by `2 m` cells ([`ActiveOptions::margin`]
 //!    `m`, face neighbours, never through a forbidden cell): the first solve with the multilevel start, each later
 //!    one warm-started from the last Douglas–Rachford iterate;
@@ -22,8 +25,9 @@
 //! linear). If `supp x*` lies in `D`, then `x*` is feasible on `D` and `x_D = x*`: the domain does not bind. The loop
 //! reads the converse from the solution: it stops when `x_D`'s support keeps `m` cells of slack to every free
 //! edge of `D`, so no cell at the edge carries mass and enlarging `D` there by up to `m` cells changes nothing. The
-//! verdict depends only on the minimiser, not on how it was found (every Poisson solve of the coupling splitting is
-//! a transform solve, exact to rounding; nothing here reads an iterative solver's error). It is a local certificate:
+//! test reads only the solution's density, not a solver's error estimate (every Poisson solve of the coupling
+//! splitting is a transform solve, exact to rounding); a less converged solve blurs the support's rim by about a
+//! cell but gives the same verdict (`transport/tests/spacetime_active.rs`). It is a local certificate:
 //! a detour more than `m` cells outside `D` that pays off only as a whole is not excluded; no such case arises in
 //! the paper's examples (translations, dilations, evacuations), where the optimum's support is within a few cells
 //! of the start. [`solve_bb`](super::bb::solve_bb) on the whole allowed region is the global reference.

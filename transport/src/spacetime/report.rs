@@ -49,20 +49,20 @@ pub struct SpacetimeReport {
     pub seconds: f64,
     /// The space-time grid's cells per axis, time first.
     pub grid: Vec<usize>,
-    /// The solver that ran: `"bb"`, `"fixed"` or `"evolving"`.
+    /// The solver that ran: `"bb"`, `"fixed"`, `"evolving"` or `"evolving-descent"`.
     pub method: String,
     /// The method asked for: the same, or `"auto"` (the CLI's default) when it chose `method`.
     pub requested_method: String,
-    /// Evolving only: cells of the final support.
+    /// Evolving methods only: cells of the final support.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub support_cells: Option<usize>,
-    /// Evolving only: cells of the initial support.
+    /// Evolving methods only: cells of the initial support.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_support_cells: Option<usize>,
-    /// Evolving only: the support updates made.
+    /// Evolving methods only: the support updates made (the solves, for `"evolving"`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub support_updates: Option<usize>,
-    /// Grids solved, coarse levels included (evolving and bb; 1 without multilevel).
+    /// Grids solved, coarse levels included (the evolving methods and bb; 1 without multilevel).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub levels: Option<usize>,
 }
