@@ -66,19 +66,8 @@ pub fn check_evolving(data: &[u8]) {
     opts.stage.max_iter = 5;
     opts.polish.max_iter = 5;
     if let Ok(sol) = solve_evolving(&a, &b, nt, &opts) {
-        let s = &sol.solution;
-        assert!(s.w2_squared.is_finite() && s.w2_squared >= 0.0, "W2^2 {}", s.w2_squared);
-        assert!(s.continuity_residual < 1e-6, "continuity residual {}", s.continuity_residual);
-        if let Some(f) = &forbidden {
-            assert!(f.iter().zip(&s.support.active).all(|(f, a)| !(f & a)), "a forbidden cell is in the support");
-        }
-        if let Some(r) = &required {
-            assert!(r.iter().zip(&s.support.active).all(|(r, a)| !r | a), "a required cell is not in the support");
-        }
-        assert!(sol.psi.iter().zip(&s.support.active).all(|(p, a)| (*p < 0.0) == *a));
+        check_evolved(&sol, forbidden.as_deref(), required.as_deref());
     }
-    // The active set on the same input: its domain never enters a forbidden cell, its support keeps every
-    // required one.
     let opts = ActiveOptions {
         iterations: Some(5),
         update_iterations: 5,
@@ -88,18 +77,25 @@ pub fn check_evolving(data: &[u8]) {
         ..Default::default()
     };
     if let Ok(sol) = solve_active(&a, &b, nt, &opts, &mut |_| {}) {
-        let s = &sol.solution;
-        assert!(s.w2_squared.is_finite() && s.w2_squared >= 0.0, "W2^2 {}", s.w2_squared);
-        assert!(s.continuity_residual < 1e-6, "continuity residual {}", s.continuity_residual);
-        if let Some(f) = &forbidden {
-            assert!(f.iter().zip(&s.support.active).all(|(f, a)| !(f & a)), "a forbidden cell is in the domain");
-        }
-        if let Some(r) = &required {
-            assert!(r.iter().zip(&sol.support.active).all(|(r, a)| !r | a), "a required cell is not in the support");
-        }
-        assert!(sol.support.active.iter().zip(&s.support.active).all(|(o, d)| !o | d));
-        assert!(sol.psi.iter().zip(&sol.support.active).all(|(p, a)| (*p < 0.0) == *a));
+        check_evolved(&sol, forbidden.as_deref(), required.as_deref());
     }
+}
+
+/// An evolving solver's result (either solver's): finite, continuity kept, the field's support (the descent's
+/// final support, the active set's domain) free of forbidden cells and holding the support found, which keeps
+/// every required cell and matches `psi`.
+fn check_evolved(sol: &super::evolving::EvolvingSolution, forbidden: Option<&[bool]>, required: Option<&[bool]>) {
+    let s = &sol.solution;
+    assert!(s.w2_squared.is_finite() && s.w2_squared >= 0.0, "W2^2 {}", s.w2_squared);
+    assert!(s.continuity_residual < 1e-6, "continuity residual {}", s.continuity_residual);
+    if let Some(f) = forbidden {
+        assert!(f.iter().zip(&s.support.active).all(|(f, a)| !(f & a)), "a forbidden cell is in the support");
+    }
+    if let Some(r) = required {
+        assert!(r.iter().zip(&sol.support.active).all(|(r, a)| !r | a), "a required cell is not in the support");
+    }
+    assert!(sol.support.active.iter().zip(&s.support.active).all(|(o, d)| !o | d));
+    assert!(sol.psi.iter().zip(&sol.support.active).all(|(p, a)| (*p < 0.0) == *a));
 }
 
 /// The check of the `spacetime_prox` fuzz target: 40 bytes as five little-endian `f64`s `(r, m_1, m_2, m_3,
