@@ -141,7 +141,13 @@ pub fn parse_nifti_with_budget(bytes: &[u8], name: &str, budget: u64) -> Result<
                 16 => f64::from(f32::from_le_bytes([a, b, c, d])),
                 _ => f64::from_le_bytes(raw),
             };
-            slope * v + inter
+            // The identity scaling (what the writer stores) leaves the value as stored: `1 * -0.0 + 0` would
+            // turn a negative zero positive (found by the `read_grid` fuzz target).
+            if (slope, inter) == (1.0, 0.0) {
+                v
+            } else {
+                slope * v + inter
+            }
         })
         .collect();
     Ok(Grid { shape, values })
