@@ -10,7 +10,7 @@
 //! - [`limits`]: the memory budget that every user-given size is checked against before allocating.
 //! - [`par`]: floating-point reductions that give the same bits for every thread count.
 //! - [`bvh`]: closest point, point location and ray casts (obvhs for candidates, f64/exact to finish);
-//!   nearest neighbours among points (rstar).
+//!   nearest neighbours among points (a k-d tree).
 //! - [`power`]: power diagrams as duals of regular triangulations: power centres with error bounds, cells around
 //!   each site (one weight convention, stated there).
 //! - [`restricted`]: restricted Laguerre cells on simplex soups: per-site mass, moments, cost and Hessian.

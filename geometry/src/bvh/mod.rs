@@ -2,7 +2,7 @@
 //! nearest neighbours among points.
 //!
 //! What: [`TriangleBvh`] (closest point, ray cast), [`TetBvh`] (point location) and [`PointIndex`]
-//! (nearest neighbours, with `rstar`).
+//! (nearest neighbours, an implicit k-d tree).
 //!
 //! Why this way: `obvhs` builds good hierarchies fast but works in `f32`. Here it only proposes
 //! candidates: every primitive's box is rounded *outward* to `f32`, so it contains the exact `f64`
