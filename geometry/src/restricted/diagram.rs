@@ -23,17 +23,27 @@ use crate::triangulation::PointStatus;
 use std::sync::Arc;
 
 /// A diagram reduced to what a change of weights needs ([`LaguerreDiagram::into_reweightable`]): the sites and the
-/// regular triangulation. The OT loop keeps one between its evaluations instead of a whole diagram.
+/// regular triangulation. The OT loop keeps one between its evaluations instead of a whole diagram, and turns it
+/// into the next diagram in place ([`into_diagram`](Self::into_diagram)).
 ///
 /// ```
-/// use monge_geometry::restricted::{LaguerreDiagram, SimplexSoup};
+/// use monge_geometry::restricted::{LaguerreDiagram, Reweighted, SimplexSoup};
 /// let soup = SimplexSoup::unit_square();
 /// let sites = [[0.25, 0.5, 0.0], [0.75, 0.5, 0.0]];
 /// let kept = LaguerreDiagram::new(&soup, &sites, &[0.0; 2]).unwrap().into_reweightable();
 /// // Raising the second weight moves the bisector towards it: the first cell grows.
 /// let cells = kept.with_weights(&[0.0, 0.1]).unwrap().integrate();
 /// assert!((cells.mass[0] - 0.6).abs() < 1e-12);
+///
+/// // In place: a weight that hides a site is refused, and what comes back is reweighted next.
+/// let sites = [[0.2, 0.5, 0.0], [0.5, 0.5, 0.0], [0.8, 0.5, 0.0]];
+/// let kept = LaguerreDiagram::new(&soup, &sites, &[0.0; 3]).unwrap().into_reweightable();
+/// let Reweighted::Hidden(kept) = kept.into_diagram(&[0.0, 1.0, 0.0], true).unwrap() else { panic!("hidden") };
+/// let Reweighted::Diagram(d) = kept.into_diagram(&[0.0, 0.05, 0.0], true).unwrap() else { panic!("not hidden") };
+/// // The bisector of sites 0 and 1 is at x = 13/30.
+/// assert!((d.integrate().mass[0] - 13.0 / 30.0).abs() < 1e-12);
 /// ```
+#[derive(Clone)]
 pub struct Reweightable<'s> {
     soup: &'s SimplexSoup,
     points: Vec<Point3>,
@@ -42,51 +52,67 @@ pub struct Reweightable<'s> {
     index: Arc<PointIndex>,
 }
 
+/// What [`Reweightable::into_diagram`] gives.
+pub enum Reweighted<'s> {
+    /// The diagram under the new weights.
+    Diagram(LaguerreDiagram<'s>),
+    /// Some site is hidden under the new weights (asked with `refuse_hidden`): what to reweight next instead.
+    Hidden(Reweightable<'s>),
+}
+
+impl<'s> Reweighted<'s> {
+    fn diagram(self) -> Option<LaguerreDiagram<'s>> {
+        match self {
+            Reweighted::Diagram(d) => Some(d),
+            Reweighted::Hidden(_) => None,
+        }
+    }
+}
+
 impl<'s> Reweightable<'s> {
     /// The diagram of the same sites with weights `psi` ([`LaguerreDiagram::with_weights`]).
     pub fn with_weights(&self, psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
-        Ok(self.reweighted(psi, false)?.expect("kept with hidden sites"))
+        Ok(self.clone().into_diagram(psi, false)?.diagram().expect("nothing refused"))
     }
 
     /// [`LaguerreDiagram::with_weights_unless_hidden`] from what is kept.
     pub fn with_weights_unless_hidden(&self, psi: &[f64]) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
-        self.reweighted(psi, true)
+        Ok(self.clone().into_diagram(psi, true)?.diagram())
     }
 
-    fn reweighted(&self, psi: &[f64], refuse_hidden: bool) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
-        reweight(self.soup, &self.points, self.real, &self.triangulation, &self.index, psi, refuse_hidden)
+    /// The sites (without the auxiliary ones).
+    pub fn sites(&self) -> &[Point3] {
+        &self.points[..self.real]
     }
-}
 
-/// The diagram of `points[..real]` with weights `psi`, repaired from `triangulation` (that of the same points with
-/// other weights), or `None` with `refuse_hidden` when some site is hidden.
-fn reweight<'s>(
-    soup: &'s SimplexSoup,
-    old_points: &[Point3],
-    real: usize,
-    old: &Dual,
-    index: &Arc<PointIndex>,
-    psi: &[f64],
-    refuse_hidden: bool,
-) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
-    let sites = &old_points[..real];
-    // The sites were checked by `new`; sorting them again for duplicates was a measurable share of an evaluation
-    // (measured: BENCHMARKS.md, 'Figures moved from the code').
-    validate_weights(sites, psi)?;
-    let (points, all_psi) = with_auxiliary_sites(soup, sites, psi);
-    let triangulation = if points[real..] != old_points[real..] {
-        // The auxiliary sites moved (weights changed a lot): start afresh.
-        Dual::build(soup, &points, &all_psi)?
-    } else {
-        match old.with_weights(&all_psi, if refuse_hidden { real } else { 0 })? {
-            Some(t) => t,
-            None => return Ok(None),
+    /// The diagram of the same sites with weights `psi`, its triangulation repaired in place from this one, so that
+    /// only one triangulation is ever in memory. With `refuse_hidden`, [`Reweighted::Hidden`] as soon as some site
+    /// is known to be hidden (before the rest of the diagram is built), holding the triangulation to repair next.
+    /// On an error, what was kept is lost.
+    pub fn into_diagram(self, psi: &[f64], refuse_hidden: bool) -> Result<Reweighted<'s>, RestrictedError> {
+        let Reweightable { soup, points: old_points, real, triangulation, index } = self;
+        // The sites were checked by `new`; sorting them again for duplicates was a measurable share of an evaluation
+        // (measured: BENCHMARKS.md, 'Figures moved from the code').
+        validate_weights(&old_points[..real], psi)?;
+        let (points, all_psi) = with_auxiliary_sites(soup, &old_points[..real], psi);
+        let triangulation = if points[real..] != old_points[real..] {
+            // The auxiliary sites moved (weights changed a lot): start afresh, the old triangulation freed first.
+            drop((triangulation, old_points));
+            Dual::build(soup, &points, &all_psi)?
+        } else {
+            let mut t = triangulation;
+            drop(old_points);
+            let keep = if refuse_hidden { real } else { 0 };
+            if !t.reweight(&all_psi, keep)? {
+                return Ok(Reweighted::Hidden(Reweightable { soup, points, real, triangulation: t, index }));
+            }
+            t
+        };
+        if refuse_hidden && (0..real as u32).any(|i| triangulation.status(i) != PointStatus::Vertex) {
+            return Ok(Reweighted::Hidden(Reweightable { soup, points, real, triangulation, index }));
         }
-    };
-    if refuse_hidden && (0..real as u32).any(|i| triangulation.status(i) != PointStatus::Vertex) {
-        return Ok(None);
+        Ok(Reweighted::Diagram(LaguerreDiagram::assemble(soup, points, all_psi, real, triangulation, index)))
     }
-    Ok(Some(LaguerreDiagram::assemble(soup, points, all_psi, real, triangulation, Arc::clone(index))))
 }
 
 /// Number of auxiliary far-away sites: the corners of a cube, or of a square in the plane of a planar soup.
@@ -143,18 +169,24 @@ impl<'s> LaguerreDiagram<'s> {
     /// The same sites with new weights, reusing the triangulation's insertion order (the OT loop changes only
     /// weights).
     pub fn with_weights(&self, psi: &[f64]) -> Result<LaguerreDiagram<'s>, RestrictedError> {
-        Ok(self.reweighted(psi, false)?.expect("kept with hidden sites"))
+        Ok(self.reweightable().into_diagram(psi, false)?.diagram().expect("nothing refused"))
     }
 
     /// [`with_weights`](Self::with_weights), or `None` when some site is hidden under the new weights, so that its
     /// cell is empty. That is known from the triangulation, before the rest of the diagram is built (the damped
     /// Newton steps of the OT solver are refused at once then).
     pub fn with_weights_unless_hidden(&self, psi: &[f64]) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
-        self.reweighted(psi, true)
+        Ok(self.reweightable().into_diagram(psi, true)?.diagram())
     }
 
-    fn reweighted(&self, psi: &[f64], refuse_hidden: bool) -> Result<Option<LaguerreDiagram<'s>>, RestrictedError> {
-        reweight(self.soup, &self.points, self.real, &self.triangulation, &self.index, psi, refuse_hidden)
+    fn reweightable(&self) -> Reweightable<'s> {
+        Reweightable {
+            soup: self.soup,
+            points: self.points.clone(),
+            real: self.real,
+            triangulation: self.triangulation.clone(),
+            index: Arc::clone(&self.index),
+        }
     }
 
     /// The part of the diagram that [`Reweightable::with_weights`] needs: the sites and the regular triangulation.

@@ -8,6 +8,7 @@ use crate::power::PowerDiagram;
 use crate::triangulation::{PlanarTriangulation, PointStatus, RegularTriangulation};
 
 /// The regular triangulation the neighbours come from.
+#[derive(Clone)]
 pub(super) enum Dual {
     Space(RegularTriangulation),
     Plane(PlanarTriangulation),
@@ -26,19 +27,18 @@ impl Dual {
         Ok(Dual::Space(RegularTriangulation::new(points, Some(&weights))?))
     }
 
-    /// The triangulation under new weights; with `keep > 0`, `None` as soon as one of the first `keep` points is
-    /// known to be hidden (in space, the repair stops at the flip that hides it).
-    pub fn with_weights(&self, psi: &[f64], keep: usize) -> Result<Option<Dual>, RestrictedError> {
+    /// Repair the triangulation in place for new weights; with `keep > 0`, `false` as soon as one of the first `keep`
+    /// points is known to be hidden (in space, the repair stops at the flip that hides it, leaving a triangulation
+    /// that only another repair may read: see `RegularTriangulation::reweight_in_place`).
+    pub fn reweight(&mut self, psi: &[f64], keep: usize) -> Result<bool, RestrictedError> {
         let weights: Vec<f64> = psi.iter().map(|p| -p).collect();
-        let dual = match self {
-            Dual::Space(t) if keep > 0 => match t.with_weights_unless_hiding(&weights, keep)? {
-                Some(t) => Dual::Space(t),
-                None => return Ok(None),
-            },
-            Dual::Space(t) => Dual::Space(t.with_weights(&weights)?),
-            Dual::Plane(t) => Dual::Plane(t.with_weights(&weights)?),
-        };
-        Ok(Some(dual))
+        match self {
+            Dual::Space(t) => Ok(t.reweight_in_place(&weights, keep)?.0),
+            Dual::Plane(t) => {
+                *t = t.with_weights(&weights)?;
+                Ok((0..keep as u32).all(|i| t.status(i) == PointStatus::Vertex))
+            }
+        }
     }
 
     pub fn status(&self, i: u32) -> PointStatus {

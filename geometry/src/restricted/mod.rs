@@ -68,7 +68,7 @@ mod whole;
 mod whole_tet;
 mod whole_triangle;
 
-pub use diagram::{integrate, pieces, LaguerreDiagram, Reweightable};
+pub use diagram::{integrate, pieces, LaguerreDiagram, Reweightable, Reweighted};
 pub use error::RestrictedError;
 pub use integrals::{CellIntegrals, Interface};
 pub use pieces::{Piece, Pieces};

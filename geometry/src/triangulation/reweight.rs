@@ -163,35 +163,73 @@ impl RegularTriangulation {
     }
 
     fn reweight(&self, weights: &[f64], keep: usize) -> Result<Option<(Self, ReweightStats)>, TriangulationError> {
+        self.check_weights(weights)?;
+        if !self.duplicate_winners_kept(weights) {
+            // A fresh build: no copy of this one to start from.
+            let t = Self::build(&self.points, Some(weights), None, PARALLEL_ROUND, &mut |_| {})?;
+            return Ok(Some((t, ReweightStats { fallback: Some(Fallback::DuplicateWinner), ..Default::default() })));
+        }
+        let mut t = self.clone();
+        let (kept, stats) = t.reweight_in_place(weights, keep)?;
+        Ok(kept.then_some((t, stats)))
+    }
+
+    fn check_weights(&self, weights: &[f64]) -> Result<(), TriangulationError> {
         let n = self.points.len();
         if weights.len() != n {
             return Err(TriangulationError::WeightCount { points: n, weights: weights.len() });
         }
-        if let Some(index) = weights.iter().position(|w| !w.is_finite()) {
-            return Err(TriangulationError::NonFinite { index });
+        match weights.iter().position(|w| !w.is_finite()) {
+            Some(index) => Err(TriangulationError::NonFinite { index }),
+            None => Ok(()),
         }
+    }
+
+    /// [`with_weights_unless_hiding`](Self::with_weights_unless_hiding) in place, so that one triangulation is in
+    /// memory, not two (the OT loop keeps only the last one). `Ok((false, _))` when one of the points `0..keep` is
+    /// hidden: the repair may then have stopped halfway, leaving a valid triangulation of the points (every cell
+    /// positive, neighbours mutual, `vertex_cell` and the statuses up to date) that is regular for no weights, and
+    /// that only another call of this function may read; it repairs from any valid triangulation. The weights are
+    /// checked before anything changes.
+    pub(crate) fn reweight_in_place(
+        &mut self,
+        weights: &[f64],
+        keep: usize,
+    ) -> Result<(bool, ReweightStats), TriangulationError> {
+        self.check_weights(weights)?;
+        let keep = keep.min(self.points.len());
         let mut stats = ReweightStats::default();
         if !self.duplicate_winners_kept(weights) {
             stats.fallback = Some(Fallback::DuplicateWinner);
-            return Ok(Some((Self::build(&self.points, Some(weights), None, PARALLEL_ROUND, &mut |_| {})?, stats)));
-        }
-        let mut t = self.clone();
-        t.stats = Default::default();
-        t.weights.copy_from_slice(weights);
-        for (q, &input) in t.weighted.iter_mut().zip(&t.order) {
-            q[3] = weights[input as usize];
-        }
-        t.filter = BoxFilter::of(&t.weighted).unwrap_or(t.filter);
-        match t.repair(&mut stats, keep) {
-            Ok(()) => Ok(Some((t, stats))),
-            Err(Stop::Hides) => Ok(None),
-            Err(Stop::Fallback(reason)) => {
-                drop(t);
-                stats.fallback = Some(reason);
-                let fresh = Self::build(&self.points, Some(weights), Some(&self.order), PARALLEL_ROUND, &mut |_| {})?;
-                Ok(Some((fresh, stats)))
+            self.build_afresh(weights, false)?;
+        } else {
+            self.stats = Default::default();
+            self.weights.copy_from_slice(weights);
+            for (q, &input) in self.weighted.iter_mut().zip(&self.order) {
+                q[3] = weights[input as usize];
+            }
+            self.filter = BoxFilter::of(&self.weighted).unwrap_or(self.filter);
+            match self.repair(&mut stats, keep) {
+                Ok(()) => {}
+                Err(Stop::Hides) => return Ok((false, stats)),
+                Err(Stop::Fallback(reason)) => {
+                    stats.fallback = Some(reason);
+                    self.build_afresh(weights, true)?;
+                }
             }
         }
+        Ok(((0..keep).all(|i| self.status[i] == PointStatus::Vertex), stats))
+    }
+
+    /// Replace this triangulation by a fresh build under `weights`, in the same insertion order or a new one. The
+    /// cells are freed first, so that the two are never in memory together.
+    fn build_afresh(&mut self, weights: &[f64], same_order: bool) -> Result<(), TriangulationError> {
+        self.tds = Default::default();
+        self.scratch = Default::default();
+        let order = if same_order { std::mem::take(&mut self.order) } else { Vec::new() };
+        let order = same_order.then_some(order.as_slice());
+        *self = Self::build(&self.points, Some(weights), order, PARALLEL_ROUND, &mut |_| {})?;
+        Ok(())
     }
 
     /// Whether every duplicate's winner still wins under `weights` (heavier weight, ties to the smaller index, in
@@ -659,5 +697,48 @@ impl RegularTriangulation {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A repair refused halfway (a kept point hidden by a 4-1 flip) leaves a triangulation that the next repair
+    /// starts from: refused again and again in place, then repaired for weights that hide nothing or that hide
+    /// points, it ends as the fresh build under the last weights.
+    #[test]
+    fn a_repair_resumed_from_a_refused_one_ends_as_a_fresh_build() {
+        let n = 4000u32;
+        // A fixed pseudo-random sequence (splitmix64).
+        let unit = |i: u32, k: u32| {
+            let mut z = (i as u64 * 3 + k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            (z ^ (z >> 31)) as f64 / u64::MAX as f64
+        };
+        let points: Vec<[f64; 3]> = (0..n).map(|i| [unit(i, 0), unit(i, 1), unit(i, 2)]).collect();
+        let hiding = |scale: f64| -> Vec<f64> {
+            (0..n).map(|i| if i % 53 == 0 { -scale } else { 1e-5 * unit(i + n, 0) }).collect()
+        };
+        let mut t = RegularTriangulation::new(&points, None).unwrap();
+        for scale in [2e-2, 3e-2, 1.5e-2] {
+            let (kept, stats) = t.reweight_in_place(&hiding(scale), n as usize).unwrap();
+            // Stopped by the flip that hid a point, not rebuilt.
+            assert!(!kept && stats.flips_41 == 1 && stats.fallback.is_none(), "{scale}: {stats:?}");
+        }
+        for (w, label) in [(hiding(0.0), "nothing hidden"), (hiding(2.5e-2), "points hidden")] {
+            let (kept, _) = t.reweight_in_place(&w, 0).unwrap();
+            assert!(kept);
+            t.check().unwrap();
+            let fresh = RegularTriangulation::new(&points, Some(&w)).unwrap();
+            assert_eq!(t.finite_tets(), fresh.finite_tets(), "{label}");
+            assert_eq!(t.hidden(), fresh.hidden(), "{label}");
+            assert_eq!(label == "points hidden", !fresh.hidden().is_empty());
+        }
+        // Bad weights change nothing.
+        let before = t.finite_tets();
+        assert!(t.reweight_in_place(&vec![f64::NAN; n as usize], 0).is_err());
+        assert_eq!(t.finite_tets(), before);
     }
 }

@@ -43,6 +43,14 @@ impl Tds {
             self.alive[c as usize] = true;
             c
         } else {
+            if self.cells.len() == self.cells.capacity() {
+                // Past the room a build reserves only a repair's few extra cells are needed (more 2-3 flips than
+                // 3-2): a sixteenth more, not the doubling of `push`, which would leave the array at twice the cells
+                // it holds for as long as the triangulation lives.
+                let more = (self.cells.len() / 16).max(1024);
+                self.cells.reserve_exact(more);
+                self.alive.reserve_exact(more);
+            }
             self.cells.push(cell);
             self.alive.push(true);
             (self.cells.len() - 1) as u32

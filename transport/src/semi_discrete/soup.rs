@@ -4,15 +4,15 @@
 //! of Proposition 25 from a BVH over the soup's triangles (for tetrahedra: their faces, and zero inside a tet);
 //! the components of Definition 5 by joining simplices that share a facet (an edge of a triangle, a face of a
 //! tet), with vertices identified by their coordinates, so that a soup with duplicated vertices is judged by
-//! its geometry. The last diagram is kept, so that a new weight vector for the same sites reuses its
-//! triangulation's insertion order ([`LaguerreDiagram::with_weights`]).
+//! its geometry. The last triangulation is kept and repaired in place for the next weight vector of the same
+//! sites ([`Reweightable::into_diagram`]), so that one triangulation is in memory at a time.
 
 use super::error::SupportComponent;
 use super::oracle::CellOracle;
 use monge_geometry::bvh::{TetBvh, TriangleBvh};
 use monge_geometry::mesh::{TetMesh, TriMesh};
 use monge_geometry::restricted::{
-    CellIntegrals, LaguerreDiagram, Pieces, RestrictedError, Reweightable, SimplexSoup, SoupKind,
+    CellIntegrals, LaguerreDiagram, Pieces, RestrictedError, Reweightable, Reweighted, SimplexSoup, SoupKind,
 };
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -23,7 +23,7 @@ pub struct SoupSource<'s> {
     triangles: TriangleBvh,
     tets: Option<TetBvh>,
     diameter: f64,
-    cache: Mutex<Option<(Vec<[f64; 3]>, Reweightable<'s>)>>,
+    cache: Mutex<Option<Reweightable<'s>>>,
 }
 
 impl<'s> SoupSource<'s> {
@@ -94,10 +94,11 @@ impl<'s> SoupSource<'s> {
         Some((c.point, (len > 0.0 && len.is_finite()).then(|| n.map(|x| x / len))))
     }
 
-    /// `f` of the diagram at `psi`, repaired from the cached triangulation of the same sites when there is one; the
-    /// new diagram's triangulation is kept for the next call ([`Reweightable`]: without the power diagram and the
-    /// neighbour lists, which only `f` reads). With `refuse_hidden`, `None` as soon as some site is known to be
-    /// hidden, and the cache is left as it was: the next trial (a shorter step) starts from the last one again.
+    /// `f` of the diagram at `psi`, repaired in place from the cached triangulation of the same sites when there is
+    /// one; the new diagram's triangulation is kept for the next call ([`Reweightable`]: without the power diagram
+    /// and the neighbour lists, which only `f` reads). With `refuse_hidden`, `None` as soon as some site is known to
+    /// be hidden; the triangulation as the repair left it is kept then, and the next trial (a shorter step) repairs
+    /// from it.
     fn diagram<T>(
         &self,
         sites: &[[f64; 3]],
@@ -106,30 +107,19 @@ impl<'s> SoupSource<'s> {
         f: impl FnOnce(&LaguerreDiagram<'s>) -> T,
     ) -> Result<Option<T>, RestrictedError> {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+        // A cache of other sites is dropped (by `take`) before the new diagram is built, so that its memory is free.
         let diagram = match cache.take() {
-            Some((s, old)) if s.as_slice() == sites => {
-                let next =
-                    if refuse_hidden { old.with_weights_unless_hidden(psi) } else { old.with_weights(psi).map(Some) };
-                match next {
-                    Ok(Some(d)) => {
-                        // The old triangulation goes before the integration, so that its memory is free for the
-                        // integration's pieces.
-                        drop(old);
-                        let out = f(&d);
-                        *cache = Some((s, d.into_reweightable()));
-                        return Ok(Some(out));
-                    }
-                    other => {
-                        *cache = Some((s, old));
-                        return other.map(|_| None);
-                    }
+            Some(old) if old.sites() == sites => match old.into_diagram(psi, refuse_hidden)? {
+                Reweighted::Diagram(d) => d,
+                Reweighted::Hidden(kept) => {
+                    *cache = Some(kept);
+                    return Ok(None);
                 }
-            }
-            // A cache of other sites is dropped (by `take`) before the new diagram is built, for the same reason.
+            },
             _ => LaguerreDiagram::new(self.soup, sites, psi)?,
         };
         let out = (!refuse_hidden || !diagram.has_hidden_sites()).then(|| f(&diagram));
-        *cache = Some((sites.to_vec(), diagram.into_reweightable()));
+        *cache = Some(diagram.into_reweightable());
         Ok(out)
     }
 
