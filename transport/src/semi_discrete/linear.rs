@@ -62,7 +62,8 @@ struct CachedHierarchy {
 }
 
 /// A hierarchy is kept for the next Newton matrix while its diagonal (the cells' total facet coefficients) moved by
-/// at most this fraction in the 2-norm. The preconditioner is then that of a nearby matrix, still symmetric positive
+/// at most this fraction in the 2-norm. The preconditioner is then the coarse levels of a nearby matrix, smoothing
+/// with the new one ([`Hierarchy::attach_finest`]), still symmetric positive
 /// definite on `{cst}⊥`, and CG runs on the new matrix, so the direction solves the same system to the same
 /// tolerance. Near convergence the Newton matrices move by far less than this (the early ones by far more), and CG
 /// with the kept hierarchy takes only a few iterations more than with a new one, whose setup costs more than those
@@ -207,16 +208,22 @@ impl Laplacian {
                 h.diag.iter().zip(&self.diag).fold((0.0, 0.0), |(c, s), (&a, &b)| (c + (a - b) * (a - b), s + a * a));
             h.diag.len() == self.n && change <= REUSE_CHANGE * REUSE_CHANGE * size
         };
-        if let Some(h) = cache.take().filter(near) {
-            if let Ok((v, its)) = self.amg_cg_with(&h.amg, b, tol, max_iterations) {
-                if its <= 2 * h.iterations + 5 {
-                    *cache = Some(h);
+        // A kept hierarchy smooths with this matrix, and is kept without it, so that no Newton matrix outlives its
+        // step (nor is held twice).
+        if let Some(mut h) = cache.take().filter(near) {
+            if h.amg.attach_finest(Arc::clone(&self.matrix)) {
+                if let Ok((v, its)) = self.amg_cg_with(&h.amg, b, tol, max_iterations) {
+                    if its <= 2 * h.iterations + 5 {
+                        h.amg.detach_finest();
+                        *cache = Some(h);
+                    }
+                    return Ok((v, its));
                 }
-                return Ok((v, its));
             }
         }
-        let amg = Hierarchy::smoothed_aggregation(Arc::clone(&self.matrix));
+        let mut amg = Hierarchy::smoothed_aggregation(Arc::clone(&self.matrix));
         let (v, its) = self.amg_cg_with(&amg, b, tol, max_iterations)?;
+        amg.detach_finest();
         *cache = Some(CachedHierarchy { diag: self.diag.clone(), amg, iterations: its });
         Ok((v, its))
     }

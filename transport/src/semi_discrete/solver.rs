@@ -280,7 +280,6 @@ fn validated_masses(points: &[[f64; 3]], masses: Option<&[f64]>) -> Result<Vec<f
     Ok(nu)
 }
 
-
 /// A deterministic pseudo-random number in [0, 1) from two integers (SplitMix64).
 fn unit_hash(a: u64, b: u64) -> f64 {
     let mut z = a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_add(0xD1B5_4A32_D192_ED03);
@@ -672,10 +671,11 @@ impl<'a, O: CellOracle> Run<'a, O> {
                 return Err(SolveError::NotConverged { iterations: max_iterations, residual: res.in_norm(norm), tol });
             }
             let t = Instant::now();
-            // The Laplacian holds the Hessian now; its list is not needed again (an accepted step brings its own),
-            // so it is freed before the line search's diagrams are built.
-            let lap = Laplacian::new(n, &std::mem::take(&mut cells.hessian), total);
-            let (components, example) = lap.components();
+            // The Laplacian holds the Hessian now; its list and the cells' integrals are not needed again (an
+            // accepted step brings its own), so they are freed before the line search's diagrams are built.
+            let mut lap = Some(Laplacian::new(n, &std::mem::take(&mut cells.hessian), total));
+            drop(std::mem::take(&mut cells));
+            let (components, example) = lap.as_ref().expect("just built").components();
             if components > 1 {
                 let example = example.unwrap_or(0);
                 return Err(SolveError::DisconnectedCells { iteration: global, components, example, connected: 0 });
@@ -694,9 +694,20 @@ impl<'a, O: CellOracle> Run<'a, O> {
             let inexact = options.cg_tol.max(options.cg_forcing.min((res.l2 / nu_l2).max(enough)));
             for cg_tol in [inexact, options.cg_tol] {
                 let t = Instant::now();
+                if lap.is_none() {
+                    // The second solve, which few steps need: the Laplacian at `psi` again, from its cells.
+                    let again = integrate(oracle, sites, &psi)?;
+                    seconds_cells += t.elapsed().as_secs_f64();
+                    lap = Some(Laplacian::new(n, &again.hessian, total));
+                }
+                let t = Instant::now();
                 let (v, its) = lap
+                    .as_ref()
+                    .expect("just built")
                     .solve(&rhs, self.linear_solver, cg_tol, options.cg_max_iterations, &mut self.direct)
                     .map_err(|error| SolveError::LinearSolve { iteration: global, error })?;
+                // Freed for the line search, whose diagrams are the largest arrays of a step.
+                lap = None;
                 seconds_linear += t.elapsed().as_secs_f64();
                 cg_iterations = its.map(|k| k + cg_iterations.unwrap_or(0));
                 for l in 0..=options.max_halvings {

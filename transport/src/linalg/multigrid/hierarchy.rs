@@ -149,8 +149,33 @@ impl Hierarchy {
         self.smoother
     }
 
+    /// Free the finest matrix, so that a hierarchy kept for a later matrix does not hold this one (the Newton
+    /// solver of `semi_discrete` keeps its hierarchy across steps, and the finest matrix is its largest array). The
+    /// V-cycle needs a finest matrix attached again first ([`attach_finest`](Self::attach_finest)). A hierarchy of
+    /// one level keeps its matrix: it is the coarsest, factorised one.
+    pub fn detach_finest(&mut self) {
+        if let Some(level) = self.levels.first_mut() {
+            level.a = Arc::new(Csr { nrows: 0, ncols: 0, ptr: vec![0], cols: Vec::new(), vals: Vec::new() });
+        }
+    }
+
+    /// Smooth the finest level with `a` from now on, its row data recomputed, keeping the coarse levels and the
+    /// prolongations: the preconditioner of a nearby matrix (still symmetric over the cycle), or the matrix itself
+    /// again after [`detach_finest`](Self::detach_finest). `false`, with nothing changed, when `a` has another size
+    /// than the finest level.
+    pub fn attach_finest(&mut self, a: Arc<Csr>) -> bool {
+        let Some(level) = self.levels.first_mut() else { return a.nrows == self.coarsest.nrows };
+        if a.nrows != level.p.nrows || a.ncols != level.p.nrows {
+            return false;
+        }
+        level.d = self.smoother.row_data(&a);
+        level.a = a;
+        true
+    }
+
     /// One V-cycle from zero: `x ~ A^-1 b`.
     pub fn vcycle(&self, b: &[f64], x: &mut [f64]) {
+        assert_eq!(self.operator().nrows, b.len(), "a V-cycle of a hierarchy whose finest matrix is detached");
         self.cycle(0, b, x);
     }
 
