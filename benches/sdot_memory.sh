@@ -3,22 +3,26 @@
 # random points in the unit cube (python3 `random.Random(38)`, written once into DIR), for each binary given, the
 # binaries alternating run by run. Prints, per binary and N, the median over RUNS of the peak RSS (`/usr/bin/time
 # -v`, "Maximum resident set size"), the bytes per site it makes and the wall time, and checks that every binary
-# reports the same cost and Newton iterations. Needs GNU time (`apt-get install -y time`).
-# Usage: benches/sdot_memory.sh [--runs R] [--sizes 100000,300000] [--dir DIR] BINARY [BINARY...]
+# reports the same Newton iterations and the same cost to a relative 1e-5. Needs GNU time (`apt-get install -y time`).
+# `--args "..."` passes more options to every `monge sdot` (e.g. `--norm max-relative`, the stopping test of issue
+# 38's 1e7 run).
+# Usage: benches/sdot_memory.sh [--runs R] [--sizes 100000,300000] [--dir DIR] [--args "..."] BINARY [BINARY...]
 # Figures: BENCHMARKS.md, 'benches/sdot_memory.sh'.
 set -euo pipefail
 runs=2
 sizes=100000,300000
 dir=/tmp/monge-sdot-memory
+args=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --runs) runs=$2; shift 2 ;;
         --sizes) sizes=$2; shift 2 ;;
         --dir) dir=$2; shift 2 ;;
+        --args) args=$2; shift 2 ;;
         *) break ;;
     esac
 done
-[ $# -ge 1 ] || { echo "usage: $0 [--runs R] [--sizes N,...] [--dir DIR] BINARY [BINARY...]" >&2; exit 2; }
+[ $# -ge 1 ] || { echo "usage: $0 [--runs R] [--sizes N,...] [--dir DIR] [--args \"...\"] BINARY [BINARY...]" >&2; exit 2; }
 command -v /usr/bin/time >/dev/null || { echo "needs GNU time: apt-get install -y time" >&2; exit 2; }
 mkdir -p "$dir"
 for n in ${sizes//,/ }; do
@@ -34,7 +38,7 @@ with open(sys.argv[1], 'w') as f:
         k=0
         for bin in "$@"; do
             k=$((k + 1))
-            /usr/bin/time -v "$bin" sdot --source builtin:cube:1 --target "$pts" --json >"$dir/out_${n}_$k.json" \
+            /usr/bin/time -v "$bin" sdot --source builtin:cube:1 --target "$pts" $args --json >"$dir/out_${n}_$k.json" \
                 2>"$dir/time_${n}_${k}_$run.txt"
         done
     done
@@ -53,8 +57,13 @@ for k, b in enumerate(bins, 1):
     reports.append(rep)
     med = statistics.median(rss)
     print(f"N={n:>8} {b}: peak RSS {med / 1024:.0f} MiB ({med * 1024 / n:.0f} B/site), "
-          f"wall {statistics.median(wall):.1f} s, cost {rep['transport_cost']:.9g}, {rep['newton_iterations']} iterations")
-same = all((r["transport_cost"], r["newton_iterations"]) == (reports[0]["transport_cost"], reports[0]["newton_iterations"]) for r in reports)
-print(f"N={n:>8} same cost and iterations: {same}")
+          f"wall {statistics.median(wall):.1f} s, cost {rep['transport_cost']:.9g}, {rep['newton_iterations']} iterations, "
+          f"max relative mass error {rep['residual_max_relative']:.1e}")
+# Binaries whose Newton directions differ in rounding (another preconditioner, another summation order) stop at
+# slightly different weights: the costs then agree to the solver's tolerance, not to the last digit.
+c0 = reports[0]["transport_cost"]
+spread = max(abs(r["transport_cost"] - c0) / c0 for r in reports)
+same = all(r["newton_iterations"] == reports[0]["newton_iterations"] for r in reports) and spread <= 1e-5
+print(f"N={n:>8} same iterations and cost to 1e-5: {same} (largest relative cost difference {spread:.1e})")
 PY
 done

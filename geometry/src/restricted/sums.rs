@@ -162,8 +162,9 @@ impl<'s> LaguerreDiagram<'s> {
 /// lists are emptied. They are bucketed by `i` in part order (a counting sort), each part's list freed once it is
 /// copied, then each bucket is sorted by `j` (stably) and summed in place, in parallel over fixed blocks of sites:
 /// each sum runs in part order whatever the number of threads. A comparison sort of all the entries was a measurable
-/// share of an evaluation (measured: BENCHMARKS.md, 'Figures moved from the code'). Besides the result, the list
-/// is held once (`entries`), not three times as the first version did.
+/// share of an evaluation (measured: BENCHMARKS.md, 'Figures moved from the code'). The buckets are the result's
+/// own array: the summed rows are moved down over the entries they merged, so the list is held once, not twice (nor
+/// three times, as the first version did).
 fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
     let mut start = vec![0usize; real + 1];
     for p in parts.iter() {
@@ -177,11 +178,11 @@ fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
         start[i + 1] += start[i];
     }
     let mut fill = start.clone();
-    let mut entries = vec![(0u32, 0.0f64); start[real]];
+    let mut entries = vec![Interface { i: 0, j: 0, coefficient: 0.0 }; start[real]];
     for p in parts.iter_mut() {
-        for (i, j, c) in std::mem::take(&mut p.interfaces) {
+        for (i, j, coefficient) in std::mem::take(&mut p.interfaces) {
             if (j as usize) < real {
-                entries[fill[i as usize]] = (j, c);
+                entries[fill[i as usize]] = Interface { i, j, coefficient };
                 fill[i as usize] += 1;
             }
         }
@@ -190,7 +191,7 @@ fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
     // Each row sorted and summed in place; `unique[i]` is the length of row `i`'s merged prefix.
     const BLOCK: usize = 1024;
     let mut unique = vec![0u32; real];
-    let mut rest: &mut [(u32, f64)] = &mut entries;
+    let mut rest: &mut [Interface] = &mut entries;
     let mut blocks = Vec::with_capacity(real.div_ceil(BLOCK));
     for (b, counts) in unique.chunks_mut(BLOCK).enumerate() {
         let (lo, hi) = (b * BLOCK, (b * BLOCK + counts.len()));
@@ -202,11 +203,11 @@ fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
         for (k, count) in counts.iter_mut().enumerate() {
             let i = lo + k;
             let row = &mut block[start[i] - start[lo]..start[i + 1] - start[lo]];
-            row.sort_by_key(|e| e.0);
+            row.sort_by_key(|e| e.j);
             let mut len = 0;
             for r in 0..row.len() {
-                if len > 0 && row[len - 1].0 == row[r].0 {
-                    row[len - 1].1 += row[r].1;
+                if len > 0 && row[len - 1].j == row[r].j {
+                    row[len - 1].coefficient += row[r].coefficient;
                 } else {
                     row[len] = row[r];
                     len += 1;
@@ -215,10 +216,14 @@ fn merge_interfaces(parts: &mut [Sums], real: usize) -> Vec<Interface> {
             *count = len as u32;
         }
     });
-    let mut out = Vec::with_capacity(unique.iter().map(|&u| u as usize).sum());
+    // Every row's merged prefix moves down to the end of the last one (never past its own start).
+    let mut at = 0;
     for i in 0..real {
-        let row = &entries[start[i]..start[i] + unique[i] as usize];
-        out.extend(row.iter().map(|&(j, coefficient)| Interface { i: i as u32, j, coefficient }));
+        let len = unique[i] as usize;
+        entries.copy_within(start[i]..start[i] + len, at);
+        at += len;
     }
-    out
+    entries.truncate(at);
+    entries.shrink_to_fit();
+    entries
 }
