@@ -22,7 +22,12 @@ fn check_solution(sol: &Solution, tol: f64) {
 }
 
 fn print_log(name: &str, sol: &Solution) {
-    println!("{name}: {} Newton iterations, {:.2} s, {} perturbed", sol.newton_iterations(), sol.seconds, sol.perturbed_sites);
+    println!(
+        "{name}: {} Newton iterations, {:.2} s, {} perturbed",
+        sol.newton_iterations(),
+        sol.seconds,
+        sol.perturbed_sites
+    );
     for l in &sol.log {
         println!(
             "  it {:2} l2 {:.3e} max {:.3e} step {:<9} min mass {:.3e} cells {:.3}s linear {:.3}s",
@@ -37,11 +42,17 @@ fn unit_square_regular_grid_has_equal_weights_and_square_cells() {
     let source = SoupSource::new(&soup);
     let k = 10;
     let h = 1.0 / k as f64;
-    let sites: Vec<[f64; 3]> = (0..k * k).map(|i| [((i % k) as f64 + 0.5) * h, ((i / k) as f64 + 0.5) * h, 0.0]).collect();
+    let sites: Vec<[f64; 3]> =
+        (0..k * k).map(|i| [((i % k) as f64 + 0.5) * h, ((i / k) as f64 + 0.5) * h, 0.0]).collect();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let init: Vec<f64> = (0..k * k).map(|_| rng.gen_range(-0.3 * h * h..0.3 * h * h)).collect();
     for solver in [LinearSolver::Cholesky, LinearSolver::Cg, LinearSolver::Amg] {
-        let opts = SolveOptions { tol: 1e-12, initial_weights: Some(init.clone()), linear_solver: solver, ..Default::default() };
+        let opts = SolveOptions {
+            tol: 1e-12,
+            initial_weights: Some(init.clone()),
+            linear_solver: solver,
+            ..Default::default()
+        };
         let sol = solve(&source, &sites, None, &opts).unwrap();
         print_log(&format!("square grid {solver:?}"), &sol);
         check_solution(&sol, 1e-12);
@@ -93,7 +104,12 @@ fn symmetric_targets_on_a_torus_get_symmetric_weights() {
     check_solution(&sol, 1e-10);
     for j in 0..nv {
         for i in 1..nu {
-            assert!((sol.psi[i * nv + j] - sol.psi[j]).abs() < 1e-8, "ring {j}: {} vs {}", sol.psi[i * nv + j], sol.psi[j]);
+            assert!(
+                (sol.psi[i * nv + j] - sol.psi[j]).abs() < 1e-8,
+                "ring {j}: {} vs {}",
+                sol.psi[i * nv + j],
+                sol.psi[j]
+            );
         }
     }
     // The centroids inherit the symmetry: same distance to the z axis and same height within each ring.
@@ -188,9 +204,13 @@ fn unit_cube_octants_from_random_weights() {
     // and cubic cells of side 1/2, W2^2 = 3 (1/2)^2 / 12 = 1/16.
     let soup = SimplexSoup::unit_cube_grid(2);
     let source = SoupSource::new(&soup);
-    let sites: Vec<[f64; 3]> = (0..8).map(|i| [0.25 + 0.5 * (i & 1) as f64, 0.25 + 0.5 * ((i >> 1) & 1) as f64, 0.25 + 0.5 * (i >> 2) as f64]).collect();
+    let sites: Vec<[f64; 3]> = (0..8)
+        .map(|i| [0.25 + 0.5 * (i & 1) as f64, 0.25 + 0.5 * ((i >> 1) & 1) as f64, 0.25 + 0.5 * (i >> 2) as f64])
+        .collect();
     let init = vec![0.01, -0.02, 0.015, 0.0, -0.01, 0.02, 0.005, -0.015];
-    let sol = solve(&source, &sites, None, &SolveOptions { tol: 1e-12, initial_weights: Some(init), ..Default::default() }).unwrap();
+    let sol =
+        solve(&source, &sites, None, &SolveOptions { tol: 1e-12, initial_weights: Some(init), ..Default::default() })
+            .unwrap();
     print_log("cube octants", &sol);
     check_solution(&sol, 1e-12);
     for i in 0..8 {
@@ -279,19 +299,37 @@ fn the_solution_comes_back_in_the_callers_order() {
 }
 
 /// A soup source that refuses trials with a hidden site (`shortcut`, counting them), or integrates every trial as
-/// the trait's default `integrate_unless_empty` does.
+/// the trait's default `integrate_unless_empty` does; it counts the calls of `integrate` too (the solver's start,
+/// and a Newton step's second solve).
 struct Trials<'s> {
     source: SoupSource<'s>,
     shortcut: bool,
     refused: AtomicUsize,
+    integrations: AtomicUsize,
+}
+
+impl<'s> Trials<'s> {
+    fn new(soup: &'s SimplexSoup, shortcut: bool) -> Trials<'s> {
+        Trials {
+            source: SoupSource::new(soup),
+            shortcut,
+            refused: AtomicUsize::new(0),
+            integrations: AtomicUsize::new(0),
+        }
+    }
 }
 
 impl CellOracle for Trials<'_> {
     type Error = RestrictedError;
     fn integrate(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<CellIntegrals, RestrictedError> {
+        self.integrations.fetch_add(1, Ordering::Relaxed);
         self.source.integrate(sites, psi)
     }
-    fn integrate_unless_empty(&self, sites: &[[f64; 3]], psi: &[f64]) -> Result<Option<CellIntegrals>, RestrictedError> {
+    fn integrate_unless_empty(
+        &self,
+        sites: &[[f64; 3]],
+        psi: &[f64],
+    ) -> Result<Option<CellIntegrals>, RestrictedError> {
         if !self.shortcut {
             return self.integrate(sites, psi).map(Some);
         }
@@ -329,7 +367,7 @@ fn trials_with_hidden_sites_are_refused_without_changing_the_solution() {
             })
             .collect();
         let options = SolveOptions { tol: 1e-9, ..Default::default() };
-        let trials = |shortcut| Trials { source: SoupSource::new(&soup), shortcut, refused: AtomicUsize::new(0) };
+        let trials = |shortcut| Trials::new(&soup, shortcut);
         let counted = trials(true);
         let fast = solve(&counted, &sites, None, &options).unwrap();
         let plain = solve(&trials(false), &sites, None, &options).unwrap();
@@ -343,5 +381,30 @@ fn trials_with_hidden_sites_are_refused_without_changing_the_solution() {
             assert!((a - b).abs() < 1e-12, "{name}: {a} vs {b}");
         }
         check_solution(&fast, 1e-9);
+    }
+}
+
+/// A direction that no damping accepts is solved again to `cg_tol` from the Laplacian at `psi`, which the step freed
+/// for its line search and now integrates again. Very inexact first solves (`cg_forcing` 0.9) are refused by every
+/// damping (to first order a step `t` lowers the residual by at most `0.1 t`, the rule asks `0.5 t`) while the
+/// forcing term is the cap, which targets of masses 1 to 10 make it at the start; the solve ends at the weights of
+/// the default one.
+#[test]
+fn a_refused_inexact_direction_is_solved_again_from_the_cells_at_psi() {
+    let soup = SimplexSoup::unit_cube();
+    let mut rng = ChaCha8Rng::seed_from_u64(38);
+    let sites: Vec<[f64; 3]> = (0..1500).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect();
+    let masses: Vec<f64> = sites.iter().map(|y| (8.0 * y[0]).exp()).collect();
+    let tight = SolveOptions { tol: 1e-10, ..Default::default() };
+    let reference = solve(&SoupSource::new(&soup), &sites, Some(&masses), &tight).unwrap();
+    let options = SolveOptions { linear_solver: LinearSolver::Cg, cg_forcing: 0.9, continuation: false, ..tight };
+    let counted = Trials::new(&soup, true);
+    let sol = solve(&counted, &sites, Some(&masses), &options).unwrap();
+    print_log("second solves", &sol);
+    let integrations = counted.integrations.load(Ordering::Relaxed);
+    assert!(integrations > 1, "{integrations}: no second solve taken");
+    check_solution(&sol, 1e-10);
+    for (a, b) in sol.psi.iter().zip(&reference.psi) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
     }
 }

@@ -255,6 +255,48 @@ mod tests {
         assert!(x1.iter().zip(&x3).all(|(p, q)| p.to_bits() == q.to_bits()));
     }
 
+    /// A hierarchy kept without its finest matrix: attached again, the same V-cycle to the bit; attached to a
+    /// nearby matrix (weights 5% off), still a preconditioner CG converges with in few more iterations; refused for
+    /// a matrix of another size.
+    #[test]
+    fn a_detached_finest_matrix_is_attached_again_or_replaced() {
+        let a = Arc::new(grid(60));
+        let b = zero_mean_rhs(a.nrows);
+        let mut amg = Hierarchy::smoothed_aggregation(Arc::clone(&a));
+        let (mut before, mut after) = (vec![0.0; a.nrows], vec![0.0; a.nrows]);
+        amg.vcycle(&b, &mut before);
+        let (_, its) = pcg(&a, &amg, &b, 1e-10, 200).unwrap();
+        amg.detach_finest();
+        assert_eq!(amg.operator().nrows, 0);
+        assert!(!amg.attach_finest(Arc::new(grid(59))));
+        assert!(amg.attach_finest(Arc::clone(&a)));
+        amg.vcycle(&b, &mut after);
+        assert!(before.iter().zip(&after).all(|(p, q)| p.to_bits() == q.to_bits()));
+        let mut near = grid(60);
+        near.vals.iter_mut().enumerate().for_each(|(k, v)| *v *= 1.0 + 0.05 * ((k % 7) as f64 / 6.0));
+        let near = Arc::new(laplacian_of(&near));
+        amg.detach_finest();
+        assert!(amg.attach_finest(Arc::clone(&near)));
+        let (x, its_near) = pcg(&near, &amg, &b, 1e-10, 200).unwrap();
+        assert!(residual(&near, &x, &b) <= 1e-10);
+        assert!(its_near <= its + 10, "{its_near} iterations against {its}");
+    }
+
+    /// The Laplacian with `a`'s off-diagonal entries, symmetrised (the mean of `a_ij` and `a_ji`).
+    fn laplacian_of(a: &Csr) -> Csr {
+        let mut edges = Vec::new();
+        for i in 0..a.nrows {
+            for k in a.ptr[i]..a.ptr[i + 1] {
+                let j = a.cols[k] as usize;
+                if j > i {
+                    let back = (a.ptr[j]..a.ptr[j + 1]).find(|&q| a.cols[q] as usize == i).expect("symmetric pattern");
+                    edges.push((i, j, -(a.vals[k] + a.vals[back]) / 2.0));
+                }
+            }
+        }
+        laplacian(a.nrows, &edges)
+    }
+
     #[test]
     fn small_and_thin_graphs_are_solved() {
         // Two vertices (coarsest at once), a long path (aggregates of three, many levels), a star (one aggregate).
