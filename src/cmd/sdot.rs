@@ -130,9 +130,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
         ..Default::default()
     };
     let bar = spinner("sdot");
+    // One evaluation of the cells takes minutes at 1e7 sites: the spinner ticks and its clock runs meanwhile.
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
+    bar.set_message(format!("{} sites: the cells at the starting weights", sites.len()));
     let sol = solve_soup(&soup, &sites, masses.as_deref(), &options, &mut |l| {
-        bar.set_message(format!("iteration {} residual {:.2e}", l.iteration, l.residual_l2));
-        bar.tick();
+        bar.set_message(format!(
+            "iteration {} residual {:.2e} (next: the Newton direction and the cells of its step)",
+            l.iteration, l.residual_l2
+        ));
     })
     .map_err(solve_error)?;
     bar.finish_and_clear();
