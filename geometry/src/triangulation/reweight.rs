@@ -164,11 +164,6 @@ impl RegularTriangulation {
 
     fn reweight(&self, weights: &[f64], keep: usize) -> Result<Option<(Self, ReweightStats)>, TriangulationError> {
         self.check_weights(weights)?;
-        if !self.duplicate_winners_kept(weights) {
-            // A fresh build: no copy of this one to start from.
-            let t = Self::build(&self.points, Some(weights), None, PARALLEL_ROUND, &mut |_| {})?;
-            return Ok(Some((t, ReweightStats { fallback: Some(Fallback::DuplicateWinner), ..Default::default() })));
-        }
         let mut t = self.clone();
         let (kept, stats) = t.reweight_in_place(weights, keep)?;
         Ok(kept.then_some((t, stats)))
@@ -226,9 +221,9 @@ impl RegularTriangulation {
     fn build_afresh(&mut self, weights: &[f64], same_order: bool) -> Result<(), TriangulationError> {
         self.tds = Default::default();
         self.scratch = Default::default();
-        let order = if same_order { std::mem::take(&mut self.order) } else { Vec::new() };
-        let order = same_order.then_some(order.as_slice());
-        *self = Self::build(&self.points, Some(weights), order, PARALLEL_ROUND, &mut |_| {})?;
+        let order = std::mem::take(&mut self.order);
+        *self =
+            Self::build(&self.points, Some(weights), same_order.then_some(&order[..]), PARALLEL_ROUND, &mut |_| {})?;
         Ok(())
     }
 
